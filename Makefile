@@ -1,0 +1,59 @@
+# Two commands for a user: `make reproduce` and `make test`. Everything they need is set up here.
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+NOTEBOOKS := $(sort $(wildcard notebooks/[0-9]*.ipynb))
+export MPLBACKEND := Agg
+export PYTHONHASHSEED := 0
+
+.PHONY: setup sysdeps firmware reproduce test test-fast bench strip clean
+
+setup: $(STAMP) sysdeps
+
+# Python side: a venv with the exact pins of environment.txt, the package installed editable.
+$(STAMP): environment.txt pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --disable-pip-version-check -r environment.txt
+	$(PY) -c 'import pathlib, site; pathlib.Path(site.getsitepackages()[0], "thesis_lib.pth").write_text(str(pathlib.Path.cwd()) + "\n")'
+	touch $(STAMP)
+
+# Debian side: AVR toolchain, simavr, clang/libFuzzer, installed only when missing.
+sysdeps:
+	@bash tools/ensure_system_deps.sh
+
+# The Arduino sketch (.elf/.hex, size budget) and the simavr harness of the emulated prototype.
+firmware: sysdeps
+	$(MAKE) -s -C firmware
+	@if [ -f firmware/twin/Makefile ]; then $(MAKE) -s -C firmware/twin; fi
+
+# Execute every notebook (outputs go to build/notebooks; the committed ones stay clean)
+# and regenerate figures/.
+reproduce: setup firmware
+	mkdir -p figures build/notebooks
+	cd notebooks && for nb in $(notdir $(NOTEBOOKS)); do \
+	  echo "== $$nb"; \
+	  ../$(PY) -m jupyter nbconvert --to notebook --execute --ExecutePreprocessor.timeout=600 \
+	    --output-dir=../build/notebooks "$$nb" || exit 1; \
+	done
+	@echo "figures written:"; ls figures
+
+# Every test: unit tests, slow end-to-end runs, and the notebooks under nbval-lax.
+test: setup firmware
+	$(PY) -m pytest --slow -q
+
+# The fast subset only (what a plain `pytest` runs).
+test-fast: setup
+	$(PY) -m pytest -q
+
+bench: setup firmware
+	$(PY) benchmarks/run.py
+
+# Remove outputs from the notebooks before committing.
+strip: setup
+	$(PY) -m jupyter nbconvert --clear-output --inplace $(NOTEBOOKS)
+
+clean:
+	rm -rf build figures
+	-$(MAKE) -s -C firmware clean

@@ -1,0 +1,3 @@
+all:
+	@echo "firmware: filled by the firmware issue"
+clean:

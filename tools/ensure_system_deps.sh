@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Install the Debian packages the firmware build, its host tests and the emulated prototype need,
+# only when something is missing (so `make setup` stays quick on a machine that has them).
+set -euo pipefail
+PKGS=(gcc-avr avr-libc binutils-avr arduino-core-avr simavr libsimavr-dev clang libclang-rt-14-dev)
+missing=()
+for p in "${PKGS[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+echo "ensure_system_deps: installing ${missing[*]}"
+SUDO=""; [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get install -y --no-install-recommends "${missing[@]}" >/dev/null || {
+  $SUDO apt-get update >/dev/null && $SUDO apt-get install -y --no-install-recommends "${missing[@]}" >/dev/null; }
