@@ -1,0 +1,15 @@
+"""One function per thesis figure, named after the thesis numbering (``fig24()``).
+
+Each function computes what it needs through the library, draws, saves
+``figures/figNN.png`` (and ``.svg``) and returns the matplotlib ``Figure``. Photos of the
+real prototype (figures 15, 16, 18, 20, 37) cannot be regenerated; where a figure stands for
+one, the model is rendered instead and the docstring says so.
+
+The functions live in one submodule per concern and are re-exported here.
+"""
+from ._common import save  # noqa: F401
+from .kinematics_figs import *  # noqa: F401,F403  (figs 3, 4, 5, 7, 14)
+from .ik_figs import *  # noqa: F401,F403  (figs 8, 22-26, 38)
+from .sensor_figs import *  # noqa: F401,F403  (figs 11, 27-31)
+from .kalman_figs import *  # noqa: F401,F403  (figs 12, 13, 32-36)
+from .prototype_figs import *  # noqa: F401,F403  (figs 17, 21)

@@ -1,0 +1,2 @@
+"""Figure functions (filled by their issue)."""
+__all__: list[str] = []
