@@ -1,0 +1,61 @@
+"""Repository hygiene: notebooks committed clean, set-up module first, figure registry sane."""
+from __future__ import annotations
+
+import importlib.util
+import json
+import re
+from pathlib import Path
+
+import pytest
+
+from thesis_lib.paths import ROOT
+
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9]*.ipynb"))
+
+
+@pytest.mark.parametrize("nb", NOTEBOOKS, ids=lambda p: p.name)
+def test_notebook_committed_without_outputs(nb: Path) -> None:
+    cells = json.loads(nb.read_text())["cells"]
+    dirty = [i for i, c in enumerate(cells) if c["cell_type"] == "code"
+             and (c.get("outputs") or c.get("execution_count"))]
+    assert not dirty, f"{nb.name}: cells {dirty} have outputs; run `make strip`"
+
+
+@pytest.mark.parametrize("nb", NOTEBOOKS, ids=lambda p: p.name)
+def test_notebook_imports_setup_first(nb: Path) -> None:
+    data = json.loads(nb.read_text())
+    code = [c for c in data["cells"] if c["cell_type"] == "code"]
+    assert code, f"{nb.name} has no code cell"
+    first = "".join(code[0]["source"])
+    assert re.search(r"from thesis_lib import nbsetup|import thesis_lib\.nbsetup", first), (
+        f"{nb.name}: the first code cell must import thesis_lib.nbsetup, found {first[:80]!r}")
+    assert data["metadata"].get("kernelspec", {}).get("name") == "python3", nb.name
+
+
+def test_figure_functions_are_named_after_thesis_numbers() -> None:
+    import thesis_lib.figures as figs
+
+    names = [n for n in dir(figs) if n.startswith("fig")]
+    for n in names:
+        assert re.fullmatch(r"fig\d+[a-z]?", n), f"figure function {n} not named figNN"
+        assert callable(getattr(figs, n))
+
+
+def test_benchmark_table_formatting() -> None:
+    spec = importlib.util.spec_from_file_location("bench_run", ROOT / "benchmarks" / "run.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    text = mod.format_table([{"case": "a", "median_us": 12.5}, {"case": "bb", "median_us": 3.0,
+                                                               "extra": "x"}])
+    lines = text.splitlines()
+    assert lines[0].split() == ["case", "median_us", "extra"]
+    assert len(lines) == 4 and "12.5" in lines[2] and lines[3].split()[-1] == "x"
+
+
+def test_nbsetup_rejects_old_versions(monkeypatch: pytest.MonkeyPatch) -> None:
+    from thesis_lib import nbsetup
+
+    assert nbsetup._version_tuple("1.26.4") < nbsetup._version_tuple("2.0")
+    monkeypatch.setitem(nbsetup.MIN_VERSIONS, "numpy", "999.0")
+    with pytest.raises(RuntimeError, match="numpy"):
+        nbsetup.check_versions()
