@@ -64,13 +64,15 @@ _VERTICAL_TOL = 1e-12
 
 
 def as_vec3(v, name: str) -> tuple[float, float, float]:
-    """Return ``v`` (any sequence of 3 real numbers) as a tuple of floats, or raise.
+    """Return ``v`` (any sequence of 3 real numbers, or a 3-element array) as 3 floats.
 
     Raises
     ------
     ValueError
         If ``v`` does not hold exactly three finite numbers; the message names ``name``.
     """
+    if isinstance(v, np.ndarray) and v.ndim != 1 and v.size == 3:
+        v = v.reshape(3)                      # column or row vectors, (3, 1) / (1, 3)
     try:
         a, b, c = v
         out = (float(a), float(b), float(c))
