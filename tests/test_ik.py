@@ -1,0 +1,325 @@
+"""Inverse kinematics (thesis §2.5, §5.1, Appendix B; Table 6 of §5.4).
+
+References used here, all independent of the solver under test:
+* forward kinematics of :class:`thesis_lib.kinematics.Arm` and explicit DH products
+  (``dh_transform``, ``euler_zyx_to_matrix``) to check every solution;
+* finite differences of ``Arm.pointing`` for the Jacobian;
+* the closed-form geometry of Case I on a level base (the pointing is linear there:
+  yaw_e = θ1, pitch_e = -(θ2 + θ3)), which gives the gradient-descent iterates in closed form;
+* the sympy model of Appendix B evaluated with ``subs``.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from thesis_lib import ik
+from thesis_lib.kinematics import Arm, dh_transform
+from thesis_lib.rotations import euler_zyx_to_matrix
+
+ARM = Arm()
+RNG_SEED = 20160
+
+
+def _fk_pointing(theta, base):
+    """Independent FK: R_zyx(base)·A1·A2·A3 from the DH rows of Table 1, then Eq 2.7."""
+    T = np.eye(4)
+    T[:3, :3] = euler_zyx_to_matrix(*base)
+    for t, (d, a, al) in zip(theta, ((ARM.L1, 0.0, math.pi / 2), (0.0, ARM.L2, 0.0),
+                                     (0.0, ARM.L3, 0.0))):
+        T = T @ dh_transform(t, d, a, al)
+    x = T[:3, 0]
+    return math.atan2(x[1], x[0]), math.atan2(-x[2], math.hypot(x[0], x[1]))
+
+
+def _fk_error(theta, target, base):
+    y, p = _fk_pointing(theta, base)
+    return math.hypot(ik.wrap_angle(target[0] - y), target[1] - p)
+
+
+def _random_problems(n, seed=RNG_SEED):
+    """Reachable targets: the pointing of random joints within limits on a random base."""
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < n:
+        th = np.array([rng.uniform(-1.3, 1.3), *rng.uniform(-0.6, 0.6, 2)])
+        base = tuple(rng.uniform(-0.5, 0.5, 3))
+        target = _fk_pointing(th, base)
+        out.append((target, base))
+    return out
+
+
+PROBLEMS = _random_problems(40)
+
+
+# ------------------------------------------------------------------ kernels
+def test_lean_kernels_match_arm_and_finite_differences():
+    rng = np.random.default_rng(1)
+    for _ in range(200):
+        th = rng.uniform(-1.5, 1.5, 3)
+        base = tuple(rng.uniform(-0.8, 0.8, 3))
+        R = ik._base_rot(*base)
+        y, p, rho = ik._pointing(R, th[0], th[1] + th[2])
+        assert np.allclose((y, p), _fk_pointing(th, base), atol=1e-12)
+        assert np.allclose((y, p), ARM.pointing(th, base), atol=1e-12)
+        *_, j11, j12, j21, j22 = ik._pointing_jac(R, th[0], th[1] + th[2])
+        J = np.array([[j11, j12, j12], [j21, j22, j22]])
+        assert np.allclose(J, ARM.pointing_jacobian(th, base), atol=1e-10)
+        h = 1e-6
+        fd = np.empty((2, 3))
+        for j in range(3):
+            dp = np.zeros(3)
+            dp[j] = h
+            fd[:, j] = (np.array(_fk_pointing(th + dp, base))
+                        - np.array(_fk_pointing(th - dp, base))) / (2 * h)
+        fd[0] = np.vectorize(ik.wrap_angle)(fd[0] * 2 * h) / (2 * h)
+        assert np.allclose(J, fd, atol=1e-6 / min(rho, 1.0) ** 2)
+
+
+# ------------------------------------------------------------------ convergence
+@pytest.mark.parametrize("i", range(len(PROBLEMS)))
+def test_solvers_reach_random_reachable_targets(i):
+    target, base = PROBLEMS[i]
+    rt = ik.solve_thesis(ARM, target, base)
+    assert rt.converged, rt.reason
+    assert rt.mse <= ik.ZETA
+    assert _fk_error(rt.theta, target, base) <= math.sqrt(2 * ik.ZETA) + 1e-12
+
+    rd = ik.solve_dls(ARM, target, base)
+    assert rd.converged, rd.reason
+    assert _fk_error(rd.theta, target, base) < 1e-9
+    assert ARM.within_limits(rd.theta)
+
+    rc = ik.solve_closed_form(ARM, target, base)
+    assert rc.converged, rc.reason
+    assert rc.iterations == 0
+    assert _fk_error(rc.theta, target, base) < 1e-10
+    assert ARM.within_limits(rc.theta)
+    assert rc.theta[1] == pytest.approx(rc.theta[2], abs=1e-12)      # min-norm split
+
+    # closed form and iterative agree (same branch, same min-norm split from θ = 0)
+    assert np.allclose(rd.theta, rc.theta, atol=1e-8)
+    assert np.allclose(rt.theta, rc.theta, atol=0.1)
+
+
+def test_pointing_error_is_wrapped_and_fk_based():
+    e = ik.pointing_error(ARM, (0.0, 0.0, 0.0), (math.pi - 0.1, 0.0), (-(math.pi - 0.1) * 0 + 0.2, 0, 0))
+    y, _ = _fk_pointing((0, 0, 0), (0.2, 0, 0))
+    assert e[0] == pytest.approx(ik.wrap_angle(math.pi - 0.1 - y))
+    assert abs(e[0]) <= math.pi
+
+
+# ------------------------------------------------------------------ bounds and limits
+def test_iteration_bound_is_respected_and_reported():
+    r = ik.solve_thesis(ARM, ik.CASE_I_GOAL, max_iter=3)
+    assert r.iterations == 3 and not r.converged and "max_iter" in r.reason
+    r = ik.solve_thesis_sympy(ARM, ik.CASE_I_GOAL, max_iter=2, positions=False)
+    assert r.iterations == 2 and not r.converged and "max_iter" in r.reason
+    r = ik.solve_dls(ARM, ik.CASE_I_GOAL, max_iter=1, tol=1e-15)
+    assert r.iterations <= 1 and not r.converged and "max_iter" in r.reason
+    # a target the unwrapped thesis error can never satisfy from here: it hits the bound
+    r = ik.solve_thesis(ARM, (3.0, 0.0), (-2.0, 0.0, 0.0), max_iter=50)
+    assert not r.converged and r.reason
+
+
+def test_joint_limits_honoured_or_reported():
+    target, base = (2.0, -0.3), (0.0, 0.0, 0.0)          # behind the arm: needs θ1 = 2.0 or a flip
+    rt = ik.solve_thesis(ARM, target, base)
+    assert not ARM.within_limits(rt.theta)
+    assert not rt.converged and "joint limits" in rt.reason and not rt.within_limits
+    rd = ik.solve_dls(ARM, target, base)
+    assert ARM.within_limits(rd.theta)
+    assert not rd.converged and "stalled" in rd.reason
+    rc = ik.solve_closed_form(ARM, target, base)      # over the top: θ1 = 2 - π, θ2 = θ3 ≈ 81°
+    assert rc.converged and ARM.within_limits(rc.theta)
+    assert _fk_error(rc.theta, target, base) < 1e-10
+    assert rc.theta[0] == pytest.approx(2.0 - math.pi)
+    # DLS started near the over-the-top solution finds it
+    rd2 = ik.solve_dls(ARM, target, base, theta0=rc.theta + 0.05)
+    assert rd2.converged and _fk_error(rd2.theta, target, base) < 1e-9
+    # a start outside the limits is clipped
+    rd3 = ik.solve_dls(ARM, (0.2, -0.1), base, theta0=(3.0, -3.0, 3.0))
+    assert ARM.within_limits(rd3.theta) and rd3.converged
+
+
+def test_unreachable_targets_are_flagged_or_raise():
+    narrow = Arm(joint_limits=((-0.3, 0.3),) * 3)
+    rc = ik.solve_closed_form(narrow, (1.0, -0.2))
+    assert not rc.converged and "unreachable" in rc.reason
+    assert narrow.within_limits(rc.theta)
+    assert rc.error == pytest.approx(_fk_error(rc.theta, (1.0, -0.2), (0, 0, 0)))
+    with pytest.raises(ik.UnreachableTargetError, match="unreachable"):
+        ik.solve_closed_form(narrow, (1.0, -0.2), on_unreachable="raise")
+    rd = ik.solve_dls(narrow, (1.0, -0.2))
+    assert not rd.converged and rd.reason and narrow.within_limits(rd.theta)
+    rt = ik.solve_thesis(narrow, (1.0, -0.2))
+    assert not rt.converged and "joint limits" in rt.reason
+    for bad in [(0.0, 2.0), (0.0, -math.pi / 2), (float("nan"), 0.0), (1.0,), "ab"]:
+        for solver in (ik.solve_thesis, ik.solve_dls, ik.solve_closed_form):
+            with pytest.raises(ValueError, match="target"):
+                solver(ARM, bad)
+    with pytest.raises(ValueError, match="base"):
+        ik.solve_dls(ARM, (0.1, 0.1), base=(0.0, 0.0))
+    with pytest.raises(ValueError, match="eta"):
+        ik.solve_thesis(ARM, (0.1, 0.1), eta=-1)
+
+
+def test_vertical_target_in_arm_frame_closed_form():
+    # base pitched by +30°: the target pitch -60° is the arm's own z0 axis (θ2 + θ3 = 90°)
+    base = (0.0, math.radians(30.0), 0.0)
+    rc = ik.solve_closed_form(ARM, (0.0, -math.radians(60.0)), base)
+    assert rc.converged and rc.theta[1] + rc.theta[2] == pytest.approx(math.pi / 2, abs=1e-7)
+
+
+# ------------------------------------------------------------------ Case I (§5.1.1)
+def test_case_I_reproduces_thesis_numbers():
+    r = ik.solve_thesis(ARM, ik.CASE_I_GOAL, record=True)
+    assert r.converged
+    # the thesis's "8 iterations" = 8 evaluated poses (figure 23): 7 θ updates + the start
+    assert r.iterations == 7 and len(r.pointing_history) == 8
+    assert np.allclose(r.theta, (0.5, 0.25, 0.25), atol=0.01)
+    assert r.error < 0.05
+    # level base: yaw_e = θ1, pitch_e = -(θ2+θ3), J† = [[1, 0], [0, -1/2], [0, -1/2]], so
+    # e_k = (1-η)^k e_0 and θ_k = θ* (1 - (1-η)^k) with θ* = (π/6, π/12, π/12)
+    star = np.array([math.pi / 6, math.pi / 12, math.pi / 12])
+    for k, th in enumerate(r.history):
+        assert np.allclose(th, star * (1 - (1 - ik.ETA) ** k), atol=1e-4)
+    # the goal stated in §5.1.1, (π/4, -π/4), does not give the reported joints
+    r4 = ik.solve_thesis(ARM, ik.CASE_I_GOAL_TEXT)
+    assert not np.allclose(r4.theta, (0.5, 0.25, 0.25), atol=0.05)
+    assert np.allclose(r4.theta, 0.75 * np.array([1, 0.5, 0.5]), atol=0.03)
+
+
+def test_sympy_method_equals_numeric_thesis_method():
+    cases = [(ik.CASE_I_GOAL, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), "exact"),
+             (ik.CASE_I_GOAL, (0.3, -0.2, 0.1), (0.4, 0.2, 0.2), "exact"),
+             ((-0.4, -0.8), (0.1, 0.25, -0.3), (0.0, 0.0, 0.0), "always"),
+             ((0.7, -0.3), (-0.2, 0.1, 0.4), (0.1, -0.1, 0.0), "always")]
+    for target, base, th0, guard in cases:
+        rn = ik.solve_thesis(ARM, target, base, th0, guard=guard, record=True)
+        rs = ik.solve_thesis_sympy(ARM, target, base, th0, guard=guard, record=True)
+        assert rs.iterations == rn.iterations and rs.converged == rn.converged
+        assert np.allclose(rs.history, rn.history, atol=1e-10)
+        assert np.allclose(rs.pointing_history, rn.pointing_history, atol=1e-10)
+
+
+def test_sympy_jacobian_matches_numeric_and_has_equal_columns():
+    from thesis_lib.ik_sympy import _double, thesis_symbolic_model
+
+    m = thesis_symbolic_model()
+    l1, l2, l3, th1, th2, th3, g, b, a = m.symbols
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        th = rng.uniform(-1.2, 1.2, 3)
+        base = rng.uniform(-0.5, 0.5, 3)
+        vals = {l1: ARM.L1, l2: ARM.L2, l3: ARM.L3, th1: th[0], th2: th[1], th3: th[2],
+                g: base[2], b: base[1], a: base[0]}
+        J = _double(m.Jf, vals)
+        assert np.array_equal(J[:, 1], J[:, 2])          # bitwise: the guard fires
+        assert np.allclose(J, ARM.pointing_jacobian(th, tuple(base)), atol=1e-12)
+        assert np.allclose(_double(m.f_J[3], vals)[:, 0],
+                           ARM.forward(th, tuple(base))[:3, 3], atol=1e-12)
+
+
+def test_det_guard_decides_by_rounding():
+    """Columns 2 and 3 bitwise equal, yet LAPACK's det(JᵀJ) is sometimes exactly 0 (guard
+    fires, step = damped pseudo-inverse) and sometimes ~1e-16 (guard silent, inv amplifies
+    rounding noise ~1e15 and the step is wrong)."""
+    rng = np.random.default_rng(7)
+    seen = {True: 0, False: 0}
+    for _ in range(2000):
+        th = rng.uniform(-1.2, 1.2, 3)
+        base = tuple(rng.uniform(-0.5, 0.5, 3))
+        J = ARM.pointing_jacobian(th, base)
+        assert np.array_equal(J[:, 1], J[:, 2])
+        P = J.T @ np.linalg.inv(J @ J.T)                  # right pseudo-inverse (exact answer)
+        fired = bool(np.linalg.det(J.T @ J) == 0.0)
+        M = ik._thesis_step_matrix(J, "exact", ik.THESIS_DELTA)
+        scale = np.abs(P).max()
+        if fired:
+            assert np.abs(M - P).max() < 1e-3 * scale ** 3
+        else:
+            assert np.abs(M - P).max() > 1e-3
+        for guard in ("always", "pinv"):
+            M2 = ik._thesis_step_matrix(J, guard, ik.THESIS_DELTA)
+            assert np.abs(M2 - P).max() < 1e-3 * scale ** 3
+        seen[fired] += 1
+        if seen[True] > 20 and seen[False] > 2:
+            break
+    assert seen[True] > 20 and seen[False] > 2, seen
+    st = ik.guard_rounding_study(ARM, n=300, seed=5)
+    assert 0.5 < st["fired"] < 1.0
+    assert st["step_err_not_fired"].min() > 1e-3
+
+
+# ------------------------------------------------------------------ Case II (§5.1.2)
+def test_case2_base_trajectory_follows_appendix_b():
+    k, yaw, pitch, roll = ik.case2_base_trajectory()
+    assert len(k) == 71 and k[0] == 0 and k[-1] == 70
+    for kk in range(71):
+        s = 0.5 * math.sin(kk * math.pi / 10)
+        assert yaw[kk] == pytest.approx(s if kk <= 20 else 0.0, abs=1e-15)
+        assert pitch[kk] == pytest.approx(s if 20 <= kk <= 40 else 0.0, abs=1e-15)
+        assert roll[kk] == pytest.approx(s if 40 <= kk <= 60 else 0.0, abs=1e-15)
+    assert yaw[5] == pytest.approx(0.5) and pitch[25] == pytest.approx(0.5)
+    assert roll[45] == pytest.approx(0.5) and np.all(np.c_[yaw, pitch, roll][61:] == 0)
+
+
+def test_run_case2_with_every_solver():
+    runs = {s.__name__: ik.run_case2(ARM, s) for s in
+            (ik.solve_thesis, ik.solve_dls, ik.solve_closed_form)}
+    for name, run in runs.items():
+        assert run.converged.all(), (name, run.reasons)
+        for i in range(len(run.k)):
+            err = _fk_error(run.theta[i], ik.CASE_I_GOAL, tuple(run.base[i]))
+            assert err == pytest.approx(run.error[i], abs=1e-12)
+    assert runs["solve_thesis"].error.max() <= math.sqrt(2 * ik.ZETA)
+    assert runs["solve_thesis"].error.max() < 0.05             # "accuracy better than 0.05 rad"
+    assert runs["solve_dls"].error.max() < 1e-9
+    assert np.allclose(runs["solve_dls"].theta, runs["solve_closed_form"].theta, atol=1e-8)
+    assert runs["solve_thesis"].iterations[0] == 7               # k = 0 is Case I
+    part = ik.run_case2(ARM, ik.solve_thesis, n_steps=60, eta=ik.ETA_TUNED, zeta=ik.ZETA_TUNED)
+    assert len(part.k) == 60 and part.error.max() <= math.sqrt(2 * ik.ZETA_TUNED)
+
+
+@pytest.mark.slow
+def test_run_case2_sympy_equals_numeric():
+    rn = ik.run_case2(ARM, ik.solve_thesis, n_steps=25)
+    rs = ik.run_case2(ARM, ik.solve_thesis_sympy, n_steps=25)
+    assert np.array_equal(rn.iterations, rs.iterations)
+    assert np.allclose(rn.theta, rs.theta, atol=1e-10)
+
+
+# ------------------------------------------------------------------ Table 6 (§5.4)
+def test_table6_loads_as_printed():
+    t = ik.load_table6()
+    assert list(t["pose"]) == [1, 2, 3, 4]
+    assert t["yaw_b"][1] == 40.7 and t["theta1"][3] == 70 and t["theta3"][2] == 45
+
+
+def test_table6_bad_file_names_line_and_column(tmp_path):
+    p = tmp_path / "t6.csv"
+    p.write_text("# c\npose,roll_b,pitch_b,yaw_b,theta1,theta2,theta3\n1,0,0,0,1,2,3\n"
+                 "2,0,x,0,1,2,3\n")
+    with pytest.raises(ValueError, match=r"t6.csv:4: column 'pitch_b'"):
+        ik.load_table6(p)
+    p.write_text("pose,roll_b\n1,0\n")
+    with pytest.raises(ValueError, match="header"):
+        ik.load_table6(p)
+
+
+def test_table6_consistent_under_natural_convention():
+    ranked = ik.table6_convention_search()
+    best_rms = ranked[0][0]
+    assert best_rms < 1.0                                  # degrees
+    natural = ik.Table6Convention(pitch_sign=-1)           # columns as labelled, Pitch_e = -β
+    ties = [c for rms, c, _ in ranked if rms < best_rms + 1e-9]
+    assert natural in ties
+    assert ranked[len(ties)][0] > 5 * best_rms             # clearly separated from the rest
+    # independent FK of pose 4 (roll 11.5, pitch 27.1, yaw 20.4; θ = 70, 44, 44 degrees)
+    y, p = _fk_pointing(np.radians([70, 44, 44]), np.radians([20.4, 27.1, 11.5]))
+    got = ik.table6_pointing(convention=natural)[3]
+    assert got == pytest.approx((math.degrees(y), -math.degrees(p)), abs=1e-9)
+    assert abs(got[0]) < 1.0 and abs(got[1] - 60.0) < 1.0
