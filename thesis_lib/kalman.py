@@ -406,12 +406,14 @@ def _engine(c):
     if c["init"] == "first":
         angle[:] = zs[0]
         bias[:] = rs[0]
-    P00 = np.full(Pn, c["P0"][0])
-    P01 = np.zeros(Pn)
-    P10 = np.zeros(Pn)
-    P11 = np.full(Pn, c["P0"][1])
+    Pm = np.zeros((4, Pn))                      # rows: P00, P01, P10, P11 (views below)
+    Pm[0], Pm[3] = c["P0"][0], c["P0"][1]
+    P00, P01, P10, P11 = Pm
+    Pprev = np.empty_like(Pm)
+    frozen = False                              # covariance reached an exact fixed point
     K0 = np.zeros(Pn)
     K1 = np.zeros(Pn)
+    K0c, K1c = K0[:, None], K1[:, None]         # column views (follow K0, K1 in place)
     tmp = np.empty((Pn, A))
     y = np.empty((Pn, A))
     qm = c["qmode"]
@@ -433,41 +435,50 @@ def _engine(c):
         else:
             dt = dt_const
         # ---- covariance (depends on parameters and dt only, not on the axis) ----
-        P00 += (-dt) * (P10 + P01) + P11 * dt * dt + q00
-        P01 -= dt * P11
-        P10 -= dt * P11
-        P11 += q11
-        S = P00 + ra
-        np.divide(P00, S, out=K0)
-        np.divide(P10, S, out=K1)
-        if inplace:
-            P00 -= K0 * P00
-            P01 -= K0 * P01
-            P10 -= K1 * P00
-            P11 -= K1 * P01
-        else:
-            t01 = K1 * P01
-            P10 -= K1 * P00
-            P00 -= K0 * P00
-            P01 -= K0 * P01
-            P11 -= t01
+        # With a constant dt the covariance map is the same every step: once P is an exact
+        # (bitwise) fixed point it stays there, so the remaining steps skip it. This changes
+        # nothing in the results, only the speed.
+        if not frozen:
+            if dt_const is not None:
+                Pprev[:] = Pm
+            P00 += (-dt) * (P10 + P01) + P11 * dt * dt + q00
+            P01 -= dt * P11
+            P10 -= dt * P11
+            P11 += q11
+            S = P00 + ra
+            np.divide(P00, S, out=K0)
+            np.divide(P10, S, out=K1)
+            if inplace:
+                P00 -= K0 * P00
+                P01 -= K0 * P01
+                P10 -= K1 * P00
+                P11 -= K1 * P01
+            else:
+                t01 = K1 * P01
+                P10 -= K1 * P00
+                P00 -= K0 * P00
+                P01 -= K0 * P01
+                P11 -= t01
+            if dt_const is not None and k > 0 and np.array_equal(Pm, Pprev):
+                frozen = True
+                c["_frozen_at"] = k
         # ---- state, all axes and parameter sets ----
         np.subtract(rs[k], bias, out=tmp)
         tmp *= dt
         angle += tmp
         np.subtract(zs[k], angle, out=y)
-        if wrap_any:
+        if wrap_any and (y.max() > np.pi or y.min() <= -np.pi):   # cheap test, rare wrap
             if wrap_all:
                 np.subtract(np.pi, y, out=y)
                 np.mod(y, two_pi, out=y)
                 np.subtract(np.pi, y, out=y)
             else:
                 y[:, widx] = np.pi - np.mod(np.pi - y[:, widx], two_pi)
-        np.multiply(K1[:, None], y, out=tmp)
+        np.multiply(K1c, y, out=tmp)
         bias += tmp
-        y *= K0[:, None]
+        y *= K0c
         angle += y
-        if wrap_any:
+        if wrap_any and (angle.max() > np.pi or angle.min() <= -np.pi):
             if wrap_all:
                 np.subtract(np.pi, angle, out=angle)
                 np.mod(angle, two_pi, out=angle)
