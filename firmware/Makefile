@@ -1,3 +1,106 @@
-all:
-	@echo "firmware: filled by the firmware issue"
+# Firmware build without the Arduino IDE: Debian's gcc-avr + avr-libc + arduino-core-avr.
+#   make            build/basecomp.elf + .hex, print flash/SRAM use, fail over budget
+#   make host       host (g++) test driver and, if clang++ has libFuzzer, the protocol fuzzer
+#   make clean
+# Called from the top Makefile as `make -s -C firmware`.
+SKETCH    := basecomp
+MCU       := atmega328p
+F_CPU     := 16000000L
+ARDUINO   ?= /usr/share/arduino/hardware/arduino/avr
+CORE_DIR  := $(ARDUINO)/cores/arduino
+VARIANT   := $(ARDUINO)/variants/standard
+WIRE_DIR  := $(ARDUINO)/libraries/Wire/src
+BUILD     := build
+FLASH_MAX := 28672
+# 1.2 KB of static SRAM (.data + .bss): leaves ~800 B of the 2 KB for the stack
+SRAM_MAX  := 1228
+
+CC   := avr-gcc
+CXX  := avr-g++
+AR   := avr-gcc-ar
+OBJCOPY := avr-objcopy
+SIZE := avr-size
+
+DEFS   := -mmcu=$(MCU) -DF_CPU=$(F_CPU) -DARDUINO=10807 -DARDUINO_AVR_UNO -DARDUINO_ARCH_AVR \
+          -DDECIMAL_DIG=9
+INCS   := -I$(CORE_DIR) -I$(VARIANT) -I$(WIRE_DIR) -I$(WIRE_DIR)/utility -I$(SKETCH)
+COMMON := $(DEFS) $(INCS) -Os -g -flto -ffunction-sections -fdata-sections -MMD
+CFLAGS   := $(COMMON) -std=gnu11 -fno-fat-lto-objects -w
+CXXFLAGS := $(COMMON) -std=gnu++11 -fpermissive -fno-exceptions -fno-threadsafe-statics \
+            -fno-fat-lto-objects -w
+SKFLAGS  := $(COMMON) -std=gnu++11 -fno-exceptions -fno-threadsafe-statics -Wall -Wextra
+ASFLAGS  := $(DEFS) $(INCS) -x assembler-with-cpp -flto -MMD
+LDFLAGS  := -mmcu=$(MCU) -Os -flto -fuse-linker-plugin -Wl,--gc-sections
+
+CORE_C   := $(wildcard $(CORE_DIR)/*.c) $(WIRE_DIR)/utility/twi.c
+CORE_CXX := $(wildcard $(CORE_DIR)/*.cpp) $(WIRE_DIR)/Wire.cpp
+CORE_S   := $(wildcard $(CORE_DIR)/*.S)
+CORE_OBJ := $(patsubst %,$(BUILD)/core/%.o,$(notdir $(CORE_C) $(CORE_CXX) $(CORE_S)))
+vpath %.c   $(CORE_DIR) $(WIRE_DIR)/utility
+vpath %.cpp $(CORE_DIR) $(WIRE_DIR)
+vpath %.S   $(CORE_DIR)
+
+SK_CPP := $(wildcard $(SKETCH)/*.cpp)
+SK_OBJ := $(BUILD)/sketch/$(SKETCH).ino.o $(patsubst $(SKETCH)/%.cpp,$(BUILD)/sketch/%.o,$(SK_CPP))
+
+ELF := $(BUILD)/$(SKETCH).elf
+HEX := $(BUILD)/$(SKETCH).hex
+
+.PHONY: all size host clean
+all: $(HEX) size
+
+$(BUILD)/core/%.c.o: %.c | $(BUILD)/core
+	$(CC) $(CFLAGS) -c $< -o $@
+$(BUILD)/core/%.cpp.o: %.cpp | $(BUILD)/core
+	$(CXX) $(CXXFLAGS) -c $< -o $@
+$(BUILD)/core/%.S.o: %.S | $(BUILD)/core
+	$(CC) $(ASFLAGS) -c $< -o $@
+$(BUILD)/core.a: $(CORE_OBJ)
+	rm -f $@ && $(AR) rcs $@ $^
+
+$(BUILD)/sketch/$(SKETCH).ino.o: $(SKETCH)/$(SKETCH).ino | $(BUILD)/sketch
+	$(CXX) $(SKFLAGS) -x c++ -c $< -o $@
+$(BUILD)/sketch/%.o: $(SKETCH)/%.cpp | $(BUILD)/sketch
+	$(CXX) $(SKFLAGS) -c $< -o $@
+
+$(ELF): $(SK_OBJ) $(BUILD)/core.a
+	$(CC) $(LDFLAGS) $(SK_OBJ) $(BUILD)/core.a -lm -o $@
+$(HEX): $(ELF)
+	$(OBJCOPY) -O ihex -R .eeprom $< $@
+
+# Flash = .text + .data, static SRAM = .data + .bss (what avr-size -C calls Program / Data).
+size: $(ELF)
+	@set -e; eval $$(avr-size -A $(ELF) | awk '$$1==".text"{t=$$2} $$1==".data"{d=$$2} \
+	  $$1==".bss"{b=$$2} END{printf "flash=%d sram=%d", t+d, d+b}'); \
+	printf 'firmware %s: flash %d / %d B (budget), static SRAM %d / %d B (budget)\n' \
+	  $(ELF) $$flash $(FLASH_MAX) $$sram $(SRAM_MAX); \
+	if [ $$flash -gt $(FLASH_MAX) ]; then echo "FAIL: flash $$flash B > $(FLASH_MAX) B" >&2; exit 1; fi; \
+	if [ $$sram -gt $(SRAM_MAX) ]; then echo "FAIL: static SRAM $$sram B > $(SRAM_MAX) B" >&2; exit 1; fi
+
+$(BUILD)/core $(BUILD)/sketch $(BUILD)/host:
+	mkdir -p $@
+
+# ---- host side: the pure modules with the host compiler ----------------------------------
+PURE     := attitude kalman protocol servo_map health
+PURE_SRC := $(patsubst %,$(SKETCH)/%.cpp,$(PURE))
+HOSTCXX  ?= g++
+HOSTFLAGS := -std=c++17 -O2 -g -Wall -Wextra -Werror -ffp-contract=off -I$(SKETCH)
+FUZZCXX  ?= clang++-14
+FUZZFLAGS := -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined \
+             -fno-sanitize-recover=undefined -ffp-contract=off -I$(SKETCH)
+
+host: $(BUILD)/host/hostcheck $(BUILD)/host/fuzz_protocol
+
+$(BUILD)/host/hostcheck: host/hostcheck.cpp $(PURE_SRC) $(wildcard $(SKETCH)/*.h) | $(BUILD)/host
+	$(HOSTCXX) $(HOSTFLAGS) host/hostcheck.cpp $(PURE_SRC) -lm -o $@
+
+# The fuzzer is optional on machines without libFuzzer: a stub that says so.
+$(BUILD)/host/fuzz_protocol: host/fuzz_protocol.cpp $(PURE_SRC) $(wildcard $(SKETCH)/*.h) | $(BUILD)/host
+	@if command -v $(FUZZCXX) >/dev/null 2>&1; then \
+	  $(FUZZCXX) $(FUZZFLAGS) host/fuzz_protocol.cpp $(PURE_SRC) -lm -o $@; \
+	else echo "fuzz: $(FUZZCXX) not found (apt-get install clang-14 libclang-rt-14-dev)" >&2; exit 1; fi
+
 clean:
+	rm -rf $(BUILD)
+
+-include $(wildcard $(BUILD)/core/*.d $(BUILD)/sketch/*.d)

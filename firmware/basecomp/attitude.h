@@ -1,0 +1,24 @@
+// Attitude from raw GY-87 counts: conditioning (Eq 5.1, the Appendix C sketch's constants),
+// roll/pitch from the accelerometer (Eq 3.6-3.7), tilt-compensated yaw (Eq 3.11).
+// Pure code (float32 on the host and on the AVR), checked against thesis_lib.sensors.
+#ifndef BASECOMP_ATTITUDE_H
+#define BASECOMP_ATTITUDE_H
+
+#include <stdint.h>
+
+// Index of each raw / conditioned channel in the arrays below.
+enum { AX = 0, AY, AZ, GX, GY, GZ, MX, MY, MZ, N_CHANNELS };
+
+// Eq 5.1, V = (V_adc - V_os) / gain with the sketch's constants:
+// AcX=(AX-200)/16400 AcY=(AY-200)/16500 AcZ=(AZ+800)/16600, Gy=G/2500,
+// MgX=(MX+390)/354 MgY=(MY-302)/365 MgZ=(MZ+302)/348.
+void attitude_condition(const int16_t raw[N_CHANNELS], float out[N_CHANNELS]);
+
+// Eq 3.7 roll = atan2(AcY, AcZ); Eq 3.6 pitch = atan2(-AcX, sqrt(AcZ^2 + AcY^2)) (rad).
+void attitude_tilt(const float cond[N_CHANNELS], float* roll, float* pitch);
+
+// Eq 3.11 yaw = atan2(MgZ sin(roll) - MgY cos(roll),
+//                     MgX cos(pitch) + MgY sin(pitch) sin(roll) + MgZ sin(pitch) cos(roll)).
+float attitude_yaw(const float cond[N_CHANNELS], float roll, float pitch);
+
+#endif

@@ -1,0 +1,195 @@
+// basecomp: base-attitude estimation and servo driving for the RRR pointing arm of
+// Maciel (UFJF, 2016), rebuilt from the thesis's Appendix C sketch.
+//
+// GY-87 (MPU6050 + HMC5883L) -> Eq 5.1 conditioning -> roll/pitch (Eq 3.6-3.7) and
+// tilt-compensated yaw (Eq 3.11) -> three 2-state Kalman filters (Appendix C) -> serial;
+// joint angles from the host -> clamp [-90, 90] -> three servos (pins 9, 10, 11).
+// What differs from the thesis sketch, and the serial protocol: ../PROTOCOL.md.
+// Build: `make -C firmware` (or open this folder in the Arduino IDE / arduino-cli).
+#include <Arduino.h>
+#include <Wire.h>
+
+#include "attitude.h"
+#include "config.h"
+#include "health.h"
+#include "hmc5883l.h"
+#include "kalman.h"
+#include "mpu6050.h"
+#include "protocol.h"
+#include "servo_map.h"
+#include "servo_timer1.h"
+
+#define PHASE(p) (GPIOR0 = (p))
+
+static Parser g_parser;
+static ProtoState g_proto;
+static Telemetry g_tel;
+static char g_reply[REPLY_MAX];
+
+static Kalman g_kf_roll, g_kf_pitch, g_kf_yaw;
+static FrozenDetector g_fz_mpu, g_fz_hmc;
+static int16_t g_raw[N_CHANNELS];
+
+static uint8_t g_mpu_id_flag, g_hmc_id_flag;    // FLAG_*_ID from the last initialisation
+static uint8_t g_mpu_needs_init, g_hmc_needs_init;
+static uint32_t g_mpu_try_ms, g_hmc_try_ms;
+static uint8_t g_overrun;                        // FLAG_OVERRUN of the last iteration
+static uint8_t g_stream_count;
+static uint32_t g_next_tick_us, g_last_rp_us, g_last_yaw_us;
+static uint8_t g_have_rp, g_have_yaw;
+
+static void send_reply(const Command* cmd) {
+  const uint8_t n = proto_execute(cmd, &g_proto, &g_tel, g_reply);
+  if (n) Serial.write((const uint8_t*)g_reply, n);
+  if (g_proto.joints_changed) {
+    uint16_t us[3];
+    for (uint8_t i = 0; i < 3; i++) us[i] = servo_pulse_us(g_proto.joint[i]);
+    servo_set(us);
+    g_proto.joints_changed = 0;
+  }
+}
+
+static void init_mpu(uint32_t now_ms) {
+  g_mpu_try_ms = now_ms;
+  const uint8_t f = mpu6050_init();
+  g_mpu_id_flag = f & FLAG_MPU_ID;
+  g_mpu_needs_init = f != 0;
+  frozen_init(&g_fz_mpu, 6);
+}
+
+static void init_hmc(uint32_t now_ms) {
+  g_hmc_try_ms = now_ms;
+  const uint8_t f = hmc5883l_init();
+  g_hmc_id_flag = f & FLAG_HMC_ID;
+  g_hmc_needs_init = f != 0;
+  frozen_init(&g_fz_hmc, 3);
+}
+
+void setup() {
+  PHASE(PHASE_SETUP);
+  servo_begin(servo_pulse_us(0));  // the thesis attaches the servos first
+  Serial.begin(SERIAL_BAUD);
+
+  // Thesis handshake: print 'a', wait for 'a' (everything else is read and dropped).
+  Serial.println('a');
+  while (Serial.read() != 'a') {
+  }
+
+  Wire.begin();
+  Wire.setClock(100000);
+  Wire.setWireTimeout(25000, true);
+  Serial.println(F("Initializing I2C devices..."));
+  const uint32_t now_ms = millis();
+  init_mpu(now_ms);  // also enables the bypass that exposes the HMC5883L
+  Serial.println(g_mpu_needs_init ? F("MPU6050 connection failed")
+                                  : F("MPU6050 connection successful"));
+  init_hmc(now_ms);
+  Serial.println(g_hmc_needs_init ? F("HMC5883l connection failed")
+                                  : F("HMC5883l connection successful"));
+
+  kalman_init(&g_kf_roll, false);
+  kalman_init(&g_kf_pitch, false);
+  kalman_init(&g_kf_yaw, true);  // yaw lives on the circle
+  proto_state_init(&g_proto);
+  g_parser.reset();
+  g_next_tick_us = micros();
+  PHASE(PHASE_IDLE);
+}
+
+// Phase 1: read both sensors and work out the fault flags.
+static uint8_t read_sensors(uint32_t now_ms) {
+  uint8_t flags = 0;
+  if (!mpu6050_read(g_raw)) {
+    flags |= FLAG_MPU_NACK;
+    g_mpu_needs_init = 1;
+  } else if (frozen_update(&g_fz_mpu, g_raw)) {
+    flags |= FLAG_MPU_FROZEN;
+  }
+  if (!hmc5883l_read(g_raw + MX)) {
+    flags |= FLAG_HMC_NACK;
+    g_hmc_needs_init = 1;
+  } else {
+    if (frozen_update(&g_fz_hmc, g_raw + MX)) flags |= FLAG_HMC_FROZEN;
+    if (hmc_overflow(g_raw + MX)) flags |= FLAG_HMC_OVERFLOW;
+  }
+  // Re-initialise a sensor that failed, at most once a second (the MPU first: bypass).
+  if (g_mpu_needs_init && now_ms - g_mpu_try_ms >= 1000) {
+    init_mpu(now_ms);
+    if (!g_mpu_needs_init) g_hmc_needs_init = 1;
+  }
+  if (g_hmc_needs_init && now_ms - g_hmc_try_ms >= 1000) init_hmc(now_ms);
+  return (uint8_t)(flags | g_mpu_id_flag | g_hmc_id_flag);
+}
+
+static float seconds_since(uint32_t t_us, uint32_t since_us, uint8_t have) {
+  return have ? (float)(t_us - since_us) * 1.0e-6f : (float)LOOP_PERIOD_US * 1.0e-6f;
+}
+
+void loop() {
+  const uint32_t start = micros();
+  if ((int32_t)(start - g_next_tick_us) < 0) return;  // idle (GPIOR0 = 0)
+
+  PHASE(PHASE_SENSORS);
+  const uint32_t now_ms = millis();
+  const uint32_t t_sample = micros();
+  const uint8_t flags = read_sensors(now_ms);
+  g_tel.flags = (uint8_t)(flags | g_overrun);
+  g_tel.latched |= g_tel.flags;
+
+  if (!(flags & FLAGS_MPU_FAULT)) {
+    PHASE(PHASE_ATTITUDE);
+    float c[N_CHANNELS];
+    attitude_condition(g_raw, c);
+    float roll, pitch;
+    attitude_tilt(c, &roll, &pitch);
+    const uint8_t mag_ok = !(flags & FLAGS_HMC_FAULT);
+    const float yaw = mag_ok ? attitude_yaw(c, roll, pitch) : 0.0f;
+
+    PHASE(PHASE_FILTERS);
+    const float dt = seconds_since(t_sample, g_last_rp_us, g_have_rp);
+    g_tel.pitch = kalman_step(&g_kf_pitch, pitch, c[GY], dt);
+    g_tel.roll = kalman_step(&g_kf_roll, roll, c[GX], dt);
+    g_last_rp_us = t_sample;
+    g_have_rp = 1;
+    g_tel.dt_us = (uint32_t)(dt * 1.0e6f + 0.5f);
+    if (mag_ok) {
+      g_tel.yaw = kalman_step(&g_kf_yaw, yaw, c[GZ], seconds_since(t_sample, g_last_yaw_us,
+                                                                     g_have_yaw));
+      g_last_yaw_us = t_sample;
+      g_have_yaw = 1;
+    }
+    g_tel.t_us = t_sample;
+  }
+
+  PHASE(PHASE_SERIAL);
+  Command cmd;
+  if (g_parser.poll(now_ms, &cmd)) send_reply(&cmd);
+  while (Serial.available() > 0) {
+    if (g_parser.feed((uint8_t)Serial.read(), now_ms, &cmd)) send_reply(&cmd);
+  }
+  if (g_proto.stream_hz == 0) {
+    g_stream_count = 0;
+  } else if (++g_stream_count >= LOOP_HZ / g_proto.stream_hz) {
+    g_stream_count = 0;
+    if (!(flags & (FLAG_MPU_NACK | FLAG_HMC_NACK))) {
+      const uint8_t n = fmt_row(g_reply, t_sample, g_raw);
+      if (Serial.availableForWrite() >= n) {
+        Serial.write((const uint8_t*)g_reply, n);
+      } else {
+        g_tel.dropped++;
+      }
+    }
+  }
+  g_tel.loops++;
+
+  const uint32_t end = micros();
+  if (end - start > LOOP_PERIOD_US) {  // overran: restart the schedule from now
+    g_overrun = FLAG_OVERRUN;
+    g_tel.overruns++;
+    g_next_tick_us = end;
+  } else {
+    g_overrun = 0;
+    g_next_tick_us += LOOP_PERIOD_US;
+  }
+  PHASE(PHASE_IDLE);
+}

@@ -1,0 +1,25 @@
+#include "i2c_regs.h"
+
+#include <Wire.h>
+
+bool i2c_write_reg(uint8_t addr, uint8_t reg, uint8_t value) {
+  Wire.beginTransmission(addr);
+  Wire.write(reg);
+  Wire.write(value);
+  return Wire.endTransmission(true) == 0;
+}
+
+bool i2c_read_regs(uint8_t addr, uint8_t reg, uint8_t* buf, uint8_t n) {
+  Wire.beginTransmission(addr);
+  Wire.write(reg);
+  if (Wire.endTransmission(false) != 0) {  // no STOP: repeated START follows
+    // a NACK or timeout leaves the bus in an undefined state: release it
+    Wire.endTransmission(true);
+    return false;
+  }
+  const uint8_t got = Wire.requestFrom(addr, n, (uint8_t) true);
+  uint8_t i = 0;
+  while (Wire.available() && i < n) buf[i++] = (uint8_t)Wire.read();
+  while (Wire.available()) Wire.read();
+  return got == n && i == n;
+}

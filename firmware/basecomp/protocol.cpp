@@ -1,0 +1,353 @@
+#include "protocol.h"
+
+#include "servo_map.h"
+
+static bool is_eol(uint8_t b) { return b == '\r' || b == '\n'; }
+static bool is_sep(char c) { return c == ' ' || c == '\t' || c == ','; }
+
+void Parser::reset() {
+  state_ = ST_IDLE;
+  len_ = 0;
+  unknown_run_ = 0;
+  letter_ = 0;
+  last_ms_ = 0;
+}
+
+static void set_error(Command* out, char letter, uint8_t err) {
+  out->type = CMD_ERR;
+  out->letter = letter;
+  out->err = err;
+  out->n = 0;
+}
+
+bool Parser::poll(uint32_t now_ms, Command* out) {
+  if (state_ == ST_IDLE || (uint32_t)(now_ms - last_ms_) <= CMD_TIMEOUT_MS) return false;
+  const uint8_t was = state_;
+  state_ = ST_IDLE;
+  len_ = 0;
+  if (was == ST_SKIP) return false;  // the error of that line was already reported
+  set_error(out, letter_, ERR_TIMEOUT);
+  return true;
+}
+
+bool Parser::feed(uint8_t b, uint32_t now_ms, Command* out) {
+  if (state_ == ST_LINE) {
+    last_ms_ = now_ms;
+    if (is_eol(b)) {
+      finish_line(out);
+      state_ = ST_IDLE;
+      len_ = 0;
+      return true;
+    }
+    if (len_ + 1 >= LINE_MAX) {  // letter + LINE_MAX - 1 characters: one too many
+      set_error(out, letter_, ERR_LENGTH);
+      state_ = ST_SKIP;
+      len_ = 0;
+      return true;
+    }
+    buf_[len_++] = (char)b;
+    return false;
+  }
+  if (state_ == ST_SKIP) {
+    last_ms_ = now_ms;
+    if (is_eol(b)) state_ = ST_IDLE;
+    return false;
+  }
+  // ST_IDLE
+  switch (b) {
+    case '\r':
+    case '\n':
+      unknown_run_ = 0;
+      return false;
+    case ' ':
+    case '\t':
+      return false;
+    case 'a':  // the handshake byte, accepted and ignored after the handshake
+      unknown_run_ = 0;
+      return false;
+    case 'R':
+    case 'F':
+    case 'I':
+    case 'Q':
+      unknown_run_ = 0;
+      out->type = b == 'R' ? CMD_R : b == 'F' ? CMD_F : b == 'I' ? CMD_I : CMD_Q;
+      out->letter = (char)b;
+      out->err = ERR_NONE;
+      out->n = 0;
+      return true;
+    case 'U':
+    case 'S':
+    case 'V':
+      unknown_run_ = 0;
+      state_ = ST_LINE;
+      letter_ = (char)b;
+      len_ = 0;
+      last_ms_ = now_ms;
+      return false;
+    default:
+      if (unknown_run_) return false;  // one error for a run of unknown bytes
+      unknown_run_ = 1;
+      set_error(out, (b > 32 && b < 127) ? (char)b : '?', ERR_UNKNOWN);
+      return true;
+  }
+}
+
+// Parse one number token of length len: [+-]? (digits [. digits*] | . digits+), <= NUM_MAX chars.
+static bool parse_number(const char* s, uint8_t len, Number* out) {
+  if (len == 0 || len > NUM_MAX) return false;
+  uint8_t i = 0;
+  bool neg = false;
+  if (s[0] == '+' || s[0] == '-') {
+    neg = s[0] == '-';
+    i = 1;
+  }
+  int32_t ip = 0;
+  uint8_t digits = 0, frac_nonzero = 0, point = 0;
+  for (; i < len; i++) {
+    const char c = s[i];
+    if (c >= '0' && c <= '9') {
+      digits++;
+      if (point) {
+        if (c != '0') frac_nonzero = 1;
+      } else {
+        ip = ip * 10 + (c - '0');
+        if (ip > NUM_SATURATE) ip = NUM_SATURATE;
+      }
+    } else if (c == '.' && !point) {
+      point = 1;
+    } else {
+      return false;
+    }
+  }
+  if (digits == 0) return false;
+  out->ip = neg ? -ip : ip;
+  out->frac_nonzero = frac_nonzero;
+  return true;
+}
+
+void Parser::finish_line(Command* out) {
+  const uint8_t need = letter_ == 'U' ? 3 : 1;
+  uint8_t n = 0, i = 0, bad_count = 0;
+  while (i < len_) {
+    while (i < len_ && is_sep(buf_[i])) i++;
+    if (i >= len_) break;
+    uint8_t start = i;
+    while (i < len_ && !is_sep(buf_[i])) i++;
+    Number num;
+    if (!parse_number(buf_ + start, (uint8_t)(i - start), &num)) {
+      set_error(out, letter_, ERR_NUMBER);
+      return;
+    }
+    if (n < 3) {
+      out->num[n] = num;
+    } else {
+      bad_count = 1;
+    }
+    if (n < 255) n++;
+  }
+  if (bad_count || n != need) {
+    set_error(out, letter_, ERR_COUNT);
+    return;
+  }
+  out->n = n;
+  out->letter = letter_;
+  out->err = ERR_NONE;
+  if (letter_ == 'U') {
+    out->type = CMD_U;
+    return;
+  }
+  const Number v = out->num[0];
+  const bool integral = !v.frac_nonzero;
+  if (letter_ == 'S') {
+    if (integral && (v.ip == 0 || v.ip == 1 || v.ip == 2 || v.ip == 5 || v.ip == 10)) {
+      out->type = CMD_S;
+      return;
+    }
+  } else {  // 'V'
+    if (integral && (v.ip == 0 || v.ip == 1)) {
+      out->type = CMD_V;
+      return;
+    }
+  }
+  set_error(out, letter_, ERR_RANGE);
+}
+
+// ------------------------------------------------------------------------------------------
+// Formatters
+// ------------------------------------------------------------------------------------------
+
+uint8_t fmt_u32(char* out, uint32_t v) {
+  char tmp[10];
+  uint8_t n = 0;
+  do {
+    tmp[n++] = (char)('0' + v % 10);
+    v /= 10;
+  } while (v);
+  for (uint8_t i = 0; i < n; i++) out[i] = tmp[n - 1 - i];
+  out[n] = 0;
+  return n;
+}
+
+uint8_t fmt_i32(char* out, int32_t v) {
+  if (v < 0) {
+    out[0] = '-';
+    return (uint8_t)(1 + fmt_u32(out + 1, (uint32_t)(-(v + 1)) + 1u));
+  }
+  return fmt_u32(out, (uint32_t)v);
+}
+
+static uint8_t put(char* out, const char* s) {
+  uint8_t n = 0;
+  while (s[n]) {
+    out[n] = s[n];
+    n++;
+  }
+  out[n] = 0;
+  return n;
+}
+
+uint8_t fmt_float(char* out, float x, uint8_t digits) {
+  if (x != x) return put(out, "nan");
+  if (x > 3.4028235e38f || x < -3.4028235e38f) return put(out, "inf");
+  if (x > 4294967040.0f || x < -4294967040.0f) return put(out, "ovf");
+  uint8_t n = 0;
+  if (x < 0.0f) {
+    out[n++] = '-';
+    x = -x;
+  }
+  float rounding = 0.5f;
+  for (uint8_t i = 0; i < digits; i++) rounding /= 10.0f;
+  x += rounding;
+  const uint32_t ip = (uint32_t)x;
+  float rem = x - (float)ip;
+  n += fmt_u32(out + n, ip);
+  if (digits > 0) out[n++] = '.';
+  while (digits-- > 0) {
+    rem *= 10.0f;
+    const uint8_t d = (uint8_t)rem;
+    out[n++] = (char)('0' + d);
+    rem -= (float)d;
+  }
+  out[n] = 0;
+  return n;
+}
+
+uint8_t fmt_row(char* out, uint32_t t_us, const int16_t raw[9]) {
+  uint8_t n = fmt_u32(out, t_us);
+  for (uint8_t i = 0; i < 9; i++) {
+    out[n++] = ',';
+    n += fmt_i32(out + n, raw[i]);
+  }
+  return (uint8_t)(n + put(out + n, "\r\n"));
+}
+
+// ------------------------------------------------------------------------------------------
+// Executor
+// ------------------------------------------------------------------------------------------
+
+void proto_state_init(ProtoState* s) {
+  s->verbose = 0;
+  s->stream_hz = 0;
+  s->joint[0] = s->joint[1] = s->joint[2] = 0;
+  s->joints_changed = 0;
+  s->clamps = 0;
+}
+
+static const char* err_name(uint8_t e) {
+  switch (e) {
+    case ERR_UNKNOWN: return "unknown";
+    case ERR_NUMBER: return "number";
+    case ERR_COUNT: return "count";
+    case ERR_RANGE: return "range";
+    case ERR_TIMEOUT: return "timeout";
+    case ERR_LENGTH: return "length";
+    default: return "fault";
+  }
+}
+
+static uint8_t fmt_error(char* out, char letter, uint8_t err) {
+  uint8_t n = put(out, "E ");
+  out[n++] = (char)('0' + err);
+  out[n++] = ' ';
+  out[n++] = letter;
+  out[n++] = ' ';
+  n += put(out + n, err_name(err));
+  return (uint8_t)(n + put(out + n, "\r\n"));
+}
+
+uint8_t proto_execute(const Command* c, ProtoState* s, Telemetry* t, char* out) {
+  uint8_t n = 0;
+  out[0] = 0;
+  switch (c->type) {
+    case CMD_R:
+      if (t->flags & FLAGS_SENSOR_FAULT) return fmt_error(out, 'R', ERR_FAULT);
+      n = fmt_float(out, t->roll, 2);
+      out[n++] = ' ';
+      n += fmt_float(out + n, t->pitch, 2);
+      out[n++] = ' ';
+      n += fmt_float(out + n, t->yaw, 2);
+      return (uint8_t)(n + put(out + n, "\r\n"));
+    case CMD_F:
+      n = put(out, "F ");
+      n += fmt_u32(out + n, t->t_us);
+      out[n++] = ' ';
+      n += fmt_float(out + n, t->roll, 6);
+      out[n++] = ' ';
+      n += fmt_float(out + n, t->pitch, 6);
+      out[n++] = ' ';
+      n += fmt_float(out + n, t->yaw, 6);
+      out[n++] = ' ';
+      n += fmt_u32(out + n, t->flags);
+      return (uint8_t)(n + put(out + n, "\r\n"));
+    case CMD_I:
+      return put(out, "I basecomp " BASECOMP_VERSION " proto=1 loop_hz=50 baud=9600\r\n");
+    case CMD_Q: {
+      const uint32_t v[7] = {t->flags, (uint32_t)(t->latched | t->flags), t->loops, t->overruns,
+                             t->dt_us, t->dropped, s->clamps};
+      out[n++] = 'Q';
+      for (uint8_t i = 0; i < 7; i++) {
+        out[n++] = ' ';
+        n += fmt_u32(out + n, v[i]);
+      }
+      t->latched = 0;
+      return (uint8_t)(n + put(out + n, "\r\n"));
+    }
+    case CMD_U: {
+      uint8_t mask = 0;
+      int8_t j[3];
+      for (uint8_t i = 0; i < 3; i++) {
+        uint8_t clamped;
+        j[i] = joint_clamp(c->num[i].ip, &clamped);
+        if (clamped) {
+          mask |= (uint8_t)(1u << i);
+          s->clamps++;
+        }
+      }
+      for (uint8_t i = 0; i < 3; i++) s->joint[i] = j[i];
+      s->joints_changed = 1;
+      if (!s->verbose) return 0;
+      out[n++] = 'U';
+      for (uint8_t i = 0; i < 3; i++) {
+        out[n++] = ' ';
+        n += fmt_i32(out + n, j[i]);
+      }
+      out[n++] = ' ';
+      out[n++] = (char)('0' + mask);
+      return (uint8_t)(n + put(out + n, "\r\n"));
+    }
+    case CMD_S:
+      s->stream_hz = (uint8_t)c->num[0].ip;
+      n = put(out, "S ");
+      n += fmt_u32(out + n, s->stream_hz);
+      return (uint8_t)(n + put(out + n, "\r\n"));
+    case CMD_V:
+      s->verbose = (uint8_t)c->num[0].ip;
+      n = put(out, "V ");
+      out[n++] = (char)('0' + s->verbose);
+      return (uint8_t)(n + put(out + n, "\r\n"));
+    case CMD_ERR:
+      return fmt_error(out, c->letter, c->err);
+    default:
+      return 0;
+  }
+}

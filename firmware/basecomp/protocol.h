@@ -1,0 +1,105 @@
+// The serial protocol of PROTOCOL.md: a byte-at-a-time parser that never acts on a half-received
+// command, the executor that turns a complete command into state changes and one reply line,
+// and the formatters (Arduino-compatible fixed-point floats, stream rows). Pure code: no
+// Arduino headers, no floating point in the parser; host-tested and fuzzed (firmware/host/).
+#ifndef BASECOMP_PROTOCOL_H
+#define BASECOMP_PROTOCOL_H
+
+#include <stdint.h>
+
+#include "config.h"
+
+enum CmdType {
+  CMD_NONE = 0,
+  CMD_R,  // thesis read
+  CMD_F,  // full-precision read
+  CMD_I,  // identity
+  CMD_Q,  // status
+  CMD_U,  // joint angles (thesis)
+  CMD_S,  // streaming rate
+  CMD_V,  // acknowledgement mode
+  CMD_ERR
+};
+
+enum ErrCode {
+  ERR_NONE = 0,
+  ERR_UNKNOWN = 1,
+  ERR_NUMBER = 2,
+  ERR_COUNT = 3,
+  ERR_RANGE = 4,
+  ERR_TIMEOUT = 5,
+  ERR_LENGTH = 6,
+  ERR_FAULT = 7
+};
+
+// A decimal number token: sign, integer part (saturated at NUM_SATURATE), fraction != 0.
+#define NUM_SATURATE 1000000L
+struct Number {
+  int32_t ip;  // signed integer part: exact truncation toward zero of the decimal value
+  uint8_t frac_nonzero;
+};
+
+struct Command {
+  uint8_t type;    // CmdType
+  char letter;     // command letter (or the offending byte for ERR_UNKNOWN, '?' if unprintable)
+  uint8_t err;     // ErrCode when type == CMD_ERR
+  uint8_t n;       // numbers parsed
+  Number num[3];
+};
+
+class Parser {
+ public:
+  Parser() { reset(); }
+  void reset();
+  // Call before feed() with the current time: reports (once) a command with arguments whose
+  // EOL has not come within CMD_TIMEOUT_MS of its last byte, and ends a skip after that silence.
+  bool poll(uint32_t now_ms, Command* out);
+  // Feed one received byte; returns true when a command (or an error) is complete in *out.
+  bool feed(uint8_t b, uint32_t now_ms, Command* out);
+  // For tests: 1 while a command is partly received.
+  uint8_t busy() const { return state_ != ST_IDLE; }
+  uint8_t length() const { return len_; }
+
+ private:
+  enum { ST_IDLE = 0, ST_LINE, ST_SKIP };
+  void finish_line(Command* out);
+  uint8_t state_;
+  uint8_t len_;
+  uint8_t unknown_run_;
+  char letter_;
+  uint32_t last_ms_;
+  char buf_[LINE_MAX];
+};
+
+// What the loop knows, for the replies of R, F, Q.
+struct Telemetry {
+  uint32_t t_us;
+  float roll, pitch, yaw;
+  uint8_t flags;    // live fault flags (FLAG_*)
+  uint8_t latched;  // flags seen since the previous Q (Q clears it)
+  uint32_t loops, overruns, dt_us, dropped;
+};
+
+// Protocol state changed by commands.
+struct ProtoState {
+  uint8_t verbose;    // V1: acknowledge U
+  uint8_t stream_hz;  // 0, 1, 2, 5, 10
+  int8_t joint[3];    // applied joint angles (deg), always in [-90, 90]
+  uint8_t joints_changed;  // set by a valid U; the caller clears it after moving the servos
+  uint32_t clamps;    // joint values clamped since boot
+};
+
+void proto_state_init(ProtoState* s);
+// Execute one complete command: apply it to *s (and *t for Q) and write its reply line (may be
+// empty) NUL-terminated into out[REPLY_MAX]; returns the reply length.
+uint8_t proto_execute(const Command* c, ProtoState* s, Telemetry* t, char* out);
+
+// Formatters (NUL-terminated; return the number of characters written).
+// Arduino Print::print(float, digits) algorithm: round half up at `digits`, "nan", "inf", "ovf".
+uint8_t fmt_float(char* out, float x, uint8_t digits);
+uint8_t fmt_u32(char* out, uint32_t v);
+uint8_t fmt_i32(char* out, int32_t v);
+// One stream data row "t_us,ax,ay,az,gx,gy,gz,mx,my,mz\r\n" (PROTOCOL.md "S").
+uint8_t fmt_row(char* out, uint32_t t_us, const int16_t raw[9]);
+
+#endif
