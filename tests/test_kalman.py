@@ -233,6 +233,20 @@ def test_batch_equals_scalar(form, init):
         np.testing.assert_allclose(res.K[p], kf.K, rtol=1e-12, atol=0)
 
 
+def test_batch_equals_scalar_after_covariance_fixed_point():
+    """Constant dt: the batch stops updating P once it is a bitwise fixed point."""
+    _, _, z, g = synthetic(n=3000, dt=0.01)
+    qa, qg = np.array([0.003, 0.01]), np.array([0.03, 0.1])
+    c = K._prepare(z, g, 0.01, qa, qg, 0.23 ** 2, "lauszus", "zero", False, K.P0_THESIS)
+    for _ in K._engine(c):
+        pass
+    assert 0 < c["_frozen_at"] < 2999
+    got = K.run_batch(z, g, 0.01, qa, qg, 0.23 ** 2, form="lauszus")
+    for p in range(2):
+        ref = K.AngleKalman(qa[p], qg[p], 0.23 ** 2, form="lauszus").run(z, g, 0.01)
+        np.testing.assert_allclose(got[:, p], ref, rtol=0, atol=1e-12)
+
+
 def test_batch_1d_shape_and_iter_batch():
     _, _, z, g = synthetic(n=100)
     out = K.run_batch(z, g, 0.02, [0.003, 0.01], 0.03, 0.23 ** 2)
@@ -345,8 +359,9 @@ def test_bad_inputs():
     kf = K.AngleKalman()
     with pytest.raises(ValueError, match="step 0.*finite"):
         kf.step(math.nan, 0.0, 0.02)
-    with pytest.raises(ValueError, match="dt must be finite and > 0"):
-        kf.step(0.0, 0.0, 0.0)
+    with pytest.raises(ValueError, match="dt must be finite and >= 0"):
+        kf.step(0.0, 0.0, -0.01)
+    kf.step(0.0, 0.0, 0.0)          # DT = 0 happens in the sketch (millis() resolution)
     z = np.zeros(10)
     with pytest.raises(ValueError, match="rate shape"):
         K.run_batch(z, np.zeros(9), 0.02)
@@ -360,8 +375,8 @@ def test_bad_inputs():
         K.run_batch(z, z, np.full(5, 0.02))
     with pytest.raises(ValueError):
         K.run_batch(z, z, 0.02, q_angle=[0.1, 0.2], q_gyro=[0.1, 0.2, 0.3])
-    with pytest.raises(ValueError, match="strictly increasing"):
-        K.dt_from_timestamps([0.0, 0.1, 0.1, 0.2])
+    with pytest.raises(ValueError, match="non-decreasing"):
+        K.dt_from_timestamps([0.0, 0.1, 0.05, 0.2])
 
 
 def test_dt_from_timestamps_sketch_lag():

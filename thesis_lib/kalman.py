@@ -141,7 +141,8 @@ def _check_params(q_angle, q_gyro, r_angle) -> None:
 def dt_from_timestamps(t, dt0: float | None = DT0_THESIS, *, sketch_lag: bool = False) -> np.ndarray:
     """Per-step Δt (s) from sample timestamps ``t``.
 
-    ``dt[k] = t[k] − t[k−1]`` for ``k ≥ 1`` and ``dt[0] = dt0`` (the sketch's 0.05 s; ``None``
+    ``dt[k] = t[k] − t[k−1]`` for ``k ≥ 1`` (0 for equal stamps: the sketch's ``DT`` is 0 too
+    when a loop takes under 1 ms of ``millis()``) and ``dt[0] = dt0`` (the sketch's 0.05 s; ``None``
     uses the median step). With ``sketch_lag=True`` the sequence is shifted by one sample, as
     in the sketch, which measures ``DT`` at the END of loop ``k`` and uses it in loop ``k+1``.
     """
@@ -149,9 +150,9 @@ def dt_from_timestamps(t, dt0: float | None = DT0_THESIS, *, sketch_lag: bool = 
     if t.ndim != 1 or t.size < 2:
         raise ValueError(f"timestamps must be a 1-D array of >= 2 samples, got shape {t.shape}")
     d = np.diff(t)
-    if not np.all(np.isfinite(d)) or np.any(d <= 0):
-        k = int(np.flatnonzero(~(np.isfinite(d) & (d > 0)))[0]) + 1
-        raise ValueError(f"timestamps must be finite and strictly increasing; t[{k}] = {t[k]!r} "
+    if not np.all(np.isfinite(d)) or np.any(d < 0):
+        k = int(np.flatnonzero(~(np.isfinite(d) & (d >= 0)))[0]) + 1
+        raise ValueError(f"timestamps must be finite and non-decreasing; t[{k}] = {t[k]!r} "
                          f"after t[{k - 1}] = {t[k - 1]!r}")
     first = float(np.median(d)) if dt0 is None else float(dt0)
     if sketch_lag:
@@ -242,8 +243,8 @@ class AngleKalman:
         if not (math.isfinite(z) and math.isfinite(rate)):
             raise ValueError(f"step {self.n_steps}: measurement z={z!r} and rate={rate!r} "
                              "must be finite")
-        if not (math.isfinite(dt) and dt > 0):
-            raise ValueError(f"step {self.n_steps}: dt must be finite and > 0, got {dt!r}")
+        if not (math.isfinite(dt) and dt >= 0):
+            raise ValueError(f"step {self.n_steps}: dt must be finite and >= 0, got {dt!r}")
         z, rate, DT = f(z), f(rate), f(dt)
         if self.wrap:
             z = f(_wrap_scalar(float(z)))
@@ -351,15 +352,15 @@ def _prepare(z, rate, dt, q_angle, q_gyro, r_angle, form, init, wrap, P0):
     if dt.ndim == 0:
         dts = None
         dt_const = float(dt)
-        if not (np.isfinite(dt_const) and dt_const > 0):
-            raise ValueError(f"dt must be finite and > 0, got {dt_const!r}")
+        if not (np.isfinite(dt_const) and dt_const >= 0):
+            raise ValueError(f"dt must be finite and >= 0, got {dt_const!r}")
     else:
         if dt.shape != (N,):
             raise ValueError(f"dt must be a scalar or shape ({N},), got {dt.shape}")
-        bad = ~(np.isfinite(dt) & (dt > 0))
+        bad = ~(np.isfinite(dt) & (dt >= 0))
         if bad.any():
             k = int(np.flatnonzero(bad)[0])
-            raise ValueError(f"dt[{k}] = {dt[k]!r}: every dt must be finite and > 0")
+            raise ValueError(f"dt[{k}] = {dt[k]!r}: every dt must be finite and >= 0")
         dts, dt_const = dt, None
     qa, qg, ra = np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, dtype=float))
                                        for v in (q_angle, q_gyro, r_angle)))
