@@ -1,0 +1,20 @@
+# The emulated prototype's harness: firmware/twin/build/twin, linked against Debian's libsimavr.
+# Called by the top Makefile as `make -s -C firmware/twin` after the firmware is built.
+CC ?= cc
+CFLAGS ?= -O2 -g -std=gnu11 -Wall -Wextra -Wno-unused-parameter
+LDLIBS = -lsimavr -lutil -lm
+BUILD = build
+SRC = twin.c gy87.c
+HDR = gy87.h
+
+all: $(BUILD)/twin
+
+$(BUILD)/twin: $(SRC) $(HDR) Makefile
+	@mkdir -p $(BUILD)
+	@test -f /usr/include/simavr/sim_avr.h || { echo "twin: simavr headers missing (apt-get install simavr libsimavr-dev)"; exit 1; }
+	$(CC) $(CFLAGS) -o $@ $(SRC) $(LDLIBS)
+
+clean:
+	rm -rf $(BUILD)
+
+.PHONY: all clean

@@ -1,0 +1,417 @@
+/*
+ * gy87.c - emulated MPU6050 + HMC5883L on simavr's TWI bus (see gy87.h).
+ *
+ * Register behaviour modelled (from the public datasheets):
+ *   MPU6050: WHO_AM_I (0x75) = 0x68; PWR_MGMT_1 (0x6B) resets to 0x40 (asleep, data stays 0);
+ *   bit 7 of PWR_MGMT_1 resets the registers; 14 data bytes from 0x3B (accel XYZ, temperature,
+ *   gyro XYZ, big-endian int16), ranges from ACCEL_CONFIG/GYRO_CONFIG bits 4:3; INT_PIN_CFG
+ *   (0x37) bit 1 = bypass, which puts the HMC5883L on the main bus while USER_CTRL (0x6A) bit 5
+ *   (I2C master) is clear; in master mode slaves 0-3 (0x25..0x2F) reading the HMC5883L fill
+ *   EXT_SENS_DATA from 0x49 (the thesis sketch's own set-up, Appendix C).
+ *   HMC5883L: CRA (rate bits 4:2), CRB (gain bits 7:5), mode (0 continuous, 1 single, then idle),
+ *   data registers 3-8 in X, Z, Y order, status 9, identification 10-12 = "H43"; a value out
+ *   of the 12-bit range reads -4096.
+ * The register pointer survives a repeated start. Data are sampled when a read transaction
+ * starts, from a deterministic, seeded noise model indexed by emulated time.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <simavr/avr_twi.h>
+#include <simavr/sim_irq.h>
+#include <simavr/sim_io.h>
+#include "gy87.h"
+
+#define MPU_RATE_HZ 1000.0	/* accelerometer output rate with the DLPF off */
+
+static const double HMC_GAIN[8] = {1370, 1090, 820, 660, 440, 390, 330, 230};
+static const double HMC_RATE[8] = {0.75, 1.5, 3, 7.5, 15, 30, 75, 75};
+
+/* ---------- deterministic noise: counter-based, so it depends on time, not on call order */
+static uint64_t mix64(uint64_t x)
+{
+	x += 0x9E3779B97F4A7C15ull;
+	x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+	x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+	return x ^ (x >> 31);
+}
+
+static double normal(uint64_t seed, uint64_t channel, int64_t index)
+{
+	uint64_t h = mix64(seed ^ mix64(channel * 0x100000001B3ull ^ mix64((uint64_t)index)));
+	double u1 = ((h >> 11) + 1.0) / 9007199254740993.0;	/* (0, 1] */
+	double u2 = (mix64(h) >> 11) / 9007199254740992.0;
+	return sqrt(-2.0 * log(u1)) * cos(2.0 * M_PI * u2);
+}
+
+static double now_s(gy87_t *g)
+{
+	return (double)g->avr->cycle / (double)g->avr->frequency;
+}
+
+/* ---------- attitude sources */
+void gy87_attitude(gy87_t *g, double t, double att[3], double rate[3])
+{
+	if (g->source == SRC_SCENARIO && g->nrows > 0) {
+		traj_row_t *r = g->rows;
+		int n = g->nrows;
+		if (t <= r[0].t || n == 1) {
+			for (int i = 0; i < 3; i++) { att[i] = r[0].v[i]; rate[i] = 0; }
+			return;
+		}
+		if (t >= r[n - 1].t) {
+			for (int i = 0; i < 3; i++) { att[i] = r[n - 1].v[i]; rate[i] = 0; }
+			return;
+		}
+		int lo = 0, hi = n - 1;		/* r[lo].t <= t < r[hi].t */
+		while (hi - lo > 1) {
+			int mid = (lo + hi) / 2;
+			if (r[mid].t <= t) lo = mid; else hi = mid;
+		}
+		double dt = r[hi].t - r[lo].t, w = (t - r[lo].t) / dt;
+		for (int i = 0; i < 3; i++) {
+			att[i] = r[lo].v[i] + w * (r[hi].v[i] - r[lo].v[i]);
+			rate[i] = (r[hi].v[i] - r[lo].v[i]) / dt;
+		}
+		return;
+	}
+	for (int i = 0; i < 3; i++) {
+		att[i] = g->att[i] + g->rate[i] * t;	/* live: t counts from the "set" */
+		rate[i] = g->rate[i];
+	}
+}
+
+static int32_t clamp16(double v)
+{
+	long r = lround(v);
+	return r > 32767 ? 32767 : r < -32768 ? -32768 : (int32_t)r;
+}
+
+void gy87_counts(gy87_t *g, double t, int32_t out[9])
+{
+	double tr = t - (double)g->origin_cycle / (double)g->avr->frequency;
+	if (g->source == SRC_COUNTS && g->nrows > 0) {
+		int lo = 0, hi = g->nrows;
+		while (hi - lo > 1) {		/* last row with row.t <= t (sample and hold) */
+			int mid = (lo + hi) / 2;
+			if (g->rows[mid].t <= tr) lo = mid; else hi = mid;
+		}
+		for (int i = 0; i < 9; i++)
+			out[i] = (int32_t)lround(g->rows[lo].v[i]);
+		return;
+	}
+	double a[3], d[3];
+	gy87_attitude(g, tr, a, d);
+	double cr = cos(a[0]), sr = sin(a[0]), cp = cos(a[1]), sp = sin(a[1]);
+	double cy = cos(a[2]), sy = sin(a[2]);
+	/* R = Rz(yaw) Ry(pitch) Rx(roll), body -> world (x north, y west, z up). Body vectors
+	 * are R^T times the world vectors. */
+	double R[3][3] = {
+		{cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr},
+		{sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr},
+		{-sp, cp * sr, cp * cr},
+	};
+	/* specific force of a body at rest: +1 g up */
+	double f[3] = {R[2][0], R[2][1], R[2][2]};
+	/* body angular velocity from the ZYX Euler rates */
+	double w[3] = {
+		d[0] - d[2] * sp,
+		d[1] * cr + d[2] * cp * sr,
+		-d[1] * sr + d[2] * cp * cr,
+	};
+	/* field: magnetic north along x, inclination mag_incl below the horizon */
+	double m[3] = {g->mag_norm * cos(g->mag_incl), 0.0, -g->mag_norm * sin(g->mag_incl)};
+	double b[3];
+	for (int j = 0; j < 3; j++)
+		b[j] = R[0][j] * m[0] + R[1][j] * m[1] + R[2][j] * m[2];
+	int64_t k = (int64_t)floor(t * MPU_RATE_HZ);
+	uint64_t s = g->seed;
+	out[0] = clamp16(16400.0 * f[0] + 200.0 + g->sigma_acc * normal(s, 0, k));
+	out[1] = clamp16(16500.0 * f[1] + 200.0 + g->sigma_acc * normal(s, 1, k));
+	out[2] = clamp16(16600.0 * f[2] - 800.0 + g->sigma_acc * normal(s, 2, k));
+	for (int i = 0; i < 3; i++)
+		out[3 + i] = clamp16(2500.0 * w[i] + g->gyro_bias[i] + g->sigma_gyro * normal(s, 3 + i, k));
+	/* the magnetometer has its own sample clock: index by its sample instant */
+	int64_t km = (int64_t)floor(t * 1000.0);
+	out[6] = clamp16(354.0 * b[0] - 390.0 + g->sigma_mag * normal(s, 6, km));
+	out[7] = clamp16(365.0 * b[1] + 302.0 + g->sigma_mag * normal(s, 7, km));
+	out[8] = clamp16(348.0 * b[2] - 302.0 + g->sigma_mag * normal(s, 8, km));
+}
+
+/* ---------- register files */
+static void put16(uint8_t *p, int32_t v)
+{
+	p[0] = (uint8_t)((v >> 8) & 0xFF);
+	p[1] = (uint8_t)(v & 0xFF);
+}
+
+void gy87_reset(gy87_t *g)
+{
+	memset(g->mpu, 0, sizeof g->mpu);
+	g->mpu[0x6B] = 0x40;		/* PWR_MGMT_1: SLEEP */
+	g->mpu[0x75] = 0x68;		/* WHO_AM_I */
+	g->mpu_ptr = 0;
+	memset(g->hmc, 0, sizeof g->hmc);
+	g->hmc[0] = 0x10;		/* CRA: 15 Hz, 1 sample averaged */
+	g->hmc[1] = 0x20;		/* CRB: gain 1090 LSB/G */
+	g->hmc[2] = 0x03;		/* mode: idle after the power-on single measurement */
+	g->hmc[9] = 0x00;
+	g->hmc[10] = 'H'; g->hmc[11] = '4'; g->hmc[12] = '3';
+	g->hmc_ptr = 0;
+	g->hmc_sample = -1;
+	g->mpu_have_frozen = g->hmc_have_frozen = 0;
+	g->selected = 0;
+}
+
+/* write the HMC5883L data registers from counts at the thesis's gain (1370 LSB/G) */
+static void hmc_latch(gy87_t *g, double t)
+{
+	if (g->faults & FAULT_FREEZE_HMC) {
+		if (g->hmc_have_frozen) return;
+		g->hmc_have_frozen = 1;
+	} else
+		g->hmc_have_frozen = 0;
+	int32_t c[9];
+	gy87_counts(g, t, c);
+	double k = HMC_GAIN[(g->hmc[1] >> 5) & 7] / 1370.0;
+	int32_t xyz[3] = {c[6], c[7], c[8]};
+	for (int i = 0; i < 3; i++) {
+		long v = lround(xyz[i] * k);
+		if (v < -2048 || v > 2047 || (g->faults & FAULT_MAG_OVERFLOW))
+			v = -4096;
+		g->hmc_latched[i] = (int16_t)v;
+	}
+	put16(&g->hmc[3], g->hmc_latched[0]);	/* X */
+	put16(&g->hmc[5], g->hmc_latched[2]);	/* Z */
+	put16(&g->hmc[7], g->hmc_latched[1]);	/* Y */
+	g->hmc[9] |= 0x01;			/* RDY */
+}
+
+/* bring the HMC5883L data up to date with its sample clock at time t */
+static void hmc_update(gy87_t *g, double t)
+{
+	int mode = g->hmc[2] & 3;
+	if (mode == 0) {
+		double rate = HMC_RATE[(g->hmc[0] >> 2) & 7];
+		int64_t k = (int64_t)floor(t * rate);
+		if (k != g->hmc_sample) {
+			g->hmc_sample = k;
+			hmc_latch(g, k / rate);
+		}
+	} else if (g->faults & FAULT_MAG_OVERFLOW) {
+		for (int i = 3; i <= 8; i += 2) put16(&g->hmc[i], -4096);
+	}
+}
+
+static uint8_t hmc_read_next(gy87_t *g)
+{
+	uint8_t v = g->hmc_ptr < 13 ? g->hmc[g->hmc_ptr] : 0;
+	if (g->hmc_ptr == 8) g->hmc_ptr = 3;		/* data registers wrap 8 -> 3 */
+	else if (++g->hmc_ptr > 12) g->hmc_ptr = 0;
+	return v;
+}
+
+static void hmc_write_reg(gy87_t *g, uint8_t reg, uint8_t v, double t)
+{
+	if (reg > 2) return;				/* read-only */
+	g->hmc[reg] = v;
+	if (reg == 2) {
+		int mode = v & 3;
+		if (mode == 1) {			/* single measurement, then idle */
+			hmc_latch(g, t);
+			g->hmc[2] = (v & ~3) | 3;
+		} else if (mode == 0) {
+			g->hmc_sample = -1;
+			hmc_update(g, t);
+		}
+	}
+}
+
+static int mpu_asleep(gy87_t *g) { return (g->mpu[0x6B] & 0x40) != 0; }
+static int mpu_bypass(gy87_t *g) { return (g->mpu[0x37] & 0x02) && !(g->mpu[0x6A] & 0x20); }
+
+/* refresh 0x3B..0x48 and the external sensor data from the current sample */
+static void mpu_update(gy87_t *g, double t)
+{
+	if (mpu_asleep(g)) return;			/* data registers hold their values */
+	if (g->faults & FAULT_FREEZE_MPU) {
+		if (g->mpu_have_frozen) return;
+		g->mpu_have_frozen = 1;
+	} else
+		g->mpu_have_frozen = 0;
+	int32_t c[9];
+	gy87_counts(g, t, c);
+	int afs = (g->mpu[0x1C] >> 3) & 3, fs = (g->mpu[0x1B] >> 3) & 3;
+	for (int i = 0; i < 3; i++)
+		put16(&g->mpu[0x3B + 2 * i], clamp16(c[i] / (double)(1 << afs)));
+	put16(&g->mpu[0x41], clamp16((25.0 - 36.53) * 340.0));	/* 25 degC */
+	for (int i = 0; i < 3; i++)
+		put16(&g->mpu[0x43 + 2 * i], clamp16(c[3 + i] / (double)(1 << fs)));
+	/* I2C master: slaves 0..3 reading the magnetometer into EXT_SENS_DATA_00.. */
+	if (g->mpu[0x6A] & 0x20) {
+		int pos = 0;
+		hmc_update(g, t);
+		for (int s = 0; s < 4 && pos < 24; s++) {
+			uint8_t addr = g->mpu[0x25 + 3 * s], reg = g->mpu[0x26 + 3 * s];
+			uint8_t ctrl = g->mpu[0x27 + 3 * s];
+			int len = ctrl & 0x0F;
+			if (!(ctrl & 0x80) || !(addr & 0x80) || len == 0) continue;
+			uint8_t buf[16];
+			for (int i = 0; i < len; i++) buf[i] = 0;
+			if ((addr & 0x7F) == HMC_ADDR && !(g->faults & FAULT_NOACK_HMC)) {
+				uint8_t save = g->hmc_ptr;
+				g->hmc_ptr = reg;
+				for (int i = 0; i < len; i++) buf[i] = hmc_read_next(g);
+				g->hmc_ptr = save;
+			}
+			if (ctrl & 0x40)		/* BYTE_SW */
+				for (int i = 0; i + 1 < len; i += 2) {
+					uint8_t x = buf[i]; buf[i] = buf[i + 1]; buf[i + 1] = x;
+				}
+			for (int i = 0; i < len && pos < 24; i++)
+				g->mpu[0x49 + pos++] = buf[i];
+		}
+	}
+	g->mpu[0x3A] |= 0x01;				/* DATA_RDY_INT */
+}
+
+static void mpu_write_reg(gy87_t *g, uint8_t reg, uint8_t v)
+{
+	if (reg >= 128) return;
+	if (reg == 0x75 || (reg >= 0x3A && reg <= 0x60)) return;	/* read-only */
+	if (reg == 0x6B && (v & 0x80)) {		/* DEVICE_RESET */
+		memset(g->mpu, 0, sizeof g->mpu);
+		g->mpu[0x6B] = 0x40;
+		g->mpu[0x75] = 0x68;
+		g->mpu_have_frozen = 0;
+		return;
+	}
+	g->mpu[reg] = v;
+}
+
+/* ---------- the bus */
+static void ack(gy87_t *g, uint8_t addr)
+{
+	avr_raise_irq(g->twi_in, avr_twi_irq_msg(TWI_COND_ACK, addr, 1));
+}
+
+static void twi_hook(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+	(void)irq;
+	gy87_t *g = param;
+	avr_twi_msg_irq_t m;
+	m.u.v = value;
+	uint8_t msg = m.u.twi.msg, addr = m.u.twi.addr, data = m.u.twi.data;
+	double t = now_s(g);
+
+	if (msg & TWI_COND_STOP) {
+		g->selected = 0;
+	}
+	if (msg & TWI_COND_START) {
+		g->selected = 0;
+		uint8_t a7 = addr >> 1;
+		int rd = addr & 1;
+		if (a7 == MPU_ADDR && !(g->faults & FAULT_NOACK_MPU)) {
+			g->selected = 1;
+			g->mpu_first_write = !rd;
+			if (rd) { mpu_update(g, t); g->reads++; }
+			ack(g, addr);
+		} else if (a7 == HMC_ADDR && mpu_bypass(g) && !(g->faults & FAULT_NOACK_HMC)) {
+			g->selected = 2;
+			g->hmc_first_write = !rd;
+			if (rd) { hmc_update(g, t); g->reads++; }
+			ack(g, addr);
+		}
+		return;
+	}
+	if (!g->selected) return;
+	if (msg & TWI_COND_WRITE) {
+		ack(g, addr);
+		if (g->selected == 1) {
+			if (g->mpu_first_write) { g->mpu_ptr = data & 0x7F; g->mpu_first_write = 0; }
+			else { mpu_write_reg(g, g->mpu_ptr, data); g->mpu_ptr = (g->mpu_ptr + 1) & 0x7F; }
+		} else {
+			if (g->hmc_first_write) { g->hmc_ptr = data; g->hmc_first_write = 0; }
+			else { hmc_write_reg(g, g->hmc_ptr, data, t); if (++g->hmc_ptr > 12) g->hmc_ptr = 0; }
+		}
+	}
+	if (msg & TWI_COND_READ) {
+		uint8_t v;
+		if (g->selected == 1) {
+			v = g->mpu[g->mpu_ptr];
+			g->mpu_ptr = (g->mpu_ptr + 1) & 0x7F;
+		} else
+			v = hmc_read_next(g);
+		avr_raise_irq(g->twi_in, avr_twi_irq_msg(TWI_COND_READ, addr, v));
+	}
+}
+
+void gy87_init(gy87_t *g, avr_t *avr, uint64_t seed)
+{
+	memset(g, 0, sizeof *g);
+	g->avr = avr;
+	g->seed = seed;
+	g->sigma_acc = 60.0;		/* counts: ~0.0037 g */
+	g->sigma_gyro = 4.0;		/* counts: ~0.0016 rad/s */
+	g->sigma_mag = 3.0;		/* counts: ~0.008 of the field */
+	g->mag_incl = -36.0 * M_PI / 180.0;	/* Juiz de Fora, approximately: field points up */
+	g->mag_norm = 1.0;
+	for (int i = 0; i < 3; i++)	/* seeded constant gyro bias, up to +-60 counts */
+		g->gyro_bias[i] = round(60.0 * (2.0 * ((mix64(seed ^ (0xB1A5ull + i)) >> 11)
+					/ 9007199254740992.0) - 1.0));
+	g->twi_in = avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_INPUT);
+	avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_OUTPUT),
+				twi_hook, g);
+	gy87_reset(g);
+}
+
+int gy87_load_table(gy87_t *g, const char *path, int source, char *err, int errlen)
+{
+	FILE *f = fopen(path, "r");
+	if (!f) { snprintf(err, errlen, "%s: cannot open", path); return -1; }
+	int want = source == SRC_COUNTS ? 10 : 4, cap = 256, n = 0, line = 0;
+	traj_row_t *rows = malloc(cap * sizeof *rows);
+	char buf[1024];
+	while (fgets(buf, sizeof buf, f)) {
+		line++;
+		char *p = buf;
+		while (*p == ' ' || *p == '\t') p++;
+		if (*p == '#' || *p == '\n' || *p == '\r' || *p == 0) continue;
+		double v[10];
+		int k = 0;
+		char *end;
+		while (k < 10) {
+			while (*p == ' ' || *p == '\t' || *p == ',') p++;
+			if (*p == '\n' || *p == '\r' || *p == 0) break;
+			v[k] = strtod(p, &end);
+			if (end == p) {
+				snprintf(err, errlen, "%s:%d: field %d is not a number", path, line, k + 1);
+				fclose(f); free(rows); return -1;
+			}
+			p = end; k++;
+		}
+		if (k != want) {
+			snprintf(err, errlen, "%s:%d: expected %d columns (%s), found %d", path, line, want,
+				 source == SRC_COUNTS ? "t ax ay az gx gy gz mx my mz"
+				 : "t roll pitch yaw (s, degrees)", k);
+			fclose(f); free(rows); return -1;
+		}
+		if (n > 0 && v[0] <= rows[n - 1].t) {
+			snprintf(err, errlen, "%s:%d: time %g does not increase", path, line, v[0]);
+			fclose(f); free(rows); return -1;
+		}
+		if (n == cap) { cap *= 2; rows = realloc(rows, cap * sizeof *rows); }
+		rows[n].t = v[0];
+		for (int i = 1; i < want; i++)
+			rows[n].v[i - 1] = source == SRC_COUNTS ? v[i] : v[i] * M_PI / 180.0;
+		n++;
+	}
+	fclose(f);
+	if (n == 0) { snprintf(err, errlen, "%s: no data rows", path); free(rows); return -1; }
+	free(g->rows);
+	g->rows = rows;
+	g->nrows = n;
+	g->source = source;
+	return 0;
+}

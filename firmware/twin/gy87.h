@@ -1,0 +1,81 @@
+/*
+ * gy87.h - the emulated GY-87 board: an MPU6050 (accelerometer + gyroscope) and an
+ * HMC5883L (magnetometer) on the ATmega328P's I2C bus, driven by a base-attitude source.
+ *
+ * Part of the emulated prototype of the thesis package (see firmware/twin/README.md).
+ * The sensor counts are the inverse of the thesis sketch's conditioning (Appendix C):
+ *   AcX = (AX - 200)/16400, AcY = (AY - 200)/16500, AcZ = (AZ + 800)/16600   [g]
+ *   GyX = GX/2500                                                           [rad/s]
+ *   MgX = (MX + 390)/354, MgY = (MY - 302)/365, MgZ = (MZ + 302)/348        [field units]
+ * so that the firmware's own equations return the emulated attitude.
+ */
+#ifndef TWIN_GY87_H
+#define TWIN_GY87_H
+
+#include <stdint.h>
+#include <simavr/sim_avr.h>
+
+#define MPU_ADDR 0x68
+#define HMC_ADDR 0x1E
+
+/* where the attitude comes from */
+enum { SRC_LIVE = 0, SRC_SCENARIO, SRC_COUNTS };
+
+/* fault flags (bit mask) */
+enum {
+	FAULT_NOACK_MPU = 1 << 0,	/* MPU6050 does not acknowledge its address */
+	FAULT_NOACK_HMC = 1 << 1,	/* HMC5883L does not acknowledge its address */
+	FAULT_FREEZE_MPU = 1 << 2,	/* MPU6050 data registers stop updating */
+	FAULT_FREEZE_HMC = 1 << 3,	/* HMC5883L data registers stop updating */
+	FAULT_MAG_OVERFLOW = 1 << 4,	/* HMC5883L data registers read -4096 */
+};
+
+typedef struct {
+	double t;			/* s, relative to the last MCU reset */
+	double v[9];			/* scenario: roll, pitch, yaw (rad); counts: 9 raw counts */
+} traj_row_t;
+
+typedef struct gy87_t {
+	avr_t *avr;
+	avr_irq_t *twi_in;		/* TWI_IRQ_INPUT: our answers to the master */
+	/* attitude source */
+	int source;
+	double att[3];			/* live attitude roll, pitch, yaw (rad) */
+	double rate[3];			/* live Euler rates (rad/s) */
+	traj_row_t *rows;
+	int nrows;
+	int counts_cols;		/* 9 for a counts file */
+	uint64_t origin_cycle;		/* time origin of the source: last reset, load or set */
+	/* model parameters */
+	uint64_t seed;
+	double sigma_acc, sigma_gyro, sigma_mag;	/* counts (at the thesis's ranges) */
+	double gyro_bias[3];		/* counts */
+	double mag_incl;		/* rad, field inclination (negative: points up, south) */
+	double mag_norm;		/* field magnitude in the sketch's conditioned units */
+	int faults;
+	/* MPU6050 */
+	uint8_t mpu[128];
+	uint8_t mpu_ptr;
+	int mpu_sel, mpu_first_write;
+	/* HMC5883L */
+	uint8_t hmc[13];
+	uint8_t hmc_ptr;
+	int hmc_sel, hmc_first_write;
+	int16_t hmc_latched[3];		/* X, Y, Z counts of the current measurement */
+	int64_t hmc_sample;		/* index of the last continuous-mode sample */
+	uint8_t mpu_frozen[14], hmc_frozen[6];
+	int mpu_have_frozen, hmc_have_frozen;
+	int selected;			/* 0 none, 1 mpu, 2 hmc */
+	uint64_t reads;			/* number of I2C read transactions served */
+} gy87_t;
+
+void gy87_init(gy87_t *g, avr_t *avr, uint64_t seed);
+void gy87_reset(gy87_t *g);	/* power-on register values (called on MCU reset too) */
+/* attitude (rad) and Euler rates (rad/s) at time t (s since the source's origin) */
+void gy87_attitude(gy87_t *g, double t, double att[3], double rate[3]);
+/* raw counts (ax, ay, az, gx, gy, gz, mx, my, mz) at the thesis's ranges, at absolute
+ * emulated time t (s since the harness started; the source's origin is subtracted) */
+void gy87_counts(gy87_t *g, double t, int32_t out[9]);
+int gy87_load_table(gy87_t *g, const char *path, int source, char *err, int errlen);
+
+#endif

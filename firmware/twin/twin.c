@@ -1,0 +1,641 @@
+/*
+ * twin.c - the emulated prototype: the firmware's real ELF on an emulated ATmega328P
+ * (simavr, 16 MHz) with an emulated GY-87 on its I2C bus, its UART bridged to a
+ * pseudo-terminal, its three servo pulse trains decoded into joint angles.
+ *
+ *   twin [options] firmware.elf
+ *
+ * Channels
+ *   serial   a pty; its slave path is printed as "pty PATH" on the control output. Opening it
+ *            resets the MCU (as a UNO's DTR does) after --boot-ms of wall time.
+ *   control  commands on stdin, one per line; replies ("ok ...", "err ...") and events
+ *            ("event ...") on stdout. simavr's own messages go to stderr.
+ *
+ * Commands (angles in degrees, rates in deg/s, times in s)
+ *   set R P Y [dR dP dY]   live base attitude (roll, pitch, yaw), optionally ramping
+ *   scenario FILE          play "t roll pitch yaw" rows from now (linear interpolation)
+ *   counts FILE            replay raw counts "t ax ay az gx gy gz mx my mz" from now
+ *   fault NAME on|off      noack-mpu, noack-hmc, freeze-mpu, freeze-hmc, mag-overflow
+ *   fault clear
+ *   attitude               the emulated attitude now
+ *   time                   emulated time, cycles, wall time
+ *   servo                  last decoded pulse of each servo
+ *   profile [reset]        cycles per GPIOR0 phase marker and per loop iteration
+ *   stats                  bus and UART counters
+ *   run S                  (--lockstep) advance S emulated seconds, reply when done
+ *   reset                  reset the MCU now
+ *   quit
+ *
+ * Options: see usage() below.
+ */
+#define _GNU_SOURCE
+#include <errno.h>
+#include <fcntl.h>
+#include <math.h>
+#include <poll.h>
+#include <pty.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/prctl.h>
+#include <termios.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <simavr/sim_avr.h>
+#include <simavr/sim_elf.h>
+#include <simavr/sim_io.h>
+#include <simavr/sim_irq.h>
+#include <simavr/avr_uart.h>
+#include <simavr/avr_ioport.h>
+
+#include "gy87.h"
+
+#define F_CPU_HZ 16000000u
+#define POLL_CYCLES 4096u		/* 256 us of emulated time between I/O polls */
+#define GPIOR0_ADDR 0x3E		/* data-space address of GPIOR0 (I/O 0x1E) */
+#define NSERVO 3
+
+static avr_t *avr;
+static gy87_t gy;
+static FILE *ctl;			/* control output (the original stdout) */
+static volatile sig_atomic_t stop_flag;
+
+/* options */
+static int realtime, lockstep, reset_on_open = 1, run_before_open, quiet;
+static double duration = 0, boot_ms = 100, servo_min_us = 544, servo_max_us = 2400;
+static double servo_event_us = 4.0;	/* report a servo change larger than this */
+static int loop_marker = 1;
+static const char *link_path, *servo_log_path, *marker_log_path, *uart_log_path;
+static FILE *servo_log, *marker_log, *uart_log;
+
+/* pty */
+static int master = -1;
+static char slave_name[256];
+static int client_open;			/* a client holds the slave open */
+static int held = 1;			/* MCU held in reset (no client yet, or booting) */
+static double hold_until_wall = -1;
+
+/* uart */
+static avr_irq_t *uart_in;
+static int uart_xon = 1;
+static uint8_t rxbuf[4096];
+static int rx_head, rx_len;
+static uint64_t uart_tx_bytes, uart_rx_bytes, uart_dropped;
+
+/* lockstep / realtime */
+static uint64_t run_until_cycle;	/* lockstep budget */
+static double rt_ref_wall;
+static uint64_t rt_ref_cycle;
+static int reset_pending;
+
+/* servos */
+typedef struct {
+	uint64_t rise, last_rise;
+	int high;
+	double width_us, period_us, reported_us;
+	double t_rise;
+	uint64_t pulses;
+} servo_t;
+static servo_t servo[NSERVO];
+
+/* profiling (GPIOR0 markers) */
+typedef struct { uint64_t n, total, min, max; } stat_t;
+static stat_t phase[256], loopst;
+static int cur_marker = -1;
+static uint64_t cur_marker_cycle, loop_start_cycle;
+static int have_loop_start;
+
+static double wall_now(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+static double emu_now(void) { return (double)avr->cycle / F_CPU_HZ; }
+
+static void say(const char *fmt, ...)
+{
+	va_list ap;
+	va_start(ap, fmt);
+	vfprintf(ctl, fmt, ap);
+	va_end(ap);
+	fputc('\n', ctl);
+	fflush(ctl);
+}
+
+static void stat_add(stat_t *s, uint64_t v)
+{
+	if (s->n == 0 || v < s->min) s->min = v;
+	if (v > s->max) s->max = v;
+	s->n++;
+	s->total += v;
+}
+
+/* ------------------------------------------------------------------ serial */
+static void uart_out_hook(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+	(void)irq; (void)param;
+	uint8_t b = (uint8_t)value;
+	uart_tx_bytes++;
+	if (uart_log) fprintf(uart_log, "%.6f > %02x\n", emu_now(), b);
+	if (client_open && !held) {
+		if (write(master, &b, 1) != 1) uart_dropped++;
+	} else
+		uart_dropped++;
+}
+
+static void uart_xon_hook(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+	(void)irq; (void)param;
+	if (value) uart_xon = 1;
+}
+
+static void uart_xoff_hook(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+	(void)irq; (void)param;
+	if (value) uart_xon = 0;
+}
+
+static void feed_uart(void)
+{
+	while (rx_len > 0 && uart_xon && !held) {
+		uint8_t b = rxbuf[rx_head];
+		rx_head = (rx_head + 1) % (int)sizeof rxbuf;
+		rx_len--;
+		uart_rx_bytes++;
+		if (uart_log) fprintf(uart_log, "%.6f < %02x\n", emu_now(), b);
+		avr_raise_irq(uart_in, b);
+	}
+}
+
+/* ------------------------------------------------------------------ servos */
+static void servo_hook(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+	(void)irq;
+	servo_t *s = &servo[(intptr_t)param];
+	int ch = (int)(intptr_t)param;
+	if (value && !s->high) {
+		s->high = 1;
+		s->last_rise = s->rise;
+		s->rise = avr->cycle;
+		s->t_rise = emu_now();
+	} else if (!value && s->high) {
+		s->high = 0;
+		if (!s->rise) return;
+		double w = (double)(avr->cycle - s->rise) * 1e6 / F_CPU_HZ;
+		s->width_us = w;
+		s->period_us = s->last_rise ? (double)(s->rise - s->last_rise) * 1e6 / F_CPU_HZ : 0;
+		s->pulses++;
+		double sdeg = (w - servo_min_us) * 180.0 / (servo_max_us - servo_min_us);
+		double joint = 90.0 - sdeg;	/* the sketch's map(val, 90, -90, 0, 180) */
+		if (servo_log)
+			fprintf(servo_log, "%.6f %d %.2f %.2f %.2f %.1f\n", s->t_rise, ch + 1, w,
+				sdeg, joint, s->period_us);
+		if (fabs(w - s->reported_us) > servo_event_us) {
+			s->reported_us = w;
+			if (!quiet)
+				say("event servo ch=%d t=%.6f us=%.2f servo_deg=%.2f joint_deg=%.2f",
+				    ch + 1, s->t_rise, w, sdeg, joint);
+		}
+	}
+}
+
+/* ------------------------------------------------------------------ profiling */
+static void gpior0_hook(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *param)
+{
+	(void)param;
+	a->data[addr] = v;	/* an I/O write callback stores the value itself */
+	uint64_t c = a->cycle;
+	if (cur_marker >= 0)
+		stat_add(&phase[cur_marker], c - cur_marker_cycle);
+	cur_marker = v;
+	cur_marker_cycle = c;
+	if (v == loop_marker) {
+		if (have_loop_start) stat_add(&loopst, c - loop_start_cycle);
+		loop_start_cycle = c;
+		have_loop_start = 1;
+	}
+	if (marker_log) fprintf(marker_log, "%llu %u\n", (unsigned long long)c, v);
+}
+
+static void profile_reset(void)
+{
+	memset(phase, 0, sizeof phase);
+	memset(&loopst, 0, sizeof loopst);
+	cur_marker = -1;
+	have_loop_start = 0;
+}
+
+static void profile_report(void)
+{
+	char buf[8192];
+	int n = snprintf(buf, sizeof buf, "ok profile loop_marker=%d loops=%llu loop_mean=%.1f "
+			 "loop_min=%llu loop_max=%llu", loop_marker, (unsigned long long)loopst.n,
+			 loopst.n ? (double)loopst.total / loopst.n : 0.0,
+			 (unsigned long long)loopst.min, (unsigned long long)loopst.max);
+	for (int i = 0; i < 256 && n < (int)sizeof buf - 100; i++)
+		if (phase[i].n)
+			n += snprintf(buf + n, sizeof buf - n, " phase%d=%llu,%llu,%llu,%llu", i,
+				      (unsigned long long)phase[i].n,
+				      (unsigned long long)phase[i].total,
+				      (unsigned long long)phase[i].min,
+				      (unsigned long long)phase[i].max);
+	say("%s", buf);
+}
+
+/* ------------------------------------------------------------------ reset */
+static void do_reset(const char *why)
+{
+	/* keep a live ramp continuous across the reset: fold the elapsed ramp in */
+	if (gy.source == SRC_LIVE) {
+		double a[3], d[3];
+		double tr = (double)(avr->cycle - gy.origin_cycle) / F_CPU_HZ;
+		gy87_attitude(&gy, tr, a, d);
+		for (int i = 0; i < 3; i++) gy.att[i] = a[i];
+	}
+	avr_reset(avr);
+	gy87_reset(&gy);
+	gy.origin_cycle = avr->cycle;
+	uart_xon = 1;
+	rx_len = rx_head = 0;		/* bytes sent during the boot are lost, as on a UNO */
+	for (int i = 0; i < NSERVO; i++) {
+		servo[i].high = 0;
+		servo[i].rise = servo[i].last_rise = 0;
+		servo[i].reported_us = 0;
+	}
+	cur_marker = -1;
+	have_loop_start = 0;
+	rt_ref_wall = wall_now();
+	rt_ref_cycle = avr->cycle;
+	if (servo_log) { fprintf(servo_log, "# reset at t=%.6f (%s)\n", emu_now(), why); fflush(servo_log); }
+	say("event reset t=%.6f cycle=%llu why=%s", emu_now(), (unsigned long long)avr->cycle, why);
+}
+
+/* ------------------------------------------------------------------ commands */
+static int parse_fault(const char *name)
+{
+	if (!strcmp(name, "noack-mpu")) return FAULT_NOACK_MPU;
+	if (!strcmp(name, "noack-hmc")) return FAULT_NOACK_HMC;
+	if (!strcmp(name, "noack")) return FAULT_NOACK_MPU | FAULT_NOACK_HMC;
+	if (!strcmp(name, "freeze-mpu")) return FAULT_FREEZE_MPU;
+	if (!strcmp(name, "freeze-hmc")) return FAULT_FREEZE_HMC;
+	if (!strcmp(name, "freeze")) return FAULT_FREEZE_MPU | FAULT_FREEZE_HMC;
+	if (!strcmp(name, "mag-overflow")) return FAULT_MAG_OVERFLOW;
+	return 0;
+}
+
+static void command(char *line)
+{
+	char *argv[16];
+	int argc = 0;
+	for (char *tok = strtok(line, " \t\r\n"); tok && argc < 16; tok = strtok(NULL, " \t\r\n"))
+		argv[argc++] = tok;
+	if (argc == 0) return;
+	const char *c = argv[0];
+	char err[512];
+	if (!strcmp(c, "set")) {
+		if (argc != 4 && argc != 7) { say("err set: expected 'set ROLL PITCH YAW [dROLL dPITCH dYAW]' (degrees)"); return; }
+		double v[6] = {0};
+		for (int i = 1; i < argc; i++) {
+			char *end;
+			v[i - 1] = strtod(argv[i], &end);
+			if (*end || end == argv[i] || !isfinite(v[i - 1])) { say("err set: argument %d '%s' is not a number", i, argv[i]); return; }
+		}
+		for (int i = 0; i < 3; i++) {
+			gy.att[i] = v[i] * M_PI / 180.0;
+			gy.rate[i] = v[3 + i] * M_PI / 180.0;
+		}
+		gy.source = SRC_LIVE;
+		gy.origin_cycle = avr->cycle;
+		say("ok set t=%.6f cycle=%llu", emu_now(), (unsigned long long)avr->cycle);
+	} else if (!strcmp(c, "scenario") || !strcmp(c, "counts")) {
+		if (argc != 2) { say("err %s: expected a file name", c); return; }
+		if (gy87_load_table(&gy, argv[1], !strcmp(c, "counts") ? SRC_COUNTS : SRC_SCENARIO, err, sizeof err)) {
+			say("err %s", err); return;
+		}
+		gy.origin_cycle = avr->cycle;
+		say("ok %s rows=%d t=%.6f", c, gy.nrows, emu_now());
+	} else if (!strcmp(c, "fault")) {
+		if (argc == 2 && !strcmp(argv[1], "clear")) { gy.faults = 0; say("ok fault mask=0"); return; }
+		int f = argc == 3 ? parse_fault(argv[1]) : 0;
+		if (!f || (strcmp(argv[2], "on") && strcmp(argv[2], "off"))) {
+			say("err fault: expected 'fault noack-mpu|noack-hmc|noack|freeze-mpu|freeze-hmc|freeze|mag-overflow on|off' or 'fault clear'");
+			return;
+		}
+		if (!strcmp(argv[2], "on")) gy.faults |= f; else gy.faults &= ~f;
+		say("ok fault mask=%d t=%.6f", gy.faults, emu_now());
+	} else if (!strcmp(c, "attitude")) {
+		double a[3], d[3];
+		gy87_attitude(&gy, (double)(avr->cycle - gy.origin_cycle) / F_CPU_HZ, a, d);
+		say("ok attitude t=%.6f roll=%.6f pitch=%.6f yaw=%.6f", emu_now(),
+		    a[0] * 180 / M_PI, a[1] * 180 / M_PI, a[2] * 180 / M_PI);
+	} else if (!strcmp(c, "time")) {
+		say("ok time t=%.6f cycle=%llu wall=%.6f held=%d client=%d", emu_now(),
+		    (unsigned long long)avr->cycle, wall_now(), held, client_open);
+	} else if (!strcmp(c, "servo")) {
+		char buf[512];
+		int n = snprintf(buf, sizeof buf, "ok servo t=%.6f", emu_now());
+		for (int i = 0; i < NSERVO; i++)
+			n += snprintf(buf + n, sizeof buf - n, " us%d=%.2f period%d=%.1f pulses%d=%llu", i + 1,
+				      servo[i].width_us, i + 1, servo[i].period_us, i + 1,
+				      (unsigned long long)servo[i].pulses);
+		say("%s", buf);
+	} else if (!strcmp(c, "profile")) {
+		if (argc == 2 && !strcmp(argv[1], "reset")) { profile_reset(); say("ok profile reset"); }
+		else profile_report();
+	} else if (!strcmp(c, "stats")) {
+		say("ok stats t=%.6f i2c_reads=%llu uart_tx=%llu uart_rx=%llu uart_dropped=%llu faults=%d",
+		    emu_now(), (unsigned long long)gy.reads, (unsigned long long)uart_tx_bytes,
+		    (unsigned long long)uart_rx_bytes, (unsigned long long)uart_dropped, gy.faults);
+	} else if (!strcmp(c, "run")) {
+		char *end;
+		double s = argc == 2 ? strtod(argv[1], &end) : -1;
+		if (!lockstep) { say("err run: only with --lockstep"); return; }
+		if (argc != 2 || *end || s < 0) { say("err run: expected 'run SECONDS'"); return; }
+		run_until_cycle = avr->cycle + (uint64_t)llround(s * F_CPU_HZ);
+	} else if (!strcmp(c, "reset")) {
+		reset_pending = 1;
+	} else if (!strcmp(c, "quit")) {
+		stop_flag = 1;
+	} else {
+		say("err unknown command '%s' (set, scenario, counts, fault, attitude, time, servo, profile, stats, run, reset, quit)", c);
+	}
+}
+
+static char cmdbuf[4096];
+static int cmdlen;
+
+static void read_stdin(void)
+{
+	char tmp[1024];
+	ssize_t n = read(0, tmp, sizeof tmp);
+	if (n == 0) { stop_flag = 1; return; }	/* the controlling process went away */
+	if (n < 0) return;
+	for (ssize_t i = 0; i < n; i++) {
+		if (tmp[i] == '\n') {
+			cmdbuf[cmdlen] = 0;
+			command(cmdbuf);
+			cmdlen = 0;
+		} else if (cmdlen < (int)sizeof cmdbuf - 1)
+			cmdbuf[cmdlen++] = tmp[i];
+	}
+}
+
+/* poll the control channel and the pty; wait up to timeout_ms */
+static void io_poll(int timeout_ms)
+{
+	struct pollfd pf[2] = {{.fd = 0, .events = POLLIN}, {.fd = master, .events = POLLIN}};
+	int r = poll(pf, 2, timeout_ms);
+	if (r < 0) return;
+	if (pf[0].revents & (POLLIN | POLLHUP)) read_stdin();
+	int open_now = !(pf[1].revents & POLLHUP);
+	if (open_now && !client_open) {
+		client_open = 1;
+		say("event open t=%.6f", emu_now());
+		if (reset_on_open || held) {
+			held = 1;
+			hold_until_wall = wall_now() + boot_ms / 1000.0;
+		}
+	} else if (!open_now && client_open) {
+		client_open = 0;
+		say("event close t=%.6f", emu_now());
+	}
+	if (client_open && (pf[1].revents & POLLIN)) {
+		uint8_t tmp[512];
+		ssize_t n = read(master, tmp, sizeof tmp);
+		for (ssize_t i = 0; i < n && rx_len < (int)sizeof rxbuf; i++) {
+			rxbuf[(rx_head + rx_len) % (int)sizeof rxbuf] = tmp[i];
+			rx_len++;
+		}
+	}
+	if (held && hold_until_wall >= 0 && wall_now() >= hold_until_wall) {
+		held = 0;
+		hold_until_wall = -1;
+		do_reset("open");
+	}
+	if (reset_pending && !held) {
+		reset_pending = 0;
+		do_reset("command");
+	}
+	feed_uart();
+}
+
+/* ------------------------------------------------------------------ main */
+static void sleep_noop(avr_t *a, avr_cycle_count_t howlong) { (void)a; (void)howlong; }
+
+static void on_signal(int sig) { (void)sig; stop_flag = 1; }
+
+static void usage(void)
+{
+	fprintf(stderr,
+		"usage: twin [options] firmware.elf\n"
+		"  --link PATH          symlink to the serial pty\n"
+		"  --scenario FILE      base attitude 't roll pitch yaw' rows (s, degrees)\n"
+		"  --counts FILE        raw counts 't ax ay az gx gy gz mx my mz' rows\n"
+		"  --attitude R,P,Y     initial live attitude (degrees, default 0,0,0)\n"
+		"  --seed N             noise seed (default 1)\n"
+		"  --noise A,G,M        noise sigma in counts: accel, gyro, mag (default 60,4,3)\n"
+		"  --gyro-bias X,Y,Z    gyro bias in counts (default: drawn from the seed)\n"
+		"  --inclination DEG    magnetic field inclination (default -36)\n"
+		"  --fault LIST         comma list: noack-mpu,noack-hmc,freeze-mpu,freeze-hmc,mag-overflow\n"
+		"  --realtime           throttle emulated time to wall-clock time\n"
+		"  --lockstep           advance only on 'run SECONDS' commands\n"
+		"  --duration S         stop after S emulated seconds\n"
+		"  --servo-log FILE     decoded pulses: t_rise ch width_us servo_deg joint_deg period_us\n"
+		"  --servo-us MIN,MAX   pulse widths of servo 0 and 180 degrees (default 544,2400)\n"
+		"  --marker-log FILE    every GPIOR0 write: cycle value\n"
+		"  --loop-marker N      GPIOR0 value that starts a loop iteration (default 1)\n"
+		"  --uart-log FILE      every UART byte with its emulated time\n"
+		"  --boot-ms MS         wall ms the MCU stays in reset after the port opens (default 100)\n"
+		"  --no-reset-on-open   do not reset the MCU when a client opens the port\n"
+		"  --run-before-open    run from power-up, before any client opens the port\n"
+		"  --quiet              no servo events on the control output\n");
+}
+
+static int parse3(const char *s, double v[3])
+{
+	return sscanf(s, "%lf,%lf,%lf", &v[0], &v[1], &v[2]) == 3 ? 0 : -1;
+}
+
+int main(int argc, char **argv)
+{
+	/* control output = the original stdout; simavr's printf chatter goes to stderr */
+	int ctl_fd = dup(1);
+	dup2(2, 1);
+	ctl = fdopen(ctl_fd, "w");
+	prctl(PR_SET_PDEATHSIG, SIGTERM);
+	signal(SIGTERM, on_signal);
+	signal(SIGINT, on_signal);
+	signal(SIGHUP, on_signal);
+	signal(SIGPIPE, SIG_IGN);
+
+	const char *elf = NULL, *scenario = NULL, *counts = NULL, *faults = NULL;
+	double att0[3] = {0, 0, 0}, noise[3] = {60, 4, 3}, bias[3];
+	int have_bias = 0, have_noise = 0;
+	double incl = -36.0;
+	uint64_t seed = 1;
+	for (int i = 1; i < argc; i++) {
+		const char *a = argv[i];
+		const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+#define NEEDV() do { if (!v) { fprintf(stderr, "twin: %s needs a value\n", a); return 2; } i++; } while (0)
+		if (!strcmp(a, "--link")) { NEEDV(); link_path = v; }
+		else if (!strcmp(a, "--scenario")) { NEEDV(); scenario = v; }
+		else if (!strcmp(a, "--counts")) { NEEDV(); counts = v; }
+		else if (!strcmp(a, "--attitude")) { NEEDV(); if (parse3(v, att0)) { fprintf(stderr, "twin: --attitude wants R,P,Y\n"); return 2; } }
+		else if (!strcmp(a, "--seed")) { NEEDV(); seed = strtoull(v, NULL, 0); }
+		else if (!strcmp(a, "--noise")) { NEEDV(); if (parse3(v, noise)) { fprintf(stderr, "twin: --noise wants A,G,M\n"); return 2; } have_noise = 1; }
+		else if (!strcmp(a, "--gyro-bias")) { NEEDV(); if (parse3(v, bias)) { fprintf(stderr, "twin: --gyro-bias wants X,Y,Z\n"); return 2; } have_bias = 1; }
+		else if (!strcmp(a, "--inclination")) { NEEDV(); incl = atof(v); }
+		else if (!strcmp(a, "--fault")) { NEEDV(); faults = v; }
+		else if (!strcmp(a, "--realtime")) realtime = 1;
+		else if (!strcmp(a, "--lockstep")) lockstep = 1;
+		else if (!strcmp(a, "--duration")) { NEEDV(); duration = atof(v); }
+		else if (!strcmp(a, "--servo-log")) { NEEDV(); servo_log_path = v; }
+		else if (!strcmp(a, "--servo-us")) { NEEDV(); if (sscanf(v, "%lf,%lf", &servo_min_us, &servo_max_us) != 2) { fprintf(stderr, "twin: --servo-us wants MIN,MAX\n"); return 2; } }
+		else if (!strcmp(a, "--marker-log")) { NEEDV(); marker_log_path = v; }
+		else if (!strcmp(a, "--loop-marker")) { NEEDV(); loop_marker = atoi(v); }
+		else if (!strcmp(a, "--uart-log")) { NEEDV(); uart_log_path = v; }
+		else if (!strcmp(a, "--boot-ms")) { NEEDV(); boot_ms = atof(v); }
+		else if (!strcmp(a, "--no-reset-on-open")) reset_on_open = 0;
+		else if (!strcmp(a, "--run-before-open")) run_before_open = 1;
+		else if (!strcmp(a, "--quiet")) quiet = 1;
+		else if (!strcmp(a, "-h") || !strcmp(a, "--help")) { usage(); return 0; }
+		else if (a[0] == '-') { fprintf(stderr, "twin: unknown option %s\n", a); usage(); return 2; }
+		else elf = a;
+	}
+	if (!elf) { usage(); return 2; }
+	if (access(elf, R_OK)) { fprintf(stderr, "twin: cannot read firmware '%s'\n", elf); return 2; }
+
+	elf_firmware_t fw;
+	memset(&fw, 0, sizeof fw);
+	if (elf_read_firmware(elf, &fw)) { fprintf(stderr, "twin: '%s' is not a readable AVR ELF\n", elf); return 2; }
+	avr = avr_make_mcu_by_name("atmega328p");
+	if (!avr) { fprintf(stderr, "twin: simavr has no atmega328p\n"); return 2; }
+	avr_init(avr);
+	avr_load_firmware(avr, &fw);
+	avr->frequency = F_CPU_HZ;
+	avr->sleep = sleep_noop;
+	avr->log = 0;
+
+	uint32_t flags = 0;
+	avr_ioctl(avr, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);
+	flags &= ~(AVR_UART_FLAG_STDIO | AVR_UART_FLAG_POLL_SLEEP);
+	avr_ioctl(avr, AVR_IOCTL_UART_SET_FLAGS('0'), &flags);
+	uart_in = avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT);
+	avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT), uart_out_hook, NULL);
+	avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XON), uart_xon_hook, NULL);
+	avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XOFF), uart_xoff_hook, NULL);
+	for (int i = 0; i < NSERVO; i++)	/* PB1, PB2, PB3 = D9, D10, D11 */
+		avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('B'), IOPORT_IRQ_PIN1 + i),
+					servo_hook, (void *)(intptr_t)i);
+	avr_register_io_write(avr, GPIOR0_ADDR, gpior0_hook, NULL);
+
+	gy87_init(&gy, avr, seed);
+	if (have_noise) { gy.sigma_acc = noise[0]; gy.sigma_gyro = noise[1]; gy.sigma_mag = noise[2]; }
+	if (have_bias) for (int i = 0; i < 3; i++) gy.gyro_bias[i] = bias[i];
+	gy.mag_incl = incl * M_PI / 180.0;
+	for (int i = 0; i < 3; i++) gy.att[i] = att0[i] * M_PI / 180.0;
+	char err[512];
+	if (scenario && gy87_load_table(&gy, scenario, SRC_SCENARIO, err, sizeof err)) { fprintf(stderr, "twin: %s\n", err); return 2; }
+	if (counts && gy87_load_table(&gy, counts, SRC_COUNTS, err, sizeof err)) { fprintf(stderr, "twin: %s\n", err); return 2; }
+	if (faults) {
+		char *dup_ = strdup(faults);
+		for (char *t = strtok(dup_, ","); t; t = strtok(NULL, ",")) {
+			int f = parse_fault(t);
+			if (!f) { fprintf(stderr, "twin: unknown fault '%s'\n", t); return 2; }
+			gy.faults |= f;
+		}
+		free(dup_);
+	}
+	if (servo_log_path && !(servo_log = fopen(servo_log_path, "w"))) { fprintf(stderr, "twin: cannot write %s\n", servo_log_path); return 2; }
+	if (marker_log_path && !(marker_log = fopen(marker_log_path, "w"))) { fprintf(stderr, "twin: cannot write %s\n", marker_log_path); return 2; }
+	if (uart_log_path && !(uart_log = fopen(uart_log_path, "w"))) { fprintf(stderr, "twin: cannot write %s\n", uart_log_path); return 2; }
+	if (servo_log) {
+		fprintf(servo_log, "# emulated prototype: decoded servo pulses (PB1/PB2/PB3 = D9/D10/D11)\n"
+			"# firmware %s; servo_deg = (width - %g)/(%g - %g)*180; joint_deg = 90 - servo_deg\n"
+			"# t_rise_s servo width_us servo_deg joint_deg period_us\n",
+			elf, servo_min_us, servo_max_us, servo_min_us);
+		fflush(servo_log);
+	}
+
+	int slave;
+	if (openpty(&master, &slave, slave_name, NULL, NULL)) { fprintf(stderr, "twin: openpty: %s\n", strerror(errno)); return 2; }
+	struct termios tio;
+	tcgetattr(slave, &tio);
+	cfmakeraw(&tio);
+	cfsetispeed(&tio, B9600);
+	cfsetospeed(&tio, B9600);
+	tcsetattr(slave, TCSANOW, &tio);
+	close(slave);			/* POLLHUP on the master until a client opens the slave */
+	fcntl(master, F_SETFL, fcntl(master, F_GETFL) | O_NONBLOCK);
+	if (link_path) {
+		unlink(link_path);
+		if (symlink(slave_name, link_path)) { fprintf(stderr, "twin: symlink %s: %s\n", link_path, strerror(errno)); return 2; }
+	}
+	say("pty %s", slave_name);
+	if (link_path) say("link %s", link_path);
+	say("ready mode=%s seed=%llu", lockstep ? "lockstep" : realtime ? "realtime" : "free",
+	    (unsigned long long)seed);
+
+	if (run_before_open) { held = 0; do_reset("power-on"); }
+	run_until_cycle = lockstep ? avr->cycle : UINT64_MAX;
+	uint64_t next_poll = avr->cycle + POLL_CYCLES;
+	uint64_t stop_cycle = duration > 0 ? (uint64_t)llround(duration * F_CPU_HZ) : UINT64_MAX;
+	uint64_t next_flush = avr->cycle + F_CPU_HZ / 10;
+	int rc = 0, lock_reported = 1;
+	rt_ref_wall = wall_now();
+	rt_ref_cycle = avr->cycle;
+
+	while (!stop_flag) {
+		if (held) { io_poll(10); continue; }
+		if (lockstep && avr->cycle >= run_until_cycle) {
+			if (!lock_reported) {
+				if (servo_log) fflush(servo_log);
+				say("ok run t=%.6f cycle=%llu", emu_now(), (unsigned long long)avr->cycle);
+				lock_reported = 1;
+			}
+			uint64_t before = run_until_cycle;
+			io_poll(50);
+			if (run_until_cycle != before) lock_reported = 0;
+			continue;
+		}
+		int state = avr_run(avr);
+		if (state == cpu_Done || state == cpu_Crashed) {
+			say("event %s t=%.6f pc=0x%04x", state == cpu_Crashed ? "crashed" : "done", emu_now(), avr->pc);
+			rc = state == cpu_Crashed ? 3 : 0;
+			break;
+		}
+		if (avr->cycle >= next_poll) {
+			next_poll = avr->cycle + POLL_CYCLES;
+			int wait_ms = 0;
+			if (realtime) {
+				double ahead = (double)(avr->cycle - rt_ref_cycle) / F_CPU_HZ - (wall_now() - rt_ref_wall);
+				if (ahead > 0.002) wait_ms = (int)(ahead * 1000.0);
+				else if (ahead < -0.5) {	/* fell behind (loaded machine): do not sprint */
+					rt_ref_wall = wall_now();
+					rt_ref_cycle = avr->cycle;
+				}
+			}
+			io_poll(wait_ms);
+			if (avr->cycle >= next_flush) {
+				next_flush = avr->cycle + F_CPU_HZ / 10;
+				if (servo_log) fflush(servo_log);
+				if (marker_log) fflush(marker_log);
+				if (uart_log) fflush(uart_log);
+			}
+			if (avr->cycle >= stop_cycle) { say("event duration t=%.6f", emu_now()); break; }
+		}
+	}
+	if (servo_log) fclose(servo_log);
+	if (marker_log) fclose(marker_log);
+	if (uart_log) fclose(uart_log);
+	if (link_path) unlink(link_path);
+	say("bye t=%.6f", emu_now());
+	close(master);
+	return rc;
+}

@@ -1,0 +1,612 @@
+"""The emulated prototype: the firmware's real ELF on simavr with an emulated GY-87 (§4.3).
+
+The harness ``firmware/twin/build/twin`` (C, libsimavr) runs the firmware's ``.elf`` on an
+emulated ATmega328P at 16 MHz, answers its I2C bus as an MPU6050 + HMC5883L whose counts are
+the inverse of the thesis sketch's conditioning (Appendix C, Eq 5.1), bridges its UART to a
+pseudo-terminal (opening the port resets the MCU, as a UNO's DTR does) and decodes the three
+servo pulse trains (PB1/PB2/PB3 = D9/D10/D11) into joint angles. This module starts it,
+talks to its control channel and stops it.
+
+Usage::
+
+    from thesis_lib.twin import Twin
+    with Twin(attitude=(0.1, 0.0, 0.5), servo_log="servo.log") as tw:
+        print(tw.port)                  # /dev/pts/N: any serial program can open it
+        tw.set_attitude(0.2, 0.0, 0.0)  # radians (roll, pitch, yaw)
+        ...
+
+or from a shell (the classroom mode, real time)::
+
+    python -m thesis_lib.twin --servo-log servo.log
+    # prints "serial port: /dev/pts/N"; type `set 10 0 20` to tilt the base (degrees)
+
+Sensor model (all in the harness, seeded, a function of emulated time only): specific force
+``R^T [0, 0, 1] g``, body rates from the ZYX Euler rates, a field of unit magnitude in the
+sketch's conditioned units with inclination −36° (Juiz de Fora, approximate), Gaussian noise
+(defaults 60, 4, 3 counts for accelerometer, gyroscope, magnetometer) drawn from a counter-based
+generator indexed by the 1 kHz sample number, and a constant seeded gyro bias. The gyro counts
+follow the sketch's ``G/2500`` (rad/s), *not* the MPU6050 datasheet (131 LSB per °/s at ±250 °/s,
+i.e. 7506 per rad/s): the emulation keeps the thesis's constants so that the firmware's own
+equations return the emulated attitude.
+
+Caveats of simavr 1.6 (state them with any timing): an I2C bit is timed as 1 µs (about 10× a
+100 kHz bus), a UART byte as 11 bit times (1.14 ms at 9600 baud, a real UART sends 10: 1.04 ms),
+and simavr reports an address ACK as status 0x28 (the Wire library accepts it).
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import queue
+import shutil
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Iterable, Sequence
+
+import numpy as np
+
+from .paths import FIRMWARE, ROOT
+
+__all__ = ["TWIN_BIN", "DEFAULT_ELF", "PHASES", "TwinError", "ServoEvent", "Profile", "Twin",
+           "build", "find_firmware", "read_servo_log", "joint_from_width", "main"]
+
+TWIN_BIN: Path = FIRMWARE / "twin" / "build" / "twin"
+"""The harness binary built by ``make -C firmware/twin``."""
+DEFAULT_ELF: Path = FIRMWARE / "build" / "basecomp.elf"
+"""The firmware built by ``make -C firmware`` (``firmware/PROTOCOL.md``)."""
+PHASES: dict[int, str] = {8: "setup", 1: "sensors", 2: "attitude", 3: "filters", 4: "serial",
+                          0: "idle"}
+"""GPIOR0 phase markers of the firmware (``firmware/PROTOCOL.md``)."""
+SERVO_MIN_US, SERVO_MAX_US = 544.0, 2400.0
+"""Pulse widths of servo positions 0° and 180° (Arduino ``Servo.write`` convention)."""
+F_CPU = 16_000_000
+
+
+class TwinError(RuntimeError):
+    """The harness failed to start, refused a command, or died."""
+
+
+def joint_from_width(width_us, min_us: float = SERVO_MIN_US, max_us: float = SERVO_MAX_US):
+    """Joint angle (degrees) of a pulse width: servo position ``(w − 544)·180/1856``, joint
+    ``90 − position`` (the sketch's ``map(val, 90, −90, 0, 180)``)."""
+    w = np.asarray(width_us, dtype=float)
+    return 90.0 - (w - min_us) * 180.0 / (max_us - min_us)
+
+
+def build(quiet: bool = True) -> None:
+    """Build the firmware and the harness (``make -s -C firmware`` and ``firmware/twin``).
+
+    Raises
+    ------
+    TwinError
+        With make's output when a build fails.
+    """
+    for d in (FIRMWARE, FIRMWARE / "twin"):
+        r = subprocess.run(["make", "-s", "-C", str(d)], capture_output=True, text=True)
+        if r.returncode != 0:
+            raise TwinError(f"`make -s -C {d.relative_to(ROOT)}` failed:\n{r.stdout}{r.stderr}")
+        if not quiet and r.stdout.strip():
+            print(r.stdout.strip())
+
+
+def find_firmware(elf: str | os.PathLike | None = None) -> Path:
+    """The firmware ELF to run: ``elf`` if given, else ``firmware/build/basecomp.elf``."""
+    p = Path(elf) if elf is not None else DEFAULT_ELF
+    if not p.exists():
+        raise TwinError(f"firmware {p} not found; build it with `make -C firmware` "
+                        "(or pass elf=...)")
+    return p
+
+
+def _kv(text: str) -> dict[str, str]:
+    """``"ok time t=1.5 cycle=3"`` → ``{"t": "1.5", "cycle": "3"}``."""
+    out = {}
+    for tok in text.split():
+        if "=" in tok:
+            k, v = tok.split("=", 1)
+            out[k] = v
+    return out
+
+
+@dataclass(frozen=True)
+class ServoEvent:
+    """A change of a servo's pulse width seen by the harness (emulated time)."""
+
+    t: float
+    """Emulated time of the pulse's rising edge, s since the harness started."""
+    channel: int
+    """Servo 1, 2 or 3 (pins 9, 10, 11)."""
+    width_us: float
+    joint_deg: float
+    wall: float
+    """``time.monotonic()`` when the host received the event."""
+
+
+@dataclass
+class Profile:
+    """Cycles per GPIOR0 phase and per loop iteration, from the firmware's markers."""
+
+    loops: int
+    loop_mean: float
+    loop_min: int
+    loop_max: int
+    phases: dict[str, dict[str, float]] = field(default_factory=dict)
+    """``{name: {"n", "total", "mean", "min", "max"}}`` in CPU cycles (16 per µs)."""
+
+    def per_loop(self) -> dict[str, float]:
+        """Mean cycles each phase takes per loop iteration (total / loops)."""
+        n = max(self.loops, 1)
+        return {k: v["total"] / n for k, v in self.phases.items()}
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.6f}"
+
+
+class Twin:
+    """A running emulated prototype (the harness process and its serial pty).
+
+    Parameters
+    ----------
+    elf : path, optional
+        Firmware ELF (default ``firmware/build/basecomp.elf``).
+    attitude : (roll, pitch, yaw)
+        Initial base attitude, rad.
+    scenario : path or (t, roll, pitch, yaw) arrays, optional
+        Base trajectory played from the MCU reset (s, rad).
+    counts : path or Recording, optional
+        Raw counts replayed instead of the model (``t ax ay az gx gy gz mx my mz`` rows or a
+        :class:`thesis_lib.recordings.Recording`).
+    seed : int
+        Noise seed (the run is a function of the seed and of emulated time only).
+    noise : (acc, gyro, mag), optional
+        Noise sigma in counts.
+    gyro_bias : (x, y, z), optional
+        Gyro bias in counts (default drawn from the seed).
+    realtime : bool
+        Throttle emulated time to wall time (the classroom); else run free (~2–3× real time).
+    lockstep : bool
+        Advance only in :meth:`run` (fully deterministic, serial included).
+    servo_log, marker_log, uart_log : path, optional
+        Files for the decoded pulses, every GPIOR0 marker, every UART byte.
+    faults : iterable of str
+        Faults active from the start (see :meth:`fault`).
+    boot_ms : float
+        Wall time the MCU stays in reset after a client opens the port.
+    reset_on_open : bool
+        Reset the MCU when a client opens the port (a UNO's DTR).
+    link : path, optional
+        Symlink to the pty (e.g. ``/tmp/ttyTWIN``) for programs that want a fixed name.
+    build_first : bool
+        Run :func:`build` when the harness binary is missing.
+    """
+
+    def __init__(self, elf=None, *, attitude: Sequence[float] = (0.0, 0.0, 0.0),
+                 scenario=None, counts=None, seed: int = 1, noise=None, gyro_bias=None,
+                 realtime: bool = False, lockstep: bool = False, servo_log=None,
+                 marker_log=None, uart_log=None, faults: Iterable[str] = (),
+                 boot_ms: float = 100.0, reset_on_open: bool = True, link=None,
+                 build_first: bool = True, on_event: Callable[[str], None] | None = None,
+                 start: bool = True):
+        if build_first and not TWIN_BIN.exists():
+            build()
+        if not TWIN_BIN.exists():
+            raise TwinError(f"harness {TWIN_BIN} not built; run `make -C firmware/twin`")
+        self.elf = find_firmware(elf)
+        self._tmp = Path(tempfile.mkdtemp(prefix="twin_"))
+        self.stderr_path = self._tmp / "harness.stderr"
+        a = [float(v) for v in attitude]
+        args = [str(TWIN_BIN), "--attitude", ",".join(f"{math.degrees(v):.6f}" for v in a),
+                "--seed", str(int(seed)), "--boot-ms", f"{boot_ms:g}"]
+        if scenario is not None:
+            args += ["--scenario", str(self._scenario_file(scenario))]
+        if counts is not None:
+            args += ["--counts", str(self._counts_file(counts))]
+        if noise is not None:
+            args += ["--noise", ",".join(f"{float(v):g}" for v in noise)]
+        if gyro_bias is not None:
+            args += ["--gyro-bias", ",".join(f"{float(v):g}" for v in gyro_bias)]
+        if realtime:
+            args.append("--realtime")
+        if lockstep:
+            args.append("--lockstep")
+        for opt, p in (("--servo-log", servo_log), ("--marker-log", marker_log),
+                       ("--uart-log", uart_log), ("--link", link)):
+            if p is not None:
+                args += [opt, str(p)]
+        faults = list(faults)
+        if faults:
+            args += ["--fault", ",".join(faults)]
+        if not reset_on_open:
+            args.append("--no-reset-on-open")
+        args.append(str(self.elf))
+        self.args = args
+        self.servo_log = Path(servo_log) if servo_log is not None else None
+        self.realtime, self.lockstep = realtime, lockstep
+        self.port: str | None = None
+        self.events: list[tuple[float, str]] = []
+        self.servo_events: list[ServoEvent] = []
+        self.resets: list[float] = []
+        self._on_event = on_event
+        self._replies: queue.Queue[str] = queue.Queue()
+        self._lock = threading.Lock()
+        self._cv = threading.Condition()
+        self._proc: subprocess.Popen | None = None
+        self._reader: threading.Thread | None = None
+        self._closed = False
+        if start:
+            self.start()
+
+    # ------------------------------------------------------------------ files
+    def _scenario_file(self, scenario) -> Path:
+        if isinstance(scenario, (str, os.PathLike)):
+            return Path(scenario)
+        t, r, p, y = (np.asarray(v, dtype=float).reshape(-1) for v in scenario)
+        path = self._tmp / f"scenario_{len(os.listdir(self._tmp))}.txt"
+        rows = np.column_stack([t, np.degrees(r), np.degrees(p), np.degrees(y)])
+        np.savetxt(path, rows, fmt="%.6f", header="t_s roll_deg pitch_deg yaw_deg")
+        return path
+
+    def _counts_file(self, counts) -> Path:
+        if isinstance(counts, (str, os.PathLike)):
+            return Path(counts)
+        rec = counts
+        t = (rec.t_us - rec.t_us[0]) / 1e6
+        rows = np.column_stack([t, rec.acc, rec.gyr, rec.mag])
+        path = self._tmp / f"counts_{len(os.listdir(self._tmp))}.txt"
+        np.savetxt(path, rows, fmt=["%.6f"] + ["%d"] * 9,
+                   header="t_s ax ay az gx gy gz mx my mz (raw counts, replayed)")
+        return path
+
+    # ------------------------------------------------------------------ process
+    def start(self) -> "Twin":
+        """Start the harness; returns when it has printed its serial port."""
+        if self._proc is not None:
+            return self
+        self._stderr = open(self.stderr_path, "w")
+        self._proc = subprocess.Popen(self.args, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                      stderr=self._stderr, text=True, bufsize=1)
+        self._reader = threading.Thread(target=self._read_loop, name="twin-reader", daemon=True)
+        self._reader.start()
+        deadline = time.monotonic() + 10.0
+        with self._cv:
+            while self.port is None or not self._ready:
+                left = deadline - time.monotonic()
+                if left <= 0 or self._proc.poll() is not None:
+                    break
+                self._cv.wait(min(left, 0.1))
+        if self.port is None or not self._ready:
+            self.close()
+            raise TwinError(f"harness did not start: {self._stderr_tail()}")
+        return self
+
+    _ready = False
+
+    def _stderr_tail(self) -> str:
+        try:
+            return self.stderr_path.read_text()[-2000:].strip() or "(no output)"
+        except OSError:
+            return "(no stderr)"
+
+    def _read_loop(self) -> None:
+        assert self._proc is not None and self._proc.stdout is not None
+        for line in self._proc.stdout:
+            line = line.rstrip("\n")
+            if line.startswith("pty "):
+                with self._cv:
+                    self.port = line.split(" ", 1)[1]
+                    self._cv.notify_all()
+            elif line.startswith("ready"):
+                with self._cv:
+                    self._ready = True
+                    self._cv.notify_all()
+            elif line.startswith("event "):
+                now = time.monotonic()
+                body = line[6:]
+                kv = _kv(body)
+                with self._cv:
+                    self.events.append((now, body))
+                    if body.startswith("servo"):
+                        self.servo_events.append(ServoEvent(
+                            float(kv["t"]), int(kv["ch"]), float(kv["us"]),
+                            float(kv["joint_deg"]), now))
+                    elif body.startswith("reset"):
+                        self.resets.append(float(kv["t"]))
+                    self._cv.notify_all()
+                if self._on_event:
+                    self._on_event(body)
+            elif line.startswith(("ok", "err")):
+                self._replies.put(line)
+        with self._cv:
+            self._cv.notify_all()
+
+    @property
+    def alive(self) -> bool:
+        """The harness process is running."""
+        return self._proc is not None and self._proc.poll() is None
+
+    @property
+    def pid(self) -> int | None:
+        return self._proc.pid if self._proc is not None else None
+
+    def command(self, line: str, timeout: float = 10.0) -> dict[str, str]:
+        """Send one control command; return the reply's ``key=value`` fields.
+
+        Raises
+        ------
+        TwinError
+            On an ``err`` reply (its text), no reply within ``timeout``, or a dead harness.
+        """
+        if not self.alive:
+            raise TwinError(f"harness is not running: {self._stderr_tail()}")
+        with self._lock:
+            while not self._replies.empty():
+                self._replies.get_nowait()
+            try:
+                self._proc.stdin.write(line.strip() + "\n")
+                self._proc.stdin.flush()
+            except (BrokenPipeError, OSError) as exc:
+                raise TwinError(f"harness control channel closed ({exc})") from None
+            try:
+                reply = self._replies.get(timeout=timeout)
+            except queue.Empty:
+                raise TwinError(f"no reply to {line.strip()!r} within {timeout} s") from None
+        if reply.startswith("err"):
+            raise TwinError(f"harness refused {line.strip()!r}: {reply[4:]}")
+        out = _kv(reply)
+        out["_reply"] = reply
+        return out
+
+    # ------------------------------------------------------------------ base attitude
+    def set_attitude(self, roll: float, pitch: float, yaw: float,
+                     rates: Sequence[float] = (0.0, 0.0, 0.0)) -> float:
+        """Set the base attitude now (rad), optionally ramping at ``rates`` (rad/s).
+
+        Returns the emulated time (s) at which it took effect.
+        """
+        vals = [roll, pitch, yaw, *rates]
+        if len(vals) != 6 or not all(math.isfinite(float(v)) for v in vals):
+            raise ValueError(f"set_attitude: need finite roll, pitch, yaw and 3 rates, got {vals}")
+        r = self.command("set " + " ".join(_fmt(math.degrees(float(v))) for v in vals))
+        return float(r["t"])
+
+    def play(self, t, roll, pitch, yaw) -> float:
+        """Play a base trajectory (s, rad) from now; returns its emulated start time."""
+        r = self.command(f"scenario {self._scenario_file((t, roll, pitch, yaw))}")
+        return float(r["t"])
+
+    def replay(self, counts) -> float:
+        """Replay raw counts (a Recording or a counts file) from now."""
+        r = self.command(f"counts {self._counts_file(counts)}")
+        return float(r["t"])
+
+    def attitude(self) -> tuple[float, float, float, float]:
+        """``(t, roll, pitch, yaw)`` of the emulated base now (s, rad)."""
+        r = self.command("attitude")
+        return (float(r["t"]), math.radians(float(r["roll"])), math.radians(float(r["pitch"])),
+                math.radians(float(r["yaw"])))
+
+    def fault(self, name: str, on: bool = True) -> float:
+        """Switch a fault: ``noack-mpu``, ``noack-hmc``, ``freeze-mpu``, ``freeze-hmc``,
+        ``mag-overflow`` (also ``noack``, ``freeze`` for both chips). Returns its time."""
+        r = self.command(f"fault {name} {'on' if on else 'off'}")
+        return float(r["t"])
+
+    def clear_faults(self) -> None:
+        self.command("fault clear")
+
+    # ------------------------------------------------------------------ observation
+    def time(self) -> float:
+        """Emulated time now, s since the harness started."""
+        return float(self.command("time")["t"])
+
+    def servo(self) -> dict[str, float]:
+        """Last decoded pulse of each servo: ``us1..3``, ``period1..3`` (µs), ``pulses1..3``."""
+        return {k: float(v) for k, v in self.command("servo").items() if k != "_reply"}
+
+    def joints_deg(self) -> np.ndarray:
+        """Joint angles (degrees) decoded from the last pulse of each servo."""
+        s = self.servo()
+        return joint_from_width([s["us1"], s["us2"], s["us3"]])
+
+    def profile(self, reset: bool = False) -> Profile:
+        """Cycles per GPIOR0 phase (names from :data:`PHASES`) and per loop iteration."""
+        if reset:
+            self.command("profile reset")
+            return Profile(0, 0.0, 0, 0, {})
+        r = self.command("profile")
+        phases = {}
+        for k, v in r.items():
+            if k.startswith("phase"):
+                n, tot, lo, hi = (int(x) for x in v.split(","))
+                name = PHASES.get(int(k[5:]), f"marker{k[5:]}")
+                phases[name] = {"n": n, "total": tot, "mean": tot / n, "min": lo, "max": hi}
+        return Profile(int(r["loops"]), float(r["loop_mean"]), int(r["loop_min"]),
+                       int(r["loop_max"]), phases)
+
+    def stats(self) -> dict[str, float]:
+        return {k: float(v) for k, v in self.command("stats").items() if k != "_reply"}
+
+    def run(self, seconds: float, timeout: float = 120.0) -> float:
+        """(lockstep) Advance ``seconds`` of emulated time; returns the time reached."""
+        if not self.lockstep:
+            raise TwinError("run() needs Twin(lockstep=True)")
+        return float(self.command(f"run {seconds:.9f}", timeout=timeout)["t"])
+
+    def reset(self) -> None:
+        """Reset the MCU now (as the reset button)."""
+        n = len(self.resets)
+        if not self.alive:
+            raise TwinError("harness is not running")
+        self._proc.stdin.write("reset\n")
+        self._proc.stdin.flush()
+        self.wait_for(lambda: len(self.resets) > n, 10.0, "reset")
+
+    def wait_for(self, predicate: Callable[[], bool], timeout: float, what: str = "event"):
+        """Block until ``predicate()`` (checked on every harness event) or ``timeout``."""
+        deadline = time.monotonic() + timeout
+        with self._cv:
+            while not predicate():
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise TwinError(f"timed out after {timeout} s waiting for {what}")
+                if not self.alive:
+                    raise TwinError(f"harness died waiting for {what}: {self._stderr_tail()}")
+                self._cv.wait(min(left, 0.1))
+
+    def wait_servo(self, channel: int, after_t: float, timeout: float = 10.0,
+                   predicate: Callable[[ServoEvent], bool] | None = None) -> ServoEvent:
+        """First servo event on ``channel`` with emulated ``t > after_t`` (and ``predicate``)."""
+        found: list[ServoEvent] = []
+
+        def check():
+            for ev in self.servo_events:
+                if ev.channel == channel and ev.t > after_t and (predicate is None or predicate(ev)):
+                    found.append(ev)
+                    return True
+            return False
+        self.wait_for(check, timeout, f"servo {channel} change after t={after_t:.3f}")
+        return found[0]
+
+    # ------------------------------------------------------------------ shutdown
+    def close(self, timeout: float = 5.0) -> None:
+        """Stop the harness (``quit``, then SIGTERM, then SIGKILL) and remove temp files."""
+        if self._closed:
+            return
+        self._closed = True
+        p = self._proc
+        if p is not None:
+            if p.poll() is None:
+                try:
+                    p.stdin.write("quit\n")
+                    p.stdin.flush()
+                except (BrokenPipeError, OSError, ValueError):
+                    pass
+                try:
+                    p.wait(timeout)
+                except subprocess.TimeoutExpired:
+                    p.terminate()
+                    try:
+                        p.wait(timeout)
+                    except subprocess.TimeoutExpired:
+                        p.kill()
+                        p.wait()
+            for s in (p.stdin, p.stdout):
+                try:
+                    s.close()
+                except (OSError, ValueError):
+                    pass
+            if self._reader is not None:
+                self._reader.join(timeout)
+            self._stderr.close()
+        shutil.rmtree(self._tmp, ignore_errors=True)
+
+    def __enter__(self) -> "Twin":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self):
+        try:
+            self.close(timeout=1.0)
+        except Exception:
+            pass
+
+
+def read_servo_log(path) -> dict[str, np.ndarray]:
+    """Load a servo log: ``t`` (rise, s), ``servo`` (1–3), ``width_us``, ``joint_deg``,
+    ``period_us`` arrays; reset lines are skipped (their times in ``resets``)."""
+    rows, resets = [], []
+    with open(path) as fh:
+        for lineno, line in enumerate(fh, 1):
+            if line.startswith("# reset at t="):
+                resets.append(float(line.split("=")[1].split()[0]))
+                continue
+            if line.startswith("#") or not line.strip():
+                continue
+            f = line.split()
+            if len(f) != 6:
+                raise ValueError(f"{path}:{lineno}: expected 6 fields "
+                                 "(t_rise_s servo width_us servo_deg joint_deg period_us), "
+                                 f"found {len(f)}")
+            rows.append([float(x) for x in f])
+    a = np.array(rows).reshape(-1, 6)
+    return {"t": a[:, 0], "servo": a[:, 1].astype(int), "width_us": a[:, 2],
+            "joint_deg": a[:, 4], "period_us": a[:, 5], "resets": np.array(resets)}
+
+
+# ---------------------------------------------------------------------------- CLI
+def main(argv: list[str] | None = None) -> int:
+    """``python -m thesis_lib.twin``: start the emulated prototype and print its port."""
+    ap = argparse.ArgumentParser(
+        prog="python -m thesis_lib.twin",
+        description="Run the emulated prototype (firmware ELF on simavr + emulated GY-87). "
+                    "Prints the serial port; then type control commands: "
+                    "'set ROLL PITCH YAW' (degrees), 'fault NAME on|off', 'servo', 'profile', "
+                    "'quit'.")
+    ap.add_argument("--firmware", help="firmware ELF (default firmware/build/basecomp.elf)")
+    ap.add_argument("--servo-log", help="file for the decoded servo angles")
+    ap.add_argument("--scenario", help="base trajectory file: rows 't roll pitch yaw' (s, deg)")
+    ap.add_argument("--attitude", default="0,0,0", help="initial ROLL,PITCH,YAW in degrees")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--fast", action="store_true", help="run as fast as possible (not real time)")
+    ap.add_argument("--link", help="also make this symlink to the serial port")
+    ap.add_argument("--fault", action="append", default=[], help="fault active from the start")
+    ap.add_argument("--duration", type=float, help="stop after this many wall seconds")
+    ap.add_argument("--quiet", action="store_true", help="do not print servo changes")
+    a = ap.parse_args(argv)
+    try:
+        att = [math.radians(float(v)) for v in a.attitude.split(",")]
+        if len(att) != 3:
+            raise ValueError
+    except ValueError:
+        ap.error(f"--attitude wants ROLL,PITCH,YAW in degrees, got {a.attitude!r}")
+
+    def show(ev: str) -> None:
+        if not (a.quiet and ev.startswith("servo")):
+            print("event", ev, flush=True)
+
+    try:
+        build(quiet=True)
+        tw = Twin(a.firmware, attitude=att, scenario=a.scenario, seed=a.seed,
+                  realtime=not a.fast, servo_log=a.servo_log, link=a.link, faults=a.fault,
+                  on_event=show)
+    except TwinError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    with tw:
+        print(f"serial port: {tw.port}" + (f" (also {a.link})" if a.link else ""), flush=True)
+        if a.servo_log:
+            print(f"servo log: {a.servo_log}", flush=True)
+        print("9600 baud 8N1; opening the port resets the MCU. Commands: set R P Y | fault NAME "
+              "on|off | servo | profile | stats | quit", flush=True)
+        t_end = time.monotonic() + a.duration if a.duration else None
+        try:
+            if t_end is not None:
+                while tw.alive and time.monotonic() < t_end:
+                    time.sleep(0.1)
+            else:
+                for line in sys.stdin:
+                    line = line.strip()
+                    if not line:
+                        continue
+                    if line in ("quit", "exit"):
+                        break
+                    try:
+                        print(tw.command(line)["_reply"], flush=True)
+                    except TwinError as exc:
+                        print(f"error: {exc}", flush=True)
+        except KeyboardInterrupt:
+            pass
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
