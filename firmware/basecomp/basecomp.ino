@@ -11,32 +11,34 @@
 
 #include "attitude.h"
 #include "config.h"
+#include "estimator.h"
 #include "health.h"
 #include "hmc5883l.h"
-#include "kalman.h"
 #include "mpu6050.h"
 #include "protocol.h"
 #include "servo_map.h"
+#include "phase.h"
 #include "servo_timer1.h"
-
-#define PHASE(p) (GPIOR0 = (p))
 
 static Parser g_parser;
 static ProtoState g_proto;
 static Telemetry g_tel;
 static char g_reply[REPLY_MAX];
 
-static Kalman g_kf_roll, g_kf_pitch, g_kf_yaw;
+static Estimator g_est;
+static Clock64 g_clock;
 static FrozenDetector g_fz_mpu, g_fz_hmc;
 static int16_t g_raw[N_CHANNELS];
+static int16_t g_row_mag[3];  // magnetometer words of the previous stream row
+static int16_t g_good_mag[3]; // last successfully read magnetometer words
 
 static uint8_t g_mpu_id_flag, g_hmc_id_flag;    // FLAG_*_ID from the last initialisation
 static uint8_t g_mpu_needs_init, g_hmc_needs_init;
 static uint32_t g_mpu_try_ms, g_hmc_try_ms;
 static uint8_t g_overrun;                        // FLAG_OVERRUN of the last iteration
 static uint8_t g_stream_count;
-static uint32_t g_next_tick_us, g_last_rp_us, g_last_yaw_us;
-static uint8_t g_have_rp, g_have_yaw;
+static uint8_t g_row_mag_valid;
+static uint32_t g_next_tick_us;
 
 static void send_reply(const Command* cmd) {
   const uint8_t n = proto_execute(cmd, &g_proto, &g_tel, g_reply);
@@ -87,9 +89,8 @@ void setup() {
   Serial.println(g_hmc_needs_init ? F("HMC5883l connection failed")
                                   : F("HMC5883l connection successful"));
 
-  kalman_init(&g_kf_roll, false);
-  kalman_init(&g_kf_pitch, false);
-  kalman_init(&g_kf_yaw, true);  // yaw lives on the circle
+  estimator_init(&g_est);
+  clock_init(&g_clock);
   proto_state_init(&g_proto);
   g_parser.reset();
   g_next_tick_us = micros();
@@ -108,7 +109,9 @@ static uint8_t read_sensors(uint32_t now_ms) {
   if (!hmc5883l_read(g_raw + MX)) {
     flags |= FLAG_HMC_NACK;
     g_hmc_needs_init = 1;
+    for (uint8_t i = 0; i < 3; i++) g_raw[MX + i] = g_good_mag[i];  // repeat the last good one
   } else {
+    for (uint8_t i = 0; i < 3; i++) g_good_mag[i] = g_raw[MX + i];
     if (frozen_update(&g_fz_hmc, g_raw + MX)) flags |= FLAG_HMC_FROZEN;
     if (hmc_overflow(g_raw + MX)) flags |= FLAG_HMC_OVERFLOW;
   }
@@ -121,8 +124,20 @@ static uint8_t read_sensors(uint32_t now_ms) {
   return (uint8_t)(flags | g_mpu_id_flag | g_hmc_id_flag);
 }
 
-static float seconds_since(uint32_t t_us, uint32_t since_us, uint8_t have) {
-  return have ? (float)(t_us - since_us) * 1.0e-6f : (float)LOOP_PERIOD_US * 1.0e-6f;
+// Phase 4 helper: one stream row (PROTOCOL.md "S"), dropped rather than blocking the loop.
+static void stream_row(void) {
+  uint8_t fresh = !g_row_mag_valid;
+  for (uint8_t i = 0; i < 3; i++) {
+    if (g_raw[MX + i] != g_row_mag[i]) fresh = 1;
+  }
+  const uint8_t n = fmt_row(g_reply, g_clock.sec, g_clock.usec, g_raw, fresh);
+  if (Serial.availableForWrite() >= n) {
+    Serial.write((const uint8_t*)g_reply, n);
+    for (uint8_t i = 0; i < 3; i++) g_row_mag[i] = g_raw[MX + i];
+    g_row_mag_valid = 1;
+  } else {
+    g_tel.dropped++;
+  }
 }
 
 void loop() {
@@ -136,29 +151,15 @@ void loop() {
   g_tel.flags = (uint8_t)(flags | g_overrun);
   g_tel.latched |= g_tel.flags;
 
-  if (!(flags & FLAGS_MPU_FAULT)) {
-    PHASE(PHASE_ATTITUDE);
-    float c[N_CHANNELS];
-    attitude_condition(g_raw, c);
-    float roll, pitch;
-    attitude_tilt(c, &roll, &pitch);
-    const uint8_t mag_ok = !(flags & FLAGS_HMC_FAULT);
-    const float yaw = mag_ok ? attitude_yaw(c, roll, pitch) : 0.0f;
-
-    PHASE(PHASE_FILTERS);
-    const float dt = seconds_since(t_sample, g_last_rp_us, g_have_rp);
-    g_tel.pitch = kalman_step(&g_kf_pitch, pitch, c[GY], dt);
-    g_tel.roll = kalman_step(&g_kf_roll, roll, c[GX], dt);
-    g_last_rp_us = t_sample;
-    g_have_rp = 1;
-    g_tel.dt_us = (uint32_t)(dt * 1.0e6f + 0.5f);
-    if (mag_ok) {
-      g_tel.yaw = kalman_step(&g_kf_yaw, yaw, c[GZ], seconds_since(t_sample, g_last_yaw_us,
-                                                                     g_have_yaw));
-      g_last_yaw_us = t_sample;
-      g_have_yaw = 1;
-    }
-    g_tel.t_us = t_sample;
+  clock_update(&g_clock, t_sample);
+  if (!(flags & FLAGS_MPU_FAULT)) {  // phases 2 (attitude) and 3 (filters)
+    estimator_update(&g_est, g_raw, t_sample, !(flags & FLAGS_HMC_FAULT));
+    g_tel.roll = g_est.roll;
+    g_tel.pitch = g_est.pitch;
+    g_tel.yaw = g_est.yaw;
+    g_tel.dt_us = (uint32_t)(g_est.dt * 1.0e6f + 0.5f);
+    g_tel.t_sec = g_clock.sec;
+    g_tel.t_usec = g_clock.usec;
   }
 
   PHASE(PHASE_SERIAL);
@@ -171,14 +172,7 @@ void loop() {
     g_stream_count = 0;
   } else if (++g_stream_count >= LOOP_HZ / g_proto.stream_hz) {
     g_stream_count = 0;
-    if (!(flags & (FLAG_MPU_NACK | FLAG_HMC_NACK))) {
-      const uint8_t n = fmt_row(g_reply, t_sample, g_raw);
-      if (Serial.availableForWrite() >= n) {
-        Serial.write((const uint8_t*)g_reply, n);
-      } else {
-        g_tel.dropped++;
-      }
-    }
+    if (!(flags & FLAG_MPU_NACK)) stream_row();
   }
   g_tel.loops++;
 

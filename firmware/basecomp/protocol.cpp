@@ -232,12 +232,45 @@ uint8_t fmt_float(char* out, float x, uint8_t digits) {
   return n;
 }
 
-uint8_t fmt_row(char* out, uint32_t t_us, const int16_t raw[9]) {
-  uint8_t n = fmt_u32(out, t_us);
+void clock_init(Clock64* c) {
+  c->sec = c->usec = c->last = 0;
+  c->started = 0;
+}
+
+void clock_update(Clock64* c, uint32_t now_us) {
+  // wrap-safe elapsed time since the previous update (< 71.6 min by contract)
+  const uint32_t d = c->started ? now_us - c->last : now_us;
+  c->started = 1;
+  c->last = now_us;
+  c->sec += d / 1000000UL;
+  c->usec += d % 1000000UL;  // < 2e6: no overflow
+  if (c->usec >= 1000000UL) {
+    c->usec -= 1000000UL;
+    c->sec++;
+  }
+}
+
+uint8_t fmt_time(char* out, uint32_t sec, uint32_t usec) {
+  if (sec == 0) return fmt_u32(out, usec);
+  uint8_t n = fmt_u32(out, sec);
+  char tmp[6];
+  for (int8_t i = 5; i >= 0; i--) {
+    tmp[i] = (char)('0' + usec % 10);
+    usec /= 10;
+  }
+  for (uint8_t i = 0; i < 6; i++) out[n++] = tmp[i];
+  out[n] = 0;
+  return n;
+}
+
+uint8_t fmt_row(char* out, uint32_t sec, uint32_t usec, const int16_t raw[9], uint8_t mag_new) {
+  uint8_t n = fmt_time(out, sec, usec);
   for (uint8_t i = 0; i < 9; i++) {
     out[n++] = ',';
     n += fmt_i32(out + n, raw[i]);
   }
+  out[n++] = ',';
+  out[n++] = mag_new ? '1' : '0';
   return (uint8_t)(n + put(out + n, "\r\n"));
 }
 
@@ -289,7 +322,7 @@ uint8_t proto_execute(const Command* c, ProtoState* s, Telemetry* t, char* out) 
       return (uint8_t)(n + put(out + n, "\r\n"));
     case CMD_F:
       n = put(out, "F ");
-      n += fmt_u32(out + n, t->t_us);
+      n += fmt_time(out + n, t->t_sec, t->t_usec);
       out[n++] = ' ';
       n += fmt_float(out + n, t->roll, 6);
       out[n++] = ' ';

@@ -71,9 +71,19 @@ class Parser {
   char buf_[LINE_MAX];
 };
 
+// micros() unwrapped to 64 bits as seconds + microseconds (cheap to print on the AVR).
+struct Clock64 {
+  uint32_t sec, usec;  // time = sec * 1e6 + usec microseconds since boot
+  uint32_t last;       // micros() at the previous update
+  uint8_t started;
+};
+void clock_init(Clock64* c);
+// Advance to micros() = now; call at least once every 71 minutes.
+void clock_update(Clock64* c, uint32_t now_us);
+
 // What the loop knows, for the replies of R, F, Q.
 struct Telemetry {
-  uint32_t t_us;
+  uint32_t t_sec, t_usec;  // Clock64 time of the read the angles come from
   float roll, pitch, yaw;
   uint8_t flags;    // live fault flags (FLAG_*)
   uint8_t latched;  // flags seen since the previous Q (Q clears it)
@@ -99,7 +109,10 @@ uint8_t proto_execute(const Command* c, ProtoState* s, Telemetry* t, char* out);
 uint8_t fmt_float(char* out, float x, uint8_t digits);
 uint8_t fmt_u32(char* out, uint32_t v);
 uint8_t fmt_i32(char* out, int32_t v);
-// One stream data row "t_us,ax,ay,az,gx,gy,gz,mx,my,mz\r\n" (PROTOCOL.md "S").
-uint8_t fmt_row(char* out, uint32_t t_us, const int16_t raw[9]);
+// sec * 1e6 + usec in decimal, no leading zeros.
+uint8_t fmt_time(char* out, uint32_t sec, uint32_t usec);
+// One stream data row "t_us,ax,ay,az,gx,gy,gz,mx,my,mz,mag_new\r\n" (PROTOCOL.md "S";
+// the row syntax of thesis_lib.recordings, format gy87-csv 1).
+uint8_t fmt_row(char* out, uint32_t sec, uint32_t usec, const int16_t raw[9], uint8_t mag_new);
 
 #endif

@@ -1,0 +1,42 @@
+#include "estimator.h"
+
+#include "config.h"
+#include "phase.h"
+
+void estimator_init(Estimator* e) {
+  kalman_init(&e->kf_roll, false);
+  kalman_init(&e->kf_pitch, false);
+  kalman_init(&e->kf_yaw, true);  // yaw lives on the circle
+  e->last_rp_us = e->last_yaw_us = 0;
+  e->have_rp = e->have_yaw = 0;
+  e->roll = e->pitch = e->yaw = 0.0f;
+  e->z_roll = e->z_pitch = e->z_yaw = 0.0f;
+  e->dt = 0.0f;
+}
+
+static float seconds_since(uint32_t t_us, uint32_t since_us, uint8_t have) {
+  return have ? (float)(uint32_t)(t_us - since_us) * 1.0e-6f : (float)LOOP_PERIOD_US * 1.0e-6f;
+}
+
+void estimator_update(Estimator* e, const int16_t raw[N_CHANNELS], uint32_t t_us, uint8_t mag_ok) {
+  PHASE(PHASE_ATTITUDE);
+  float c[N_CHANNELS];
+  attitude_condition(raw, c);
+  attitude_tilt(c, &e->z_roll, &e->z_pitch);
+  if (mag_ok) e->z_yaw = attitude_yaw(c, e->z_roll, e->z_pitch);
+
+  PHASE(PHASE_FILTERS);
+  const float dt = seconds_since(t_us, e->last_rp_us, e->have_rp);
+  // the sketch's order: Y (pitch), X (roll), Z (yaw); the filters are independent
+  e->pitch = kalman_step(&e->kf_pitch, e->z_pitch, c[GY], dt);
+  e->roll = kalman_step(&e->kf_roll, e->z_roll, c[GX], dt);
+  e->dt = dt;
+  e->last_rp_us = t_us;
+  e->have_rp = 1;
+  if (mag_ok) {
+    e->yaw = kalman_step(&e->kf_yaw, e->z_yaw, c[GZ],
+                         seconds_since(t_us, e->last_yaw_us, e->have_yaw));
+    e->last_yaw_us = t_us;
+    e->have_yaw = 1;
+  }
+}

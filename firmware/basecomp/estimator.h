@@ -1,0 +1,27 @@
+// Base attitude estimator: raw counts -> attitude (attitude.h) -> three Kalman filters
+// (kalman.h; yaw wrapped). DT = time since that filter's previous step, measured from the
+// read timestamps (the first step uses the loop period). Pure code, shared by the firmware
+// loop and the host cross-check against thesis_lib (firmware/host/hostcheck.cpp).
+#ifndef BASECOMP_ESTIMATOR_H
+#define BASECOMP_ESTIMATOR_H
+
+#include <stdint.h>
+
+#include "attitude.h"
+#include "kalman.h"
+
+struct Estimator {
+  Kalman kf_roll, kf_pitch, kf_yaw;
+  uint32_t last_rp_us, last_yaw_us;
+  uint8_t have_rp, have_yaw;
+  float roll, pitch, yaw;  // filtered estimates (rad)
+  float z_roll, z_pitch, z_yaw;  // last measured angles (rad)
+  float dt;                // DT of the last roll/pitch step (s)
+};
+
+void estimator_init(Estimator* e);
+// One iteration with raw counts read at t_us (micros()). The MPU6050 data must be valid;
+// mag_ok = 0 skips the yaw filter (its estimate is held).
+void estimator_update(Estimator* e, const int16_t raw[N_CHANNELS], uint32_t t_us, uint8_t mag_ok);
+
+#endif

@@ -1,0 +1,187 @@
+// Host driver for the pure firmware modules (compiled with g++ from ../basecomp/*.cpp).
+// tests/test_firmware.py feeds it vectors that Python makes with thesis_lib and compares.
+//
+//   hostcheck kalman <wrap 0|1>   stdin "z rate dt" per line      -> angle
+//   hostcheck attitude            stdin 9 raw counts per line     -> 9 conditioned, roll pitch yaw
+//   hostcheck estimator           stdin "t_us ax..mz mag_ok"      -> roll pitch yaw z_roll z_pitch z_yaw dt
+//   hostcheck servo               (no input) v in -1000..1000     -> "v joint clamped position pulse_us"
+//   hostcheck fmt <digits>        stdin floats (C99 hex or decimal) -> Arduino-style formatting
+//   hostcheck clock               stdin micros() readings         -> unwrapped t_us
+//   hostcheck row                 stdin "sec usec ax..mz mag_new" -> stream row bytes
+//   hostcheck proto <flags>       stdin "<t_ms> [hex bytes]"      -> reply bytes, then "#STATE ..."
+// Floats are printed with %.9g (exact float32 round trip).
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include "attitude.h"
+#include "estimator.h"
+#include "health.h"
+#include "kalman.h"
+#include "protocol.h"
+#include "servo_map.h"
+
+static int usage() {
+  std::fprintf(stderr, "usage: hostcheck kalman|attitude|estimator|servo|fmt|clock|row|proto ...\n");
+  return 2;
+}
+
+static int run_kalman(int wrap) {
+  Kalman k;
+  kalman_init(&k, wrap != 0);
+  float z, rate, dt;
+  char line[256];
+  while (std::fgets(line, sizeof line, stdin)) {
+    if (std::sscanf(line, "%f %f %f", &z, &rate, &dt) != 3) return 3;
+    std::printf("%.9g\n", (double)kalman_step(&k, z, rate, dt));
+  }
+  return 0;
+}
+
+static int run_attitude() {
+  char line[256];
+  int v[9];
+  while (std::fgets(line, sizeof line, stdin)) {
+    if (std::sscanf(line, "%d %d %d %d %d %d %d %d %d", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5],
+                    &v[6], &v[7], &v[8]) != 9)
+      return 3;
+    int16_t raw[9];
+    for (int i = 0; i < 9; i++) raw[i] = (int16_t)v[i];
+    float c[9], roll, pitch;
+    attitude_condition(raw, c);
+    attitude_tilt(c, &roll, &pitch);
+    const float yaw = attitude_yaw(c, roll, pitch);
+    for (int i = 0; i < 9; i++) std::printf("%.9g ", (double)c[i]);
+    std::printf("%.9g %.9g %.9g\n", (double)roll, (double)pitch, (double)yaw);
+  }
+  return 0;
+}
+
+static int run_estimator() {
+  Estimator e;
+  estimator_init(&e);
+  char line[256];
+  unsigned long t;
+  int v[9], mag_ok;
+  while (std::fgets(line, sizeof line, stdin)) {
+    if (std::sscanf(line, "%lu %d %d %d %d %d %d %d %d %d %d", &t, &v[0], &v[1], &v[2], &v[3],
+                    &v[4], &v[5], &v[6], &v[7], &v[8], &mag_ok) != 11)
+      return 3;
+    int16_t raw[9];
+    for (int i = 0; i < 9; i++) raw[i] = (int16_t)v[i];
+    estimator_update(&e, raw, (uint32_t)t, (uint8_t)mag_ok);
+    std::printf("%.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", (double)e.roll, (double)e.pitch,
+                (double)e.yaw, (double)e.z_roll, (double)e.z_pitch, (double)e.z_yaw, (double)e.dt);
+  }
+  return 0;
+}
+
+static int run_servo() {
+  for (int v = -1000; v <= 1000; v++) {
+    uint8_t clamped;
+    const int8_t j = joint_clamp(v, &clamped);
+    std::printf("%d %d %d %d %u\n", v, j, clamped, servo_position(j), servo_pulse_us(j));
+  }
+  return 0;
+}
+
+static int run_fmt(int digits) {
+  char line[256], out[REPLY_MAX];
+  while (std::fgets(line, sizeof line, stdin)) {
+    const float x = std::strtof(line, nullptr);
+    fmt_float(out, x, (uint8_t)digits);
+    std::printf("%s\n", out);
+  }
+  return 0;
+}
+
+static int run_clock() {
+  Clock64 c;
+  clock_init(&c);
+  char line[256], out[32];
+  while (std::fgets(line, sizeof line, stdin)) {
+    clock_update(&c, (uint32_t)std::strtoul(line, nullptr, 10));
+    fmt_time(out, c.sec, c.usec);
+    std::printf("%s\n", out);
+  }
+  return 0;
+}
+
+static int run_row() {
+  char line[256], out[REPLY_MAX];
+  unsigned long sec, usec;
+  int v[9], fresh;
+  while (std::fgets(line, sizeof line, stdin)) {
+    if (std::sscanf(line, "%lu %lu %d %d %d %d %d %d %d %d %d %d", &sec, &usec, &v[0], &v[1],
+                    &v[2], &v[3], &v[4], &v[5], &v[6], &v[7], &v[8], &fresh) != 12)
+      return 3;
+    int16_t raw[9];
+    for (int i = 0; i < 9; i++) raw[i] = (int16_t)v[i];
+    const uint8_t n = fmt_row(out, (uint32_t)sec, (uint32_t)usec, raw, (uint8_t)fresh);
+    std::fwrite(out, 1, n, stdout);
+  }
+  return 0;
+}
+
+static int hexval(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+static int run_proto(int flags) {
+  Parser p;
+  ProtoState s;
+  proto_state_init(&s);
+  Telemetry t;
+  std::memset(&t, 0, sizeof t);
+  t.t_sec = 12;
+  t.t_usec = 345678;
+  t.roll = 0.25f;
+  t.pitch = -1.5f;
+  t.yaw = 3.0f;
+  t.flags = (uint8_t)flags;
+  t.loops = 42;
+  t.overruns = 1;
+  t.dt_us = 20000;
+  t.dropped = 3;
+  char reply[REPLY_MAX];
+  Command c;
+  char line[4096];
+  auto handle = [&](const Command& cmd) {
+    const uint8_t n = proto_execute(&cmd, &s, &t, reply);
+    std::fwrite(reply, 1, n, stdout);
+  };
+  while (std::fgets(line, sizeof line, stdin)) {
+    char* rest = nullptr;
+    const unsigned long ms = std::strtoul(line, &rest, 10);
+    if (p.poll((uint32_t)ms, &c)) handle(c);
+    for (char* q = rest; *q && *q != '\n'; q++) {
+      if (*q == ' ') continue;
+      const int hi = hexval(q[0]), lo = q[1] ? hexval(q[1]) : -1;
+      if (hi < 0 || lo < 0) return 3;
+      q++;
+      if (p.poll((uint32_t)ms, &c)) handle(c);
+      if (p.feed((uint8_t)(hi * 16 + lo), (uint32_t)ms, &c)) handle(c);
+    }
+  }
+  std::printf("#STATE %u %u %d %d %d %lu\n", s.verbose, s.stream_hz, s.joint[0], s.joint[1],
+              s.joint[2], (unsigned long)s.clamps);
+  return 0;
+}
+
+int main(int argc, char** argv) {
+  if (argc < 2) return usage();
+  const char* m = argv[1];
+  const int arg = argc > 2 ? std::atoi(argv[2]) : 0;
+  if (!std::strcmp(m, "kalman")) return run_kalman(arg);
+  if (!std::strcmp(m, "attitude")) return run_attitude();
+  if (!std::strcmp(m, "estimator")) return run_estimator();
+  if (!std::strcmp(m, "servo")) return run_servo();
+  if (!std::strcmp(m, "fmt")) return run_fmt(arg);
+  if (!std::strcmp(m, "clock")) return run_clock();
+  if (!std::strcmp(m, "row")) return run_row();
+  if (!std::strcmp(m, "proto")) return run_proto(arg);
+  return usage();
+}
