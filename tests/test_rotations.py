@@ -214,5 +214,8 @@ def test_bad_inputs_raise_clear_errors():
         inv_homogeneous(np.ones((4, 4)))
     with pytest.raises(ValueError, match="4x4"):
         inv_homogeneous(np.eye(3))
+    with pytest.raises(ValueError, match="not a rotation"):
+        matrix_to_euler_zyx(np.diag([1.0, 1.0, -1.0]), check=True)
+    assert matrix_to_euler_zyx(rot_x(0.3), check=True) == pytest.approx((0.0, 0.0, 0.3))
     assert not is_rotation(np.diag([1.0, 1.0, -1.0]))
     assert not is_rotation(2 * np.eye(3))

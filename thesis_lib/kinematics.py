@@ -41,6 +41,7 @@ Everything on the hot path is plain ``math`` on floats (a few µs per call); no 
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 from typing import Sequence
 
@@ -169,7 +170,7 @@ class Arm:
     def __post_init__(self) -> None:
         for nm in ("L1", "L2", "L3"):
             v = getattr(self, nm)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+            if not (isinstance(v, numbers.Real) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"Arm.{nm} must be a finite length >= 0 (cm), got {v!r}")
         lims = tuple(tuple(map(float, lim)) for lim in self.joint_limits)
         if len(lims) != 3 or any(len(lim) != 2 or not lim[0] < lim[1] for lim in lims):

@@ -139,7 +139,8 @@ def is_rotation(R, tol: float = 1e-9) -> bool:
 
 
 def matrix_to_euler_zyx(R, *, zero: Literal["yaw", "roll"] = "yaw",
-                        tol: float = SINGULAR_TOL) -> tuple[float, float, float]:
+                        tol: float = SINGULAR_TOL, check: bool = False
+                        ) -> tuple[float, float, float]:
     """Euler ZYX angles ``(yaw, pitch, roll)`` of a rotation matrix (Eq 2.7, corrected).
 
     Regular case (``cos(pitch) > tol``)::
@@ -169,6 +170,9 @@ def matrix_to_euler_zyx(R, *, zero: Literal["yaw", "roll"] = "yaw",
         Which angle is set to 0 in the singular case.
     tol : float
         Threshold on ``cos(pitch) = hypot(R11, R21)`` below which ``R`` is singular.
+    check : bool
+        If True, raise ``ValueError`` unless ``R`` is orthonormal with det +1 (off by default:
+        this function is on the IK hot path and its inputs come from products of rotations).
 
     Returns
     -------
@@ -177,7 +181,11 @@ def matrix_to_euler_zyx(R, *, zero: Literal["yaw", "roll"] = "yaw",
     """
     if zero not in ("yaw", "roll"):
         raise ValueError(f"zero must be 'yaw' or 'roll', got {zero!r}")
-    (r11, r12, _), (r21, r22, _), (r31, r32, r33) = as_rotation(R).tolist()
+    M = as_rotation(R)
+    if check and not is_rotation(M, 1e-6):
+        raise ValueError("R is not a rotation matrix (RᵀR != I or det R != +1 within 1e-6): "
+                         f"{M.tolist()}")
+    (r11, r12, _), (r21, r22, _), (r31, r32, r33) = M.tolist()
     cb = math.hypot(r11, r21)
     if cb > tol:
         return math.atan2(r21, r11), math.atan2(-r31, cb), math.atan2(r32, r33)

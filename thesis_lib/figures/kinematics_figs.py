@@ -49,7 +49,7 @@ def _equal_limits(ax, pts: np.ndarray, pad: float = 0.1) -> None:
 
 def draw_frame(ax, T, length: float = 1.0, label: str | None = None, *,
                alpha: float = 1.0, lw: float = 2.0, axis_labels: bool = True,
-               subscript: str = "") -> np.ndarray:
+               subscript: str = "", primes: int = 0) -> np.ndarray:
     """Draw the x, y, z axes of the pose ``T`` (4x4) as coloured segments; return 4 points.
 
     Parameters
@@ -62,7 +62,9 @@ def draw_frame(ax, T, length: float = 1.0, label: str | None = None, *,
     label : str, optional
         Text at the origin (e.g. ``"{0}"``).
     subscript : str
-        Appended to the axis labels (``x_1``...).
+        Subscript of the axis labels (``x_1``...).
+    primes : int
+        Number of primes on the axis labels (``x''`` after two rotations, Figure 4).
     """
     T = np.asarray(T, dtype=float)
     if T.shape == (3, 3):
@@ -73,8 +75,9 @@ def draw_frame(ax, T, length: float = 1.0, label: str | None = None, *,
         tip = o + length * T[:3, k]
         ax.plot(*zip(o, tip), color=col, lw=lw, alpha=alpha)
         if axis_labels:
-            ax.text(*(o + 1.12 * length * T[:3, k]), f"${name}_{{{subscript}}}$" if subscript
-                    else f"${name}$", color=col, alpha=alpha, fontsize=8)
+            text = name + "'" * primes + (f"_{{{subscript}}}" if subscript else "")
+            ax.text(*(o + 1.12 * length * T[:3, k]), f"${text}$", color=col, alpha=alpha,
+                    fontsize=8)
         pts.append(tip)
     if label:
         ax.text(*o, label, fontsize=9)
@@ -172,7 +175,7 @@ def fig4(yaw: float = math.radians(40), pitch: float = math.radians(30),
         draw_frame(ax, np.eye(3), 1.0, None, alpha=0.15, axis_labels=False, lw=1)
         if k:
             draw_frame(ax, prev, 1.0, None, alpha=0.35, axis_labels=False, lw=1.2)
-        draw_frame(ax, R, 1.0, None, subscript="" if k == 0 else "'" * k)
+        draw_frame(ax, R, 1.0, None, primes=k)
         _equal_limits(ax, np.array([[-1, -1, -1], [1, 1, 1]]), pad=0.0)
         ax.view_init(elev=22, azim=35)
         prev = R
