@@ -1,0 +1,558 @@
+"""Drive the prototype from a notebook cell: the real board over serial, or the emulated one.
+
+One class, :class:`Prototype`, and one call that differs only in the port (as
+``MakeHardwareStation(hardware=False)`` in Tedrake's *manipulation*)::
+
+    from thesis_lib.prototype import Prototype
+    with Prototype.open(port="/dev/ttyACM0") as proto:        # the real UNO + GY-87
+        ...
+    with Prototype.open(port="emulated", attitude=(0.1, 0, 0)) as proto:   # simavr twin
+        att = proto.read_attitude()          # filtered roll, pitch, yaw (rad) from the firmware
+        proto.send_joints([0.1, 0.5, 0.5])   # joint angles (rad) -> servo pulses
+        res = proto.point(0.0, -math.pi / 3) # host-side IK of the thesis (§4.3), then send
+
+The host-in-the-loop architecture of the thesis (§4.3, Figure 21): the Arduino reads the GY-87,
+computes the attitude (Eq 3.6, 3.7, 3.11) and three Kalman filters; the PC (MATLAB in the thesis,
+Python here) asks for the filtered angles over the 9600-baud link, solves the inverse kinematics
+(§2.5.3) and sends the three joint angles back; the Arduino drives the servos.
+
+The wire protocol is ``firmware/PROTOCOL.md`` (version 1): boot line ``a``, handshake byte
+``a``, the thesis's ``R`` (2 decimals) and ``U`` commands, and the extensions ``F`` (full
+precision with fault flags), ``I`` (identity), ``Q`` (status), ``S`` (raw-count streaming in the
+:mod:`thesis_lib.recordings` row syntax) and ``V`` (acknowledged ``U``).
+
+Errors are specific: :class:`NoDeviceError` (the port cannot be opened),
+:class:`NoReplyError` (nothing, or not the expected line, within the timeout),
+:class:`WrongFirmwareError` (something answers, but not basecomp protocol 1),
+:class:`GarbledReplyError` (bytes that are not a line of the protocol), :class:`DeviceError`
+(the firmware's ``E <code> <cmd> <name>`` reply).
+"""
+from __future__ import annotations
+
+import math
+import os
+import re
+import time
+from dataclasses import dataclass, field
+from typing import Callable, Sequence
+
+import numpy as np
+
+from .kinematics import Arm
+
+__all__ = ["Prototype", "PrototypeError", "NoDeviceError", "NoReplyError",
+           "WrongFirmwareError", "GarbledReplyError", "DeviceError", "Attitude", "Status",
+           "JointAck", "PointResult", "FLAGS", "flag_names", "PROTOCOL_VERSION", "EMULATED"]
+
+PROTOCOL_VERSION = 1
+EMULATED = "emulated"
+"""The port name that starts the emulated prototype (``port=None`` too)."""
+FLAGS = {1: "MPU_NACK", 2: "MPU_FROZEN", 4: "MPU_ID", 8: "HMC_NACK", 16: "HMC_FROZEN",
+         32: "HMC_OVERFLOW", 64: "HMC_ID", 128: "OVERRUN"}
+"""Fault flag bits of the ``F`` and ``Q`` replies (``firmware/PROTOCOL.md``)."""
+
+_ROW_RE = re.compile(r"^-?[0-9]+(,-?[0-9]+){9,10}$")
+"""A stream row: ``t_us`` and nine counts, optionally the firmware's ``mag_new`` (11th)."""
+_NUM = r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)"
+_F_RE = re.compile(rf"^F ([0-9]+) ({_NUM}) ({_NUM}) ({_NUM}) ([0-9]+)$")
+_R_RE = re.compile(rf"^({_NUM}) ({_NUM}) ({_NUM})$")
+_I_RE = re.compile(r"^I (\S+) (\S+) proto=([0-9]+)(.*)$")
+_Q_RE = re.compile(r"^Q" + r" ([0-9]+)" * 7 + "$")
+_U_RE = re.compile(r"^U (-?[0-9]+) (-?[0-9]+) (-?[0-9]+) ([0-7])$")
+_E_RE = re.compile(r"^E ([0-9]+) (\S) (\S+)$")
+BANNER = ("Initializing I2C devices...",)
+
+
+class PrototypeError(RuntimeError):
+    """Base class of the driver's errors."""
+
+
+class NoDeviceError(PrototypeError):
+    """The serial port cannot be opened (nothing attached, wrong name, no permission)."""
+
+
+class NoReplyError(PrototypeError, TimeoutError):
+    """The device sent nothing, or not the expected reply, within the timeout."""
+
+
+class WrongFirmwareError(PrototypeError):
+    """Something answers on the port, but it is not basecomp protocol 1."""
+
+
+class GarbledReplyError(PrototypeError):
+    """Bytes that are not a line of the protocol (noise, wrong baud rate, a broken reply)."""
+
+
+class DeviceError(PrototypeError):
+    """The firmware answered ``E <code> <cmd> <name>``."""
+
+    def __init__(self, code: int, cmd: str, name: str, sent: str):
+        self.code, self.cmd, self.name, self.sent = code, cmd, name, sent
+        super().__init__(f"firmware error E {code} {cmd} {name} in reply to {sent!r}")
+
+
+def flag_names(flags: int) -> list[str]:
+    """Names of the bits set in a flag mask, e.g. ``[\"HMC_OVERFLOW\"]``."""
+    return [n for b, n in FLAGS.items() if flags & b]
+
+
+@dataclass(frozen=True)
+class Attitude:
+    """Filtered base attitude reported by the firmware (``F`` or ``R``)."""
+
+    roll: float
+    pitch: float
+    yaw: float
+    """Radians (Kalman filter outputs)."""
+    t_us: int | None
+    """Firmware ``micros()`` of the sensor read (``F`` only)."""
+    flags: int
+    """Fault flags (``F`` only; 0 for ``R``)."""
+    host_time: float
+    """``time.monotonic()`` when the reply arrived."""
+
+    @property
+    def base(self) -> tuple[float, float, float]:
+        """``(yaw, pitch, roll)``: the base argument of :mod:`thesis_lib.kinematics`/``ik``."""
+        return (self.yaw, self.pitch, self.roll)
+
+    @property
+    def faults(self) -> list[str]:
+        return flag_names(self.flags)
+
+
+@dataclass(frozen=True)
+class Status:
+    """The ``Q`` reply."""
+
+    flags: int
+    latched: int
+    loops: int
+    overruns: int
+    dt_us: int
+    dropped: int
+    clamps: int
+
+    @property
+    def faults(self) -> list[str]:
+        return flag_names(self.flags)
+
+    @property
+    def latched_faults(self) -> list[str]:
+        return flag_names(self.latched)
+
+
+@dataclass(frozen=True)
+class JointAck:
+    """The ``U`` acknowledgement (``V1`` mode): applied integer joint angles and clamp mask."""
+
+    applied_deg: tuple[int, int, int]
+    clamped: int
+
+    @property
+    def clamped_joints(self) -> list[int]:
+        """Joints (1–3) whose value was clamped to ±90°."""
+        return [j + 1 for j in range(3) if self.clamped >> j & 1]
+
+
+@dataclass
+class PointResult:
+    """One host-in-the-loop cycle of :meth:`Prototype.point`."""
+
+    attitude: Attitude
+    target: tuple[float, float]
+    ik: object
+    """The :class:`thesis_lib.ik.IKResult`."""
+    sent_deg: tuple[float, float, float]
+    ack: JointAck | None
+    timing: dict[str, float] = field(default_factory=dict)
+    """Wall seconds: ``read`` (F round trip), ``ik``, ``send`` (U round trip), ``total``."""
+
+
+class Prototype:
+    """The prototype (real or emulated) behind one API.
+
+    Parameters
+    ----------
+    port : str or None
+        Serial port of a real board (``/dev/ttyACM0``, ``COM3``), or ``"emulated"``/``None``
+        to start the emulated prototype (:class:`thesis_lib.twin.Twin`).
+    baudrate : int
+        9600 (the thesis).
+    timeout : float
+        Seconds to wait for a reply.
+    boot_timeout : float
+        Seconds to wait for the boot line ``a`` after opening (a UNO resets on DTR and its
+        bootloader waits ~1–2 s).
+    handshake : bool
+        Perform the handshake on open.
+    ack : bool
+        Ask for ``U`` acknowledgements (``V1``); ``False`` keeps the thesis's silent ``U``.
+    arm : Arm
+        Kinematic model for :meth:`point`.
+    **twin_options
+        For the emulated prototype: passed to :class:`thesis_lib.twin.Twin` (``attitude``,
+        ``scenario``, ``seed``, ``realtime``, ``servo_log``, ``faults`` ...).
+    """
+
+    def __init__(self, port: str | None = EMULATED, *, baudrate: int = 9600,
+                 timeout: float = 2.0, boot_timeout: float = 4.0, handshake: bool = True,
+                 ack: bool = True, arm: Arm | None = None, **twin_options):
+        import serial  # pyserial
+
+        self._serial_mod = serial
+        self.timeout = float(timeout)
+        self.boot_timeout = float(boot_timeout)
+        self.arm = arm if arm is not None else Arm()
+        self.twin = None
+        self.identity: dict[str, str] = {}
+        self.banner: list[str] = []
+        self.sensors_ok: dict[str, bool] = {}
+        self.unsolicited: list[str] = []
+        self._rows: list[str] = []
+        self._buf = bytearray()
+        self._ser = None
+        self._ack = False
+        self._streaming = 0
+        self._theta = np.zeros(3)
+        self.closed = False
+        self.emulated = port is None or port == EMULATED
+        if not self.emulated and twin_options:
+            raise TypeError(f"options {sorted(twin_options)} are for the emulated prototype only")
+        try:
+            if self.emulated:
+                from .twin import Twin
+
+                self.twin = Twin(**twin_options)
+                port = self.twin.port
+            self.port = port
+            try:
+                self._ser = serial.Serial(port, baudrate, timeout=0.02, write_timeout=self.timeout)
+            except (serial.SerialException, OSError, ValueError) as exc:
+                raise NoDeviceError(f"cannot open serial port {port!r}: {exc}") from None
+            if handshake:
+                self.handshake()
+                self.set_ack(ack)
+        except BaseException:
+            self.close()
+            raise
+
+    @classmethod
+    def open(cls, port: str | None = EMULATED, **kwargs) -> "Prototype":
+        """Open (and hand-shake with) the prototype on ``port``; ``"emulated"`` starts the twin."""
+        return cls(port, **kwargs)
+
+    # ------------------------------------------------------------------ line I/O
+    def _write(self, data: bytes) -> None:
+        try:
+            self._ser.write(data)
+            self._ser.flush()
+        except (self._serial_mod.SerialException, OSError) as exc:
+            raise NoDeviceError(f"writing to {self.port!r} failed: {exc}") from None
+
+    def _readline(self, deadline: float) -> str | None:
+        """Next complete line (without ``\\r\\n``) or None at the deadline."""
+        while True:
+            i = self._buf.find(b"\n")
+            if i >= 0:
+                raw = bytes(self._buf[:i + 1])
+                del self._buf[:i + 1]
+                text = raw.rstrip(b"\r\n")
+                if any(b < 0x20 or b > 0x7E for b in text.replace(b"\t", b" ")):
+                    raise GarbledReplyError(f"garbled line from {self.port!r}: {raw!r} "
+                                            "(not printable ASCII; wrong baud rate or noise?)")
+                return text.decode("ascii")
+            if time.monotonic() >= deadline:
+                return None
+            try:
+                chunk = self._ser.read(max(1, self._ser.in_waiting))
+            except (self._serial_mod.SerialException, OSError) as exc:
+                raise NoDeviceError(f"reading {self.port!r} failed: {exc}") from None
+            if chunk:
+                self._buf += chunk
+                if len(self._buf) > 4096 and b"\n" not in self._buf:
+                    bad = bytes(self._buf[:40])
+                    self._buf.clear()
+                    raise GarbledReplyError(f"{self.port!r} sent 4 kB without a line end "
+                                            f"(starts {bad!r})")
+
+    def _is_row(self, line: str) -> bool:
+        return bool(_ROW_RE.match(line))
+
+    def _expect(self, sent: str, pattern: re.Pattern, timeout: float | None = None
+                ) -> re.Match:
+        """Read lines until one matches ``pattern``; stream rows are kept, ``E`` lines raise."""
+        deadline = time.monotonic() + (self.timeout if timeout is None else timeout)
+        while True:
+            line = self._readline(deadline)
+            if line is None:
+                raise NoReplyError(f"no reply to {sent!r} from {self.port!r} within "
+                                   f"{self.timeout if timeout is None else timeout:g} s")
+            if self._is_row(line):
+                self._rows.append(line)
+                continue
+            m = pattern.match(line)
+            if m:
+                return m
+            e = _E_RE.match(line)
+            if e:
+                raise DeviceError(int(e.group(1)), e.group(2), e.group(3), sent)
+            raise GarbledReplyError(f"unexpected reply to {sent!r} from {self.port!r}: {line!r}")
+
+    def drain(self, seconds: float = 0.05) -> list[str]:
+        """Read and return whatever lines arrive within ``seconds`` (stream rows kept)."""
+        out, deadline = [], time.monotonic() + seconds
+        while (line := self._readline(deadline)) is not None:
+            (self._rows if self._is_row(line) else out).append(line)
+        return out
+
+    # ------------------------------------------------------------------ handshake
+    def handshake(self) -> dict[str, str]:
+        """Boot line ``a``, send ``a``, read the banner, check ``I`` = basecomp protocol 1.
+
+        Raises
+        ------
+        NoReplyError, WrongFirmwareError
+        """
+        deadline = time.monotonic() + self.boot_timeout
+        seen: list[str] = []
+        got_a = False
+        while not got_a:
+            try:
+                line = self._readline(deadline)
+            except GarbledReplyError as exc:
+                raise WrongFirmwareError(f"{self.port!r} sent non-protocol bytes at boot "
+                                         f"({exc}); is this the basecomp firmware at 9600 baud?"
+                                         ) from None
+            if line is None:
+                break
+            if line == "a":
+                got_a = True
+            else:
+                seen.append(line)
+        if got_a:
+            self._write(b"a")
+            for i in range(3):
+                line = self._readline(time.monotonic() + self.timeout)
+                if line is None:
+                    raise NoReplyError(f"handshake: no banner line {i + 1} of 3 from "
+                                       f"{self.port!r} after sending 'a'")
+                self.banner.append(line)
+            if self.banner[0] != BANNER[0]:
+                raise WrongFirmwareError(f"handshake: expected {BANNER[0]!r}, got "
+                                         f"{self.banner[0]!r}")
+            for name, line in (("mpu6050", self.banner[1]), ("hmc5883l", self.banner[2])):
+                ok = line.endswith("connection successful")
+                if not ok and not line.endswith("connection failed"):
+                    raise WrongFirmwareError(f"handshake: unexpected banner line {line!r}")
+                self.sensors_ok[name] = ok
+        # identity: also covers a board that did not reset on open (no boot line)
+        self._write(b"I")
+        try:
+            m = self._expect("I", _I_RE)
+        except NoReplyError:
+            what = (f"saw {seen[:3]!r}" if seen else "nothing") if not got_a else "a boot line"
+            raise (NoReplyError if not (got_a or seen) else WrongFirmwareError)(
+                f"{self.port!r}: no reply to 'I' (identity) after {what}; expected the basecomp "
+                f"firmware (firmware/PROTOCOL.md) at 9600 baud") from None
+        except (GarbledReplyError, DeviceError) as exc:
+            raise WrongFirmwareError(f"{self.port!r} is not basecomp protocol "
+                                     f"{PROTOCOL_VERSION}: {exc}") from None
+        name, version, proto = m.group(1), m.group(2), int(m.group(3))
+        if name != "basecomp" or proto != PROTOCOL_VERSION:
+            raise WrongFirmwareError(f"{self.port!r} runs {name} {version} protocol {proto}; "
+                                     f"this driver speaks basecomp protocol {PROTOCOL_VERSION}")
+        self.identity = {"name": name, "version": version, "proto": str(proto),
+                         "line": m.group(0)}
+        return self.identity
+
+    def set_ack(self, on: bool) -> None:
+        """``V1``: acknowledge every ``U`` (default); ``V0``: the thesis's silent ``U``."""
+        self._write(b"V1\n" if on else b"V0\n")
+        self._expect("V", re.compile(r"^V ([01])$"))
+        self._ack = bool(on)
+
+    # ------------------------------------------------------------------ commands
+    def read_attitude(self) -> Attitude:
+        """Filtered attitude at full precision with its fault flags (``F``)."""
+        self._write(b"F")
+        m = self._expect("F", _F_RE)
+        return Attitude(float(m.group(2)), float(m.group(3)), float(m.group(4)),
+                        int(m.group(1)), int(m.group(5)), time.monotonic())
+
+    def read_thesis(self) -> Attitude:
+        """The thesis's read command ``R`` (2 decimals). Raises DeviceError(7) on a fault."""
+        self._write(b"R")
+        m = self._expect("R", _R_RE)
+        return Attitude(float(m.group(1)), float(m.group(2)), float(m.group(3)), None, 0,
+                        time.monotonic())
+
+    def status(self) -> Status:
+        """Fault flags, latched flags, loop counters (``Q``)."""
+        self._write(b"Q")
+        m = self._expect("Q", _Q_RE)
+        return Status(*(int(g) for g in m.groups()))
+
+    def send_joints(self, theta: Sequence[float], *, degrees: bool = False) -> JointAck | None:
+        """Send joint angles θ1..θ3 (rad, or degrees with ``degrees=True``) with ``U``.
+
+        The firmware truncates to whole degrees and clamps to ±90° (the thesis's sketch);
+        with acknowledgements on, the applied values and the clamp mask come back.
+        """
+        th = [float(v) for v in theta]
+        if len(th) != 3 or not all(math.isfinite(v) for v in th):
+            raise ValueError(f"send_joints: need three finite angles, got {theta!r}")
+        deg = th if degrees else [math.degrees(v) for v in th]
+        # PROTOCOL.md: at most 10 characters per number; 2 decimals as the thesis's MATLAB
+        deg = [max(-9999.0, min(9999.0, d)) for d in deg]
+        line = "U" + " ".join(f"{d:.2f}" for d in deg) + "\n"
+        self._write(line.encode("ascii"))
+        self._theta = np.radians(deg)
+        if not self._ack:
+            return None
+        m = self._expect(line.strip(), _U_RE)
+        return JointAck((int(m.group(1)), int(m.group(2)), int(m.group(3))), int(m.group(4)))
+
+    def point(self, yaw: float, pitch: float, *, solver: str | Callable = "thesis",
+              theta0: Sequence[float] | None = None, **solver_kwargs) -> PointResult:
+        """One host-in-the-loop cycle (§4.3): read the base, solve the IK, send the joints.
+
+        Parameters
+        ----------
+        yaw, pitch : float
+            Target pointing of the end-effector x axis, rad, as :meth:`Arm.pointing` defines
+            it (pitch = β of Eq 2.7, positive *below* the horizon; Table 6's "Pitch_e = 60°"
+            is an elevation, i.e. ``pitch = -60°`` here).
+        solver : {"thesis", "dls", "closed_form"} or callable
+            :func:`thesis_lib.ik.solve_thesis` (Appendix B, η = 0.4, ζ = 5e-4), ``solve_dls``
+            or ``solve_closed_form``; or any ``f(arm, target, base, theta0=..., **kw)``.
+        theta0 : optional
+            Start of the iteration (default: the last joints sent, as Appendix B restarts
+            from the previous θ).
+        """
+        from . import ik
+
+        solvers = {"thesis": ik.solve_thesis, "dls": ik.solve_dls,
+                   "closed_form": ik.solve_closed_form}
+        f = solvers[solver] if isinstance(solver, str) else solver
+        t0 = time.perf_counter()
+        att = self.read_attitude()
+        t1 = time.perf_counter()
+        start = self._theta if theta0 is None else np.asarray(theta0, dtype=float)
+        res = f(self.arm, (yaw, pitch), att.base, theta0=start, **solver_kwargs)
+        t2 = time.perf_counter()
+        th = np.asarray(res.theta, dtype=float)
+        ack = self.send_joints(th)
+        t3 = time.perf_counter()
+        return PointResult(att, (yaw, pitch), res, tuple(np.degrees(th)), ack,
+                           {"read": t1 - t0, "ik": t2 - t1, "send": t3 - t2, "total": t3 - t0})
+
+    # ------------------------------------------------------------------ recording
+    def stream(self, hz: int) -> None:
+        """Start (``hz`` in 1, 2, 5, 10) or stop (0) raw-count streaming (``S``)."""
+        if hz not in (0, 1, 2, 5, 10):
+            raise ValueError(f"stream: rate must be 0, 1, 2, 5 or 10 rows/s, got {hz!r}")
+        self._write(f"S{hz}\n".encode())
+        self._expect(f"S{hz}", re.compile(rf"^S {hz}$"))
+        self._streaming = hz
+
+    def rows(self) -> list[str]:
+        """Take the stream rows received so far."""
+        self.drain(0.0)
+        out, self._rows = self._rows, []
+        return out
+
+    def record(self, seconds: float, hz: int = 10, path: str | os.PathLike | None = None):
+        """Record ``seconds`` of raw counts (device time, from the rows' ``t_us``) into a
+        :class:`thesis_lib.recordings.Recording`.
+
+        The firmware's rows carry ``t_us``, the nine counts and ``mag_new`` (column 11 of the
+        format); rows without it (10 fields, as PROTOCOL.md v1 first described them) get it
+        derived here: 1 where the magnetometer triple differs from the previous row.
+        Written to ``path`` (format ``gy87-csv 1``) when given.
+        """
+        from .recordings import COLUMNS, Recording, parse_row, write_recording
+
+        self.rows()
+        self.stream(hz)
+        wall_end = time.monotonic() + 2.0 * seconds + self.timeout
+        first = last = None
+        while time.monotonic() < wall_end and (first is None or last - first < seconds * 1e6):
+            self.drain(0.05)
+            if self._rows:
+                first = int(self._rows[0].split(",", 1)[0]) if first is None else first
+                last = int(self._rows[-1].split(",", 1)[0])
+        self.stream(0)
+        lines = self.rows()
+        if first is None:
+            raise NoReplyError(f"record: no stream rows from {self.port!r} within "
+                               f"{2.0 * seconds + self.timeout:g} s")
+        parsed, prev_mag, prev_t, wrap, derived = [], None, None, 0, False
+        for i, line in enumerate(lines, 1):
+            f = [int(x) for x in line.split(",")]
+            if prev_t is not None and f[0] + wrap < prev_t - 2**31:
+                wrap += 2**32                       # micros() overflow (71.6 min)
+            f[0] += wrap
+            mag = tuple(f[7:10])
+            if len(f) == 10:
+                derived = True
+                f.append(int(mag != prev_mag and (prev_mag is not None or any(mag))))
+            prev_mag, prev_t = mag, f[0]
+            parsed.append(parse_row(",".join(map(str, f)), i,
+                                    f"{self.port} stream", None))
+        a = np.array(parsed, dtype=np.int64).reshape(-1, len(COLUMNS))
+        meta = {
+            "format": "gy87-csv 1",
+            "source": f"{self.identity.get('name', '?')} {self.identity.get('version', '?')} "
+                      f"via thesis_lib.prototype on {'the emulated prototype' if self.emulated else self.port}",
+            "device": ("emulated GY-87 (thesis_lib.twin sensor model, simavr)" if self.emulated
+                       else "GY-87 (MPU6050 + HMC5883L)"),
+            "synthetic": "yes" if self.emulated else "no",
+            "sample_rate_hz": str(hz),
+            "conditioning": "sketch",
+            "acc_range": "+-2 g", "gyr_range": "+-250 dps", "mag_range": "gain 1370 LSB/Ga",
+        }
+        if derived:
+            meta["mag_new_rule"] = "host-derived: 1 where mx,my,mz differ from the previous row"
+        if self.emulated and self.twin is not None:
+            meta["twin_args"] = " ".join(self.twin.args[1:-1])
+        rec = Recording(meta, a[:, 0], a[:, 1:4], a[:, 4:7], a[:, 7:10], a[:, 10])
+        if path is not None:
+            write_recording(path, rec)
+        return rec
+
+    # ------------------------------------------------------------------ shutdown
+    def close(self) -> None:
+        """Stop streaming, close the port, stop the emulated prototype. Idempotent."""
+        if self.closed:
+            return
+        self.closed = True
+        if self._ser is not None:
+            try:
+                if self._streaming:
+                    self._ser.write(b"S0\n")
+                    self._ser.flush()
+            except Exception:
+                pass
+            try:
+                self._ser.close()
+            except Exception:
+                pass
+        if self.twin is not None:
+            self.twin.close()
+
+    def __enter__(self) -> "Prototype":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self):
+        try:
+            self.close()
+        except Exception:
+            pass
+
+    def __repr__(self) -> str:
+        what = "emulated" if self.emulated else self.port
+        return f"<Prototype {what} {self.identity.get('line', '(no handshake)')}>"
