@@ -284,10 +284,25 @@ def test_run_case2_with_every_solver():
     assert len(part.k) == 60 and part.error.max() <= math.sqrt(2 * ik.ZETA_TUNED)
 
 
+def test_exact_guard_misfire_moves_only_the_null_space():
+    """Where det(JᵀJ) != 0 by rounding, Appendix B's step picks up an O(0.1) component along
+    the null direction (0, 1, -1): θ2 ≠ θ3 afterwards, but the pointing is still right."""
+    run = ik.run_case2(ARM, ik.solve_thesis)
+    always = ik.run_case2(ARM, ik.solve_thesis, guard="always")
+    assert always.guard_skipped.sum() == 0
+    assert np.allclose(always.theta[:, 1], always.theta[:, 2], atol=1e-9)
+    split = np.abs(run.theta[:, 1] - run.theta[:, 2])
+    first = int(np.argmax(run.guard_skipped > 0)) if run.guard_skipped.any() else len(split)
+    assert np.all(split[:first] < 1e-9)                  # equal split until the first misfire
+    if first < len(split):
+        assert split[first] > 1e-4
+    assert run.error.max() <= math.sqrt(2 * ik.ZETA)       # pointing unaffected either way
+
+
 @pytest.mark.slow
 def test_run_case2_sympy_equals_numeric():
-    rn = ik.run_case2(ARM, ik.solve_thesis, n_steps=25)
-    rs = ik.run_case2(ARM, ik.solve_thesis_sympy, n_steps=25)
+    rn = ik.run_case2(ARM, ik.solve_thesis, n_steps=30, guard="always")
+    rs = ik.run_case2(ARM, ik.solve_thesis_sympy, n_steps=30, guard="always")
     assert np.array_equal(rn.iterations, rs.iterations)
     assert np.allclose(rn.theta, rs.theta, atol=1e-10)
 

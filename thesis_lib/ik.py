@@ -117,6 +117,10 @@ class IKResult:
         included.
     pointing_history : numpy.ndarray or None
         With ``record=True``: ``(yaw_e, pitch_e)`` at every evaluation, shape (iterations + 1, 2).
+    guard_skipped : int
+        Thesis solvers with ``guard="exact"``: updates where ``det(JᵀJ)`` was not exactly 0,
+        so the singular ``JᵀJ`` was inverted as it stood (rounding noise × ~1e15 lands in
+        the null space θ2 − θ3).
     """
 
     theta: np.ndarray
@@ -130,6 +134,7 @@ class IKResult:
     within_limits: bool = True
     history: np.ndarray | None = None
     pointing_history: np.ndarray | None = None
+    guard_skipped: int = 0
 
 
 # ------------------------------------------------------------------ lean float kernels
@@ -233,17 +238,25 @@ def pointing_error(arm: Arm, theta, target, base=(0.0, 0.0, 0.0), *,
 # ------------------------------------------------------------------ the thesis's solver
 def _thesis_step_matrix(J: np.ndarray, guard: str, delta: float) -> np.ndarray:
     """The 3×2 matrix that maps e to Δθ/η, as Appendix B (``guard="exact"``) or corrected."""
+    return _thesis_step(J, guard, delta)[0]
+
+
+def _thesis_step(J: np.ndarray, guard: str, delta: float) -> tuple[np.ndarray, bool]:
+    """Step matrix and whether the exact guard was skipped (``det(JᵀJ) != 0``)."""
     if guard == "pinv":
-        return J.T @ np.linalg.inv(J @ J.T)
+        return J.T @ np.linalg.inv(J @ J.T), False
     J2 = J.T @ J
+    skipped = False
     if guard == "exact":
         if np.linalg.det(J2) == 0:
             J2 = J2 + delta * np.eye(3)
+        else:
+            skipped = True
     elif guard == "always":
         J2 = J2 + delta * np.eye(3)
     else:
         raise ValueError(f"guard must be 'exact', 'always' or 'pinv', got {guard!r}")
-    return np.linalg.inv(J2) @ J.T
+    return np.linalg.inv(J2) @ J.T, skipped
 
 
 def solve_thesis(arm: Arm, target, base=(0.0, 0.0, 0.0), theta0=(0.0, 0.0, 0.0),
@@ -319,7 +332,7 @@ def solve_thesis(arm: Arm, target, base=(0.0, 0.0, 0.0), theta0=(0.0, 0.0, 0.0),
     phist = [(y, p)] if record else None
     ey, ep = yd - y, pd - p
     mse = (ey * ey + ep * ep) / 2.0
-    it = 0
+    it = skipped = 0
     reason = None
     while mse > zeta:
         if it >= max_iter:
@@ -335,7 +348,8 @@ def solve_thesis(arm: Arm, target, base=(0.0, 0.0, 0.0), theta0=(0.0, 0.0, 0.0),
         else:
             J = np.asarray(jacobian(th, base_t), dtype=float)
         try:
-            M = _thesis_step_matrix(J, guard, delta)
+            M, skip = _thesis_step(J, guard, delta)
+            skipped += skip
         except np.linalg.LinAlgError as exc:
             reason = f"singular matrix in the pseudo-inverse ({exc}); use guard='always'"
             break
@@ -360,7 +374,8 @@ def solve_thesis(arm: Arm, target, base=(0.0, 0.0, 0.0), theta0=(0.0, 0.0, 0.0),
                     converged=reason is None, reason=reason, mse=mse, e=(ey, ep),
                     method=f"thesis(guard={guard})", within_limits=within,
                     history=np.array(hist) if record else None,
-                    pointing_history=np.array(phist) if record else None)
+                    pointing_history=np.array(phist) if record else None,
+                    guard_skipped=skipped)
 
 
 def guard_rounding_study(arm: Arm, n: int = 1000, seed: int = 2016,
@@ -689,6 +704,8 @@ class Case2Run:
         (N,) bool.
     reasons : list of str or None
     method : str
+    guard_skipped : numpy.ndarray
+        (N,) updates per step where Appendix B's ``det == 0`` guard did not fire.
     """
 
     k: np.ndarray
@@ -702,6 +719,7 @@ class Case2Run:
     converged: np.ndarray
     reasons: list = field(default_factory=list)
     method: str = ""
+    guard_skipped: np.ndarray | None = None
 
 
 def run_case2(arm: Arm, solver: Callable[..., IKResult], target=CASE_I_GOAL,
@@ -745,6 +763,7 @@ def run_case2(arm: Arm, solver: Callable[..., IKResult], target=CASE_I_GOAL,
     iters = np.empty(n, dtype=int)
     secs = np.empty(n)
     conv = np.empty(n, dtype=bool)
+    skipped = np.zeros(n, dtype=int)
     reasons = []
     th = np.asarray(as_vec3(theta0, "theta0"), dtype=float)
     method = getattr(solver, "__name__", str(solver))
@@ -761,11 +780,12 @@ def run_case2(arm: Arm, solver: Callable[..., IKResult], target=CASE_I_GOAL,
         mse[i] = res.mse
         iters[i] = res.iterations
         conv[i] = res.converged
+        skipped[i] = res.guard_skipped
         reasons.append(res.reason)
         method = res.method or method
     return Case2Run(k=k, base=base, theta=theta, pointing=pointing, error=error, mse=mse,
                     iterations=iters, seconds=secs, converged=conv, reasons=reasons,
-                    method=method)
+                    method=method, guard_skipped=skipped)
 
 
 # ------------------------------------------------------------------ Table 6 (§5.4)

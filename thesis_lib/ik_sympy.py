@@ -144,7 +144,7 @@ def solve_thesis_sympy(arm: Arm, target, base=(0.0, 0.0, 0.0), theta0=(0.0, 0.0,
     hist = [t.copy()] if record else None
     phist = [P.copy()] if record else None
     EQM = float(np.mean((G - P) ** 2))
-    it = 0
+    it = skipped = 0
     reason = None
     while EQM > zeta:
         if it >= max_iter:
@@ -155,6 +155,8 @@ def solve_thesis_sympy(arm: Arm, target, base=(0.0, 0.0, 0.0), theta0=(0.0, 0.0,
         J2 = J.T @ J
         if guard == "always" or np.linalg.det(J2) == 0:
             J2 = J2 + delta * np.eye(3)
+        else:
+            skipped += 1
         try:
             psJ = np.linalg.inv(J2) @ J.T
         except np.linalg.LinAlgError as exc:
@@ -178,4 +180,5 @@ def solve_thesis_sympy(arm: Arm, target, base=(0.0, 0.0, 0.0), theta0=(0.0, 0.0,
                     converged=reason is None, reason=reason, mse=EQM,
                     e=(float(e[0]), float(e[1])), method=f"thesis_sympy(guard={guard})",
                     within_limits=within, history=np.array(hist) if record else None,
-                    pointing_history=np.array(phist) if record else None)
+                    pointing_history=np.array(phist) if record else None,
+                    guard_skipped=skipped)
