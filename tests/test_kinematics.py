@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from thesis_lib import symbolic as S
@@ -124,8 +124,7 @@ def test_link_lengths_preserved(theta, base):
 # --------------------------------------------------------------------------- pointing
 @given(thetas, bases)
 def test_pointing_is_eq2_7_on_t_final(theta, base):
-    if vertical(theta, base):
-        return
+    assume(not vertical(theta, base))
     T = ARM.forward(theta, base)
     yaw, pitch, _ = matrix_to_euler_zyx(T)
     ye, pe = ARM.pointing(theta, base)
@@ -145,8 +144,7 @@ def test_level_base_pointing_is_eq2_21(t1, t2, t3):
 
 @given(thetas, ang)
 def test_base_yaw_adds_to_effector_yaw(theta, by):
-    if vertical(theta, (0, 0, 0)) or math.cos(theta[1] + theta[2]) < 1e-3:
-        return
+    assume(not vertical(theta, (0, 0, 0)) and math.cos(theta[1] + theta[2]) > 1e-3)
     ye0, pe0 = ARM.pointing(theta)
     ye, pe = ARM.pointing(theta, (by, 0, 0))
     assert abs(wrap(ye - ye0 - by)) < 1e-9 and pe == pytest.approx(pe0, abs=1e-9)
@@ -174,8 +172,7 @@ def _fd_jacobian(theta, base, h=1e-6):
 @settings(max_examples=200)
 @given(thetas, bases)
 def test_jacobian_matches_central_differences(theta, base):
-    if vertical(theta, base):
-        return
+    assume(not vertical(theta, base))
     J = ARM.pointing_jacobian(theta, base)
     rho = math.hypot(*ARM.pointing_direction(theta, base)[:2])
     np.testing.assert_allclose(J, _fd_jacobian(theta, base), atol=1e-6 / rho ** 2)
