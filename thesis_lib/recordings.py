@@ -101,7 +101,7 @@ class RecordingError(ValueError):
         super().__init__(f"{self.path}, line {self.line}, column {self.column}: {message}")
 
 
-@dataclass
+@dataclass(eq=False)
 class Recording:
     """A GY-87 recording: metadata and raw counts.
 
@@ -143,6 +143,14 @@ class Recording:
             raise ValueError(f"Recording.mag_new must have shape ({n},), got {mn.shape}")
         self.mag_new = mn.astype(bool)
         self.metadata = dict(self.metadata)
+
+    def __eq__(self, other: object) -> bool:
+        """Equal metadata (keys, order, values) and identical arrays."""
+        if not isinstance(other, Recording):
+            return NotImplemented
+        return (list(self.metadata.items()) == list(other.metadata.items())
+                and all(np.array_equal(getattr(self, k), getattr(other, k))
+                        for k in ("t_us", "acc", "gyr", "mag", "mag_new")))
 
     # convenience views ---------------------------------------------------------------
     @property

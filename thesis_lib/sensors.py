@@ -62,7 +62,7 @@ __all__ = [
     "CONDITIONINGS", "get_conditioning", "condition", "condition_acc", "condition_gyr",
     "condition_mag", "counts_from_values", "tilt_from_accel", "heading_from_mag",
     "attitude_from_acc_mag", "accel_from_tilt", "mag_from_attitude", "rzyx",
-    "sketch_gyro_scale_error", "table5_rows", "table5_derived",
+    "sketch_gyro_scale_error", "fit_hard_iron", "table5_rows", "table5_derived",
     "symbolic_eq35", "symbolic_eq310", "symbolic_eq311_check",
 ]
 
@@ -185,14 +185,17 @@ SUNSIDED = Conditioning(
     name="sunsided",
     acc_gain=(16384, 16384, 16384), acc_sign=(1, -1, -1),
     gyr_gain=(131 / _DEG,) * 3, gyr_sign=(-1, 1, 1),
-    mag_gain=(1090, 1090, 1090), mag_sign=(1, -1, -1),
+    mag_gain=(1090, 1090, 1090), mag_sign=(-1, 1, 1),
     acc_unit="g", gyr_unit="rad/s", mag_unit="gauss",
     note="sunsided/sensor-fusion set 2 (MPU6050 +-2 g 16384 LSB/g, +-250 deg/s 131 LSB/(deg/s), "
-         "HMC5883L 1090 LSB/gauss). Signs map the recorded axes to x forward, y left, z up "
-         "with specific force: the recordings read -1 g on z when z is up and +g on y when y is "
-         "down (acc sign 1,-1,-1), the gyro x sign is flipped (gyr sign -1,1,1); the "
-         "magnetometer signs are chosen like the accelerometer's and checked on the rotation "
-         "recordings in notebook 04. No offsets (no calibration is given).",
+         "HMC5883L 1090 LSB/gauss), mapped to x forward, y left, z up with specific force. "
+         "acc sign (1,-1,-1): the files read -1 g on z with z up; gyr sign (-1,1,1): the gyro "
+         "x sign is flipped (both as the data README says; the x and y turns confirm them). "
+         "mag sign (-1,1,1): the raw field co-rotates with the raw accelerometer in the x and y "
+         "turns (so the same pattern up to a global sign) and must point down (northern "
+         "hemisphere). With these signs the z turn's heading runs opposite to the gyro z: the "
+         "data set is not sign-consistent in one axis (notebook 04). No offsets "
+         "(no calibration is given; see fit_hard_iron).",
 )
 """Constants of the sunsided MPU6050/HMC5883L recordings (see ``thesis_lib.datasets``)."""
 
@@ -386,6 +389,21 @@ def mag_from_attitude(roll: Any, pitch: Any, yaw: Any, field_world: Any = None,
         field_world = strength * np.array([math.cos(d), 0.0, math.sin(d)])
     r = rzyx(roll, pitch, yaw)
     return np.einsum("...ji,j->...i", r, np.asarray(field_world, dtype=float))
+
+
+def fit_hard_iron(mag: Any) -> tuple[np.ndarray, float]:
+    """Least-squares sphere fit ``|m - c| = r`` to magnetometer samples (N x 3, any unit).
+
+    Solves the linear problem ``|m|^2 = 2 m.c + (r^2 - |c|^2)``; returns ``(c, r)``. The centre
+    ``c`` is the hard-iron offset, usable as ``Conditioning.mag_offset`` (counts).
+    """
+    m, _ = _as_n3(mag, "mag")
+    if m.shape[0] < 4:
+        raise ValueError("fit_hard_iron needs at least 4 samples")
+    a = np.column_stack([2.0 * m, np.ones(m.shape[0])])
+    sol, *_ = np.linalg.lstsq(a, (m * m).sum(axis=1), rcond=None)
+    c = sol[:3]
+    return c, float(np.sqrt(sol[3] + c @ c))
 
 
 # --------------------------------------------------------------------------- Table 5
