@@ -228,6 +228,24 @@ def test_estimator_matches_thesis_pipeline(host: Path) -> None:
     assert np.delete(smooth, np.r_[0:100, 338:380]).max() < 0.1
 
 
+def test_sensor_health_checks(host: Path) -> None:
+    """PROTOCOL.md Flags: frozen after 50 identical consecutive reads, overflow at -4096."""
+    rng = np.random.default_rng(9)
+    live = rng.integers(-20, 20, (300, 6)) + np.array([200, 200, 15800, 0, 0, 0])
+    stuck = np.repeat(live[-1:], 80, axis=0)
+    words = np.vstack([live, stuck, live[:10]])
+    out = _table(_run("health", "6", data="".join(" ".join(map(str, w)) + "\n" for w in words)))
+    frozen = out[:, 0].astype(bool)
+    # the first stuck row repeats live[-1], so the 50th identical read is stuck row 48
+    first = np.flatnonzero(frozen)[0]
+    assert first == 300 + 48 and frozen[first:380].all() and not frozen[380:].any()
+    assert not frozen[:300].any()
+    mag = np.array([[-36, 302, 46], [-4096, 302, 46], [-36, -4096, 46], [-36, 302, -4096],
+                    [-4095, 4096, 0]])
+    out = _table(_run("health", "3", data="".join(" ".join(map(str, w)) + "\n" for w in mag)))
+    assert list(out[:, 1]) == [0, 1, 1, 1, 0]
+
+
 # --------------------------------------------------------------------------- formatting, rows
 
 def _arduino_float(x: float, digits: int) -> str:

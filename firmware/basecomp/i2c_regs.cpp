@@ -12,11 +12,9 @@ bool i2c_write_reg(uint8_t addr, uint8_t reg, uint8_t value) {
 bool i2c_read_regs(uint8_t addr, uint8_t reg, uint8_t* buf, uint8_t n) {
   Wire.beginTransmission(addr);
   Wire.write(reg);
-  if (Wire.endTransmission(false) != 0) {  // no STOP: repeated START follows
-    // a NACK or timeout leaves the bus in an undefined state: release it
-    Wire.endTransmission(true);
-    return false;
-  }
+  // no STOP: a repeated START follows. On a NACK the TWI driver sends STOP itself; on a bus
+  // timeout Wire resets the TWI hardware (setWireTimeout(..., true)).
+  if (Wire.endTransmission(false) != 0) return false;
   const uint8_t got = Wire.requestFrom(addr, n, (uint8_t) true);
   uint8_t i = 0;
   while (Wire.available() && i < n) buf[i++] = (uint8_t)Wire.read();

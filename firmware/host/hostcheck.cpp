@@ -9,6 +9,7 @@
 //   hostcheck clock               stdin micros() readings         -> unwrapped t_us
 //   hostcheck row                 stdin "sec usec ax..mz mag_new" -> stream row bytes
 //   hostcheck proto <flags>       stdin "<t_ms> [hex bytes]"      -> reply bytes, then "#STATE ..."
+//   hostcheck health <n_words>    stdin n_words ints per line     -> "frozen overflow" per read
 // Floats are printed with %.9g (exact float32 round trip).
 #include <cstdio>
 #include <cstdlib>
@@ -171,6 +172,20 @@ static int run_proto(int flags) {
   return 0;
 }
 
+static int run_health(int n_words) {
+  FrozenDetector d;
+  frozen_init(&d, (uint8_t)n_words);
+  char line[256];
+  while (std::fgets(line, sizeof line, stdin)) {
+    int16_t w[6] = {0, 0, 0, 0, 0, 0};
+    char* p = line;
+    for (int i = 0; i < n_words && i < 6; i++) w[i] = (int16_t)std::strtol(p, &p, 10);
+    const unsigned fz = frozen_update(&d, w);
+    std::printf("%u %u\n", fz, (unsigned)hmc_overflow(w));
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
   if (argc < 2) return usage();
   const char* m = argv[1];
@@ -183,5 +198,6 @@ int main(int argc, char** argv) {
   if (!std::strcmp(m, "clock")) return run_clock();
   if (!std::strcmp(m, "row")) return run_row();
   if (!std::strcmp(m, "proto")) return run_proto(arg);
+  if (!std::strcmp(m, "health")) return run_health(arg);
   return usage();
 }
