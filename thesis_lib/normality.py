@@ -39,7 +39,8 @@ from .paths import DATA
 __all__ = ["ShapiroResult", "ThesisTableError", "shapiro_wilk", "w_statistic",
            "royston_coefficients", "royston_p_value", "thesis_coefficients",
            "thesis_p_value", "thesis_critical_table", "thesis_coefficient_table",
-           "shapiro_francia", "THESIS_N"]
+           "shapiro_francia", "THESIS_N", "rejection_rate", "quantised_rejection_rate",
+           "window_rejection_rate"]
 
 THESIS_N = range(28, 51)
 """Sample sizes whose coefficients survive in the thesis text (Tables 9-10)."""
@@ -242,3 +243,40 @@ def shapiro_wilk(x, method: str = "royston") -> ShapiroResult:
             return shapiro_francia(arr)
         return shapiro_wilk(arr, "royston")
     raise ValueError(f"unknown method {method!r}; use 'royston', 'thesis' or 'swtest'")
+
+
+def rejection_rate(samples: np.ndarray, alpha: float = 0.05, method: str = "royston") -> float:
+    """Fraction of the rows of ``samples`` (reps x n) that Shapiro-Wilk rejects at ``alpha``."""
+    s = np.atleast_2d(np.asarray(samples, float))
+    return float(np.mean([shapiro_wilk(row, method).p < alpha for row in s]))
+
+
+def quantised_rejection_rate(sigma_counts: float, n: int, reps: int = 200, alpha: float = 0.05,
+                             seed: int = 2016, method: str = "royston") -> dict:
+    """How often Shapiro-Wilk rejects *normal* noise of std ``sigma_counts`` after rounding to
+    integer counts (an ADC), compared with the same noise unrounded.
+
+    Returns ``{"quantised": rate, "continuous": rate, "levels": median distinct values}``.
+    """
+    rng = np.random.default_rng(seed)
+    z = rng.standard_normal((reps, n)) * sigma_counts + rng.uniform(0, 1, (reps, 1))
+    q = np.rint(z)
+    ok = np.ptp(q, axis=1) > 0
+    return {"quantised": rejection_rate(q[ok], alpha, method),
+            "continuous": rejection_rate(z, alpha, method),
+            "levels": float(np.median([np.unique(r).size for r in q]))}
+
+
+def window_rejection_rate(x, n: int, alpha: float = 0.05, method: str = "royston") -> dict:
+    """Split a long series into non-overlapping windows of ``n`` and test each one.
+
+    Returns ``{"windows": k, "rate": fraction rejected}`` -- about ``alpha`` for white
+    Gaussian noise, more for drift, correlation or coarse quantisation.
+    """
+    x = np.asarray(x, float)
+    k = x.size // n
+    if k == 0:
+        raise ValueError(f"series of {x.size} samples is shorter than one window of {n}")
+    rows = x[: k * n].reshape(k, n)
+    rows = rows[np.ptp(rows, axis=1) > 0]
+    return {"windows": int(rows.shape[0]), "rate": rejection_rate(rows, alpha, method)}

@@ -61,7 +61,7 @@ __all__ = [
     "Conditioning", "SKETCH", "TABLE5", "TABLE5_PRINTED", "SUNSIDED", "MPU6050_DATASHEET",
     "CONDITIONINGS", "get_conditioning", "condition", "condition_acc", "condition_gyr",
     "condition_mag", "counts_from_values", "tilt_from_accel", "heading_from_mag",
-    "attitude_from_acc_mag", "accel_from_tilt", "mag_from_attitude", "rzyx",
+    "attitude_from_acc_mag", "angles_from_recording", "accel_from_tilt", "mag_from_attitude", "rzyx",
     "sketch_gyro_scale_error", "fit_hard_iron", "table5_rows", "table5_derived",
     "symbolic_eq35", "symbolic_eq310", "symbolic_eq311_check",
 ]
@@ -348,6 +348,19 @@ def attitude_from_acc_mag(acc: Any, mag: Any) -> np.ndarray:
     yaw = heading_from_mag(m, roll, pitch)
     out = np.column_stack([roll, pitch, yaw])
     return out[0] if single else out
+
+
+def angles_from_recording(rec, c: "Conditioning | str | None" = None,
+                          rows: Any = None) -> np.ndarray:
+    """Roll, pitch, yaw (rad, (N, 3)) of a :class:`~thesis_lib.recordings.Recording`'s rows.
+
+    ``c`` defaults to the recording's own conditioning; ``rows`` selects rows (index array or
+    mask; default all rows with a valid magnetometer sample).
+    """
+    acc, _, mag = rec.conditioned(c)
+    if rows is None:
+        rows = rec.mag_valid
+    return attitude_from_acc_mag(acc[rows], mag[rows])
 
 
 def rzyx(roll: Any, pitch: Any, yaw: Any) -> np.ndarray:
