@@ -105,10 +105,22 @@ def test_solvers_reach_random_reachable_targets(i):
 
 
 def test_pointing_error_is_wrapped_and_fk_based():
-    e = ik.pointing_error(ARM, (0.0, 0.0, 0.0), (math.pi - 0.1, 0.0), (-(math.pi - 0.1) * 0 + 0.2, 0, 0))
-    y, _ = _fk_pointing((0, 0, 0), (0.2, 0, 0))
-    assert e[0] == pytest.approx(ik.wrap_angle(math.pi - 0.1 - y))
-    assert abs(e[0]) <= math.pi
+    base = (-(math.pi - 0.1), 0.0, 0.0)                 # arm yaw_e = -(π - 0.1) at θ = 0
+    e = ik.pointing_error(ARM, (0.0, 0.0, 0.0), (math.pi - 0.1, 0.0), base)
+    assert e[0] == pytest.approx(-0.2) and e[1] == pytest.approx(0.0, abs=1e-15)
+    raw = ik.pointing_error(ARM, (0.0, 0.0, 0.0), (math.pi - 0.1, 0.0), base, wrap=False)
+    assert raw[0] == pytest.approx(2 * math.pi - 0.2)
+
+
+def test_closed_form_reaches_every_direction_within_90_degree_limits():
+    rng = np.random.default_rng(11)
+    for _ in range(300):
+        target = (rng.uniform(-math.pi, math.pi), rng.uniform(-1.5, 1.5))
+        base = tuple(rng.uniform(-0.8, 0.8, 3))
+        rc = ik.solve_closed_form(ARM, target, base)
+        assert rc.converged, (target, base, rc.reason)
+        assert ARM.within_limits(rc.theta)
+        assert _fk_error(rc.theta, target, base) < 1e-8
 
 
 # ------------------------------------------------------------------ bounds and limits
