@@ -240,7 +240,7 @@ def test_batch_equals_scalar_after_covariance_fixed_point():
     c = K._prepare(z, g, 0.01, qa, qg, 0.23 ** 2, "lauszus", "zero", False, K.P0_THESIS)
     for _ in K._engine(c):
         pass
-    assert 0 < c["_frozen_at"] < 2999
+    assert 0 < c["_frozen_at"] < 2999        # exercised: the rest of the run skips P
     got = K.run_batch(z, g, 0.01, qa, qg, 0.23 ** 2, form="lauszus")
     for p in range(2):
         ref = K.AngleKalman(qa[p], qg[p], 0.23 ** 2, form="lauszus").run(z, g, 0.01)

@@ -440,7 +440,8 @@ def _engine(c):
         # (bitwise) fixed point it stays there, so the remaining steps skip it. This changes
         # nothing in the results, only the speed.
         if not frozen:
-            if dt_const is not None:
+            check = dt_const is not None and (k & 63) == 63     # test every 64th step only
+            if check:
                 Pprev[:] = Pm
             P00 += (-dt) * (P10 + P01) + P11 * dt * dt + q00
             P01 -= dt * P11
@@ -460,7 +461,7 @@ def _engine(c):
                 P00 -= K0 * P00
                 P01 -= K0 * P01
                 P11 -= t01
-            if dt_const is not None and k > 0 and np.array_equal(Pm, Pprev):
+            if check and np.array_equal(Pm, Pprev):
                 frozen = True
                 c["_frozen_at"] = k
         # ---- state, all axes and parameter sets ----

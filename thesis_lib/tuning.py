@@ -36,6 +36,7 @@ __all__ = [
     "grid_search", "settling_time", "THESIS_CASES", "FIG_TRIAL", "FIG_WINDOW", "REST_RECORDING",
     "rest_inputs", "run_filter", "CaseResult", "tuning_case", "DisturbanceResult",
     "disturbance_case", "BiasResult", "bias_dynamics", "bias_settling_vs_dt",
+    "GRID_Q_ANGLE", "GRID_Q_GYRO", "euler_rate_input", "evaluate",
 ]
 
 AXES = ("roll", "pitch", "yaw")
@@ -151,22 +152,44 @@ def batch_rmse(inp: FilterInputs, q_angle, q_gyro, r_angle=0.23 ** 2, *, form: s
     """
     if inp.truth is None or inp.mask is None:
         raise ValueError(f"{inp.name}: no ground truth to score against")
+    truth = np.asarray(inp.truth, float)
     mask = np.asarray(inp.mask, bool)
+    if mask.shape != (len(inp.z),) or truth.shape != np.shape(inp.z):
+        raise ValueError(f"{inp.name}: mask {mask.shape} / truth {truth.shape} do not match "
+                         f"z {np.shape(inp.z)}")
+    mask = mask & np.all(np.isfinite(truth), axis=1)       # rows without truth are skipped
     n = int(mask.sum())
     if n == 0:
         raise ValueError(f"{inp.name}: the scoring mask selects no rows")
-    truth = inp.truth
+    idx = np.flatnonzero(mask)
+    block = 256                                  # scored angles are buffered, then reduced
+    buf = None
     acc = None
+    j = 0
+
+    def flush(nrows):
+        nonlocal acc
+        e = buf[:nrows] - truth[idx[done:done + nrows]][:, None, :]
+        if e.max() > np.pi or e.min() <= -np.pi:
+            e = wrap_angle(e)
+        e *= e
+        s2 = e.sum(axis=0)
+        acc = s2 if acc is None else acc + s2
+
+    done = 0
     for k, angle, _bias in K.iter_batch(inp.z, inp.rate * rate_scale, inp.dt, q_angle, q_gyro,
                                         r_angle, form=form, init=init, wrap=wrap):
         if mask[k]:
-            e = angle - truth[k]
-            if e.max() > np.pi or e.min() <= -np.pi:
-                e = wrap_angle(e)
-            if acc is None:
-                acc = e * e
-            else:
-                acc += e * e
+            if buf is None:
+                buf = np.empty((block,) + angle.shape)
+            buf[j] = angle
+            j += 1
+            if j == block:
+                flush(j)
+                done += j
+                j = 0
+    if j:
+        flush(j)
     return np.sqrt(acc / n)
 
 
@@ -430,3 +453,78 @@ def bias_settling_vs_dt(dts: Sequence[float], *, bias: float = np.radians(4.5),
         t = np.arange(1, n + 1) * dt
         out.append(settling_time(t, b, tol=tol_frac * abs(bias), final=bias))
     return np.array(out)
+
+
+# --------------------------------------------------------------------------------------------
+# The RMSE study on BROAD
+# --------------------------------------------------------------------------------------------
+
+GRID_Q_ANGLE = 0.003 * 10.0 ** ((np.arange(20) - 10) / 5)
+"""σ1 grid: 20 values, 5 per decade, 3e-5 … 0.19, containing the thesis's 0.003 exactly."""
+GRID_Q_GYRO = 0.03 * 10.0 ** ((np.arange(20) - 14) / 3)
+"""σ2 grid: 20 values, 3 per decade, 6.5e-7 … 1.4, containing the thesis's 0.03 exactly (below
+~1e-4 the bias state is effectively frozen)."""
+
+
+def euler_rate_input(inp: FilterInputs, max_tan: float = 10.0) -> FilterInputs:
+    """Beyond the thesis: body gyro → ZYX Euler rates using the *measured* roll/pitch.
+
+    ``γ̇ = p + tanβ (q sinγ + r cosγ)``, ``β̇ = q cosγ − r sinγ``, ``α̇ = (q sinγ + r cosγ)/cosβ``;
+    ``|tanβ|`` and ``1/|cosβ|`` are capped at ``max_tan`` near the pitch singularity. The sketch
+    feeds the body rates straight in, which is right only at small tilt.
+    """
+    roll, pitch = inp.z[:, 0], inp.z[:, 1]
+    p, q, r = inp.rate.T
+    tb = np.clip(np.tan(pitch), -max_tan, max_tan)
+    cb = np.cos(pitch)
+    sec = np.sign(cb) / np.maximum(np.abs(cb), 1.0 / max_tan)
+    sg, cg = np.sin(roll), np.cos(roll)
+    rate = np.column_stack([p + tb * (q * sg + r * cg), q * cg - r * sg, (q * sg + r * cg) * sec])
+    return FilterInputs(name=inp.name, t=inp.t, z=inp.z, rate=rate, dt=inp.dt, truth=inp.truth,
+                        mask=inp.mask, note=inp.note + ", Euler-rate input", meta=inp.meta)
+
+
+def evaluate(inputs: dict[str, FilterInputs], grid: GridResult, *,
+             gyro_scale_error: float | None = None) -> list[dict]:
+    """RMSE table rows (degrees) for every trial in ``inputs``.
+
+    Methods: acc/mag alone; the thesis filter and tuning as the sketch runs it (no wrap);
+    the same with roll/yaw wrapped; with the sketch's gyro scale error; the per-axis and the
+    common best tuning of ``grid``; and (beyond the thesis) Euler-rate input. ``split`` says
+    whether the search saw the trial. The variants run as extra columns of one batch (the
+    filters of different columns are independent), 5 parameter sets × 12 columns per trial.
+    """
+    from . import sensors
+
+    scale = sensors.sketch_gyro_scale_error() if gyro_scale_error is None else gyro_scale_error
+    th = K.THESIS_TUNING
+    best = [grid.best(a) for a in range(3)]
+    common = grid.best(None)
+    qa_set = np.array([th["q_angle"], best[0][0], best[1][0], best[2][0], common[0]])
+    qg_set = np.array([th["q_gyro"], best[0][1], best[1][1], best[2][1], common[1]])
+    rows = []
+    for name, inp in inputs.items():
+        split = "train" if name in grid.trials else "held-out"
+        m = np.asarray(inp.mask, bool)
+        eul = euler_rate_input(inp).rate
+        stacked = FilterInputs(
+            name=inp.name, t=inp.t, z=np.tile(inp.z, (1, 4)),
+            rate=np.hstack([inp.rate, inp.rate, inp.rate * scale, eul]), dt=inp.dt,
+            truth=np.tile(inp.truth, (1, 4)), mask=m)
+        wrap = [False] * 3 + list(WRAP_RPY) * 3
+        r = batch_rmse(stacked, qa_set, qg_set, th["r_angle"], wrap=wrap)   # (5, 12)
+
+        def row(method, r_rad):
+            v = np.degrees(np.asarray(r_rad, float))
+            rows.append({"trial": name[:2], "split": split, "method": method,
+                         "roll": float(v[0]), "pitch": float(v[1]), "yaw": float(v[2])})
+
+        row("acc/mag only (Eq 3.6, 3.7, 3.11)", rmse(inp.z[m], inp.truth[m]))
+        row("sketch as written (thesis tuning, no wrap)", r[0, 0:3])
+        row("thesis filter + tuning (roll/yaw wrapped)", r[0, 3:6])
+        row(f"  same, gyro x{scale:.2f} (sketch's G/2500)", r[0, 6:9])
+        row("tuned per axis (grid on train)", [r[1, 3], r[2, 4], r[3, 5]])
+        row("tuned, one (s1, s2) for all axes", r[4, 3:6])
+        row("beyond thesis: Euler-rate input, thesis tuning", r[0, 9:12])
+        row("beyond thesis: Euler-rate input, tuned per axis", [r[1, 9], r[2, 10], r[3, 11]])
+    return rows
