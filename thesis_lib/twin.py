@@ -407,13 +407,15 @@ class Twin:
         return float(self.command("time")["t"])
 
     def servo(self) -> dict[str, float]:
-        """Last decoded pulse of each servo: ``us1..3``, ``period1..3`` (µs), ``pulses1..3``."""
+        """Decoded pulses of each servo: last width ``us1..3``, median of the last five
+        ``med1..3`` (rejects the few-µs jitter of the firmware's pulse ISR), ``period1..3``
+        (µs), ``pulses1..3``."""
         return {k: float(v) for k, v in self.command("servo").items() if k != "_reply"}
 
     def joints_deg(self) -> np.ndarray:
-        """Joint angles (degrees) decoded from the last pulse of each servo."""
+        """Joint angles (degrees) decoded from the median of each servo's last five pulses."""
         s = self.servo()
-        return joint_from_width([s["us1"], s["us2"], s["us3"]])
+        return joint_from_width([s["med1"], s["med2"], s["med3"]])
 
     def profile(self, reset: bool = False) -> Profile:
         """Cycles per GPIOR0 phase (names from :data:`PHASES`) and per loop iteration."""

@@ -19,7 +19,7 @@
  *   fault clear
  *   attitude               the emulated attitude now
  *   time                   emulated time, cycles, wall time
- *   servo                  last decoded pulse of each servo
+ *   servo                  last decoded pulse of each servo, and the median of the last 5
  *   profile [reset]        cycles per GPIOR0 phase marker and per loop iteration
  *   stats                  bus and UART counters
  *   run S                  (--lockstep) advance S emulated seconds, reply when done
@@ -40,6 +40,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/inotify.h>
 #include <sys/prctl.h>
 #include <termios.h>
 #include <time.h>
@@ -74,6 +75,7 @@ static FILE *servo_log, *marker_log, *uart_log;
 
 /* pty */
 static int master = -1;
+static int ino_fd = -1;			/* inotify on the slave: sees every open, however brief */
 static char slave_name[256];
 static int client_open;			/* a client holds the slave open */
 static int held = 1;			/* MCU held in reset (no client yet, or booting) */
@@ -99,6 +101,7 @@ typedef struct {
 	double width_us, period_us, reported_us;
 	double t_rise;
 	uint64_t pulses;
+	double hist[5];			/* last five widths: their median rejects ISR-latency jitter */
 } servo_t;
 static servo_t servo[NSERVO];
 
@@ -189,6 +192,7 @@ static void servo_hook(struct avr_irq_t *irq, uint32_t value, void *param)
 		if (!s->rise) return;
 		double w = (double)(avr->cycle - s->rise) * 1e6 / F_CPU_HZ;
 		s->width_us = w;
+		s->hist[s->pulses % 5] = w;
 		s->period_us = s->last_rise ? (double)(s->rise - s->last_rise) * 1e6 / F_CPU_HZ : 0;
 		s->pulses++;
 		double sdeg = (w - servo_min_us) * 180.0 / (servo_max_us - servo_min_us);
@@ -203,6 +207,16 @@ static void servo_hook(struct avr_irq_t *irq, uint32_t value, void *param)
 				    ch + 1, s->t_rise, w, sdeg, joint);
 		}
 	}
+}
+
+static double servo_median(const servo_t *s)
+{
+	int n = s->pulses < 5 ? (int)s->pulses : 5;
+	double v[5];
+	for (int i = 0; i < n; i++) v[i] = s->hist[i];
+	for (int i = 1; i < n; i++)
+		for (int j = i; j > 0 && v[j - 1] > v[j]; j--) { double x = v[j]; v[j] = v[j - 1]; v[j - 1] = x; }
+	return n ? v[n / 2] : 0.0;
 }
 
 /* ------------------------------------------------------------------ profiling */
@@ -267,6 +281,7 @@ static void do_reset(const char *why)
 		servo[i].high = 0;
 		servo[i].rise = servo[i].last_rise = 0;
 		servo[i].reported_us = 0;
+		servo[i].pulses = 0;
 	}
 	cur_marker = -1;
 	have_loop_start = 0;
@@ -341,9 +356,9 @@ static void command(char *line)
 		char buf[512];
 		int n = snprintf(buf, sizeof buf, "ok servo t=%.6f", emu_now());
 		for (int i = 0; i < NSERVO; i++)
-			n += snprintf(buf + n, sizeof buf - n, " us%d=%.2f period%d=%.1f pulses%d=%llu", i + 1,
-				      servo[i].width_us, i + 1, servo[i].period_us, i + 1,
-				      (unsigned long long)servo[i].pulses);
+			n += snprintf(buf + n, sizeof buf - n, " us%d=%.2f med%d=%.2f period%d=%.1f pulses%d=%llu",
+				      i + 1, servo[i].width_us, i + 1, servo_median(&servo[i]), i + 1,
+				      servo[i].period_us, i + 1, (unsigned long long)servo[i].pulses);
 		say("%s", buf);
 	} else if (!strcmp(c, "profile")) {
 		if (argc == 2 && !strcmp(argv[1], "reset")) { profile_reset(); say("ok profile reset"); }
@@ -389,12 +404,25 @@ static void read_stdin(void)
 /* poll the control channel and the pty; wait up to timeout_ms */
 static void io_poll(int timeout_ms)
 {
-	struct pollfd pf[2] = {{.fd = 0, .events = POLLIN}, {.fd = master, .events = POLLIN}};
-	int r = poll(pf, 2, timeout_ms);
+	struct pollfd pf[3] = {{.fd = 0, .events = POLLIN}, {.fd = master, .events = POLLIN},
+			       {.fd = ino_fd, .events = POLLIN}};
+	int r = poll(pf, ino_fd >= 0 ? 3 : 2, timeout_ms);
 	if (r < 0) return;
 	if (pf[0].revents & (POLLIN | POLLHUP)) read_stdin();
+	/* a client opened the port: an inotify IN_OPEN (catches a close + reopen between two
+	 * polls), or the master's hang-up state clearing */
+	int opens = 0;
+	if (ino_fd >= 0 && (pf[2].revents & POLLIN)) {
+		char evbuf[4096];
+		ssize_t n = read(ino_fd, evbuf, sizeof evbuf);
+		for (char *p = evbuf; n > 0 && p < evbuf + n;) {
+			struct inotify_event *e = (struct inotify_event *)p;
+			if (e->mask & IN_OPEN) opens++;
+			p += sizeof *e + e->len;
+		}
+	}
 	int open_now = !(pf[1].revents & POLLHUP);
-	if (open_now && !client_open) {
+	if ((open_now && !client_open) || (opens && open_now)) {
 		client_open = 1;
 		say("event open t=%.6f", emu_now());
 		if (reset_on_open || held) {
@@ -573,6 +601,11 @@ int main(int argc, char **argv)
 	tcsetattr(slave, TCSANOW, &tio);
 	close(slave);			/* POLLHUP on the master until a client opens the slave */
 	fcntl(master, F_SETFL, fcntl(master, F_GETFL) | O_NONBLOCK);
+	ino_fd = inotify_init1(IN_NONBLOCK | IN_CLOEXEC);
+	if (ino_fd >= 0 && inotify_add_watch(ino_fd, slave_name, IN_OPEN) < 0) {
+		close(ino_fd);
+		ino_fd = -1;
+	}
 	if (link_path) {
 		unlink(link_path);
 		if (symlink(slave_name, link_path)) { fprintf(stderr, "twin: symlink %s: %s\n", link_path, strerror(errno)); return 2; }

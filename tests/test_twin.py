@@ -1,0 +1,329 @@
+"""The emulated prototype (firmware/twin + thesis_lib.twin), talked to with raw bytes.
+
+References are independent of the harness code: the thesis sketch's conditioning constants
+(Appendix C) and attitude equations (Eq 3.6, 3.7, 3.11) written out here, scipy's rotations,
+the servo pulse-width formula of the Arduino convention (firmware/PROTOCOL.md), the protocol's
+fixed 50 Hz loop. End-to-end tests run the real firmware ELF and are marked slow.
+"""
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import serial
+from scipy.spatial.transform import Rotation
+
+from thesis_lib import twin as twin_mod
+from thesis_lib.paths import ROOT
+from thesis_lib.twin import Twin, TwinError, joint_from_width, read_servo_log
+
+
+@pytest.fixture(scope="module", autouse=True)
+def built():
+    twin_mod.build()
+
+
+def pid_alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().split()[2] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+def readline(s: serial.Serial, timeout: float = 5.0) -> bytes:
+    end = time.monotonic() + timeout
+    buf = b""
+    while time.monotonic() < end:
+        buf += s.read(1)
+        if buf.endswith(b"\n"):
+            return buf
+    raise AssertionError(f"no line within {timeout} s (got {buf!r})")
+
+
+def handshake(s: serial.Serial) -> list[bytes]:
+    assert readline(s) == b"a\r\n"
+    s.write(b"a")
+    return [readline(s) for _ in range(3)]
+
+
+def expected_counts(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """Noise-free counts: inverse of the sketch's conditioning, attitude by scipy."""
+    R = Rotation.from_euler("ZYX", [yaw, pitch, roll]).as_matrix()   # body -> world
+    f = R.T @ [0.0, 0.0, 1.0]                                         # specific force, g
+    incl = math.radians(-36.0)
+    b = R.T @ [math.cos(incl), 0.0, -math.sin(incl)]
+    return np.array([16400 * f[0] + 200, 16500 * f[1] + 200, 16600 * f[2] - 800,
+                     0, 0, 0,
+                     354 * b[0] - 390, 365 * b[1] + 302, 348 * b[2] - 302])
+
+
+def sketch_attitude(c) -> tuple[float, float, float]:
+    """Appendix C: conditioning then Eq 3.6, 3.7, 3.11 (roll, pitch, yaw)."""
+    ax, ay, az = (c[0] - 200) / 16400, (c[1] - 200) / 16500, (c[2] + 800) / 16600
+    mx, my, mz = (c[6] + 390) / 354, (c[7] - 302) / 365, (c[8] + 302) / 348
+    roll = math.atan2(ay, az)
+    pitch = math.atan2(-ax, math.sqrt(az * az + ay * ay))
+    yaw = math.atan2(mz * math.sin(roll) - my * math.cos(roll),
+                     mx * math.cos(pitch) + my * math.sin(pitch) * math.sin(roll)
+                     + mz * math.sin(pitch) * math.cos(roll))
+    return roll, pitch, yaw
+
+
+def pulse_us(theta_deg: float) -> int:
+    """PROTOCOL.md / Arduino Servo.write: val = int(θ) clamped, 544 + (90 − val)·1856/180."""
+    val = max(-90, min(90, int(theta_deg)))
+    return 544 + (90 - val) * 1856 // 180
+
+
+# ----------------------------------------------------------------------------- fast
+def test_joint_from_width_matches_the_pulse_formula():
+    for th in (-90, -45, -1, 0, 1, 30, 89, 90):
+        assert abs(joint_from_width(pulse_us(th)) - th) < 0.1
+
+
+def test_harness_rejects_a_bad_scenario_file_naming_file_and_line(tmp_path):
+    bad = tmp_path / "scn.txt"
+    bad.write_text("# t roll pitch yaw\n0 0 0 0\n1 0 zero 0\n")
+    r = subprocess.run([str(twin_mod.TWIN_BIN), "--scenario", str(bad), str(twin_mod.DEFAULT_ELF)],
+                       capture_output=True, text=True, timeout=10)
+    assert r.returncode == 2
+    assert f"{bad}:3: field 3 is not a number" in r.stderr
+    bad.write_text("0 0 0 0\n0 1 1 1\n")
+    r = subprocess.run([str(twin_mod.TWIN_BIN), "--scenario", str(bad), str(twin_mod.DEFAULT_ELF)],
+                       capture_output=True, text=True, timeout=10)
+    assert "does not increase" in r.stderr
+
+
+def test_harness_refuses_a_missing_firmware(tmp_path):
+    r = subprocess.run([str(twin_mod.TWIN_BIN), str(tmp_path / "nope.elf")],
+                       capture_output=True, text=True, timeout=10)
+    assert r.returncode == 2 and "cannot read firmware" in r.stderr
+    with pytest.raises(TwinError, match="not found"):
+        Twin(tmp_path / "nope.elf")
+
+
+def test_control_channel_errors_are_clear_and_harness_stops_on_close():
+    with Twin() as tw:               # no client: the MCU is held in reset, costs no CPU
+        with pytest.raises(TwinError, match="not a number"):
+            tw.command("set 1 two 3")
+        with pytest.raises(TwinError, match="unknown command"):
+            tw.command("fly")
+        with pytest.raises(TwinError, match="expected 'fault"):
+            tw.command("fault gremlins on")
+        with pytest.raises(TwinError, match="only with --lockstep"):
+            tw.command("run 1")
+        pid = tw.pid
+        assert pid_alive(pid)
+    assert not pid_alive(pid)
+
+
+def test_harness_exits_when_its_controller_goes_away():
+    tw = Twin()
+    pid = tw.pid
+    tw._proc.stdin.close()           # as if the Python process had died
+    tw._proc.wait(5)
+    assert not pid_alive(pid)
+    tw.close()
+
+
+def test_read_servo_log_rejects_a_short_line(tmp_path):
+    p = tmp_path / "servo.log"
+    p.write_text("# t_rise_s servo width_us servo_deg joint_deg period_us\n0.1 1 1472 90 0\n")
+    with pytest.raises(ValueError, match=r"servo.log:2: expected 6 fields"):
+        read_servo_log(p)
+
+
+# ----------------------------------------------------------------------------- slow
+@pytest.mark.slow
+def test_counts_on_the_bus_are_the_inverse_of_the_sketch_conditioning():
+    """Noise-free model: the firmware's streamed raw counts equal the scipy reference, and the
+    sketch's own equations on them return the emulated attitude."""
+    att = (math.radians(12.0), math.radians(-20.0), math.radians(35.0))
+    with Twin(attitude=att, noise=(0, 0, 0), gyro_bias=(0, 0, 0)) as tw, \
+            serial.Serial(tw.port, 9600, timeout=0.05) as s:
+        banner = handshake(s)
+        assert banner[1:] == [b"MPU6050 connection successful\r\n",
+                              b"HMC5883l connection successful\r\n"]
+        s.write(b"S10\n")
+        assert readline(s) == b"S 10\r\n"
+        rows = [readline(s).decode().strip() for _ in range(4)]
+    want = expected_counts(*att)
+    for row in rows:
+        f = [int(x) for x in row.split(",")]
+        counts = np.array(f[1:10])
+        assert np.all(np.abs(counts - want) <= 0.5 + 1e-9), (counts, want)
+        got = sketch_attitude(counts)
+        assert np.allclose(got, att, atol=2e-3), (np.degrees(got), np.degrees(att))
+
+
+@pytest.mark.slow
+def test_replayed_counts_come_back_through_the_firmware_in_order(tmp_path):
+    """Raw counts replayed by the harness are what the firmware streams (register order X, Z, Y
+    of the HMC5883L undone, big-endian bytes, signs)."""
+    counts = tmp_path / "counts.txt"
+    counts.write_text("# t ax ay az gx gy gz mx my mz\n"
+                      "0 1234 -2345 15000 -77 88 -99 -111 222 -333\n")
+    with Twin(counts=counts) as tw, serial.Serial(tw.port, 9600, timeout=0.05) as s:
+        handshake(s)
+        s.write(b"S10\n")
+        assert readline(s) == b"S 10\r\n"
+        row = readline(s).decode().strip().split(",")
+    assert [int(x) for x in row[1:10]] == [1234, -2345, 15000, -77, 88, -99, -111, 222, -333]
+
+
+@pytest.mark.slow
+def test_servo_pulses_clamping_garbled_commands_and_frame(tmp_path):
+    log = tmp_path / "servo.log"
+    with Twin(servo_log=log) as tw, serial.Serial(tw.port, 9600, timeout=0.05) as s:
+        handshake(s)
+        s.write(b"V1\n")
+        assert readline(s) == b"V 1\r\n"
+        for cmd, applied, mask in ((b"U10 -20.5 30\n", (10, -20, 30), 0),
+                                   (b"U100 -5 -300\n", (90, -5, -90), 5)):
+            t_cmd = tw.time()
+            s.write(cmd)
+            assert readline(s) == f"U {applied[0]} {applied[1]} {applied[2]} {mask}\r\n".encode()
+            for ch, th in enumerate(applied, 1):
+                want = pulse_us(th)
+                if tw.servo()[f"us{ch}"] != pytest.approx(want, abs=4):
+                    ev = tw.wait_servo(ch, t_cmd, predicate=lambda e, w=want: abs(e.width_us - w) <= 4)
+                    assert abs(ev.width_us - want) <= 4
+            time.sleep(0.1)
+            sv = tw.servo()
+            for ch, th in enumerate(applied, 1):
+                assert abs(sv[f"us{ch}"] - pulse_us(th)) <= 4, (ch, sv)   # ISR latency jitter
+                assert abs(sv[f"period{ch}"] - 20000) <= 4       # 50 Hz frame
+        # garbled input: one error line each, servos unchanged
+        before = tw.servo()
+        for bad, reply in ((b"x", b"E 1 x unknown\r\n"), (b"U10 20\n", b"E 3 U count\r\n"),
+                           (b"U1 2 zz\n", b"E 2 U number\r\n")):
+            s.write(bad)
+            assert readline(s) == reply
+        time.sleep(0.1)
+        after = tw.servo()
+        for ch in (1, 2, 3):
+            assert abs(after[f"us{ch}"] - before[f"us{ch}"]) <= 4
+    data = read_servo_log(log)
+    assert set(np.unique(data["servo"])) == {1, 2, 3}
+    last = {ch: data["width_us"][data["servo"] == ch][-1] for ch in (1, 2, 3)}
+    assert abs(last[1] - 544) <= 4 and abs(last[3] - 2400) <= 4
+
+
+@pytest.mark.slow
+def test_opening_the_port_resets_the_mcu():
+    with Twin() as tw:
+        with serial.Serial(tw.port, 9600, timeout=0.05) as s:
+            handshake(s)
+            time.sleep(0.5)
+            s.write(b"Q")
+            loops_first = int(readline(s).split()[3])
+        assert loops_first > 5
+        n = len(tw.resets)
+        with serial.Serial(tw.port, 9600, timeout=0.05) as s:
+            banner = handshake(s)        # the boot line again: the MCU restarted
+            s.write(b"Q")
+            loops_again = int(readline(s).split()[3])
+        assert len(tw.resets) == n + 1
+        assert banner[0] == b"Initializing I2C devices...\r\n"
+        assert loops_again < loops_first
+
+
+@pytest.mark.slow
+def test_fault_injection_is_reported_by_the_firmware():
+    with Twin() as tw, serial.Serial(tw.port, 9600, timeout=0.05) as s:
+        handshake(s)
+
+        def flags(wait: float = 0.3) -> int:
+            time.sleep(wait)
+            s.write(b"F")
+            return int(readline(s).split()[-1])
+
+        assert flags() == 0
+        for name, bit in (("noack-mpu", 1), ("noack-hmc", 8), ("mag-overflow", 32)):
+            tw.fault(name, True)
+            assert flags() & bit, name
+            if bit == 1:
+                s.write(b"R")
+                assert readline(s) == b"E 7 R fault\r\n"
+            tw.fault(name, False)
+            deadline = time.monotonic() + 5
+            while flags(0.2) & bit and time.monotonic() < deadline:
+                pass
+            assert not flags(0) & bit, f"{name} did not clear"
+        tw.fault("freeze-mpu", True)      # 50 identical reads (1 s of loops) flag it
+        deadline = time.monotonic() + 5
+        while not flags(0.3) & 2 and time.monotonic() < deadline:
+            pass
+        assert flags(0) & 2
+        tw.clear_faults()
+
+
+@pytest.mark.slow
+def test_lockstep_runs_are_identical_byte_for_byte():
+    def one_run() -> bytes:
+        with Twin(lockstep=True, seed=7, boot_ms=0) as tw, \
+                serial.Serial(tw.port, 9600, timeout=0) as s:
+            tw.wait_for(lambda: len(tw.resets) > 0, 5, "reset on open")
+            tw.run(0.2)
+            out = s.read(100)
+            s.write(b"a")
+            tw.run(0.5)
+            out += s.read(1000)
+            s.write(b"S10\n")
+            tw.run(1.0)
+            out += s.read(10000)
+            s.write(b"F")
+            tw.run(0.1)
+            out += s.read(1000)
+        return out
+    a, b = one_run(), one_run()
+    assert a.startswith(b"a\r\nInitializing I2C devices...")
+    assert a.count(b"\n") > 12
+    assert a == b
+
+
+@pytest.mark.slow
+def test_profile_reports_the_fixed_50_hz_loop_split_by_phase():
+    with Twin() as tw, serial.Serial(tw.port, 9600, timeout=0.05) as s:
+        handshake(s)
+        time.sleep(0.5)
+        prof = tw.profile()
+    assert prof.loops > 10
+    assert abs(prof.loop_mean - 16e6 / 50) < 16e6 / 50 * 1e-3    # 20 ms of 16 MHz cycles
+    for name in ("sensors", "attitude", "filters", "serial", "idle"):
+        assert prof.phases[name]["n"] >= prof.loops
+    work = sum(prof.per_loop()[k] for k in ("sensors", "attitude", "filters", "serial"))
+    assert work + prof.per_loop()["idle"] == pytest.approx(prof.loop_mean, rel=0.01)
+
+
+@pytest.mark.slow
+def test_cli_prints_the_port_and_writes_the_servo_log(tmp_path):
+    log = tmp_path / "servo.log"
+    p = subprocess.Popen([sys.executable, "-m", "thesis_lib.twin", "--fast", "--servo-log",
+                          str(log), "--quiet"], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                         text=True, cwd=ROOT)
+    try:
+        first = p.stdout.readline()
+        assert first.startswith("serial port: /dev/pts/")
+        port = first.split()[2]
+        with serial.Serial(port, 9600, timeout=0.05) as s:
+            handshake(s)
+            time.sleep(0.3)
+        p.stdin.write("servo\n")
+        p.stdin.flush()
+        while not (line := p.stdout.readline()).startswith("ok servo"):
+            pass
+        assert "us1=1472" in line or abs(float(line.split("us1=")[1].split()[0]) - 1472) <= 2
+        p.stdin.write("quit\n")
+        p.stdin.flush()
+        assert p.wait(10) == 0
+    finally:
+        if p.poll() is None:
+            p.kill()
+    assert read_servo_log(log)["width_us"].size > 3
