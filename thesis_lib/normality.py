@@ -176,7 +176,7 @@ def royston_p_value(W: float, n: int) -> float:
         mu = -1.5861 - 0.31082 * ln - 0.083751 * ln**2 + 0.0038915 * ln**3
         sigma = math.exp(-0.4803 - 0.082676 * ln + 0.0030302 * ln**2)
         z = (w1 - mu) / sigma
-    return float(1.0 - ndtr(z))
+    return float(ndtr(-z))
 
 
 def shapiro_francia(x) -> ShapiroResult:
@@ -193,7 +193,7 @@ def shapiro_francia(x) -> ShapiroResult:
     mu = -1.2725 + 1.0521 * (v - u)
     sigma = 1.0308 - 0.26758 * (v + 2.0 / u)
     z = (math.log(max(1.0 - w, 1e-300)) - mu) / sigma
-    return ShapiroResult(w, float(1.0 - ndtr(z)))
+    return ShapiroResult(w, float(ndtr(-z)))
 
 
 def _check_sample(x) -> np.ndarray:
