@@ -124,3 +124,26 @@ def test_bad_input():
         N.shapiro_wilk(np.ones(10))
     with pytest.raises(ValueError, match="unknown method"):
         N.shapiro_wilk(np.arange(10.0), "magic")
+
+
+def test_noise_stats_against_numpy_and_scipy():
+    from thesis_lib.figures.sensor_figs import noise_stats
+
+    x = np.random.default_rng(7).normal([1.0, -2.0, 160.0], [0.2, 0.2, 0.6], size=(60, 3))
+    for st, k in zip(noise_stats(x), range(3)):
+        assert st["std_deg"] == pytest.approx(np.std(x[:, k], ddof=1))
+        assert st["p"] == pytest.approx(stats.shapiro(x[:, k]).pvalue, abs=2e-5)
+
+
+def test_quantisation_and_window_rates():
+    coarse = N.quantised_rejection_rate(0.8, 200, reps=60)
+    assert coarse["quantised"] > 0.9 and coarse["continuous"] < 0.2 and coarse["levels"] < 10
+    fine = N.quantised_rejection_rate(30.0, 50, reps=200)
+    assert fine["quantised"] < 0.12  # many levels: rounding is harmless
+    rng = np.random.default_rng(8)
+    white = N.window_rejection_rate(rng.standard_normal(50 * 200), 50)
+    assert white["windows"] == 200 and white["rate"] < 0.12
+    skewed = N.window_rejection_rate(rng.exponential(size=50 * 40), 50)
+    assert skewed["rate"] > 0.8
+    with pytest.raises(ValueError, match="shorter"):
+        N.window_rejection_rate(np.arange(10.0), 50)
