@@ -563,3 +563,89 @@ def test_fuzz_target_finds_a_planted_bug(tmp_path: Path) -> None:
     res = subprocess.run([str(exe), "-runs=10", f"-artifact_prefix={tmp_path}/", str(seed)],
                          capture_output=True, text=True, timeout=60)
     assert res.returncode != 0 and list(tmp_path.glob("crash-*"))
+
+
+# --------------------------------------------------------------------------- on the emulated UNO
+
+@pytest.mark.slow
+def test_elf_on_emulated_prototype() -> None:
+    """The real ELF on simavr (the twin harness of firmware/twin, lockstep): thesis handshake
+    byte for byte, R format and values, every fault flag, U clamping on the servo pins, a
+    half-received U ignored, stream rows in gy87-csv 1 syntax, GPIOR0 phases."""
+    import time
+
+    import serial
+
+    from thesis_lib.twin import Twin, build
+
+    _make()
+    build()
+    with Twin(attitude=(0.1, -0.2, 3.0), lockstep=True) as tw:
+        port = serial.Serial(tw.port, 9600, timeout=0)
+        time.sleep(0.3)  # the harness holds the MCU in reset for boot_ms (wall) after the open
+
+        def step(data: bytes = b"", secs: float = 0.3) -> str:
+            if data:
+                port.write(data)
+                port.flush()
+            tw.run(secs)
+            out, quiet = b"", 0
+            while quiet < 3:  # collect until the pty is drained
+                chunk = port.read(4096)
+                out += chunk
+                quiet = 0 if chunk else quiet + 1
+                if not chunk:
+                    time.sleep(0.02)
+            return out.decode("latin-1")
+
+        assert step(b"", 0.2) == "a\r\n"
+        assert step(b"x", 0.2) == ""  # anything but 'a' is dropped during the handshake
+        assert step(b"a", 0.3) == ("Initializing I2C devices...\r\nMPU6050 connection successful\r\n"
+                                   "HMC5883l connection successful\r\n")
+        step(b"", 4.0)  # let the filters converge
+        r = step(b"R", 0.1)
+        assert re.fullmatch(r"-?\d+\.\d\d -?\d+\.\d\d -?\d+\.\d\d\r\n", r), r
+        f = step(b"F", 0.1).split()
+        assert f[0] == "F" and f[5] == "0"
+        assert abs(float(f[2]) - 0.1) < 0.03 and abs(float(f[3]) + 0.2) < 0.03
+        assert abs(math.remainder(float(f[4]) - 3.0, 2 * math.pi)) < 0.05
+        assert step(b"I", 0.1).startswith("I basecomp 1.0.0 proto=1")
+
+        # (fault, its flag, flags it may bring along: a saturated -4096 is also frozen)
+        for name, bit, also in [("noack-hmc", 8, 0), ("freeze-hmc", 16, 0), ("mag-overflow", 32, 16),
+                                ("noack-mpu", 1, 0), ("freeze-mpu", 2, 0)]:
+            step(b"Q", 0.1)  # clear the latched history
+            tw.fault(name, True)
+            step(b"", 1.3)  # frozen needs 50 identical reads (1 s)
+            assert step(b"R", 0.1) == "E 7 R fault\r\n", name
+            q = [int(v) for v in step(b"Q", 0.1).split()[1:]]
+            assert q[0] & bit and not q[0] & 0x7F & ~(bit | also) and q[1] & bit, (name, q)
+            tw.fault(name, False)
+            step(b"", 1.3)
+            assert re.fullmatch(r"[-0-9. ]+\r\n", step(b"R", 0.1)), name
+            assert int(step(b"Q", 0.1).split()[1]) & 0x7F == 0, name
+
+        assert step(b"V1\nU100 -5 -300\n", 0.2) == "V 1\r\nU 90 -5 -90 5\r\n"
+        step(b"", 0.1)
+        sv = tw.servo()
+        for k, want in ((1, 544), (2, 544 + 95 * 1856 // 180), (3, 2400)):
+            assert abs(sv[f"us{k}"] - want) < 3, sv
+            assert abs(sv[f"period{k}"] - 20000) < 3, sv
+        assert step(b"U10 20", 1.5) == "E 5 U timeout\r\n"
+        sv2 = tw.servo()
+        assert all(abs(sv2[f"us{k}"] - sv[f"us{k}"]) < 3 for k in (1, 2, 3))
+
+        out = step(b"S10\n", 1.05)
+        lines = out.split("\r\n")
+        assert lines[0] == "S 10"
+        rows = [recordings.parse_row(ln, i) for i, ln in enumerate(lines[1:-1], 2)]
+        assert 9 <= len(rows) <= 11
+        dts = np.diff([r[0] for r in rows])
+        assert np.all(np.abs(dts - 100_000) < 200)
+        assert step(b"S0\n", 0.2).endswith("S 0\r\n")
+
+        tw.profile(reset=True)
+        step(b"", 1.0)
+        prof = tw.profile()
+        assert {"sensors", "attitude", "filters", "serial", "idle"} <= set(prof.phases)
+        assert abs(prof.loop_mean - 320_000) < 1000  # 20 ms at 16 MHz
