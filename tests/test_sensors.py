@@ -165,3 +165,17 @@ def test_fit_hard_iron():
     assert np.allclose(c, c0, atol=0.5) and r == pytest.approx(300, abs=0.5)
     with pytest.raises(ValueError):
         S.fit_hard_iron(np.zeros((3, 3)))
+
+
+def test_calibration_from_extremes_recovers_sketch_constants():
+    from thesis_lib import synthetic as Y
+
+    poses = [[np.pi, 0, 0], [np.pi / 2, 0, 0], [-np.pi / 2, 0, 0], [0, -np.pi / 2, 0],
+             [0, np.pi / 2, 0], [0, 0, 0]]
+    m = Y.steps([2, 4, 6, 8, 10, 12], poses, ramp=0.5)
+    res = Y.generate(m, 14.0, 20.0, noise=False)
+    vos, gain = S.calibration_from_extremes(res.recording.acc, q=0)
+    assert np.allclose(vos, S.SKETCH.acc_offset, atol=1.0)
+    assert np.allclose(gain, S.SKETCH.acc_gain, atol=1.0)
+    # Table 5's own rows through the same formula
+    assert S.table5_derived(16600, -16200) == (200, 16400)

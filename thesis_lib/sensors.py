@@ -62,7 +62,7 @@ __all__ = [
     "CONDITIONINGS", "get_conditioning", "condition", "condition_acc", "condition_gyr",
     "condition_mag", "counts_from_values", "tilt_from_accel", "heading_from_mag",
     "attitude_from_acc_mag", "angles_from_recording", "accel_from_tilt", "mag_from_attitude", "rzyx",
-    "sketch_gyro_scale_error", "fit_hard_iron", "table5_rows", "table5_derived",
+    "sketch_gyro_scale_error", "fit_hard_iron", "table5_rows", "table5_derived", "calibration_from_extremes",
     "symbolic_eq35", "symbolic_eq310", "symbolic_eq311_check",
 ]
 
@@ -448,6 +448,19 @@ def table5_rows() -> list[dict[str, Any]]:
 def table5_derived(vmax: float, vmin: float) -> tuple[float, float]:
     """Offset and gain from a two-position calibration: ``((max+min)/2, (max-min)/2)``."""
     return (vmax + vmin) / 2.0, (vmax - vmin) / 2.0
+
+
+def calibration_from_extremes(counts: Any, q: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
+    """Table 5's procedure on a recording that turns every axis through +-1 (g or field).
+
+    ``V_max``/``V_min`` per axis are taken as the ``100 - q`` and ``q`` percentiles (robust to
+    noise spikes; ``q = 0`` gives the raw extremes), then ``V_os = (V_max + V_min)/2`` and
+    ``gain = (V_max - V_min)/2``. Returns ``(V_os, gain)``, each of shape (3,).
+    """
+    c, _ = _as_n3(counts, "counts")
+    vmax = np.percentile(c, 100 - q, axis=0)
+    vmin = np.percentile(c, q, axis=0)
+    return table5_derived(vmax, vmin)
 
 
 # --------------------------------------------------------------------------- sympy (Eq 3.5, 3.10)
