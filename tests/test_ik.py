@@ -141,9 +141,12 @@ def test_joint_limits_honoured_or_reported():
     rt = ik.solve_thesis(ARM, target, base)
     assert not ARM.within_limits(rt.theta)
     assert not rt.converged and "joint limits" in rt.reason and not rt.within_limits
-    rd = ik.solve_dls(ARM, target, base)
-    assert ARM.within_limits(rd.theta)
-    assert not rd.converged and "stalled" in rd.reason
+    rd0 = ik.solve_dls(ARM, target, base, branch_switch=False)
+    assert ARM.within_limits(rd0.theta) and abs(rd0.theta[0]) == pytest.approx(math.pi / 2)
+    assert not rd0.converged and "stalled at the limit of joint(s) [1]" in rd0.reason
+    rd = ik.solve_dls(ARM, target, base)           # jumps over the top once, then converges
+    assert rd.converged and ARM.within_limits(rd.theta)
+    assert _fk_error(rd.theta, target, base) < 1e-9
     rc = ik.solve_closed_form(ARM, target, base)      # over the top: θ1 = 2 - π, θ2 = θ3 ≈ 81°
     assert rc.converged and ARM.within_limits(rc.theta)
     assert _fk_error(rc.theta, target, base) < 1e-10
@@ -154,6 +157,24 @@ def test_joint_limits_honoured_or_reported():
     # a start outside the limits is clipped
     rd3 = ik.solve_dls(ARM, (0.2, -0.1), base, theta0=(3.0, -3.0, 3.0))
     assert ARM.within_limits(rd3.theta) and rd3.converged
+
+
+def test_dls_never_reports_a_wrong_answer_as_converged():
+    """Any direction, any start: DLS either converges (checked by FK) or says why not."""
+    rng = np.random.default_rng(12)
+    ok = 0
+    for _ in range(400):
+        target = (rng.uniform(-math.pi, math.pi), rng.uniform(-1.5, 1.5))
+        base = tuple(rng.uniform(-0.8, 0.8, 3))
+        th0 = rng.uniform(-1.5, 1.5, 3) if ok % 2 else np.zeros(3)
+        r = ik.solve_dls(ARM, target, base, th0)
+        assert ARM.within_limits(r.theta)
+        if r.converged:
+            ok += 1
+            assert _fk_error(r.theta, target, base) < 1e-9
+        else:
+            assert r.reason and r.error == pytest.approx(_fk_error(r.theta, target, base))
+    assert ok > 300          # a local method: most, not all, targets from these starts
 
 
 def test_unreachable_targets_are_flagged_or_raise():
