@@ -91,12 +91,13 @@ def fig11(roll: float = math.radians(25), pitch: float = math.radians(-20)):
         comp = a_body[k] * e  # component of g along this body axis, drawn in the world
         ax.plot(*np.c_[o, comp], color=colors[k], linewidth=5, alpha=0.35)
         ax.plot(*np.c_[comp, [0, 0, 1]], color=colors[k], linestyle=":", linewidth=1)
-        ax.text(*(comp * 0.5 + 0.03), f"$A_{'xyz'[k]}={a_body[k]:+.2f}|g|$", color=colors[k],
-                fontsize=9)
+        ax.text(*(comp + 0.12 * np.sign(a_body[k]) * e + np.array([0, 0, -0.08])),
+                f"$A_{'xyz'[k]}={a_body[k]:+.2f}|g|$", color=colors[k], fontsize=9)
     ax.quiver(*o, 0, 0, 1, color="k", arrow_length_ratio=0.08, linewidth=2.5)
     ax.text(0.03, 0.03, 1.05, r"$\vec g$ (specific force, $|g|$)", color="k")
     ax.set_xlim(-1, 1), ax.set_ylim(-1, 1), ax.set_zlim(-0.2, 1.2)
     ax.set_box_aspect((1, 1, 0.7))
+    ax.view_init(elev=22, azim=-50)
     ax.set_title(f"Figure 11 - gravity on a tilted sensor: roll {math.degrees(roll):.0f} deg, "
                  f"pitch {math.degrees(pitch):.0f} deg\n"
                  r"$|g|^2 = A_x^2 + A_y^2 + A_z^2$ (Eq 3.5)", fontsize=10)
