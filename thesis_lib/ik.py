@@ -11,8 +11,10 @@ radians (Eq 2.22). Three solvers, one result type (:class:`IKResult`):
     ``max_iter`` bounds it. ``guard`` selects how the singular ``JᵀJ`` is treated (below).
 :func:`solve_dls`
     Damped least squares / Levenberg–Marquardt on the 2×3 Jacobian, the *right*
-    pseudo-inverse ``Δθ = Jᵀ(JJᵀ + λ²I)⁻¹e`` with adaptive λ, yaw error wrapped to (-π, π],
-    joints projected onto their limits. Converges to 1e-10 rad in a handful of steps.
+    pseudo-inverse ``Δθ = Jᵀ(JJᵀ + λ²I)⁻¹e`` with adaptive λ, yaw error wrapped to [-π, π],
+    joints held inside their limits (active set). Converges to 1e-10 rad in a handful of
+    steps; being local, it may stall (and says so) on targets that need the arm to pass
+    over the vertical, where yaw is undefined.
 :func:`solve_closed_form`
     The pointing solved exactly: the x axis in the arm frame is
     ``u = [C23·C1, C23·S1, S23]`` (Eq 2.10), so ``θ1 = atan2(u_y, u_x)``,
@@ -428,9 +430,11 @@ def solve_dls(arm: Arm, target, base=(0.0, 0.0, 0.0), theta0=(0.0, 0.0, 0.0), *,
     """Levenberg–Marquardt damped least squares on the 2×3 pointing Jacobian.
 
     Each trial step is ``Δθ = Jᵀ(JJᵀ + λ²I)⁻¹ e`` with ``e`` the pointing error (yaw wrapped
-    to [-π, π]); θ is projected onto the joint limits. A step that lowers ``‖e‖`` is kept and
-    λ shrinks tenfold; otherwise λ grows tenfold and the step is retried. Because columns 2
-    and 3 of J are equal, every step changes θ2 and θ3 equally (minimum-norm split).
+    to [-π, π]). A joint on a limit whose step points outwards is frozen and the step
+    recomputed over the other columns (active set); the result is clipped to the limits. A
+    step that lowers ``‖e‖`` is kept and λ shrinks tenfold; otherwise λ grows tenfold and the
+    step is retried. Because columns 2 and 3 of J are equal, every step changes θ2 and θ3
+    equally (minimum-norm split) unless one of them is frozen.
 
     Parameters
     ----------
