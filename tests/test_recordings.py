@@ -6,7 +6,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from thesis_lib.recordings import (COLUMNS, FORMAT, Recording, RecordingError, format_row,
+from thesis_lib.recordings import (COLUMNS, FORMAT, Recording, RecordingError, RecordingWriter,
+                                   format_row,
                                    load_recording, parse_lines, parse_row, write_recording)
 
 HEADER = """# format: gy87-csv 1
@@ -223,3 +224,22 @@ def test_writer_rejects_bad_recording(tmp_path):
     with pytest.raises(ValueError, match="int16"):
         Recording(t_us=[1, 2], **{**base, "acc": np.full((2, 3), 40000.0)})
     assert not (tmp_path / "b.csv").exists()
+
+
+def test_streaming_writer(tmp_path):
+    md = {"format": FORMAT, "source": "live", "device": "GY-87", "synthetic": "no",
+          "sample_rate_hz": "20", "conditioning": "sketch"}
+    p = tmp_path / "live.csv"
+    with RecordingWriter(p, md) as w:
+        w.write_row(0, [1, 2, 3], [4, 5, 6], [7, 8, 9], True)
+        w.write_line("50000,1,2,3,4,5,6,7,8,9,0\r\n")
+        partial = load_recording(p)  # readable while recording
+        assert partial.n == 2
+        with pytest.raises(RecordingError) as e:
+            w.write_line("40000,1,2,3,4,5,6,7,8,9,0")
+        _assert_where(e.value, p, N_HEADER + 3, 1)
+        with pytest.raises(RecordingError):
+            w.write_row(60000, [1, 2, 40000], [0, 0, 0], [0, 0, 0], 0)
+    rec = load_recording(p)
+    assert rec.n == 2 == w.rows and rec.metadata == md
+    assert rec.t_us.tolist() == [0, 50000] and rec.mag_new.tolist() == [True, False]

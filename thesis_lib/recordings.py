@@ -53,6 +53,10 @@ and stripped, so Arduino ``Serial.println`` output parses as is)::
    Serial.println(mag_new);`` -- nothing else on the line. Blank lines after the last row are
    ignored; a blank line or a comment between rows is an error.
 
+Writers: :func:`write_recording` (a whole :class:`Recording`) and :class:`RecordingWriter` (row
+by row, flushed, for live recording). Readers: :func:`load_recording` (a file),
+:func:`parse_lines` (any iterable of lines, e.g. a serial port) and :func:`parse_row` (one row).
+
 Loading rejects a malformed file with :class:`RecordingError` (a ``ValueError``) whose message
 starts with ``<file>, line <n>, column <k>:`` -- missing or extra columns, a non-integer or NaN
 field, a value out of int16 (or ``mag_new`` not 0/1, ``t_us`` negative), time going backwards,
@@ -75,7 +79,7 @@ from .sensors import Conditioning, condition, get_conditioning
 
 __all__ = ["FORMAT", "COLUMNS", "REQUIRED_KEYS", "Recording", "RecordingError",
            "write_recording", "load_recording", "parse_lines", "parse_row", "format_row",
-           "format_header"]
+           "format_header", "RecordingWriter"]
 
 FORMAT = "gy87-csv 1"
 """Value of the ``format`` header key."""
@@ -242,6 +246,55 @@ def write_recording(path: str | os.PathLike, rec: Recording) -> Path:
     with open(path, "w", encoding="ascii", newline="\n") as fh:
         fh.write(text)
     return path
+
+
+class RecordingWriter:
+    """Write a recording row by row (a live recorder: nothing is lost if the run stops).
+
+    Usage::
+
+        with RecordingWriter("run.csv", metadata) as w:
+            w.write_row(t_us, acc, gyr, mag, mag_new)     # or w.write_line("0,1,...,1")
+
+    The header is written on opening; every row is checked (11 integers, int16 ranges,
+    time not going backwards) and flushed.
+    """
+
+    def __init__(self, path: str | os.PathLike, metadata: dict[str, str]):
+        self.path = Path(path)
+        lines = format_header(metadata)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._fh = open(self.path, "w", encoding="ascii", newline="\n")
+        self._fh.write("\n".join(lines) + "\n" + ",".join(COLUMNS) + "\n")
+        self._fh.flush()
+        self._line = len(lines) + 1
+        self._prev: int | None = None
+        self.rows = 0
+
+    def write_line(self, line: str) -> tuple[int, ...]:
+        """Validate one data row in ``gy87-csv 1`` syntax and append it; returns its ints."""
+        values = parse_row(line, self._line + 1, str(self.path), self._prev)
+        self._fh.write(",".join(map(str, values)) + "\n")
+        self._fh.flush()
+        self._line += 1
+        self._prev = values[0]
+        self.rows += 1
+        return values
+
+    def write_row(self, t_us: int, acc, gyr, mag, mag_new: bool | int) -> tuple[int, ...]:
+        """Append one sample given as numbers."""
+        return self.write_line(format_row(t_us, acc, gyr, mag, mag_new))
+
+    def close(self) -> None:
+        """Close the file."""
+        if not self._fh.closed:
+            self._fh.close()
+
+    def __enter__(self) -> "RecordingWriter":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
 
 # --------------------------------------------------------------------------- parsing
