@@ -383,3 +383,105 @@ def test_dt_from_timestamps_sketch_lag():
     t = np.array([0.0, 0.01, 0.03, 0.06])
     np.testing.assert_allclose(K.dt_from_timestamps(t), [0.05, 0.01, 0.02, 0.03])
     np.testing.assert_allclose(K.dt_from_timestamps(t, sketch_lag=True), [0.05, 0.05, 0.01, 0.02])
+
+
+def test_float32_wrap_by_whole_turns():
+    kf = K.AngleKalman(wrap=True, dtype=np.float32, init="first")
+    a = kf.step(3.1, 0.0, 0.01)
+    assert isinstance(kf.angle, np.float32) and a == pytest.approx(3.1, abs=1e-6)
+    for _ in range(50):
+        a = kf.step(-3.1, 0.0, 0.01)            # measurement just across -pi
+    assert -np.pi < a <= np.pi
+    assert abs(K.wrap_angle(a - (-3.1))) < 0.05
+    assert K._wrap_f32(np.float32(-np.pi)) == np.float32(np.pi)      # (-pi, pi]
+    assert K._wrap_f32(np.float32(7.0)) == np.float32(np.float32(7.0) - np.float32(2 * np.pi))
+
+
+# ----------------------------------------------------------------------------------------
+# thesis_lib.tuning (synthetic inputs; the BROAD study itself runs in notebook 06)
+# ----------------------------------------------------------------------------------------
+
+from thesis_lib import tuning as T  # noqa: E402
+
+
+def _tuning_inputs(n=1500, dt=0.01, seed=3):
+    rng = np.random.default_rng(seed)
+    t = np.arange(n) * dt
+    truth = np.column_stack([K.wrap_angle(2.8 + 0.6 * t), 0.4 * np.sin(t), 0.3 * np.cos(0.7 * t)])
+    rate = np.gradient(np.unwrap(truth, axis=0), dt, axis=0) + [0.05, -0.02, 0.01]
+    z = K.wrap_angle(truth + 0.05 * rng.standard_normal((n, 3)))
+    truth_nan = truth.copy()
+    truth_nan[100:130] = np.nan                                  # optical dropout
+    mask = t > 2.0
+    return T.FilterInputs(name="synthetic test", t=t, z=z, rate=rate, dt=dt, truth=truth_nan,
+                          mask=mask)
+
+
+def test_rmse_wraps_and_skips_nan():
+    est = np.array([np.pi - 0.01, 0.0, 1.0])
+    tru = np.array([-np.pi + 0.01, np.nan, 1.0])
+    assert T.rmse(est, tru) == pytest.approx(np.sqrt((0.02 ** 2 + 0) / 2))
+
+
+def test_batch_rmse_equals_direct_computation():
+    inp = _tuning_inputs()
+    qa, qg = np.array([0.003, 0.01, 0.0003]), np.array([0.03, 0.001, 0.3])
+    got = T.batch_rmse(inp, qa, qg, 0.05, wrap=T.WRAP_RPY)
+    ang = K.run_batch(inp.z, inp.rate, inp.dt, qa, qg, 0.05, wrap=T.WRAP_RPY)     # (N, P, 3)
+    ok = inp.mask & np.all(np.isfinite(inp.truth), axis=1)
+    e = K.wrap_angle(ang[ok] - inp.truth[ok][:, None, :])
+    np.testing.assert_allclose(got, np.sqrt(np.mean(e ** 2, axis=0)), rtol=1e-12)
+    with pytest.raises(ValueError, match="no ground truth"):
+        T.batch_rmse(T.FilterInputs("x", inp.t, inp.z, inp.rate, inp.dt), 0.003, 0.03)
+
+
+def test_grid_search_best_is_brute_force_minimum():
+    inp = _tuning_inputs(n=800)
+    qa, qg = [0.001, 0.003, 0.01], [0.003, 0.03]
+    g = T.grid_search([inp, inp], qa, qg, 0.05)
+    assert g.rmse.shape == (2, 3, 2, 3)
+    brute = np.array([[T.batch_rmse(inp, a, b, 0.05)[0] for b in qg] for a in qa])
+    np.testing.assert_allclose(g.mean, brute, rtol=1e-12)
+    for ax in range(3):
+        i, j = np.unravel_index(np.argmin(brute[..., ax]), brute.shape[:2])
+        assert g.best(ax)[:2] == (qa[i], qg[j])
+    i, j = np.unravel_index(np.argmin(brute.mean(-1)), brute.shape[:2])
+    assert g.best(None)[:2] == (qa[i], qg[j])
+
+
+def test_settling_time_of_exponential():
+    t = np.arange(0, 20, 0.001)
+    x = 1 - np.exp(-t / 2.0)
+    assert T.settling_time(t, x, tol=0.05, final=1.0) == pytest.approx(2.0 * np.log(20), abs=2e-3)
+    assert np.isnan(T.settling_time(t, np.sin(t), tol=0.1, final=0.0))
+
+
+def test_euler_rate_input_inverts_body_rates():
+    """thesis_lib.synthetic maps Euler rates to body rates; euler_rate_input maps them back."""
+    from thesis_lib import synthetic
+
+    rng = np.random.default_rng(0)
+    ang = np.column_stack([rng.uniform(-3, 3, 50), rng.uniform(-1.2, 1.2, 50), rng.uniform(-3, 3, 50)])
+    rates = rng.standard_normal((50, 3))
+    body = synthetic.euler_rates_to_body(ang, rates)
+    inp = T.FilterInputs("x", np.arange(50.0), ang, body, 0.01)
+    np.testing.assert_allclose(T.euler_rate_input(inp).rate, rates, atol=1e-9)
+
+
+def test_recording_inputs_recover_truth_of_noise_free_synthetic():
+    """Counts → Eq 5.1 → Eq 3.6/3.7/3.11 on a noise-free synthetic GY-87 gives the truth back;
+    the filter then tracks it once it is fed Euler rates, and misses by ~1° with the sketch's
+    body rates (the modelling error of Eq 3.24 away from level)."""
+    from thesis_lib import synthetic
+
+    motion = synthetic.sinusoid([0.3, 0.2, 0.5], [0.2, 0.3, 0.1], offset=(0.0, 0.0, 0.4))
+    res = synthetic.generate(motion, 20.0, rate_hz=50.0, noise=False)
+    inp = T.recording_inputs(res.recording)
+    truth = res.truth.angles[np.asarray(res.recording.mag_valid, bool)]
+    assert np.max(np.abs(T.angle_error(inp.z, truth))) < np.radians(1.0)
+    np.testing.assert_allclose(inp.dt[1:], 0.02, atol=1e-6)
+    late = inp.t > 8.0
+    euler = T.run_filter(T.euler_rate_input(inp))
+    body = T.run_filter(inp)
+    assert np.all(T.rmse(euler[late], truth[late]) < np.radians(0.3))
+    assert np.all(T.rmse(body[late], truth[late]) > np.radians(0.5))

@@ -66,7 +66,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = [
-    "FORMS", "INITS", "THESIS_TUNING", "P0_THESIS", "DT0_THESIS",
+    "FORMS", "INITS", "THESIS_TUNING", "LAUSZUS_TUNING", "P0_THESIS", "DT0_THESIS",
     "AngleKalman", "wrap_angle", "process_noise", "dt_from_timestamps",
     "run_batch", "iter_batch", "BatchResult", "make_filterpy", "run_filterpy",
 ]
@@ -85,6 +85,10 @@ first gyro reading (§5.3.2, valid when the sensor starts at rest)."""
 
 THESIS_TUNING = {"q_angle": 0.003, "q_gyro": 0.03, "r_angle": 0.23 ** 2}
 """Appendix C / §5.3.1 final tuning: σ1 = 0.003, σ2 = 0.03, R = 0.23²."""
+
+LAUSZUS_TUNING = {"q_angle": 0.001, "q_gyro": 0.003, "r_angle": 0.03}
+"""Lauszus (2012)'s published defaults (``Q_angle``, ``Q_bias``, ``R_measure``) for
+``form="lauszus"``."""
 
 P0_THESIS = (0.01, 0.01)
 """Initial covariance diagonal of the sketch (``XP_00 = 0.01, XP_11 = 0.01``)."""
@@ -112,6 +116,22 @@ def wrap_angle(a):
 
 def _wrap_scalar(a: float) -> float:
     return math.pi - math.fmod(math.fmod(math.pi - a, 2 * math.pi) + 2 * math.pi, 2 * math.pi)
+
+
+_PI32 = np.float32(math.pi)
+_TWO_PI32 = np.float32(2 * math.pi)
+
+
+def _wrap_f32(a: np.float32) -> np.float32:
+    """Float32 wrap by whole-turn subtraction, as a float C implementation would do it
+    (``while (a > PI) a -= TWO_PI; while (a <= -PI) a += TWO_PI;``)."""
+    if not (-1.0e6 < a < 1.0e6):
+        return a
+    while a > _PI32:
+        a = np.float32(a - _TWO_PI32)
+    while a <= -_PI32:
+        a = np.float32(a + _TWO_PI32)
+    return a
 
 
 def process_noise(form: str, q_angle, q_gyro, dt):
@@ -185,7 +205,8 @@ class AngleKalman:
         Initial state for ``init="zero"`` (default 0).
     dtype : numpy float type
         ``np.float64`` (default) or ``np.float32`` (every operation rounded to float32 in the
-        sketch's order, to compare with the C++/AVR firmware).
+        sketch's order, to compare with the C++/AVR firmware; the float32 wrap subtracts whole
+        turns of ``float(2π)`` like a C ``while`` loop).
 
     Attributes
     ----------
@@ -246,8 +267,10 @@ class AngleKalman:
         if not (math.isfinite(dt) and dt >= 0):
             raise ValueError(f"step {self.n_steps}: dt must be finite and >= 0, got {dt!r}")
         z, rate, DT = f(z), f(rate), f(dt)
+        wrap = None
         if self.wrap:
-            z = f(_wrap_scalar(float(z)))
+            wrap = _wrap_f32 if f is np.float32 else _wrap_scalar
+            z = wrap(z)
         if self.n_steps == 0 and self.init == "first":
             self.angle, self.bias = z, rate
 
@@ -271,8 +294,8 @@ class AngleKalman:
 
         # y = accAngleX - KFangleX;  S = XP_00 + R_angle;  K_0 = XP_00 / S;  K_1 = XP_10 / S;
         y = z - self.angle
-        if self.wrap:
-            y = f(_wrap_scalar(float(y)))
+        if wrap is not None:
+            y = wrap(y)
         S = self.P00 + self.r_angle
         K0 = self.P00 / S
         K1 = self.P10 / S
@@ -280,8 +303,8 @@ class AngleKalman:
         # KFangleX += K_0 * y;  x_bias += K_1 * y;
         self.angle = self.angle + K0 * y
         self.bias = self.bias + K1 * y
-        if self.wrap:
-            self.angle = f(_wrap_scalar(float(self.angle)))
+        if wrap is not None:
+            self.angle = wrap(self.angle)
         if self.pmode == "inplace":
             # XP_00 -= K_0 * XP_00; XP_01 -= K_0 * XP_01; XP_10 -= K_1 * XP_00; XP_11 -= K_1 * XP_01;
             self.P00 = self.P00 - K0 * self.P00
