@@ -21,8 +21,9 @@ AR   := avr-gcc-ar
 OBJCOPY := avr-objcopy
 SIZE := avr-size
 
+# SERIAL_TX_BUFFER_SIZE=128: a stream row (up to 83 B) must fit the transmit buffer (core: 64)
 DEFS   := -mmcu=$(MCU) -DF_CPU=$(F_CPU) -DARDUINO=10807 -DARDUINO_AVR_UNO -DARDUINO_ARCH_AVR \
-          -DDECIMAL_DIG=9
+          -DDECIMAL_DIG=9 -DSERIAL_TX_BUFFER_SIZE=128
 INCS   := -I$(CORE_DIR) -I$(VARIANT) -I$(WIRE_DIR) -I$(WIRE_DIR)/utility -I$(SKETCH)
 COMMON := $(DEFS) $(INCS) -Os -g -flto -ffunction-sections -fdata-sections -MMD
 CFLAGS   := $(COMMON) -std=gnu11 -fno-fat-lto-objects -w
@@ -55,6 +56,9 @@ $(BUILD)/core/%.cpp.o: %.cpp | $(BUILD)/core
 	$(CXX) $(CXXFLAGS) -c $< -o $@
 $(BUILD)/core/%.S.o: %.S | $(BUILD)/core
 	$(CC) $(ASFLAGS) -c $< -o $@
+# flags live here: a changed Makefile rebuilds everything
+$(CORE_OBJ) $(SK_OBJ): Makefile
+
 $(BUILD)/core.a: $(CORE_OBJ)
 	rm -f $@ && $(AR) rcs $@ $^
 

@@ -200,7 +200,7 @@ def test_estimator_matches_thesis_pipeline(host: Path) -> None:
 
     acc, gyr, mag = sensors.condition(raw[:, 0:3], raw[:, 3:6], raw[:, 6:9], sensors.SKETCH)
     z = sensors.attitude_from_acc_mag(acc, mag)
-    filt = [kalman.AngleKalman(form="thesis", wrap=(i == 2), dtype=np.float32) for i in range(3)]
+    filt = [kalman.AngleKalman(form="thesis", wrap=(i != 1), dtype=np.float32) for i in range(3)]
     want = np.zeros((n, 3))
     last = [None, None]
     held_yaw = 0.0
@@ -216,7 +216,7 @@ def test_estimator_matches_thesis_pipeline(host: Path) -> None:
             last[1] = t64[k]
         want[k, 2] = held_yaw
     d = out[:, 0:3] - want
-    d[:, 2] = np.angle(np.exp(1j * d[:, 2]))
+    d[:, [0, 2]] = np.angle(np.exp(1j * d[:, [0, 2]]))
     assert np.abs(d).max() < 5e-5, f"estimator differs from thesis_lib by {np.abs(d).max():.2e}"
     assert np.all(out[300:340, 2] == out[299, 2])  # yaw held while the magnetometer is out
     assert abs(out[340, 6] * 1e6 - (t64[340] - t64[339])) < 1  # roll/pitch DT stays the loop's

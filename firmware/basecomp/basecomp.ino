@@ -20,6 +20,13 @@
 #include "phase.h"
 #include "servo_timer1.h"
 
+// make -C firmware builds with a 128-byte transmit buffer (Makefile DEFS); an IDE build has the
+// core's 64 B: add -DSERIAL_TX_BUFFER_SIZE=128 to the build flags, e.g.
+// arduino-cli compile --build-property "build.extra_flags=-DSERIAL_TX_BUFFER_SIZE=128".
+#if SERIAL_TX_BUFFER_SIZE < 128
+#warning "basecomp: SERIAL_TX_BUFFER_SIZE < 128: stream rows longer than the buffer block the loop"
+#endif
+
 static Parser g_parser;
 static ProtoState g_proto;
 static Telemetry g_tel;
@@ -131,7 +138,9 @@ static void stream_row(void) {
     if (g_raw[MX + i] != g_row_mag[i]) fresh = 1;
   }
   const uint8_t n = fmt_row(g_reply, g_clock.sec, g_clock.usec, g_raw, fresh);
-  if (Serial.availableForWrite() >= n) {
+  const int room = Serial.availableForWrite();
+  // a row longer than the whole buffer (only with a 64 B buffer) goes out when it is empty
+  if (room >= n || room == SERIAL_TX_BUFFER_SIZE - 1) {
     Serial.write((const uint8_t*)g_reply, n);
     for (uint8_t i = 0; i < 3; i++) g_row_mag[i] = g_raw[MX + i];
     g_row_mag_valid = 1;

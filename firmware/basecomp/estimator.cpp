@@ -4,9 +4,11 @@
 #include "phase.h"
 
 void estimator_init(Estimator* e) {
-  kalman_init(&e->kf_roll, false);
+  // roll = atan2(AcY, AcZ) and yaw = atan2(...) live on the circle (a base turned past +-180
+  // deg would give the thesis's filter a 2 pi innovation); pitch is in [-pi/2, pi/2]
+  kalman_init(&e->kf_roll, true);
   kalman_init(&e->kf_pitch, false);
-  kalman_init(&e->kf_yaw, true);  // yaw lives on the circle
+  kalman_init(&e->kf_yaw, true);
   e->last_rp_us = e->last_yaw_us = 0;
   e->have_rp = e->have_yaw = 0;
   e->roll = e->pitch = e->yaw = 0.0f;

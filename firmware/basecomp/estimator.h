@@ -1,5 +1,5 @@
 // Base attitude estimator: raw counts -> attitude (attitude.h) -> three Kalman filters
-// (kalman.h; yaw wrapped). DT = time since that filter's previous step, measured from the
+// (kalman.h; roll and yaw wrapped to (-pi, pi]). DT = time since that filter's previous step, measured from the
 // read timestamps (the first step uses the loop period). Pure code, shared by the firmware
 // loop and the host cross-check against thesis_lib (firmware/host/hostcheck.cpp).
 #ifndef BASECOMP_ESTIMATOR_H
