@@ -18,12 +18,19 @@ from thesis_lib import kalman as K
 GRID_TARGET_S = 5.0
 
 
+_CPU: list[float] = []
+
+
 def _median_time(fn, repeats: int) -> float:
-    times = []
+    """Median wall time; the median CPU time of this process goes to ``_CPU[-1]`` (on a
+    shared machine wall > CPU tells that other jobs took the cores)."""
+    times, cpu = [], []
     for _ in range(repeats):
-        t0 = time.perf_counter()
+        c0, t0 = time.process_time(), time.perf_counter()
         fn()
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
+    _CPU.append(statistics.median(cpu))
     return statistics.median(times)
 
 
@@ -52,7 +59,7 @@ def run() -> list[dict]:
 
         m = _median_time(scalar, 3)
         rows.append({"case": f"AngleKalman.step ({name}, thesis form)", "filters": 1,
-                     "samples": n, "median_s": m, "filter_steps_per_s": n / m,
+                     "samples": n, "median_s": m, "cpu_s": _CPU[-1], "filter_steps_per_s": n / m,
                      "target": "", "pass": ""})
 
     for P in (1, 400):
@@ -61,14 +68,16 @@ def run() -> list[dict]:
         m = _median_time(lambda: K.run_batch(z, rate, 0.0035, qa, qg, 0.23 ** 2,
                                              wrap=[True, False, True]), 3)
         rows.append({"case": f"run_batch, {P} parameter set(s) x 3 axes", "filters": 3 * P,
-                     "samples": n, "median_s": m, "filter_steps_per_s": 3 * P * n / m,
+                     "samples": n, "median_s": m, "cpu_s": _CPU[-1],
+                     "filter_steps_per_s": 3 * P * n / m,
                      "target": "", "pass": ""})
 
     nf = 4000
     m = _median_time(lambda: K.run_filterpy(z[:nf, 0], rate[:nf, 0], 0.0035,
                                             form="thesis_corrected"), 3)
     rows.append({"case": "filterpy KalmanFilter (thesis_corrected)", "filters": 1, "samples": nf,
-                 "median_s": m, "filter_steps_per_s": nf / m, "target": "", "pass": ""})
+                 "median_s": m, "cpu_s": _CPU[-1], "filter_steps_per_s": nf / m, "target": "",
+                 "pass": ""})
 
     from thesis_lib import datasets, tuning
     trial = tuning.TRAIN_TRIALS[0]
@@ -78,11 +87,12 @@ def run() -> list[dict]:
         m = _median_time(lambda: tuning.grid_search([inp], tuning.GRID_Q_ANGLE,
                                                     tuning.GRID_Q_GYRO), 3)
         rows.append({"case": f"20x20 grid, BROAD {trial[:2]} (whole trial), 3 axes, RMSE",
-                     "filters": 1200, "samples": N, "median_s": m,
+                     "filters": 1200, "samples": N, "median_s": m, "cpu_s": _CPU[-1],
                      "filter_steps_per_s": 1200 * N / m, "target": f"<= {GRID_TARGET_S} s",
                      "pass": "PASS" if m <= GRID_TARGET_S else "FAIL"})
     else:
         rows.append({"case": f"20x20 grid, BROAD {trial[:2]}: data not found", "filters": 1200,
-                     "samples": 0, "median_s": float("nan"), "filter_steps_per_s": float("nan"),
+                     "samples": 0, "median_s": float("nan"), "cpu_s": float("nan"),
+                     "filter_steps_per_s": float("nan"),
                      "target": f"<= {GRID_TARGET_S} s", "pass": "not run"})
     return rows

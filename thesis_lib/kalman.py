@@ -47,7 +47,10 @@ update of Eq 3.31.
 
 ``"lauszus"`` — Lauszus (2012): ``Q = diag(Q_angle, Q_bias)·Δt`` with the parameters being
 variance rates (not squared), textbook update (with temporaries). Written from the
-equations, not from his code.
+equations, not from his code. His defaults are :data:`LAUSZUS_TUNING` (``Q_bias`` is the
+``q_gyro`` argument here); he starts from ``P = 0`` with the angle set to the first
+measurement and the bias 0 (``P0=(0, 0)``, ``angle0=z[0]``), where the sketch uses
+``P0 = diag(0.01, 0.01)`` and a zero angle.
 
 Units: radians inside; ``rate`` in rad/s (or whatever unit the caller's angle/seconds is).
 
