@@ -22,15 +22,16 @@ ARM = Arm()
 TARGETS_US = {("Case I solve", "closed_form"): 20.0, ("Case I solve", "dls"): 200.0}
 
 
-def _median_per_call(fn, calls: int, repeats: int) -> float:
-    """Median over ``repeats`` of the mean time of ``calls`` calls, in seconds."""
+def _median_per_call(fn, calls: int, repeats: int):
+    """Median over ``repeats`` of the mean time of ``calls`` calls (s), and the last result."""
     out = []
+    res = None
     for _ in range(repeats):
         t0 = time.perf_counter()
         for _ in range(calls):
-            fn()
+            res = fn()
         out.append((time.perf_counter() - t0) / calls)
-    return statistics.median(out)
+    return statistics.median(out), res
 
 
 def run(quick: bool = False) -> list[dict]:
@@ -55,10 +56,8 @@ def run(quick: bool = False) -> list[dict]:
     rows: list[dict] = []
     ref = {}
     for name, one, calls, reps, loop, loop_reps in methods:
-        res = one()
-        t_one = _median_per_call(one, calls, reps)
-        t_loop = _median_per_call(loop, 1, loop_reps)
-        run2 = loop()
+        t_one, res = _median_per_call(one, calls, reps)
+        t_loop, run2 = _median_per_call(loop, 1, loop_reps)
         for case, t, n_rep, iters, err in (
                 ("Case I solve", t_one, reps, res.iterations, res.error),
                 ("Case II loop (71 steps)", t_loop, loop_reps, int(run2.iterations.sum()),
