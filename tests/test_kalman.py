@@ -485,3 +485,18 @@ def test_recording_inputs_recover_truth_of_noise_free_synthetic():
     body = T.run_filter(inp)
     assert np.all(T.rmse(euler[late], truth[late]) < np.radians(0.3))
     assert np.all(T.rmse(body[late], truth[late]) > np.radians(0.5))
+
+
+def test_tuning_cases_batched_equal_single_runs():
+    """The cases run side by side (zero-rate columns for figure 32) equal separate runs."""
+    inp = _tuning_inputs(n=600)
+    inp.truth = np.nan_to_num(inp.truth)
+    rest = T.FilterInputs("rest", inp.t, inp.z * 0 + 0.1, inp.rate * 0 + 0.02, inp.dt)
+    cases = T.tuning_cases(moving=inp, rest=rest, window=(1.0, 5.0), rest_from=1.0)
+    for name, c in cases.items():
+        p = T.THESIS_CASES[name]
+        ref = T.run_filter(inp, p["q_angle"], p["q_gyro"], use_gyro=p["use_gyro"], init="first")
+        w = (inp.t >= 1.0) & (inp.t <= 5.0)
+        np.testing.assert_allclose(c.est, ref[w], atol=1e-12)
+    with pytest.raises(KeyError, match="unknown tuning case"):
+        T.tuning_cases(["fig99"], moving=inp, rest=rest)

@@ -34,7 +34,7 @@ __all__ = [
     "AXES", "WRAP_RPY", "YAW_NWU_TO_ENU", "TRAIN_TRIALS", "HELD_OUT_TRIALS", "FilterInputs",
     "broad_inputs", "recording_inputs", "angle_error", "rmse", "batch_rmse", "GridResult",
     "grid_search", "settling_time", "THESIS_CASES", "FIG_TRIAL", "FIG_WINDOW", "REST_RECORDING",
-    "rest_inputs", "run_filter", "CaseResult", "tuning_case", "DisturbanceResult",
+    "rest_inputs", "run_filter", "CaseResult", "tuning_case", "tuning_cases", "DisturbanceResult",
     "disturbance_case", "BiasResult", "bias_dynamics", "bias_settling_vs_dt",
     "GRID_Q_ANGLE", "GRID_Q_GYRO", "euler_rate_input", "evaluate",
 ]
@@ -327,29 +327,54 @@ class CaseResult:
     rest_std_meas: np.ndarray
 
 
-def tuning_case(name: str, *, moving: FilterInputs | None = None,
-                rest: FilterInputs | None = None, window=FIG_WINDOW, rest_from: float = 20.0,
-                init: str = "first") -> CaseResult:
-    """Run one of :data:`THESIS_CASES` on BROAD (whole trial, scored in ``window``) and at rest.
+def _run_cases(inp: FilterInputs, names: Sequence[str], init: str) -> dict[str, np.ndarray]:
+    """All cases in one batch: parameter sets × (gyro columns, zero-rate columns)."""
+    qa = np.array([THESIS_CASES[c]["q_angle"] for c in names])
+    qg = np.array([THESIS_CASES[c]["q_gyro"] for c in names])
+    z = np.hstack([inp.z, inp.z])
+    rate = np.hstack([inp.rate, np.zeros_like(inp.rate)])
+    out = K.run_batch(z, rate, inp.dt, qa, qg, 0.23 ** 2, init=init, wrap=list(WRAP_RPY) * 2)
+    return {c: out[:, i, 0:3] if THESIS_CASES[c]["use_gyro"] else out[:, i, 3:6]
+            for i, c in enumerate(names)}
+
+
+def tuning_cases(names: Sequence[str] | None = None, *, moving: FilterInputs | None = None,
+                 rest: FilterInputs | None = None, window=FIG_WINDOW, rest_from: float = 20.0,
+                 init: str = "first") -> dict[str, CaseResult]:
+    """Run :data:`THESIS_CASES` on BROAD (whole trial, scored in ``window``) and at rest.
 
     ``rest_std`` is the standard deviation of the filtered angles at rest after ``rest_from``
     s (noise left by the filter); ``init="first"`` (§5.3.2) so the start-up does not dominate.
+    All cases run side by side in one batch per recording.
     """
-    c = THESIS_CASES[name]
+    names = list(THESIS_CASES) if names is None else list(names)
+    for c in names:
+        if c not in THESIS_CASES:
+            raise KeyError(f"unknown tuning case {c!r}; choose from {list(THESIS_CASES)}")
     moving = broad_inputs(FIG_TRIAL) if moving is None else moving
     rest = rest_inputs() if rest is None else rest
-    est = run_filter(moving, c["q_angle"], c["q_gyro"], use_gyro=c["use_gyro"], init=init)
+    est_all = _run_cases(moving, names, init)
+    rest_all = _run_cases(rest, names, init)
     w = (moving.t >= window[0]) & (moving.t <= window[1])
     ok = w & np.all(np.isfinite(moving.truth), axis=1)
-    rest_est = run_filter(rest, c["q_angle"], c["q_gyro"], use_gyro=c["use_gyro"], init=init)
     r = rest.t >= rest_from
-    return CaseResult(
-        name=name, label=c["label"], q_angle=c["q_angle"], q_gyro=c["q_gyro"],
-        use_gyro=c["use_gyro"], t=moving.t[w], meas=moving.z[w], est=est[w],
-        truth=moving.truth[w], rmse_window=rmse(est[ok], moving.truth[ok]),
-        rmse_meas_window=rmse(moving.z[ok], moving.truth[ok]), rest_t=rest.t,
-        rest_meas=rest.z, rest_est=rest_est, rest_std=np.std(rest_est[r], axis=0),
-        rest_std_meas=np.std(rest.z[r], axis=0))
+    out = {}
+    for name in names:
+        c = THESIS_CASES[name]
+        est, rest_est = est_all[name], rest_all[name]
+        out[name] = CaseResult(
+            name=name, label=c["label"], q_angle=c["q_angle"], q_gyro=c["q_gyro"],
+            use_gyro=c["use_gyro"], t=moving.t[w], meas=moving.z[w], est=est[w],
+            truth=moving.truth[w], rmse_window=rmse(est[ok], moving.truth[ok]),
+            rmse_meas_window=rmse(moving.z[ok], moving.truth[ok]), rest_t=rest.t,
+            rest_meas=rest.z, rest_est=rest_est, rest_std=np.std(rest_est[r], axis=0),
+            rest_std_meas=np.std(rest.z[r], axis=0))
+    return out
+
+
+def tuning_case(name: str, **kw) -> CaseResult:
+    """One of :data:`THESIS_CASES` (see :func:`tuning_cases`)."""
+    return tuning_cases([name], **kw)[name]
 
 
 @dataclass
