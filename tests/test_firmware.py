@@ -246,6 +246,26 @@ def test_sensor_health_checks(host: Path) -> None:
     assert list(out[:, 1]) == [0, 1, 1, 1, 0]
 
 
+def test_estimator_stays_finite_on_any_counts(host: Path) -> None:
+    """Arbitrary int16 counts (zeros, extremes, noise) and read gaps from 1 us to 71 min: the
+    estimates stay finite, roll and yaw on (-pi, pi], the measured pitch in [-pi/2, pi/2]."""
+    rng = np.random.default_rng(10)
+    n = 4000
+    raw = rng.integers(-32768, 32768, (n, 9))
+    raw[::7] = 0
+    raw[3::11] = 32767
+    raw[5::13] = -32768
+    raw[1::17, 0:3] = [200, 200, -800]  # conditioned accelerometer exactly zero
+    gaps = rng.choice([1, 20000, 20001, 5_000_000, 2 ** 32 - 1], n, p=[0.05, 0.8, 0.1, 0.04, 0.01])
+    t = np.cumsum(gaps) % 2 ** 32
+    mag_ok = rng.integers(0, 2, n)
+    lines = "".join(f"{tt} {' '.join(map(str, r))} {m}\n" for tt, r, m in zip(t, raw, mag_ok))
+    out = _table(_run("estimator", data=lines))
+    assert np.all(np.isfinite(out))
+    assert np.all(np.abs(out[:, [0, 2, 3, 5]]) <= np.pi + 1e-6)
+    assert np.all(np.abs(out[:, 4]) <= np.pi / 2 + 1e-6)  # measured pitch, Eq 3.6
+
+
 # --------------------------------------------------------------------------- formatting, rows
 
 def _arduino_float(x: float, digits: int) -> str:
@@ -584,19 +604,25 @@ def test_elf_on_emulated_prototype() -> None:
         port = serial.Serial(tw.port, 9600, timeout=0)
         time.sleep(0.3)  # the harness holds the MCU in reset for boot_ms (wall) after the open
 
+        carry = [b""]
+
         def step(data: bytes = b"", secs: float = 0.3) -> str:
+            """Send, advance emulated time, return the complete lines received (a line still
+            on the wire is kept for the next call)."""
             if data:
                 port.write(data)
                 port.flush()
             tw.run(secs)
-            out, quiet = b"", 0
+            out, quiet = carry[0], 0
             while quiet < 3:  # collect until the pty is drained
                 chunk = port.read(4096)
                 out += chunk
                 quiet = 0 if chunk else quiet + 1
                 if not chunk:
                     time.sleep(0.02)
-            return out.decode("latin-1")
+            cut = out.rfind(b"\n") + 1
+            carry[0] = out[cut:]
+            return out[:cut].decode("latin-1")
 
         assert step(b"", 0.2) == "a\r\n"
         assert step(b"x", 0.2) == ""  # anything but 'a' is dropped during the handshake
@@ -644,8 +670,37 @@ def test_elf_on_emulated_prototype() -> None:
         assert np.all(np.abs(dts - 100_000) < 200)
         assert step(b"S0\n", 0.2).endswith("S 0\r\n")
 
+        # mag_new: fresh samples at 15 Hz seen by rows at 10 Hz; repeats of a frozen chip are 0
+        out = step(b"S10\n", 1.05)
+        flags_new = [recordings.parse_row(ln, 1)[10] for ln in out.split("\r\n")[1:-1]]
+        assert sum(flags_new) >= len(flags_new) - 3
+        tw.fault("freeze-hmc", True)
+        step(b"", 0.3)
+        out = step(b"", 1.0)
+        assert [recordings.parse_row(ln, 1)[10] for ln in out.split("\r\n")[:-1]] == [0] * 10
+        tw.fault("freeze-hmc", False)
+        step(b"S0\n", 0.3)
+
         tw.profile(reset=True)
         step(b"", 1.0)
         prof = tw.profile()
         assert {"sensors", "attitude", "filters", "serial", "idle"} <= set(prof.phases)
         assert abs(prof.loop_mean - 320_000) < 1000  # 20 ms at 16 MHz
+
+    # no magnetometer from the start: rows carry 0,0,0 with mag_new = 0 until its first read
+    with Twin(attitude=(0.0, 0.0, 0.5), lockstep=True, faults=["noack-hmc"]) as tw:
+        port = serial.Serial(tw.port, 9600, timeout=0)
+        carry[0] = b""
+        time.sleep(0.3)
+        assert step(b"", 0.2) == "a\r\n"
+        assert "HMC5883l connection failed\r\n" in step(b"a", 0.3)
+        out = step(b"S5\n", 1.0).split("\r\n")
+        assert out[0] == "S 5"
+        assert all(recordings.parse_row(ln, 1)[7:] == (0, 0, 0, 0) for ln in out[1:-1])
+        assert "\r\nE 7 R fault\r\n" in "\r\n" + step(b"R", 0.1)  # rows may come before it
+        tw.fault("noack-hmc", False)
+        out = step(b"", 2.5).split("\r\n")[:-1]  # re-initialised within a second
+        rows = [recordings.parse_row(ln, 1) for ln in out]
+        assert rows[-1][10] == 1 and rows[-1][7:10] != (0, 0, 0)
+        replies = [ln for ln in step(b"S0\nR", 0.2).split("\r\n") if ln and "," not in ln]
+        assert replies[0] == "S 0" and re.fullmatch(r"[-0-9. ]+", replies[1]), replies

@@ -44,7 +44,8 @@ static uint8_t g_mpu_needs_init, g_hmc_needs_init;
 static uint32_t g_mpu_try_ms, g_hmc_try_ms;
 static uint8_t g_overrun;                        // FLAG_OVERRUN of the last iteration
 static uint8_t g_stream_count;
-static uint8_t g_row_mag_valid;
+static uint8_t g_row_mag_valid;   // a row has been sent (g_row_mag holds its words)
+static uint8_t g_mag_read_since_row;  // a good magnetometer read since the previous row
 static uint32_t g_next_tick_us;
 
 static void send_reply(const Command* cmd) {
@@ -119,6 +120,7 @@ static uint8_t read_sensors(uint32_t now_ms) {
     for (uint8_t i = 0; i < 3; i++) g_raw[MX + i] = g_good_mag[i];  // repeat the last good one
   } else {
     for (uint8_t i = 0; i < 3; i++) g_good_mag[i] = g_raw[MX + i];
+    g_mag_read_since_row = 1;
     if (frozen_update(&g_fz_hmc, g_raw + MX)) flags |= FLAG_HMC_FROZEN;
     if (hmc_overflow(g_raw + MX)) flags |= FLAG_HMC_OVERFLOW;
   }
@@ -133,9 +135,11 @@ static uint8_t read_sensors(uint32_t now_ms) {
 
 // Phase 4 helper: one stream row (PROTOCOL.md "S"), dropped rather than blocking the loop.
 static void stream_row(void) {
-  uint8_t fresh = !g_row_mag_valid;
+  // mag_new: a magnetometer sample read since the previous row that differs from that row's
+  // (PROTOCOL.md "S"); 0 with 0,0,0 until the first good read
+  uint8_t fresh = g_mag_read_since_row && !g_row_mag_valid;
   for (uint8_t i = 0; i < 3; i++) {
-    if (g_raw[MX + i] != g_row_mag[i]) fresh = 1;
+    if (g_mag_read_since_row && g_raw[MX + i] != g_row_mag[i]) fresh = 1;
   }
   const uint8_t n = fmt_row(g_reply, g_clock.sec, g_clock.usec, g_raw, fresh);
   const int room = Serial.availableForWrite();
@@ -144,6 +148,7 @@ static void stream_row(void) {
     Serial.write((const uint8_t*)g_reply, n);
     for (uint8_t i = 0; i < 3; i++) g_row_mag[i] = g_raw[MX + i];
     g_row_mag_valid = 1;
+    g_mag_read_since_row = 0;
   } else {
     g_tel.dropped++;
   }
