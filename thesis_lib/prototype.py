@@ -751,6 +751,7 @@ def case2_experiment(proto: Prototype, *, step_s: float = 0.2, k_max: int = 70,
     ts = np.concatenate([[0.0], lead_s + k * step_s])
     sc = [np.concatenate([[0.0], a]) for a in (roll, pitch, yaw)]
     proto.point(*target, solver=solver, **solver_kwargs)   # start from the goal pose
+    wait_device(proto, 0.2)                                  # ... reached by the servos
     t0 = tw.play(ts, *sc)
     cycles = []
     t_end = t0 + ts[-1] + tail_s
