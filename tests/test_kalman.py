@@ -500,3 +500,22 @@ def test_tuning_cases_batched_equal_single_runs():
         np.testing.assert_allclose(c.est, ref[w], atol=1e-12)
     with pytest.raises(KeyError, match="unknown tuning case"):
         T.tuning_cases(["fig99"], moving=inp, rest=rest)
+
+
+def test_evaluate_rows_and_measured_r():
+    inp = _tuning_inputs(n=600)
+    g = T.grid_search([inp], [0.001, 0.003], [0.003, 0.03], 0.05)
+    rows = T.evaluate({"synthetic test": inp, "other": inp}, g, gyro_scale_error=3.0,
+                      r_measured=[1e-4, 1e-4, 4e-4])
+    assert len(rows) == 2 * 9 and {r["split"] for r in rows} == {"train", "held-out"}
+    by = {r["method"]: r for r in rows if r["split"] == "train"}
+    ok = inp.mask & np.all(np.isfinite(inp.truth), axis=1)
+    raw = np.degrees(T.rmse(inp.z[ok], inp.truth[ok]))
+    assert [by["acc/mag only (Eq 3.6, 3.7, 3.11)"][a] for a in T.AXES] == pytest.approx(raw)
+    ref = np.degrees(T.batch_rmse(inp, 0.003, 0.03, [1e-4, 4e-4]))
+    got = by["thesis s1, s2 with R = measured variance"]
+    assert (got["roll"], got["yaw"]) == pytest.approx((ref[0, 0], ref[1, 2]))
+    with pytest.raises(ValueError, match="r_measured"):
+        T.evaluate({"x": inp}, g, r_measured=[1e-4, 0.0, 1e-4])
+    rest = T.FilterInputs("rest", np.arange(100.0), np.ones((100, 3)) * [0, 1, 2], np.zeros((100, 3)), 1.0)
+    np.testing.assert_allclose(T.measured_r(rest), 0.0, atol=1e-20)

@@ -36,7 +36,7 @@ __all__ = [
     "grid_search", "settling_time", "THESIS_CASES", "FIG_TRIAL", "FIG_WINDOW", "REST_RECORDING",
     "rest_inputs", "run_filter", "CaseResult", "tuning_case", "tuning_cases", "DisturbanceResult",
     "disturbance_case", "BiasResult", "bias_dynamics", "bias_settling_vs_dt",
-    "GRID_Q_ANGLE", "GRID_Q_GYRO", "euler_rate_input", "evaluate",
+    "GRID_Q_ANGLE", "GRID_Q_GYRO", "euler_rate_input", "evaluate", "measured_r",
 ]
 
 AXES = ("roll", "pitch", "yaw")
@@ -509,15 +509,25 @@ def euler_rate_input(inp: FilterInputs, max_tan: float = 10.0) -> FilterInputs:
                         mask=inp.mask, note=inp.note + ", Euler-rate input", meta=inp.meta)
 
 
+def measured_r(rest: FilterInputs, after: float = 20.0) -> np.ndarray:
+    """Per-axis variance (rad²) of the acc/mag angles at rest after ``after`` s — the "R from
+    the standard deviations of §5.2" that §5.3.1 describes."""
+    sel = rest.t >= after
+    return np.var(rest.z[sel], axis=0)
+
+
 def evaluate(inputs: dict[str, FilterInputs], grid: GridResult, *,
-             gyro_scale_error: float | None = None) -> list[dict]:
+             gyro_scale_error: float | None = None,
+             r_measured: Sequence[float] | None = None) -> list[dict]:
     """RMSE table rows (degrees) for every trial in ``inputs``.
 
     Methods: acc/mag alone; the thesis filter and tuning as the sketch runs it (no wrap);
     the same with roll/yaw wrapped; with the sketch's gyro scale error; the per-axis and the
     common best tuning of ``grid``; and (beyond the thesis) Euler-rate input. ``split`` says
-    whether the search saw the trial. The variants run as extra columns of one batch (the
-    filters of different columns are independent), 5 parameter sets × 12 columns per trial.
+    whether the search saw the trial. With ``r_measured`` (3 variances, rad²) a row with the
+    thesis's σ1, σ2 and that per-axis R is added. The variants run as extra columns of one
+    batch (the filters of different columns are independent), up to 8 parameter sets × 12
+    columns per trial.
     """
     from . import sensors
 
@@ -527,6 +537,14 @@ def evaluate(inputs: dict[str, FilterInputs], grid: GridResult, *,
     common = grid.best(None)
     qa_set = np.array([th["q_angle"], best[0][0], best[1][0], best[2][0], common[0]])
     qg_set = np.array([th["q_gyro"], best[0][1], best[1][1], best[2][1], common[1]])
+    r_set = np.full(5, th["r_angle"])
+    if r_measured is not None:
+        rm = np.asarray(r_measured, float)
+        if rm.shape != (3,) or np.any(rm <= 0):
+            raise ValueError(f"r_measured must be 3 positive variances, got {r_measured!r}")
+        qa_set = np.r_[qa_set, np.full(3, th["q_angle"])]
+        qg_set = np.r_[qg_set, np.full(3, th["q_gyro"])]
+        r_set = np.r_[r_set, rm]
     rows = []
     for name, inp in inputs.items():
         split = "train" if name in grid.trials else "held-out"
@@ -537,7 +555,7 @@ def evaluate(inputs: dict[str, FilterInputs], grid: GridResult, *,
             rate=np.hstack([inp.rate, inp.rate, inp.rate * scale, eul]), dt=inp.dt,
             truth=np.tile(inp.truth, (1, 4)), mask=m)
         wrap = [False] * 3 + list(WRAP_RPY) * 3
-        r = batch_rmse(stacked, qa_set, qg_set, th["r_angle"], wrap=wrap)   # (5, 12)
+        r = batch_rmse(stacked, qa_set, qg_set, r_set, wrap=wrap)   # (5 or 8, 12)
 
         def row(method, r_rad):
             v = np.degrees(np.asarray(r_rad, float))
@@ -550,6 +568,8 @@ def evaluate(inputs: dict[str, FilterInputs], grid: GridResult, *,
         row(f"  same, gyro x{scale:.2f} (sketch's G/2500)", r[0, 6:9])
         row("tuned per axis (grid on train)", [r[1, 3], r[2, 4], r[3, 5]])
         row("tuned, one (s1, s2) for all axes", r[4, 3:6])
+        if r_measured is not None:
+            row("thesis s1, s2 with R = measured variance", [r[5, 3], r[6, 4], r[7, 5]])
         row("beyond thesis: Euler-rate input, thesis tuning", r[0, 9:12])
         row("beyond thesis: Euler-rate input, tuned per axis", [r[1, 9], r[2, 10], r[3, 11]])
     return rows
