@@ -64,7 +64,6 @@ static void init_mpu(uint32_t now_ms) {
   const uint8_t f = mpu6050_init();
   g_mpu_id_flag = f & FLAG_MPU_ID;
   g_mpu_needs_init = f != 0;
-  frozen_init(&g_fz_mpu, 6);
 }
 
 static void init_hmc(uint32_t now_ms) {
@@ -72,7 +71,6 @@ static void init_hmc(uint32_t now_ms) {
   const uint8_t f = hmc5883l_init();
   g_hmc_id_flag = f & FLAG_HMC_ID;
   g_hmc_needs_init = f != 0;
-  frozen_init(&g_fz_hmc, 3);
 }
 
 void setup() {
@@ -90,6 +88,8 @@ void setup() {
   Wire.setWireTimeout(25000, true);
   Serial.println(F("Initializing I2C devices..."));
   const uint32_t now_ms = millis();
+  frozen_init(&g_fz_mpu, 6);
+  frozen_init(&g_fz_hmc, 3);
   init_mpu(now_ms);  // also enables the bypass that exposes the HMC5883L
   Serial.println(g_mpu_needs_init ? F("MPU6050 connection failed")
                                   : F("MPU6050 connection successful"));
@@ -112,7 +112,8 @@ static uint8_t read_sensors(uint32_t now_ms) {
     flags |= FLAG_MPU_NACK;
     g_mpu_needs_init = 1;
   } else if (frozen_update(&g_fz_mpu, g_raw)) {
-    flags |= FLAG_MPU_FROZEN;
+    flags |= FLAG_MPU_FROZEN;  // e.g. a chip reset to sleep by a brown-out: re-initialise
+    g_mpu_needs_init = 1;
   }
   if (!hmc5883l_read(g_raw + MX)) {
     flags |= FLAG_HMC_NACK;
@@ -121,7 +122,10 @@ static uint8_t read_sensors(uint32_t now_ms) {
   } else {
     for (uint8_t i = 0; i < 3; i++) g_good_mag[i] = g_raw[MX + i];
     g_mag_read_since_row = 1;
-    if (frozen_update(&g_fz_hmc, g_raw + MX)) flags |= FLAG_HMC_FROZEN;
+    if (frozen_update(&g_fz_hmc, g_raw + MX)) {
+      flags |= FLAG_HMC_FROZEN;  // e.g. left in idle/single mode: re-initialise
+      g_hmc_needs_init = 1;
+    }
     if (hmc_overflow(g_raw + MX)) flags |= FLAG_HMC_OVERFLOW;
   }
   // Re-initialise a sensor that failed, at most once a second (the MPU first: bypass).
