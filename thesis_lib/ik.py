@@ -21,17 +21,19 @@ radians (Eq 2.22). Three solvers, one result type (:class:`IKResult`):
     ``θ2 + θ3 = atan2(u_z, ±hypot(u_x, u_y))``, split as θ2 = θ3 (the minimum-norm split,
     which is also what the pseudo-inverse iteration keeps from θ = 0).
 
-Why ``JᵀJ`` is singular. θ2 and θ3 enter the pointing only through θ2 + θ3, so columns 2
-and 3 of J are equal and ``JᵀJ`` (3×3, rank 2) is singular at *every* configuration. Eq 2.19
-writes the left pseudo-inverse ``(JᵀJ)⁻¹Jᵀ``, which is for tall full-column-rank matrices; a
-2×3 J needs the right one, ``Jᵀ(JJᵀ)⁻¹``. Appendix B survives because its ``det(J2) == 0``
-test fires: when the two columns are *bitwise* equal (they are, if J is computed from one
-expression per column pair), LU elimination yields an exact zero pivot, the guard adds
-``1e-5·I`` and ``(JᵀJ + δI)⁻¹Jᵀ = Jᵀ(JJᵀ + δI)⁻¹`` is a damped right pseudo-inverse. If the
-columns differ by one rounding error (finite differences, a different but equal expression)
-``det`` is ~1e-17 instead of 0, the guard does not fire and ``inv`` amplifies rounding noise
-by ~1e16. ``guard="exact"`` reproduces Appendix B; ``guard="always"`` always adds δI
-(Levenberg–Marquardt, as §2.5.2 says); ``guard="pinv"`` uses the right pseudo-inverse.
+Why ``JᵀJ`` is singular. ``JᵀJ`` is 3×3 with rank ≤ 2 for *any* 2×3 J, so its determinant is
+exactly 0 in exact arithmetic at every configuration; here, moreover, θ2 and θ3 enter the
+pointing only through θ2 + θ3, so columns 2 and 3 of J are equal. Eq 2.19 writes the left
+pseudo-inverse ``(JᵀJ)⁻¹Jᵀ``, which is for tall full-column-rank matrices; a 2×3 J needs the
+right one, ``Jᵀ(JJᵀ)⁻¹``. Appendix B survives because its ``det(J2) == 0`` test usually
+fires: then ``(JᵀJ + δI)⁻¹Jᵀ = Jᵀ(JJᵀ + δI)⁻¹``, a damped right pseudo-inverse. But the
+computed det is rounding: with bitwise-equal columns LAPACK's LU usually hits an exact zero
+pivot (~98 % of random configurations here), otherwise it returns ~1e-16, the guard stays
+silent and ``inv`` amplifies rounding noise by ~1e15 — an O(0.1–1) step along the null
+direction (0, 1, −1), i.e. θ2 − θ3 jumps while the pointing is unaffected. (For a generic
+2×3 J the exact-zero outcome is the exception, ~24 %.) ``guard="exact"`` reproduces
+Appendix B; ``guard="always"`` always adds δI (Levenberg–Marquardt, as §2.5.2 says);
+``guard="pinv"`` uses the right pseudo-inverse.
 
 Joint limits (±90°, §4). :func:`solve_dls` and :func:`solve_closed_form` honour
 ``arm.joint_limits``; :func:`solve_thesis` does not clip (neither did Appendix B) but
