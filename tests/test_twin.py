@@ -327,3 +327,29 @@ def test_cli_prints_the_port_and_writes_the_servo_log(tmp_path):
         if p.poll() is None:
             p.kill()
     assert read_servo_log(log)["width_us"].size > 3
+
+
+@pytest.mark.slow
+def test_scenario_is_played_by_linear_interpolation_and_noise_has_its_sigma(tmp_path):
+    scn = tmp_path / "scn.txt"
+    t_k = np.array([0.0, 1.0, 2.0, 3.0])
+    yaw_k = np.array([0.0, 30.0, 30.0, -10.0])
+    scn.write_text("# t roll pitch yaw\n" + "".join(f"{t} 0 5 {y}\n" for t, y in zip(t_k, yaw_k)))
+    with Twin(scenario=scn, noise=(60, 4, 3)) as tw, serial.Serial(tw.port, 9600, timeout=0.05) as s:
+        handshake(s)
+        s.write(b"S10\n")
+        assert readline(s) == b"S 10\r\n"
+        t0 = tw.resets[-1]
+        seen = []
+        while len(seen) < 5:
+            t, roll, pitch, yaw = tw.attitude()
+            if 0 < t - t0 < 3:
+                seen.append((t - t0, math.degrees(yaw)))
+            time.sleep(0.1)
+        rows = [readline(s).decode().strip() for _ in range(30)]
+    for t, yaw in seen:
+        assert yaw == pytest.approx(np.interp(t, t_k, yaw_k), abs=1e-3)
+    ax = np.array([int(r.split(",")[1]) for r in rows])
+    # ax at 5° pitch = 16400·(−sin 5°) + 200 plus N(0, 60²) counts: sample std ~ 60
+    assert np.mean(ax) == pytest.approx(16400 * -math.sin(math.radians(5)) + 200, abs=60)
+    assert 35 < np.std(ax, ddof=1) < 90
