@@ -217,11 +217,13 @@ def test_point_keeps_the_end_effector_on_target(proto):
     """Host IK → U → decoded servo pulses → forward kinematics with the *true* base attitude."""
     arm = Arm()
     target = (0.0, math.radians(-60.0))          # Table 6: Pitch_e = 60° elevation
-    for deg in ((-0.61, -0.3, -3.4), (11.5, 27.1, 20.4)):   # Table 6 poses 1 and 4
+    for deg, kw, tol in (((-0.61, -0.3, -3.4), {"solver": "dls", "round_to_degree": True}, 1.5),
+                         ((11.5, 27.1, 20.4), {"solver": "dls", "round_to_degree": True}, 1.5),
+                         ((-0.8, -0.2, 40.7), {}, 4.5)):     # Table 6 poses 1, 4, 2
         att = np.radians(deg)
         proto.twin.set_attitude(*att)
         settle(proto, 6.0)
-        res = proto.point(*target)
+        res = proto.point(*target, **kw)
         assert res.ik.converged
         assert res.ack.applied_deg == tuple(int(v) for v in res.sent_deg)
         t_sent = proto.twin.time()
@@ -231,9 +233,11 @@ def test_point_keeps_the_end_effector_on_target(proto):
         # by up to ~6 µs (1° = 10.3 µs); joints_deg() takes the median of five pulses
         assert np.allclose(np.degrees(joints), res.ack.applied_deg, atol=0.3)
         yaw_e, pitch_e = arm.pointing(joints, (att[2], att[1], att[0]))
-        # 1° servo truncation + filter error: within 2.5° of the target
-        assert abs(math.degrees(yaw_e - target[0])) < 2.5, (deg, math.degrees(yaw_e))
-        assert abs(math.degrees(pitch_e - target[1])) < 2.5, (deg, math.degrees(pitch_e))
+        # DLS converges to 1e-10 rad; rounding to whole degrees leaves ≤ 0.5° per joint, the
+        # filters ~0.3°. The thesis's solver stops at EQM < 5e-4 (‖e‖ < 1.8°) and the sketch
+        # truncates (≤ 1° per joint): 4.5° in all.
+        err = math.degrees(math.hypot(yaw_e - target[0], pitch_e - target[1]))
+        assert err < tol, (deg, kw, math.degrees(yaw_e), math.degrees(pitch_e))
         assert t_sent > 0
 
 

@@ -166,6 +166,7 @@ class PointResult:
     ik: object
     """The :class:`thesis_lib.ik.IKResult`."""
     sent_deg: tuple[float, float, float]
+    """The angles as sent on the wire (2 decimals, degrees)."""
     ack: JointAck | None
     timing: dict[str, float] = field(default_factory=dict)
     """Wall seconds: ``read`` (F round trip), ``ik``, ``send`` (U round trip), ``total``."""
@@ -217,6 +218,7 @@ class Prototype:
         self._ack = False
         self._streaming = 0
         self._theta = np.zeros(3)
+        self.last_sent_deg: tuple[float, float, float] | None = None
         self.closed = False
         self.emulated = port is None or port == EMULATED
         if not self.emulated and twin_options:
@@ -407,9 +409,11 @@ class Prototype:
         deg = th if degrees else [math.degrees(v) for v in th]
         # PROTOCOL.md: at most 10 characters per number; 2 decimals as the thesis's MATLAB
         deg = [max(-9999.0, min(9999.0, d)) for d in deg]
-        line = "U" + " ".join(f"{d:.2f}" for d in deg) + "\n"
+        text = [f"{d:.2f}" for d in deg]
+        line = "U" + " ".join(text) + "\n"
         self._write(line.encode("ascii"))
         self._theta = np.radians(deg)
+        self.last_sent_deg = tuple(float(t) for t in text)
         if not self._ack:
             return None
         m = self._expect(line.strip(), _U_RE)
@@ -458,7 +462,7 @@ class Prototype:
             th = np.radians(np.round(np.degrees(th)))
         ack = self.send_joints(th)
         t3 = time.perf_counter()
-        return PointResult(att, (yaw, pitch), res, tuple(np.degrees(th)), ack,
+        return PointResult(att, (yaw, pitch), res, self.last_sent_deg, ack,
                            {"read": t1 - t0, "ik": t2 - t1, "send": t3 - t2, "total": t3 - t0})
 
     # ------------------------------------------------------------------ recording
