@@ -20,7 +20,7 @@ from thesis_lib import twin as twin_mod
 from thesis_lib.kinematics import Arm
 from thesis_lib.prototype import (DeviceError, GarbledReplyError, NoDeviceError, NoReplyError,
                                   Prototype, WrongFirmwareError, flag_names)
-from thesis_lib.twin import Twin, joint_from_width
+from thesis_lib.twin import Twin
 
 
 def pid_alive(pid: int) -> bool:

@@ -8,7 +8,6 @@ fixed 50 Hz loop. End-to-end tests run the real firmware ELF and are marked slow
 from __future__ import annotations
 
 import math
-import os
 import subprocess
 import sys
 import time

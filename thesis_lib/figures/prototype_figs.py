@@ -11,9 +11,9 @@ emulated prototype) and :func:`plot_table6`.
 """
 from __future__ import annotations
 
-import math
 import tempfile
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Sequence
 
 import matplotlib.pyplot as plt
@@ -147,10 +147,9 @@ def fig21(run=None, profile=None, *, read_chars: int = 44, u_chars: int = 18,
     host's read / IK / send round trips (medians of ``run.cycles``), with the characters'
     wire time at 9600 baud. Without ``run``, a 3 s host-in-the-loop run is made first.
     """
-    from ..prototype import Prototype, case2_experiment  # noqa: F401
+    from ..prototype import Prototype
 
     if run is None or profile is None:
-        from ..prototype import wait_device
         with Prototype.open(port="emulated", realtime=True) as p:
             cyc = []
             p.twin.profile(reset=True)
@@ -159,10 +158,7 @@ def fig21(run=None, profile=None, *, read_chars: int = 44, u_chars: int = 18,
                 r = p.point(0.5235987755982988, -0.5235987755982988)
                 cyc.append(r.timing)
             profile = p.twin.profile() if profile is None else profile
-
-            class _R:
-                cycles = cyc
-            run = _R() if run is None else run
+        run = SimpleNamespace(cycles=cyc) if run is None else run
     b = cycle_budget(run, profile)
     host, fw = b["host"], b["firmware_ms"]
     fig = plt.figure(figsize=(12, 4.6))
