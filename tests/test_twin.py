@@ -174,6 +174,19 @@ def test_replayed_counts_come_back_through_the_firmware_in_order(tmp_path):
         assert readline(s) == b"S 10\r\n"
         row = readline(s).decode().strip().split(",")
     assert [int(x) for x in row[1:10]] == [1234, -2345, 15000, -77, 88, -99, -111, 222, -333]
+    # the same from a thesis_lib.recordings.Recording (what a user replays)
+    from thesis_lib.recordings import Recording
+    rec = Recording({"format": "gy87-csv 1", "source": "test", "device": "test", "synthetic": "yes",
+                     "sample_rate_hz": "10", "conditioning": "sketch"},
+                    [0, 100_000], [[1, 2, 3], [4, 5, 6]], [[7, 8, 9], [10, 11, 12]],
+                    [[13, 14, 15], [16, 17, 18]], [1, 1])
+    with Twin(counts=rec) as tw, serial.Serial(tw.port, 9600, timeout=0.05) as s:
+        handshake(s)
+        time.sleep(0.2)                       # past t = 0.1 s of the replay: the second row
+        s.write(b"S10\n")
+        assert readline(s) == b"S 10\r\n"
+        row = readline(s).decode().strip().split(",")
+    assert [int(x) for x in row[1:10]] == [4, 5, 6, 10, 11, 12, 16, 17, 18]
 
 
 @pytest.mark.slow

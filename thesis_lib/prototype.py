@@ -809,12 +809,11 @@ def step_latency(proto: Prototype, steps_deg: Sequence[Sequence[float]] | None =
     out = []
     for st in steps:
         before = tw.joints_deg()
-        n_ev = len(tw.servo_events)
         t_step = tw.set_attitude(*(math.radians(v) for v in st))
         cyc = []
         while tw.time() - t_step < hold_s:
             cyc.append(proto.point(*target, solver=solver, **solver_kwargs).timing)
-        evs = [e for e in tw.servo_events[n_ev:] if e.t > t_step]
+        evs = [e for e in list(tw.servo_events) if e.t > t_step]
         # first pulse of a new whole degree on any joint (pulse jitter is < 0.6°)
         first = min((e.t for e in evs if abs(e.joint_deg - before[e.channel - 1]) > 0.6),
                     default=float("nan")) - t_step

@@ -36,6 +36,7 @@ and simavr reports an address ACK as status 0x28 (the Wire library accepts it).
 from __future__ import annotations
 
 import argparse
+import collections
 import math
 import os
 import queue
@@ -230,8 +231,10 @@ class Twin:
         self.servo_log = Path(servo_log) if servo_log is not None else None
         self.realtime, self.lockstep = realtime, lockstep
         self.port: str | None = None
-        self.events: list[tuple[float, str]] = []
-        self.servo_events: list[ServoEvent] = []
+        self.events: collections.deque[tuple[float, str]] = collections.deque(maxlen=100_000)
+        """Every harness event ``(time.monotonic(), text)``, the most recent 100 000."""
+        self.servo_events: collections.deque[ServoEvent] = collections.deque(maxlen=100_000)
+        """Servo width changes (> 4 µs), the most recent 100 000."""
         self.resets: list[float] = []
         self._on_event = on_event
         self._replies: queue.Queue[str] = queue.Queue()
@@ -468,7 +471,7 @@ class Twin:
         found: list[ServoEvent] = []
 
         def check():
-            for ev in self.servo_events:
+            for ev in list(self.servo_events):
                 if ev.channel == channel and ev.t > after_t and (predicate is None or predicate(ev)):
                     found.append(ev)
                     return True
