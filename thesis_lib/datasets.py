@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .kalman import wrap_angle
 from .paths import SHARED
 from .recordings import FORMAT, Recording
 from .sensors import SUNSIDED, Conditioning, attitude_from_acc_mag, fit_hard_iron
@@ -30,13 +31,15 @@ from .sensors import SUNSIDED, Conditioning, attitude_from_acc_mag, fit_hard_iro
 __all__ = ["DatasetFile", "REGISTRY", "DatasetError", "DatasetMissingError",
            "DatasetChecksumError", "search_dirs", "find", "dataset_path", "verify", "sha256",
            "BroadTrial", "SunsidedRecording", "load_broad", "load_sunsided", "quat_to_rpy",
-           "names", "available", "sunsided_conditioning", "broad_acc_mag_attitude",
+           "names", "available", "sunsided_conditioning", "broad_acc_mag_attitude", "YAW_NWU_TO_ENU",
            "attitude_errors", "sunsided_turn_check"]
 
 BROAD_CITATION = ("D. Laidig, M. Caruso, A. Cereatti, T. Seel, \"BROAD - A Benchmark for Robust "
                   "Inertial Orientation Estimation\", Data 6(7):72, 2021, "
                   "doi:10.3390/data6070072")
 SUNSIDED_CITATION = "Markus Mayer (sunsided), \"sensor-fusion\" data set #2"
+YAW_NWU_TO_ENU = np.pi / 2
+"""Add to a NWU yaw (the thesis's world frame, Eq 3.11) to get the ENU yaw of BROAD's truth."""
 
 
 @dataclass(frozen=True)
@@ -389,7 +392,7 @@ def broad_acc_mag_attitude(trial: BroadTrial) -> np.ndarray:
     rotation of the world about z. Returns (N, 3) rad, yaw wrapped to (-pi, pi].
     """
     rpy = attitude_from_acc_mag(trial.acc, trial.mag)
-    rpy[:, 2] = np.angle(np.exp(1j * (rpy[:, 2] + np.pi / 2)))
+    rpy[:, 2] = wrap_angle(rpy[:, 2] + YAW_NWU_TO_ENU)
     return rpy
 
 
@@ -400,7 +403,7 @@ def attitude_errors(estimate: np.ndarray, truth: np.ndarray, mask: np.ndarray | 
     ok = np.isfinite(est).all(1) & np.isfinite(tru).all(1)
     if mask is not None:
         ok &= np.asarray(mask, bool)
-    err = np.degrees(np.angle(np.exp(1j * (est[ok] - tru[ok]))))
+    err = np.degrees(wrap_angle(est[ok] - tru[ok]))
     out: dict[str, float] = {"n": int(ok.sum())}
     for k, name in enumerate(("roll", "pitch", "yaw")):
         out[f"{name}_rms_deg"] = float(np.sqrt(np.mean(err[:, k] ** 2)))

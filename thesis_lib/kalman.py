@@ -67,11 +67,12 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = [
     "FORMS", "INITS", "THESIS_TUNING", "LAUSZUS_TUNING", "P0_THESIS", "DT0_THESIS",
     "AngleKalman", "wrap_angle", "process_noise", "dt_from_timestamps",
-    "run_batch", "iter_batch", "BatchResult", "make_filterpy", "run_filterpy",
+    "run_batch", "iter_batch", "BatchResult", "make_filterpy", "set_filterpy_dt", "run_filterpy",
 ]
 
 FORMS: dict[str, tuple[str, str]] = {
@@ -112,8 +113,19 @@ def _check_init(init: str) -> None:
         raise ValueError(f"unknown init {init!r}; choose one of {INITS}")
 
 
-def wrap_angle(a):
-    """Wrap angle(s) in rad to (−π, π] (``π`` stays ``π``, ``−π`` becomes ``π``)."""
+def wrap_angle(a: ArrayLike) -> np.ndarray:
+    """Wrap angle(s) to (−π, π].
+
+    Parameters
+    ----------
+    a : array_like
+        Angle(s) in rad.
+
+    Returns
+    -------
+    ndarray
+        ``a`` shifted by whole turns into (−π, π] (``π`` stays ``π``, ``−π`` becomes ``π``).
+    """
     return np.pi - np.mod(np.pi - np.asarray(a, dtype=float), 2.0 * np.pi)
 
 
@@ -137,17 +149,37 @@ def _wrap_f32(a: np.float32) -> np.float32:
     return a
 
 
-def process_noise(form: str, q_angle, q_gyro, dt):
+def _noise(qmode: str, q_angle, q_gyro, dt):
+    """``(q00, q11)`` for a process-noise convention of :data:`FORMS` (the one place it is
+    computed; the operation order is the sketch's, so float32 inputs round as on the AVR)."""
+    if qmode == "sketch":       # XP_00 += ... + Q_angle * Q_angle;  XP_11 += Q_gyro * Q_gyro * DT
+        return q_angle * q_angle, q_gyro * q_gyro * dt
+    if qmode == "equations":    # Eq 3.18 with 3.26: Q = diag(σ1², σ2²)·Δt
+        return q_angle * q_angle * dt, q_gyro * q_gyro * dt
+    return q_angle * dt, q_gyro * dt  # lauszus: variance rates times Δt
+
+
+def process_noise(form: str, q_angle: ArrayLike, q_gyro: ArrayLike, dt: ArrayLike
+                  ) -> tuple[np.ndarray | float, np.ndarray | float]:
     """Diagonal of the discrete process noise ``Q_k`` added to ``P̄`` at one step.
 
-    Returns ``(q00, q11)`` (broadcast of the inputs). See the module docstring for the forms.
+    Parameters
+    ----------
+    form : str
+        One of :data:`FORMS` (see the module docstring for the conventions).
+    q_angle, q_gyro : float or array_like
+        The filter's process-noise parameters.
+    dt : float or array_like
+        Step length in s.
+
+    Returns
+    -------
+    (q00, q11) : tuple
+        Angle and bias process noise of the step, broadcast over the inputs.
     """
     qmode, _ = _check_form(form)
-    if qmode == "sketch":
-        return q_angle * q_angle + 0.0 * dt, q_gyro * q_gyro * dt
-    if qmode == "equations":
-        return q_angle * q_angle * dt, q_gyro * q_gyro * dt
-    return q_angle * dt, q_gyro * dt  # lauszus
+    q00, q11 = _noise(qmode, q_angle, q_gyro, dt)
+    return q00 + 0.0 * np.asarray(dt), q11
 
 
 def _check_params(q_angle, q_gyro, r_angle) -> None:
@@ -161,7 +193,8 @@ def _check_params(q_angle, q_gyro, r_angle) -> None:
             raise ValueError(f"{name} must be >= 0, got {v!r}")
 
 
-def dt_from_timestamps(t, dt0: float | None = DT0_THESIS, *, sketch_lag: bool = False) -> np.ndarray:
+def dt_from_timestamps(t: ArrayLike, dt0: float | None = DT0_THESIS, *,
+                       sketch_lag: bool = False) -> np.ndarray:
     """Per-step Δt (s) from sample timestamps ``t``.
 
     ``dt[k] = t[k] − t[k−1]`` for ``k ≥ 1`` (0 for equal stamps: the sketch's ``DT`` is 0 too
@@ -259,9 +292,29 @@ class AngleKalman:
         return np.array([self.angle, self.bias], dtype=float)
 
     def step(self, z: float, rate: float, dt: float) -> float:
-        """One loop iteration: predict with ``rate`` over ``dt``, update with ``z``; return angle.
+        """One loop iteration: predict with ``rate`` over ``dt``, then update with ``z``.
 
         The statements follow ``kalmanFilterX`` of Appendix C one by one.
+
+        Parameters
+        ----------
+        z : float
+            Measured angle (rad; accelerometer or magnetometer angle).
+        rate : float
+            Gyro rate of the same axis (rad/s), the control input.
+        dt : float
+            Loop time in s (the sketch's ``DT``); 0 is allowed.
+
+        Returns
+        -------
+        float
+            The posterior angle (rad).
+
+        Raises
+        ------
+        ValueError
+            If ``z`` or ``rate`` is not finite, or ``dt`` is negative or not finite (the
+            message names the step number).
         """
         f = self._f
         if not (math.isfinite(z) and math.isfinite(rate)):
@@ -280,15 +333,7 @@ class AngleKalman:
         # KFangleX += DT * (gyroRate - x_bias);
         self.angle = self.angle + DT * (rate - self.bias)
         # XP_00 += - DT * (XP_10 + XP_01) + XP_11 * DT * DT + Q_angle * Q_angle;  (thesis)
-        if self.qmode == "sketch":
-            q00 = self.q_angle * self.q_angle
-            q11 = self.q_gyro * self.q_gyro * DT
-        elif self.qmode == "equations":
-            q00 = self.q_angle * self.q_angle * DT
-            q11 = self.q_gyro * self.q_gyro * DT
-        else:  # lauszus
-            q00 = self.q_angle * DT
-            q11 = self.q_gyro * DT
+        q00, q11 = _noise(self.qmode, self.q_angle, self.q_gyro, DT)
         self.P00 = self.P00 + ((-DT) * (self.P10 + self.P01) + self.P11 * DT * DT + q00)
         # XP_01 += - DT * XP_11;  XP_10 += - DT * XP_11;  XP_11 += + Q_gyro * Q_gyro * DT;
         self.P01 = self.P01 + (-DT) * self.P11
@@ -324,8 +369,14 @@ class AngleKalman:
         self.n_steps += 1
         return float(self.angle)
 
-    def run(self, z, rate, dt) -> np.ndarray:
-        """Step through 1-D sequences ``z``, ``rate`` (``dt`` scalar or per step); return angles."""
+    def run(self, z: ArrayLike, rate: ArrayLike, dt: ArrayLike) -> np.ndarray:
+        """Call :meth:`step` for every sample of 1-D ``z``, ``rate`` (``dt`` scalar or per step).
+
+        Returns
+        -------
+        ndarray (N,)
+            The posterior angle after every step (rad).
+        """
         z = np.asarray(z, dtype=float)
         rate = np.asarray(rate, dtype=float)
         if z.ndim != 1 or rate.shape != z.shape:
@@ -400,8 +451,10 @@ def _prepare(z, rate, dt, q_angle, q_gyro, r_angle, form, init, wrap, P0):
                 P0=(float(P0[0]), float(P0[1])))
 
 
-def iter_batch(z, rate, dt, q_angle=0.003, q_gyro=0.03, r_angle=0.23 ** 2, *, form="thesis",
-               init="zero", wrap=False, P0=P0_THESIS) -> Iterator[tuple[int, np.ndarray, np.ndarray]]:
+def iter_batch(z: ArrayLike, rate: ArrayLike, dt: ArrayLike, q_angle: ArrayLike = 0.003,
+               q_gyro: ArrayLike = 0.03, r_angle: ArrayLike = 0.23 ** 2, *, form: str = "thesis",
+               init: str = "zero", wrap: bool | Sequence[bool] = False,
+               P0: Sequence[float] = P0_THESIS) -> Iterator[tuple[int, np.ndarray, np.ndarray]]:
     """Run the recursion and yield ``(k, angle, bias)`` after every step.
 
     ``angle`` and ``bias`` are (P, A) arrays **reused in place** between steps (copy them to
@@ -445,20 +498,13 @@ def _engine(c):
     y = np.empty((Pn, A))
     qm = c["qmode"]
 
-    def noise(dt):
-        if qm == "sketch":
-            return qa * qa, qg * qg * dt
-        if qm == "equations":
-            return qa * qa * dt, qg * qg * dt
-        return qa * dt, qg * dt
-
     if dt_const is not None:
-        q00, q11 = noise(dt_const)
+        q00, q11 = _noise(qm, qa, qg, dt_const)
     c["_state"] = (P00, P01, P10, P11, K0, K1)
     for k in range(N):
         if dt_const is None:
             dt = dts[k]
-            q00, q11 = noise(dt)
+            q00, q11 = _noise(qm, qa, qg, dt)
         else:
             dt = dt_const
         # ---- covariance (depends on parameters and dt only, not on the axis) ----
@@ -516,9 +562,11 @@ def _engine(c):
         yield k, angle, bias
 
 
-def run_batch(z, rate, dt, q_angle=0.003, q_gyro=0.03, r_angle=0.23 ** 2, *, form: str = "thesis",
-              init: str = "zero", wrap=False, P0: Sequence[float] = P0_THESIS,
-              return_all: bool = False, dtype=np.float64):
+def run_batch(z: ArrayLike, rate: ArrayLike, dt: ArrayLike, q_angle: ArrayLike = 0.003,
+              q_gyro: ArrayLike = 0.03, r_angle: ArrayLike = 0.23 ** 2, *, form: str = "thesis",
+              init: str = "zero", wrap: bool | Sequence[bool] = False,
+              P0: Sequence[float] = P0_THESIS, return_all: bool = False,
+              dtype: type = np.float64) -> "np.ndarray | BatchResult":
     """Run the filter over whole recordings for many axes and parameter sets at once.
 
     Parameters
@@ -601,10 +649,25 @@ def set_filterpy_dt(kf, dt: float) -> None:
     kf.Q = np.diag([float(q00), float(q11)])
 
 
-def run_filterpy(z, rate, dt, q_angle: float = 0.003, q_gyro: float = 0.03,
-                 r_angle: float = 0.23 ** 2, form: str = "lauszus", *, init: str = "zero",
-                 P0: Sequence[float] = P0_THESIS) -> np.ndarray:
-    """Run :func:`make_filterpy`'s filter over 1-D ``z``, ``rate``; return the posterior angles."""
+def run_filterpy(z: ArrayLike, rate: ArrayLike, dt: ArrayLike, q_angle: float = 0.003,
+                 q_gyro: float = 0.03, r_angle: float = 0.23 ** 2, form: str = "lauszus", *,
+                 init: str = "zero", P0: Sequence[float] = P0_THESIS) -> np.ndarray:
+    """Run :func:`make_filterpy`'s filter over 1-D ``z``, ``rate``.
+
+    Parameters
+    ----------
+    z, rate : array_like (N,)
+        Measured angles (rad) and gyro rates (rad/s).
+    dt : float or array_like (N,)
+        Step length(s) in s; ``F``, ``B`` and ``Q`` are rebuilt whenever it changes.
+    q_angle, q_gyro, r_angle, form, init, P0 :
+        As for :class:`AngleKalman` (a form with the textbook update only).
+
+    Returns
+    -------
+    ndarray (N,)
+        filterpy's posterior angle after every step.
+    """
     _check_init(init)
     z = np.asarray(z, dtype=float)
     rate = np.asarray(rate, dtype=float)

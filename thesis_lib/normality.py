@@ -110,8 +110,8 @@ def thesis_p_value(W: float, n: int) -> tuple[float, str]:
         return float(levels[0]), "<"
     if W > w[-1]:
         return float(levels[-1]), ">"
-    # some rows repeat a W (e.g. n=50 at p=0.05 and 0.1? no; n=5/6 at 0.5); interpolate on the
-    # unique points, taking the mean p of ties
+    # Table 11 as transcribed is strictly increasing along every row; should a row repeat a W
+    # (three-decimal values), interpolate on the unique W values with the mean of their levels
     wu, inv = np.unique(w, return_inverse=True)
     pu = np.array([levels[inv == k].mean() for k in range(wu.size)])
     return float(np.interp(W, wu, pu)), "="

@@ -451,7 +451,26 @@ def _iter_lines(lines: Iterable[str]) -> Iterator[str]:
 
 
 def load_recording(path: str | os.PathLike) -> Recording:
-    """Load a ``gy87-csv 1`` file; raises :class:`RecordingError` naming file, line, column."""
+    """Load a ``gy87-csv 1`` file.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file.
+
+    Returns
+    -------
+    Recording
+        Every header key (in order) and every row; ``source_path`` is set to ``path``.
+
+    Raises
+    ------
+    RecordingError
+        A ``ValueError`` whose message starts with ``<file>, line <n>, column <k>:`` for any
+        malformed content (see the module docstring for the list).
+    OSError
+        If the file cannot be read.
+    """
     path = Path(path)
     with open(path, "r", encoding="ascii", errors="replace", newline="") as fh:
         text = fh.read()

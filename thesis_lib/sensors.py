@@ -329,6 +329,11 @@ def heading_from_mag(mag: Any, roll: Any, pitch: Any) -> np.ndarray | float:
         Magnetic field in the body frame (any unit).
     roll, pitch : float or array_like (N,)
         ``gamma`` and ``beta`` in rad, e.g. from :func:`tilt_from_accel`.
+
+    Returns
+    -------
+    yaw : float or ndarray (N,)
+        ``alpha`` in rad, in (-pi, pi] (a float for a single 3-vector).
     """
     m, single = _as_n3(mag, "mag")
     g = np.broadcast_to(np.asarray(roll, dtype=float).reshape(-1), (m.shape[0],))
@@ -341,7 +346,18 @@ def heading_from_mag(mag: Any, roll: Any, pitch: Any) -> np.ndarray | float:
 
 
 def attitude_from_acc_mag(acc: Any, mag: Any) -> np.ndarray:
-    """Roll, pitch, yaw (rad) from accelerometer + magnetometer; shape (3,) or (N, 3)."""
+    """Roll, pitch (Eq 3.6-3.7) and yaw (Eq 3.11) from accelerometer + magnetometer.
+
+    Parameters
+    ----------
+    acc, mag : array_like, shape (3,) or (N, 3)
+        Specific force and magnetic field in the body frame (any units).
+
+    Returns
+    -------
+    ndarray, shape (3,) or (N, 3)
+        ``[roll, pitch, yaw]`` in rad; yaw in the thesis's NWU frame.
+    """
     a, single = _as_n3(acc, "acc")
     m, _ = _as_n3(mag, "mag")
     roll, pitch = tilt_from_accel(a)
@@ -393,9 +409,24 @@ def mag_from_attitude(roll: Any, pitch: Any, yaw: Any, field_world: Any = None,
                       ) -> np.ndarray:
     """Body-frame field ``R^T B_world`` (Eq 3.9).
 
-    ``field_world`` (3,) in the NWU world frame, or Eq 3.8 ``|B| [cos d, 0, sin d]`` from
-    ``inclination`` ``d`` (rad; positive = field pointing up, as in the southern hemisphere's
-    thesis site) and ``strength``.
+    Parameters
+    ----------
+    roll, pitch, yaw : float or array_like (N,)
+        ZYX attitude in rad (body -> NWU world).
+    field_world : array_like (3,), optional
+        The field in the NWU world frame. If omitted, Eq 3.8 ``|B| [cos d, 0, sin d]``.
+    inclination : float, optional
+        Eq 3.8's angle ``d`` in rad, measured **upwards** from the horizon (z is up): positive
+        = field pointing up, as at the thesis's southern-hemisphere site. This is minus the
+        geophysical inclination (positive down) that :class:`thesis_lib.synthetic.SensorModel`
+        uses. Default 0.
+    strength : float
+        ``|B|`` for Eq 3.8.
+
+    Returns
+    -------
+    ndarray, shape (3,) or (N, 3)
+        The field in the body frame.
     """
     if field_world is None:
         d = 0.0 if inclination is None else inclination

@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import kalman as K
+from .datasets import YAW_NWU_TO_ENU  # noqa: F401  (re-exported: tuning.YAW_NWU_TO_ENU)
 from .kalman import wrap_angle
 
 __all__ = [
@@ -42,8 +43,6 @@ __all__ = [
 AXES = ("roll", "pitch", "yaw")
 WRAP_RPY = (True, False, True)
 """Roll and yaw live on (−π, π] and are wrapped; pitch (in [−π/2, π/2]) is not."""
-YAW_NWU_TO_ENU = np.pi / 2
-"""Add to a NWU yaw (thesis frame, Eq 3.11) to get the ENU yaw of BROAD's truth."""
 TRAIN_TRIALS = ("02_undisturbed_slow_rotation_B", "11_undisturbed_slow_translation_B")
 """BROAD trials the tuning search sees."""
 HELD_OUT_TRIALS = ("07_undisturbed_fast_rotation_B", "32_disturbed_attached_magnet_1cm")
@@ -76,16 +75,14 @@ def broad_inputs(name: str, decimate: int = 1) -> FilterInputs:
     accelerometer/magnetometer angle of that sample, the mean gyro rate over the block (so the
     integrated angle is preserved) and the truth of that sample; ``dt = d / f_s``.
     """
-    from . import datasets, sensors
+    from . import datasets
 
     if int(decimate) != decimate or decimate < 1:
         raise ValueError(f"decimate must be a positive integer, got {decimate!r}")
     d = int(decimate)
     tr = datasets.load_broad(name)
-    roll, pitch = sensors.tilt_from_accel(tr.acc)
-    yaw = wrap_angle(sensors.heading_from_mag(tr.mag, roll, pitch) + YAW_NWU_TO_ENU)
-    z = np.column_stack([roll, pitch, yaw])
-    truth = np.column_stack([tr.roll, tr.pitch, tr.yaw])
+    z = datasets.broad_acc_mag_attitude(tr)          # Eq 3.6, 3.7, 3.11 (+90°: NWU -> ENU)
+    truth = tr.rpy
     mask = tr.movement & tr.valid
     rate = tr.gyr
     if d > 1:

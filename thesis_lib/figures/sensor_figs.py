@@ -178,8 +178,12 @@ def fig29(samples: dict | None = None, bins: int = 6, method: str = "royston"):
 
 
 def fig30(samples: dict | None = None, bins: int = 10, method: str = "royston"):
-    """Figure 30: the same for 200 new samples (default: the 200 rows after the 50 of fig 29's
-    window are skipped, i.e. ``stationary_samples(200, start=2000)``)."""
+    """Figure 30: the same for 200 new samples ("200 novas amostras", same position).
+
+    Default: ``stationary_samples(200, start=2000)``, a later window of the same recording that
+    does not overlap figure 29's 50 samples (``start=1000``). Ten bins (the thesis gives no
+    number for this figure).
+    """
     s = samples or stationary_samples(200, start=2000)
     return _hist_fig("fig30", np.degrees(s["angles"]), bins, method)
 
