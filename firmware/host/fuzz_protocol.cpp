@@ -2,14 +2,24 @@
 // clang++ -fsanitize=fuzzer,address,undefined by `make -C firmware host`.
 //
 // Input: a byte stream; byte 0xFF followed by one byte d advances the clock by d * 8 ms
-// (so timeouts are exercised), every other byte is received on the serial line. Invariants
-// checked on every step (abort = a finding):
-//   - every joint angle the executor applies is in [-90, 90] and its pulse in [544, 2400] us;
-//   - a valid U applies exactly the truncated, clamped values of its three numbers;
-//   - a reply fits its buffer, is a whole line ("\r\n" at the end, no other CR/LF) and is
-//     printable ASCII;
-//   - the parser never holds more than LINE_MAX bytes; state changes only through
-//     complete commands (errors change nothing).
+// (so timeouts are exercised), every other byte is received on the serial line.
+//
+// Besides "no crash, no UB", every step is checked against a reference written here from
+// PROTOCOL.md, independently of protocol.cpp: the fuzzer keeps its own copy of the bytes of the
+// command line being received (from its letter to its EOL, with their times), tokenises it and
+// converts each token with strtod(), and compares the parser's verdict with that (abort = a
+// finding):
+//   - U, S, V are executed only at an EOL byte, for a line received without a silence over
+//     1000 ms and at most 40 characters long, whose tokens are all PROTOCOL.md numbers in the
+//     right count; every such line IS executed (or, for S/V, rejected only as out of range);
+//   - a U applies trunc(x) clamped to [-90, 90] for each of its three numbers x (strtod), so a
+//     half-received, truncated, garbled or overlong U never moves a servo; every applied joint
+//     angle is in [-90, 90] and its pulse in [544, 2400] us;
+//   - a timeout error comes exactly when a line has seen more than 1000 ms of silence;
+//   - a length error exactly at the 40th character after the letter;
+//   - a reply fits its buffer, is one whole line ("\r\n" at the end, no other CR/LF) and is
+//     printable ASCII; errors and read commands change no state.
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -18,8 +28,8 @@
 #include "protocol.h"
 #include "servo_map.h"
 
-#define CHECK(cond)             \
-  do {                          \
+#define CHECK(cond)                \
+  do {                             \
     if (!(cond)) __builtin_trap(); \
   } while (0)
 
@@ -30,6 +40,68 @@ static void check_reply(const char* r, uint8_t n) {
   CHECK(n >= 3 && r[n - 2] == '\r' && r[n - 1] == '\n');
   for (uint8_t i = 0; i + 2 < n; i++) CHECK(r[i] >= 32 && r[i] < 127);
 }
+
+// ---- the reference: PROTOCOL.md "Commands", written without looking at protocol.cpp --------
+
+// One <num>: optional sign, digits with at most one '.', at least one digit, <= 10 characters.
+// Its value comes from strtod (exact enough: <= 9 significant digits in a double).
+static bool ref_number(const char* tok, size_t len, double* value) {
+  if (len == 0 || len > 10) return false;
+  char buf[16];
+  std::memcpy(buf, tok, len);
+  buf[len] = 0;
+  int digits = 0, points = 0;
+  for (size_t i = 0; i < len; i++) {
+    const char c = buf[i];
+    if (c >= '0' && c <= '9') {
+      digits++;
+    } else if (c == '.') {
+      points++;
+    } else if (!((c == '+' || c == '-') && i == 0)) {
+      return false;
+    }
+  }
+  if (digits == 0 || points > 1) return false;
+  char* end = nullptr;
+  *value = std::strtod(buf, &end);
+  return end == buf + len;
+}
+
+enum RefVerdict { REF_OK, REF_NUMBER, REF_COUNT };
+
+// Tokenise a line (the bytes after the letter, EOL excluded) at spaces, tabs and commas.
+static RefVerdict ref_line(const uint8_t* line, size_t len, int need, double vals[3]) {
+  int n = 0;
+  bool bad_number = false;
+  size_t i = 0;
+  while (i < len) {
+    if (line[i] == ' ' || line[i] == '\t' || line[i] == ',') {
+      i++;
+      continue;
+    }
+    const size_t start = i;
+    while (i < len && line[i] != ' ' && line[i] != '\t' && line[i] != ',') i++;
+    double v = 0;
+    if (!ref_number((const char*)line + start, i - start, &v)) bad_number = true;
+    if (n < 3) vals[n] = v;
+    n++;
+  }
+  if (bad_number) return REF_NUMBER;  // PROTOCOL.md: a bad number is reported before the count
+  return n == need ? REF_OK : REF_COUNT;
+}
+
+static int32_t ref_joint(double x) {
+  const double t = std::trunc(x);  // int(theta): toward zero
+  return t < -90.0 ? -90 : t > 90.0 ? 90 : (int32_t)t;
+}
+
+struct RefLine {
+  bool open = false;  // a U/S/V line is being received (from its letter to its EOL)
+  char letter = 0;
+  uint8_t bytes[64];
+  size_t len = 0;
+  uint32_t last_ms = 0;
+};
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   Parser p;
@@ -43,36 +115,85 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   t.t_sec = 0xFFFFFFFFu;
   t.t_usec = 999999u;
   t.loops = t.overruns = t.dt_us = t.dropped = 0xFFFFFFFFu;
-  t.flags = size ? (data[0] & 0x80) : 0;  // sometimes a sensor fault
+  // sometimes a sensor fault (HMC_NACK: R answers E 7), sometimes an overrun (not a fault)
+  t.flags = size ? (uint8_t)(data[0] & (FLAG_HMC_NACK | FLAG_OVERRUN)) : 0;
   char reply[REPLY_MAX + 8];
   uint32_t now = 0;
   Command c;
+  RefLine ref;
   for (size_t i = 0; i < size; i++) {
     if (data[i] == 0xFF && i + 1 < size) {
       now += (uint32_t)data[++i] * 8u;
-      if (p.poll(now, &c)) {
-        CHECK(c.type == CMD_ERR && c.err == ERR_TIMEOUT);
+      const bool fired = p.poll(now, &c);
+      // a line with arguments times out exactly after more than 1000 ms of silence
+      CHECK(fired == (ref.open && now - ref.last_ms > CMD_TIMEOUT_MS));
+      if (fired) {
+        CHECK(c.type == CMD_ERR && c.err == ERR_TIMEOUT && c.letter == ref.letter);
+        ref.open = false;
         const ProtoState before = s;
         check_reply(reply, proto_execute(&c, &s, &t, reply));
         CHECK(std::memcmp(&before, &s, sizeof s) == 0);
       }
       continue;
     }
-    if (!p.feed(data[i], now, &c)) {
+    const uint8_t b = data[i];
+    const bool was_busy = p.busy();
+    const bool got = p.feed(b, now, &c);
+    const bool eol = b == '\r' || b == '\n';
+    if (!got) {
       CHECK(p.length() < LINE_MAX);
+      if (!was_busy && p.busy()) {  // a command with arguments starts at its letter
+        CHECK(b == 'U' || b == 'S' || b == 'V');
+        ref.open = true;
+        ref.letter = (char)b;
+        ref.len = 0;
+      } else if (ref.open) {
+        CHECK(was_busy && p.busy());      // a line is never dropped without an error
+        CHECK(!eol);                      // an EOL always completes the line
+        CHECK(ref.len < sizeof ref.bytes);
+        ref.bytes[ref.len++] = b;
+        CHECK(ref.len < LINE_MAX);        // the 40th character must have been refused
+      }
+      if (ref.open) ref.last_ms = now;
       continue;
     }
+
+    // A command (or an error) is complete: compare with the reference.
+    double vals[3] = {0, 0, 0};
+    if (c.type == CMD_U || c.type == CMD_S || c.type == CMD_V ||
+        (c.type == CMD_ERR && (c.err == ERR_NUMBER || c.err == ERR_COUNT ||
+                               c.err == ERR_RANGE))) {
+      CHECK(ref.open && eol && c.letter == ref.letter);
+      const RefVerdict v = ref_line(ref.bytes, ref.len, ref.letter == 'U' ? 3 : 1, vals);
+      if (c.type == CMD_ERR && c.err == ERR_NUMBER) CHECK(v == REF_NUMBER);
+      else if (c.type == CMD_ERR && c.err == ERR_COUNT) CHECK(v == REF_COUNT);
+      else CHECK(v == REF_OK);  // executed, or S/V with a well-formed value out of range
+      ref.open = false;
+    } else if (c.type == CMD_ERR && c.err == ERR_LENGTH) {
+      CHECK(ref.open && !eol && ref.len == LINE_MAX - 1);  // letter + 39 fit, the 40th not
+      ref.open = false;
+    } else {  // R F I Q and unknown bytes come only between lines
+      CHECK(!ref.open && !was_busy);
+      CHECK(c.type != CMD_ERR || c.err == ERR_UNKNOWN);
+    }
+    if (c.type == CMD_ERR && c.err == ERR_RANGE) {
+      const bool integral = vals[0] == std::trunc(vals[0]);
+      if (ref.letter == 'S') {
+        CHECK(!(integral && (vals[0] == 0 || vals[0] == 1 || vals[0] == 2 || vals[0] == 5 ||
+                             vals[0] == 10)));
+      } else {
+        CHECK(!(integral && (vals[0] == 0 || vals[0] == 1)));
+      }
+    }
+
     const ProtoState before = s;
     std::memset(reply, 0x55, sizeof reply);
     const uint8_t n = proto_execute(&c, &s, &t, reply);
     check_reply(reply, n);
     CHECK(reply[REPLY_MAX] == 0x55);  // nothing written past the buffer
     if (c.type == CMD_U) {
-      CHECK(c.n == 3);
       for (int k = 0; k < 3; k++) {
-        const int32_t v = c.num[k].ip;
-        const int32_t want = v < -90 ? -90 : v > 90 ? 90 : v;
-        CHECK(s.joint[k] == want);
+        CHECK(s.joint[k] == ref_joint(vals[k]));
         CHECK(s.joint[k] >= JOINT_MIN && s.joint[k] <= JOINT_MAX);
         const uint16_t us = servo_pulse_us(s.joint[k]);
         CHECK(us >= SERVO_MIN_US && us <= SERVO_MAX_US);
@@ -80,15 +201,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       CHECK(s.joints_changed == 1);
       s.joints_changed = 0;
     } else if (c.type == CMD_S) {
+      CHECK(s.stream_hz == vals[0]);
       CHECK(s.stream_hz == 0 || s.stream_hz == 1 || s.stream_hz == 2 || s.stream_hz == 5 ||
             s.stream_hz == 10);
     } else if (c.type == CMD_V) {
-      CHECK(s.verbose <= 1);
+      CHECK(s.verbose == vals[0] && s.verbose <= 1);
     } else {
       // errors and read-only commands change nothing
-      CHECK(std::memcmp(before.joint, s.joint, sizeof s.joint) == 0);
-      CHECK(before.verbose == s.verbose && before.stream_hz == s.stream_hz);
-      CHECK(before.clamps == s.clamps);
+      CHECK(std::memcmp(&before, &s, sizeof s) == 0);
     }
     for (int k = 0; k < 3; k++) CHECK(s.joint[k] >= JOINT_MIN && s.joint[k] <= JOINT_MAX);
   }
