@@ -114,3 +114,15 @@ def test_load_sunsided_and_convert(tmp_path):
     assert back == rec
     acc, gyr, mag = back.conditioned()
     assert np.median(acc[:50, 2]) == pytest.approx(1.0, abs=0.05)  # z up after the sign fix
+
+
+def test_data_dir_searched_before_shared(tmp_path, monkeypatch):
+    """$THESIS_DATA_DIR comes first: a wrong file there is reported even though the shared
+    folder has the right one (nothing falls back silently to another copy)."""
+    e = ds.REGISTRY["set2_rotate-ccw-around-y-pointing-left"]
+    assert ds.find(e.name) is not None                       # the shared copy exists
+    monkeypatch.setenv("THESIS_DATA_DIR", str(tmp_path))
+    (tmp_path / e.filename).write_bytes(b"stale copy")
+    assert ds.find("rotate_y") == tmp_path / e.filename
+    with pytest.raises(ds.DatasetChecksumError, match=e.sha256):
+        ds.load_sunsided("rotate_y")

@@ -147,3 +147,71 @@ def test_quantisation_and_window_rates():
     assert skewed["rate"] > 0.8
     with pytest.raises(ValueError, match="shorter"):
         N.window_rejection_rate(np.arange(10.0), 50)
+
+
+# ----------------------------------------------------------------------------------------
+# the data files against the thesis text itself (an independent transcription check)
+# ----------------------------------------------------------------------------------------
+
+THESIS_TEXT = "seed/000_d238d729ec0c6a45.txt"
+
+
+def _thesis_block(start: str, stop: str) -> list[list[str]]:
+    """Tab-separated rows of the thesis text between the lines starting ``start``/``stop``."""
+    from thesis_lib.paths import SHARED
+
+    lines = (SHARED / THESIS_TEXT).read_text(encoding="utf-8").splitlines()
+    i = next(k for k, ln in enumerate(lines) if ln.startswith(start) and "\t" not in ln)
+    j = next(k for k in range(i + 1, len(lines)) if lines[k].startswith(stop))
+    return [ln.split("\t") for ln in lines[i + 1:j] if "\t" in ln]
+
+
+def _num(text: str) -> float:
+    return float(text.strip().replace(",", "."))
+
+
+def test_coefficient_csv_is_the_printed_tables_9_10():
+    printed: dict[int, dict[int, float]] = {}
+    for start, stop in (("Tabela 9 –", "Tabela 10 –"), ("Tabela 10 –", "A.2")):
+        rows = _thesis_block(start, stop)
+        ns = [int(v) for v in rows[0][1:]]
+        for row in rows[2:]:                                # skip the "n" and "i" lines
+            i = int(row[0])
+            for n, cell in zip(ns, row[1:]):
+                if cell.strip():
+                    printed.setdefault(n, {})[i] = _num(cell)
+    table = N.thesis_coefficient_table()
+    assert sorted(printed) == sorted(table) == list(range(28, 51))
+    for n, a in table.items():
+        assert [printed[n][i] for i in sorted(printed[n])] == a.tolist(), n
+
+
+def test_critical_csv_is_the_printed_table_11():
+    from thesis_lib.paths import SHARED
+
+    lines = (SHARED / THESIS_TEXT).read_text(encoding="utf-8").splitlines()
+    i = next(k for k, ln in enumerate(lines) if ln.startswith("Tabela 11 –") and "\t" not in ln)
+    header = lines[i + 2].split("\t")
+    assert header[0] == "p"
+    levels = [_num(v) for v in header[1:]]
+    printed = {}
+    for ln in lines[i + 4:]:
+        parts = ln.split("\t")
+        if len(parts) != 10 or not parts[0].strip().isdigit():
+            break
+        printed[int(parts[0])] = [_num(v) for v in parts[1:]]
+    got_levels, crit = N.thesis_critical_table()
+    assert got_levels.tolist() == levels
+    assert sorted(printed) == sorted(crit) == list(range(5, 51))
+    for n, w in crit.items():
+        assert w.tolist() == printed[n], n
+
+
+def test_shapiro_francia_null_calibration():
+    # the p of Royston (1993) is uniform under normality: P(p < 0.05) = 0.05 (4-sigma band)
+    rng = np.random.default_rng(9)
+    for n in (20, 100):
+        ps = np.array([N.shapiro_francia(rng.standard_normal(n)).p for _ in range(600)])
+        assert abs(np.mean(ps < 0.05) - 0.05) < 4 * math.sqrt(0.05 * 0.95 / 600), n
+    with pytest.raises(ValueError, match="n >= 5"):
+        N.shapiro_francia([1.0, 2.0, 3.0, 4.0])

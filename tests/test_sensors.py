@@ -179,3 +179,23 @@ def test_calibration_from_extremes_recovers_sketch_constants():
     assert np.allclose(gain, S.SKETCH.acc_gain, atol=1.0)
     # Table 5's own rows through the same formula
     assert S.table5_derived(16600, -16200) == (200, 16400)
+
+
+def test_table5_module_is_the_printed_table():
+    """TABLE5_PRINTED against the thesis text itself ("16.6k" = 16600; AcY's V_min is printed
+    "-16.3" with the k lost, read as -16300)."""
+    from thesis_lib.paths import SHARED
+
+    lines = (SHARED / "seed/000_d238d729ec0c6a45.txt").read_text(encoding="utf-8").splitlines()
+    i = next(k for k, ln in enumerate(lines) if ln.startswith("Tabela 5 –") and "\t" not in ln)
+    assert lines[i + 2].split("\t") == ["ADC", "Vmax", "Vmin", "Vos", "Ganho"]
+
+    def num(text):
+        v = float(text.replace("k", "")) * (1000 if text.endswith("k") else 1)
+        return v * 1000 if text == "-16.3" else v
+
+    printed = {}
+    for ln in lines[i + 3:i + 8]:
+        axis, *vals = ln.split("\t")
+        printed[axis] = dict(zip(("Vmax", "Vmin", "Vos", "gain"), map(num, vals)))
+    assert printed == {k: {f: float(v) for f, v in d.items()} for k, d in S.TABLE5_PRINTED.items()}
