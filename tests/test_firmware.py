@@ -247,6 +247,34 @@ def test_sensor_health_checks(host: Path) -> None:
     assert list(out[:, 1]) == [0, 1, 1, 1, 0]
 
 
+def test_frozen_detector_quiet_on_real_rest_data(host: Path) -> None:
+    """No false "frozen" on a real sensor at rest: sunsided set 2, 10 min unmoved (MPU6050 +
+    HMC5883L, the GY-87's chips). MPU6050: its 65 067 consecutive samples fed as consecutive
+    reads. HMC5883L: the firmware runs it with 8-sample averaging at 15 Hz and gain 1370, the
+    recording at 1090 without averaging, so blocks of 8 samples are averaged, rescaled to 1370
+    LSB/Ga and rounded (a model of the chip's averaging, less noisy than the raw samples), and
+    each fresh value is read 3 or 4 times, as the 50 Hz loop reads a 15 Hz chip."""
+    from thesis_lib import datasets
+
+    rec = datasets.load_sunsided("unmoved")
+    mpu = np.column_stack([rec.acc_counts, rec.gyr_counts]).astype(int)
+    out = _table(_run("health", "6", data="".join(" ".join(map(str, w)) + "\n" for w in mpu)))
+    assert len(out) == len(mpu) > 60_000 and not out[:, 0].any()
+    m = rec.mag_counts.astype(float)
+    n = len(m) // 8 * 8
+    fresh = np.rint(m[:n].reshape(-1, 8, 3).mean(axis=1) * 1370 / 1090).astype(int)
+    reads = np.repeat(fresh, np.where(np.arange(len(fresh)) % 3 == 2, 4, 3), axis=0)
+    out = _table(_run("health", "3", data="".join(" ".join(map(str, w)) + "\n" for w in reads)))
+    assert len(out) == len(reads) > 20_000 and not out[:, 0].any() and not out[:, 1].any()
+    # the margin: the longest run of identical reads is far below the 50 that mean "frozen"
+    same = np.all(reads[1:] == reads[:-1], axis=1)
+    run = longest = 0
+    for s in same:
+        run = run + 1 if s else 0
+        longest = max(longest, run)
+    assert longest + 1 < 25, longest + 1
+
+
 def test_estimator_stays_finite_on_any_counts(host: Path) -> None:
     """Arbitrary int16 counts (zeros, extremes, noise) and read gaps from 1 us to 71 min: the
     estimates stay finite, roll and yaw on (-pi, pi], the measured pitch in [-pi/2, pi/2]."""
