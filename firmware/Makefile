@@ -74,8 +74,9 @@ $(HEX): $(ELF)
 
 # Flash = .text + .data, static SRAM = .data + .bss (what avr-size -C calls Program / Data).
 size: $(ELF)
-	@set -e; eval $$(avr-size -A $(ELF) | awk '$$1==".text"{t=$$2} $$1==".data"{d=$$2} \
-	  $$1==".bss"{b=$$2} END{printf "flash=%d sram=%d", t+d, d+b}'); \
+	@set -e; eval $$($(SIZE) -A $(ELF) | awk '$$1==".text"{t=$$2} $$1==".data"{d=$$2} \
+	  $$1==".bss"{b=$$2} END{if (t > 0) printf "flash=%d sram=%d", t+d, d+b}'); \
+	if [ -z "$$flash" ]; then echo "FAIL: no .text size from $(SIZE) -A $(ELF)" >&2; exit 1; fi; \
 	printf 'firmware %s: flash %d / %d B (budget), static SRAM %d / %d B (budget)\n' \
 	  $(ELF) $$flash $(FLASH_MAX) $$sram $(SRAM_MAX); \
 	if [ $$flash -gt $(FLASH_MAX) ]; then echo "FAIL: flash $$flash B > $(FLASH_MAX) B" >&2; exit 1; fi; \

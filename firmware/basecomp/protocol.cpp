@@ -2,6 +2,10 @@
 
 #include "servo_map.h"
 
+// The I reply is built from config.h, so it cannot drift from the build's constants.
+#define STR_(x) #x
+#define STR(x) STR_(x)
+
 static bool is_eol(uint8_t b) { return b == '\r' || b == '\n'; }
 static bool is_sep(char c) { return c == ' ' || c == '\t' || c == ','; }
 
@@ -333,7 +337,8 @@ uint8_t proto_execute(const Command* c, ProtoState* s, Telemetry* t, char* out) 
       n += fmt_u32(out + n, t->flags);
       return (uint8_t)(n + put(out + n, "\r\n"));
     case CMD_I:
-      return put(out, "I basecomp " BASECOMP_VERSION " proto=1 loop_hz=50 baud=9600\r\n");
+      return put(out, "I basecomp " BASECOMP_VERSION " proto=" STR(BASECOMP_PROTO)
+                      " loop_hz=" STR(LOOP_HZ) " baud=" STR(SERIAL_BAUD) "\r\n");
     case CMD_Q: {
       const uint32_t v[7] = {t->flags, (uint32_t)(t->latched | t->flags), t->loops, t->overruns,
                              t->dt_us, t->dropped, s->clamps};
