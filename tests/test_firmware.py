@@ -84,10 +84,30 @@ def test_firmware_builds_within_budget() -> None:
 
 def test_size_budget_is_enforced() -> None:
     _make()  # built, so only the size check runs below
-    bad = _make("size", "FLASH_MAX=4000", check=False)
+    bad = _make("FLASH_MAX=4000", check=False)  # the default target, as `make test` calls it
     assert bad.returncode != 0 and "FAIL: flash" in bad.stderr
     bad = _make("size", "SRAM_MAX=300", check=False)
     assert bad.returncode != 0 and "FAIL: static SRAM" in bad.stderr
+
+
+def test_sketch_folder_is_arduino_layout(tmp_path: Path) -> None:
+    """Arduino IDE / arduino-cli layout: folder basecomp/ with basecomp.ino, every source in that
+    folder, every quoted include found there; and the sketch builds with the IDE's defines
+    (no -DSERIAL_TX_BUFFER_SIZE: the core's 64 B buffer; -DDECIMAL_DIG=9 only because Debian's
+    gcc-avr 5.4 lacks it), with the warning the .ino promises."""
+    sk = FIRMWARE / "basecomp"
+    files = sorted(p.name for p in sk.iterdir())
+    assert [f for f in files if f.endswith(".ino")] == ["basecomp.ino"]
+    assert all(re.fullmatch(r"[a-z0-9_]+\.(ino|h|cpp)", f) for f in files), files
+    for f in files:
+        for inc in re.findall(r'^#include "([^"]+)"', (sk / f).read_text(), re.M):
+            assert (sk / inc).is_file(), f"{f} includes {inc!r}, not in the sketch folder"
+    ide_defs = ("DEFS=-mmcu=atmega328p -DF_CPU=16000000L -DARDUINO=10807 -DARDUINO_AVR_UNO "
+                "-DARDUINO_ARCH_AVR -DDECIMAL_DIG=9")
+    res = _make(f"BUILD={tmp_path}/ide", ide_defs, check=False)
+    assert res.returncode == 0, res.stderr[-2000:]
+    assert "SERIAL_TX_BUFFER_SIZE < 128" in res.stderr
+    assert (tmp_path / "ide" / "basecomp.hex").exists()
 
 
 def test_phase_markers_and_servo_isr_in_elf() -> None:
