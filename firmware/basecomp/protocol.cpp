@@ -1,5 +1,7 @@
 #include "protocol.h"
 
+#include "format.h"
+
 #include "servo_map.h"
 
 // The I reply is built from config.h, so it cannot drift from the build's constants.
@@ -177,108 +179,6 @@ void Parser::finish_line(Command* out) {
 }
 
 // ------------------------------------------------------------------------------------------
-// Formatters
-// ------------------------------------------------------------------------------------------
-
-uint8_t fmt_u32(char* out, uint32_t v) {
-  char tmp[10];
-  uint8_t n = 0;
-  do {
-    tmp[n++] = (char)('0' + v % 10);
-    v /= 10;
-  } while (v);
-  for (uint8_t i = 0; i < n; i++) out[i] = tmp[n - 1 - i];
-  out[n] = 0;
-  return n;
-}
-
-uint8_t fmt_i32(char* out, int32_t v) {
-  if (v < 0) {
-    out[0] = '-';
-    return (uint8_t)(1 + fmt_u32(out + 1, (uint32_t)(-(v + 1)) + 1u));
-  }
-  return fmt_u32(out, (uint32_t)v);
-}
-
-static uint8_t put(char* out, const char* s) {
-  uint8_t n = 0;
-  while (s[n]) {
-    out[n] = s[n];
-    n++;
-  }
-  out[n] = 0;
-  return n;
-}
-
-uint8_t fmt_float(char* out, float x, uint8_t digits) {
-  if (x != x) return put(out, "nan");
-  if (x > 3.4028235e38f || x < -3.4028235e38f) return put(out, "inf");
-  if (x > 4294967040.0f || x < -4294967040.0f) return put(out, "ovf");
-  uint8_t n = 0;
-  if (x < 0.0f) {
-    out[n++] = '-';
-    x = -x;
-  }
-  float rounding = 0.5f;
-  for (uint8_t i = 0; i < digits; i++) rounding /= 10.0f;
-  x += rounding;
-  const uint32_t ip = (uint32_t)x;
-  float rem = x - (float)ip;
-  n += fmt_u32(out + n, ip);
-  if (digits > 0) out[n++] = '.';
-  while (digits-- > 0) {
-    rem *= 10.0f;
-    const uint8_t d = (uint8_t)rem;
-    out[n++] = (char)('0' + d);
-    rem -= (float)d;
-  }
-  out[n] = 0;
-  return n;
-}
-
-void clock_init(Clock64* c) {
-  c->sec = c->usec = c->last = 0;
-  c->started = 0;
-}
-
-void clock_update(Clock64* c, uint32_t now_us) {
-  // wrap-safe elapsed time since the previous update (< 71.6 min by contract)
-  const uint32_t d = c->started ? now_us - c->last : now_us;
-  c->started = 1;
-  c->last = now_us;
-  c->sec += d / 1000000UL;
-  c->usec += d % 1000000UL;  // < 2e6: no overflow
-  if (c->usec >= 1000000UL) {
-    c->usec -= 1000000UL;
-    c->sec++;
-  }
-}
-
-uint8_t fmt_time(char* out, uint32_t sec, uint32_t usec) {
-  if (sec == 0) return fmt_u32(out, usec);
-  uint8_t n = fmt_u32(out, sec);
-  char tmp[6];
-  for (int8_t i = 5; i >= 0; i--) {
-    tmp[i] = (char)('0' + usec % 10);
-    usec /= 10;
-  }
-  for (uint8_t i = 0; i < 6; i++) out[n++] = tmp[i];
-  out[n] = 0;
-  return n;
-}
-
-uint8_t fmt_row(char* out, uint32_t sec, uint32_t usec, const int16_t raw[9], uint8_t mag_new) {
-  uint8_t n = fmt_time(out, sec, usec);
-  for (uint8_t i = 0; i < 9; i++) {
-    out[n++] = ',';
-    n += fmt_i32(out + n, raw[i]);
-  }
-  out[n++] = ',';
-  out[n++] = mag_new ? '1' : '0';
-  return (uint8_t)(n + put(out + n, "\r\n"));
-}
-
-// ------------------------------------------------------------------------------------------
 // Executor
 // ------------------------------------------------------------------------------------------
 
@@ -303,13 +203,13 @@ static const char* err_name(uint8_t e) {
 }
 
 static uint8_t fmt_error(char* out, char letter, uint8_t err) {
-  uint8_t n = put(out, "E ");
+  uint8_t n = fmt_str(out, "E ");
   out[n++] = (char)('0' + err);
   out[n++] = ' ';
   out[n++] = letter;
   out[n++] = ' ';
-  n += put(out + n, err_name(err));
-  return (uint8_t)(n + put(out + n, "\r\n"));
+  n += fmt_str(out + n, err_name(err));
+  return (uint8_t)(n + fmt_str(out + n, "\r\n"));
 }
 
 uint8_t proto_execute(const Command* c, ProtoState* s, Telemetry* t, char* out) {
@@ -323,9 +223,9 @@ uint8_t proto_execute(const Command* c, ProtoState* s, Telemetry* t, char* out) 
       n += fmt_float(out + n, t->pitch, 2);
       out[n++] = ' ';
       n += fmt_float(out + n, t->yaw, 2);
-      return (uint8_t)(n + put(out + n, "\r\n"));
+      return (uint8_t)(n + fmt_str(out + n, "\r\n"));
     case CMD_F:
-      n = put(out, "F ");
+      n = fmt_str(out, "F ");
       n += fmt_time(out + n, t->t_sec, t->t_usec);
       out[n++] = ' ';
       n += fmt_float(out + n, t->roll, 6);
@@ -335,9 +235,9 @@ uint8_t proto_execute(const Command* c, ProtoState* s, Telemetry* t, char* out) 
       n += fmt_float(out + n, t->yaw, 6);
       out[n++] = ' ';
       n += fmt_u32(out + n, t->flags);
-      return (uint8_t)(n + put(out + n, "\r\n"));
+      return (uint8_t)(n + fmt_str(out + n, "\r\n"));
     case CMD_I:
-      return put(out, "I basecomp " BASECOMP_VERSION " proto=" STR(BASECOMP_PROTO)
+      return fmt_str(out, "I basecomp " BASECOMP_VERSION " proto=" STR(BASECOMP_PROTO)
                       " loop_hz=" STR(LOOP_HZ) " baud=" STR(SERIAL_BAUD) "\r\n");
     case CMD_Q: {
       const uint32_t v[7] = {t->flags, (uint32_t)(t->latched | t->flags), t->loops, t->overruns,
@@ -348,7 +248,7 @@ uint8_t proto_execute(const Command* c, ProtoState* s, Telemetry* t, char* out) 
         n += fmt_u32(out + n, v[i]);
       }
       t->latched = 0;
-      return (uint8_t)(n + put(out + n, "\r\n"));
+      return (uint8_t)(n + fmt_str(out + n, "\r\n"));
     }
     case CMD_U: {
       uint8_t mask = 0;
@@ -371,18 +271,18 @@ uint8_t proto_execute(const Command* c, ProtoState* s, Telemetry* t, char* out) 
       }
       out[n++] = ' ';
       out[n++] = (char)('0' + mask);
-      return (uint8_t)(n + put(out + n, "\r\n"));
+      return (uint8_t)(n + fmt_str(out + n, "\r\n"));
     }
     case CMD_S:
       s->stream_hz = (uint8_t)c->num[0].ip;
-      n = put(out, "S ");
+      n = fmt_str(out, "S ");
       n += fmt_u32(out + n, s->stream_hz);
-      return (uint8_t)(n + put(out + n, "\r\n"));
+      return (uint8_t)(n + fmt_str(out + n, "\r\n"));
     case CMD_V:
       s->verbose = (uint8_t)c->num[0].ip;
-      n = put(out, "V ");
+      n = fmt_str(out, "V ");
       out[n++] = (char)('0' + s->verbose);
-      return (uint8_t)(n + put(out + n, "\r\n"));
+      return (uint8_t)(n + fmt_str(out + n, "\r\n"));
     case CMD_ERR:
       return fmt_error(out, c->letter, c->err);
     default:

@@ -1,13 +1,14 @@
 // The serial protocol of PROTOCOL.md: a byte-at-a-time parser that never acts on a half-received
-// command, the executor that turns a complete command into state changes and one reply line,
-// and the formatters (Arduino-compatible fixed-point floats, stream rows). Pure code: no
-// Arduino headers, no floating point in the parser; host-tested and fuzzed (firmware/host/).
+// command, and the executor that turns a complete command into state changes and one reply line
+// (formatting in format.h). Pure code: no Arduino headers, no floating point in the parser;
+// host-tested and fuzzed (firmware/host/).
 #ifndef BASECOMP_PROTOCOL_H
 #define BASECOMP_PROTOCOL_H
 
 #include <stdint.h>
 
 #include "config.h"
+#include "format.h"  // Clock64 and the formatters, used with the replies
 
 enum CmdType {
   CMD_NONE = 0,
@@ -71,16 +72,6 @@ class Parser {
   char buf_[LINE_MAX];
 };
 
-// micros() unwrapped to 64 bits as seconds + microseconds (cheap to print on the AVR).
-struct Clock64 {
-  uint32_t sec, usec;  // time = sec * 1e6 + usec microseconds since boot
-  uint32_t last;       // micros() at the previous update
-  uint8_t started;
-};
-void clock_init(Clock64* c);
-// Advance to micros() = now; call at least once every 71 minutes.
-void clock_update(Clock64* c, uint32_t now_us);
-
 // What the loop knows, for the replies of R, F, Q.
 struct Telemetry {
   uint32_t t_sec, t_usec;  // Clock64 time of the read the angles come from
@@ -103,16 +94,5 @@ void proto_state_init(ProtoState* s);
 // Execute one complete command: apply it to *s (and *t for Q) and write its reply line (may be
 // empty) NUL-terminated into out[REPLY_MAX]; returns the reply length.
 uint8_t proto_execute(const Command* c, ProtoState* s, Telemetry* t, char* out);
-
-// Formatters (NUL-terminated; return the number of characters written).
-// Arduino Print::print(float, digits) algorithm: round half up at `digits`, "nan", "inf", "ovf".
-uint8_t fmt_float(char* out, float x, uint8_t digits);
-uint8_t fmt_u32(char* out, uint32_t v);
-uint8_t fmt_i32(char* out, int32_t v);
-// sec * 1e6 + usec in decimal, no leading zeros.
-uint8_t fmt_time(char* out, uint32_t sec, uint32_t usec);
-// One stream data row "t_us,ax,ay,az,gx,gy,gz,mx,my,mz,mag_new\r\n" (PROTOCOL.md "S";
-// the row syntax of thesis_lib.recordings, format gy87-csv 1).
-uint8_t fmt_row(char* out, uint32_t sec, uint32_t usec, const int16_t raw[9], uint8_t mag_new);
 
 #endif
