@@ -275,7 +275,9 @@ REST_RECORDING = "set2_unmoved-with-x-pointing-forward-10min"
 def rest_inputs(duration: float | None = 120.0) -> FilterInputs:
     """The sunsided stationary MPU6050/HMC5883L recording as filter inputs (first
     ``duration`` s; ``None`` = all 655 s). Conditioning: :data:`thesis_lib.sensors.SUNSIDED`
-    (counts → g, rad/s, gauss), heading in NWU."""
+    (counts → g, rad/s, gauss), heading in NWU. No hard-iron offset is removed (unlike
+    :func:`thesis_lib.datasets.sunsided_conditioning`, used in notebook 05): the heading is then
+    about 137° instead of 163° and its noise 0.40° instead of 0.58°; roll and pitch are equal."""
     from . import datasets
 
     inp = recording_inputs(datasets.load_sunsided(REST_RECORDING).to_recording())
