@@ -80,7 +80,9 @@ void setup() {
 
   // Thesis handshake: print 'a', wait for 'a' (everything else is read and dropped).
   Serial.println('a');
+  clock_init(&g_clock);
   while (Serial.read() != 'a') {
+    clock_update(&g_clock, micros());  // t_us counts from boot even after a wait > 71 min
   }
 
   Wire.begin();
@@ -98,7 +100,6 @@ void setup() {
                                   : F("HMC5883l connection successful"));
 
   estimator_init(&g_est);
-  clock_init(&g_clock);
   proto_state_init(&g_proto);
   g_parser.reset();
   g_next_tick_us = micros();
