@@ -23,7 +23,7 @@
 #include "servo_map.h"
 
 static int usage() {
-  std::fprintf(stderr, "usage: hostcheck kalman|attitude|estimator|servo|fmt|clock|row|proto ...\n");
+  std::fprintf(stderr, "usage: hostcheck kalman|attitude|estimator|servo|fmt|clock|row|proto|health ...\n");
   return 2;
 }
 
