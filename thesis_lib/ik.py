@@ -43,28 +43,41 @@ Also here: the Case II base trajectory of Appendix B and a loop that runs any so
 (:func:`case2_base_trajectory`, :func:`run_case2`), and the Table 6 check of §5.4
 (:func:`load_table6`, :func:`table6_pointing`, :func:`table6_convention_search`).
 
-The inner loops are plain ``math`` on floats (a few µs per evaluation); they are tested
-against :class:`thesis_lib.kinematics.Arm` in ``tests/test_ik.py``.
+The inner loops are plain ``math`` on floats (a few µs per evaluation), through the same
+kernels as :meth:`thesis_lib.kinematics.Arm.pointing` and
+:meth:`~thesis_lib.kinematics.Arm.pointing_jacobian`; ``tests/test_ik.py`` checks every
+solution by an independent DH-product forward kinematics. :func:`appendix_b_loop` is the one
+implementation of Appendix B's loop, shared by :func:`solve_thesis` (floats) and
+:func:`solve_thesis_sympy` (sympy ``subs``). :func:`eta_zeta_study` runs the §5.1.3 study.
 """
 from __future__ import annotations
 
 import csv
 import itertools
 import math
+import os
 import time
 from dataclasses import dataclass, field
 from typing import Callable, Literal, Sequence
 
 import numpy as np
 
-from .kinematics import Arm, as_vec3
+from .kinematics import (VERTICAL_TOL, Arm, Vec3, as_vec3, pointing_jacobian_kernel,
+                         pointing_kernel)
+from .rotations import zyx_entries
+
+# the float kernels are shared with Arm.pointing / Arm.pointing_jacobian (one implementation)
+_base_rot = zyx_entries
+_pointing = pointing_kernel
+_pointing_jac = pointing_jacobian_kernel
 
 __all__ = [
     "IKResult", "UnreachableTargetError", "CASE_I_GOAL", "CASE_I_GOAL_TEXT", "ETA", "ZETA",
     "ETA_TUNED", "ZETA_TUNED", "THESIS_DELTA",
-    "solve_thesis", "solve_dls", "solve_closed_form", "solve_thesis_sympy",
+    "solve_thesis", "solve_dls", "solve_closed_form", "solve_thesis_sympy", "appendix_b_loop",
     "pointing_error", "wrap_angle", "guard_rounding_study",
-    "Case2Run", "case2_base_trajectory", "run_case2",
+    "Case2Run", "case2_base_trajectory", "run_case2", "eta_zeta_study", "ETA_ZETA_STEPS",
+    "Target", "Limits",
     "load_table6", "table6_pointing", "table6_convention_search", "Table6Convention",
 ]
 
@@ -83,8 +96,13 @@ ZETA_TUNED = 8e-4
 THESIS_DELTA = 1e-5
 """Levenberg–Marquardt δ that Appendix B adds when ``det(JᵀJ) == 0``."""
 
+Target = Sequence[float]
+"""A pointing target ``(yaw_e, pitch_e)`` in radians (x_d of Eq 2.22)."""
+Limits = Sequence[Sequence[float]]
+"""Joint limits: three ``(low, high)`` pairs in radians."""
+
 _TWO_PI = 2.0 * math.pi
-_RHO_MIN = 1e-12
+_RHO_MIN = VERTICAL_TOL
 
 
 class UnreachableTargetError(ValueError):
@@ -147,57 +165,7 @@ def wrap_angle(a: float) -> float:
     return math.remainder(a, _TWO_PI)
 
 
-def _base_rot(yaw: float, pitch: float, roll: float) -> tuple[float, ...]:
-    """Row-major entries of ``R_zyx(yaw, pitch, roll)`` (Eq 2.6) as 9 floats."""
-    ca, sa = math.cos(yaw), math.sin(yaw)
-    cb, sb = math.cos(pitch), math.sin(pitch)
-    cg, sg = math.cos(roll), math.sin(roll)
-    return (ca * cb, ca * sb * sg - sa * cg, ca * sb * cg + sa * sg,
-            sa * cb, sa * sb * sg + ca * cg, sa * sb * cg - ca * sg,
-            -sb, cb * sg, cb * cg)
-
-
-def _pointing(R: tuple[float, ...], t1: float, t23: float) -> tuple[float, float, float]:
-    """``(yaw_e, pitch_e, ρ)`` of the x axis ``R·[C23·C1, C23·S1, S23]``; ρ = hypot(d_x, d_y)."""
-    c1, s1 = math.cos(t1), math.sin(t1)
-    c23, s23 = math.cos(t23), math.sin(t23)
-    ux, uy = c23 * c1, c23 * s1
-    dx = R[0] * ux + R[1] * uy + R[2] * s23
-    dy = R[3] * ux + R[4] * uy + R[5] * s23
-    dz = R[6] * ux + R[7] * uy + R[8] * s23
-    rho = math.hypot(dx, dy)
-    return math.atan2(dy, dx), math.atan2(-dz, rho), rho
-
-
-def _pointing_jac(R: tuple[float, ...], t1: float, t23: float):
-    """Pointing and its Jacobian w.r.t. (θ1, θ23): ``(yaw, pitch, ρ, j11, j12, j21, j22)``.
-
-    The 2×3 Jacobian of the thesis is ``[[j11, j12, j12], [j21, j22, j22]]``. Returns
-    ``ρ = 0`` (and zeros) when the x axis is vertical, where yaw is undefined.
-    """
-    c1, s1 = math.cos(t1), math.sin(t1)
-    c23, s23 = math.cos(t23), math.sin(t23)
-    ux, uy = c23 * c1, c23 * s1
-    r0, r1, r2, r3, r4, r5, r6, r7, r8 = R
-    dx = r0 * ux + r1 * uy + r2 * s23
-    dy = r3 * ux + r4 * uy + r5 * s23
-    dz = r6 * ux + r7 * uy + r8 * s23
-    rho2 = dx * dx + dy * dy
-    if rho2 < _RHO_MIN * _RHO_MIN:
-        return math.atan2(dy, dx), math.atan2(-dz, 0.0), 0.0, 0.0, 0.0, 0.0, 0.0
-    rho = math.sqrt(rho2)
-    # du/dθ1 = [-uy, ux, 0];  du/dθ23 = [-S23·C1, -S23·S1, C23]
-    ax, ay, az = -s23 * c1, -s23 * s1, c23
-    d1x, d1y, d1z = -r0 * uy + r1 * ux, -r3 * uy + r4 * ux, -r6 * uy + r7 * ux
-    d2x = r0 * ax + r1 * ay + r2 * az
-    d2y = r3 * ax + r4 * ay + r5 * az
-    d2z = r6 * ax + r7 * ay + r8 * az
-    return (math.atan2(dy, dx), math.atan2(-dz, rho), rho,
-            (dx * d1y - dy * d1x) / rho2, (dx * d2y - dy * d2x) / rho2,
-            -d1z / rho, -d2z / rho)
-
-
-def _as_target(target, who: str) -> tuple[float, float]:
+def _as_target(target: Target, who: str) -> tuple[float, float]:
     try:
         y, p = target
         y, p = float(y), float(p)
@@ -213,7 +181,7 @@ def _as_target(target, who: str) -> tuple[float, float]:
     return y, p
 
 
-def _limits(arm: Arm, limits) -> tuple[tuple[float, float], ...]:
+def _limits(arm: Arm, limits: Limits | None) -> tuple[tuple[float, float], ...]:
     lims = arm.joint_limits if limits is None else limits
     try:
         out = tuple((float(lo), float(hi)) for lo, hi in lims)
@@ -228,7 +196,7 @@ def _within(theta: Sequence[float], lims, tol: float = 1e-12) -> bool:
     return all(lo - tol <= t <= hi + tol for t, (lo, hi) in zip(theta, lims))
 
 
-def pointing_error(arm: Arm, theta, target, base=(0.0, 0.0, 0.0), *,
+def pointing_error(arm: Arm, theta: Vec3, target: Target, base: Vec3 = (0.0, 0.0, 0.0), *,
                    wrap: bool = True) -> tuple[float, float]:
     """``e = x_d - x_e`` (Eq 2.22) at ``theta``, by forward kinematics; yaw wrapped by default."""
     yd, pd = _as_target(target, "pointing_error")
@@ -263,12 +231,13 @@ def _thesis_step(J: np.ndarray, guard: str, delta: float) -> tuple[np.ndarray, b
     return np.linalg.inv(J2) @ J.T, skipped
 
 
-def solve_thesis(arm: Arm, target, base=(0.0, 0.0, 0.0), theta0=(0.0, 0.0, 0.0),
+def solve_thesis(arm: Arm, target: Target, base: Vec3 = (0.0, 0.0, 0.0),
+                 theta0: Vec3 = (0.0, 0.0, 0.0),
                  eta: float = ETA, zeta: float = ZETA, *, max_iter: int = 500,
                  guard: Literal["exact", "always", "pinv"] = "exact",
                  delta: float = THESIS_DELTA,
                  jacobian: Callable[[np.ndarray, tuple], np.ndarray] | None = None,
-                 record: bool = False, limits=None) -> IKResult:
+                 record: bool = False, limits: Limits | None = None) -> IKResult:
     """The gradient-descent IK of Appendix B, step for step, on floats.
 
     ::
@@ -316,41 +285,88 @@ def solve_thesis(arm: Arm, target, base=(0.0, 0.0, 0.0), theta0=(0.0, 0.0, 0.0),
         joint limits; ``reason`` says which.
     """
     yd, pd = _as_target(target, "solve_thesis")
-    t = list(as_vec3(theta0, "theta0"))
     R = _base_rot(*as_vec3(base, "base (yaw, pitch, roll)"))
     base_t = tuple(as_vec3(base, "base"))
-    lims = _limits(arm, limits)
-    if not (eta > 0 and math.isfinite(eta)):
-        raise ValueError(f"solve_thesis: eta must be a positive number, got {eta!r}")
-    if not (zeta > 0 and math.isfinite(zeta)):
-        raise ValueError(f"solve_thesis: zeta must be a positive number, got {zeta!r}")
-    if int(max_iter) != max_iter or max_iter < 0:
-        raise ValueError(f"solve_thesis: max_iter must be a non-negative integer, got {max_iter!r}")
 
-    def evaluate(th):
+    def point(th: Sequence[float]) -> tuple[float, float]:
         y, p, _ = _pointing(R, th[0], th[1] + th[2])
         return y, p
 
-    y, p = evaluate(t)
+    if jacobian is None:
+        def jac(th: Sequence[float]) -> np.ndarray | None:
+            _, _, rho, j11, j12, j21, j22 = _pointing_jac(R, th[0], th[1] + th[2])
+            return None if rho == 0.0 else np.array([[j11, j12, j12], [j21, j22, j22]])
+    else:
+        def jac(th: Sequence[float]) -> np.ndarray:
+            return np.asarray(jacobian(np.array(th), base_t), dtype=float)
+
+    return appendix_b_loop(point, jac, (yd, pd), theta0, eta, zeta, max_iter=max_iter,
+                           guard=guard, delta=delta, record=record,
+                           limits=_limits(arm, limits), method="thesis", who="solve_thesis")
+
+
+def appendix_b_loop(point: Callable[[Sequence[float]], tuple[float, float]],
+                    jac: Callable[[Sequence[float]], np.ndarray | None],
+                    target: tuple[float, float], theta0: Vec3 = (0.0, 0.0, 0.0),
+                    eta: float = ETA, zeta: float = ZETA, *, max_iter: int = 500,
+                    guard: Literal["exact", "always", "pinv"] = "exact",
+                    delta: float = THESIS_DELTA, record: bool = False,
+                    limits: Limits = ((-math.pi / 2, math.pi / 2),) * 3, method: str = "thesis",
+                    who: str = "appendix_b_loop") -> IKResult:
+    """The loop of Appendix B, whatever evaluates the pointing and the Jacobian.
+
+    One implementation serves :func:`solve_thesis` (float kernels) and
+    :func:`thesis_lib.ik_sympy.solve_thesis_sympy` (sympy ``subs``), so the two differ only
+    in how ``x_e(θ)`` and ``J(θ)`` are evaluated.
+
+    Parameters
+    ----------
+    point : callable
+        ``point(theta) -> (yaw_e, pitch_e)``, rad.
+    jac : callable
+        ``jac(theta) -> 2×3 array``, or ``None`` where the Jacobian is undefined (x axis
+        vertical).
+    target : (float, float)
+        ``G = (yaw_d, pitch_d)``, rad (already validated).
+    theta0, eta, zeta, max_iter, guard, delta, record
+        As :func:`solve_thesis`.
+    limits : three (low, high) pairs
+        Joint limits checked (not enforced) on the result.
+    method : str
+        Label; the result's ``method`` is ``f"{method}(guard={guard})"``.
+    who : str
+        Name used in error messages.
+
+    Returns
+    -------
+    IKResult
+    """
+    yd, pd = target
+    t = list(as_vec3(theta0, "theta0"))
+    if not (eta > 0 and math.isfinite(eta)):
+        raise ValueError(f"{who}: eta must be a positive number, got {eta!r}")
+    if not (zeta > 0 and math.isfinite(zeta)):
+        raise ValueError(f"{who}: zeta must be a positive number, got {zeta!r}")
+    if int(max_iter) != max_iter or max_iter < 0:
+        raise ValueError(f"{who}: max_iter must be a non-negative integer, got {max_iter!r}")
+    if guard not in ("exact", "always", "pinv"):
+        raise ValueError(f"{who}: guard must be 'exact', 'always' or 'pinv', got {guard!r}")
+
+    y, p = point(t)
     hist = [tuple(t)] if record else None
     phist = [(y, p)] if record else None
     ey, ep = yd - y, pd - p
-    mse = (ey * ey + ep * ep) / 2.0
+    mse = (ey * ey + ep * ep) / 2.0                     # = mean((G - P).^2)
     it = skipped = 0
     reason = None
     while mse > zeta:
         if it >= max_iter:
             reason = f"max_iter = {max_iter} updates reached with EQM = {mse:.3g} > ζ = {zeta:g}"
             break
-        th = np.array(t)
-        if jacobian is None:
-            _, _, rho, j11, j12, j21, j22 = _pointing_jac(R, t[0], t[1] + t[2])
-            if rho == 0.0:
-                reason = "end-effector x axis vertical: yaw_e and the Jacobian are undefined"
-                break
-            J = np.array([[j11, j12, j12], [j21, j22, j22]])
-        else:
-            J = np.asarray(jacobian(th, base_t), dtype=float)
+        J = jac(t)
+        if J is None:
+            reason = "end-effector x axis vertical: yaw_e and the Jacobian are undefined"
+            break
         try:
             M, skip = _thesis_step(J, guard, delta)
             skipped += skip
@@ -363,20 +379,20 @@ def solve_thesis(arm: Arm, target, base=(0.0, 0.0, 0.0), theta0=(0.0, 0.0, 0.0),
         if not all(math.isfinite(v) for v in t):
             reason = "diverged: θ became non-finite"
             break
-        y, p = evaluate(t)
+        y, p = point(t)
         if record:
             hist.append(tuple(t))
             phist.append((y, p))
         ey, ep = yd - y, pd - p
         mse = (ey * ey + ep * ep) / 2.0
-    within = _within(t, lims) if all(math.isfinite(v) for v in t) else False
+    within = _within(t, limits) if all(math.isfinite(v) for v in t) else False
     if reason is None and not within:
         reason = ("EQM ≤ ζ reached but θ = "
                   f"{tuple(round(math.degrees(v), 2) for v in t)}° is outside the joint limits "
                   "(Appendix B does not clip)")
     return IKResult(theta=np.array(t), iterations=it, error=math.hypot(ey, ep),
                     converged=reason is None, reason=reason, mse=mse, e=(ey, ep),
-                    method=f"thesis(guard={guard})", within_limits=within,
+                    method=f"{method}(guard={guard})", within_limits=within,
                     history=np.array(hist) if record else None,
                     pointing_history=np.array(phist) if record else None,
                     guard_skipped=skipped)
@@ -426,9 +442,11 @@ def guard_rounding_study(arm: Arm, n: int = 1000, seed: int = 2016,
 
 
 # ------------------------------------------------------------------ damped least squares
-def solve_dls(arm: Arm, target, base=(0.0, 0.0, 0.0), theta0=(0.0, 0.0, 0.0), *,
+def solve_dls(arm: Arm, target: Target, base: Vec3 = (0.0, 0.0, 0.0),
+              theta0: Vec3 = (0.0, 0.0, 0.0), *,
               tol: float = 1e-10, max_iter: int = 100, lam: float = 1e-2,
-              limits=None, branch_switch: bool = True, record: bool = False) -> IKResult:
+              limits: Limits | None = None, branch_switch: bool = True,
+              record: bool = False) -> IKResult:
     """Levenberg–Marquardt damped least squares on the 2×3 pointing Jacobian.
 
     Each trial step is ``Δθ = Jᵀ(JJᵀ + λ²I)⁻¹ e`` with ``e`` the pointing error (yaw wrapped
@@ -596,8 +614,8 @@ def _split(t23: float, lo2: float, hi2: float, lo3: float, hi3: float):
     return t2, t23 - t2
 
 
-def solve_closed_form(arm: Arm, target, base=(0.0, 0.0, 0.0), theta0=None, *,
-                      limits=None, on_unreachable: Literal["flag", "raise"] = "flag"
+def solve_closed_form(arm: Arm, target: Target, base: Vec3 = (0.0, 0.0, 0.0),
+                      theta0: Vec3 | None = None, *, limits: Limits | None = None, on_unreachable: Literal["flag", "raise"] = "flag"
                       ) -> IKResult:
     """The pointing solved exactly, with the minimum-norm split θ2 = θ3.
 
@@ -626,8 +644,8 @@ def solve_closed_form(arm: Arm, target, base=(0.0, 0.0, 0.0), theta0=None, *,
         Override ``arm.joint_limits``.
     on_unreachable : {"flag", "raise"}
         No solution inside the limits: return a result with ``converged=False`` and a reason
-        (θ = the nearest candidate clipped to the limits), or raise
-        :class:`UnreachableTargetError`.
+        (θ = of both branches clipped to the limits, the one whose pointing is closest to
+        the target), or raise :class:`UnreachableTargetError`.
 
     Returns
     -------
@@ -635,6 +653,8 @@ def solve_closed_form(arm: Arm, target, base=(0.0, 0.0, 0.0), theta0=None, *,
         ``iterations = 0``; ``error`` is measured by forward kinematics.
     """
     yd, pd = _as_target(target, "solve_closed_form")
+    if on_unreachable not in ("flag", "raise"):
+        raise ValueError(f"on_unreachable must be 'flag' or 'raise', got {on_unreachable!r}")
     yaw_b, pitch_b, roll_b = as_vec3(base, "base (yaw, pitch, roll)")
     R = _base_rot(yaw_b, pitch_b, roll_b)
     (lo1, hi1), (lo2, hi2), (lo3, hi3) = _limits(arm, limits)
@@ -677,12 +697,19 @@ def solve_closed_form(arm: Arm, target, base=(0.0, 0.0, 0.0), theta0=None, *,
                "within the joint limits")
         if on_unreachable == "raise":
             raise UnreachableTargetError(msg)
-        if on_unreachable != "flag":
-            raise ValueError(f"on_unreachable must be 'flag' or 'raise', got {on_unreachable!r}")
-        reason = "unreachable within the joint limits (θ clipped)"
-        b1, b23 = branches[0]
-        theta = (min(max(b1, lo1), hi1), min(max(b23 / 2, lo2), hi2),
-                 min(max(b23 / 2, lo3), hi3))
+        # flagged result: of the candidates clipped to the limits, the one pointing closest
+        best_err = math.inf
+        for b1, b23 in branches:
+            t23 = min(max(b23, lo2 + lo3), hi2 + hi3)
+            s2, s3 = _split(t23, lo2, hi2, lo3, hi3)
+            for c1 in (b1, b1 - _TWO_PI, b1 + _TWO_PI):
+                cand = (min(max(c1, lo1), hi1), s2, s3)
+                y, p, _ = _pointing(R, cand[0], s2 + s3)
+                e2 = math.remainder(yd - y, _TWO_PI) ** 2 + (pd - p) ** 2
+                if e2 < best_err:
+                    theta, best_err = cand, e2
+        reason = ("unreachable within the joint limits; θ = the candidate clipped to the "
+                  "limits that points closest")
     else:
         theta = best
     y, p, _ = _pointing(R, theta[0], theta[1] + theta[2])
@@ -692,10 +719,11 @@ def solve_closed_form(arm: Arm, target, base=(0.0, 0.0, 0.0), theta0=None, *,
         reason = f"closed form residual {err:.3g} rad (numerical trouble near a singularity)"
     return IKResult(theta=np.array(theta), iterations=0, error=err, converged=reason is None,
                     reason=reason, mse=(ey * ey + ep * ep) / 2.0, e=(ey, ep),
-                    method="closed_form", within_limits=best is not None)
+                    method="closed_form", within_limits=True)
 
 
-def solve_thesis_sympy(arm: Arm, target, base=(0.0, 0.0, 0.0), theta0=(0.0, 0.0, 0.0),
+def solve_thesis_sympy(arm: Arm, target: Target, base: Vec3 = (0.0, 0.0, 0.0),
+                       theta0: Vec3 = (0.0, 0.0, 0.0),
                        eta: float = ETA, zeta: float = ZETA, **kwargs) -> IKResult:
     """Appendix B the way it ran: sympy expressions evaluated with ``subs`` inside the loop.
 
@@ -775,8 +803,8 @@ class Case2Run:
     guard_skipped: np.ndarray | None = None
 
 
-def run_case2(arm: Arm, solver: Callable[..., IKResult], target=CASE_I_GOAL,
-              theta0=(0.0, 0.0, 0.0), *, k_max: int = 70, n_steps: int | None = None,
+def run_case2(arm: Arm, solver: Callable[..., IKResult], target: Target = CASE_I_GOAL,
+              theta0: Vec3 = (0.0, 0.0, 0.0), *, k_max: int = 70, n_steps: int | None = None,
               **solver_kwargs) -> Case2Run:
     """Run ``solver`` over the Case II base trajectory, restarting from the previous θ.
 
@@ -841,12 +869,54 @@ def run_case2(arm: Arm, solver: Callable[..., IKResult], target=CASE_I_GOAL,
                     method=method, guard_skipped=skipped)
 
 
+ETA_ZETA_STEPS = 60
+"""Steps of the Case II trajectory in the η/ζ study of §5.1.3 (Figures 25, 26: "60 iterações")."""
+
+
+def eta_zeta_study(arm: Arm | None = None, eta: float = ETA, zeta: float = ZETA, *,
+                   n_steps: int = ETA_ZETA_STEPS, sympy: bool = True) -> dict[str, Case2Run]:
+    """The time/error study of §5.1.3: every method over the first ``n_steps`` of Case II.
+
+    Each step of each run is timed with the wall clock (``Case2Run.seconds``). The thesis
+    method runs twice, the way the thesis ran it (sympy ``subs`` of the pointing, the Jacobian
+    and the four plot expressions at every iteration, :func:`solve_thesis_sympy`) and on
+    floats (:func:`solve_thesis`), both with ``eta``/``zeta``; DLS and the closed form do not
+    depend on η, ζ.
+
+    Parameters
+    ----------
+    arm : Arm, optional
+        Default ``Arm()``.
+    eta, zeta : float
+        Learning rate and EQM threshold (0.4 / 5e-4 for Figure 25, 0.85 / 8e-4 for Figure 26).
+    n_steps : int
+        Steps of the Case II trajectory (60 in the thesis).
+    sympy : bool
+        Include the sympy run (about 0.1–0.2 s per step here).
+
+    Returns
+    -------
+    dict of str to Case2Run
+        Keys ``"thesis, sympy subs (as ran)"`` (if ``sympy``), ``"thesis, floats"``,
+        ``"DLS"``, ``"closed form"``.
+    """
+    arm = Arm() if arm is None else arm
+    runs: dict[str, Case2Run] = {}
+    if sympy:
+        runs["thesis, sympy subs (as ran)"] = run_case2(arm, solve_thesis_sympy, n_steps=n_steps,
+                                                        eta=eta, zeta=zeta)
+    runs["thesis, floats"] = run_case2(arm, solve_thesis, n_steps=n_steps, eta=eta, zeta=zeta)
+    runs["DLS"] = run_case2(arm, solve_dls, n_steps=n_steps)
+    runs["closed form"] = run_case2(arm, solve_closed_form, n_steps=n_steps)
+    return runs
+
+
 # ------------------------------------------------------------------ Table 6 (§5.4)
 TABLE6_TARGET_DEG = (0.0, 60.0)
 """Table 6 goal as §5.4 states it: Yaw_e = 0°, Pitch_e = 60°."""
 
 
-def load_table6(path=None) -> dict[str, np.ndarray]:
+def load_table6(path: str | os.PathLike | None = None) -> dict[str, np.ndarray]:
     """Read ``data/thesis_table6.csv`` (degrees, as printed): pose, base angles, joints.
 
     Returns
@@ -904,6 +974,21 @@ class Table6Convention:
     joint_sign: tuple[int, int, int] = (1, 1, 1)
     pitch_sign: int = 1
 
+    def pose(self, table: dict[str, np.ndarray], i: int
+             ) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
+        """Row ``i`` of the table read under this convention, degrees → rad at this edge.
+
+        Returns
+        -------
+        theta, base : tuple of float
+            Joints (θ1, θ2, θ3) and base attitude (yaw, pitch, roll) in radians, ready for
+            :meth:`thesis_lib.kinematics.Arm.pointing`.
+        """
+        base = tuple(math.radians(s * table[c][i]) for c, s in zip(self.base_order, self.base_sign))
+        theta = tuple(math.radians(s * table[f"theta{j + 1}"][i])
+                      for j, s in enumerate(self.joint_sign))
+        return theta, base
+
     def describe(self) -> str:
         """One-line human description."""
         b = ", ".join(f"{'-' if s < 0 else ''}{c}" for c, s in zip(self.base_order, self.base_sign))
@@ -930,10 +1015,7 @@ def table6_pointing(table: dict[str, np.ndarray] | None = None,
     arm = Arm() if arm is None else arm
     out = []
     for i in range(len(tab["pose"])):
-        base = tuple(math.radians(s * tab[c][i])
-                     for c, s in zip(convention.base_order, convention.base_sign))
-        th = tuple(math.radians(s * tab[f"theta{j + 1}"][i])
-                   for j, s in enumerate(convention.joint_sign))
+        th, base = convention.pose(tab, i)
         y, p = arm.pointing(th, base)
         out.append((math.degrees(y), convention.pitch_sign * math.degrees(p)))
     return np.array(out)

@@ -20,14 +20,13 @@ and the guard fires, as in MATLAB.
 """
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Literal
 
 import numpy as np
 
-from .kinematics import Arm, as_vec3
+from .kinematics import Arm, Vec3, as_vec3
 
 __all__ = ["SymbolicModel", "thesis_symbolic_model", "solve_thesis_sympy"]
 
@@ -95,90 +94,74 @@ def thesis_symbolic_model() -> SymbolicModel:
 
 
 def _double(M, values: dict) -> np.ndarray:
-    """MATLAB's ``double(subs(M, syms, values))``: substitute, then convert to float."""
+    """MATLAB's ``double(subs(M, syms, values))``: substitute, then convert to float.
+
+    Entries that do not evaluate to a real number (``zoo`` where the pointing is undefined)
+    become NaN, as MATLAB's ``double`` gives NaN/Inf; the IK loop reports them.
+    """
     S = M.subs(values)
-    return np.array([[float(S[i, j]) for j in range(S.shape[1])] for i in range(S.shape[0])])
+
+    def num(e) -> float:
+        try:
+            return float(e)
+        except TypeError:
+            return float("nan")
+
+    return np.array([[num(S[i, j]) for j in range(S.shape[1])] for i in range(S.shape[0])])
 
 
-def solve_thesis_sympy(arm: Arm, target, base=(0.0, 0.0, 0.0), theta0=(0.0, 0.0, 0.0),
-                       eta: float = 0.4, zeta: float = 5e-4, *, max_iter: int = 500,
-                       guard: Literal["exact", "always"] = "exact", delta: float = 1e-5,
-                       positions: bool = True, record: bool = False):
+def solve_thesis_sympy(arm: Arm, target, base: Vec3 = (0.0, 0.0, 0.0),
+                       theta0: Vec3 = (0.0, 0.0, 0.0), eta: float = 0.4, zeta: float = 5e-4, *,
+                       max_iter: int = 500, guard: Literal["exact", "always", "pinv"] = "exact",
+                       delta: float = 1e-5, positions: bool = True, record: bool = False):
     """Appendix B's IK loop with symbolic substitution at every iteration.
 
-    Same algorithm, arguments and result as :func:`thesis_lib.ik.solve_thesis`; the pointing
-    and the Jacobian come from ``subs`` on the sympy expressions of
-    :func:`thesis_symbolic_model`. With ``positions=True`` (default, as Appendix B) the four
-    plot expressions ``f_J0 … f_J3`` are substituted too at each evaluation, as the MATLAB
-    did for its live plot — that is part of why it was slow.
+    Same loop (:func:`thesis_lib.ik.appendix_b_loop`), arguments and result as
+    :func:`thesis_lib.ik.solve_thesis`; the pointing and the Jacobian come from ``subs`` on
+    the sympy expressions of :func:`thesis_symbolic_model`. With ``positions=True`` (default,
+    as Appendix B) the four plot expressions ``f_J0 … f_J3`` are substituted too at each
+    evaluation of the pointing, as the MATLAB did for its live plot — part of why it was slow.
+
+    Parameters
+    ----------
+    arm : Arm
+        Link lengths (substituted for ``l1 l2 l3``) and joint limits (checked on the result).
+    target : (float, float)
+        ``G = (yaw_d, pitch_d)``, rad.
+    base : (float, float, float)
+        Base attitude (yaw, pitch, roll), rad — substituted for ``a``, ``b``, ``g``.
+    theta0, eta, zeta, max_iter, guard, delta, record
+        As :func:`thesis_lib.ik.solve_thesis`.
+    positions : bool
+        Also substitute the four plot expressions at every evaluation (Appendix B does).
 
     Returns
     -------
     thesis_lib.ik.IKResult
     """
-    from .ik import IKResult, _as_target, _limits, _within
+    from .ik import _as_target, _limits, appendix_b_loop
 
-    yd, pd = _as_target(target, "solve_thesis_sympy")
+    G = _as_target(target, "solve_thesis_sympy")
     gb = as_vec3(base, "base (yaw, pitch, roll)")
-    t = np.array(as_vec3(theta0, "theta0"), dtype=float)
-    lims = _limits(arm, None)
-    if guard not in ("exact", "always"):
-        raise ValueError(f"guard must be 'exact' or 'always', got {guard!r}")
     model = thesis_symbolic_model()
     l1, l2, l3, th1, th2, th3, g, b, a = model.symbols
-    G = np.array([yd, pd])
 
-    def values(th):
+    def values(th) -> dict:
         # subs(..., [l1 l2 l3 th1 th2 th3 g b a], [L1 L2 L3 Theta' angx angy angz])
         return {l1: arm.L1, l2: arm.L2, l3: arm.L3, th1: float(th[0]), th2: float(th[1]),
                 th3: float(th[2]), g: gb[2], b: gb[1], a: gb[0]}
 
-    def evaluate(th):
+    def point(th) -> tuple[float, float]:
         v = values(th)
         if positions:
             for fj in model.f_J:
                 _double(fj, v)
-        return _double(model.f_rot, v)[:, 0]
+        P = _double(model.f_rot, v)
+        return float(P[0, 0]), float(P[1, 0])
 
-    P = evaluate(t)
-    hist = [t.copy()] if record else None
-    phist = [P.copy()] if record else None
-    EQM = float(np.mean((G - P) ** 2))
-    it = skipped = 0
-    reason = None
-    while EQM > zeta:
-        if it >= max_iter:
-            reason = f"max_iter = {max_iter} updates reached with EQM = {EQM:.3g} > ζ = {zeta:g}"
-            break
-        GradEQM = -(G - P)
-        J = _double(model.Jf, values(t))
-        J2 = J.T @ J
-        if guard == "always" or np.linalg.det(J2) == 0:
-            J2 = J2 + delta * np.eye(3)
-        else:
-            skipped += 1
-        try:
-            psJ = np.linalg.inv(J2) @ J.T
-        except np.linalg.LinAlgError as exc:
-            reason = f"singular matrix in the pseudo-inverse ({exc})"
-            break
-        t = t - eta * psJ @ GradEQM
-        it += 1
-        if not np.all(np.isfinite(t)):
-            reason = "diverged: θ became non-finite"
-            break
-        P = evaluate(t)
-        if record:
-            hist.append(t.copy())
-            phist.append(P.copy())
-        EQM = float(np.mean((G - P) ** 2))
-    e = G - P
-    within = bool(np.all(np.isfinite(t))) and _within(t, lims)
-    if reason is None and not within:
-        reason = "EQM ≤ ζ reached but θ is outside the joint limits (Appendix B does not clip)"
-    return IKResult(theta=t, iterations=it, error=math.hypot(e[0], e[1]),
-                    converged=reason is None, reason=reason, mse=EQM,
-                    e=(float(e[0]), float(e[1])), method=f"thesis_sympy(guard={guard})",
-                    within_limits=within, history=np.array(hist) if record else None,
-                    pointing_history=np.array(phist) if record else None,
-                    guard_skipped=skipped)
+    def jac(th) -> np.ndarray:
+        return _double(model.Jf, values(th))
+
+    return appendix_b_loop(point, jac, G, theta0, eta, zeta, max_iter=max_iter, guard=guard,
+                           delta=delta, record=record, limits=_limits(arm, None),
+                           method="thesis_sympy", who="solve_thesis_sympy")

@@ -43,14 +43,18 @@ from __future__ import annotations
 import math
 import numbers
 from dataclasses import dataclass, field
-from typing import Sequence
+from typing import Sequence, Union
 
 import numpy as np
 
-from .rotations import euler_zyx_to_matrix, matrix_to_euler_zyx
+from .rotations import euler_zyx_to_matrix, matrix_to_euler_zyx, zyx_entries
 
-__all__ = ["dh_transform", "dh_transform_as_printed", "Arm", "as_vec3",
-           "L1_CM", "L2_CM", "L3_CM", "JOINT_LIMIT"]
+__all__ = ["dh_transform", "dh_transform_as_printed", "Arm", "as_vec3", "pointing_vector",
+           "pointing_kernel", "pointing_jacobian_kernel", "Vec3",
+           "L1_CM", "L2_CM", "L3_CM", "JOINT_LIMIT", "VERTICAL_TOL"]
+
+Vec3 = Union[Sequence[float], np.ndarray]
+"""Three angles in radians: a sequence of 3 numbers or an array of 3 elements."""
 
 L1_CM = 3.567
 """Link 1 (base to shoulder height), cm — Appendix B ``L1 = 0.3567*10``."""
@@ -61,10 +65,11 @@ L3_CM = 4.5
 JOINT_LIMIT = math.pi / 2
 """Joint travel ±90° (§4, HS-422 servos; the firmware clamps to [-90°, 90°])."""
 
-_VERTICAL_TOL = 1e-12
+VERTICAL_TOL = 1e-12
+"""``hypot(d_x, d_y)`` of the pointing below which the x axis counts as vertical (yaw undefined)."""
 
 
-def as_vec3(v, name: str) -> tuple[float, float, float]:
+def as_vec3(v: Vec3, name: str) -> tuple[float, float, float]:
     """Return ``v`` (any sequence of 3 real numbers, or a 3-element array) as 3 floats.
 
     Raises
@@ -85,6 +90,83 @@ def as_vec3(v, name: str) -> tuple[float, float, float]:
     if not (math.isfinite(out[0]) and math.isfinite(out[1]) and math.isfinite(out[2])):
         raise ValueError(f"{name} must be finite, got {out}")
     return out
+
+
+# --------------------------------------------------------------------------- float kernels
+def pointing_vector(yaw: float, pitch: float) -> np.ndarray:
+    """Unit vector with ZYX yaw/pitch ``(yaw, pitch)``: ``[Cψ·Cβ, Sψ·Cβ, -Sβ]``.
+
+    The first column of ``R_zyx(yaw, pitch, ·)`` (Eq 2.6): the direction that
+    :meth:`Arm.pointing` maps back to ``(yaw, pitch)``.
+    """
+    cp = math.cos(pitch)
+    return np.array([math.cos(yaw) * cp, math.sin(yaw) * cp, -math.sin(pitch)])
+
+
+def pointing_kernel(R: Sequence[float], t1: float, t23: float
+                    ) -> tuple[float, float, float]:
+    """``(yaw_e, pitch_e, ρ)`` of the x axis ``d = R_b·[C23·C1, C23·S1, S23]``.
+
+    The hot path of the forward pointing (no validation, plain floats).
+
+    Parameters
+    ----------
+    R : sequence of 9 float
+        Row-major ``R_zyx(base)`` (:func:`thesis_lib.rotations.zyx_entries`).
+    t1, t23 : float
+        θ1 and θ2 + θ3, rad (the pointing depends on nothing else).
+
+    Returns
+    -------
+    tuple of float
+        Yaw and pitch (Eq 2.7 on the first column of T_final) and ``ρ = hypot(d_x, d_y)``;
+        yaw is meaningless when ``ρ < VERTICAL_TOL``.
+    """
+    c1, s1 = math.cos(t1), math.sin(t1)
+    c23, s23 = math.cos(t23), math.sin(t23)
+    ux, uy = c23 * c1, c23 * s1
+    dx = R[0] * ux + R[1] * uy + R[2] * s23
+    dy = R[3] * ux + R[4] * uy + R[5] * s23
+    dz = R[6] * ux + R[7] * uy + R[8] * s23
+    rho = math.hypot(dx, dy)
+    return math.atan2(dy, dx), math.atan2(-dz, rho), rho
+
+
+def pointing_jacobian_kernel(R: Sequence[float], t1: float, t23: float
+                             ) -> tuple[float, float, float, float, float, float, float]:
+    """Pointing and its Jacobian w.r.t. (θ1, θ2+θ3): ``(yaw, pitch, ρ, j11, j12, j21, j22)``.
+
+    The 2x3 Jacobian of :meth:`Arm.pointing_jacobian` is ``[[j11, j12, j12], [j21, j22, j22]]``
+    (derivation in the module docstring). Returns ``ρ = 0`` and zero derivatives when the x
+    axis is vertical (``ρ < VERTICAL_TOL``), where yaw is undefined.
+
+    Parameters
+    ----------
+    R : sequence of 9 float
+        Row-major ``R_zyx(base)``.
+    t1, t23 : float
+        θ1 and θ2 + θ3, rad.
+    """
+    c1, s1 = math.cos(t1), math.sin(t1)
+    c23, s23 = math.cos(t23), math.sin(t23)
+    ux, uy = c23 * c1, c23 * s1
+    r0, r1, r2, r3, r4, r5, r6, r7, r8 = R
+    dx = r0 * ux + r1 * uy + r2 * s23
+    dy = r3 * ux + r4 * uy + r5 * s23
+    dz = r6 * ux + r7 * uy + r8 * s23
+    rho2 = dx * dx + dy * dy
+    if rho2 < VERTICAL_TOL * VERTICAL_TOL:
+        return math.atan2(dy, dx), math.atan2(-dz, 0.0), 0.0, 0.0, 0.0, 0.0, 0.0
+    rho = math.sqrt(rho2)
+    # ∂u/∂θ1 = [-u_y, u_x, 0];  ∂u/∂θ23 = [-S23·C1, -S23·S1, C23];  ∂d/∂θ = R_b ∂u/∂θ
+    ax, ay, az = -s23 * c1, -s23 * s1, c23
+    d1x, d1y, d1z = -r0 * uy + r1 * ux, -r3 * uy + r4 * ux, -r6 * uy + r7 * ux
+    d2x = r0 * ax + r1 * ay + r2 * az
+    d2y = r3 * ax + r4 * ay + r5 * az
+    d2z = r6 * ax + r7 * ay + r8 * az
+    return (math.atan2(dy, dx), math.atan2(-dz, rho), rho,
+            (dx * d1y - dy * d1x) / rho2, (dx * d2y - dy * d2x) / rho2,
+            -d1z / rho, -d2z / rho)
 
 
 def dh_transform(theta: float, d: float, a: float, alpha: float) -> np.ndarray:
@@ -126,18 +208,13 @@ def dh_transform(theta: float, d: float, a: float, alpha: float) -> np.ndarray:
 def dh_transform_as_printed(theta: float, d: float, a: float, alpha: float) -> np.ndarray:
     """Eq 2.9 exactly as the thesis prints it: ``α_i cos θ_i``, ``α_i sin θ_i`` in column 4.
 
-    For comparison only. ``a`` is accepted and ignored, as in the printed matrix; the result
-    equals :func:`dh_transform` only when ``a == alpha`` (e.g. both 0, joint 1 of Table 1
-    would need α = π/2 = a, which it is not).
+    For comparison only. ``a`` is accepted and ignored, as in the printed matrix, which is
+    therefore :func:`dh_transform` with the twist α in place of the length ``a``; it equals
+    the correct matrix only when ``a == alpha`` (joint 1 of Table 1 would need
+    a1 = α1 = π/2, which it is not).
     """
     del a
-    theta, d, alpha = float(theta), float(d), float(alpha)
-    ct, st = math.cos(theta), math.sin(theta)
-    ca, sa = math.cos(alpha), math.sin(alpha)
-    return np.array([[ct, -st * ca, st * sa, alpha * ct],
-                     [st, ct * ca, -ct * sa, alpha * st],
-                     [0.0, sa, ca, d],
-                     [0.0, 0.0, 0.0, 1.0]])
+    return dh_transform(theta, d, alpha, alpha)
 
 
 @dataclass(frozen=True)
@@ -185,19 +262,19 @@ class Arm:
                 (0.0, 0.0, self.L2, 0.0),
                 (0.0, 0.0, self.L3, 0.0)]
 
-    def link_transforms(self, theta) -> list[np.ndarray]:
+    def link_transforms(self, theta: Vec3) -> list[np.ndarray]:
         """``[A1(θ1), A2(θ2), A3(θ3)]`` from :func:`dh_transform` and Table 1."""
         th = as_vec3(theta, "theta")
         return [dh_transform(t + off, d, a, al)
                 for t, (off, d, a, al) in zip(th, self.dh_table())]
 
-    def base_transform(self, base=(0.0, 0.0, 0.0)) -> np.ndarray:
+    def base_transform(self, base: Vec3 = (0.0, 0.0, 0.0)) -> np.ndarray:
         """``[[R_zyx(yaw, pitch, roll), 0], [0, 1]]`` — the first factor of Eq 4.1."""
         T = np.eye(4)
         T[:3, :3] = euler_zyx_to_matrix(*as_vec3(base, "base (yaw, pitch, roll)"))
         return T
 
-    def frames(self, theta, base=(0.0, 0.0, 0.0)) -> list[np.ndarray]:
+    def frames(self, theta: Vec3, base: Vec3 = (0.0, 0.0, 0.0)) -> list[np.ndarray]:
         """World poses of the base frame and of the frames after joints 1, 2 and 3.
 
         Returns
@@ -212,8 +289,11 @@ class Arm:
             out.append(T)
         return out
 
-    def forward(self, theta, base=(0.0, 0.0, 0.0)) -> np.ndarray:
+    def forward(self, theta: Vec3, base: Vec3 = (0.0, 0.0, 0.0)) -> np.ndarray:
         """``T_final`` of Eq 4.1: the end-effector pose in the world, 4x4.
+
+        ``[[R_zyx(base), 0], [0, 1]] · ⁰₃T(θ)`` with ⁰₃T in closed form (Eq 2.10,
+        :meth:`forward_base`); equal to the DH product of :meth:`frames` (tested).
 
         Parameters
         ----------
@@ -221,29 +301,24 @@ class Arm:
             Joint angles (θ1, θ2, θ3), rad.
         base : sequence of 3 float
             Base attitude (yaw, pitch, roll), rad, Euler ZYX.
-        """
-        t1, t2, t3 = as_vec3(theta, "theta")
-        b11, b12, b13, b21, b22, b23, b31, b32, b33 = self._base_rot(base)
-        c1, s1 = math.cos(t1), math.sin(t1)
-        c2, s2 = math.cos(t2), math.sin(t2)
-        c23, s23 = math.cos(t2 + t3), math.sin(t2 + t3)
-        r = self.L3 * c23 + self.L2 * c2
-        # columns of 0_3T (Eq 2.10, checked against the DH product in the tests)
-        x = (c23 * c1, c23 * s1, s23)
-        y = (-s23 * c1, -s23 * s1, c23)
-        z = (s1, -c1, 0.0)
-        p = (c1 * r, s1 * r, self.L1 + self.L3 * s23 + self.L2 * s2)
-        rows = []
-        for bi1, bi2, bi3 in ((b11, b12, b13), (b21, b22, b23), (b31, b32, b33)):
-            rows.append([bi1 * x[0] + bi2 * x[1] + bi3 * x[2],
-                         bi1 * y[0] + bi2 * y[1] + bi3 * y[2],
-                         bi1 * z[0] + bi2 * z[1],
-                         bi1 * p[0] + bi2 * p[1] + bi3 * p[2]])
-        rows.append([0.0, 0.0, 0.0, 1.0])
-        return np.array(rows)
 
-    def forward_base(self, theta) -> np.ndarray:
-        """⁰₃T of Eq 2.10 (arm frame, no base rotation), in closed form."""
+        Returns
+        -------
+        numpy.ndarray
+            4x4 homogeneous transform; columns x3, y3, z3 and the tip position (cm).
+        """
+        T = self.forward_base(theta)
+        T[:3] = np.reshape(self._base_rot(base), (3, 3)) @ T[:3]
+        return T
+
+    def forward_base(self, theta: Vec3) -> np.ndarray:
+        """⁰₃T of Eq 2.10 (arm frame, no base rotation), in closed form.
+
+        Parameters
+        ----------
+        theta : sequence of 3 float
+            Joint angles (θ1, θ2, θ3), rad.
+        """
         t1, t2, t3 = as_vec3(theta, "theta")
         c1, s1 = math.cos(t1), math.sin(t1)
         c2, s2 = math.cos(t2), math.sin(t2)
@@ -254,63 +329,86 @@ class Arm:
                          [s23, c23, 0.0, self.L1 + self.L3 * s23 + self.L2 * s2],
                          [0.0, 0.0, 0.0, 1.0]])
 
-    def joint_positions(self, theta, base=(0.0, 0.0, 0.0)) -> np.ndarray:
+    def joint_positions(self, theta: Vec3, base: Vec3 = (0.0, 0.0, 0.0)) -> np.ndarray:
         """Origins of the four frames of :meth:`frames`, as a 4x3 array (for drawing)."""
         return np.array([T[:3, 3] for T in self.frames(theta, base)])
 
     # ---------------------------------------------------------------- limits
-    def within_limits(self, theta) -> bool:
+    def within_limits(self, theta: Vec3) -> bool:
         """True when every joint angle lies inside :attr:`joint_limits` (inclusive)."""
         th = as_vec3(theta, "theta")
         return all(lo <= t <= hi for t, (lo, hi) in zip(th, self.joint_limits))
 
-    def clip(self, theta) -> np.ndarray:
+    def clip(self, theta: Vec3) -> np.ndarray:
         """``theta`` clipped to :attr:`joint_limits`."""
         th = as_vec3(theta, "theta")
         return np.array([min(max(t, lo), hi) for t, (lo, hi) in zip(th, self.joint_limits)])
 
     # ---------------------------------------------------------------- pointing
     @staticmethod
-    def _base_rot(base) -> tuple[float, ...]:
-        a, b, g = as_vec3(base, "base (yaw, pitch, roll)")
-        ca, sa = math.cos(a), math.sin(a)
-        cb, sb = math.cos(b), math.sin(b)
-        cg, sg = math.cos(g), math.sin(g)
-        return (ca * cb, ca * sb * sg - sa * cg, ca * sb * cg + sa * sg,
-                sa * cb, sa * sb * sg + ca * cg, sa * sb * cg - ca * sg,
-                -sb, cb * sg, cb * cg)
+    def _base_rot(base: Vec3) -> tuple[float, ...]:
+        return zyx_entries(*as_vec3(base, "base (yaw, pitch, roll)"))
 
-    def pointing_direction(self, theta, base=(0.0, 0.0, 0.0)) -> np.ndarray:
-        """Unit vector of the end-effector x axis in the world (first column of T_final)."""
-        return np.array(self._direction(theta, base))
+    def pointing_direction(self, theta: Vec3, base: Vec3 = (0.0, 0.0, 0.0)) -> np.ndarray:
+        """Unit vector of the end-effector x axis in the world (first column of T_final).
 
-    def _direction(self, theta, base) -> tuple[float, float, float]:
+        Parameters
+        ----------
+        theta : sequence of 3 float
+            Joint angles (θ1, θ2, θ3), rad.
+        base : sequence of 3 float
+            Base attitude (yaw, pitch, roll), rad.
+        """
         t1, t2, t3 = as_vec3(theta, "theta")
-        r11, r12, r13, r21, r22, r23, r31, r32, r33 = self._base_rot(base)
+        R = self._base_rot(base)
         c1, s1 = math.cos(t1), math.sin(t1)
         c23, s23 = math.cos(t2 + t3), math.sin(t2 + t3)
-        ux, uy, uz = c23 * c1, c23 * s1, s23
-        return (r11 * ux + r12 * uy + r13 * uz,
-                r21 * ux + r22 * uy + r23 * uz,
-                r31 * ux + r32 * uy + r33 * uz)
+        u = (c23 * c1, c23 * s1, s23)
+        return np.array([R[0] * u[0] + R[1] * u[1] + R[2] * u[2],
+                         R[3] * u[0] + R[4] * u[1] + R[5] * u[2],
+                         R[6] * u[0] + R[7] * u[1] + R[8] * u[2]])
 
-    def pointing(self, theta, base=(0.0, 0.0, 0.0)) -> tuple[float, float]:
+    def pointing(self, theta: Vec3, base: Vec3 = (0.0, 0.0, 0.0)) -> tuple[float, float]:
         """``(yaw_e, pitch_e)`` of the end-effector x axis: α, β of Eq 2.7 on T_final.
+
+        Parameters
+        ----------
+        theta : sequence of 3 float
+            Joint angles (θ1, θ2, θ3), rad.
+        base : sequence of 3 float
+            Base attitude (yaw, pitch, roll), rad.
+
+        Returns
+        -------
+        tuple of float
+            Yaw in (-π, π], pitch in [-π/2, π/2] (positive = x axis below the horizon), rad.
 
         Raises
         ------
         ValueError
-            If the x axis is vertical (yaw undefined).
+            If the x axis is vertical (yaw undefined), or on malformed input.
         """
-        dx, dy, dz = self._direction(theta, base)
-        rho = math.hypot(dx, dy)
-        if rho < _VERTICAL_TOL:
-            raise ValueError(f"end-effector x axis is vertical at theta={tuple(theta)}, "
+        t1, t2, t3 = as_vec3(theta, "theta")
+        y, p, rho = pointing_kernel(self._base_rot(base), t1, t2 + t3)
+        if rho < VERTICAL_TOL:
+            raise ValueError(f"end-effector x axis is vertical at theta={(t1, t2, t3)}, "
                              f"base={tuple(base)}: yaw_e is undefined")
-        return math.atan2(dy, dx), math.atan2(-dz, rho)
+        return y, p
 
-    def pointing_jacobian(self, theta, base=(0.0, 0.0, 0.0)) -> np.ndarray:
+    def pointing_jacobian(self, theta: Vec3, base: Vec3 = (0.0, 0.0, 0.0)) -> np.ndarray:
         """Analytic 2x3 Jacobian ``∂(yaw_e, pitch_e)/∂(θ1, θ2, θ3)`` (derivation: module doc).
+
+        Parameters
+        ----------
+        theta : sequence of 3 float
+            Joint angles (θ1, θ2, θ3), rad.
+        base : sequence of 3 float
+            Base attitude (yaw, pitch, roll), rad.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape (2, 3); columns 2 and 3 are bitwise equal.
 
         Raises
         ------
@@ -318,31 +416,13 @@ class Arm:
             If the x axis is vertical (yaw and its derivatives undefined).
         """
         t1, t2, t3 = as_vec3(theta, "theta")
-        r11, r12, r13, r21, r22, r23, r31, r32, r33 = self._base_rot(base)
-        c1, s1 = math.cos(t1), math.sin(t1)
-        c23, s23 = math.cos(t2 + t3), math.sin(t2 + t3)
-        ux, uy, uz = c23 * c1, c23 * s1, s23
-        dx = r11 * ux + r12 * uy + r13 * uz
-        dy = r21 * ux + r22 * uy + r23 * uz
-        dz = r31 * ux + r32 * uy + r33 * uz
-        rho2 = dx * dx + dy * dy
-        if rho2 < _VERTICAL_TOL ** 2:
+        _, _, rho, j11, j12, j21, j22 = pointing_jacobian_kernel(self._base_rot(base), t1,
+                                                                 t2 + t3)
+        if rho == 0.0:
             raise ValueError(f"end-effector x axis is vertical at theta={(t1, t2, t3)}, "
                              f"base={tuple(base)}: the pointing Jacobian is undefined")
-        rho = math.sqrt(rho2)
-        # du/dθ1 and du/dθ2 (= du/dθ3)
-        a1x, a1y = -c23 * s1, c23 * c1                    # a1z = 0
-        a2x, a2y, a2z = -s23 * c1, -s23 * s1, c23
-        d1x, d1y, d1z = r11 * a1x + r12 * a1y, r21 * a1x + r22 * a1y, r31 * a1x + r32 * a1y
-        d2x = r11 * a2x + r12 * a2y + r13 * a2z
-        d2y = r21 * a2x + r22 * a2y + r23 * a2z
-        d2z = r31 * a2x + r32 * a2y + r33 * a2z
-        jy1 = (dx * d1y - dy * d1x) / rho2
-        jy2 = (dx * d2y - dy * d2x) / rho2
-        jp1 = -d1z / rho
-        jp2 = -d2z / rho
-        return np.array([[jy1, jy2, jy2], [jp1, jp2, jp2]])
+        return np.array([[j11, j12, j12], [j21, j22, j22]])
 
-    def euler(self, theta, base=(0.0, 0.0, 0.0)) -> tuple[float, float, float]:
+    def euler(self, theta: Vec3, base: Vec3 = (0.0, 0.0, 0.0)) -> tuple[float, float, float]:
         """Full ZYX Euler angles ``(α, β, γ)`` of T_final (Eq 2.21 with the base included)."""
         return matrix_to_euler_zyx(self.forward(theta, base))

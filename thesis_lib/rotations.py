@@ -21,13 +21,13 @@ path of the inverse kinematics (a few microseconds per call).
 from __future__ import annotations
 
 import math
-from typing import Literal, Sequence
+from typing import Literal
 
 import numpy as np
 
 __all__ = [
     "rot_x", "rot_y", "rot_z",
-    "euler_zyx_to_matrix", "matrix_to_euler_zyx", "matrix_to_euler_zyx_thesis",
+    "euler_zyx_to_matrix", "zyx_entries", "matrix_to_euler_zyx", "matrix_to_euler_zyx_thesis",
     "homogeneous", "transl", "trot_x", "trot_y", "trot_z", "inv_homogeneous",
     "is_rotation", "as_rotation", "as_homogeneous", "SINGULAR_TOL",
 ]
@@ -91,17 +91,33 @@ def euler_zyx_to_matrix(yaw: float, pitch: float, roll: float) -> np.ndarray:
     numpy.ndarray
         3x3 rotation matrix.
     """
-    a = _scalar(yaw, "yaw")
-    b = _scalar(pitch, "pitch")
-    g = _scalar(roll, "roll")
-    ca, sa = math.cos(a), math.sin(a)
-    cb, sb = math.cos(b), math.sin(b)
-    cg, sg = math.cos(g), math.sin(g)
-    return np.array([
-        [ca * cb, ca * sb * sg - sa * cg, ca * sb * cg + sa * sg],
-        [sa * cb, sa * sb * sg + ca * cg, sa * sb * cg - ca * sg],
-        [-sb, cb * sg, cb * cg],
-    ])
+    e = zyx_entries(_scalar(yaw, "yaw"), _scalar(pitch, "pitch"), _scalar(roll, "roll"))
+    return np.array([e[0:3], e[3:6], e[6:9]])
+
+
+def zyx_entries(yaw: float, pitch: float, roll: float) -> tuple[float, ...]:
+    """The nine entries of Eq 2.6, row-major, as plain floats (no validation).
+
+    The one place the Euler ZYX matrix is written out: :func:`euler_zyx_to_matrix`, the
+    forward kinematics and the inverse-kinematics kernels all use it (the kernels work on
+    these floats directly, a few µs per solve).
+
+    Parameters
+    ----------
+    yaw, pitch, roll : float
+        α, β, γ in radians (finite; not checked here).
+
+    Returns
+    -------
+    tuple of float
+        ``(R11, R12, R13, R21, R22, R23, R31, R32, R33)``.
+    """
+    ca, sa = math.cos(yaw), math.sin(yaw)
+    cb, sb = math.cos(pitch), math.sin(pitch)
+    cg, sg = math.cos(roll), math.sin(roll)
+    return (ca * cb, ca * sb * sg - sa * cg, ca * sb * cg + sa * sg,
+            sa * cb, sa * sb * sg + ca * cg, sa * sb * cg - ca * sg,
+            -sb, cb * sg, cb * cg)
 
 
 def as_rotation(R, name: str = "R") -> np.ndarray:

@@ -21,27 +21,11 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from .. import ik
-from ..kinematics import Arm
+from ..kinematics import Arm, pointing_vector
 from ._common import save
-from .kinematics_figs import axes3d, draw_arm
+from .kinematics_figs import axes3d, draw_arm, equal_limits
 
 __all__ = ["fig8", "fig22", "fig23", "fig24", "fig25", "fig26", "fig38"]
-
-
-def _limits3d(ax, pts, pad: float = 0.08) -> None:
-    pts = np.asarray(pts, dtype=float).reshape(-1, 3)
-    lo, hi = pts.min(axis=0), pts.max(axis=0)
-    c, r = (lo + hi) / 2, max((hi - lo).max() / 2, 1e-9) * (1 + pad)
-    ax.set_xlim(c[0] - r, c[0] + r)
-    ax.set_ylim(c[1] - r, c[1] + r)
-    ax.set_zlim(c[2] - r, c[2] + r)
-    ax.set_box_aspect((1, 1, 1))
-
-
-def _direction(yaw: float, pitch: float) -> np.ndarray:
-    """Unit vector of ZYX (yaw, pitch): ``[Cψ·Cβ, Sψ·Cβ, -Sβ]``."""
-    return np.array([math.cos(yaw) * math.cos(pitch), math.sin(yaw) * math.cos(pitch),
-                     -math.sin(pitch)])
 
 
 def fig8(result: ik.IKResult | None = None, arm: Arm | None = None,
@@ -75,14 +59,14 @@ def fig8(result: ik.IKResult | None = None, arm: Arm | None = None,
         v = np.linspace(-np.pi / 2, np.pi / 2, 19)
         ax.plot(tip[0] + R * np.cos(az) * np.cos(v), tip[1] + R * np.sin(az) * np.cos(v),
                 tip[2] + R * np.sin(v), color="0.85", lw=0.6)
-    path = np.array([tip + R * _direction(y, p) for y, p in ph])
-    xa, xd = _direction(*ph[0]), _direction(*target)
+    path = np.array([tip + R * pointing_vector(y, p) for y, p in ph])
+    xa, xd = pointing_vector(*ph[0]), pointing_vector(*target)
     ax.quiver(*tip, *(R * xa), color="tab:blue", lw=2, arrow_length_ratio=0.08)
     ax.quiver(*tip, *(R * xd), color="tab:red", lw=2, arrow_length_ratio=0.08)
     ax.plot(*path.T, "o-", color="tab:purple", ms=3, lw=1)
     ax.text(*(tip + 1.08 * R * xa), "$x_a$", color="tab:blue")
     ax.text(*(tip + 1.08 * R * xd), "$x_d$", color="tab:red")
-    _limits3d(ax, np.vstack([pts, tip + R * np.eye(3), tip - R * np.eye(3)]))
+    equal_limits(ax, np.vstack([pts, tip + R * np.eye(3), tip - R * np.eye(3)]))
     ax.view_init(elev=22, azim=-60)
 
     ax2 = fig.add_subplot(122)
@@ -127,9 +111,9 @@ def fig22(result: ik.IKResult | None = None, arm: Arm | None = None):
     p0 = draw_arm(ax, arm, H[0], frames=False, labels=False, alpha=0.3)
     p1 = draw_arm(ax, arm, H[-1], frames=True, labels=False, pointer=0.6 * arm.L2)
     tip = arm.frames(H[-1])[-1][:3, 3]
-    d = 0.6 * arm.L2 * _direction(*ik.CASE_I_GOAL)
+    d = 0.6 * arm.L2 * pointing_vector(*ik.CASE_I_GOAL)
     ax.plot(*zip(tip, tip + d), color="tab:red", lw=1.2, ls=":")
-    _limits3d(ax, np.vstack([p0, p1, (tip + d)[None]]))
+    equal_limits(ax, np.vstack([p0, p1, (tip + d)[None]]))
     ax.view_init(elev=20, azim=-50)
     ax2 = fig.add_subplot(122)
     k = np.arange(len(H))
@@ -249,28 +233,20 @@ def _time_error(name: str, runs: Mapping[str, ik.Case2Run], eta: float, zeta: fl
     return fig
 
 
-def _default_runs(eta: float, zeta: float, n: int = 60) -> dict[str, ik.Case2Run]:
-    arm = Arm()
-    return {"thesis, sympy subs (as ran)": ik.run_case2(arm, ik.solve_thesis_sympy,
-                                                        n_steps=n, eta=eta, zeta=zeta),
-            "thesis, floats": ik.run_case2(arm, ik.solve_thesis, n_steps=n, eta=eta, zeta=zeta),
-            "DLS": ik.run_case2(arm, ik.solve_dls, n_steps=n),
-            "closed form": ik.run_case2(arm, ik.solve_closed_form, n_steps=n)}
-
-
 def fig25(runs: Mapping[str, ik.Case2Run] | None = None):
     """Figure 25 — time and error per step for η = 0.4, ζ = 5e-4 (§5.1.3), 60 steps.
 
-    ``runs`` maps a label to a :class:`thesis_lib.ik.Case2Run` (wall-clock ``seconds``);
-    computed when omitted (the sympy run takes ~10 s).
+    ``runs`` maps a label to a :class:`thesis_lib.ik.Case2Run` (wall-clock ``seconds``), as
+    :func:`thesis_lib.ik.eta_zeta_study` returns; computed when omitted (the sympy run takes
+    ~10 s).
     """
-    runs = _default_runs(ik.ETA, ik.ZETA) if runs is None else runs
+    runs = ik.eta_zeta_study(eta=ik.ETA, zeta=ik.ZETA) if runs is None else runs
     return _time_error("fig25", runs, ik.ETA, ik.ZETA)
 
 
 def fig26(runs: Mapping[str, ik.Case2Run] | None = None):
     """Figure 26 — time and error per step for η = 0.85, ζ = 8e-4 (§5.1.3), 60 steps."""
-    runs = _default_runs(ik.ETA_TUNED, ik.ZETA_TUNED) if runs is None else runs
+    runs = ik.eta_zeta_study(eta=ik.ETA_TUNED, zeta=ik.ZETA_TUNED) if runs is None else runs
     return _time_error("fig26", runs, ik.ETA_TUNED, ik.ZETA_TUNED)
 
 
@@ -289,13 +265,12 @@ def fig38(table=None, convention: ik.Table6Convention | None = None, arm: Arm | 
     fig = plt.figure(figsize=(10, 9))
     for i in range(len(tab["pose"])):
         ax = axes3d(fig, 221 + i)
-        base = tuple(math.radians(s * tab[c][i]) for c, s in zip(conv.base_order, conv.base_sign))
-        th = tuple(math.radians(s * tab[f"theta{j + 1}"][i]) for j, s in enumerate(conv.joint_sign))
+        th, base = conv.pose(tab, i)
         pts = draw_arm(ax, arm, th, base, frames=False, labels=False, pointer=0.8 * arm.L2)
         tip = arm.frames(th, base)[-1][:3, 3]
-        goal = tip + 0.8 * arm.L2 * _direction(0.0, -math.radians(60.0))
+        goal = tip + 0.8 * arm.L2 * pointing_vector(0.0, -math.radians(60.0))
         ax.plot(*zip(tip, goal), color="tab:red", ls=":", lw=1.2)
-        _limits3d(ax, np.vstack([pts, goal[None]]))
+        equal_limits(ax, np.vstack([pts, goal[None]]))
         ax.view_init(elev=18, azim=-70)
         ax.set_title(f"pose {tab['pose'][i]}: roll {tab['roll_b'][i]}°, pitch {tab['pitch_b'][i]}°, "
                      f"yaw {tab['yaw_b'][i]}°\nθ = ({tab['theta1'][i]:g}, {tab['theta2'][i]:g}, "

@@ -5,7 +5,7 @@ transforms, so every frame drawn is an actual :mod:`thesis_lib.rotations` /
 :mod:`thesis_lib.kinematics` result. World frame (§4): z up, x north, y west.
 
 Also public for other figure modules (not thesis figures, so not in ``__all__``):
-:func:`draw_frame`, :func:`draw_arm`, :func:`axes3d`.
+:func:`draw_frame`, :func:`draw_arm`, :func:`axes3d`, :func:`equal_limits`.
 """
 from __future__ import annotations
 
@@ -37,7 +37,8 @@ def axes3d(fig, pos=111, *, title: str | None = None, world_labels: bool = True)
     return ax
 
 
-def _equal_limits(ax, pts: np.ndarray, pad: float = 0.1) -> None:
+def equal_limits(ax, pts: np.ndarray, pad: float = 0.1) -> None:
+    """Cubic axis limits around ``pts`` (N×3) with a relative ``pad``, equal aspect."""
     pts = np.asarray(pts, dtype=float).reshape(-1, 3)
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     c, r = (lo + hi) / 2, max((hi - lo).max() / 2, 1e-9) * (1 + pad)
@@ -149,7 +150,7 @@ def fig3(R=None, p: Sequence[float] = (2.0, 1.5, 1.0)):
            draw_frame(ax, T, 1.0, " {1}", subscript="1")]
     ax.quiver(0, 0, 0, *T[:3, 3], color="k", lw=1.2, arrow_length_ratio=0.08)
     ax.text(*(0.5 * T[:3, 3]), "  $\\mathbf{p}$", fontsize=10)
-    _equal_limits(ax, np.vstack(pts + [np.zeros((1, 3))]))
+    equal_limits(ax, np.vstack(pts + [np.zeros((1, 3))]))
     save(fig, "fig3")
     return fig
 
@@ -176,7 +177,7 @@ def fig4(yaw: float = math.radians(40), pitch: float = math.radians(30),
         if k:
             draw_frame(ax, prev, 1.0, None, alpha=0.35, axis_labels=False, lw=1.2)
         draw_frame(ax, R, 1.0, None, primes=k)
-        _equal_limits(ax, np.array([[-1, -1, -1], [1, 1, 1]]), pad=0.0)
+        equal_limits(ax, np.array([[-1, -1, -1], [1, 1, 1]]), pad=0.0)
         ax.view_init(elev=22, azim=35)
         prev = R
     fig.suptitle("Fig. 4 — Euler ZYX: $R_{zyx} = R_z(\\alpha)R_y(\\beta)R_x(\\gamma)$ "
@@ -205,7 +206,7 @@ def fig5(theta: Sequence[float] = (math.radians(35), math.radians(40), math.radi
     o, e = Ts[0][:3, 3], Ts[-1][:3, 3]
     ax.plot(*zip(o, e), ls="--", color="tab:purple", lw=1.2)
     ax.text(*((o + e) / 2), "$^0_3T = A_1A_2A_3$", color="tab:purple", fontsize=9)
-    _equal_limits(ax, pts)
+    equal_limits(ax, pts)
     ax.view_init(elev=20, azim=-60)
     save(fig, "fig5")
     return fig
@@ -228,7 +229,7 @@ def fig7(arm: Arm | None = None, base: Sequence[float] = (math.radians(30),
         ax = axes3d(fig, 121 + k, title=f"Fig. 7 — RRR frames at θ = 0, {title}")
         pts = draw_arm(ax, arm, (0, 0, 0), b, frame_len=3.0)
         draw_frame(ax, np.eye(4), 5.0, None, alpha=0.25, axis_labels=False, lw=1)
-        _equal_limits(ax, pts)
+        equal_limits(ax, pts)
         ax.view_init(elev=18, azim=-65)
     save(fig, "fig7")
     return fig
@@ -257,7 +258,7 @@ def fig14(theta: Sequence[float] = (math.radians(20), math.radians(35), math.rad
              f"base yaw/pitch/roll = {', '.join(f'{math.degrees(v):.0f}°' for v in base)}\n"
              f"pointing yaw_e = {math.degrees(ye):.1f}°, pitch_e = {math.degrees(pe):.1f}° "
              "(ZYX pitch < 0 = above the horizon)", fontsize=8)
-    _equal_limits(ax, pts)
+    equal_limits(ax, pts)
     ax.view_init(elev=20, azim=-60)
     save(fig, "fig14")
     return fig
