@@ -54,30 +54,6 @@ def _random_problems(n, seed=RNG_SEED):
 PROBLEMS = _random_problems(40)
 
 
-# ------------------------------------------------------------------ kernels
-def test_lean_kernels_match_arm_and_finite_differences():
-    rng = np.random.default_rng(1)
-    for _ in range(200):
-        th = rng.uniform(-1.5, 1.5, 3)
-        base = tuple(rng.uniform(-0.8, 0.8, 3))
-        R = ik._base_rot(*base)
-        y, p, rho = ik._pointing(R, th[0], th[1] + th[2])
-        assert np.allclose((y, p), _fk_pointing(th, base), atol=1e-12)
-        assert np.allclose((y, p), ARM.pointing(th, base), atol=1e-12)
-        *_, j11, j12, j21, j22 = ik._pointing_jac(R, th[0], th[1] + th[2])
-        J = np.array([[j11, j12, j12], [j21, j22, j22]])
-        assert np.allclose(J, ARM.pointing_jacobian(th, base), atol=1e-10)
-        h = 1e-6
-        fd = np.empty((2, 3))
-        for j in range(3):
-            dp = np.zeros(3)
-            dp[j] = h
-            fd[:, j] = (np.array(_fk_pointing(th + dp, base))
-                        - np.array(_fk_pointing(th - dp, base))) / (2 * h)
-        fd[0] = np.vectorize(ik.wrap_angle)(fd[0] * 2 * h) / (2 * h)
-        assert np.allclose(J, fd, atol=1e-6 / min(rho, 1.0) ** 2)
-
-
 # ------------------------------------------------------------------ convergence
 @pytest.mark.parametrize("i", range(len(PROBLEMS)))
 def test_solvers_reach_random_reachable_targets(i):
@@ -181,8 +157,14 @@ def test_unreachable_targets_are_flagged_or_raise():
     narrow = Arm(joint_limits=((-0.3, 0.3),) * 3)
     rc = ik.solve_closed_form(narrow, (1.0, -0.2))
     assert not rc.converged and "unreachable" in rc.reason
-    assert narrow.within_limits(rc.theta)
+    assert narrow.within_limits(rc.theta) and rc.within_limits
     assert rc.error == pytest.approx(_fk_error(rc.theta, (1.0, -0.2), (0, 0, 0)))
+    # level base: yaw_e = θ1, pitch_e = -(θ2+θ3); the closest pointing inside ±0.3 is
+    # θ1 = 0.3, θ2 = θ3 = 0.1, missing the yaw by 0.7 rad
+    assert np.allclose(rc.theta, (0.3, 0.1, 0.1), atol=1e-12)
+    assert rc.error == pytest.approx(0.7, abs=1e-12)
+    with pytest.raises(ValueError, match="on_unreachable"):
+        ik.solve_closed_form(ARM, (0.1, 0.1), on_unreachable="ignore")
     with pytest.raises(ik.UnreachableTargetError, match="unreachable"):
         ik.solve_closed_form(narrow, (1.0, -0.2), on_unreachable="raise")
     rd = ik.solve_dls(narrow, (1.0, -0.2))
@@ -199,6 +181,23 @@ def test_unreachable_targets_are_flagged_or_raise():
         ik.solve_thesis(ARM, (0.1, 0.1), eta=-1)
 
 
+def test_closed_form_prefers_the_solution_nearest_theta0():
+    """Two branches point the same way (facing, and over the top); theta0 picks one. With
+    ±90° on every joint only one is ever inside the limits, so θ1 gets ±180° here."""
+    wide = Arm(joint_limits=((-math.pi, math.pi), (-math.pi / 2, math.pi / 2),
+                             (-math.pi / 2, math.pi / 2)))
+    target, base = (0.3, -0.4), (0.1, 0.05, -0.1)
+    facing = ik.solve_closed_form(wide, target, base)
+    t1, t23 = facing.theta[0], facing.theta[1] + facing.theta[2]
+    over = np.array([t1 - math.copysign(math.pi, t1),
+                     *(2 * [(math.copysign(math.pi, t23) - t23) / 2])])
+    assert wide.within_limits(over) and _fk_error(over, target, base) < 1e-10
+    assert _fk_error(facing.theta, target, base) < 1e-10
+    for start, expect in ((facing.theta + 0.1, facing.theta), (over - 0.1, over)):
+        r = ik.solve_closed_form(wide, target, base, theta0=start)
+        assert r.converged and np.allclose(r.theta, expect, atol=1e-9)
+
+
 def test_vertical_target_in_arm_frame_closed_form():
     # base pitched by +30°: the target pitch -60° is the arm's own z0 axis (θ2 + θ3 = 90°)
     base = (0.0, math.radians(30.0), 0.0)
@@ -209,20 +208,28 @@ def test_vertical_target_in_arm_frame_closed_form():
 # ------------------------------------------------------------------ Case I (§5.1.1)
 def test_case_I_reproduces_thesis_numbers():
     r = ik.solve_thesis(ARM, ik.CASE_I_GOAL, record=True)
-    assert r.converged
-    # the thesis's "8 iterations" = 8 evaluated poses (figure 23): 7 θ updates + the start
-    assert r.iterations == 7 and len(r.pointing_history) == 8
-    assert np.allclose(r.theta, (0.5, 0.25, 0.25), atol=0.01)
-    assert r.error < 0.05
-    # level base: yaw_e = θ1, pitch_e = -(θ2+θ3), J† = [[1, 0], [0, -1/2], [0, -1/2]], so
-    # e_k = (1-η)^k e_0 and θ_k = θ* (1 - (1-η)^k) with θ* = (π/6, π/12, π/12)
+    assert r.converged and r.reason is None
+    # Level base: yaw_e = θ1, pitch_e = -(θ2+θ3) (Eq 2.21), the guarded step is the damped
+    # pseudo-inverse of J = [[1, 0, 0], [0, -1, -1]], so e_k = (1-η)^k e_0 and
+    # θ_k = θ* (1 - (1-η)^k) with θ* = (π/6, π/12, π/12); the loop stops at the first k with
+    # EQM_0 (1-η)^{2k} <= ζ. Those numbers come from the geometry, not from the solver.
+    mse0 = 0.5 * (ik.CASE_I_GOAL[0] ** 2 + ik.CASE_I_GOAL[1] ** 2)
+    k_stop = math.ceil(math.log(ik.ZETA / mse0) / math.log((1 - ik.ETA) ** 2))
+    assert r.iterations == k_stop and len(r.pointing_history) == k_stop + 1
+    # the thesis's "8 iterations" = the evaluated poses of Figure 23 (start + k_stop updates)
+    assert k_stop + 1 == 8
     star = np.array([math.pi / 6, math.pi / 12, math.pi / 12])
     for k, th in enumerate(r.history):
         assert np.allclose(th, star * (1 - (1 - ik.ETA) ** k), atol=1e-4)
+    assert r.mse == pytest.approx(mse0 * (1 - ik.ETA) ** (2 * k_stop), rel=1e-3)
+    # the thesis's reported numbers: θ ≈ (0.5, 0.25, 0.25) rad, error < 0.05 rad
+    assert np.allclose(r.theta, (0.5, 0.25, 0.25), atol=0.01)
+    assert r.error < 0.05
     # the goal stated in §5.1.1, (π/4, -π/4), does not give the reported joints
     r4 = ik.solve_thesis(ARM, ik.CASE_I_GOAL_TEXT)
+    star4 = np.array([math.pi / 4, math.pi / 8, math.pi / 8])
+    assert np.allclose(r4.theta, star4 * (1 - (1 - ik.ETA) ** r4.iterations), atol=1e-4)
     assert not np.allclose(r4.theta, (0.5, 0.25, 0.25), atol=0.05)
-    assert np.allclose(r4.theta, 0.75 * np.array([1, 0.5, 0.5]), atol=0.03)
 
 
 def test_sympy_method_equals_numeric_thesis_method():
@@ -294,10 +301,16 @@ def test_det_guard_decides_by_rounding():
         for guard in ("always", "pinv"):
             assert np.abs(ik._thesis_step_matrix(J, guard, ik.THESIS_DELTA) - P).max() \
                 < 1e-3 * scale ** 3
+    # the study's summary: a fired guard gives the damped pseudo-inverse (off by ~δ·|J†|³, so
+    # small except near the vertical where J† is large), a silent one a step matrix off by
+    # O(1) with |inv(JᵀJ)| of the order of 1/eps
     st = ik.guard_rounding_study(ARM, n=300, seed=5)
-    assert 0.0 <= st["fired"] <= 1.0
-    assert len(st["dets"]) == round(300 * (1 - st["fired"]))
+    assert len(st["step_err_fired"]) + len(st["step_err_not_fired"]) == 300
+    assert len(st["step_err_fired"]) > 0
+    assert np.median(st["step_err_fired"]) < 1e-3
     assert np.all(st["step_err_not_fired"] > 1e-3)
+    assert np.all(st["inv_max_not_fired"] > 1e10)
+    assert np.all(np.abs(st["dets"]) < 1e-12)
 
 
 # ------------------------------------------------------------------ Case II (§5.1.2)
@@ -325,7 +338,10 @@ def test_run_case2_with_every_solver():
     assert runs["solve_thesis"].error.max() < 0.05             # "accuracy better than 0.05 rad"
     assert runs["solve_dls"].error.max() < 1e-9
     assert np.allclose(runs["solve_dls"].theta, runs["solve_closed_form"].theta, atol=1e-8)
-    assert runs["solve_thesis"].iterations[0] == 7               # k = 0 is Case I
+    # k = 0 is Case I (level base, θ0 = 0): the same solve as test_case_I_reproduces_thesis_numbers
+    case1 = ik.solve_thesis(ARM, ik.CASE_I_GOAL)
+    assert runs["solve_thesis"].iterations[0] == case1.iterations
+    assert np.array_equal(runs["solve_thesis"].theta[0], case1.theta)
     part = ik.run_case2(ARM, ik.solve_thesis, n_steps=60, eta=ik.ETA_TUNED, zeta=ik.ZETA_TUNED)
     assert len(part.k) == 60 and part.error.max() <= math.sqrt(2 * ik.ZETA_TUNED)
 

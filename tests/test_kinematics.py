@@ -11,9 +11,10 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from thesis_lib import symbolic as S
-from thesis_lib.kinematics import Arm, dh_transform, dh_transform_as_printed
+from thesis_lib.kinematics import (VERTICAL_TOL, Arm, dh_transform, dh_transform_as_printed,
+                                   pointing_jacobian_kernel, pointing_kernel, pointing_vector)
 from thesis_lib.rotations import (euler_zyx_to_matrix, matrix_to_euler_zyx, rot_z, transl,
-                                  trot_x, trot_z)
+                                  trot_x, trot_z, zyx_entries)
 
 ARM = Arm()
 joint = st.floats(-math.pi / 2, math.pi / 2)
@@ -53,6 +54,14 @@ def test_printed_eq2_9_differs_where_a_is_not_alpha():
     # equal only when a happens to equal alpha
     np.testing.assert_allclose(dh_transform(0.3, 1, 0.5, 0.5),
                                dh_transform_as_printed(0.3, 1, 0.5, 0.5))
+
+
+def test_printed_eq2_9_function_matches_the_typed_in_print():
+    f = S.sp.lambdify((S.theta, S.d, S.alpha), S.eq2_9_printed(), "numpy")
+    rng = np.random.default_rng(6)
+    for th, d, a, al in rng.uniform(-5, 5, (30, 4)):
+        np.testing.assert_allclose(dh_transform_as_printed(th, d, a, al), f(th, d, al),
+                                   atol=1e-12)
 
 
 # --------------------------------------------------------------------------- forward
@@ -192,6 +201,17 @@ def test_level_base_jacobian_is_constant():
     """From Eq 2.21: ∂α/∂θ = (1, 0, 0), ∂β/∂θ = (0, -1, -1) while cos(θ2+θ3) > 0."""
     np.testing.assert_allclose(ARM.pointing_jacobian([0.3, 0.2, 0.1]),
                                [[1, 0, 0], [0, -1, -1]], atol=1e-12)
+
+
+def test_kernels_flag_the_vertical_and_match_the_methods():
+    R = zyx_entries(0.0, 0.0, 0.0)
+    y, p, rho = pointing_kernel(R, 0.3, math.pi / 2)
+    assert rho < VERTICAL_TOL and p == pytest.approx(-math.pi / 2)
+    out = pointing_jacobian_kernel(R, 0.3, math.pi / 2)
+    assert out[2] == 0.0 and out[3:] == (0.0, 0.0, 0.0, 0.0)
+    np.testing.assert_allclose(pointing_vector(*ARM.pointing([0.4, 0.2, -0.5], (0.1, 0.2, 0.3))),
+                               ARM.pointing_direction([0.4, 0.2, -0.5], (0.1, 0.2, 0.3)),
+                               atol=1e-12)
 
 
 def test_vertical_pointing_raises():

@@ -72,6 +72,18 @@ def test_intrinsic_zyx_equals_extrinsic_xyz_reversed(y, p, r):
     np.testing.assert_allclose(R, extrinsic, atol=1e-12)
 
 
+@given(angle, angle, angle)
+def test_eq2_5_intrinsic_is_extrinsic_about_the_rotated_axis(y, p, r):
+    """Eq 2.5: post-multiplying by R_i (about the current axis) = pre-multiplying by the
+    rotation about that axis in the fixed frame (scipy's rotation vector as reference)."""
+    R1 = rot_z(y)
+    np.testing.assert_allclose(R1 @ rot_y(p),
+                               Rotation.from_rotvec(p * R1[:, 1]).as_matrix() @ R1, atol=1e-12)
+    R2 = R1 @ rot_y(p)
+    np.testing.assert_allclose(R2 @ rot_x(r),
+                               Rotation.from_rotvec(r * R2[:, 0]).as_matrix() @ R2, atol=1e-12)
+
+
 def test_zyx_matches_sympy_derivation():
     f = sp.lambdify((S.yaw, S.pitch, S.roll), S.euler_zyx(), "numpy")
     rng = np.random.default_rng(0)

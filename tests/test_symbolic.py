@@ -1,5 +1,6 @@
 """The sympy derivations of thesis_lib.symbolic against the equations as the thesis prints
-them (Eq 2.6, 2.9, 2.10, 2.21) and against each other (Eq 2.7 variants, Jacobian)."""
+them (Eq 2.6, 2.9, 2.10, 2.21), against Rodrigues' formula (Eq 2.5) and against each other
+(Eq 2.7 variants, Jacobian)."""
 from __future__ import annotations
 
 import math
@@ -19,6 +20,26 @@ def test_rotations_are_orthonormal_symbolically():
     for R in (S.rot_x(S.roll), S.rot_y(S.pitch), S.rot_z(S.yaw), S.euler_zyx()):
         assert S.equal(R.T * R, sp.eye(3))
         assert sp.simplify(R.det()) == 1
+
+
+def test_eq2_5_intrinsic_post_multiplies_extrinsic_pre_multiplies():
+    """Eq 2.5: turning about an axis of the current frame (post-multiplying R by R_i) is the
+    same as turning about that axis seen from the fixed frame (pre-multiplying by R_e),
+    checked for each factor of Eq 2.6 with Rodrigues' formula as the independent rotation."""
+    R1 = S.rot_z(S.yaw)
+    assert S.equal(R1 * S.rot_y(S.pitch), S.eq2_5_extrinsic_equivalent(R1, 1, S.pitch) * R1)
+    # Rodrigues about the fixed axes is the elementary rotation itself (Eq 2.2-2.4)
+    for k, R in enumerate((S.rot_x, S.rot_y, S.rot_z)):
+        assert S.equal(S.rot_axis(sp.eye(3)[:, k], S.theta), R(S.theta))
+    # post-multiplying is not pre-multiplying in general
+    assert not S.equal(R1 * S.rot_y(S.pitch), S.rot_y(S.pitch) * R1)
+    # the last factor of Eq 2.6 (about x'') numerically, at random angles (symbolically slow)
+    R2 = R1 * S.rot_y(S.pitch)
+    lhs = sp.lambdify((S.yaw, S.pitch, S.roll), R2 * S.rot_x(S.roll), "numpy")
+    rhs = sp.lambdify((S.yaw, S.pitch, S.roll), S.eq2_5_extrinsic_equivalent(R2, 0, S.roll) * R2,
+                      "numpy")
+    for v in np.random.default_rng(5).uniform(-3, 3, (20, 3)):
+        np.testing.assert_allclose(lhs(*v), rhs(*v), atol=1e-12)
 
 
 def test_eq2_9_print_has_alpha_where_a_belongs():
@@ -103,13 +124,17 @@ def test_t_final_is_base_times_arm():
     assert S.equal(T[:3, 3], S.euler_zyx() * S.eq2_10_printed()[:3, 3])
 
 
-def test_lambdified_functions_agree_with_expressions():
-    vals = (0.1, 0.2, -0.3, 0.4, -0.5, 0.6)
-    args = (S.th1, S.th2, S.th3, S.yaw, S.pitch, S.roll)
-    subs = dict(zip(args, vals))
-    np.testing.assert_allclose(np.ravel(S.pointing_func()(*vals)),
-                               np.array(S.pointing().evalf(subs=subs), dtype=float).ravel(),
-                               atol=1e-12)
-    np.testing.assert_allclose(S.pointing_jacobian_func()(*vals),
-                               np.array(S.pointing_jacobian().evalf(subs=subs), dtype=float),
-                               atol=1e-12)
+def test_symbolic_pointing_is_eq2_7_on_symbolic_t_final():
+    """x_e of the sympy model = the numeric Eq 2.7 extraction applied to the sympy T_final;
+    its Jacobian = central differences of it (both lambdified, no thesis_lib numerics)."""
+    from thesis_lib.rotations import matrix_to_euler_zyx
+
+    f_p, f_J, f_T = S.pointing_func(), S.pointing_jacobian_func(), S.t_final_func()
+    rng = np.random.default_rng(9)
+    h = 1e-6
+    for v in rng.uniform(-1.2, 1.2, (20, 6)):
+        yaw_e, pitch_e, _ = matrix_to_euler_zyx(f_T(*v, 3.567, 10.99, 4.5))
+        np.testing.assert_allclose(np.ravel(f_p(*v)), (yaw_e, pitch_e), atol=1e-12)
+        fd = np.column_stack([(np.ravel(f_p(*(v + h * e))) - np.ravel(f_p(*(v - h * e)))) / (2 * h)
+                              for e in np.eye(6)[:3]])
+        np.testing.assert_allclose(f_J(*v), fd, atol=1e-6)

@@ -1,9 +1,10 @@
-"""Symbolic derivations of the kinematics (sympy): Eq 2.2–2.6, 2.9, 2.10, 2.21, 4.1, Jacobian.
+"""Symbolic derivations of the kinematics (sympy): Eq 2.2–2.7, 2.9, 2.10, 2.21, 4.1, Jacobian.
 
 Two kinds of objects live here:
 
 * **derivations** — products of elementary matrices computed by sympy
-  (:func:`euler_zyx`, :func:`dh`, :func:`fk_arm`, :func:`t_final`, :func:`pointing`,
+  (:func:`euler_zyx`, :func:`rot_axis` for Eq 2.5, :func:`dh`, :func:`fk_arm`,
+  :func:`t_final`, :func:`euler_from_matrix` for Eq 2.7, :func:`pointing`,
   :func:`pointing_jacobian`);
 * **the equations as printed** in the thesis, typed in from the text
   (:func:`eq2_6_printed`, :func:`eq2_9_printed`, :func:`eq2_10_printed`,
@@ -27,7 +28,7 @@ import sympy as sp
 
 __all__ = [
     "yaw", "pitch", "roll", "th1", "th2", "th3", "L1", "L2", "L3", "theta", "d", "a", "alpha",
-    "rot_x", "rot_y", "rot_z", "trans", "euler_zyx", "dh", "dh_table", "fk_arm", "fk_frames",
+    "rot_x", "rot_y", "rot_z", "rot_axis", "eq2_5_extrinsic_equivalent", "trans", "euler_zyx", "dh", "dh_table", "fk_arm", "fk_frames",
     "base_homogeneous", "t_final", "euler_from_matrix", "pointing", "pointing_jacobian",
     "eq2_6_printed", "eq2_9_printed", "eq2_10_printed", "eq2_21_printed",
     "pointing_func", "pointing_jacobian_func", "t_final_func", "equal",
@@ -55,6 +56,28 @@ def rot_y(q) -> sp.Matrix:
 def rot_z(q) -> sp.Matrix:
     """Eq 2.4."""
     return sp.Matrix([[sp.cos(q), -sp.sin(q), 0], [sp.sin(q), sp.cos(q), 0], [0, 0, 1]])
+
+
+def rot_axis(u, q) -> sp.Matrix:
+    """Rotation by ``q`` about the unit axis ``u`` (Rodrigues): ``cos q·I + sin q·[u]× + (1 − cos q)·uuᵀ``.
+
+    Used for Eq 2.5: a rotation about an axis of the *current* frame (intrinsic,
+    post-multiplied) is the rotation about that axis as seen in the fixed frame (extrinsic,
+    pre-multiplied): ``R·R_y(β) = rot_axis(R·ŷ, β)·R``.
+    """
+    u = sp.Matrix(u)
+    K = sp.Matrix([[0, -u[2], u[1]], [u[2], 0, -u[0]], [-u[1], u[0], 0]])
+    return sp.cos(q) * sp.eye(3) + sp.sin(q) * K + (1 - sp.cos(q)) * (u * u.T)
+
+
+def eq2_5_extrinsic_equivalent(R: sp.Matrix, axis: int, q) -> sp.Matrix:
+    """The extrinsic rotation equal to post-multiplying ``R`` by ``R_axis(q)`` (Eq 2.5).
+
+    ``R · R_i = R_e · R`` with ``R_i`` the elementary rotation about axis ``axis``
+    (0 = x, 1 = y, 2 = z) of the current frame and ``R_e = rot_axis(R[:, axis], q)`` the
+    rotation about the same physical axis expressed in the fixed frame.
+    """
+    return rot_axis(R[:, axis], q)
 
 
 def _hom(R: sp.Matrix | None = None, p=(0, 0, 0)) -> sp.Matrix:
