@@ -294,3 +294,24 @@ def test_the_twin_port_opened_as_a_real_board_and_no_process_left():
     p3.close()
     p3.close()                                           # idempotent
     assert not pid_alive(pid3)
+
+
+@pytest.mark.slow
+def test_lockstep_driver_runs_are_identical():
+    """In lockstep the whole exchange (serial included) is a function of the seed only."""
+    from thesis_lib.prototype import wait_device
+
+    def one():
+        with Prototype.open(port="emulated", lockstep=True, seed=3) as p:
+            p.twin.set_attitude(*np.radians([5.0, 10.0, 20.0]))
+            wait_device(p, 6.0)                  # the filters' step response settles
+            a = p.read_attitude()
+            r = p.point(0.0, math.radians(-60.0))
+            wait_device(p, 0.2)
+            rec = p.record(0.5)
+            return (a, r.sent_deg, r.ack, tuple(p.twin.joints_deg()), rec.acc.tolist(),
+                    p.twin.time())
+    first, second = one(), one()
+    assert first[0].t_us == second[0].t_us and first[0].base == second[0].base
+    assert first[1:] == second[1:]
+    assert first[0].yaw == pytest.approx(math.radians(20.0), abs=math.radians(1.5))

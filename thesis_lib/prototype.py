@@ -165,8 +165,9 @@ class PointResult:
     target: tuple[float, float]
     ik: object
     """The :class:`thesis_lib.ik.IKResult`."""
-    sent_deg: tuple[float, float, float]
-    """The angles as sent on the wire (2 decimals, degrees)."""
+    sent_deg: tuple[float, float, float] | None
+    """The angles as sent on the wire (2 decimals, degrees); None if the IK gave non-finite
+    angles (then nothing was sent)."""
     ack: JointAck | None
     timing: dict[str, float] = field(default_factory=dict)
     """Wall seconds: ``read`` (F round trip), ``ik``, ``send`` (U round trip), ``total``."""
@@ -221,6 +222,9 @@ class Prototype:
         self.last_sent_deg: tuple[float, float, float] | None = None
         self.closed = False
         self.emulated = port is None or port == EMULATED
+        self._lockstep = False
+        self._t_emu = 0.0
+        self._tx = self._rx = 0
         if not self.emulated and twin_options:
             raise TypeError(f"options {sorted(twin_options)} are for the emulated prototype only")
         try:
@@ -229,11 +233,15 @@ class Prototype:
 
                 self.twin = Twin(**twin_options)
                 port = self.twin.port
+                self._lockstep = self.twin.lockstep
             self.port = port
             try:
                 self._ser = serial.Serial(port, baudrate, timeout=0.02, write_timeout=self.timeout)
             except (serial.SerialException, OSError, ValueError) as exc:
                 raise NoDeviceError(f"cannot open serial port {port!r}: {exc}") from None
+            if self._lockstep:       # the reset on open happens at a stopped cycle
+                self.twin.wait_for(lambda: len(self.twin.resets) > 0, 10.0, "reset on open")
+                self._t_emu = self.twin.time()
             if handshake:
                 self.handshake()
                 self.set_ack(ack)
@@ -247,10 +255,30 @@ class Prototype:
         return cls(port, **kwargs)
 
     # ------------------------------------------------------------------ line I/O
+    LOCKSTEP_STEP_S = 0.005
+    """Emulated seconds advanced per wait in lockstep mode."""
+
+    def _clock(self) -> float:
+        """Deadline clock: emulated seconds in lockstep mode, else ``time.monotonic()``."""
+        return self._t_emu if self._lockstep else time.monotonic()
+
+    def _advance(self, seconds: float) -> float:
+        """(lockstep) Run the emulation ``seconds`` and collect every byte it sent."""
+        self._t_emu = self.twin.run(seconds, host_bytes=self._tx)
+        want = int(self.twin.last_run.get("tx", 0))
+        end = time.monotonic() + 2.0
+        while self._rx < want and time.monotonic() < end:
+            n = self._ser.in_waiting
+            chunk = self._ser.read(n if n else 1)
+            self._rx += len(chunk)
+            self._buf += chunk
+        return self._t_emu
+
     def _write(self, data: bytes) -> None:
         try:
             self._ser.write(data)
             self._ser.flush()
+            self._tx += len(data)
         except (self._serial_mod.SerialException, OSError) as exc:
             raise NoDeviceError(f"writing to {self.port!r} failed: {exc}") from None
 
@@ -266,13 +294,17 @@ class Prototype:
                     raise GarbledReplyError(f"garbled line from {self.port!r}: {raw!r} "
                                             "(not printable ASCII; wrong baud rate or noise?)")
                 return text.decode("ascii")
-            if time.monotonic() >= deadline:
+            if self._clock() >= deadline:
                 return None
+            if self._lockstep:
+                self._advance(min(self.LOCKSTEP_STEP_S, max(deadline - self._t_emu, 1e-6)))
+                continue
             try:
                 chunk = self._ser.read(max(1, self._ser.in_waiting))
             except (self._serial_mod.SerialException, OSError) as exc:
                 raise NoDeviceError(f"reading {self.port!r} failed: {exc}") from None
             if chunk:
+                self._rx += len(chunk)
                 self._buf += chunk
                 if len(self._buf) > 4096 and b"\n" not in self._buf:
                     bad = bytes(self._buf[:40])
@@ -286,7 +318,7 @@ class Prototype:
     def _expect(self, sent: str, pattern: re.Pattern, timeout: float | None = None
                 ) -> re.Match:
         """Read lines until one matches ``pattern``; stream rows are kept, ``E`` lines raise."""
-        deadline = time.monotonic() + (self.timeout if timeout is None else timeout)
+        deadline = self._clock() + (self.timeout if timeout is None else timeout)
         while True:
             line = self._readline(deadline)
             if line is None:
@@ -305,7 +337,7 @@ class Prototype:
 
     def drain(self, seconds: float = 0.05) -> list[str]:
         """Read and return whatever lines arrive within ``seconds`` (stream rows kept)."""
-        out, deadline = [], time.monotonic() + seconds
+        out, deadline = [], self._clock() + seconds
         while (line := self._readline(deadline)) is not None:
             (self._rows if self._is_row(line) else out).append(line)
         return out
@@ -318,7 +350,7 @@ class Prototype:
         ------
         NoReplyError, WrongFirmwareError
         """
-        deadline = time.monotonic() + self.boot_timeout
+        deadline = self._clock() + self.boot_timeout
         seen: list[str] = []
         got_a = False
         while not got_a:
@@ -337,7 +369,7 @@ class Prototype:
         if got_a:
             self._write(b"a")
             for i in range(3):
-                line = self._readline(time.monotonic() + self.timeout)
+                line = self._readline(self._clock() + self.timeout)
                 if line is None:
                     raise NoReplyError(f"handshake: no banner line {i + 1} of 3 from "
                                        f"{self.port!r} after sending 'a'")
@@ -460,9 +492,13 @@ class Prototype:
         th = np.asarray(res.theta, dtype=float)
         if round_to_degree:
             th = np.radians(np.round(np.degrees(th)))
-        ack = self.send_joints(th)
+        if np.all(np.isfinite(th)):
+            ack = self.send_joints(th)
+            sent = self.last_sent_deg
+        else:                        # a diverged IK: nothing sensible to send, keep the servos
+            ack, sent = None, None
         t3 = time.perf_counter()
-        return PointResult(att, (yaw, pitch), res, self.last_sent_deg, ack,
+        return PointResult(att, (yaw, pitch), res, sent, ack,
                            {"read": t1 - t0, "ik": t2 - t1, "send": t3 - t2, "total": t3 - t0})
 
     # ------------------------------------------------------------------ recording
@@ -493,9 +529,9 @@ class Prototype:
 
         self.rows()
         self.stream(hz)
-        wall_end = time.monotonic() + 2.0 * seconds + self.timeout
+        wall_end = self._clock() + 2.0 * seconds + self.timeout
         first = last = None
-        while time.monotonic() < wall_end and (first is None or last - first < seconds * 1e6):
+        while self._clock() < wall_end and (first is None or last - first < seconds * 1e6):
             self.drain(0.05)
             if self._rows:
                 first = int(self._rows[0].split(",", 1)[0]) if first is None else first
@@ -582,12 +618,16 @@ class Prototype:
 
 def device_time(proto: Prototype) -> float:
     """Device clock: emulated seconds for the emulated prototype, ``time.monotonic()`` else."""
+    if proto._lockstep:
+        return proto._t_emu
     return proto.twin.time() if proto.twin is not None else time.monotonic()
 
 
 def wait_device(proto: Prototype, seconds: float) -> float:
     """Let ``seconds`` of device time pass (the firmware keeps filtering); returns the time."""
     t0 = device_time(proto)
+    if proto._lockstep:
+        return proto._advance(seconds)
     if proto.twin is None:
         time.sleep(seconds)
         return device_time(proto)

@@ -438,11 +438,22 @@ class Twin:
     def stats(self) -> dict[str, float]:
         return {k: float(v) for k, v in self.command("stats").items() if k != "_reply"}
 
-    def run(self, seconds: float, timeout: float = 120.0) -> float:
-        """(lockstep) Advance ``seconds`` of emulated time; returns the time reached."""
+    def run(self, seconds: float, host_bytes: int | None = None, timeout: float = 120.0
+            ) -> float:
+        """(lockstep) Advance ``seconds`` of emulated time; returns the time reached.
+
+        ``host_bytes``: the total number of bytes the host has written to the port so far;
+        the harness waits until all have arrived before it runs, so they reach the MCU at
+        the same cycle in every run. ``last_run`` keeps the reply (``tx``: bytes the harness
+        has written to the port in all, for the host to wait for in turn).
+        """
         if not self.lockstep:
             raise TwinError("run() needs Twin(lockstep=True)")
-        return float(self.command(f"run {seconds:.9f}", timeout=timeout)["t"])
+        cmd = f"run {seconds:.9f}" + (f" {int(host_bytes)}" if host_bytes is not None else "")
+        self.last_run = self.command(cmd, timeout=timeout)
+        return float(self.last_run["t"])
+
+    last_run: dict[str, str] = {}
 
     def reset(self) -> None:
         """Reset the MCU now (as the reset button)."""

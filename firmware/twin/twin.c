@@ -22,7 +22,9 @@
  *   servo                  last decoded pulse of each servo, and the median of the last 5
  *   profile [reset]        cycles per GPIOR0 phase marker and per loop iteration
  *   stats                  bus and UART counters
- *   run S                  (--lockstep) advance S emulated seconds, reply when done
+ *   run S [N]              (--lockstep) advance S emulated seconds, reply when done with the
+ *                          pty byte counts (tx = sent to the host); first wait until N host
+ *                          bytes have arrived (so that they land at the same cycle every time)
  *   reset                  reset the MCU now
  *   quit
  *
@@ -90,6 +92,10 @@ static uint64_t uart_tx_bytes, uart_rx_bytes, uart_dropped;
 
 /* lockstep / realtime */
 static uint64_t run_until_cycle;	/* lockstep budget */
+static uint64_t run_seq, run_done_seq;	/* run commands received / answered */
+static uint64_t run_expect_rx;		/* host bytes that must have arrived before the run */
+static double rx_wait_deadline;
+static uint64_t pty_rx_total, pty_tx_total;	/* bytes read from / written to the pty */
 static double rt_ref_wall;
 static uint64_t rt_ref_cycle;
 static int reset_pending;
@@ -148,6 +154,7 @@ static void uart_out_hook(struct avr_irq_t *irq, uint32_t value, void *param)
 	if (uart_log) fprintf(uart_log, "%.6f > %02x\n", emu_now(), b);
 	if (client_open && !held) {
 		if (write(master, &b, 1) != 1) uart_dropped++;
+		else pty_tx_total++;
 	} else
 		uart_dropped++;
 }
@@ -368,11 +375,17 @@ static void command(char *line)
 		    emu_now(), (unsigned long long)gy.reads, (unsigned long long)uart_tx_bytes,
 		    (unsigned long long)uart_rx_bytes, (unsigned long long)uart_dropped, gy.faults);
 	} else if (!strcmp(c, "run")) {
-		char *end;
-		double s = argc == 2 ? strtod(argv[1], &end) : -1;
+		char *end = NULL, *end2 = NULL;
+		double s = argc >= 2 ? strtod(argv[1], &end) : -1;
+		unsigned long long rx = argc == 3 ? strtoull(argv[2], &end2, 10) : 0;
 		if (!lockstep) { say("err run: only with --lockstep"); return; }
-		if (argc != 2 || *end || s < 0) { say("err run: expected 'run SECONDS'"); return; }
+		if (argc < 2 || argc > 3 || *end || s < 0 || (argc == 3 && *end2)) {
+			say("err run: expected 'run SECONDS [HOST_BYTES_SENT]'"); return;
+		}
 		run_until_cycle = avr->cycle + (uint64_t)llround(s * F_CPU_HZ);
+		run_expect_rx = rx;
+		rx_wait_deadline = wall_now() + 2.0;
+		run_seq++;
 	} else if (!strcmp(c, "reset")) {
 		reset_pending = 1;
 	} else if (!strcmp(c, "quit")) {
@@ -439,6 +452,7 @@ static void io_poll(int timeout_ms)
 		for (ssize_t i = 0; i < n && rx_len < (int)sizeof rxbuf; i++) {
 			rxbuf[(rx_head + rx_len) % (int)sizeof rxbuf] = tmp[i];
 			rx_len++;
+			pty_rx_total++;
 		}
 	}
 	if (held && hold_until_wall >= 0 && wall_now() >= hold_until_wall) {
@@ -620,22 +634,31 @@ int main(int argc, char **argv)
 	uint64_t next_poll = avr->cycle + POLL_CYCLES;
 	uint64_t stop_cycle = duration > 0 ? (uint64_t)llround(duration * F_CPU_HZ) : UINT64_MAX;
 	uint64_t next_flush = avr->cycle + F_CPU_HZ / 10;
-	int rc = 0, lock_reported = 1;
+	int rc = 0;
 	rt_ref_wall = wall_now();
 	rt_ref_cycle = avr->cycle;
 
 	while (!stop_flag) {
 		if (held) { io_poll(10); continue; }
-		if (lockstep && avr->cycle >= run_until_cycle) {
-			if (!lock_reported) {
-				if (servo_log) fflush(servo_log);
-				say("ok run t=%.6f cycle=%llu", emu_now(), (unsigned long long)avr->cycle);
-				lock_reported = 1;
+		if (lockstep) {
+			/* before a run, every byte the host says it sent must have arrived: the
+			 * serial input then lands at the same cycle in every run (determinism) */
+			if (run_seq != run_done_seq && pty_rx_total < run_expect_rx
+			    && wall_now() < rx_wait_deadline) {
+				io_poll(2);
+				continue;
 			}
-			uint64_t before = run_until_cycle;
-			io_poll(50);
-			if (run_until_cycle != before) lock_reported = 0;
-			continue;
+			if (avr->cycle >= run_until_cycle) {
+				if (run_seq != run_done_seq) {
+					if (servo_log) fflush(servo_log);
+					say("ok run t=%.6f cycle=%llu tx=%llu rx=%llu", emu_now(),
+					    (unsigned long long)avr->cycle, (unsigned long long)pty_tx_total,
+					    (unsigned long long)pty_rx_total);
+					run_done_seq = run_seq;
+				}
+				io_poll(50);
+				continue;
+			}
 		}
 		int state = avr_run(avr);
 		if (state == cpu_Done || state == cpu_Crashed) {
