@@ -65,9 +65,13 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
+
+if TYPE_CHECKING:
+    import filterpy.kalman
 
 __all__ = [
     "FORMS", "INITS", "THESIS_TUNING", "LAUSZUS_TUNING", "P0_THESIS", "DT0_THESIS",
@@ -615,7 +619,8 @@ def run_batch(z: ArrayLike, rate: ArrayLike, dt: ArrayLike, q_angle: ArrayLike =
 
 def make_filterpy(q_angle: float = 0.003, q_gyro: float = 0.03, r_angle: float = 0.23 ** 2,
                   form: str = "lauszus", dt: float = DT0_THESIS, *,
-                  P0: Sequence[float] = P0_THESIS, x0: Sequence[float] = (0.0, 0.0)):
+                  P0: Sequence[float] = P0_THESIS, x0: Sequence[float] = (0.0, 0.0)
+                  ) -> "filterpy.kalman.KalmanFilter":
     """A ``filterpy.kalman.KalmanFilter`` configured as the 2-state angle/bias filter.
 
     ``F = [[1, -Δt], [0, 1]]``, ``B = [[Δt], [0]]`` (the gyro rate is the control input ``u``),
@@ -640,7 +645,7 @@ def make_filterpy(q_angle: float = 0.003, q_gyro: float = 0.03, r_angle: float =
     return kf
 
 
-def set_filterpy_dt(kf, dt: float) -> None:
+def set_filterpy_dt(kf: "filterpy.kalman.KalmanFilter", dt: float) -> None:
     """Set ``F``, ``B`` and ``Q`` of a filter made by :func:`make_filterpy` for step ``dt``."""
     form, qa, qg = kf._thesis_params
     kf.F = np.array([[1.0, -dt], [0.0, 1.0]])

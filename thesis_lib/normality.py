@@ -32,6 +32,7 @@ from functools import lru_cache
 from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.special import ndtr, ndtri
 
 from .paths import DATA
@@ -117,7 +118,7 @@ def thesis_p_value(W: float, n: int) -> tuple[float, str]:
     return float(np.interp(W, wu, pu)), "="
 
 
-def w_statistic(x, a_half) -> float:
+def w_statistic(x: ArrayLike, a_half: ArrayLike) -> float:
     """Eq 3.13 with the antisymmetric half ``a_half`` (a_1 pairs with x_(n) - x_(1))."""
     xs = np.sort(np.asarray(x, dtype=float))
     n = xs.size
@@ -179,7 +180,7 @@ def royston_p_value(W: float, n: int) -> float:
     return float(ndtr(-z))
 
 
-def shapiro_francia(x) -> ShapiroResult:
+def shapiro_francia(x: ArrayLike) -> ShapiroResult:
     """Shapiro-Francia W' = corr(x_(i), m_i)^2 with Royston's (1993) p-value (n >= 5)."""
     xs = np.sort(np.asarray(x, dtype=float))
     n = xs.size
@@ -208,7 +209,7 @@ def _check_sample(x) -> np.ndarray:
     return arr
 
 
-def shapiro_wilk(x, method: str = "royston") -> ShapiroResult:
+def shapiro_wilk(x: ArrayLike, method: str = "royston") -> ShapiroResult:
     """Shapiro-Wilk test of normality: ``(W, p)``.
 
     Parameters
@@ -267,7 +268,7 @@ def quantised_rejection_rate(sigma_counts: float, n: int, reps: int = 200, alpha
             "levels": float(np.median([np.unique(r).size for r in q]))}
 
 
-def window_rejection_rate(x, n: int, alpha: float = 0.05, method: str = "royston") -> dict:
+def window_rejection_rate(x: ArrayLike, n: int, alpha: float = 0.05, method: str = "royston") -> dict:
     """Split a long series into non-overlapping windows of ``n`` and test each one.
 
     Returns ``{"windows": k, "rate": fraction rejected}`` -- about ``alpha`` for white

@@ -71,7 +71,7 @@ import os
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Iterable, Iterator
+from typing import Iterable, Iterator, Sequence
 
 import numpy as np
 
@@ -218,7 +218,8 @@ def format_header(metadata: dict[str, str]) -> list[str]:
     return lines
 
 
-def format_row(t_us: int, acc, gyr, mag, mag_new: bool | int) -> str:
+def format_row(t_us: int, acc: Sequence[int], gyr: Sequence[int], mag: Sequence[int],
+               mag_new: bool | int) -> str:
     """One data row, e.g. ``"10000,203,195,15795,-3,2,1,-36,302,46,0"``."""
     vals = [int(t_us), *(int(v) for v in acc), *(int(v) for v in gyr),
             *(int(v) for v in mag), int(bool(mag_new))]
@@ -281,7 +282,8 @@ class RecordingWriter:
         self.rows += 1
         return values
 
-    def write_row(self, t_us: int, acc, gyr, mag, mag_new: bool | int) -> tuple[int, ...]:
+    def write_row(self, t_us: int, acc: Sequence[int], gyr: Sequence[int], mag: Sequence[int],
+                  mag_new: bool | int) -> tuple[int, ...]:
         """Append one sample given as numbers."""
         return self.write_line(format_row(t_us, acc, gyr, mag, mag_new))
 

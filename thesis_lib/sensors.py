@@ -53,9 +53,14 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import asdict, dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    import sympy
+
+    from .recordings import Recording
 
 __all__ = [
     "Conditioning", "SKETCH", "TABLE5", "TABLE5_PRINTED", "SUNSIDED", "MPU6050_DATASHEET",
@@ -366,7 +371,7 @@ def attitude_from_acc_mag(acc: Any, mag: Any) -> np.ndarray:
     return out[0] if single else out
 
 
-def angles_from_recording(rec, c: "Conditioning | str | None" = None,
+def angles_from_recording(rec: "Recording", c: "Conditioning | str | None" = None,
                           rows: Any = None) -> np.ndarray:
     """Roll, pitch, yaw (rad, (N, 3)) of a :class:`~thesis_lib.recordings.Recording`'s rows.
 
@@ -511,7 +516,7 @@ def _sym_rot():
     return sp, rx, ry, rz
 
 
-def symbolic_eq35():
+def symbolic_eq35() -> "tuple[sympy.Matrix, sympy.Matrix]":
     """Derive Eq 3.5 in sympy: ``B_g = Rx(g)^T Ry(b)^T Rz(a)^T [0, 0, |g|]^T`` (Eq 3.4).
 
     Returns
@@ -527,7 +532,7 @@ def symbolic_eq35():
     return expr, printed
 
 
-def symbolic_eq310():
+def symbolic_eq310() -> dict:
     """Derive Eq 3.10 in sympy: ``Ry(b) Rx(g) B_B = Rz(a)^T O_B`` with ``O_B`` of Eq 3.8.
 
     Returns
@@ -557,7 +562,7 @@ def symbolic_eq310():
             "consistent": consistent}
 
 
-def symbolic_eq311_check():
+def symbolic_eq311_check() -> "tuple[sympy.Expr, sympy.Expr]":
     """Eq 3.11 from Eq 3.10: ``tan(a) = -(row 2)/(row 1)``; returns the residual (zero).
 
     Substitutes the body field of a ZYX attitude into the numerator and denominator of

@@ -24,12 +24,18 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import kalman as K
 from .datasets import YAW_NWU_TO_ENU  # noqa: F401  (re-exported: tuning.YAW_NWU_TO_ENU)
 from .kalman import wrap_angle
+
+if TYPE_CHECKING:
+    from .recordings import Recording
+    from .sensors import Conditioning
 
 __all__ = [
     "AXES", "WRAP_RPY", "YAW_NWU_TO_ENU", "TRAIN_TRIALS", "HELD_OUT_TRIALS", "FilterInputs",
@@ -100,7 +106,7 @@ def broad_inputs(name: str, decimate: int = 1) -> FilterInputs:
                         meta={"sampling_rate": tr.sampling_rate / d, "decimate": d})
 
 
-def recording_inputs(rec, conditioning=None, *, dt0: float | None = None,
+def recording_inputs(rec: "Recording", conditioning: "Conditioning | str | None" = None, *, dt0: float | None = None,
                      yaw_offset: float = 0.0) -> FilterInputs:
     """Filter inputs of a ``gy87-csv`` :class:`~thesis_lib.recordings.Recording`.
 
@@ -126,12 +132,13 @@ def recording_inputs(rec, conditioning=None, *, dt0: float | None = None,
                         meta=dict(rec.metadata))
 
 
-def angle_error(est, truth):
+def angle_error(est: ArrayLike, truth: ArrayLike) -> np.ndarray:
     """Wrapped difference ``est − truth`` in (−π, π]."""
     return wrap_angle(np.asarray(est, float) - np.asarray(truth, float))
 
 
-def rmse(est, truth, mask=None, axis: int = 0):
+def rmse(est: ArrayLike, truth: ArrayLike, mask: ArrayLike | None = None, axis: int = 0
+         ) -> np.ndarray:
     """RMSE (rad) of the wrapped error along ``axis`` (time), over ``mask`` rows, NaN-skipping."""
     e = angle_error(est, truth)
     if mask is not None:
@@ -139,7 +146,8 @@ def rmse(est, truth, mask=None, axis: int = 0):
     return np.sqrt(np.nanmean(e * e, axis=axis))
 
 
-def batch_rmse(inp: FilterInputs, q_angle, q_gyro, r_angle=0.23 ** 2, *, form: str = "thesis",
+def batch_rmse(inp: FilterInputs, q_angle: ArrayLike, q_gyro: ArrayLike,
+               r_angle: ArrayLike = 0.23 ** 2, *, form: str = "thesis",
                init: str = "zero", wrap: Sequence[bool] | bool = WRAP_RPY,
                rate_scale: float = 1.0) -> np.ndarray:
     """RMSE (rad) of P parameter sets × 3 axes on ``inp``, without storing the trajectories.
@@ -215,9 +223,9 @@ class GridResult:
         return float(self.q_angle[i]), float(self.q_gyro[j]), float(m[i, j])
 
 
-def grid_search(inputs: Sequence[FilterInputs], q_angle_grid, q_gyro_grid,
+def grid_search(inputs: Sequence[FilterInputs], q_angle_grid: ArrayLike, q_gyro_grid: ArrayLike,
                 r_angle: float = 0.23 ** 2, *, form: str = "thesis", init: str = "zero",
-                wrap=WRAP_RPY) -> GridResult:
+                wrap: bool | Sequence[bool] = WRAP_RPY) -> GridResult:
     """Full grid over (σ1, σ2) on each of ``inputs`` (all grid points run in one batch)."""
     qa = np.asarray(q_angle_grid, float)
     qg = np.asarray(q_gyro_grid, float)
@@ -232,7 +240,7 @@ def grid_search(inputs: Sequence[FilterInputs], q_angle_grid, q_gyro_grid,
                       trials=tuple(i.name for i in inputs), rmse=np.array(out))
 
 
-def settling_time(t, x, *, tol: float, final: float | None = None, tail: float = 0.2) -> float:
+def settling_time(t: ArrayLike, x: ArrayLike, *, tol: float, final: float | None = None, tail: float = 0.2) -> float:
     """First time after which ``x`` stays within ``tol`` of its final value.
 
     ``final`` defaults to the mean of the last ``tail`` fraction of the signal. Returns ``nan``
@@ -289,9 +297,11 @@ def rest_inputs(duration: float | None = 120.0) -> FilterInputs:
     return inp
 
 
-def run_filter(inp: FilterInputs, q_angle=0.003, q_gyro=0.03, r_angle=0.23 ** 2, *,
+def run_filter(inp: FilterInputs, q_angle: ArrayLike = 0.003, q_gyro: ArrayLike = 0.03,
+               r_angle: ArrayLike = 0.23 ** 2, *,
                use_gyro: bool = True, form: str = "thesis", init: str = "zero",
-               wrap=WRAP_RPY, rate_scale: float = 1.0, return_all: bool = False):
+               wrap: bool | Sequence[bool] = WRAP_RPY, rate_scale: float = 1.0,
+               return_all: bool = False) -> "np.ndarray | K.BatchResult":
     """Three filters (roll, pitch, yaw) over ``inp``, one parameter set; angles (N, 3).
 
     ``use_gyro=False`` sets the control input to zero (``u_k = 0``, figure 32).
@@ -338,7 +348,7 @@ def _run_cases(inp: FilterInputs, names: Sequence[str], init: str) -> dict[str, 
 
 
 def tuning_cases(names: Sequence[str] | None = None, *, moving: FilterInputs | None = None,
-                 rest: FilterInputs | None = None, window=FIG_WINDOW, rest_from: float = 20.0,
+                 rest: FilterInputs | None = None, window: tuple[float, float] = FIG_WINDOW, rest_from: float = 20.0,
                  init: str = "first") -> dict[str, CaseResult]:
     """Run :data:`THESIS_CASES` on BROAD (whole trial, scored in ``window``) and at rest.
 

@@ -8,10 +8,15 @@ GY-87's chips, EUPL-1.2) for noise and gyro bias — and on a seeded synthetic G
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from .. import tuning as T
 from ._common import save
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
 
 __all__ = ["fig12", "fig13", "fig32", "fig33", "fig34", "fig35", "fig36"]
 
@@ -29,7 +34,7 @@ def _brk(y_rad):
     return out
 
 
-def fig12(mu: float = 0.0, sigma: float = 1.0):
+def fig12(mu: float = 0.0, sigma: float = 1.0) -> "Figure":
     """Figure 12: the Gaussian density of Eq 3.12 with the ±σ band (68.27 % of the area)."""
     import matplotlib.pyplot as plt
     from scipy import stats
@@ -51,7 +56,7 @@ def fig12(mu: float = 0.0, sigma: float = 1.0):
     return fig
 
 
-def fig13():
+def fig13() -> "Figure":
     """Figure 13: the recursive Kalman algorithm (Eq 3.16–3.23) as a block diagram."""
     import matplotlib.pyplot as plt
     from matplotlib.patches import FancyArrowPatch, FancyBboxPatch
@@ -136,14 +141,14 @@ def _case_figure(case: T.CaseResult, name: str, title: str, axes_shown=(0,)):
     return fig
 
 
-def fig32(case: T.CaseResult | None = None):
+def fig32(case: T.CaseResult | None = None) -> "Figure":
     """Figure 32: Q too small (σ1 = 0.0003, σ2 = 0.003) and no gyro (u = 0), roll."""
     case = T.tuning_case("fig32") if case is None else case
     return _case_figure(case, "fig32", "Figure 32 - Q too small, without gyro")
 
 
 def fig33(case: T.CaseResult | None = None, disturbed: T.DisturbanceResult | None = None,
-          disturbed_3x: T.DisturbanceResult | None = None):
+          disturbed_3x: T.DisturbanceResult | None = None) -> "Figure":
     """Figure 33: Q too small with gyro; real roll (BROAD) and the disturbance (synthetic).
 
     Bottom: a seeded synthetic GY-87 (``thesis_lib.synthetic.figure33_motion``) with a knock at
@@ -188,19 +193,19 @@ def fig33(case: T.CaseResult | None = None, disturbed: T.DisturbanceResult | Non
     return fig
 
 
-def fig34(case: T.CaseResult | None = None):
+def fig34(case: T.CaseResult | None = None) -> "Figure":
     """Figure 34: Q too large (σ1 = 0.03, σ2 = 0.3), roll."""
     case = T.tuning_case("fig34") if case is None else case
     return _case_figure(case, "fig34", "Figure 34 - Q too large")
 
 
-def fig35(case: T.CaseResult | None = None):
+def fig35(case: T.CaseResult | None = None) -> "Figure":
     """Figure 35: the final tuning (σ1 = 0.003, σ2 = 0.03) on roll, pitch and yaw."""
     case = T.tuning_case("fig35") if case is None else case
     return _case_figure(case, "fig35", "Figure 35 - final filter", axes_shown=(0, 1, 2))
 
 
-def fig36(bias: T.BiasResult | None = None):
+def fig36(bias: T.BiasResult | None = None) -> "Figure":
     """Figure 36: bias dynamics at rest (real MPU6050, sunsided), zero vs first-sample init."""
     import matplotlib.pyplot as plt
 

@@ -10,10 +10,17 @@ arguments, so synthetic or other recordings can be shown the same way.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ._common import save
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+    from ..recordings import Recording
+    from ..sensors import Conditioning
 
 __all__ = ["fig11", "fig27", "fig28", "fig29", "fig30", "fig31", "stationary_samples",
            "noise_stats"]
@@ -21,7 +28,8 @@ __all__ = ["fig11", "fig27", "fig28", "fig29", "fig30", "fig31", "stationary_sam
 _NAMES = (("roll", r"$\gamma$ (roll)"), ("pitch", r"$\beta$ (pitch)"), ("yaw", r"$\alpha$ (yaw)"))
 
 
-def stationary_samples(n: int, start: int = 1000, rec=None, conditioning=None):
+def stationary_samples(n: int, start: int = 1000, rec: "Recording | None" = None,
+                       conditioning: "Conditioning | None" = None) -> dict:
     """``n`` consecutive rows with a fresh magnetometer sample of a stationary recording.
 
     Defaults: the sunsided 10-minute stationary file (as a ``Recording``) from its
@@ -106,7 +114,7 @@ def fig11(roll: float = math.radians(25), pitch: float = math.radians(-20)):
     return fig
 
 
-def fig27(samples: dict | None = None):
+def fig27(samples: dict | None = None) -> "Figure":
     """Figure 27: raw ADC outputs (int16 counts) of the nine channels, 50 samples at rest."""
     import matplotlib.pyplot as plt
 
@@ -130,7 +138,7 @@ def fig27(samples: dict | None = None):
     return fig
 
 
-def fig28(samples: dict | None = None):
+def fig28(samples: dict | None = None) -> "Figure":
     """Figure 28: roll, pitch, yaw estimated (Eq 3.6, 3.7, 3.11) from 50 samples at rest."""
     import matplotlib.pyplot as plt
 
@@ -168,7 +176,7 @@ def _hist_fig(name: str, ang_deg: np.ndarray, bins: int, method: str):
     return fig
 
 
-def fig29(samples: dict | None = None, bins: int = 6, method: str = "royston"):
+def fig29(samples: dict | None = None, bins: int = 6, method: str = "royston") -> "Figure":
     """Figure 29: histograms, standard deviations and Shapiro-Wilk of gamma, beta, alpha (50).
 
     Six bins, as the thesis says its histograms had.
@@ -177,7 +185,7 @@ def fig29(samples: dict | None = None, bins: int = 6, method: str = "royston"):
     return _hist_fig("fig29", np.degrees(s["angles"]), bins, method)
 
 
-def fig30(samples: dict | None = None, bins: int = 10, method: str = "royston"):
+def fig30(samples: dict | None = None, bins: int = 10, method: str = "royston") -> "Figure":
     """Figure 30: the same for 200 new samples ("200 novas amostras", same position).
 
     Default: ``stationary_samples(200, start=2000)``, a later window of the same recording that
@@ -188,7 +196,7 @@ def fig30(samples: dict | None = None, bins: int = 10, method: str = "royston"):
     return _hist_fig("fig30", np.degrees(s["angles"]), bins, method)
 
 
-def fig31(samples: dict | None = None):
+def fig31(samples: dict | None = None) -> "Figure":
     """Figure 31: the fitted Gaussian error curves (Eq 3.12) of the three angles (200 samples).
 
     Error = estimate minus its mean; the curves use each angle's sample std.
