@@ -280,19 +280,24 @@ def test_fault_injection_is_reported_by_the_firmware():
 def test_lockstep_runs_are_identical_byte_for_byte():
     def one_run() -> bytes:
         with Twin(lockstep=True, seed=7, boot_ms=0) as tw, \
-                serial.Serial(tw.port, 9600, timeout=0) as s:
+                serial.Serial(tw.port, 9600, timeout=0.5) as s:
             tw.wait_for(lambda: len(tw.resets) > 0, 5, "reset on open")
-            tw.run(0.2)
-            out = s.read(100)
-            s.write(b"a")
-            tw.run(0.5)
-            out += s.read(1000)
-            s.write(b"S10\n")
-            tw.run(1.0)
-            out += s.read(10000)
-            s.write(b"F")
-            tw.run(0.1)
-            out += s.read(1000)
+            out, sent = b"", 0
+
+            def step(data: bytes, seconds: float) -> None:
+                nonlocal out, sent
+                s.write(data)
+                sent += len(data)
+                tw.run(seconds, host_bytes=sent)       # harness waits for our bytes first
+                want = int(tw.last_run["tx"])         # ... and says how many it sent us
+                while len(out) < want:
+                    chunk = s.read(want - len(out))
+                    assert chunk, "harness reported bytes that never arrived"
+                    out += chunk
+            step(b"", 0.2)
+            step(b"a", 0.5)
+            step(b"S10\n", 1.0)
+            step(b"F", 0.1)
         return out
     a, b = one_run(), one_run()
     assert a.startswith(b"a\r\nInitializing I2C devices...")
