@@ -140,3 +140,16 @@ def test_broad_inputs_decimation_keeps_the_integrated_rate():
     assert dec.dt == pytest.approx(4 * full.dt)
     with pytest.raises(ValueError, match="decimate"):
         T.broad_inputs("broad11", decimate=0)
+
+
+def test_bias_settling_vs_dt_matches_scalar_filter():
+    """Noise-free rest with a constant gyro bias: the batch helper's settling time equals the
+    one read off the scalar AngleKalman's bias state (a separate implementation)."""
+    bias, dt = np.radians(4.5), 0.05
+    kf = K.AngleKalman()
+    b = np.array([(kf.step(0.0, bias, dt), kf.bias)[1] for _ in range(int(40 / dt))])
+    t = np.arange(1, b.size + 1) * dt
+    ref = T.settling_time(t, b, tol=0.1 * bias, final=bias)
+    assert 0.5 < ref < 10
+    assert T.bias_settling_vs_dt([dt])[0] == pytest.approx(ref, abs=1e-12)
+    assert np.isnan(T.bias_settling_vs_dt([dt], horizon=0.5)[0])    # not settled by then

@@ -473,15 +473,21 @@ def bias_dynamics(rest: FilterInputs | None = None, *, duration: float = 40.0,
 
 def bias_settling_vs_dt(dts: Sequence[float], *, bias: float = np.radians(4.5),
                         q_angle: float = 0.003, q_gyro: float = 0.03, r_angle: float = 0.23 ** 2,
-                        tol_frac: float = 0.1, form: str = "thesis") -> np.ndarray:
+                        tol_frac: float = 0.1, form: str = "thesis", horizon: float = 40.0
+                        ) -> np.ndarray:
     """Settling time (s) of the bias state at rest vs a constant loop time ``DT``.
 
-    Noise-free: angle 0, gyro reading the constant ``bias``; zero initialisation. With the
-    sketch's ``Q_angle²`` added once per loop, the settling time in seconds depends on DT.
+    Noise-free: angle 0, gyro reading the constant ``bias``; zero initialisation; each run
+    lasts ``horizon`` s (``nan`` if the bias has not settled by then).
+
+    Returns
+    -------
+    ndarray (len(dts),)
+        Time after which the bias stays within ``tol_frac·|bias|`` of ``bias``.
     """
     out = []
     for dt in dts:
-        n = int(np.ceil(200.0 / dt))
+        n = int(np.ceil(horizon / dt))
         b = K.run_batch(np.zeros(n), np.full(n, bias), float(dt), q_angle, q_gyro, r_angle,
                         form=form, return_all=True).bias[:, 0]
         t = np.arange(1, n + 1) * dt
