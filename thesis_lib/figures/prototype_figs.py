@@ -238,7 +238,7 @@ def plot_hil_run(run, title: str = "Case II on the emulated prototype (host in t
     axs[1].legend(fontsize=8, ncol=3)
     axs[2].plot(t, np.degrees(run.error), "k", label="emulated prototype")
     axs[2].plot(t, np.degrees(run.ideal_error), color="0.6",
-                label="instantaneous host, 1° servo steps")
+                label="instantaneous host (closed-form IK on the true base, int() as the sketch)")
     axs[2].set_ylabel("pointing error (deg)")
     axs[2].set_xlabel("time (s)")
     axs[2].legend(fontsize=8)
