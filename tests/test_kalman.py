@@ -395,3 +395,19 @@ def test_float32_wrap_by_whole_turns():
     assert abs(K.wrap_angle(a - (-3.1))) < 0.05
     assert K._wrap_f32(np.float32(-np.pi)) == np.float32(np.pi)      # (-pi, pi]
     assert K._wrap_f32(np.float32(7.0)) == np.float32(np.float32(7.0) - np.float32(2 * np.pi))
+
+
+def test_batch_wrap_all_axes_equals_scalar():
+    """wrap=True on every axis (the batch's all-columns wrap path) equals the scalar filter."""
+    n, dt = 800, 0.02
+    t = np.arange(n) * dt
+    rng = np.random.default_rng(12)
+    truth = np.column_stack([2.9 + 0.15 * t, -2.9 - 0.12 * t])        # both cross ±π
+    z = K.wrap_angle(truth + 0.03 * rng.standard_normal((n, 2)))
+    g = np.tile([0.15, -0.12], (n, 1)) + 0.01 * rng.standard_normal((n, 2))
+    got = K.run_batch(z, g, dt, [0.003, 0.01], [0.03, 0.1], 0.23 ** 2, wrap=True)
+    for p, (qa, qg) in enumerate(((0.003, 0.03), (0.01, 0.1))):
+        for a in range(2):
+            ref = K.AngleKalman(qa, qg, wrap=True).run(z[:, a], g[:, a], dt)
+            np.testing.assert_allclose(got[:, p, a], ref, rtol=0, atol=1e-12)
+    assert np.all(np.abs(got) <= np.pi)

@@ -479,7 +479,6 @@ def _engine(c):
     wrap_any = bool(wrap.any())
     wrap_all = bool(wrap.all())
     widx = np.flatnonzero(wrap)
-    two_pi = 2.0 * np.pi
 
     if wrap_any:
         zs = zs.copy()
@@ -546,24 +545,24 @@ def _engine(c):
         angle += tmp
         np.subtract(zs[k], angle, out=y)
         if wrap_any and (y.max() > np.pi or y.min() <= -np.pi):   # cheap test, rare wrap
-            if wrap_all:
-                np.subtract(np.pi, y, out=y)
-                np.mod(y, two_pi, out=y)
-                np.subtract(np.pi, y, out=y)
-            else:
-                y[:, widx] = np.pi - np.mod(np.pi - y[:, widx], two_pi)
+            _wrap_columns(y, wrap_all, widx)
         np.multiply(K1c, y, out=tmp)
         bias += tmp
         y *= K0c
         angle += y
         if wrap_any and (angle.max() > np.pi or angle.min() <= -np.pi):
-            if wrap_all:
-                np.subtract(np.pi, angle, out=angle)
-                np.mod(angle, two_pi, out=angle)
-                np.subtract(np.pi, angle, out=angle)
-            else:
-                angle[:, widx] = np.pi - np.mod(np.pi - angle[:, widx], two_pi)
+            _wrap_columns(angle, wrap_all, widx)
         yield k, angle, bias
+
+
+def _wrap_columns(a: np.ndarray, wrap_all: bool, widx: np.ndarray) -> None:
+    """:func:`wrap_angle` in place on the columns ``widx`` of ``a`` (all of them if ``wrap_all``)."""
+    if wrap_all:
+        np.subtract(np.pi, a, out=a)
+        np.mod(a, 2.0 * np.pi, out=a)
+        np.subtract(np.pi, a, out=a)
+    else:
+        a[:, widx] = wrap_angle(a[:, widx])
 
 
 def run_batch(z: ArrayLike, rate: ArrayLike, dt: ArrayLike, q_angle: ArrayLike = 0.003,
