@@ -193,7 +193,28 @@ def find(name: str) -> Path | None:
 
 
 def dataset_path(name: str) -> Path:
-    """Verified path of a registered file; raises a helpful error when missing or wrong."""
+    """Verified path of a registered file.
+
+    Parameters
+    ----------
+    name : str
+        A :data:`REGISTRY` name or alias (``"broad02"``, ``"unmoved"``, ...).
+
+    Returns
+    -------
+    Path
+        The first match in :func:`search_dirs`, its SHA-256 checked.
+
+    Raises
+    ------
+    KeyError
+        Unknown name.
+    DatasetMissingError
+        In no search folder; the message lists the folders tried and where to get the file
+        (source repository, commit, path, license, checksum).
+    DatasetChecksumError
+        Found but with another SHA-256; the message gives both digests and the source.
+    """
     e = _entry(name)
     p = find(name)
     if p is None:

@@ -278,9 +278,25 @@ def generate(motion: Motion, duration: float, rate_hz: float = 20.0, *,
              model: SensorModel | None = None, noise: bool = True) -> SyntheticResult:
     """Simulate a GY-87 following ``motion`` for ``duration`` s at ``rate_hz``.
 
-    Returns a :class:`SyntheticResult` whose recording's header says ``synthetic: yes`` and
-    carries the seed, motion and model; ``noise=False`` gives the noiseless (only quantised)
-    counts.
+    Parameters
+    ----------
+    motion : Motion
+        The base attitude (and optional linear acceleration) over time.
+    duration, rate_hz : float
+        Length (s) and IMU sample rate (Hz); the magnetometer runs at ``model.mag_rate_hz``.
+    seed : int
+        Seed of the noise and bias random walk (draws in a fixed order).
+    conditioning : Conditioning
+        Eq 5.1 constants inverted to make the counts (default: the sketch's).
+    model : SensorModel, optional
+        Noise, bias, field and gyro scale (default :class:`SensorModel`).
+    noise : bool
+        ``False`` gives the noiseless (only quantised) counts.
+
+    Returns
+    -------
+    SyntheticResult
+        The recording (header ``synthetic: yes`` with the seed, motion and model) and its truth.
     """
     model = model or SensorModel()
     if duration <= 0 or rate_hz <= 0:

@@ -150,10 +150,24 @@ def batch_rmse(inp: FilterInputs, q_angle: ArrayLike, q_gyro: ArrayLike,
                r_angle: ArrayLike = 0.23 ** 2, *, form: str = "thesis",
                init: str = "zero", wrap: Sequence[bool] | bool = WRAP_RPY,
                rate_scale: float = 1.0) -> np.ndarray:
-    """RMSE (rad) of P parameter sets × 3 axes on ``inp``, without storing the trajectories.
+    """RMSE of P parameter sets × A axes on ``inp``, without storing the trajectories.
 
-    Returns shape (P, A). ``rate_scale`` multiplies the gyro (3.0 reproduces the sketch's
-    ``G/2500`` scale error, see :func:`thesis_lib.sensors.sketch_gyro_scale_error`).
+    Parameters
+    ----------
+    inp : FilterInputs
+        With ``truth`` and ``mask``; rows with NaN truth are skipped.
+    q_angle, q_gyro, r_angle : float or array_like (P,)
+        Parameter sets, broadcast as in :func:`thesis_lib.kalman.run_batch`.
+    form, init, wrap :
+        As for :func:`thesis_lib.kalman.run_batch`.
+    rate_scale : float
+        Multiplies the gyro (3.0 reproduces the sketch's ``G/2500`` scale error, see
+        :func:`thesis_lib.sensors.sketch_gyro_scale_error`).
+
+    Returns
+    -------
+    ndarray (P, A)
+        RMSE in rad of the wrapped error over the scored rows.
     """
     if inp.truth is None or inp.mask is None:
         raise ValueError(f"{inp.name}: no ground truth to score against")
@@ -226,7 +240,22 @@ class GridResult:
 def grid_search(inputs: Sequence[FilterInputs], q_angle_grid: ArrayLike, q_gyro_grid: ArrayLike,
                 r_angle: float = 0.23 ** 2, *, form: str = "thesis", init: str = "zero",
                 wrap: bool | Sequence[bool] = WRAP_RPY) -> GridResult:
-    """Full grid over (σ1, σ2) on each of ``inputs`` (all grid points run in one batch)."""
+    """Full grid over (σ1, σ2) on each of ``inputs`` (all grid points run in one batch).
+
+    Parameters
+    ----------
+    inputs : sequence of FilterInputs
+        The trials the search sees (each with truth and mask).
+    q_angle_grid, q_gyro_grid : array_like (1-D)
+        Grid values of σ1 and σ2.
+    r_angle, form, init, wrap :
+        As for :func:`batch_rmse` (``R`` is fixed, see the module docstring).
+
+    Returns
+    -------
+    GridResult
+        ``rmse[trial, i_angle, i_gyro, axis]`` (rad) and :meth:`GridResult.best`.
+    """
     qa = np.asarray(q_angle_grid, float)
     qg = np.asarray(q_gyro_grid, float)
     if qa.ndim != 1 or qg.ndim != 1 or qa.size == 0 or qg.size == 0:
