@@ -903,6 +903,9 @@ def eta_zeta_study(arm: Arm | None = None, eta: float = ETA, zeta: float = ZETA,
     arm = Arm() if arm is None else arm
     runs: dict[str, Case2Run] = {}
     if sympy:
+        from .ik_sympy import clear_sympy_cache
+
+        clear_sympy_cache()        # no head start from an earlier run over the same trajectory
         runs["thesis, sympy subs (as ran)"] = run_case2(arm, solve_thesis_sympy, n_steps=n_steps,
                                                         eta=eta, zeta=zeta)
     runs["thesis, floats"] = run_case2(arm, solve_thesis, n_steps=n_steps, eta=eta, zeta=zeta)

@@ -28,7 +28,19 @@ import numpy as np
 
 from .kinematics import Arm, Vec3, as_vec3
 
-__all__ = ["SymbolicModel", "thesis_symbolic_model", "solve_thesis_sympy"]
+__all__ = ["SymbolicModel", "thesis_symbolic_model", "solve_thesis_sympy", "clear_sympy_cache"]
+
+
+def clear_sympy_cache() -> None:
+    """Empty sympy's memo cache (not the model), so a timed run starts as a fresh loop would.
+
+    sympy caches the results of building expressions (``sin(0.3)`` …); repeating a solve with
+    the very same values is then ~3x faster than a loop that meets new values, as Case II
+    does. Timings that repeat identical solves call this before each repeat.
+    """
+    from sympy.core.cache import clear_cache
+
+    clear_cache()
 
 
 @dataclass(frozen=True)
