@@ -140,6 +140,8 @@ def test_shape_errors():
         S.tilt_from_accel(np.zeros((4, 2)))
     with pytest.raises(ValueError, match="mag"):
         S.heading_from_mag(np.zeros(4), 0.0, 0.0)
+    with pytest.raises(ValueError, match="roll has 2 values for 3 magnetometer samples"):
+        S.heading_from_mag(np.ones((3, 3)), [0.0, 0.1], 0.0)
 
 
 def test_sympy_eq35_eq310_eq311():

@@ -341,8 +341,14 @@ def heading_from_mag(mag: Any, roll: Any, pitch: Any) -> np.ndarray | float:
         ``alpha`` in rad, in (-pi, pi] (a float for a single 3-vector).
     """
     m, single = _as_n3(mag, "mag")
-    g = np.broadcast_to(np.asarray(roll, dtype=float).reshape(-1), (m.shape[0],))
-    b = np.broadcast_to(np.asarray(pitch, dtype=float).reshape(-1), (m.shape[0],))
+    g = np.asarray(roll, dtype=float).reshape(-1)
+    b = np.asarray(pitch, dtype=float).reshape(-1)
+    for name, v in (("roll", g), ("pitch", b)):
+        if v.size not in (1, m.shape[0]):
+            raise ValueError(f"heading_from_mag: {name} has {v.size} values for {m.shape[0]} "
+                             "magnetometer samples (give one value or one per sample)")
+    g = np.broadcast_to(g, (m.shape[0],))
+    b = np.broadcast_to(b, (m.shape[0],))
     sg, cg, sb, cb = np.sin(g), np.cos(g), np.sin(b), np.cos(b)
     num = m[:, 2] * sg - m[:, 1] * cg
     den = m[:, 0] * cb + m[:, 1] * sb * sg + m[:, 2] * sb * cg
