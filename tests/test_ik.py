@@ -232,6 +232,39 @@ def test_case_I_reproduces_thesis_numbers():
     assert not np.allclose(r4.theta, (0.5, 0.25, 0.25), atol=0.05)
 
 
+def test_thesis_solver_variants_and_failure_paths():
+    target, base = (0.4, -0.3), (0.2, -0.1, 0.15)
+    # a finite-difference Jacobian of the independent FK in place of the analytic one
+    def fd_jac(theta, b, h=1e-6):
+        J = np.empty((2, 3))
+        for j in range(3):
+            dp = np.zeros(3)
+            dp[j] = h
+            yp, pp = _fk_pointing(np.asarray(theta) + dp, b)
+            ym, pm = _fk_pointing(np.asarray(theta) - dp, b)
+            J[:, j] = (ik.wrap_angle(yp - ym) / (2 * h), (pp - pm) / (2 * h))
+        return J
+    for kw in ({"jacobian": fd_jac, "guard": "always"}, {"guard": "pinv"}, {"guard": "always"}):
+        r = ik.solve_thesis(ARM, target, base, **kw)
+        assert r.converged and r.reason is None, (kw, r.reason)
+        assert _fk_error(r.theta, target, base) <= math.sqrt(2 * ik.ZETA)
+        assert r.theta[1] == pytest.approx(r.theta[2], abs=1e-6)      # min-norm split kept
+    with pytest.raises(ValueError, match="guard"):
+        ik.solve_thesis(ARM, target, base, guard="sometimes")
+    with pytest.raises(ValueError, match="zeta"):
+        ik.solve_thesis(ARM, target, base, zeta=0.0)
+    with pytest.raises(ValueError, match="max_iter"):
+        ik.solve_thesis(ARM, target, base, max_iter=2.5)
+    # a pointing that evaluates to NaN (as sympy's atan2(0, 0) does) is reported, never
+    # taken for EQM <= ζ
+    r = ik.appendix_b_loop(lambda th: (float("nan"), 0.0), lambda th: np.ones((2, 3)), target)
+    assert not r.converged and "not finite" in r.reason and r.iterations == 0
+    # starting with the x axis vertical (θ2 + θ3 = 90° on a level base): yaw is undefined
+    for solver in (ik.solve_thesis, ik.solve_dls):
+        r = solver(ARM, target, theta0=(0.0, math.pi / 4, math.pi / 4))
+        assert not r.converged and "vertical" in r.reason
+
+
 def test_sympy_method_equals_numeric_thesis_method():
     cases = [(ik.CASE_I_GOAL, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), "exact"),
              (ik.CASE_I_GOAL, (0.3, -0.2, 0.1), (0.4, 0.2, 0.2), "exact"),

@@ -359,7 +359,11 @@ def appendix_b_loop(point: Callable[[Sequence[float]], tuple[float, float]],
     mse = (ey * ey + ep * ep) / 2.0                     # = mean((G - P).^2)
     it = skipped = 0
     reason = None
-    while mse > zeta:
+    while not mse <= zeta:                              # a NaN EQM enters, and is reported
+        if not math.isfinite(mse):
+            reason = (f"the pointing is not finite at θ = {tuple(t)} (x axis vertical?): "
+                      "EQM cannot be evaluated")
+            break
         if it >= max_iter:
             reason = f"max_iter = {max_iter} updates reached with EQM = {mse:.3g} > ζ = {zeta:g}"
             break
