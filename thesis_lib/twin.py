@@ -171,7 +171,8 @@ class Twin:
     gyro_bias : (x, y, z), optional
         Gyro bias in counts (default drawn from the seed).
     realtime : bool
-        Throttle emulated time to wall time (the classroom); else run free (~2–3× real time).
+        Throttle emulated time to wall time (the classroom); else run free (~3–5× real time
+        measured here, see benchmarks/bench_twin.py).
     lockstep : bool
         Advance only in :meth:`run` (fully deterministic, serial included).
     servo_log, marker_log, uart_log : path, optional
