@@ -19,6 +19,7 @@ def test_seeded_and_labelled():
     c = Y.generate(m, 10.0, seed=8).recording
     assert a == b and not np.array_equal(a.acc, c.acc)
     assert a.synthetic and "seed=7" in a.metadata["source"]
+    assert {"acc_range", "gyr_range", "mag_range", "units"} <= set(a.metadata)   # ranges/units
 
 
 def test_noiseless_decode_recovers_truth():

@@ -349,6 +349,12 @@ def generate(motion: Motion, duration: float, rate_hz: float = 20.0, *,
         "conditioning": conditioning.to_json() if conditioning.name not in ("sketch",)
         else "sketch",
         "motion": motion.description or motion.name,
+        "acc_range": f"int16 counts; value = (counts - offset)/gain in {conditioning.acc_unit}",
+        "gyr_range": ("int16 counts, 131 LSB/(deg/s) (+-250 deg/s)" if model.gyro_scale == "mpu6050"
+                      else f"int16 counts; value = counts/gain in rad/s (gain "
+                           f"{conditioning.gyr_gain[0]:g}: not a real MPU6050 range)"),
+        "mag_range": f"int16 counts; value = (counts - offset)/gain in {conditioning.mag_unit}",
+        "units": "t_us microseconds; counts; truth in <name>_truth.csv (rad, rad/s)",
         "gyro_scale": model.gyro_scale + (" (counts invert the conditioning)"
                                           if model.gyro_scale == "conditioning"
                                           else " (131 LSB/(deg/s), +-250 deg/s)"),
