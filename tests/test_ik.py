@@ -14,6 +14,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 from thesis_lib import ik
 from thesis_lib.kinematics import Arm, dh_transform
@@ -86,6 +88,21 @@ def test_pointing_error_is_wrapped_and_fk_based():
     assert e[0] == pytest.approx(-0.2) and e[1] == pytest.approx(0.0, abs=1e-15)
     raw = ik.pointing_error(ARM, (0.0, 0.0, 0.0), (math.pi - 0.1, 0.0), base, wrap=False)
     assert raw[0] == pytest.approx(2 * math.pi - 0.2)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.tuples(*[st.floats(-math.pi / 2, math.pi / 2)] * 3),
+       st.tuples(st.floats(-math.pi, math.pi), st.floats(-1.2, 1.2), st.floats(-math.pi, math.pi)))
+def test_closed_form_inverts_forward_kinematics(theta, base):
+    """Property: the pointing of any joints within the limits, on any base, is solved exactly
+    (checked by the independent DH forward kinematics) with θ2 = θ3 inside the limits."""
+    x = ARM.pointing_direction(theta, base)
+    assume(math.hypot(x[0], x[1]) > 1e-6)                # yaw defined
+    target = _fk_pointing(theta, base)
+    rc = ik.solve_closed_form(ARM, target, base)
+    assert rc.converged and ARM.within_limits(rc.theta), rc.reason
+    assert _fk_error(rc.theta, target, base) < 1e-8
+    assert rc.theta[1] == pytest.approx(rc.theta[2], abs=1e-12)
 
 
 def test_closed_form_reaches_every_direction_within_90_degree_limits():

@@ -615,7 +615,7 @@ def _split(t23: float, lo2: float, hi2: float, lo3: float, hi3: float):
     if a > b + 1e-12:
         return None
     t2 = min(max(0.5 * t23, a), b)
-    return t2, t23 - t2
+    return t2, min(max(t23 - t2, lo3), hi3)          # rounding never leaves the limits
 
 
 def solve_closed_form(arm: Arm, target: Target, base: Vec3 = (0.0, 0.0, 0.0),
@@ -685,11 +685,11 @@ def solve_closed_form(arm: Arm, target: Target, base: Vec3 = (0.0, 0.0, 0.0),
             if not lo1 - 1e-12 <= c1 <= hi1 + 1e-12:
                 continue
             if ref is None:
-                best = (c1, sp[0], sp[1])
+                best = (min(max(c1, lo1), hi1), sp[0], sp[1])     # 1e-12 slack → exact limit
                 break
             cost = (c1 - ref[0]) ** 2 + (sp[0] - ref[1]) ** 2 + (sp[1] - ref[2]) ** 2
             if cost < best_cost:
-                best, best_cost = (c1, sp[0], sp[1]), cost
+                best, best_cost = (min(max(c1, lo1), hi1), sp[0], sp[1]), cost
         if best is not None and ref is None:
             break
     reason = None
