@@ -57,3 +57,4 @@ strip: setup
 clean:
 	rm -rf build figures
 	-$(MAKE) -s -C firmware clean
+	-$(MAKE) -s -C firmware/twin clean
