@@ -215,3 +215,16 @@ def test_shapiro_francia_null_calibration():
         assert abs(np.mean(ps < 0.05) - 0.05) < 4 * math.sqrt(0.05 * 0.95 / 600), n
     with pytest.raises(ValueError, match="n >= 5"):
         N.shapiro_francia([1.0, 2.0, 3.0, 4.0])
+
+
+def test_compare_methods():
+    rng = np.random.default_rng(10)
+    x = rng.standard_normal(40)
+    m = N.compare_methods(x)
+    assert m["royston"] == N.shapiro_wilk(x, "royston") and m["swtest"] == N.shapiro_wilk(x, "swtest")
+    w, p, bound = m["thesis"]
+    assert (w, p) == tuple(N.shapiro_wilk(x, "thesis")) and bound in "<=>"
+    # a sample more regular than any normal one: W above Table 11's 0.99 point -> '>'
+    even = stats.norm.ppf((np.arange(1, 41) - 0.375) / 40.25)
+    assert N.compare_methods(even)["thesis"][2] == ">"
+    assert N.compare_methods(rng.standard_normal(60))["thesis"] is None

@@ -40,7 +40,8 @@ from .paths import DATA
 __all__ = ["ShapiroResult", "ThesisTableError", "shapiro_wilk", "w_statistic",
            "royston_coefficients", "royston_p_value", "thesis_coefficients",
            "thesis_p_value", "thesis_critical_table", "thesis_coefficient_table",
-           "shapiro_francia", "THESIS_N", "rejection_rate", "quantised_rejection_rate",
+           "shapiro_francia", "compare_methods", "THESIS_N", "rejection_rate",
+           "quantised_rejection_rate",
            "window_rejection_rate"]
 
 THESIS_N = range(28, 51)
@@ -244,6 +245,25 @@ def shapiro_wilk(x: ArrayLike, method: str = "royston") -> ShapiroResult:
             return shapiro_francia(arr)
         return shapiro_wilk(arr, "royston")
     raise ValueError(f"unknown method {method!r}; use 'royston', 'thesis' or 'swtest'")
+
+
+def compare_methods(x: ArrayLike) -> dict:
+    """One sample through every method, for side-by-side tables.
+
+    Returns
+    -------
+    dict
+        ``"royston"`` and ``"swtest"``: :class:`ShapiroResult`; ``"thesis"``: ``(W, p, bound)``
+        with ``bound`` from :func:`thesis_p_value` (``"<"``/``">"`` where Table 11 only bounds
+        p), or ``None`` when n is outside 28…50.
+    """
+    arr = _check_sample(x)
+    out: dict = {"royston": shapiro_wilk(arr, "royston"), "swtest": shapiro_wilk(arr, "swtest"),
+                 "thesis": None}
+    if arr.size in THESIS_N:
+        w = w_statistic(arr, thesis_coefficients(arr.size))
+        out["thesis"] = (w, *thesis_p_value(w, arr.size))
+    return out
 
 
 def rejection_rate(samples: np.ndarray, alpha: float = 0.05, method: str = "royston") -> float:
