@@ -411,6 +411,16 @@ def test_exact_guard_misfire_moves_only_the_null_space():
     assert run.error.max() <= math.sqrt(2 * ik.ZETA)       # pointing unaffected either way
 
 
+def test_eta_zeta_study_runs_every_method_with_its_parameters():
+    st_ = ik.eta_zeta_study(ARM, ik.ETA_TUNED, ik.ZETA_TUNED, n_steps=12, sympy=False)
+    assert list(st_) == ["thesis, floats", "DLS", "closed form"]
+    ref = ik.run_case2(ARM, ik.solve_thesis, n_steps=12, eta=ik.ETA_TUNED, zeta=ik.ZETA_TUNED)
+    assert np.array_equal(st_["thesis, floats"].theta, ref.theta)
+    for run in st_.values():
+        assert len(run.k) == 12 and np.all(run.seconds > 0) and run.converged.all()
+    assert st_["thesis, floats"].error.max() <= math.sqrt(2 * ik.ZETA_TUNED)
+
+
 @pytest.mark.slow
 def test_run_case2_sympy_equals_numeric():
     rn = ik.run_case2(ARM, ik.solve_thesis, n_steps=30, guard="always")
