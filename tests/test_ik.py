@@ -319,6 +319,18 @@ def test_sympy_jacobian_matches_numeric_and_has_equal_columns():
                            ARM.forward(th, tuple(base))[:3, 3], atol=1e-12)
 
 
+def test_substitution_routes_give_the_analytic_numbers():
+    from thesis_lib.ik_sympy import substitution_costs
+
+    th, base = (0.5, -0.2, 0.4), (-0.3, 0.2, 0.1)
+    c = substitution_costs(ARM, th, base, repeats=1)
+    ref = _fk_pointing(th, base)
+    for route in ("subs", "xreplace", "float"):
+        assert np.allclose(c[route]["x_e"], ref, atol=1e-12)
+        assert np.allclose(c[route]["J"], ARM.pointing_jacobian(th, base), atol=1e-12)
+        assert c[route]["seconds"] > 0
+
+
 def test_det_guard_decides_by_rounding():
     """JᵀJ is singular; whether LAPACK's det of it is exactly 0 is a matter of rounding.
     When it is, the guard fires and the step is the damped pseudo-inverse; when it is not,

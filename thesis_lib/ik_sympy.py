@@ -28,7 +28,8 @@ import numpy as np
 
 from .kinematics import Arm, Vec3, as_vec3
 
-__all__ = ["SymbolicModel", "thesis_symbolic_model", "solve_thesis_sympy", "clear_sympy_cache"]
+__all__ = ["SymbolicModel", "thesis_symbolic_model", "solve_thesis_sympy", "clear_sympy_cache",
+           "substitution_costs"]
 
 
 def clear_sympy_cache() -> None:
@@ -177,3 +178,54 @@ def solve_thesis_sympy(arm: Arm, target, base: Vec3 = (0.0, 0.0, 0.0),
     return appendix_b_loop(point, jac, G, theta0, eta, zeta, max_iter=max_iter, guard=guard,
                            delta=delta, record=record, limits=_limits(arm, None),
                            method="thesis_sympy", who="solve_thesis_sympy")
+
+
+def substitution_costs(arm: Arm, theta: Vec3, base: Vec3, *, repeats: int = 3) -> dict:
+    """Wall-clock cost of one evaluation of ``f_rot`` and ``Jf`` by three routes, and their values.
+
+    * ``"subs"`` — ``Expr.subs(dict)``, what :func:`solve_thesis_sympy` does: sympy substitutes
+      the nine symbols one after the other and re-evaluates the partly substituted expression
+      (``atan2``, ``sqrt`` … with symbolic arguments) after each;
+    * ``"xreplace"`` — one simultaneous rewrite of the tree with all nine numbers, evaluated
+      once (closer to what a vector ``subs`` call means in MATLAB, whose cost we cannot
+      measure here);
+    * ``"float"`` — :meth:`Arm.pointing` and :meth:`Arm.pointing_jacobian`.
+
+    sympy's memo cache is emptied before each sympy repeat.
+
+    Returns
+    -------
+    dict
+        ``{route: {"seconds": median over repeats, "x_e": (2,), "J": (2, 3)}}``.
+    """
+    import statistics
+    import time
+
+    model = thesis_symbolic_model()
+    l1, l2, l3, th1, th2, th3, g, b, a = model.symbols
+    t = as_vec3(theta, "theta")
+    gb = as_vec3(base, "base (yaw, pitch, roll)")
+    v = {l1: arm.L1, l2: arm.L2, l3: arm.L3, th1: t[0], th2: t[1], th3: t[2],
+         g: gb[2], b: gb[1], a: gb[0]}
+
+    def via_subs():
+        return _double(model.f_rot, v)[:, 0], _double(model.Jf, v)
+
+    def via_xreplace():
+        conv = lambda M: np.array(M.xreplace(v).tolist(), dtype=float)   # noqa: E731
+        return conv(model.f_rot)[:, 0], conv(model.Jf)
+
+    def via_float():
+        return np.array(arm.pointing(t, gb)), arm.pointing_jacobian(t, gb)
+
+    out = {}
+    for name, fn in (("subs", via_subs), ("xreplace", via_xreplace), ("float", via_float)):
+        secs = []
+        for _ in range(int(repeats)):
+            if name != "float":
+                clear_sympy_cache()
+            t0 = time.perf_counter()
+            x_e, J = fn()
+            secs.append(time.perf_counter() - t0)
+        out[name] = {"seconds": statistics.median(secs), "x_e": x_e, "J": J}
+    return out
