@@ -4,13 +4,15 @@ The MATLAB program builds ``T_final`` (Eq 4.1) with ``syms``, extracts α, β (E
 Appendix B's ``sqrt(R32² + R33²)``), takes ``Jf = jacobian(f_rot, [th1 th2 th3])`` once, and
 then, at *every* iteration, evaluates ``double(subs(...))`` on six expressions: the base z
 axis and the origins of frames 1–3 (for the live plot), the pointing ``f_rot`` and the
-Jacobian ``Jf``. Symbolic substitution costs milliseconds per expression, which is why a
-solve took up to more than a second (§5.1.3, Figure 25) and the prototype could not track in
-real time (§5.4, §6).
+Jacobian ``Jf``. Symbolic substitution costs milliseconds to tenths of a second per
+expression, which is why a solve took up to more than a second (§5.1.3, Figure 25) and the
+prototype could not track in real time (§5.4, §6).
 
 This module does the same with sympy: :func:`thesis_symbolic_model` builds the expressions
-(cached; ~0.3 s), :func:`solve_thesis_sympy` runs the loop with ``Expr.subs`` and ``float``.
-Its iterates equal those of :func:`thesis_lib.ik.solve_thesis` to rounding (tested).
+(cached; ~0.3 s), :func:`solve_thesis_sympy` runs the loop of
+:func:`thesis_lib.ik.appendix_b_loop` (the one :func:`thesis_lib.ik.solve_thesis` runs) with
+``Expr.subs`` and ``float`` as the evaluator; its iterates equal the float solver's to
+rounding (tested). :func:`substitution_costs` compares ``subs`` with ``xreplace`` and floats.
 
 MATLAB ran ``simplify`` on the products; sympy's ``simplify``/``trigsimp`` of the full 4×4
 takes ~10 s, so only ``A2·A3`` is simplified (to ``cos(θ2+θ3)`` …), which gives the same
