@@ -619,8 +619,8 @@ def _split(t23: float, lo2: float, hi2: float, lo3: float, hi3: float):
 
 
 def solve_closed_form(arm: Arm, target: Target, base: Vec3 = (0.0, 0.0, 0.0),
-                      theta0: Vec3 | None = None, *, limits: Limits | None = None, on_unreachable: Literal["flag", "raise"] = "flag"
-                      ) -> IKResult:
+                      theta0: Vec3 | None = None, *, limits: Limits | None = None,
+                      on_unreachable: Literal["flag", "raise"] = "flag") -> IKResult:
     """The pointing solved exactly, with the minimum-norm split θ2 = θ3.
 
     The desired world direction is ``d = Rz(yaw_d)Ry(pitch_d)·x̂ = [Cψ·Cβ, Sψ·Cβ, -Sβ]``; in the

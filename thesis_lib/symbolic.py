@@ -28,7 +28,8 @@ import sympy as sp
 
 __all__ = [
     "yaw", "pitch", "roll", "th1", "th2", "th3", "L1", "L2", "L3", "theta", "d", "a", "alpha",
-    "rot_x", "rot_y", "rot_z", "rot_axis", "eq2_5_extrinsic_equivalent", "trans", "euler_zyx", "dh", "dh_table", "fk_arm", "fk_frames",
+    "rot_x", "rot_y", "rot_z", "rot_axis", "eq2_5_extrinsic_equivalent", "trans", "euler_zyx",
+    "dh", "dh_table", "fk_arm", "fk_frames",
     "base_homogeneous", "t_final", "euler_from_matrix", "pointing", "pointing_jacobian",
     "eq2_6_printed", "eq2_9_printed", "eq2_10_printed", "eq2_21_printed",
     "pointing_func", "pointing_jacobian_func", "t_final_func", "equal",
@@ -59,7 +60,9 @@ def rot_z(q) -> sp.Matrix:
 
 
 def rot_axis(u, q) -> sp.Matrix:
-    """Rotation by ``q`` about the unit axis ``u`` (Rodrigues): ``cos q·I + sin q·[u]× + (1 − cos q)·uuᵀ``.
+    """Rotation by ``q`` about the unit axis ``u`` (Rodrigues' formula).
+
+    ``cos q·I + sin q·[u]× + (1 − cos q)·uuᵀ``.
 
     Used for Eq 2.5: a rotation about an axis of the *current* frame (intrinsic,
     post-multiplied) is the rotation about that axis as seen in the fixed frame (extrinsic,

@@ -15,9 +15,10 @@ returns the Figure.
 from __future__ import annotations
 
 import math
-from typing import Mapping
+from typing import Mapping, Sequence
 
 import matplotlib.pyplot as plt
+from matplotlib.figure import Figure
 import numpy as np
 
 from .. import ik
@@ -29,7 +30,9 @@ __all__ = ["fig8", "fig22", "fig23", "fig24", "fig25", "fig26", "fig38"]
 
 
 def fig8(result: ik.IKResult | None = None, arm: Arm | None = None,
-         target=ik.CASE_I_GOAL, base=(0.0, 0.0, 0.0), theta_a=(0.0, 0.0, 0.0)):
+         target: ik.Target = ik.CASE_I_GOAL, base: Sequence[float] = (0.0, 0.0, 0.0),
+         theta_a: Sequence[float] = (0.0, 0.0, 0.0), eta: float = ik.ETA,
+         zeta: float = ik.ZETA) -> Figure:
     """Figure 8 — orientation kinematics of the RRR arm: x_a is driven to x_d (Eq 2.22).
 
     Left: the arm at ``theta_a`` with its pointing x_a, the goal direction x_d and the path of
@@ -40,11 +43,13 @@ def fig8(result: ik.IKResult | None = None, arm: Arm | None = None,
     ----------
     result : IKResult, optional
         A recorded solve (``record=True``) from ``theta_a``; computed with
-        :func:`thesis_lib.ik.solve_thesis` when omitted.
+        :func:`thesis_lib.ik.solve_thesis` (``eta``, ``zeta``) when omitted.
+    eta, zeta : float
+        The solve's learning rate and EQM threshold (title and the ζ circle).
     """
     arm = Arm() if arm is None else arm
     if result is None or result.pointing_history is None:
-        result = ik.solve_thesis(arm, target, base, theta_a, record=True)
+        result = ik.solve_thesis(arm, target, base, theta_a, eta, zeta, record=True)
     ph = result.pointing_history
     fig = plt.figure(figsize=(10, 4.6))
     ax = axes3d(fig, 121, title="x_a → x_d on the sphere of directions")
@@ -77,21 +82,21 @@ def fig8(result: ik.IKResult | None = None, arm: Arm | None = None,
                  arrowprops=dict(arrowstyle="->", color="0.4", lw=1.2, ls="--"))
     mid = (np.asarray(target) + ph[0]) / 2
     ax2.text(mid[0], mid[1], "  e = [α_d − α_a, β_d − β_a]  (Eq 2.22)", fontsize=8, color="0.3")
-    circ = plt.Circle(target, math.sqrt(2 * ik.ZETA), fill=False, color="tab:red", ls=":",
+    circ = plt.Circle(target, math.sqrt(2 * zeta), fill=False, color="tab:red", ls=":",
                       label=r"$\frac{1}{2}e^Te = \zeta$")
     ax2.add_patch(circ)
     ax2.set_xlabel("α = yaw$_e$ (rad)")
     ax2.set_ylabel("β = pitch$_e$ (rad)")
     ax2.set_aspect("equal", adjustable="datalim")
     ax2.legend(loc="best", fontsize=8)
-    ax2.set_title(f"{result.iterations} updates, η = {ik.ETA}, ζ = {ik.ZETA:g}", fontsize=10)
+    ax2.set_title(f"{result.iterations} updates, η = {eta:g}, ζ = {zeta:g}", fontsize=10)
     fig.subplots_adjust(wspace=0.35)
     fig.suptitle("Figure 8 — orientation kinematics of the RRR arm (§2.5.3)")
     save(fig, "fig8")
     return fig
 
 
-def fig22(result: ik.IKResult | None = None, arm: Arm | None = None):
+def fig22(result: ik.IKResult | None = None, arm: Arm | None = None) -> Figure:
     """Figure 22 — Case I simulation (§5.1.1): the arm from θ = 0 to the solution.
 
     Left: the arm at the start (faded) and at the end, pointing ray and goal direction.
@@ -133,7 +138,7 @@ def fig22(result: ik.IKResult | None = None, arm: Arm | None = None):
     return fig
 
 
-def fig23(result: ik.IKResult | None = None, arm: Arm | None = None):
+def fig23(result: ik.IKResult | None = None, arm: Arm | None = None) -> Figure:
     """Figure 23 — evolution of the end-effector pointing in Case I (§5.1.1).
 
     Left: yaw_e and pitch_e at each evaluated pose (start included: 8 points for 7 updates).
@@ -167,7 +172,7 @@ def fig23(result: ik.IKResult | None = None, arm: Arm | None = None):
 
 
 def fig24(run: ik.Case2Run | None = None, others: Mapping[str, ik.Case2Run] | None = None,
-          arm: Arm | None = None):
+          arm: Arm | None = None) -> Figure:
     """Figure 24 — Case II (§5.1.2): base oscillation and the IK response, x = step k, y = rad.
 
     Panels in Appendix B's ``subplot(3,3,·)`` positions: 1 yaw base, 2 pitch base, 3 roll
@@ -208,7 +213,8 @@ def fig24(run: ik.Case2Run | None = None, others: Mapping[str, ik.Case2Run] | No
     return fig
 
 
-def _time_error(name: str, runs: Mapping[str, ik.Case2Run], eta: float, zeta: float):
+def _time_error(name: str, runs: Mapping[str, ik.Case2Run], eta: float,
+                zeta: float) -> Figure:
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
     markers = ("o", "s", "^", "d", "v")
     for (lab, run), m in zip(runs.items(), markers):
@@ -233,7 +239,7 @@ def _time_error(name: str, runs: Mapping[str, ik.Case2Run], eta: float, zeta: fl
     return fig
 
 
-def fig25(runs: Mapping[str, ik.Case2Run] | None = None):
+def fig25(runs: Mapping[str, ik.Case2Run] | None = None) -> Figure:
     """Figure 25 — time and error per step for η = 0.4, ζ = 5e-4 (§5.1.3), 60 steps.
 
     ``runs`` maps a label to a :class:`thesis_lib.ik.Case2Run` (wall-clock ``seconds``), as
@@ -244,13 +250,14 @@ def fig25(runs: Mapping[str, ik.Case2Run] | None = None):
     return _time_error("fig25", runs, ik.ETA, ik.ZETA)
 
 
-def fig26(runs: Mapping[str, ik.Case2Run] | None = None):
+def fig26(runs: Mapping[str, ik.Case2Run] | None = None) -> Figure:
     """Figure 26 — time and error per step for η = 0.85, ζ = 8e-4 (§5.1.3), 60 steps."""
     runs = ik.eta_zeta_study(eta=ik.ETA_TUNED, zeta=ik.ZETA_TUNED) if runs is None else runs
     return _time_error("fig26", runs, ik.ETA_TUNED, ik.ZETA_TUNED)
 
 
-def fig38(table=None, convention: ik.Table6Convention | None = None, arm: Arm | None = None):
+def fig38(table: dict[str, np.ndarray] | None = None,
+          convention: ik.Table6Convention | None = None, arm: Arm | None = None) -> Figure:
     """Figure 38 — the four static poses of Table 6, rendered from the model (§5.4).
 
     Each panel draws the base plate at the measured attitude, the arm at the commanded joints

@@ -13,6 +13,7 @@ import math
 from typing import Sequence
 
 import matplotlib.pyplot as plt
+from matplotlib.figure import Figure
 import numpy as np
 
 from ..kinematics import Arm
@@ -132,7 +133,8 @@ def _poly(corners: np.ndarray, alpha: float):
 
 
 # ------------------------------------------------------------------------------- figures
-def fig3(R=None, p: Sequence[float] = (2.0, 1.5, 1.0)):
+def fig3(R: np.ndarray | None = None,
+         p: Sequence[float] = (2.0, 1.5, 1.0)) -> Figure:
     """Figure 3 — a homogeneous transform (Eq 2.1): frame {1} is frame {0} rotated by R and
     moved by p.
 
@@ -156,7 +158,7 @@ def fig3(R=None, p: Sequence[float] = (2.0, 1.5, 1.0)):
 
 
 def fig4(yaw: float = math.radians(40), pitch: float = math.radians(30),
-         roll: float = math.radians(35)):
+         roll: float = math.radians(35)) -> Figure:
     """Figure 4 — Euler ZYX composition (Eq 2.6): the frame after Rz(α), then Ry(β) about the
     new y, then Rx(γ) about the newest x (intrinsic rotations; §2.3.1).
 
@@ -187,7 +189,7 @@ def fig4(yaw: float = math.radians(40), pitch: float = math.radians(30),
 
 
 def fig5(theta: Sequence[float] = (math.radians(35), math.radians(40), math.radians(-50)),
-         arm: Arm | None = None):
+         arm: Arm | None = None) -> Figure:
     """Figure 5 — the open kinematic chain of Eq 2.8, ``⁰ₙT = ⁰₁T ¹₂T … ⁿ⁻¹ₙT``.
 
     The thesis drew a generic chain of frames; here it is the RRR arm of Table 1 at
@@ -214,7 +216,7 @@ def fig5(theta: Sequence[float] = (math.radians(35), math.radians(40), math.radi
 
 def fig7(arm: Arm | None = None, base: Sequence[float] = (math.radians(30),
                                                          math.radians(-20),
-                                                         math.radians(15))):
+                                                         math.radians(15))) -> Figure:
     """Figure 7 — DH frames of the anthropomorphic RRR arm at θ = 0 (Table 1).
 
     Left: on a level base (the thesis's drawing): z0 up, frame {1} at height L1 turned by
@@ -237,7 +239,7 @@ def fig7(arm: Arm | None = None, base: Sequence[float] = (math.radians(30),
 
 def fig14(theta: Sequence[float] = (math.radians(20), math.radians(35), math.radians(25)),
           base: Sequence[float] = (math.radians(25), math.radians(-15), math.radians(10)),
-          arm: Arm | None = None):
+          arm: Arm | None = None) -> Figure:
     """Figure 14 — the kinematic chain of the proposed manipulator (§4.1, Eq 4.1).
 
     The thesis showed a virtual rendering of how ``T_final = [R_zyx 0; 0 1]·A1·A2·A3`` is
