@@ -35,12 +35,15 @@ def test_elementary_rotations_match_scipy(a):
         np.testing.assert_allclose(fn(a), Rotation.from_euler(ax, a).as_matrix(), atol=1e-12)
 
 
+_q = sp.Symbol("q")
+_SYMBOLIC_ELEMENTARY = [(fn, sp.lambdify(_q, sym(_q), "numpy"))      # lambdified once
+                        for fn, sym in ((rot_x, S.rot_x), (rot_y, S.rot_y), (rot_z, S.rot_z))]
+
+
 @given(angle)
 def test_elementary_rotations_match_sympy_eq2_2_to_2_4(a):
-    q = sp.Symbol("q")
-    for fn, sym in ((rot_x, S.rot_x), (rot_y, S.rot_y), (rot_z, S.rot_z)):
-        ref = np.array(sp.lambdify(q, sym(q), "numpy")(a), dtype=float)
-        np.testing.assert_allclose(fn(a), ref, atol=1e-12)
+    for fn, ref in _SYMBOLIC_ELEMENTARY:
+        np.testing.assert_allclose(fn(a), np.array(ref(a), dtype=float), atol=1e-12)
 
 
 @given(angle, angle, angle)
