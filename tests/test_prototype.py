@@ -4,6 +4,10 @@ host-in-the-loop path against the emulated prototype running the real firmware (
 References: the emulated attitude the test sets, the forward kinematics of
 ``thesis_lib.kinematics.Arm`` (independent of the driver), the protocol's clamping rule, the
 sketch's conditioning constants written out here.
+
+No assertion depends on the machine's speed: the end-to-end tests share a lockstep emulation
+(its clock is emulated time, so a loaded machine makes it slower, never different), and the
+fake-device timeouts are long enough for a loaded machine where a reply is expected.
 """
 from __future__ import annotations
 
@@ -61,7 +65,7 @@ class FakeDevice:
             hup = any(e & select.POLLHUP for _, e in ev.poll(0))
             if not hup and not opened:
                 opened = True
-                time.sleep(0.05)
+                time.sleep(0.2)           # after pyserial's input flush on open
                 os.write(self.master, self.boot)
             if not r or hup:
                 continue
@@ -106,7 +110,9 @@ def fake(request):
         d.close()
 
 
-FAST = dict(timeout=0.4, boot_timeout=0.5)
+FAST = dict(timeout=1.0, boot_timeout=1.5)
+"""Timeouts for the fake devices: their replies come within ~0.2 s; where a test expects a
+timeout it costs this much."""
 
 
 # ----------------------------------------------------------------------------- fast
@@ -182,16 +188,15 @@ def test_flag_names():
 @pytest.fixture(scope="module")
 def proto():
     twin_mod.build()
-    p = Prototype.open(port="emulated", attitude=(0.0, 0.0, 0.0))
+    p = Prototype.open(port="emulated", attitude=(0.0, 0.0, 0.0), lockstep=True, seed=11)
     yield p
     p.close()
 
 
 def settle(p: Prototype, seconds: float = 3.0):
-    """Wait ``seconds`` of emulated time (the firmware's filters run meanwhile)."""
-    t0 = p.twin.time()
-    while p.twin.time() - t0 < seconds:
-        time.sleep(0.05)
+    """Let ``seconds`` of emulated time pass (the firmware's filters run meanwhile)."""
+    from thesis_lib.prototype import wait_device
+    wait_device(p, seconds)
 
 
 @pytest.mark.slow
@@ -230,8 +235,8 @@ def test_point_keeps_the_end_effector_on_target(proto):
         settle(proto, 0.15)                      # > 5 servo frames: the median is the new pulse
         joints = np.radians(proto.twin.joints_deg())
         # a pulse edge is set in a timer ISR: its latency (other interrupts) jitters a width
-        # by up to ~6 µs (1° = 10.3 µs); joints_deg() takes the median of five pulses
-        assert np.allclose(np.degrees(joints), res.ack.applied_deg, atol=0.3)
+        # by up to ~6 µs = 0.6° (1° = 10.3 µs); joints_deg() takes the median of five pulses
+        assert np.allclose(np.degrees(joints), res.ack.applied_deg, atol=0.7)
         yaw_e, pitch_e = arm.pointing(joints, (att[2], att[1], att[0]))
         # DLS converges to 1e-10 rad; rounding to whole degrees leaves ≤ 0.5° per joint, the
         # filters ~0.3°. The thesis's solver stops at EQM < 5e-4 (‖e‖ < 1.8°) and the sketch
@@ -246,7 +251,7 @@ def test_clamping_through_the_driver(proto):
     ack = proto.send_joints([120.0, -5.5, -300.0], degrees=True)
     assert ack.applied_deg == (90, -5, -90) and ack.clamped_joints == [1, 3]
     settle(proto, 0.15)
-    assert np.allclose(proto.twin.joints_deg(), [90, -5, -90], atol=0.5)
+    assert np.allclose(proto.twin.joints_deg(), [90, -5, -90], atol=0.7)
 
 
 @pytest.mark.slow
@@ -280,8 +285,8 @@ def test_faults_seen_through_the_driver(proto):
 @pytest.mark.slow
 def test_the_twin_port_opened_as_a_real_board_and_no_process_left():
     """The same driver on a plain port name (how a real board is opened), and cleanup."""
-    with Twin() as tw:
-        with Prototype.open(port=tw.port) as p:
+    with Twin() as tw:                  # free run: the timeouts are generous (loaded machine)
+        with Prototype.open(port=tw.port, timeout=15.0, boot_timeout=30.0) as p:
             assert not p.emulated and p.read_attitude().flags == 0
     assert not pid_alive(tw.pid)
     with pytest.raises(RuntimeError, match="boom"):

@@ -4,6 +4,10 @@ References are independent of the harness code: the thesis sketch's conditioning
 (Appendix C) and attitude equations (Eq 3.6, 3.7, 3.11) written out here, scipy's rotations,
 the servo pulse-width formula of the Arduino convention (firmware/PROTOCOL.md), the protocol's
 fixed 50 Hz loop. End-to-end tests run the real firmware ELF and are marked slow.
+
+No assertion depends on the host machine's speed: waits are counted in emulated time
+(:func:`wait_emulated`), wall-clock limits are only generous guards against a hang (60 s),
+and the byte-for-byte test runs in lockstep.
 """
 from __future__ import annotations
 
@@ -35,7 +39,27 @@ def pid_alive(pid: int) -> bool:
         return False
 
 
-def readline(s: serial.Serial, timeout: float = 5.0) -> bytes:
+WALL_GUARD_S = 60.0
+"""Wall seconds before a wait is declared hung (a loaded CI machine is slow, not wrong)."""
+
+
+JITTER_US = 10.0
+"""Pulse-width tolerance. A pin edge is set in the firmware's Timer1 ISR; another interrupt in
+progress (Timer0, UART, TWI) delays it: up to ±6 µs seen, also on several frames in a row
+(the 50 Hz loop and the 20 ms servo frame keep their phase). 10 µs is under one servo degree
+(1856/180 = 10.3 µs), so a wrong angle or mapping is still caught."""
+
+
+def wait_emulated(tw: Twin, seconds: float) -> float:
+    """Let ``seconds`` of *emulated* time pass (however fast the machine runs it)."""
+    t0, end = tw.time(), time.monotonic() + WALL_GUARD_S
+    while (t := tw.time()) - t0 < seconds:
+        assert time.monotonic() < end, f"emulation stalled at t={t} s"
+        time.sleep(0.02)
+    return t
+
+
+def readline(s: serial.Serial, timeout: float = WALL_GUARD_S) -> bytes:
     end = time.monotonic() + timeout
     buf = b""
     while time.monotonic() < end:
@@ -90,18 +114,18 @@ def test_harness_rejects_a_bad_scenario_file_naming_file_and_line(tmp_path):
     bad = tmp_path / "scn.txt"
     bad.write_text("# t roll pitch yaw\n0 0 0 0\n1 0 zero 0\n")
     r = subprocess.run([str(twin_mod.TWIN_BIN), "--scenario", str(bad), str(twin_mod.DEFAULT_ELF)],
-                       capture_output=True, text=True, timeout=10)
+                       capture_output=True, text=True, timeout=WALL_GUARD_S)
     assert r.returncode == 2
     assert f"{bad}:3: field 3 is not a number" in r.stderr
     bad.write_text("0 0 0 0\n0 1 1 1\n")
     r = subprocess.run([str(twin_mod.TWIN_BIN), "--scenario", str(bad), str(twin_mod.DEFAULT_ELF)],
-                       capture_output=True, text=True, timeout=10)
+                       capture_output=True, text=True, timeout=WALL_GUARD_S)
     assert "does not increase" in r.stderr
 
 
 def test_harness_refuses_a_missing_firmware(tmp_path):
     r = subprocess.run([str(twin_mod.TWIN_BIN), str(tmp_path / "nope.elf")],
-                       capture_output=True, text=True, timeout=10)
+                       capture_output=True, text=True, timeout=WALL_GUARD_S)
     assert r.returncode == 2 and "cannot read firmware" in r.stderr
     with pytest.raises(TwinError, match="not found"):
         Twin(tmp_path / "nope.elf")
@@ -126,7 +150,7 @@ def test_harness_exits_when_its_controller_goes_away():
     tw = Twin()
     pid = tw.pid
     tw._proc.stdin.close()           # as if the Python process had died
-    tw._proc.wait(5)
+    tw._proc.wait(WALL_GUARD_S)
     assert not pid_alive(pid)
     tw.close()
 
@@ -182,7 +206,7 @@ def test_replayed_counts_come_back_through_the_firmware_in_order(tmp_path):
                     [[13, 14, 15], [16, 17, 18]], [1, 1])
     with Twin(counts=rec) as tw, serial.Serial(tw.port, 9600, timeout=0.05) as s:
         handshake(s)
-        time.sleep(0.2)                       # past t = 0.1 s of the replay: the second row
+        wait_emulated(tw, 0.2)                # past t = 0.1 s of the replay: the second row
         s.write(b"S10\n")
         assert readline(s) == b"S 10\r\n"
         row = readline(s).decode().strip().split(",")
@@ -201,30 +225,28 @@ def test_servo_pulses_clamping_garbled_commands_and_frame(tmp_path):
             t_cmd = tw.time()
             s.write(cmd)
             assert readline(s) == f"U {applied[0]} {applied[1]} {applied[2]} {mask}\r\n".encode()
-            for ch, th in enumerate(applied, 1):
-                want = pulse_us(th)
-                if tw.servo()[f"us{ch}"] != pytest.approx(want, abs=4):
-                    ev = tw.wait_servo(ch, t_cmd, predicate=lambda e, w=want: abs(e.width_us - w) <= 4)
-                    assert abs(ev.width_us - want) <= 4
-            time.sleep(0.1)
+            wait_emulated(tw, 0.12)               # > 5 frames: the median is the new pulse
             sv = tw.servo()
             for ch, th in enumerate(applied, 1):
-                assert abs(sv[f"us{ch}"] - pulse_us(th)) <= 4, (ch, sv)   # ISR latency jitter
-                assert abs(sv[f"period{ch}"] - 20000) <= 4       # 50 Hz frame
+                assert abs(sv[f"med{ch}"] - pulse_us(th)) <= JITTER_US, (ch, sv)
+                assert abs(sv[f"period{ch}"] - 20000) <= JITTER_US       # 50 Hz frame
+                ev = tw.wait_servo(ch, t_cmd, timeout=WALL_GUARD_S,   # seen as an event too
+                                   predicate=lambda e, w=pulse_us(th): abs(e.width_us - w) <= JITTER_US)
+                assert ev.t > t_cmd
         # garbled input: one error line each, servos unchanged
         before = tw.servo()
         for bad, reply in ((b"x", b"E 1 x unknown\r\n"), (b"U10 20\n", b"E 3 U count\r\n"),
                            (b"U1 2 zz\n", b"E 2 U number\r\n")):
             s.write(bad)
             assert readline(s) == reply
-        time.sleep(0.1)
+        wait_emulated(tw, 0.12)
         after = tw.servo()
         for ch in (1, 2, 3):
-            assert abs(after[f"us{ch}"] - before[f"us{ch}"]) <= 4
+            assert abs(after[f"med{ch}"] - before[f"med{ch}"]) <= JITTER_US
     data = read_servo_log(log)
     assert set(np.unique(data["servo"])) == {1, 2, 3}
-    last = {ch: data["width_us"][data["servo"] == ch][-1] for ch in (1, 2, 3)}
-    assert abs(last[1] - 544) <= 4 and abs(last[3] - 2400) <= 4
+    last = {ch: np.median(data["width_us"][data["servo"] == ch][-5:]) for ch in (1, 2, 3)}
+    assert abs(last[1] - 544) <= JITTER_US and abs(last[3] - 2400) <= JITTER_US
 
 
 @pytest.mark.slow
@@ -232,7 +254,7 @@ def test_opening_the_port_resets_the_mcu():
     with Twin() as tw:
         with serial.Serial(tw.port, 9600, timeout=0.05) as s:
             handshake(s)
-            time.sleep(0.5)
+            wait_emulated(tw, 0.5)
             s.write(b"Q")
             loops_first = int(readline(s).split()[3])
         assert loops_first > 5
@@ -252,7 +274,7 @@ def test_fault_injection_is_reported_by_the_firmware():
         handshake(s)
 
         def flags(wait: float = 0.3) -> int:
-            time.sleep(wait)
+            wait_emulated(tw, wait)           # emulated seconds: 15 loops of 20 ms
             s.write(b"F")
             return int(readline(s).split()[-1])
 
@@ -264,14 +286,14 @@ def test_fault_injection_is_reported_by_the_firmware():
                 s.write(b"R")
                 assert readline(s) == b"E 7 R fault\r\n"
             tw.fault(name, False)
-            deadline = time.monotonic() + 5
-            while flags(0.2) & bit and time.monotonic() < deadline:
-                pass
+            for _ in range(10):               # up to 2 emulated s
+                if not flags(0.2) & bit:
+                    break
             assert not flags(0) & bit, f"{name} did not clear"
         tw.fault("freeze-mpu", True)      # 50 identical reads (1 s of loops) flag it
-        deadline = time.monotonic() + 5
-        while not flags(0.3) & 2 and time.monotonic() < deadline:
-            pass
+        for _ in range(10):                   # up to 3 emulated s
+            if flags(0.3) & 2:
+                break
         assert flags(0) & 2
         tw.clear_faults()
 
@@ -281,7 +303,7 @@ def test_lockstep_runs_are_identical_byte_for_byte():
     def one_run() -> bytes:
         with Twin(lockstep=True, seed=7, boot_ms=0) as tw, \
                 serial.Serial(tw.port, 9600, timeout=0.5) as s:
-            tw.wait_for(lambda: len(tw.resets) > 0, 5, "reset on open")
+            tw.wait_for(lambda: len(tw.resets) > 0, WALL_GUARD_S, "reset on open")
             out, sent = b"", 0
 
             def step(data: bytes, seconds: float) -> None:
@@ -290,10 +312,10 @@ def test_lockstep_runs_are_identical_byte_for_byte():
                 sent += len(data)
                 tw.run(seconds, host_bytes=sent)       # harness waits for our bytes first
                 want = int(tw.last_run["tx"])         # ... and says how many it sent us
+                end = time.monotonic() + WALL_GUARD_S
                 while len(out) < want:
-                    chunk = s.read(want - len(out))
-                    assert chunk, "harness reported bytes that never arrived"
-                    out += chunk
+                    assert time.monotonic() < end, "harness reported bytes that never arrived"
+                    out += s.read(want - len(out))
             step(b"", 0.2)
             step(b"a", 0.5)
             step(b"S10\n", 1.0)
@@ -309,7 +331,7 @@ def test_lockstep_runs_are_identical_byte_for_byte():
 def test_profile_reports_the_fixed_50_hz_loop_split_by_phase():
     with Twin() as tw, serial.Serial(tw.port, 9600, timeout=0.05) as s:
         handshake(s)
-        time.sleep(0.5)
+        wait_emulated(tw, 0.5)
         prof = tw.profile()
     assert prof.loops > 10
     assert abs(prof.loop_mean - 16e6 / 50) < 16e6 / 50 * 1e-3    # 20 ms of 16 MHz cycles
@@ -321,28 +343,50 @@ def test_profile_reports_the_fixed_50_hz_loop_split_by_phase():
 
 @pytest.mark.slow
 def test_cli_prints_the_port_and_writes_the_servo_log(tmp_path):
+    import queue
+    import threading
+
     log = tmp_path / "servo.log"
     p = subprocess.Popen([sys.executable, "-m", "thesis_lib.twin", "--fast", "--servo-log",
                           str(log), "--quiet"], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                          text=True, cwd=ROOT)
+    lines: queue.Queue[str] = queue.Queue()
+    threading.Thread(target=lambda: [lines.put(x) for x in p.stdout] + [lines.put("")],
+                     daemon=True).start()
+
+    def next_line() -> str:
+        try:
+            return lines.get(timeout=WALL_GUARD_S)
+        except queue.Empty:
+            raise AssertionError("the CLI printed nothing within the guard time") from None
+
+    def reply(cmd: str) -> str:
+        p.stdin.write(cmd + "\n")
+        p.stdin.flush()
+        while not (line := next_line()).startswith(("ok", "error")):
+            assert line, "the CLI exited"
+        assert line.startswith("ok"), line
+        return line
+
     try:
-        first = p.stdout.readline()
+        first = next_line()
         assert first.startswith("serial port: /dev/pts/")
         port = first.split()[2]
         with serial.Serial(port, 9600, timeout=0.05) as s:
             handshake(s)
-            time.sleep(0.3)
-        p.stdin.write("servo\n")
-        p.stdin.flush()
-        while not (line := p.stdout.readline()).startswith("ok servo"):
-            pass
-        assert "us1=1472" in line or abs(float(line.split("us1=")[1].split()[0]) - 1472) <= 2
+        end = time.monotonic() + WALL_GUARD_S
+        while float((line := reply("servo")).split("pulses1=")[1].split()[0]) < 5:
+            assert time.monotonic() < end, line      # until 5 pulses decoded (emulated time)
+            time.sleep(0.05)
+        # joint 0° after the handshake: servo position 90°, 544 + 90·1856/180 = 1472 µs
+        assert abs(float(line.split("med1=")[1].split()[0]) - 1472) <= JITTER_US
         p.stdin.write("quit\n")
         p.stdin.flush()
-        assert p.wait(10) == 0
+        assert p.wait(WALL_GUARD_S) == 0
     finally:
         if p.poll() is None:
             p.kill()
+            p.wait()
     assert read_servo_log(log)["width_us"].size > 3
 
 
@@ -358,15 +402,21 @@ def test_scenario_is_played_by_linear_interpolation_and_noise_has_its_sigma(tmp_
         assert readline(s) == b"S 10\r\n"
         t0 = tw.resets[-1]
         seen = []
-        while len(seen) < 5:
+        end = time.monotonic() + WALL_GUARD_S
+        while True:                          # sample the attitude through the 3 s scenario
             t, roll, pitch, yaw = tw.attitude()
-            if 0 < t - t0 < 3:
+            if t - t0 >= 3:
+                break
+            if t - t0 > 0:
                 seen.append((t - t0, math.degrees(yaw)))
-            time.sleep(0.1)
-        rows = [readline(s).decode().strip() for _ in range(30)]
+            assert time.monotonic() < end
+            time.sleep(0.02)
+        rows = [readline(s).decode().strip() for _ in range(60)]
+    assert len(seen) >= 3
     for t, yaw in seen:
         assert yaw == pytest.approx(np.interp(t, t_k, yaw_k), abs=1e-3)
     ax = np.array([int(r.split(",")[1]) for r in rows])
-    # ax at 5° pitch = 16400·(−sin 5°) + 200 plus N(0, 60²) counts: sample std ~ 60
-    assert np.mean(ax) == pytest.approx(16400 * -math.sin(math.radians(5)) + 200, abs=60)
-    assert 35 < np.std(ax, ddof=1) < 90
+    # ax at 5° pitch = 16400·(−sin 5°) + 200 plus N(0, 60²) counts. 60 rows: the mean's
+    # standard error is 7.7 counts, the sample std's 5.5 (bounds at > 5 standard errors)
+    assert np.mean(ax) == pytest.approx(16400 * -math.sin(math.radians(5)) + 200, abs=40)
+    assert 30 < np.std(ax, ddof=1) < 95

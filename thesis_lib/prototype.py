@@ -171,6 +171,9 @@ class PointResult:
     ack: JointAck | None
     timing: dict[str, float] = field(default_factory=dict)
     """Wall seconds: ``read`` (F round trip), ``ik``, ``send`` (U round trip), ``total``."""
+    device_timing: dict[str, float] = field(default_factory=dict)
+    """The same in emulated seconds, lockstep emulation only (else empty): a function of the
+    seed and of ``ik_time_s``, not of the host machine's speed."""
 
 
 class Prototype:
@@ -183,11 +186,13 @@ class Prototype:
         to start the emulated prototype (:class:`thesis_lib.twin.Twin`).
     baudrate : int
         9600 (the thesis).
-    timeout : float
-        Seconds to wait for a reply.
-    boot_timeout : float
+    timeout : float, optional
+        Seconds to wait for a reply. Default 2 s for a real board and for the lockstep
+        emulation (whose clock is emulated time, so a loaded host machine cannot make it
+        expire); 15 s (wall) for the free-running emulation, which a loaded machine slows.
+    boot_timeout : float, optional
         Seconds to wait for the boot line ``a`` after opening (a UNO resets on DTR and its
-        bootloader waits ~1–2 s).
+        bootloader waits ~1–2 s). Default 4 s (real board, lockstep), 30 s (free run).
     handshake : bool
         Perform the handshake on open.
     ack : bool
@@ -200,13 +205,12 @@ class Prototype:
     """
 
     def __init__(self, port: str | None = EMULATED, *, baudrate: int = 9600,
-                 timeout: float = 2.0, boot_timeout: float = 4.0, handshake: bool = True,
+                 timeout: float | None = None, boot_timeout: float | None = None,
+                 handshake: bool = True,
                  ack: bool = True, arm: Arm | None = None, **twin_options):
         import serial  # pyserial
 
         self._serial_mod = serial
-        self.timeout = float(timeout)
-        self.boot_timeout = float(boot_timeout)
         self.arm = arm if arm is not None else Arm()
         self.twin = None
         self.identity: dict[str, str] = {}
@@ -227,6 +231,10 @@ class Prototype:
         self._tx = self._rx = 0
         if not self.emulated and twin_options:
             raise TypeError(f"options {sorted(twin_options)} are for the emulated prototype only")
+        free_run = self.emulated and not twin_options.get("lockstep", False)
+        self.timeout = float(timeout if timeout is not None else 15.0 if free_run else 2.0)
+        self.boot_timeout = float(boot_timeout if boot_timeout is not None
+                                  else 30.0 if free_run else 4.0)
         try:
             if self.emulated:
                 from .twin import Twin
@@ -240,7 +248,7 @@ class Prototype:
             except (serial.SerialException, OSError, ValueError) as exc:
                 raise NoDeviceError(f"cannot open serial port {port!r}: {exc}") from None
             if self._lockstep:       # the reset on open happens at a stopped cycle
-                self.twin.wait_for(lambda: len(self.twin.resets) > 0, 10.0, "reset on open")
+                self.twin.wait_for(lambda: len(self.twin.resets) > 0, 60.0, "reset on open")
                 self._t_emu = self.twin.time()
             if handshake:
                 self.handshake()
@@ -256,7 +264,12 @@ class Prototype:
 
     # ------------------------------------------------------------------ line I/O
     LOCKSTEP_STEP_S = 0.005
-    """Emulated seconds advanced per wait in lockstep mode."""
+    """Emulated seconds advanced per wait in lockstep mode (the host sees a reply at most
+    this much later than it arrived)."""
+    LOCKSTEP_WALL_S = 60.0
+    """Wall seconds a lockstep exchange may take (harness reply, bytes crossing the pty)
+    before it is an error: generous, since a loaded machine only makes it slower, never
+    changes its result."""
 
     def _clock(self) -> float:
         """Deadline clock: emulated seconds in lockstep mode, else ``time.monotonic()``."""
@@ -264,10 +277,20 @@ class Prototype:
 
     def _advance(self, seconds: float) -> float:
         """(lockstep) Run the emulation ``seconds`` and collect every byte it sent."""
-        self._t_emu = self.twin.run(seconds, host_bytes=self._tx)
+        from .twin import TwinError
+
+        try:
+            self._t_emu = self.twin.run(seconds, host_bytes=self._tx,
+                                        timeout=self.LOCKSTEP_WALL_S + 60.0)
+        except TwinError as exc:
+            raise NoReplyError(f"lockstep emulation: {exc}") from None
         want = int(self.twin.last_run.get("tx", 0))
-        end = time.monotonic() + 2.0
-        while self._rx < want and time.monotonic() < end:
+        end = time.monotonic() + self.LOCKSTEP_WALL_S
+        while self._rx < want:
+            if time.monotonic() >= end:
+                raise NoReplyError(f"lockstep emulation: the harness sent {want} bytes, only "
+                                   f"{self._rx} arrived on {self.port!r} within "
+                                   f"{self.LOCKSTEP_WALL_S:g} s")
             n = self._ser.in_waiting
             chunk = self._ser.read(n if n else 1)
             self._rx += len(chunk)
@@ -453,7 +476,8 @@ class Prototype:
 
     def point(self, yaw: float, pitch: float, *, solver: str | Callable = "thesis",
               theta0: Sequence[float] | None = None, read: str = "F",
-              round_to_degree: bool = False, **solver_kwargs) -> PointResult:
+              round_to_degree: bool = False, ik_time_s: float = 0.0,
+              **solver_kwargs) -> PointResult:
         """One host-in-the-loop cycle (§4.3): read the base, solve the IK, send the joints.
 
         Parameters
@@ -475,20 +499,32 @@ class Prototype:
         round_to_degree : bool
             Send θ rounded to whole degrees (the firmware truncates what it gets toward zero,
             as the thesis's ``int(th)``, which loses up to 1° per joint).
+        ik_time_s : float
+            Lockstep emulation only: emulated seconds charged for the solve. The lockstep
+            emulation stands still while the host computes, so by default the IK costs no
+            device time; a fixed charge models a host of a given speed (e.g. the thesis's
+            MATLAB) and keeps the run a function of the seed. Ignored otherwise.
         """
         from . import ik
 
         solvers = {"thesis": ik.solve_thesis, "dls": ik.solve_dls,
                    "closed_form": ik.solve_closed_form}
         f = solvers[solver] if isinstance(solver, str) else solver
-        t0 = time.perf_counter()
         if read not in ("F", "R"):
             raise ValueError(f"point: read must be 'F' or 'R', got {read!r}")
+        if not (math.isfinite(ik_time_s) and ik_time_s >= 0):
+            raise ValueError(f"point: ik_time_s must be a finite number >= 0, got {ik_time_s!r}")
+        d0 = self._t_emu
+        t0 = time.perf_counter()
         att = self.read_attitude() if read == "F" else self.read_thesis()
         t1 = time.perf_counter()
+        d1 = self._t_emu
         start = self._theta if theta0 is None else np.asarray(theta0, dtype=float)
         res = f(self.arm, (yaw, pitch), att.base, theta0=start, **solver_kwargs)
         t2 = time.perf_counter()
+        if self._lockstep and ik_time_s > 0:
+            self._advance(ik_time_s)
+        d2 = self._t_emu
         th = np.asarray(res.theta, dtype=float)
         if round_to_degree:
             th = np.radians(np.round(np.degrees(th)))
@@ -498,8 +534,12 @@ class Prototype:
         else:                        # a diverged IK: nothing sensible to send, keep the servos
             ack, sent = None, None
         t3 = time.perf_counter()
+        d3 = self._t_emu
+        dev = ({"read": d1 - d0, "ik": d2 - d1, "send": d3 - d2, "total": d3 - d0}
+               if self._lockstep else {})
         return PointResult(att, (yaw, pitch), res, sent, ack,
-                           {"read": t1 - t0, "ik": t2 - t1, "send": t3 - t2, "total": t3 - t0})
+                           {"read": t1 - t0, "ik": t2 - t1, "send": t3 - t2, "total": t3 - t0},
+                           dev)
 
     # ------------------------------------------------------------------ recording
     def stream(self, hz: int) -> None:
@@ -743,8 +783,9 @@ class HILRun:
     scenario: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
     """(t, roll, pitch, yaw) of the base as played (device time)."""
     cycles: list[dict]
-    """Per host cycle: ``t`` (device time of the F reply), ``base_est`` (yaw, pitch, roll),
-    ``theta`` sent, ``read``/``ik``/``send``/``total`` wall seconds."""
+    """Per host cycle: ``t`` (device time after the cycle), ``base_est`` (yaw, pitch, roll),
+    ``theta`` sent, ``read``/``ik``/``send``/``total`` wall seconds and, in lockstep,
+    ``dev_read``/``dev_ik``/``dev_send``/``dev_total`` emulated seconds."""
     t: np.ndarray
     """Time grid of the servo frames (20 ms)."""
     joints: np.ndarray
@@ -783,7 +824,10 @@ def case2_experiment(proto: Prototype, *, step_s: float = 0.2, k_max: int = 70,
 
     The base follows ``case2_base_trajectory`` with one step ``k`` every ``step_s`` device
     seconds (linear between steps). Needs a Twin started with ``servo_log=`` (the decoded
-    pulses give the joint trajectory) and, for honest host timing, ``realtime=True``.
+    pulses give the joint trajectory). With ``lockstep=True`` the whole run is a function of
+    the seed (the host's compute is charged ``ik_time_s`` emulated seconds per solve, default
+    0); with ``realtime=True`` the host's real compute time counts, and so does the machine's
+    load (demonstration only: its numbers vary from run to run).
     """
     from . import ik
 
@@ -801,9 +845,10 @@ def case2_experiment(proto: Prototype, *, step_s: float = 0.2, k_max: int = 70,
     t_end = t0 + ts[-1] + tail_s
     while True:
         r = proto.point(*target, solver=solver, **solver_kwargs)
-        t_now = tw.time()
+        t_now = device_time(proto)
         cycles.append({"t": t_now, "base_est": r.attitude.base, "theta": r.ik.theta,
-                       "iterations": r.ik.iterations, **r.timing})
+                       "iterations": r.ik.iterations, **r.timing,
+                       **{f"dev_{k}": v for k, v in r.device_timing.items()}})
         if t_now >= t_end:
             break
     wait_device(proto, 0.1)
@@ -837,7 +882,8 @@ def step_latency(proto: Prototype, steps_deg: Sequence[Sequence[float]] | None =
     For each base step (roll, pitch, yaw in degrees, applied at device time ``t_step``):
     ``first_s`` is the delay to the first servo pulse of a new whole degree, ``settled_s`` the
     delay until every joint stays within ``settled_deg`` of its final value (the firmware's
-    Kalman filters take most of it). Host cycle timings are averaged over the hold.
+    Kalman filters take most of it). Host cycle timings are averaged over the hold (medians;
+    ``dev_*`` keys: emulated seconds, lockstep only). Deterministic with ``lockstep=True``.
     """
     from . import ik
 
@@ -851,8 +897,9 @@ def step_latency(proto: Prototype, steps_deg: Sequence[Sequence[float]] | None =
         before = tw.joints_deg()
         t_step = tw.set_attitude(*(math.radians(v) for v in st))
         cyc = []
-        while tw.time() - t_step < hold_s:
-            cyc.append(proto.point(*target, solver=solver, **solver_kwargs).timing)
+        while device_time(proto) - t_step < hold_s:
+            r = proto.point(*target, solver=solver, **solver_kwargs)
+            cyc.append({**r.timing, **{f"dev_{k}": v for k, v in r.device_timing.items()}})
         evs = [e for e in list(tw.servo_events) if e.t > t_step]
         # first pulse of a new whole degree on any joint (pulse jitter is < 0.6°)
         first = min((e.t for e in evs if abs(e.joint_deg - before[e.channel - 1]) > 0.6),

@@ -278,7 +278,7 @@ class Twin:
                                       stderr=self._stderr, text=True, bufsize=1)
         self._reader = threading.Thread(target=self._read_loop, name="twin-reader", daemon=True)
         self._reader.start()
-        deadline = time.monotonic() + 10.0
+        deadline = time.monotonic() + self.WALL_TIMEOUT_S
         with self._cv:
             while self.port is None or not self._ready:
                 left = deadline - time.monotonic()
@@ -339,7 +339,11 @@ class Twin:
     def pid(self) -> int | None:
         return self._proc.pid if self._proc is not None else None
 
-    def command(self, line: str, timeout: float = 10.0) -> dict[str, str]:
+    WALL_TIMEOUT_S = 30.0
+    """Default wall seconds to wait for the harness (start, a command's reply, a reset): it
+    answers within milliseconds; the margin is for a heavily loaded machine."""
+
+    def command(self, line: str, timeout: float | None = None) -> dict[str, str]:
         """Send one control command; return the reply's ``key=value`` fields.
 
         Raises
@@ -349,6 +353,7 @@ class Twin:
         """
         if not self.alive:
             raise TwinError(f"harness is not running: {self._stderr_tail()}")
+        timeout = self.WALL_TIMEOUT_S if timeout is None else timeout
         with self._lock:
             while not self._replies.empty():
                 self._replies.get_nowait()
@@ -463,7 +468,7 @@ class Twin:
             raise TwinError("harness is not running")
         self._proc.stdin.write("reset\n")
         self._proc.stdin.flush()
-        self.wait_for(lambda: len(self.resets) > n, 10.0, "reset")
+        self.wait_for(lambda: len(self.resets) > n, self.WALL_TIMEOUT_S, "reset")
 
     def wait_for(self, predicate: Callable[[], bool], timeout: float, what: str = "event"):
         """Block until ``predicate()`` (checked on every harness event) or ``timeout``."""
@@ -477,7 +482,7 @@ class Twin:
                     raise TwinError(f"harness died waiting for {what}: {self._stderr_tail()}")
                 self._cv.wait(min(left, 0.1))
 
-    def wait_servo(self, channel: int, after_t: float, timeout: float = 10.0,
+    def wait_servo(self, channel: int, after_t: float, timeout: float = 30.0,
                    predicate: Callable[[ServoEvent], bool] | None = None) -> ServoEvent:
         """First servo event on ``channel`` with emulated ``t > after_t`` (and ``predicate``)."""
         found: list[ServoEvent] = []

@@ -24,7 +24,8 @@
  *   stats                  bus and UART counters
  *   run S [N]              (--lockstep) advance S emulated seconds, reply when done with the
  *                          pty byte counts (tx = sent to the host); first wait until N host
- *                          bytes have arrived (so that they land at the same cycle every time)
+ *                          bytes have arrived (so that they land at the same cycle every time;
+ *                          "err run: only ..." if they do not within 60 s of wall time)
  *   reset                  reset the MCU now
  *   quit
  *
@@ -61,6 +62,7 @@
 #define POLL_CYCLES 4096u		/* 256 us of emulated time between I/O polls */
 #define GPIOR0_ADDR 0x3E		/* data-space address of GPIOR0 (I/O 0x1E) */
 #define NSERVO 3
+#define RX_WAIT_S 60.0			/* lockstep: wall seconds to wait for the host's bytes */
 
 static avr_t *avr;
 static gy87_t gy;
@@ -384,7 +386,7 @@ static void command(char *line)
 		}
 		run_until_cycle = avr->cycle + (uint64_t)llround(s * F_CPU_HZ);
 		run_expect_rx = rx;
-		rx_wait_deadline = wall_now() + 2.0;
+		rx_wait_deadline = wall_now() + RX_WAIT_S;
 		run_seq++;
 	} else if (!strcmp(c, "reset")) {
 		reset_pending = 1;
@@ -643,9 +645,17 @@ int main(int argc, char **argv)
 		if (lockstep) {
 			/* before a run, every byte the host says it sent must have arrived: the
 			 * serial input then lands at the same cycle in every run (determinism) */
-			if (run_seq != run_done_seq && pty_rx_total < run_expect_rx
-			    && wall_now() < rx_wait_deadline) {
-				io_poll(2);
+			if (run_seq != run_done_seq && pty_rx_total < run_expect_rx) {
+				if (wall_now() < rx_wait_deadline) {
+					io_poll(2);
+					continue;
+				}
+				/* never run on a partial input: that would silently break determinism */
+				say("err run: only %llu of %llu host bytes arrived within %.0f s",
+				    (unsigned long long)pty_rx_total, (unsigned long long)run_expect_rx,
+				    RX_WAIT_S);
+				run_done_seq = run_seq;
+				run_until_cycle = avr->cycle;
 				continue;
 			}
 			if (avr->cycle >= run_until_cycle) {

@@ -38,7 +38,10 @@ def _pulse_formula(theta_deg):
 def servo_sweep(sweep_deg: Sequence[float] = (-90, -45, 0, 30, 45, 90), hold_s: float = 0.2,
                 log_path=None) -> dict:
     """Command each angle of ``sweep_deg`` on all three joints of the emulated prototype and
-    decode the pulses. Returns ``{"log": read_servo_log(...), "sweep": [(θ, t0, t1)], ...}``."""
+    decode the pulses. Returns ``{"log": read_servo_log(...), "sweep": [(θ, t0, t1)], ...}``.
+
+    Runs the emulation in lockstep: the pulses (and so Figure 17) are a function of the
+    commands only, not of the host machine's speed."""
     from ..prototype import Prototype, wait_device
     from ..twin import read_servo_log
 
@@ -47,7 +50,7 @@ def servo_sweep(sweep_deg: Sequence[float] = (-90, -45, 0, 30, 45, 90), hold_s: 
         tmp = tempfile.TemporaryDirectory(prefix="fig17_")
         log_path = Path(tmp.name) / "servo.log"
     marks = []
-    with Prototype.open(port="emulated", servo_log=log_path) as p:
+    with Prototype.open(port="emulated", servo_log=log_path, lockstep=True) as p:
         wait_device(p, 0.1)
         for th in sweep_deg:
             p.send_joints([th, -th / 2, th / 3], degrees=True)
@@ -126,10 +129,22 @@ def fig17(data: dict | None = None):
 
 def cycle_budget(run=None, profile=None) -> dict:
     """Where one host-in-the-loop cycle's time goes, from a :class:`HILRun`'s host timings and
-    the firmware's GPIOR0 profile. Wire times are counted in characters × byte time."""
+    the firmware's GPIOR0 profile. Wire times are counted in characters × byte time.
+
+    For a lockstep run (cycles carry ``dev_*`` emulated times) the read and send round trips
+    are the emulated ones (deterministic) and ``ik`` is the solve's wall time on this machine
+    plus whatever was charged to the emulation; ``host["clock"]`` says which."""
     cyc = run.cycles if run is not None else []
-    med = {k: float(np.median([c[k] for c in cyc])) for k in ("read", "ik", "send", "total")} \
-        if cyc else {}
+    med = {}
+    if cyc:
+        m = lambda k: float(np.median([c[k] for c in cyc]))   # noqa: E731
+        if "dev_read" in cyc[0]:
+            med = {"read": m("dev_read"), "send": m("dev_send"),
+                   "ik": m("ik") + m("dev_ik"), "clock": "emulated (lockstep)"}
+            med["total"] = med["read"] + med["ik"] + med["send"]
+        else:
+            med = {k: m(k) for k in ("read", "ik", "send", "total")}
+            med["clock"] = "wall"
     out = {"host": med}
     if profile is not None:
         out["firmware_ms"] = {k: v / 16e3 for k, v in profile.per_loop().items()}
@@ -150,13 +165,15 @@ def fig21(run=None, profile=None, *, read_chars: int = 44, u_chars: int = 18,
     from ..prototype import Prototype
 
     if run is None or profile is None:
-        with Prototype.open(port="emulated", realtime=True) as p:
+        from ..prototype import device_time
+
+        with Prototype.open(port="emulated", lockstep=True) as p:
             cyc = []
             p.twin.profile(reset=True)
-            t_end = p.twin.time() + 3.0
-            while p.twin.time() < t_end:
+            t_end = device_time(p) + 3.0
+            while device_time(p) < t_end:
                 r = p.point(0.5235987755982988, -0.5235987755982988)
-                cyc.append(r.timing)
+                cyc.append({**r.timing, **{f"dev_{k}": v for k, v in r.device_timing.items()}})
             profile = p.twin.profile() if profile is None else profile
         run = SimpleNamespace(cycles=cyc) if run is None else run
     b = cycle_budget(run, profile)
@@ -174,7 +191,7 @@ def fig21(run=None, profile=None, *, read_chars: int = 44, u_chars: int = 18,
     ax.annotate("", xy=(0.21, 0.60), xytext=(0.21, 0.72), arrowprops=arrow)
     ax.text(0.23, 0.655, f"I2C, {fw.get('sensors', 0):.2f} ms*", fontsize=7)
     ax.annotate("", xy=(0.58, 0.53), xytext=(0.40, 0.53), arrowprops=arrow)
-    ax.text(0.41, 0.56, f"F reply, {read_chars} chars\nread {host['read'] * 1e3:.0f} ms",
+    ax.text(0.41, 0.56, f"reply, {read_chars} chars\nread {host['read'] * 1e3:.0f} ms",
             fontsize=7)
     ax.annotate("", xy=(0.40, 0.42), xytext=(0.58, 0.42), arrowprops=arrow)
     ax.text(0.41, 0.30, f"U θ1 θ2 θ3, {u_chars} chars\nsend {host['send'] * 1e3:.0f} ms",
@@ -196,8 +213,8 @@ def fig21(run=None, profile=None, *, read_chars: int = 44, u_chars: int = 18,
         t += d
     ax2.legend(loc="upper right", fontsize=7, title="firmware loop (GPIOR0 phases)",
                title_fontsize=7, ncol=2)
-    segs = [("F request + wait for loop", host["read"] - read_chars * BYTE_S_SIM, "0.7"),
-            (f"F reply ({read_chars} chars)", read_chars * BYTE_S_SIM, "tab:purple"),
+    segs = [("request + wait for loop", host["read"] - read_chars * BYTE_S_SIM, "0.7"),
+            (f"reply ({read_chars} chars)", read_chars * BYTE_S_SIM, "tab:purple"),
             ("IK", host["ik"], "tab:brown"),
             (f"U ({u_chars} chars)", u_chars * BYTE_S_SIM, "tab:cyan"),
             ("wait for loop + ack", max(host["send"] - u_chars * BYTE_S_SIM, 0.0), "0.7")]
@@ -213,7 +230,8 @@ def fig21(run=None, profile=None, *, read_chars: int = 44, u_chars: int = 18,
     ax2.set_yticks([2, 1, 0], ["firmware", "host", "servo"])
     ax2.set_ylim(-0.6, 3.2)
     ax2.set_xlabel("ms")
-    ax2.set_title(f"one cycle: host total {host['total'] * 1e3:.0f} ms (median), firmware loop "
+    ax2.set_title(f"one cycle: host total {host['total'] * 1e3:.0f} ms (median, "
+                  f"{host.get('clock', 'wall')} clock), firmware loop "
                   f"{b['loop_ms']:.1f} ms", fontsize=10)
     fig.text(0.50, 0.005, "* simavr 1.6 times an I2C bit as 1 µs (~10× a 100 kHz bus) and a UART "
              "byte as 11 bits (1.14 ms;\n  a real UART takes 1.04 ms): the sensor reads take "
