@@ -3,6 +3,10 @@
 Runs the real firmware ELF on the simavr harness (``thesis_lib.twin``). Caveat for every timing:
 simavr 1.6 times an I2C bit as 1 µs (~10× faster than a 100 kHz bus) and a UART byte as 11 bit
 times (1.14 ms; a real 8N1 UART at 9600 baud takes 1.04 ms).
+
+The latency is measured twice: in real time (the host's own compute and the machine's load
+count; varies from run to run) and in lockstep (emulated time only, host IK charged 1 ms per
+solve: the same number on every machine, what notebook 07 asserts).
 """
 from __future__ import annotations
 
@@ -58,8 +62,19 @@ def run() -> list[dict]:
                  "note": f"{100 * work / 320000:.1f} % of the 20 ms period"})
     # base step -> first servo pulse change, host in the loop, real time
     steps = [(0.0, 0.0, 20.0), (0.0, 0.0, 0.0), (0.0, 15.0, 0.0), (0.0, 0.0, 0.0)]
+    with Prototype.open(port="emulated", lockstep=True, ack=False, seed=2016) as p:
+        wait_device(p, 3.0)
+        lat = step_latency(p, steps, hold_s=2.5, read="R", ik_time_s=0.001)
+    first = [x["first_s"] for x in lat if math.isfinite(x["first_s"])]
+    rows.append({"metric": "base step -> first servo change, thesis (R + silent U), lockstep",
+                 "value": statistics.median(first) * 1e3, "unit": "ms (median)",
+                 "target": "< 500", "pass": statistics.median(first) < 0.5,
+                 "note": f"n={len(first)}, range {min(first) * 1e3:.0f}-{max(first) * 1e3:.0f} ms; "
+                         f"host cycle {statistics.median(x['dev_total'] for x in lat) * 1e3:.0f} ms "
+                         "device time (IK charged 1 ms); deterministic; " + CAVEAT})
     for label, kw, ack in (("driver (F + acknowledged U)", {"read": "F"}, True),
                            ("thesis (R + silent U)", {"read": "R"}, False)):
+        label += ", real time"
         with Prototype.open(port="emulated", realtime=True, ack=ack) as p:
             wait_device(p, 3.0)
             lat = step_latency(p, steps, hold_s=2.5, **kw)

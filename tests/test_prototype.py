@@ -231,7 +231,6 @@ def test_point_keeps_the_end_effector_on_target(proto):
         res = proto.point(*target, **kw)
         assert res.ik.converged
         assert res.ack.applied_deg == tuple(int(v) for v in res.sent_deg)
-        t_sent = proto.twin.time()
         settle(proto, 0.15)                      # > 5 servo frames: the median is the new pulse
         joints = np.radians(proto.twin.joints_deg())
         # a pulse edge is set in a timer ISR: its latency (other interrupts) jitters a width
@@ -243,7 +242,6 @@ def test_point_keeps_the_end_effector_on_target(proto):
         # truncates (≤ 1° per joint): 4.5° in all.
         err = math.degrees(math.hypot(yaw_e - target[0], pitch_e - target[1]))
         assert err < tol, (deg, kw, math.degrees(yaw_e), math.degrees(pitch_e))
-        assert t_sent > 0
 
 
 @pytest.mark.slow

@@ -328,6 +328,20 @@ def test_lockstep_runs_are_identical_byte_for_byte():
 
 
 @pytest.mark.slow
+def test_lockstep_run_is_refused_when_the_host_bytes_did_not_arrive():
+    """A lockstep run never proceeds on a partial input (that would silently break
+    determinism): announced host bytes missing -> an error naming the counts, time unchanged."""
+    with Twin(lockstep=True, boot_ms=0, lockstep_wait_s=0.3) as tw, \
+            serial.Serial(tw.port, 9600, timeout=0.05):
+        tw.wait_for(lambda: len(tw.resets) > 0, WALL_GUARD_S, "reset on open")
+        t0 = tw.time()
+        with pytest.raises(TwinError, match="only 0 of 5 host bytes arrived"):
+            tw.run(0.1, host_bytes=5)
+        assert tw.time() == t0
+        assert tw.run(0.1, host_bytes=0) == pytest.approx(t0 + 0.1, abs=1e-6)
+
+
+@pytest.mark.slow
 def test_profile_reports_the_fixed_50_hz_loop_split_by_phase():
     with Twin() as tw, serial.Serial(tw.port, 9600, timeout=0.05) as s:
         handshake(s)

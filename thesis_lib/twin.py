@@ -175,6 +175,9 @@ class Twin:
         measured here, see benchmarks/bench_twin.py).
     lockstep : bool
         Advance only in :meth:`run` (fully deterministic, serial included).
+    lockstep_wait_s : float
+        Wall seconds a lockstep :meth:`run` waits for the host's announced bytes before it is
+        refused (never run on a partial input).
     servo_log, marker_log, uart_log : path, optional
         Files for the decoded pulses, every GPIOR0 marker, every UART byte.
     faults : iterable of str
@@ -191,7 +194,8 @@ class Twin:
 
     def __init__(self, elf=None, *, attitude: Sequence[float] = (0.0, 0.0, 0.0),
                  scenario=None, counts=None, seed: int = 1, noise=None, gyro_bias=None,
-                 realtime: bool = False, lockstep: bool = False, servo_log=None,
+                 realtime: bool = False, lockstep: bool = False,
+                 lockstep_wait_s: float = 60.0, servo_log=None,
                  marker_log=None, uart_log=None, faults: Iterable[str] = (),
                  boot_ms: float = 100.0, reset_on_open: bool = True, link=None,
                  build_first: bool = True, on_event: Callable[[str], None] | None = None,
@@ -217,7 +221,7 @@ class Twin:
         if realtime:
             args.append("--realtime")
         if lockstep:
-            args.append("--lockstep")
+            args += ["--lockstep", "--lockstep-wait", f"{float(lockstep_wait_s):g}"]
         for opt, p in (("--servo-log", servo_log), ("--marker-log", marker_log),
                        ("--uart-log", uart_log), ("--link", link)):
             if p is not None:

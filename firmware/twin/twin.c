@@ -25,7 +25,7 @@
  *   run S [N]              (--lockstep) advance S emulated seconds, reply when done with the
  *                          pty byte counts (tx = sent to the host); first wait until N host
  *                          bytes have arrived (so that they land at the same cycle every time;
- *                          "err run: only ..." if they do not within 60 s of wall time)
+ *                          "err run: only ..." if they do not within --lockstep-wait s)
  *   reset                  reset the MCU now
  *   quit
  *
@@ -62,7 +62,6 @@
 #define POLL_CYCLES 4096u		/* 256 us of emulated time between I/O polls */
 #define GPIOR0_ADDR 0x3E		/* data-space address of GPIOR0 (I/O 0x1E) */
 #define NSERVO 3
-#define RX_WAIT_S 60.0			/* lockstep: wall seconds to wait for the host's bytes */
 
 static avr_t *avr;
 static gy87_t gy;
@@ -73,6 +72,7 @@ static volatile sig_atomic_t stop_flag;
 static int realtime, lockstep, reset_on_open = 1, run_before_open, quiet;
 static double duration = 0, boot_ms = 100, servo_min_us = 544, servo_max_us = 2400;
 static double servo_event_us = 4.0;	/* report a servo change larger than this */
+static double rx_wait_s = 60.0;		/* lockstep: wall seconds to wait for the host's bytes */
 static int loop_marker = 1;
 static const char *link_path, *servo_log_path, *marker_log_path, *uart_log_path;
 static FILE *servo_log, *marker_log, *uart_log;
@@ -386,7 +386,7 @@ static void command(char *line)
 		}
 		run_until_cycle = avr->cycle + (uint64_t)llround(s * F_CPU_HZ);
 		run_expect_rx = rx;
-		rx_wait_deadline = wall_now() + RX_WAIT_S;
+		rx_wait_deadline = wall_now() + rx_wait_s;
 		run_seq++;
 	} else if (!strcmp(c, "reset")) {
 		reset_pending = 1;
@@ -489,6 +489,7 @@ static void usage(void)
 		"  --fault LIST         comma list: noack-mpu,noack-hmc,freeze-mpu,freeze-hmc,mag-overflow\n"
 		"  --realtime           throttle emulated time to wall-clock time\n"
 		"  --lockstep           advance only on 'run SECONDS' commands\n"
+		"  --lockstep-wait S    wall seconds a run waits for the host's bytes (default 60)\n"
 		"  --duration S         stop after S emulated seconds\n"
 		"  --servo-log FILE     decoded pulses: t_rise ch width_us servo_deg joint_deg period_us\n"
 		"  --servo-us MIN,MAX   pulse widths of servo 0 and 180 degrees (default 544,2400)\n"
@@ -538,6 +539,7 @@ int main(int argc, char **argv)
 		else if (!strcmp(a, "--fault")) { NEEDV(); faults = v; }
 		else if (!strcmp(a, "--realtime")) realtime = 1;
 		else if (!strcmp(a, "--lockstep")) lockstep = 1;
+		else if (!strcmp(a, "--lockstep-wait")) { NEEDV(); rx_wait_s = atof(v); }
 		else if (!strcmp(a, "--duration")) { NEEDV(); duration = atof(v); }
 		else if (!strcmp(a, "--servo-log")) { NEEDV(); servo_log_path = v; }
 		else if (!strcmp(a, "--servo-us")) { NEEDV(); if (sscanf(v, "%lf,%lf", &servo_min_us, &servo_max_us) != 2) { fprintf(stderr, "twin: --servo-us wants MIN,MAX\n"); return 2; } }
@@ -653,7 +655,7 @@ int main(int argc, char **argv)
 				/* never run on a partial input: that would silently break determinism */
 				say("err run: only %llu of %llu host bytes arrived within %.0f s",
 				    (unsigned long long)pty_rx_total, (unsigned long long)run_expect_rx,
-				    RX_WAIT_S);
+				    rx_wait_s);
 				run_done_seq = run_seq;
 				run_until_cycle = avr->cycle;
 				continue;
