@@ -304,6 +304,14 @@ class Twin:
 
     def _read_loop(self) -> None:
         assert self._proc is not None and self._proc.stdout is not None
+        try:
+            self._read_lines()
+        except (ValueError, OSError):       # stdout closed under us (close() timed out)
+            pass
+        with self._cv:
+            self._cv.notify_all()
+
+    def _read_lines(self) -> None:
         for line in self._proc.stdout:
             line = line.rstrip("\n")
             if line.startswith("pty "):
@@ -331,8 +339,6 @@ class Twin:
                     self._on_event(body)
             elif line.startswith(("ok", "err")):
                 self._replies.put(line)
-        with self._cv:
-            self._cv.notify_all()
 
     @property
     def alive(self) -> bool:
@@ -523,13 +529,16 @@ class Twin:
                     except subprocess.TimeoutExpired:
                         p.kill()
                         p.wait()
-            for s in (p.stdin, p.stdout):
-                try:
-                    s.close()
-                except (OSError, ValueError):
-                    pass
-            if self._reader is not None:
+            try:
+                p.stdin.close()
+            except (OSError, ValueError):
+                pass
+            if self._reader is not None:        # the process has exited: its stdout ends
                 self._reader.join(timeout)
+            try:
+                p.stdout.close()
+            except (OSError, ValueError):
+                pass
             self._stderr.close()
         shutil.rmtree(self._tmp, ignore_errors=True)
 
