@@ -31,8 +31,15 @@ def format_table(rows: list[dict]) -> str:
     widths = [max(len(c), *(len(t[i]) for t in table)) for i, c in enumerate(cols)]
     line = "  ".join(c.ljust(w) for c, w in zip(cols, widths))
     sep = "  ".join("-" * w for w in widths)
-    body = ["  ".join(v.rjust(w) if v[:1].isdigit() or v[:1] == "-" else v.ljust(w)
-                      for v, w in zip(t, widths)) for t in table]
+    def numeric(v: str) -> bool:
+        try:
+            float(v)
+        except ValueError:
+            return False
+        return True
+
+    body = ["  ".join(v.rjust(w) if numeric(v) else v.ljust(w) for v, w in zip(t, widths)).rstrip()
+            for t in table]
     return "\n".join([line, sep, *body])
 
 

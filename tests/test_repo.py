@@ -50,6 +50,11 @@ def test_benchmark_table_formatting() -> None:
     lines = text.splitlines()
     assert lines[0].split() == ["case", "median_us", "extra"]
     assert len(lines) == 4 and "12.5" in lines[2] and lines[3].split()[-1] == "x"
+    # numbers right-aligned, text (even text starting with a digit) left-aligned
+    text = mod.format_table([{"v": 1.0, "note": "604 us"}, {"v": 100.0, "note": "a much longer note"}])
+    body = text.splitlines()[2:]
+    assert body[0].index("1") > body[1].index("1")
+    assert body[0].index("604") == body[1].index("a much")
 
 
 def test_nbsetup_rejects_old_versions(monkeypatch: pytest.MonkeyPatch) -> None:
