@@ -24,15 +24,10 @@ from thesis_lib import twin as twin_mod
 from thesis_lib.kinematics import Arm
 from thesis_lib.prototype import (DeviceError, GarbledReplyError, NoDeviceError, NoReplyError,
                                   Prototype, WrongFirmwareError, flag_names)
+from proc_util import pid_alive
 from thesis_lib.twin import Twin
 
 
-def pid_alive(pid: int) -> bool:
-    try:
-        with open(f"/proc/{pid}/stat") as fh:
-            return fh.read().split()[2] != "Z"
-    except FileNotFoundError:
-        return False
 
 
 class FakeDevice:

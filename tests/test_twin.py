@@ -23,6 +23,7 @@ from scipy.spatial.transform import Rotation
 
 from thesis_lib import twin as twin_mod
 from thesis_lib.paths import ROOT
+from proc_util import pid_alive
 from thesis_lib.twin import Twin, TwinError, joint_from_width, read_servo_log
 
 
@@ -31,12 +32,6 @@ def built():
     twin_mod.build()
 
 
-def pid_alive(pid: int) -> bool:
-    try:
-        with open(f"/proc/{pid}/stat") as fh:
-            return fh.read().split()[2] != "Z"
-    except FileNotFoundError:
-        return False
 
 
 WALL_GUARD_S = 60.0
