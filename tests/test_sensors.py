@@ -201,3 +201,16 @@ def test_table5_module_is_the_printed_table():
         axis, *vals = ln.split("\t")
         printed[axis] = dict(zip(("Vmax", "Vmin", "Vos", "gain"), map(num, vals)))
     assert printed == {k: {f: float(v) for f, v in d.items()} for k, d in S.TABLE5_PRINTED.items()}
+
+
+@pytest.mark.parametrize("bad", [[0.0, 0.0, 0.0], [np.nan, 0.0, 1.0], [np.inf, 1.0, 0.0]])
+def test_tilt_and_heading_reject_rows_without_direction(bad):
+    from thesis_lib.sensors import heading_from_mag, tilt_from_accel
+
+    good = [0.1, -0.2, 0.97]
+    with pytest.raises(ValueError, match=r"acc: row 1 .*no direction"):
+        tilt_from_accel(np.array([good, bad, good]))
+    with pytest.raises(ValueError, match=r"mag: row 2 .*no direction"):
+        heading_from_mag(np.array([good, good, bad]), [0.0] * 3, [0.0] * 3)
+    # the good rows alone still work
+    assert np.isfinite(tilt_from_accel(np.array([good, good]))[0]).all()

@@ -252,6 +252,15 @@ def _as_n3(x: Any, what: str) -> tuple[np.ndarray, bool]:
     return arr, single
 
 
+def _check_directions(a: np.ndarray, what: str) -> None:
+    """Raise ``ValueError`` naming the first row that has no direction (non-finite or zero)."""
+    bad = ~np.isfinite(a).all(axis=1) | ~(np.abs(a) > 0).any(axis=1)
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise ValueError(f"{what}: row {i} = {a[i].tolist()} has no direction "
+                         f"({int(bad.sum())} such row(s)); drop or interpolate them first")
+
+
 def _apply(counts: Any, c: Conditioning, sensor: str) -> np.ndarray:
     arr, single = _as_n3(counts, f"{sensor} counts")
     off, gain, sign = c.arrays(sensor)
@@ -309,8 +318,14 @@ def tilt_from_accel(acc: Any) -> tuple[np.ndarray | float, np.ndarray | float]:
     Returns
     -------
     roll, pitch : float or ndarray (N,)
+
+    Raises
+    ------
+    ValueError
+        On a wrong shape, or a row that is non-finite or all zero (no direction to measure).
     """
     a, single = _as_n3(acc, "acc")
+    _check_directions(a, "tilt_from_accel: acc")
     roll = np.arctan2(a[:, 1], a[:, 2])
     pitch = np.arctan2(-a[:, 0], np.hypot(a[:, 1], a[:, 2]))
     if single:
@@ -341,6 +356,7 @@ def heading_from_mag(mag: Any, roll: Any, pitch: Any) -> np.ndarray | float:
         ``alpha`` in rad, in (-pi, pi] (a float for a single 3-vector).
     """
     m, single = _as_n3(mag, "mag")
+    _check_directions(m, "heading_from_mag: mag")
     g = np.asarray(roll, dtype=float).reshape(-1)
     b = np.asarray(pitch, dtype=float).reshape(-1)
     for name, v in (("roll", g), ("pitch", b)):
