@@ -12,7 +12,8 @@ export PYTHONHASHSEED := 0
 
 setup: $(STAMP) sysdeps
 
-# Python side: a venv with the exact pins of environment.txt, the package installed editable.
+# Python side: a venv with the exact pins of environment.txt; a .pth file puts this checkout
+# (thesis_lib) on the venv's path.
 $(STAMP): environment.txt pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --disable-pip-version-check -r environment.txt
@@ -26,7 +27,7 @@ sysdeps:
 # The Arduino sketch (.elf/.hex, size budget) and the simavr harness of the emulated prototype.
 firmware: sysdeps
 	$(MAKE) -s -C firmware
-	@if [ -f firmware/twin/Makefile ]; then $(MAKE) -s -C firmware/twin; fi
+	$(MAKE) -s -C firmware/twin
 
 # Execute every notebook (outputs go to build/notebooks; the committed ones stay clean)
 # and regenerate figures/.

@@ -14,6 +14,15 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 
 
+def _is_number(text: str) -> bool:
+    """True if a rendered cell is a number (right-aligned in the table)."""
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
 def format_table(rows: list[dict]) -> str:
     """Render rows (dicts with the same keys) as an aligned plain-text table."""
     if not rows:
@@ -31,14 +40,7 @@ def format_table(rows: list[dict]) -> str:
     widths = [max(len(c), *(len(t[i]) for t in table)) for i, c in enumerate(cols)]
     line = "  ".join(c.ljust(w) for c, w in zip(cols, widths))
     sep = "  ".join("-" * w for w in widths)
-    def numeric(v: str) -> bool:
-        try:
-            float(v)
-        except ValueError:
-            return False
-        return True
-
-    body = ["  ".join(v.rjust(w) if numeric(v) else v.ljust(w) for v, w in zip(t, widths)).rstrip()
+    body = ["  ".join(v.rjust(w) if _is_number(v) else v.ljust(w) for v, w in zip(t, widths)).rstrip()
             for t in table]
     return "\n".join([line, sep, *body])
 
