@@ -171,8 +171,8 @@ class Twin:
     gyro_bias : (x, y, z), optional
         Gyro bias in counts (default drawn from the seed).
     realtime : bool
-        Throttle emulated time to wall time (the classroom); else run free (~3–5× real time
-        measured here, see benchmarks/bench_twin.py).
+        Throttle emulated time to wall time (the classroom); else run free (~12× real time
+        measured here with ``fast_idle``, see benchmarks/bench_sea.py and bench_twin.py).
     lockstep : bool
         Advance only in :meth:`run` (fully deterministic, serial included).
     lockstep_wait_s : float
@@ -190,6 +190,10 @@ class Twin:
         Symlink to the pty (e.g. ``/tmp/ttyTWIN``) for programs that want a fixed name.
     build_first : bool
         Run :func:`build` when the harness binary is missing.
+    fast_idle : bool
+        Skip the firmware's idle busy-wait (``firmware/twin/fastidle.h``: the core sleeps
+        until the next interrupt or until just before the next 50 Hz tick; ~2.5× faster, the
+        firmware computes the same). ``False`` emulates every idle instruction.
     """
 
     def __init__(self, elf=None, *, attitude: Sequence[float] = (0.0, 0.0, 0.0),
@@ -199,7 +203,7 @@ class Twin:
                  marker_log=None, uart_log=None, faults: Iterable[str] = (),
                  boot_ms: float = 100.0, reset_on_open: bool = True, link=None,
                  build_first: bool = True, on_event: Callable[[str], None] | None = None,
-                 start: bool = True):
+                 start: bool = True, fast_idle: bool = True):
         if build_first and not TWIN_BIN.exists():
             build()
         if not TWIN_BIN.exists():
@@ -231,6 +235,8 @@ class Twin:
             args += ["--fault", ",".join(faults)]
         if not reset_on_open:
             args.append("--no-reset-on-open")
+        if not fast_idle:
+            args.append("--no-fast-idle")
         args.append(str(self.elf))
         self.args = args
         self.servo_log = Path(servo_log) if servo_log is not None else None

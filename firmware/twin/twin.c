@@ -57,6 +57,7 @@
 #include <simavr/avr_ioport.h>
 
 #include "gy87.h"
+#include "fastidle.h"
 
 #define F_CPU_HZ 16000000u
 #define POLL_CYCLES 4096u		/* 256 us of emulated time between I/O polls */
@@ -74,6 +75,8 @@ static double duration = 0, boot_ms = 100, servo_min_us = 544, servo_max_us = 24
 static double servo_event_us = 4.0;	/* report a servo change larger than this */
 static double rx_wait_s = 60.0;		/* lockstep: wall seconds to wait for the host's bytes */
 static int loop_marker = 1;
+static int fast_idle = 1;		/* skip the idle busy-wait (fastidle.h); --no-fast-idle */
+#define IDLE_MARKER 0			/* GPIOR0 value of the idle phase (firmware/PROTOCOL.md) */
 static const char *link_path, *servo_log_path, *marker_log_path, *uart_log_path;
 static FILE *servo_log, *marker_log, *uart_log;
 
@@ -373,9 +376,11 @@ static void command(char *line)
 		if (argc == 2 && !strcmp(argv[1], "reset")) { profile_reset(); say("ok profile reset"); }
 		else profile_report();
 	} else if (!strcmp(c, "stats")) {
-		say("ok stats t=%.6f i2c_reads=%llu uart_tx=%llu uart_rx=%llu uart_dropped=%llu faults=%d",
-		    emu_now(), (unsigned long long)gy.reads, (unsigned long long)uart_tx_bytes,
-		    (unsigned long long)uart_rx_bytes, (unsigned long long)uart_dropped, gy.faults);
+		say("ok stats t=%.6f i2c_reads=%llu uart_tx=%llu uart_rx=%llu uart_dropped=%llu faults=%d "
+		    "fast_idle=%d idle_sleeps=%llu", emu_now(), (unsigned long long)gy.reads,
+		    (unsigned long long)uart_tx_bytes, (unsigned long long)uart_rx_bytes,
+		    (unsigned long long)uart_dropped, gy.faults, fast_idle,
+		    (unsigned long long)fastidle_sleeps);
 	} else if (!strcmp(c, "run")) {
 		char *end = NULL, *end2 = NULL;
 		double s = argc >= 2 ? strtod(argv[1], &end) : -1;
@@ -499,7 +504,8 @@ static void usage(void)
 		"  --boot-ms MS         wall ms the MCU stays in reset after the port opens (default 100)\n"
 		"  --no-reset-on-open   do not reset the MCU when a client opens the port\n"
 		"  --run-before-open    run from power-up, before any client opens the port\n"
-		"  --quiet              no servo events on the control output\n");
+		"  --quiet              no servo events on the control output\n"
+		"  --no-fast-idle       emulate the idle busy-wait instruction by instruction\n");
 }
 
 static int parse3(const char *s, double v[3])
@@ -550,6 +556,7 @@ int main(int argc, char **argv)
 		else if (!strcmp(a, "--no-reset-on-open")) reset_on_open = 0;
 		else if (!strcmp(a, "--run-before-open")) run_before_open = 1;
 		else if (!strcmp(a, "--quiet")) quiet = 1;
+		else if (!strcmp(a, "--no-fast-idle")) fast_idle = 0;
 		else if (!strcmp(a, "-h") || !strcmp(a, "--help")) { usage(); return 0; }
 		else if (a[0] == '-') { fprintf(stderr, "twin: unknown option %s\n", a); usage(); return 2; }
 		else elf = a;
@@ -567,6 +574,10 @@ int main(int argc, char **argv)
 	avr->frequency = F_CPU_HZ;
 	avr->sleep = sleep_noop;
 	avr->log = 0;
+	if (fast_idle && !fastidle_init(avr, &fw)) {
+		fprintf(stderr, "twin: no g_next_tick_us/timer0_overflow_count in %s: idle not skipped\n", elf);
+		fast_idle = 0;
+	}
 
 	uint32_t flags = 0;
 	avr_ioctl(avr, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);
@@ -672,7 +683,13 @@ int main(int argc, char **argv)
 				continue;
 			}
 		}
-		int state = avr_run(avr);
+		/* run up to the next I/O poll (or the end of the lockstep budget) in a tight loop */
+		uint64_t limit = next_poll < run_until_cycle ? next_poll : run_until_cycle;
+		int state;
+		do {
+			state = avr_run(avr);
+			if (fast_idle && cur_marker == IDLE_MARKER) fastidle_step(avr, limit);
+		} while (avr->cycle < limit && state != cpu_Done && state != cpu_Crashed);
 		if (state == cpu_Done || state == cpu_Crashed) {
 			say("event %s t=%.6f pc=0x%04x", state == cpu_Crashed ? "crashed" : "done", emu_now(), avr->pc);
 			rc = state == cpu_Crashed ? 3 : 0;

@@ -1,0 +1,45 @@
+"""The harness's idle skip (firmware/twin/fastidle.h) changes the emulator's speed, not what
+the firmware computes: the same lockstep run with and without it (``--no-fast-idle`` emulates
+every idle instruction) gives the same attitude replies and the same servo pulses, within the
+few microseconds by which the loop's start may move (one idle-poll iteration)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from thesis_lib.prototype import Prototype, wait_device
+from thesis_lib.twin import read_servo_log
+
+JITTER_US = 10.0   # as tests/test_twin.py: ISR latency moves a pulse edge by up to ~6 µs
+
+
+def _run(tmp_path, fast: bool):
+    log = tmp_path / f"servo_{fast}.log"
+    with Prototype.open(port="emulated", lockstep=True, seed=5, servo_log=log,
+                        fast_idle=fast) as p:
+        ts = np.arange(0, 4, 0.01)
+        p.twin.play(ts, 0.2 * np.sin(ts), 0.1 * np.sin(2 * ts), 0.3 * np.sin(0.5 * ts))
+        rows = []
+        for k in range(12):
+            a = p.read_attitude()
+            rows.append((a.t_us, a.roll, a.pitch, a.yaw))
+            p.send_joints([0.1 * k, 0.5, -0.2])
+            wait_device(p, 0.2)
+        stats = p.twin.stats()
+    return np.array(rows), read_servo_log(log), stats
+
+
+@pytest.mark.slow
+def test_fast_idle_computes_the_same(tmp_path):
+    fast, fast_log, fast_stats = _run(tmp_path, True)
+    slow, slow_log, slow_stats = _run(tmp_path, False)
+    assert fast_stats["fast_idle"] == 1 and fast_stats["idle_sleeps"] > 1000
+    assert slow_stats["fast_idle"] == 0 and slow_stats["idle_sleeps"] == 0
+    assert np.max(np.abs(fast[:, 0] - slow[:, 0])) <= 8          # sensor read time, µs
+    assert np.max(np.abs(fast[:, 1:] - slow[:, 1:])) < 1e-4      # filtered angles, rad
+    n = len(slow_log["t"])
+    assert len(fast_log["t"]) == n and n > 500
+    assert np.array_equal(fast_log["servo"], slow_log["servo"])
+    d = np.abs(fast_log["width_us"] - slow_log["width_us"])
+    assert np.median(d) < 0.5 and d.max() < JITTER_US
+    assert np.max(np.abs(fast_log["t"] - slow_log["t"])) < JITTER_US * 1e-6
