@@ -131,8 +131,8 @@ def run_none(motion: sea.ShipMotion, target: satellite.ArmTarget, duration_s: fl
     t0 = time.perf_counter()
     psi = -math.radians(motion.heading_deg)
     half_el = math.degrees(target.elevation) / 2.0
-    th = np.radians(np.trunc([satellite.wrap_deg(math.degrees(target.yaw_e - psi)), half_el,
-                              half_el]))
+    th_deg = np.trunc([satellite.wrap_deg(math.degrees(target.yaw_e - psi)), half_el, half_el])
+    th = np.radians(th_deg)
     if abs(th[0]) > math.pi / 2:
         raise ValueError(f"run_none: the satellite is {math.degrees(th[0]):.1f}° off the bow, "
                          "outside θ1's ±90°; choose another heading")
@@ -141,7 +141,7 @@ def run_none(motion: sea.ShipMotion, target: satellite.ArmTarget, duration_s: fl
     base = _base_at(scn, t)
     joints = np.tile(th, (len(t), 1))
     err = pointing_error_deg(joints, base, target)
-    return SeaRun("none", motion, t, np.degrees(joints), base, err, settle_s,
+    return SeaRun("none", motion, t, np.tile(th_deg, (len(t), 1)), base, err, settle_s,
                   time.perf_counter() - t0)
 
 
