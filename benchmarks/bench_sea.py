@@ -1,0 +1,75 @@
+"""At sea: look angles for 10⁶ stations (vectorised vs a Python loop), and one 10-minute sea run through the emulated prototype (ratio to real time).
+
+The Python loop is timed on 10⁴ of the same stations and scaled by 100 (a full loop would
+take minutes); the vectorised call does all 10⁶. The sea runs are lockstep (a function of the
+seed, not of the machine's load): "emulation" plays the 600 s ship motion while the firmware
+filters it (one ``run 600``); "host" closes the thesis's host-in-the-loop (R + IK + silent U)
+for 600 s; the idle-skip row compares 60 s with and without ``fastidle``.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from thesis_lib import satellite, sea, twin
+from thesis_lib.studies import sea_pointing
+
+N = 1_000_000
+N_LOOP = 10_000
+
+
+def _look_angle_rows() -> list[dict]:
+    rng = np.random.default_rng(1)
+    lat, lon = rng.uniform(-80, 80, N), rng.uniform(-180, 180, N)
+    t0 = time.perf_counter()
+    satellite.look_angles(lat, lon, -70.0)
+    vec = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    for i in range(N_LOOP):
+        satellite.look_angles(float(lat[i]), float(lon[i]), -70.0)
+    loop = (time.perf_counter() - t0) * (N / N_LOOP)
+    return [{"metric": "look angles, 10^6 stations, vectorised", "value": vec, "unit": "s",
+             "target": "", "pass": None, "note": "one numpy call"},
+            {"metric": "look angles, Python loop over the same stations", "value": loop,
+             "unit": "s", "target": "", "pass": None,
+             "note": f"timed on {N_LOOP} stations, scaled x{N // N_LOOP}"},
+            {"metric": "look angles: loop / vectorised", "value": loop / vec, "unit": "x",
+             "target": ">= 100", "pass": loop / vec >= 100, "note": "same run"}]
+
+
+def _emulation(seconds: float, fast_idle: bool, scn) -> float:
+    from thesis_lib.prototype import Prototype, wait_device
+
+    with Prototype.open(port="emulated", lockstep=True, ack=False, fast_idle=fast_idle) as p:
+        p.twin.play(*scn)
+        t0 = time.perf_counter()
+        wait_device(p, seconds)
+        return time.perf_counter() - t0
+
+
+def run() -> list[dict]:
+    twin.build()
+    rows = _look_angle_rows()
+    m = sea.for_sea_state(5, seed=2021, heading_deg=sea_pointing.HEADING_DEG,
+                          heading_to_waves_deg=sea_pointing.WAVES_FROM_DEG)
+    scn = m.scenario(601.0, 0.02)
+    w = _emulation(600.0, True, scn)
+    rows.append({"metric": "10-min sea run, emulation (firmware filtering), lockstep",
+                 "value": 600.0 / w, "unit": "x real time", "target": ">= 5 (<= 120 s wall)",
+                 "pass": 600.0 / w >= 5, "note": f"{w:.1f} s wall for 600 s, sea state 5"})
+    slow = _emulation(60.0, False, scn)
+    fast = _emulation(60.0, True, scn)
+    rows.append({"metric": "idle skip (fastidle) speed-up, 60 s", "value": slow / fast,
+                 "unit": "x", "target": "", "pass": None,
+                 "note": f"{60 / slow:.1f}x -> {60 / fast:.1f}x real time"})
+    tgt = sea_pointing.ship_target()
+    t0 = time.perf_counter()
+    run_ = sea_pointing.run_host(m, tgt, 600.0)
+    w = time.perf_counter() - t0
+    rows.append({"metric": "10-min sea run, thesis host-in-the-loop, lockstep",
+                 "value": 600.0 / w, "unit": "x real time", "target": ">= 5 (<= 120 s wall)",
+                 "pass": 600.0 / w >= 5,
+                 "note": f"{w:.1f} s wall; {run_.info['host_cycles']} host cycles of "
+                         f"{run_.info['cycle_s'] * 1e3:.0f} ms (device time)"})
+    return rows
