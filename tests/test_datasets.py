@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import hashlib
+import os
 
 import numpy as np
 import pytest
@@ -19,20 +20,35 @@ def no_data(tmp_path, monkeypatch):
     empty.mkdir()
     monkeypatch.setenv("THESIS_DATA_DIR", str(empty))
     monkeypatch.setattr(ds, "SHARED", tmp_path / "no_shared")
+    monkeypatch.setattr(ds, "REPO_DATA", tmp_path / "no_repo_data")
     return empty
 
 
-def test_registry_has_the_eight_files():
-    assert len(ds.names("broad")) == 4 and len(ds.names("sunsided-sensor-fusion")) == 4
+def test_registry_has_the_fourteen_files():
+    assert len(ds.names("broad")) == 10 and len(ds.names("sunsided-sensor-fusion")) == 4
     for e in ds.REGISTRY.values():
         assert len(e.sha256) == 64 and e.license in ("CC BY 4.0", "EUPL-1.2")
         assert e.source_url.startswith("https://github.com/") and len(e.commit) == 40
 
 
 @pytest.mark.parametrize("name", sorted(ds.REGISTRY))
-def test_shared_files_match_registry_checksums(name):
+def test_shipped_files_match_registry_checksums(name):
     path = ds.dataset_path(name)
+    assert path.parent.parent == ds.REPO_DATA or "THESIS_DATA_DIR" in os.environ
     assert hashlib.sha256(path.read_bytes()).hexdigest() == ds.REGISTRY[name].sha256
+
+
+def test_every_shipped_file_is_registered_with_its_license():
+    shipped = {p.name for p in ds.REPO_DATA.rglob("*.npz")}
+    assert shipped == {e.filename for e in ds.REGISTRY.values()}
+    for e in ds.REGISTRY.values():
+        folder = ds.REPO_DATA / e.collection
+        assert (folder / e.filename).is_file()
+        lic = {"CC BY 4.0": "LICENSE-CC-BY-4.0.txt", "EUPL-1.2": "LICENSE-EUPL-1.2.md"}[e.license]
+        assert (folder / lic).is_file(), f"{folder / lic} missing for {e.filename}"
+    readme = (ds.REPO_DATA / "README.md").read_text(encoding="utf-8")
+    for e in ds.REGISTRY.values():
+        assert e.filename in readme, f"data/external/README.md does not describe {e.filename}"
 
 
 def test_missing_file_message(no_data):
@@ -66,6 +82,7 @@ def test_found_in_data_dir_subfolder(tmp_path, monkeypatch):
     (data_dir / real.collection / real.filename).symlink_to(real_path)
     monkeypatch.setenv("THESIS_DATA_DIR", str(data_dir))
     monkeypatch.setattr(ds, "SHARED", tmp_path / "no_shared")
+    monkeypatch.setattr(ds, "REPO_DATA", tmp_path / "no_repo_data")
     assert ds.dataset_path("rotate_x") == data_dir / real.collection / real.filename
     assert ds.search_dirs()[0] == data_dir
 

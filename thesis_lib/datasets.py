@@ -1,18 +1,18 @@
 """Registry and loaders of the external (third-party) IMU recordings. Never downloads.
 
-Two collections, described in ``../shared/external-data/README.md``:
+Two collections, shipped in ``data/external/`` with their licenses (see its README):
 
-* **BROAD** (Laidig, Caruso, Cereatti, Seel 2021; CC BY 4.0): four trials of a myon aktos-t
+* **BROAD** (Laidig, Caruso, Cereatti, Seel 2021; CC BY 4.0): ten trials of a myon aktos-t
   IMU with OptiTrack ground truth, 285.714 Hz, converted to ``.npz``.
 * **sunsided/sensor-fusion** data set 2 (Markus Mayer; EUPL-1.2): real MPU6050 + HMC5883L
   (the GY-87's chip pair) int16 counts, one 10-minute stationary file and three rotations.
 
 Files are looked up, in order, in ``$THESIS_DATA_DIR`` (either directly or in a
-``broad/`` / ``sunsided-sensor-fusion/`` subfolder) and in ``thesis_lib.paths.SHARED /
-"external-data"``. The SHA-256 of a found file is checked against the registry; a missing file
+``broad/`` / ``sunsided-sensor-fusion/`` subfolder, an override), in the repository's
+``data/external/`` (:data:`REPO_DATA`) and in ``thesis_lib.paths.SHARED / "external-data"``. The SHA-256 of a found file is checked against the registry; a missing file
 raises :class:`DatasetMissingError` and a wrong one :class:`DatasetChecksumError`, both telling
-where to get the file (source repository, commit, path, license, expected checksum). The files
-are never copied into the repository.
+where to get the file (source repository, commit, path, license, expected checksum). Nothing
+is ever downloaded.
 """
 from __future__ import annotations
 
@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from .kalman import wrap_angle
-from .paths import SHARED
+from .paths import DATA, SHARED
 from .recordings import FORMAT, Recording
 from .sensors import SUNSIDED, Conditioning, attitude_from_acc_mag, fit_hard_iron
 
@@ -65,7 +65,7 @@ class DatasetFile:
                 f"    license: {self.license}; cite: {self.citation}\n"
                 f"    sha256 : {self.sha256}\n"
                 f"    note   : the files here are lossless .npz conversions of the source "
-                f"(see ../shared/external-data/README.md)")
+                f"(see data/external/README.md)")
 
 
 def _broad(stem: str, alias: str, desc: str, sha: str) -> DatasetFile:
@@ -93,15 +93,33 @@ REGISTRY: dict[str, DatasetFile] = {f.name: f for f in (
     _broad("02_undisturbed_slow_rotation_B", "broad02",
            "slow rotation only, 53 240 samples, 186 s, rest for the first 40.1 s",
            "c35021165858c5f9a77e7ac5ba32736af6d524e892686499f1ac0c37139dc8e6"),
+    _broad("05_undisturbed_slow_rotation_with_breaks_B", "broad05",
+           "slow rotation without translation, three breaks of 10 s, 59 212 samples, 207 s",
+           "d85ab88ffdd9eb35be687c43b0636495887a56503942fe4874576001f0706d0b"),
     _broad("07_undisturbed_fast_rotation_B", "broad07",
            "fast rotation only (up to 1446 deg/s), 52 518 samples, 184 s",
            "d91c1f42a0fd1647d3c38740d6912589afeafb678f08d4e0596b955e65fbae31"),
     _broad("11_undisturbed_slow_translation_B", "broad11",
            "slow translation, almost no rotation, 54 214 samples, 190 s",
            "1641341b86db33de864ac7084178399c9595626d5bf18ba35985489ad3f1fff9"),
+    _broad("14_undisturbed_slow_translation_with_breaks_B", "broad14",
+           "slow translation without rotation, three breaks of 10 s, 55 402 samples, 194 s",
+           "3c36ce3692a8b99c58eaeed48b2deae7c5ab555c04200cea6b9d9fa624a00bdf"),
+    _broad("24_disturbed_tapping_A", "broad24",
+           "medium-speed rotation, no translation, tapping with a finger, 57 746 samples, 202 s",
+           "b0983421fb9dc1ab0a0727d52c108ceaf900ec95487e7b4f238e2a82db470f69"),
+    _broad("27_disturbed_phone_vibration_B", "broad27",
+           "medium-speed translation without rotation, a vibrating smartphone, 54 952 samples, 192 s",
+           "48a8fcebf6ca6652fc36e8094f9babb39b45f2d814596cedd5361a9c8b6b7421"),
+    _broad("31_disturbed_stationary_magnet_D", "broad31",
+           "combined rotation/translation, four breaks of 5 s, a magnet at a fixed place in the room, 49 824 samples, 174 s",
+           "5fbefbcfb043117b07a93af4f1188ce0ff0b58d1bc47015c73890293ec85bd55"),
     _broad("32_disturbed_attached_magnet_1cm", "broad32",
            "combined motion with a magnet 1 cm from the IMU, 47 639 samples, 167 s",
            "4be46f8c796f072d28af261afdc263ca251fdca2f4a17f1a5f4d62cb3419e226"),
+    _broad("36_disturbed_attached_magnet_5cm", "broad36",
+           "combined motion with a magnet attached 5 cm from the IMU, 46 647 samples, 163 s",
+           "ea62b71dc12cd09be100a58b11e9a703fa0fd2d6026a3a8f3234d733e8a459c5"),
     _sun("set2_unmoved-with-x-pointing-forward-10min", "unmoved",
          "stationary, x forward, z up, 655 s",
          "13c7b81f38b0b5e758f485fc818d72473f73c04356d508497a47c6973611f4f1"),
@@ -116,6 +134,9 @@ REGISTRY: dict[str, DatasetFile] = {f.name: f for f in (
          "d4e25d4f0add91ceed73ff38640770afb3416b0f7ef86b1e53dec57eab10652a"),
 )}
 """Every registered file, by name; the checksums were computed from the shared files."""
+
+REPO_DATA: Path = DATA / "external"
+"""The copies shipped in the repository (``data/external/``, with license texts)."""
 
 _ALIASES = {a: f.name for f in REGISTRY.values() for a in f.aliases}
 
@@ -147,12 +168,13 @@ def _entry(name: str) -> DatasetFile:
 
 
 def search_dirs() -> list[Path]:
-    """Folders searched, in order: ``$THESIS_DATA_DIR`` (if set), then ``SHARED/external-data``."""
+    """Folders searched, in order: ``$THESIS_DATA_DIR`` (if set), :data:`REPO_DATA`, then
+    ``SHARED/external-data``."""
     dirs = []
     env = os.environ.get("THESIS_DATA_DIR")
     if env:
         dirs.append(Path(env))
-    dirs.append(SHARED / "external-data")
+    dirs += [REPO_DATA, SHARED / "external-data"]
     return dirs
 
 
