@@ -264,8 +264,9 @@ class Prototype:
 
     # ------------------------------------------------------------------ line I/O
     LOCKSTEP_STEP_S = 0.005
-    """Emulated seconds advanced per wait in lockstep mode (the host sees a reply at most
-    this much later than it arrived)."""
+    """Emulated seconds advanced per wait in lockstep mode before the harness could stop a
+    run at a line end (kept for callers; waiting for a reply now runs until the line is
+    complete: the host sees it at the cycle its last byte was sent)."""
     LOCKSTEP_WALL_S = 60.0
     """Wall seconds a lockstep exchange may take (harness reply, bytes crossing the pty)
     before it is an error: generous, since a loaded machine only makes it slower, never
@@ -275,13 +276,15 @@ class Prototype:
         """Deadline clock: emulated seconds in lockstep mode, else ``time.monotonic()``."""
         return self._t_emu if self._lockstep else time.monotonic()
 
-    def _advance(self, seconds: float) -> float:
-        """(lockstep) Run the emulation ``seconds`` and collect every byte it sent."""
+    def _advance(self, seconds: float, until_line: bool = False) -> float:
+        """(lockstep) Run the emulation ``seconds`` (or, ``until_line``, until the MCU has sent
+        a line end) and collect every byte it sent."""
         from .twin import TwinError
 
         try:
             self._t_emu = self.twin.run(seconds, host_bytes=self._tx,
-                                        timeout=self.LOCKSTEP_WALL_S + 60.0)
+                                        timeout=self.LOCKSTEP_WALL_S + 60.0,
+                                        until_newline=until_line)
         except TwinError as exc:
             raise NoReplyError(f"lockstep emulation: {exc}") from None
         want = int(self.twin.last_run.get("tx", 0))
@@ -319,8 +322,8 @@ class Prototype:
                 return text.decode("ascii")
             if self._clock() >= deadline:
                 return None
-            if self._lockstep:
-                self._advance(min(self.LOCKSTEP_STEP_S, max(deadline - self._t_emu, 1e-6)))
+            if self._lockstep:      # run until the next line end (or the deadline)
+                self._advance(max(deadline - self._t_emu, 1e-6), until_line=True)
                 continue
             try:
                 chunk = self._ser.read(max(1, self._ser.in_waiting))

@@ -460,18 +460,22 @@ class Twin:
     def stats(self) -> dict[str, float]:
         return {k: float(v) for k, v in self.command("stats").items() if k != "_reply"}
 
-    def run(self, seconds: float, host_bytes: int | None = None, timeout: float = 120.0
-            ) -> float:
+    def run(self, seconds: float, host_bytes: int | None = None, timeout: float = 120.0,
+            until_newline: bool = False) -> float:
         """(lockstep) Advance ``seconds`` of emulated time; returns the time reached.
 
         ``host_bytes``: the total number of bytes the host has written to the port so far;
         the harness waits until all have arrived before it runs, so they reach the MCU at
         the same cycle in every run. ``last_run`` keeps the reply (``tx``: bytes the harness
         has written to the port in all, for the host to wait for in turn).
+        ``until_newline``: end the run early, right after the MCU has sent a ``\\n`` (a reply
+        line is then seen when it is complete, in one round trip instead of many short runs).
         """
         if not self.lockstep:
             raise TwinError("run() needs Twin(lockstep=True)")
-        cmd = f"run {seconds:.9f}" + (f" {int(host_bytes)}" if host_bytes is not None else "")
+        nb = int(host_bytes) if host_bytes is not None else (0 if until_newline else None)
+        cmd = (f"run {seconds:.9f}" + (f" {nb}" if nb is not None else "")
+               + (" nl" if until_newline else ""))
         self.last_run = self.command(cmd, timeout=timeout)
         return float(self.last_run["t"])
 

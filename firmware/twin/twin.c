@@ -22,10 +22,12 @@
  *   servo                  last decoded pulse of each servo, and the median of the last 5
  *   profile [reset]        cycles per GPIOR0 phase marker and per loop iteration
  *   stats                  bus and UART counters
- *   run S [N]              (--lockstep) advance S emulated seconds, reply when done with the
+ *   run S [N] [nl]         (--lockstep) advance S emulated seconds, reply when done with the
  *                          pty byte counts (tx = sent to the host); first wait until N host
  *                          bytes have arrived (so that they land at the same cycle every time;
- *                          "err run: only ..." if they do not within --lockstep-wait s)
+ *                          "err run: only ..." if they do not within --lockstep-wait s);
+ *                          with "nl", end the run early right after the MCU sends a '\n'
+ *                          (the host sees a reply line when it is complete, in one round trip)
  *   reset                  reset the MCU now
  *   quit
  *
@@ -99,6 +101,7 @@ static uint64_t uart_tx_bytes, uart_rx_bytes, uart_dropped;
 static uint64_t run_until_cycle;	/* lockstep budget */
 static uint64_t run_seq, run_done_seq;	/* run commands received / answered */
 static uint64_t run_expect_rx;		/* host bytes that must have arrived before the run */
+static int run_until_nl;		/* this run ends after the MCU sends a newline */
 static double rx_wait_deadline;
 static uint64_t pty_rx_total, pty_tx_total;	/* bytes read from / written to the pty */
 static double rt_ref_wall;
@@ -160,6 +163,10 @@ static void uart_out_hook(struct avr_irq_t *irq, uint32_t value, void *param)
 	if (client_open && !held) {
 		if (write(master, &b, 1) != 1) uart_dropped++;
 		else pty_tx_total++;
+		if (run_until_nl && b == '\n' && avr->cycle < run_until_cycle) {
+			run_until_cycle = avr->cycle;		/* "run S N nl": the line is complete */
+			run_until_nl = 0;
+		}
 	} else
 		uart_dropped++;
 }
@@ -384,11 +391,13 @@ static void command(char *line)
 	} else if (!strcmp(c, "run")) {
 		char *end = NULL, *end2 = NULL;
 		double s = argc >= 2 ? strtod(argv[1], &end) : -1;
-		unsigned long long rx = argc == 3 ? strtoull(argv[2], &end2, 10) : 0;
+		unsigned long long rx = argc >= 3 ? strtoull(argv[2], &end2, 10) : 0;
 		if (!lockstep) { say("err run: only with --lockstep"); return; }
-		if (argc < 2 || argc > 3 || *end || s < 0 || (argc == 3 && *end2)) {
-			say("err run: expected 'run SECONDS [HOST_BYTES_SENT]'"); return;
+		if (argc < 2 || argc > 4 || *end || s < 0 || (argc >= 3 && *end2) ||
+		    (argc == 4 && strcmp(argv[3], "nl"))) {
+			say("err run: expected 'run SECONDS [HOST_BYTES_SENT [nl]]'"); return;
 		}
+		run_until_nl = argc == 4;
 		run_until_cycle = avr->cycle + (uint64_t)llround(s * F_CPU_HZ);
 		run_expect_rx = rx;
 		rx_wait_deadline = wall_now() + rx_wait_s;
@@ -668,6 +677,7 @@ int main(int argc, char **argv)
 				    (unsigned long long)pty_rx_total, (unsigned long long)run_expect_rx,
 				    rx_wait_s);
 				run_done_seq = run_seq;
+				run_until_nl = 0;
 				run_until_cycle = avr->cycle;
 				continue;
 			}
@@ -678,6 +688,7 @@ int main(int argc, char **argv)
 					    (unsigned long long)avr->cycle, (unsigned long long)pty_tx_total,
 					    (unsigned long long)pty_rx_total);
 					run_done_seq = run_seq;
+					run_until_nl = 0;
 				}
 				io_poll(50);
 				continue;
@@ -689,7 +700,8 @@ int main(int argc, char **argv)
 		do {
 			state = avr_run(avr);
 			if (fast_idle && cur_marker == IDLE_MARKER) fastidle_step(avr, limit);
-		} while (avr->cycle < limit && state != cpu_Done && state != cpu_Crashed);
+		} while (avr->cycle < limit && avr->cycle < run_until_cycle && state != cpu_Done &&
+			 state != cpu_Crashed);
 		if (state == cpu_Done || state == cpu_Crashed) {
 			say("event %s t=%.6f pc=0x%04x", state == cpu_Crashed ? "crashed" : "done", emu_now(), avr->pc);
 			rc = state == cpu_Crashed ? 3 : 0;

@@ -1,8 +1,10 @@
-"""The harness's idle skip (firmware/twin/fastidle.h) changes the emulator's speed, not what
+"""Emulator speed features of the harness. The idle skip (firmware/twin/fastidle.h) changes the emulator's speed, not what
 the firmware computes: the same lockstep run with and without it (``--no-fast-idle`` emulates
 every idle instruction) gives the same attitude replies and the same servo pulses, within the
 few microseconds by which the loop's start may move (one idle-poll iteration)."""
 from __future__ import annotations
+
+import time
 
 import numpy as np
 import pytest
@@ -43,3 +45,44 @@ def test_fast_idle_computes_the_same(tmp_path):
     d = np.abs(fast_log["width_us"] - slow_log["width_us"])
     assert np.median(d) < 0.5 and d.max() < JITTER_US
     assert np.max(np.abs(fast_log["t"] - slow_log["t"])) < JITTER_US * 1e-6
+
+
+def _session_until_newline():
+    import serial
+
+    from thesis_lib.twin import Twin
+
+    with Twin(lockstep=True, seed=3) as tw:
+        s = serial.Serial(tw.port, 9600, timeout=0.05)
+        tw.wait_for(lambda: len(tw.resets) > 0, 60, "reset on open")
+        rx = bytearray()
+
+        def collect():                       # every byte the harness says it has sent
+            end = time.monotonic() + 60
+            while len(rx) < int(tw.last_run["tx"]) and time.monotonic() < end:
+                rx.extend(s.read(s.in_waiting or 1))
+
+        tw.run(0.5)
+        collect()
+        s.write(b"a")
+        tw.run(0.5, host_bytes=1)            # boot line, then the three banner lines
+        collect()
+        assert rx.count(b"\n") == 4, bytes(rx)
+        n0 = len(rx)
+        s.write(b"F")
+        t0 = tw.time()
+        t1 = tw.run(1.0, host_bytes=2, until_newline=True)
+        collect()
+        s.close()
+        return t0, t1, bytes(rx[n0:])
+
+
+@pytest.mark.slow
+def test_run_until_newline_stops_at_the_reply():
+    """``run S N nl`` ends when the reply line is complete (well before S), repeatably."""
+    a0, a1, line = _session_until_newline()
+    b0, b1, _ = _session_until_newline()
+    assert line.startswith(b"F ") and line.endswith(b"\n") and line.count(b"\n") == 1
+    # the 50 Hz loop answers within 20 ms; ~44 characters at 9600 baud take ~50 ms
+    assert 0.02 < a1 - a0 < 0.2
+    assert (a0, a1) == (b0, b1)
