@@ -1,7 +1,10 @@
-"""Emulator speed features of the harness. The idle skip (firmware/twin/fastidle.h) changes the emulator's speed, not what
-the firmware computes: the same lockstep run with and without it (``--no-fast-idle`` emulates
-every idle instruction) gives the same attitude replies and the same servo pulses, within the
-few microseconds by which the loop's start may move (one idle-poll iteration)."""
+"""Emulator speed features of the harness, checked to change the speed and not the results.
+
+The idle skip (firmware/twin/fastidle.h): the same lockstep run with and without it
+(``--no-fast-idle`` emulates every idle instruction) gives the same attitude replies and the
+same servo pulses, within the few microseconds by which the loop's start may move (one
+idle-poll iteration). ``run S N nl``: a lockstep run that ends when the reply line is complete.
+"""
 from __future__ import annotations
 
 import time
