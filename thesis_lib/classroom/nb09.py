@@ -1,0 +1,147 @@
+"""Notebook 09 (the ship at sea): the sea-state widget and the exercises' checks.
+
+Widget: sea state, wave direction and the ship's roll period → 120 s of generated roll and
+pitch (synthetic, seeded) and what they do to an uncompensated dish; the numbers come from
+:func:`sea_motion_numbers` (plain function, tested headless).
+
+Exercises: the arm's yaw target from an azimuth and a declination (Table 6 convention), and the
+3 dB beamwidth of a dish (70 λ/D).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .. import satellite, sea
+from ..studies import sea_pointing
+
+__all__ = ["full_run", "results_table", "PRECOMPUTED", "sea_motion_numbers", "sea_motion_view", "make_widget", "check_yaw_target",
+           "check_beamwidth", "KIEL_AZ_DEG", "KIEL_DECL_DEG", "DISH2_D_M", "DISH2_F_HZ"]
+
+KIEL_AZ_DEG = 168.887
+"""Azimuth from Kiel (54.32° N, 10.14° E) to a satellite at 19.2° E (ECOSYSTEM_FACTS)."""
+KIEL_DECL_DEG = 4.28
+"""WMM2025 declination at Kiel, 2026.0, ° east."""
+DISH2_D_M, DISH2_F_HZ = 0.9, 11.7e9
+"""The dish of exercise 2: 0.9 m at 11.7 GHz."""
+
+RIGHT, NOT_YET = "✔ right", "✘ not yet"
+
+
+def _say(ok: bool, msg: str) -> bool:
+    print(f"{RIGHT if ok else NOT_YET}: {msg}")
+    return ok
+
+
+def _number(answer, expected: float, tol: float, what: str, why: str, hint: str) -> bool:
+    if answer is Ellipsis:
+        print(f"… not answered yet (replace the ... ). hint: {hint}")
+        return False
+    try:
+        v = float(answer)
+    except (TypeError, ValueError):
+        return _say(False, f"{what} because {answer!r} is not a number\n  hint: {hint}")
+    if math.isfinite(v) and abs(v - expected) <= tol:
+        return _say(True, f"{what} = {v:g}°")
+    return _say(False, f"{what} = {v:g}° because it is {expected:.4g}° (±{tol:g}): {why}")
+
+
+def check_yaw_target(answer) -> bool:
+    """Exercise 1: Yaw_e (degrees) for A_z = 168.887°, D = +4.28°."""
+    exp = satellite.wrap_deg(KIEL_DECL_DEG - KIEL_AZ_DEG)
+    return _number(answer, exp, 0.05, "Yaw_e",
+                   "the azimuth from magnetic north is A_z − D, clockwise; the thesis's yaw "
+                   "turns the other way (y points west), so Yaw_e = D − A_z, wrapped to ±180°",
+                   "clockwise from magnetic north first, then flip the sign")
+
+
+def check_beamwidth(answer) -> bool:
+    """Exercise 2: θ3dB (degrees) of a 0.9 m dish at 11.7 GHz."""
+    exp = sea_pointing.beamwidth_deg(DISH2_D_M, DISH2_F_HZ)
+    return _number(answer, exp, 0.01, "θ3dB",
+                   "λ = c/f = 0.02562 m and θ3dB ≈ 70 λ/D degrees",
+                   "λ = 299792458 / 11.7e9 metres")
+
+
+def sea_motion_numbers(sea_state: int = 4, waves_from_deg: float = 60.0,
+                       roll_period_s: float = 6.7, seed: int = 2016,
+                       duration_s: float = 120.0) -> dict:
+    """Roll/pitch statistics of a generated sea and the uncompensated dish's error.
+
+    Returns
+    -------
+    dict
+        ``hs_m``, ``tp_s``, ``roll_rms_deg``, ``roll_max_deg``, ``pitch_rms_deg``,
+        ``none_rms_deg`` (pointing error with fixed joints), ``none_in_beam``, and the arrays
+        ``t``, ``attitude`` (rad) for the view.
+    """
+    m = sea.for_sea_state(int(sea_state), seed=seed, heading_to_waves_deg=waves_from_deg,
+                          vessel=sea.Vessel(roll_period_s=roll_period_s))
+    t = np.arange(0.0, duration_s, 0.1)
+    att = m.attitude(t)
+    run = sea_pointing.run_none(m, sea_pointing.ship_target(), duration_s)
+    s = sea_pointing.summarize(run)
+    return {"hs_m": m.hs_m, "tp_s": m.tp_s,
+            "roll_rms_deg": float(np.degrees(att[:, 0].std())),
+            "roll_max_deg": float(np.degrees(np.abs(att[:, 0]).max())),
+            "pitch_rms_deg": float(np.degrees(att[:, 1].std())),
+            "none_rms_deg": s["rms_deg"], "none_in_beam": s["in_beam"],
+            "t": t, "attitude": att}
+
+
+def sea_motion_view(sea_state: int = 4, waves_from_deg: float = 60.0,
+                    roll_period_s: float = 6.7) -> dict:
+    """Widget view: draw roll and pitch; return the numbers of :func:`sea_motion_numbers`."""
+    import sys
+
+    import matplotlib.pyplot as plt
+
+    out = sea_motion_numbers(sea_state, waves_from_deg, roll_period_s)
+    fig, ax = plt.subplots(figsize=(8, 3))
+    ax.plot(out["t"], np.degrees(out["attitude"][:, 0]), label="roll")
+    ax.plot(out["t"], np.degrees(out["attitude"][:, 1]), label="pitch")
+    ax.set(xlabel="t (s)", ylabel="°", title=f"sea state {sea_state} (Hs {out['hs_m']} m, "
+           f"Tp {out['tp_s']} s): uncompensated error RMS {out['none_rms_deg']:.1f}°")
+    ax.legend(loc="upper right")
+    if not ("ipykernel" in sys.modules and "inline" in plt.get_backend().lower()):
+        plt.close(fig)
+    return {k: v for k, v in out.items() if k not in ("t", "attitude")}
+
+
+def make_widget():
+    """``interact`` over sea state (2–6), wave direction (0–180° off the bow), roll period."""
+    from ipywidgets import interact, FloatSlider, IntSlider
+
+    return interact(sea_motion_view,
+                    sea_state=IntSlider(value=4, min=2, max=6),
+                    waves_from_deg=FloatSlider(value=60.0, min=0.0, max=180.0, step=15.0),
+                    roll_period_s=FloatSlider(value=6.7, min=4.0, max=12.0, step=0.1))
+
+
+def full_run() -> bool:
+    """The notebook's full-run switch (``nbsetup.FULL_RUN``; ``THESIS_FULL_RUN=1``)."""
+    import os
+
+    from .. import nbsetup
+
+    if hasattr(nbsetup, "FULL_RUN"):
+        return bool(nbsetup.FULL_RUN)
+    return os.environ.get("THESIS_FULL_RUN", "").strip().lower() in ("1", "true", "yes", "on")
+
+
+PRECOMPUTED = "sea_pointing.csv"
+"""``data/sea_pointing.csv``: the full table (600 s per run), made by
+``python -m thesis_lib.studies.sea_pointing --out data/sea_pointing.csv`` (synthetic: seeded
+ship motion through the lockstep emulated prototype)."""
+
+
+def results_table(full: bool) -> tuple[list[dict], str]:
+    """The full table: run now (``full``: ~15 min in lockstep, writes
+    ``figures/sea_pointing.csv``) or read the precomputed ``data/sea_pointing.csv``."""
+    from ..paths import DATA
+
+    if full:
+        rows = sea_pointing.study(strategies=sea_pointing.STRATEGIES)
+        return rows, str(sea_pointing.write_csv(rows))
+    return sea_pointing.read_csv(DATA / PRECOMPUTED), f"data/{PRECOMPUTED} (precomputed)"
