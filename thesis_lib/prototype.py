@@ -46,7 +46,10 @@ __all__ = ["Prototype", "PrototypeError", "NoDeviceError", "NoReplyError",
            "device_time", "wait_device", "settle", "table6_experiment", "write_rows", "HILRun",
            "case2_experiment", "step_latency"]
 
-PROTOCOL_VERSION = 1
+PROTOCOL_VERSION = 2
+"""The newest protocol this driver speaks (``firmware/PROTOCOL.md``); it also speaks 1 (a board
+with protocol 1 firmware has no onboard mode)."""
+SUPPORTED_PROTOCOLS = (1, 2)
 EMULATED = "emulated"
 """The port name that starts the emulated prototype (``port=None`` too)."""
 FLAGS = {1: "MPU_NACK", 2: "MPU_FROZEN", 4: "MPU_ID", 8: "HMC_NACK", 16: "HMC_FROZEN",
@@ -418,9 +421,10 @@ class Prototype:
             raise WrongFirmwareError(f"{self.port!r} is not basecomp protocol "
                                      f"{PROTOCOL_VERSION}: {exc}") from None
         name, version, proto = m.group(1), m.group(2), int(m.group(3))
-        if name != "basecomp" or proto != PROTOCOL_VERSION:
+        if name != "basecomp" or proto not in SUPPORTED_PROTOCOLS:
             raise WrongFirmwareError(f"{self.port!r} runs {name} {version} protocol {proto}; "
-                                     f"this driver speaks basecomp protocol {PROTOCOL_VERSION}")
+                                     f"this driver speaks basecomp protocols "
+                                     f"{', '.join(map(str, SUPPORTED_PROTOCOLS))}")
         self.identity = {"name": name, "version": version, "proto": str(proto),
                          "line": m.group(0)}
         return self.identity
