@@ -78,14 +78,23 @@ def test_csv_round_trip(tmp_path):
 
 
 @pytest.mark.slow
-def test_host_in_the_loop_compensates():
+def test_end_to_end_host_and_onboard():
     """Through the emulated prototype (lockstep, 25 s of a rough sea): the thesis's host loop
-    keeps the error well below the uncompensated arm's."""
+    keeps the error below the uncompensated arm's, the onboard mode below the host's; the
+    error computed here from the HS-422 models' joints on the true base is the one the
+    harness computes in C (its truth log)."""
     tgt = sp.ship_target()
     m = sea.for_sea_state(5, seed=7, heading_deg=sp.HEADING_DEG,
                           heading_to_waves_deg=sp.WAVES_FROM_DEG)
-    host = sp.run_host(m, tgt, 25.0, settle_s=10.0)
-    none = sp.run_none(m, tgt, 25.0, settle_s=10.0)
-    assert np.all(np.isfinite(host.error_deg[host.t >= 10.0]))
-    assert sp.summarize(host)["rms_deg"] < 0.6 * sp.summarize(none)["rms_deg"]
-    assert 0.03 < host.info["cycle_s"] < 0.1     # R + silent U at 9600 baud, 50 Hz loop
+    none = sp.summarize(sp.run_none(m, tgt, 25.0, settle_s=10.0))
+    host_run = sp.run_host(m, tgt, 25.0, settle_s=10.0)
+    onboard_run = sp.run_onboard(m, tgt, 25.0, settle_s=10.0)
+    host, onboard = sp.summarize(host_run), sp.summarize(onboard_run)
+    assert onboard["rms_deg"] < host["rms_deg"] < none["rms_deg"]
+    assert 0.03 < host_run.info["cycle_s"] < 0.1     # R + silent U at 9600 baud, 50 Hz loop
+    assert onboard_run.info["accepted_target"] == pytest.approx(
+        (tgt.yaw_e, tgt.elevation), abs=math.radians(0.006))     # 2 decimals of a degree
+    for run in (host_run, onboard_run):
+        late = run.t >= 10.0
+        assert np.all(np.isfinite(run.error_deg[late]))
+        assert np.allclose(run.error_deg, run.info["harness_error_deg"], atol=1e-3)

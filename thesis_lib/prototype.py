@@ -65,6 +65,7 @@ _I_RE = re.compile(r"^I (\S+) (\S+) proto=([0-9]+)(.*)$")
 _Q_RE = re.compile(r"^Q" + r" ([0-9]+)" * 7 + "$")
 _U_RE = re.compile(r"^U (-?[0-9]+) (-?[0-9]+) (-?[0-9]+) ([0-7])$")
 _E_RE = re.compile(r"^E ([0-9]+) (\S) (\S+)$")
+_T_RE = re.compile(rf"^T ({_NUM}) ({_NUM})$")
 BANNER = ("Initializing I2C devices...",)
 
 
@@ -480,6 +481,21 @@ class Prototype:
             return None
         m = self._expect(line.strip(), _U_RE)
         return JointAck((int(m.group(1)), int(m.group(2)), int(m.group(3))), int(m.group(4)))
+
+    def set_onboard_target(self, yaw_e: float, elevation: float) -> tuple[float, float]:
+        """Onboard pointing (protocol 2, ``T``): the firmware solves the IK itself every loop.
+
+        ``yaw_e`` about z up from the magnetometer's reference, ``elevation`` above the
+        horizon (rad, the Table 6 convention). Returns the target the firmware accepted (rad,
+        2 decimals of a degree on the wire). A ``U`` (:meth:`send_joints`) ends onboard mode.
+        """
+        if not (math.isfinite(yaw_e) and math.isfinite(elevation)):
+            raise ValueError(f"set_onboard_target: need finite angles, got {yaw_e!r}, "
+                             f"{elevation!r}")
+        line = f"T{math.degrees(yaw_e):.2f} {math.degrees(elevation):.2f}"
+        self._write((line + "\n").encode("ascii"))
+        m = self._expect(line, _T_RE)
+        return math.radians(float(m.group(1))), math.radians(float(m.group(2)))
 
     def point(self, yaw: float, pitch: float, *, solver: str | Callable = "thesis",
               theta0: Sequence[float] | None = None, read: str = "F",

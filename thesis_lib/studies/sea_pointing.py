@@ -13,14 +13,21 @@ Strategies
 * ``none`` — no compensation: the servos hold the joints that point at the satellite from a
   level ship on its mean heading (θ1 = Yaw_e − ψ̄, θ2 = θ3 = E_l/2), truncated to whole
   degrees as the firmware does. Computed from the same ship motion without the emulator (the
-  firmware would only hold the pulses).
+  firmware would only hold the pulses; a held servo does not move).
 * ``host`` — the thesis's architecture (§4.3): the emulated prototype (real firmware ELF on
   simavr, emulated GY-87, :mod:`thesis_lib.twin`) plays the ship motion; the host reads the
   filtered attitude with the thesis's ``R`` command, solves the thesis's IK
   (:func:`thesis_lib.ik.solve_thesis`, charged ``ik_time_s`` of emulated time) and sends the
-  joints with the silent ``U`` over 9600 baud, as fast as the link allows. The joints are the
-  pulses decoded from the servo pins; lockstep emulation, so a run is a function of the seed.
-* ``onboard`` — the onboard-pointing mode (issue 11's ``T`` mode): see :func:`run_onboard`.
+  joints with the silent ``U`` over 9600 baud, as fast as the link allows.
+* ``onboard`` — protocol 2's ``T`` mode: the host sends the target once; the firmware solves the
+  pointing in closed form on its own estimate every 50 Hz loop and drives the servos at 1 µs
+  resolution (``firmware/PROTOCOL.md``).
+
+For ``host`` and ``onboard`` the joints are the positions of the twin's HS-422 servo models
+(speed-limited, first-order, 8 µs deadband: ``firmware/twin/servo_model.h``) every 10 ms of
+its truth log, and the base is the true attitude played; lockstep emulation, so a run is a
+function of the seed. The twin computes the same error itself (``truth`` log, in C); the
+tests compare the two.
 
 The dish: ``θ3dB ≈ 70 λ/D`` degrees (the usual rule for a parabolic antenna with a typical
 illumination taper, e.g. Maral & Bousquet, *Satellite Communications Systems*, §2.2.5); a
@@ -145,59 +152,72 @@ def run_none(motion: sea.ShipMotion, target: satellite.ArmTarget, duration_s: fl
                   time.perf_counter() - t0)
 
 
-def _servo_joints(log_path, t_grid: np.ndarray) -> np.ndarray:
-    """Joint angles (°) at each grid time from the servo log (last pulse before t)."""
-    from ..twin import read_servo_log
+def _truth_run(strategy: str, proto, scn, t0: float, duration_s: float, target,
+               settle_s: float, wall0: float, info: dict) -> SeaRun:
+    """A SeaRun from the twin's truth log: HS-422 servo positions on the true base."""
+    tr = proto.twin.truth_series()
+    sel = (tr.t >= t0) & (tr.t < t0 + duration_s)
+    t = tr.t[sel] - t0
+    base = _base_at(scn, t)
+    joints = tr.actual[sel]
+    err = pointing_error_deg(joints, base, target)
+    info = {**info, "harness_error_deg": np.degrees(tr.error[sel])}
+    return SeaRun(strategy, None, t, np.degrees(joints), base, err,
+                  settle_s, time.perf_counter() - wall0, info)
 
-    log = read_servo_log(log_path)
-    out = np.full((len(t_grid), 3), np.nan)
-    for ch in (1, 2, 3):
-        sel = log["servo"] == ch
-        ts, js = log["t"][sel], log["joint_deg"][sel]
-        idx = np.searchsorted(ts, t_grid, side="right") - 1
-        ok = idx >= 0
-        out[ok, ch - 1] = js[idx[ok]]
-    return out
+
+def _open(seed: int, target: satellite.ArmTarget):
+    from ..prototype import Prototype
+
+    return Prototype.open(port="emulated", lockstep=True, seed=seed, ack=False,
+                          target=(target.yaw_e, target.elevation))
 
 
 def run_host(motion: sea.ShipMotion, target: satellite.ArmTarget, duration_s: float, *,
              seed: int = 2016, settle_s: float = 20.0, solver: str = "thesis",
-             read: str = "R", ik_time_s: float = 0.001, workdir=None) -> SeaRun:
+             read: str = "R", ik_time_s: float = 0.001) -> SeaRun:
     """The thesis's host-in-the-loop architecture on the emulated prototype (lockstep).
 
     The emulated ship motion starts at the first host cycle; the first ``settle_s`` seconds
-    (the sketch's Kalman filters settling from boot) are excluded from the statistics.
+    (the sketch's Kalman filters settling from boot) are excluded from the statistics. The
+    joints are the HS-422 models' positions (the twin's truth log, every 10 ms).
     """
-    import tempfile
-
-    from ..prototype import Prototype, device_time, wait_device
+    from ..prototype import device_time, wait_device
 
     wall0 = time.perf_counter()
-    work = Path(workdir) if workdir is not None else Path(tempfile.mkdtemp(prefix="sea_host_"))
-    log = work / "servo.log"
     scn = _scenario(motion, duration_s + 1.0)
     cycles = 0
-    with Prototype.open(port="emulated", lockstep=True, seed=seed, ack=False,
-                        servo_log=log) as proto:
+    with _open(seed, target) as proto:
         wait_device(proto, 0.5)
         t0 = proto.twin.play(*scn)
         t_end = t0 + duration_s
         while device_time(proto) < t_end:
             proto.point(*target.pointing, solver=solver, read=read, ik_time_s=ik_time_s)
             cycles += 1
-        wait_device(proto, 0.1)
-    t = np.arange(0.0, duration_s, 0.02)
-    joints = _servo_joints(log, t + t0)
-    base = _base_at(scn, t)
-    err = pointing_error_deg(np.radians(joints), base, target)
-    return SeaRun("host", motion, t, joints, base, err, settle_s, time.perf_counter() - wall0,
-                  {"host_cycles": cycles, "cycle_s": duration_s / max(cycles, 1)})
+        wait_device(proto, 0.05)
+        run = _truth_run("host", proto, scn, t0, duration_s, target, settle_s, wall0,
+                         {"host_cycles": cycles, "cycle_s": duration_s / max(cycles, 1)})
+    run.motion = motion
+    return run
 
 
 def run_onboard(motion: sea.ShipMotion, target: satellite.ArmTarget, duration_s: float, *,
                 seed: int = 2016, settle_s: float = 20.0) -> SeaRun:
-    """The onboard pointing mode (issue 11): not in this branch yet."""
-    raise NotImplementedError("run_onboard needs the firmware's onboard T mode (issue 11)")
+    """Onboard pointing (protocol 2 ``T``): the firmware solves the IK on its own estimate every
+    50 Hz loop and drives the servos at 1 µs; the host only sets the target once."""
+    from ..prototype import wait_device
+
+    wall0 = time.perf_counter()
+    scn = _scenario(motion, duration_s + 1.0)
+    with _open(seed, target) as proto:
+        wait_device(proto, 0.5)
+        accepted = proto.set_onboard_target(target.yaw_e, target.elevation)
+        t0 = proto.twin.play(*scn)
+        wait_device(proto, duration_s + 0.05)
+        run = _truth_run("onboard", proto, scn, t0, duration_s, target, settle_s, wall0,
+                         {"accepted_target": accepted})
+    run.motion = motion
+    return run
 
 
 def summarize(run: SeaRun, half_beam_deg: float = HALF_BEAM_DEG) -> dict:
@@ -214,7 +234,7 @@ def summarize(run: SeaRun, half_beam_deg: float = HALF_BEAM_DEG) -> dict:
 _RUNNERS = {"none": run_none, "host": run_host, "onboard": run_onboard}
 
 
-def study(sea_states=(2, 3, 4, 5, 6), strategies=("none", "host"), duration_s: float = 600.0,
+def study(sea_states=(2, 3, 4, 5, 6), strategies=STRATEGIES, duration_s: float = 600.0,
           seed: int = 2016, settle_s: float = 20.0, progress=None) -> list[dict]:
     """The table: one row per strategy and sea state (columns :data:`CSV_COLUMNS` plus
     ``wall_s``). The ship motion of a sea state is the same for every strategy (seeded)."""
