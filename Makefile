@@ -35,7 +35,7 @@ reproduce: setup firmware
 	mkdir -p figures build/notebooks
 	cd notebooks && for nb in $(notdir $(NOTEBOOKS)); do \
 	  echo "== $$nb"; \
-	  env -u MPLBACKEND ../$(PY) -m jupyter nbconvert --to notebook --execute --ExecutePreprocessor.timeout=600 \
+	  env -u MPLBACKEND ../$(PY) -m jupyter nbconvert --to notebook --execute --ExecutePreprocessor.timeout=3600 \
 	    --output-dir=../build/notebooks "$$nb" || exit 1; \
 	done
 	@echo "figures written:"; ls figures

@@ -2,9 +2,10 @@
 
 The Python loop is timed on 10⁴ of the same stations and scaled by 100 (a full loop would
 take minutes); the vectorised call does all 10⁶. The sea runs are lockstep (a function of the
-seed, not of the machine's load): "emulation" plays the 600 s ship motion while the firmware
-filters it (one ``run 600``); "host" closes the thesis's host-in-the-loop (R + IK + silent U)
-for 600 s; the idle-skip row compares 60 s with and without ``fastidle``.
+seed, not of the machine's load, but their wall time is): "onboard" sets the target once
+(``T``) and plays 600 s of sea state 5 (one ``run``); "host" closes the thesis's
+host-in-the-loop (R + IK + silent U) for 600 s; the idle-skip row compares 60 s of host mode
+with and without ``fastidle``. Both include the twin's HS-422 models and truth log.
 """
 from __future__ import annotations
 
@@ -53,23 +54,23 @@ def run() -> list[dict]:
     rows = _look_angle_rows()
     m = sea.for_sea_state(5, seed=2021, heading_deg=sea_pointing.HEADING_DEG,
                           heading_to_waves_deg=sea_pointing.WAVES_FROM_DEG)
-    scn = m.scenario(601.0, 0.02)
-    w = _emulation(600.0, True, scn)
-    rows.append({"metric": "10-min sea run, emulation (firmware filtering), lockstep",
-                 "value": 600.0 / w, "unit": "x real time", "target": ">= 5 (<= 120 s wall)",
-                 "pass": 600.0 / w >= 5, "note": f"{w:.1f} s wall for 600 s, sea state 5"})
+    scn = m.scenario(61.0, 0.02)
     slow = _emulation(60.0, False, scn)
     fast = _emulation(60.0, True, scn)
-    rows.append({"metric": "idle skip (fastidle) speed-up, 60 s", "value": slow / fast,
+    rows.append({"metric": "idle skip (fastidle) speed-up, 60 s host mode", "value": slow / fast,
                  "unit": "x", "target": "", "pass": None,
                  "note": f"{60 / slow:.1f}x -> {60 / fast:.1f}x real time"})
     tgt = sea_pointing.ship_target()
-    t0 = time.perf_counter()
-    run_ = sea_pointing.run_host(m, tgt, 600.0)
-    w = time.perf_counter() - t0
-    rows.append({"metric": "10-min sea run, thesis host-in-the-loop, lockstep",
-                 "value": 600.0 / w, "unit": "x real time", "target": ">= 5 (<= 120 s wall)",
-                 "pass": 600.0 / w >= 5,
-                 "note": f"{w:.1f} s wall; {run_.info['host_cycles']} host cycles of "
-                         f"{run_.info['cycle_s'] * 1e3:.0f} ms (device time)"})
+    for label, fn in (("onboard pointing (T)", sea_pointing.run_onboard),
+                      ("thesis host-in-the-loop", sea_pointing.run_host)):
+        t0 = time.perf_counter()
+        r = fn(m, tgt, 600.0)
+        w = time.perf_counter() - t0
+        s = sea_pointing.summarize(r)
+        extra = (f"; {r.info['host_cycles']} host cycles of {r.info['cycle_s'] * 1e3:.0f} ms"
+                 if "host_cycles" in r.info else "")
+        rows.append({"metric": f"10-min sea run, {label}, lockstep", "value": 600.0 / w,
+                     "unit": "x real time", "target": ">= 5 (<= 120 s wall)",
+                     "pass": 600.0 / w >= 5,
+                     "note": f"{w:.1f} s wall, sea state 5, RMS {s['rms_deg']:.2f} deg{extra}"})
     return rows
