@@ -213,7 +213,11 @@ def run_onboard(motion: sea.ShipMotion, target: satellite.ArmTarget, duration_s:
         wait_device(proto, 0.5)
         accepted = proto.set_onboard_target(target.yaw_e, target.elevation)
         t0 = proto.twin.play(*scn)
-        wait_device(proto, duration_s + 0.05)
+        left = duration_s + 0.05
+        while left > 0:                   # runs of 10 s: each answers well within its timeout
+            step = min(10.0, left)
+            wait_device(proto, step)
+            left -= step
         run = _truth_run("onboard", proto, scn, t0, duration_s, target, settle_s, wall0,
                          {"accepted_target": accepted})
     run.motion = motion
