@@ -20,6 +20,7 @@ import statistics
 import time
 
 from thesis_lib import ik
+from thesis_lib.studies import case2
 from thesis_lib.kinematics import Arm
 
 ARM = Arm()
@@ -46,7 +47,7 @@ def _median_per_call(fn, calls: int, repeats: int, setup=None):
 
 def run(quick: bool = False) -> list[dict]:
     """Measure and return the table rows (``quick`` cuts repeats, for smoke tests)."""
-    from thesis_lib.ik_sympy import clear_sympy_cache, thesis_symbolic_model
+    from thesis_lib.ik import clear_sympy_cache, thesis_symbolic_model
 
     t0 = time.perf_counter()
     thesis_symbolic_model()
@@ -57,13 +58,13 @@ def run(quick: bool = False) -> list[dict]:
         # sympy's memo cache is emptied before each repeat: repeating the very same solve
         # would otherwise be ~3x cheaper than a loop meeting new values
         ("thesis_sympy (a)", lambda: ik.solve_thesis_sympy(ARM, goal, level), 1, 3 if quick else 5,
-         lambda: ik.run_case2(ARM, ik.solve_thesis_sympy), 1 if quick else 2, clear_sympy_cache),
+         lambda: case2.run_case2(ARM, ik.solve_thesis_sympy), 1 if quick else 2, clear_sympy_cache),
         ("thesis_float (a')", lambda: ik.solve_thesis(ARM, goal, level), 20 if quick else 200,
-         5, lambda: ik.run_case2(ARM, ik.solve_thesis), 5, None),
+         5, lambda: case2.run_case2(ARM, ik.solve_thesis), 5, None),
         ("dls", lambda: ik.solve_dls(ARM, goal, level), 200 if quick else 2000, 7,
-         lambda: ik.run_case2(ARM, ik.solve_dls), 7, None),
+         lambda: case2.run_case2(ARM, ik.solve_dls), 7, None),
         ("closed_form", lambda: ik.solve_closed_form(ARM, goal, level), 200 if quick else 5000,
-         7, lambda: ik.run_case2(ARM, ik.solve_closed_form), 7, None),
+         7, lambda: case2.run_case2(ARM, ik.solve_closed_form), 7, None),
     ]
     rows: list[dict] = []
     ref = {}
@@ -87,8 +88,8 @@ def run(quick: bool = False) -> list[dict]:
                 "pass": None if target is None else ("PASS" if per_solve <= target else "FAIL"),
             })
     # the closed-form target per solve, on the Case II attitudes (solver calls only)
-    _, yaw, pitch, roll = ik.case2_base_trajectory()
-    bases = [(float(y), float(p), float(r)) for y, p, r in zip(yaw, pitch, roll)]
+    _, roll, pitch, yaw = case2.case2_base_trajectory()
+    bases = [(float(r), float(p), float(y)) for r, p, y in zip(roll, pitch, yaw)]
 
     def cf_steps():
         th = (0.0, 0.0, 0.0)

@@ -80,12 +80,13 @@ def run() -> list[dict]:
                  "pass": ""})
 
     from thesis_lib import datasets, tuning
-    trial = tuning.TRAIN_TRIALS[0]
+    from thesis_lib.studies import kalman_tuning
+    trial = kalman_tuning.TRAIN_TRIALS[0]
     if datasets.available(trial):
         inp = tuning.broad_inputs(trial)
         N = len(inp.t)
-        m = _median_time(lambda: tuning.grid_search([inp], tuning.GRID_Q_ANGLE,
-                                                    tuning.GRID_Q_GYRO), 3)
+        m = _median_time(lambda: tuning.grid_search([inp], kalman_tuning.GRID_Q_ANGLE,
+                                                    kalman_tuning.GRID_Q_GYRO), 3)
         rows.append({"case": f"20x20 grid, BROAD {trial[:2]} (whole trial), 3 axes, RMSE",
                      "filters": 1200, "samples": N, "median_s": m, "cpu_s": _CPU[-1],
                      "filter_steps_per_s": 1200 * N / m, "target": f"<= {GRID_TARGET_S} s",

@@ -15,7 +15,8 @@ import statistics
 import time
 
 from thesis_lib import twin
-from thesis_lib.prototype import Prototype, step_latency, wait_device
+from thesis_lib.prototype import Prototype, wait_device
+from thesis_lib.studies.hil import step_latency
 
 CAVEAT = "simavr: I2C bit = 1 µs (~10x a 100 kHz bus), UART byte = 11 bits"
 

@@ -1,4 +1,4 @@
-"""Inverse kinematics (thesis §2.5, §5.1, Appendix B; Table 6 of §5.4).
+"""Inverse kinematics solvers (thesis §2.5, §5.1, Appendix B); the studies: test_studies.py.
 
 References used here, all independent of the solver under test:
 * forward kinematics of :class:`thesis_lib.kinematics.Arm` and explicit DH products
@@ -17,28 +17,12 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
+from fk_util import ARM, fk_error as _fk_error, fk_pointing as _fk_pointing
+from thesis_lib.kinematics import Arm
 from thesis_lib import ik
-from thesis_lib.kinematics import Arm, dh_transform
-from thesis_lib.rotations import euler_zyx_to_matrix
-
-ARM = Arm()
+from thesis_lib.angles import wrap_angle_scalar
+from thesis_lib.ik.sympy_loop import _double
 RNG_SEED = 20160
-
-
-def _fk_pointing(theta, base):
-    """Independent FK: R_zyx(base)·A1·A2·A3 from the DH rows of Table 1, then Eq 2.7."""
-    T = np.eye(4)
-    T[:3, :3] = euler_zyx_to_matrix(*base)
-    for t, (d, a, al) in zip(theta, ((ARM.L1, 0.0, math.pi / 2), (0.0, ARM.L2, 0.0),
-                                     (0.0, ARM.L3, 0.0))):
-        T = T @ dh_transform(t, d, a, al)
-    x = T[:3, 0]
-    return math.atan2(x[1], x[0]), math.atan2(-x[2], math.hypot(x[0], x[1]))
-
-
-def _fk_error(theta, target, base):
-    y, p = _fk_pointing(theta, base)
-    return math.hypot(ik.wrap_angle(target[0] - y), target[1] - p)
 
 
 def _random_problems(n, seed=RNG_SEED):
@@ -83,7 +67,7 @@ def test_solvers_reach_random_reachable_targets(i):
 
 
 def test_pointing_error_is_wrapped_and_fk_based():
-    base = (-(math.pi - 0.1), 0.0, 0.0)                 # arm yaw_e = -(π - 0.1) at θ = 0
+    base = (0.0, 0.0, -(math.pi - 0.1))                 # arm yaw_e = -(π - 0.1) at θ = 0
     e = ik.pointing_error(ARM, (0.0, 0.0, 0.0), (math.pi - 0.1, 0.0), base)
     assert e[0] == pytest.approx(-0.2) and e[1] == pytest.approx(0.0, abs=1e-15)
     raw = ik.pointing_error(ARM, (0.0, 0.0, 0.0), (math.pi - 0.1, 0.0), base, wrap=False)
@@ -125,7 +109,7 @@ def test_iteration_bound_is_respected_and_reported():
     r = ik.solve_dls(ARM, ik.CASE_I_GOAL, max_iter=1, tol=1e-15)
     assert r.iterations <= 1 and not r.converged and "max_iter" in r.reason
     # a target the unwrapped thesis error can never satisfy from here: it hits the bound
-    r = ik.solve_thesis(ARM, (3.0, 0.0), (-2.0, 0.0, 0.0), max_iter=50)
+    r = ik.solve_thesis(ARM, (3.0, 0.0), (0.0, 0.0, -2.0), max_iter=50)
     assert not r.converged and r.reason
 
 
@@ -203,7 +187,7 @@ def test_closed_form_prefers_the_solution_nearest_theta0():
     ±90° on every joint only one is ever inside the limits, so θ1 gets ±180° here."""
     wide = Arm(joint_limits=((-math.pi, math.pi), (-math.pi / 2, math.pi / 2),
                              (-math.pi / 2, math.pi / 2)))
-    target, base = (0.3, -0.4), (0.1, 0.05, -0.1)
+    target, base = (0.3, -0.4), (-0.1, 0.05, 0.1)
     facing = ik.solve_closed_form(wide, target, base)
     t1, t23 = facing.theta[0], facing.theta[1] + facing.theta[2]
     over = np.array([t1 - math.copysign(math.pi, t1),
@@ -250,7 +234,7 @@ def test_case_I_reproduces_thesis_numbers():
 
 
 def test_thesis_solver_variants_and_failure_paths():
-    target, base = (0.4, -0.3), (0.2, -0.1, 0.15)
+    target, base = (0.4, -0.3), (0.15, -0.1, 0.2)
     # a finite-difference Jacobian of the independent FK in place of the analytic one
     def fd_jac(theta, b, h=1e-6):
         J = np.empty((2, 3))
@@ -259,7 +243,7 @@ def test_thesis_solver_variants_and_failure_paths():
             dp[j] = h
             yp, pp = _fk_pointing(np.asarray(theta) + dp, b)
             ym, pm = _fk_pointing(np.asarray(theta) - dp, b)
-            J[:, j] = (ik.wrap_angle(yp - ym) / (2 * h), (pp - pm) / (2 * h))
+            J[:, j] = (wrap_angle_scalar(yp - ym) / (2 * h), (pp - pm) / (2 * h))
         return J
     for kw in ({"jacobian": fd_jac, "guard": "always"}, {"guard": "pinv"}, {"guard": "always"}):
         r = ik.solve_thesis(ARM, target, base, **kw)
@@ -284,9 +268,9 @@ def test_thesis_solver_variants_and_failure_paths():
 
 def test_sympy_method_equals_numeric_thesis_method():
     cases = [(ik.CASE_I_GOAL, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), "exact"),
-             (ik.CASE_I_GOAL, (0.3, -0.2, 0.1), (0.4, 0.2, 0.2), "exact"),
-             ((-0.4, -0.8), (0.1, 0.25, -0.3), (0.0, 0.0, 0.0), "always"),
-             ((0.7, -0.3), (-0.2, 0.1, 0.4), (0.1, -0.1, 0.0), "always")]
+             (ik.CASE_I_GOAL, (0.1, -0.2, 0.3), (0.4, 0.2, 0.2), "exact"),
+             ((-0.4, -0.8), (-0.3, 0.25, 0.1), (0.0, 0.0, 0.0), "always"),
+             ((0.7, -0.3), (0.4, 0.1, -0.2), (0.1, -0.1, 0.0), "always")]
     for target, base, th0, guard in cases:
         rn = ik.solve_thesis(ARM, target, base, th0, guard=guard, record=True)
         rs = ik.solve_thesis_sympy(ARM, target, base, th0, guard=guard, record=True)
@@ -302,16 +286,14 @@ def test_sympy_method_equals_numeric_thesis_method():
 
 
 def test_sympy_jacobian_matches_numeric_and_has_equal_columns():
-    from thesis_lib.ik_sympy import _double, thesis_symbolic_model
-
-    m = thesis_symbolic_model()
+    m = ik.thesis_symbolic_model()
     l1, l2, l3, th1, th2, th3, g, b, a = m.symbols
     rng = np.random.default_rng(3)
     for _ in range(5):
         th = rng.uniform(-1.2, 1.2, 3)
         base = rng.uniform(-0.5, 0.5, 3)
         vals = {l1: ARM.L1, l2: ARM.L2, l3: ARM.L3, th1: th[0], th2: th[1], th3: th[2],
-                g: base[2], b: base[1], a: base[0]}
+                g: base[0], b: base[1], a: base[2]}
         J = _double(m.Jf, vals)
         assert np.array_equal(J[:, 1], J[:, 2])          # bitwise: the guard fires
         assert np.allclose(J, ARM.pointing_jacobian(th, tuple(base)), atol=1e-12)
@@ -320,10 +302,8 @@ def test_sympy_jacobian_matches_numeric_and_has_equal_columns():
 
 
 def test_substitution_routes_give_the_analytic_numbers():
-    from thesis_lib.ik_sympy import substitution_costs
-
-    th, base = (0.5, -0.2, 0.4), (-0.3, 0.2, 0.1)
-    c = substitution_costs(ARM, th, base, repeats=1)
+    th, base = (0.5, -0.2, 0.4), (0.1, 0.2, -0.3)
+    c = ik.substitution_costs(ARM, th, base, repeats=1)
     ref = _fk_pointing(th, base)
     for route in ("subs", "xreplace", "float"):
         assert np.allclose(c[route]["x_e"], ref, atol=1e-12)
@@ -340,7 +320,7 @@ def test_det_guard_decides_by_rounding():
     J0 = ARM.pointing_jacobian((0.0, 0.0, 0.0))
     assert np.array_equal(J0, [[1, 0, 0], [0, -1, -1]]) and np.linalg.det(J0.T @ J0) == 0.0
     P0 = np.linalg.pinv(J0)
-    assert np.abs(ik._thesis_step_matrix(J0, "exact", ik.THESIS_DELTA) - P0).max() < 1e-4
+    assert np.abs(ik.thesis_step_matrix(J0, "exact", ik.THESIS_DELTA) - P0).max() < 1e-4
     # JᵀJ has rank ≤ 2 for ANY 2×3 J, so det(JᵀJ) = 0 exactly in exact arithmetic; the
     # computed det of generic 2×3 matrices is rounding noise, ~1e-16 or exactly 0
     rng = np.random.default_rng(8)
@@ -355,120 +335,11 @@ def test_det_guard_decides_by_rounding():
         assert np.array_equal(J[:, 1], J[:, 2])
         P = J.T @ np.linalg.inv(J @ J.T)                  # right pseudo-inverse (exact answer)
         scale = np.abs(P).max()
-        M = ik._thesis_step_matrix(J, "exact", ik.THESIS_DELTA)
+        M = ik.thesis_step_matrix(J, "exact", ik.THESIS_DELTA)
         if np.linalg.det(J.T @ J) == 0.0:
             assert np.abs(M - P).max() < 1e-3 * scale ** 3
         else:
             assert np.abs(M - P).max() > 1e-3
         for guard in ("always", "pinv"):
-            assert np.abs(ik._thesis_step_matrix(J, guard, ik.THESIS_DELTA) - P).max() \
+            assert np.abs(ik.thesis_step_matrix(J, guard, ik.THESIS_DELTA) - P).max() \
                 < 1e-3 * scale ** 3
-    # the study's summary: a fired guard gives the damped pseudo-inverse (off by ~δ·|J†|³, so
-    # small except near the vertical where J† is large), a silent one a step matrix off by
-    # O(1) with |inv(JᵀJ)| of the order of 1/eps
-    st = ik.guard_rounding_study(ARM, n=300, seed=5)
-    assert len(st["step_err_fired"]) + len(st["step_err_not_fired"]) == 300
-    assert len(st["step_err_fired"]) > 0
-    assert np.median(st["step_err_fired"]) < 1e-3
-    assert np.all(st["step_err_not_fired"] > 1e-3)
-    assert np.all(st["inv_max_not_fired"] > 1e10)
-    assert np.all(np.abs(st["dets"]) < 1e-12)
-
-
-# ------------------------------------------------------------------ Case II (§5.1.2)
-def test_case2_base_trajectory_follows_appendix_b():
-    k, yaw, pitch, roll = ik.case2_base_trajectory()
-    assert len(k) == 71 and k[0] == 0 and k[-1] == 70
-    for kk in range(71):
-        s = 0.5 * math.sin(kk * math.pi / 10)
-        assert yaw[kk] == pytest.approx(s if kk <= 20 else 0.0, abs=1e-15)
-        assert pitch[kk] == pytest.approx(s if 20 <= kk <= 40 else 0.0, abs=1e-15)
-        assert roll[kk] == pytest.approx(s if 40 <= kk <= 60 else 0.0, abs=1e-15)
-    assert yaw[5] == pytest.approx(0.5) and pitch[25] == pytest.approx(0.5)
-    assert roll[45] == pytest.approx(0.5) and np.all(np.c_[yaw, pitch, roll][61:] == 0)
-
-
-def test_run_case2_with_every_solver():
-    runs = {s.__name__: ik.run_case2(ARM, s) for s in
-            (ik.solve_thesis, ik.solve_dls, ik.solve_closed_form)}
-    for name, run in runs.items():
-        assert run.converged.all(), (name, run.reasons)
-        for i in range(len(run.k)):
-            err = _fk_error(run.theta[i], ik.CASE_I_GOAL, tuple(run.base[i]))
-            assert err == pytest.approx(run.error[i], abs=1e-12)
-    assert runs["solve_thesis"].error.max() <= math.sqrt(2 * ik.ZETA)
-    assert runs["solve_thesis"].error.max() < 0.05             # "accuracy better than 0.05 rad"
-    assert runs["solve_dls"].error.max() < 1e-9
-    assert np.allclose(runs["solve_dls"].theta, runs["solve_closed_form"].theta, atol=1e-8)
-    # k = 0 is Case I (level base, θ0 = 0): the same solve as test_case_I_reproduces_thesis_numbers
-    case1 = ik.solve_thesis(ARM, ik.CASE_I_GOAL)
-    assert runs["solve_thesis"].iterations[0] == case1.iterations
-    assert np.array_equal(runs["solve_thesis"].theta[0], case1.theta)
-    part = ik.run_case2(ARM, ik.solve_thesis, n_steps=60, eta=ik.ETA_TUNED, zeta=ik.ZETA_TUNED)
-    assert len(part.k) == 60 and part.error.max() <= math.sqrt(2 * ik.ZETA_TUNED)
-
-
-def test_exact_guard_misfire_moves_only_the_null_space():
-    """Where det(JᵀJ) != 0 by rounding, Appendix B's step picks up an O(0.1) component along
-    the null direction (0, 1, -1): θ2 ≠ θ3 afterwards, but the pointing is still right."""
-    run = ik.run_case2(ARM, ik.solve_thesis)
-    always = ik.run_case2(ARM, ik.solve_thesis, guard="always")
-    assert always.guard_skipped.sum() == 0
-    assert np.allclose(always.theta[:, 1], always.theta[:, 2], atol=1e-9)
-    split = np.abs(run.theta[:, 1] - run.theta[:, 2])
-    first = int(np.argmax(run.guard_skipped > 0)) if run.guard_skipped.any() else len(split)
-    assert np.all(split[:first] < 1e-9)                  # equal split until the first misfire
-    if first < len(split):
-        assert split[first] > 1e-4
-    assert run.error.max() <= math.sqrt(2 * ik.ZETA)       # pointing unaffected either way
-
-
-def test_eta_zeta_study_runs_every_method_with_its_parameters():
-    st_ = ik.eta_zeta_study(ARM, ik.ETA_TUNED, ik.ZETA_TUNED, n_steps=12, sympy=False)
-    assert list(st_) == ["thesis, floats", "DLS", "closed form"]
-    ref = ik.run_case2(ARM, ik.solve_thesis, n_steps=12, eta=ik.ETA_TUNED, zeta=ik.ZETA_TUNED)
-    assert np.array_equal(st_["thesis, floats"].theta, ref.theta)
-    for run in st_.values():
-        assert len(run.k) == 12 and np.all(run.seconds > 0) and run.converged.all()
-    assert st_["thesis, floats"].error.max() <= math.sqrt(2 * ik.ZETA_TUNED)
-
-
-@pytest.mark.slow
-def test_run_case2_sympy_equals_numeric():
-    rn = ik.run_case2(ARM, ik.solve_thesis, n_steps=30, guard="always")
-    rs = ik.run_case2(ARM, ik.solve_thesis_sympy, n_steps=30, guard="always")
-    assert np.array_equal(rn.iterations, rs.iterations)
-    assert np.allclose(rn.theta, rs.theta, atol=1e-10)
-
-
-# ------------------------------------------------------------------ Table 6 (§5.4)
-def test_table6_loads_as_printed():
-    t = ik.load_table6()
-    assert list(t["pose"]) == [1, 2, 3, 4]
-    assert t["yaw_b"][1] == 40.7 and t["theta1"][3] == 70 and t["theta3"][2] == 45
-
-
-def test_table6_bad_file_names_line_and_column(tmp_path):
-    p = tmp_path / "t6.csv"
-    p.write_text("# c\npose,roll_b,pitch_b,yaw_b,theta1,theta2,theta3\n1,0,0,0,1,2,3\n"
-                 "2,0,x,0,1,2,3\n")
-    with pytest.raises(ValueError, match=r"t6.csv:4: column 'pitch_b'"):
-        ik.load_table6(p)
-    p.write_text("pose,roll_b\n1,0\n")
-    with pytest.raises(ValueError, match="header"):
-        ik.load_table6(p)
-
-
-def test_table6_consistent_under_natural_convention():
-    ranked = ik.table6_convention_search()
-    best_rms = ranked[0][0]
-    assert best_rms < 1.0                                  # degrees
-    natural = ik.Table6Convention(pitch_sign=-1)           # columns as labelled, Pitch_e = -β
-    ties = [c for rms, c, _ in ranked if rms < best_rms + 1e-9]
-    assert natural in ties
-    assert ranked[len(ties)][0] > 5 * best_rms             # clearly separated from the rest
-    # independent FK of pose 4 (roll 11.5, pitch 27.1, yaw 20.4; θ = 70, 44, 44 degrees)
-    y, p = _fk_pointing(np.radians([70, 44, 44]), np.radians([20.4, 27.1, 11.5]))
-    got = ik.table6_pointing(convention=natural)[3]
-    assert got == pytest.approx((math.degrees(y), -math.degrees(p)), abs=1e-9)
-    assert abs(got[0]) < 1.0 and abs(got[1] - 60.0) < 1.0

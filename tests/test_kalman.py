@@ -14,6 +14,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from thesis_lib import kalman as K
+from thesis_lib.angles import wrap_angle_f32
 
 # ----------------------------------------------------------------------------------------
 # references
@@ -393,8 +394,8 @@ def test_float32_wrap_by_whole_turns():
         a = kf.step(-3.1, 0.0, 0.01)            # measurement just across -pi
     assert -np.pi < a <= np.pi
     assert abs(K.wrap_angle(a - (-3.1))) < 0.05
-    assert K._wrap_f32(np.float32(-np.pi)) == np.float32(np.pi)      # (-pi, pi]
-    assert K._wrap_f32(np.float32(7.0)) == np.float32(np.float32(7.0) - np.float32(2 * np.pi))
+    assert wrap_angle_f32(np.float32(-np.pi)) == np.float32(np.pi)      # (-pi, pi]
+    assert wrap_angle_f32(np.float32(7.0)) == np.float32(np.float32(7.0) - np.float32(2 * np.pi))
 
 
 def test_batch_wrap_all_axes_equals_scalar():

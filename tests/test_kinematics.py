@@ -89,7 +89,7 @@ def test_forward_equals_dh_chain_and_eq4_1(theta, base):
         chain = chain @ dh_transform(t, *row[1:])
     np.testing.assert_allclose(ARM.forward(theta, base), chain, atol=1e-12)
     np.testing.assert_allclose(ARM.frames(theta, base)[-1], chain, atol=1e-12)
-    Rb = euler_zyx_to_matrix(*base)
+    Rb = euler_zyx_to_matrix(roll=base[0], pitch=base[1], yaw=base[2])
     np.testing.assert_allclose(ARM.forward(theta, base)[:3, :3],
                                Rb @ ARM.forward_base(theta)[:3, :3], atol=1e-12)
 
@@ -116,9 +116,9 @@ def test_forward_matches_sympy_t_final():
     f = S.t_final_func()
     rng = np.random.default_rng(2)
     arm = Arm(2.0, 7.0, 3.0)
-    for th1, th2, th3, y, p, r in rng.uniform(-1.5, 1.5, (40, 6)):
-        np.testing.assert_allclose(arm.forward((th1, th2, th3), (y, p, r)),
-                                   f(th1, th2, th3, y, p, r, 2.0, 7.0, 3.0), atol=1e-12)
+    for th1, th2, th3, r, p, y in rng.uniform(-1.5, 1.5, (40, 6)):
+        np.testing.assert_allclose(arm.forward((th1, th2, th3), (r, p, y)),
+                                   f(th1, th2, th3, r, p, y, 2.0, 7.0, 3.0), atol=1e-12)
 
 
 @given(thetas, bases)
@@ -127,7 +127,8 @@ def test_link_lengths_preserved(theta, base):
     np.testing.assert_allclose(np.linalg.norm(np.diff(P, axis=0), axis=1),
                                [ARM.L1, ARM.L2, ARM.L3], atol=1e-9)
     # the shoulder sits on the base z axis
-    np.testing.assert_allclose(P[1], ARM.L1 * euler_zyx_to_matrix(*base)[:, 2], atol=1e-12)
+    Rb = euler_zyx_to_matrix(roll=base[0], pitch=base[1], yaw=base[2])
+    np.testing.assert_allclose(P[1], ARM.L1 * Rb[:, 2], atol=1e-12)
 
 
 # --------------------------------------------------------------------------- pointing
@@ -135,7 +136,7 @@ def test_link_lengths_preserved(theta, base):
 def test_pointing_is_eq2_7_on_t_final(theta, base):
     assume(not vertical(theta, base))
     T = ARM.forward(theta, base)
-    yaw, pitch, _ = matrix_to_euler_zyx(T)
+    _, pitch, yaw = matrix_to_euler_zyx(T)
     ye, pe = ARM.pointing(theta, base)
     assert abs(wrap(ye - yaw)) < 1e-9 and abs(pe - pitch) < 1e-9
     d = ARM.pointing_direction(theta, base)
@@ -155,7 +156,7 @@ def test_level_base_pointing_is_eq2_21(t1, t2, t3):
 def test_base_yaw_adds_to_effector_yaw(theta, by):
     assume(not vertical(theta, (0, 0, 0)) and math.cos(theta[1] + theta[2]) > 1e-3)
     ye0, pe0 = ARM.pointing(theta)
-    ye, pe = ARM.pointing(theta, (by, 0, 0))
+    ye, pe = ARM.pointing(theta, (0, 0, by))
     assert abs(wrap(ye - ye0 - by)) < 1e-9 and pe == pytest.approx(pe0, abs=1e-9)
 
 
@@ -192,9 +193,9 @@ def test_jacobian_matches_central_differences(theta, base):
 def test_jacobian_matches_sympy():
     f = S.pointing_jacobian_func()
     rng = np.random.default_rng(3)
-    for th1, th2, th3, y, p, r in rng.uniform(-1.4, 1.4, (40, 6)):
-        np.testing.assert_allclose(ARM.pointing_jacobian((th1, th2, th3), (y, p, r)),
-                                   f(th1, th2, th3, y, p, r), atol=1e-10)
+    for th1, th2, th3, r, p, y in rng.uniform(-1.4, 1.4, (40, 6)):
+        np.testing.assert_allclose(ARM.pointing_jacobian((th1, th2, th3), (r, p, y)),
+                                   f(th1, th2, th3, r, p, y), atol=1e-10)
 
 
 def test_level_base_jacobian_is_constant():
@@ -204,7 +205,7 @@ def test_level_base_jacobian_is_constant():
 
 
 def test_kernels_flag_the_vertical_and_match_the_methods():
-    R = zyx_entries(0.0, 0.0, 0.0)
+    R = zyx_entries(roll=0.0, pitch=0.0, yaw=0.0)
     y, p, rho = pointing_kernel(R, 0.3, math.pi / 2)
     assert rho < VERTICAL_TOL and p == pytest.approx(-math.pi / 2)
     out = pointing_jacobian_kernel(R, 0.3, math.pi / 2)
@@ -256,5 +257,5 @@ def test_bad_inputs_raise_clear_errors():
 def test_rot_z_helper_consistency():
     """Yawing the base by ψ rotates the whole arm about world z (Eq 4.1 first factor)."""
     psi = 0.7
-    T0, T1 = ARM.forward([0.2, 0.3, -0.1]), ARM.forward([0.2, 0.3, -0.1], (psi, 0, 0))
+    T0, T1 = ARM.forward([0.2, 0.3, -0.1]), ARM.forward([0.2, 0.3, -0.1], (0, 0, psi))
     np.testing.assert_allclose(T1[:3, 3], rot_z(psi) @ T0[:3, 3], atol=1e-12)

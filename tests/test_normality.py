@@ -127,10 +127,8 @@ def test_bad_input():
 
 
 def test_noise_stats_against_numpy_and_scipy():
-    from thesis_lib.figures.sensor_figs import noise_stats
-
     x = np.random.default_rng(7).normal([1.0, -2.0, 160.0], [0.2, 0.2, 0.6], size=(60, 3))
-    for st, k in zip(noise_stats(x), range(3)):
+    for st, k in zip(N.noise_stats(x), range(3)):
         assert st["std_deg"] == pytest.approx(np.std(x[:, k], ddof=1))
         assert st["p"] == pytest.approx(stats.shapiro(x[:, k]).pvalue, abs=2e-5)
 

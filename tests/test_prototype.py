@@ -231,7 +231,7 @@ def test_point_keeps_the_end_effector_on_target(proto):
         # a pulse edge is set in a timer ISR: its latency (other interrupts) jitters a width
         # by up to ~6 µs = 0.6° (1° = 10.3 µs); joints_deg() takes the median of five pulses
         assert np.allclose(np.degrees(joints), res.ack.applied_deg, atol=0.7)
-        yaw_e, pitch_e = arm.pointing(joints, (att[2], att[1], att[0]))
+        yaw_e, pitch_e = arm.pointing(joints, tuple(att))          # (roll, pitch, yaw)
         # DLS converges to 1e-10 rad; rounding to whole degrees leaves ≤ 0.5° per joint, the
         # filters ~0.3°. The thesis's solver stops at EQM < 5e-4 (‖e‖ < 1.8°) and the sketch
         # truncates (≤ 1° per joint): 4.5° in all.

@@ -48,7 +48,7 @@ def test_elementary_rotations_match_sympy_eq2_2_to_2_4(a):
 
 @given(angle, angle, angle)
 def test_zyx_is_orthonormal_with_det_plus_one(y, p, r):
-    R = euler_zyx_to_matrix(y, p, r)
+    R = euler_zyx_to_matrix(roll=r, pitch=p, yaw=y)
     np.testing.assert_allclose(R.T @ R, np.eye(3), atol=1e-12)
     assert abs(np.linalg.det(R) - 1) < 1e-12
     assert is_rotation(R)
@@ -56,14 +56,14 @@ def test_zyx_is_orthonormal_with_det_plus_one(y, p, r):
 
 @given(angle, angle, angle)
 def test_zyx_is_product_of_elementary_rotations_eq2_6(y, p, r):
-    np.testing.assert_allclose(euler_zyx_to_matrix(y, p, r),
+    np.testing.assert_allclose(euler_zyx_to_matrix(roll=r, pitch=p, yaw=y),
                                rot_z(y) @ rot_y(p) @ rot_x(r), atol=1e-12)
 
 
 @given(angle, angle, angle)
 def test_intrinsic_zyx_equals_extrinsic_xyz_reversed(y, p, r):
     """§2.3: intrinsic Z-Y-X by (α, β, γ) = extrinsic X-Y-Z by (γ, β, α) (scipy, both ways)."""
-    R = euler_zyx_to_matrix(y, p, r)
+    R = euler_zyx_to_matrix(roll=r, pitch=p, yaw=y)
     np.testing.assert_allclose(R, Rotation.from_euler("ZYX", [y, p, r]).as_matrix(),
                                atol=1e-12)
     np.testing.assert_allclose(R, Rotation.from_euler("xyz", [r, p, y]).as_matrix(),
@@ -91,14 +91,15 @@ def test_zyx_matches_sympy_derivation():
     f = sp.lambdify((S.yaw, S.pitch, S.roll), S.euler_zyx(), "numpy")
     rng = np.random.default_rng(0)
     for y, p, r in rng.uniform(-4, 4, (50, 3)):
-        np.testing.assert_allclose(euler_zyx_to_matrix(y, p, r), f(y, p, r), atol=1e-12)
+        np.testing.assert_allclose(euler_zyx_to_matrix(roll=r, pitch=p, yaw=y), f(y, p, r),
+                                   atol=1e-12)
 
 
 # --------------------------------------------------------------------------- extraction
 @given(yaw_s, pitch_s, roll_s)
 def test_round_trip_angles_regular(y, p, r):
-    out = matrix_to_euler_zyx(euler_zyx_to_matrix(y, p, r))
-    assert all(abs(wrap(o - i)) < 1e-7 for o, i in zip(out, (y, p, r))), (out, (y, p, r))
+    out = matrix_to_euler_zyx(euler_zyx_to_matrix(roll=r, pitch=p, yaw=y))
+    assert all(abs(wrap(o - i)) < 1e-7 for o, i in zip(out, (r, p, y))), (out, (r, p, y))
 
 
 @settings(max_examples=200)
@@ -106,10 +107,10 @@ def test_round_trip_angles_regular(y, p, r):
 def test_round_trip_matrix_for_random_rotations(seed):
     R = Rotation.random(random_state=seed).as_matrix()
     out = matrix_to_euler_zyx(R)
-    np.testing.assert_allclose(euler_zyx_to_matrix(*out), R, atol=1e-10)
+    np.testing.assert_allclose(out.matrix(), R, atol=1e-10)
     assert -math.pi / 2 <= out[1] <= math.pi / 2
     # scipy's own ZYX extraction agrees away from gimbal lock
-    ref = Rotation.from_matrix(R).as_euler("ZYX")
+    ref = Rotation.from_matrix(R).as_euler("ZYX")[::-1]          # scipy: yaw, pitch, roll
     if abs(math.cos(out[1])) > 1e-6:
         assert all(abs(wrap(o - q)) < 1e-8 for o, q in zip(out, ref))
 
@@ -133,25 +134,25 @@ def _gimbal_lock(sign: int, psi: float) -> np.ndarray:
 @given(psi=roll_s)
 def test_both_singular_cases_reproduce_R(sign, zero, psi):
     R = _gimbal_lock(sign, psi)
-    yaw, pitch, roll = matrix_to_euler_zyx(R, zero=zero)
+    roll, pitch, yaw = matrix_to_euler_zyx(R, zero=zero)
     assert pitch == pytest.approx(-sign * math.pi / 2)
     assert (yaw if zero == "yaw" else roll) == 0.0
-    np.testing.assert_allclose(euler_zyx_to_matrix(yaw, pitch, roll), R, atol=1e-12)
+    np.testing.assert_allclose(euler_zyx_to_matrix(roll=roll, pitch=pitch, yaw=yaw), R, atol=1e-12)
 
 
 @pytest.mark.parametrize("sign", [-1, +1])
 def test_singular_from_floating_point_euler_angles(sign):
     """Ry(±π/2) in floating point leaves R11, R21 ~ 1e-17: still treated as singular."""
-    R = euler_zyx_to_matrix(0.4, -sign * math.pi / 2, -1.1)
+    R = euler_zyx_to_matrix(roll=-1.1, pitch=-sign * math.pi / 2, yaw=0.4)
     out = matrix_to_euler_zyx(R)
-    assert out[0] == 0.0
-    np.testing.assert_allclose(euler_zyx_to_matrix(*out), R, atol=1e-12)
+    assert out.yaw == 0.0
+    np.testing.assert_allclose(out.matrix(), R, atol=1e-12)
 
 
 def test_near_singular_is_still_accurate():
     for p in (math.pi / 2 - 1e-7, -math.pi / 2 + 1e-7):
-        R = euler_zyx_to_matrix(0.3, p, -0.2)
-        np.testing.assert_allclose(euler_zyx_to_matrix(*matrix_to_euler_zyx(R)), R,
+        R = euler_zyx_to_matrix(roll=-0.2, pitch=p, yaw=0.3)
+        np.testing.assert_allclose(matrix_to_euler_zyx(R).matrix(), R,
                                    atol=1e-9)
 
 
@@ -160,37 +161,37 @@ def test_thesis_singular_branch_only_right_for_R31_minus_one():
     for psi in (0.3, -1.2, 2.5):
         R_minus = _gimbal_lock(-1, psi)
         out = matrix_to_euler_zyx_thesis(R_minus)
-        np.testing.assert_allclose(euler_zyx_to_matrix(*out), R_minus, atol=1e-12)
+        np.testing.assert_allclose(out.matrix(), R_minus, atol=1e-12)
         R_plus = _gimbal_lock(+1, psi)
         out = matrix_to_euler_zyx_thesis(R_plus)
         assert out[1] == pytest.approx(math.pi / 2)          # wrong sign of pitch
-        assert np.abs(euler_zyx_to_matrix(*out) - R_plus).max() > 1.0
+        assert np.abs(out.matrix() - R_plus).max() > 1.0
 
 
 def test_eq2_7_printed_pitch_is_wrong_and_appendix_b_right():
     # yaw 0, pitch 0.3, roll π/2: R31 = -sin 0.3, R33 = 0, so √(R31²+R33²) = sin 0.3
-    R = euler_zyx_to_matrix(0.0, 0.3, math.pi / 2)
+    R = euler_zyx_to_matrix(roll=math.pi / 2, pitch=0.3, yaw=0.0)
     assert matrix_to_euler_zyx_thesis(R, "eq2.7")[1] == pytest.approx(math.pi / 4)
     assert matrix_to_euler_zyx_thesis(R, "appendix_b")[1] == pytest.approx(0.3)
 
 
 @given(yaw_s, pitch_s, roll_s)
 def test_appendix_b_variant_agrees_with_corrected_in_regular_case(y, p, r):
-    R = euler_zyx_to_matrix(y, p, r)
+    R = euler_zyx_to_matrix(roll=r, pitch=p, yaw=y)
     np.testing.assert_allclose(matrix_to_euler_zyx_thesis(R, "appendix_b"),
                                matrix_to_euler_zyx(R), atol=1e-7)
 
 
 def test_extraction_accepts_homogeneous_matrix():
-    R = euler_zyx_to_matrix(0.1, 0.2, 0.3)
+    R = euler_zyx_to_matrix(roll=0.3, pitch=0.2, yaw=0.1)
     T = homogeneous(R, [1, 2, 3])
-    assert matrix_to_euler_zyx(T) == pytest.approx((0.1, 0.2, 0.3))
+    assert matrix_to_euler_zyx(T) == pytest.approx((0.3, 0.2, 0.1))
 
 
 # --------------------------------------------------------------------------- homogeneous
 @given(angle, angle, angle, st.lists(st.floats(-100, 100), min_size=3, max_size=3))
 def test_inverse_homogeneous_matches_numpy(y, p, r, v):
-    T = homogeneous(euler_zyx_to_matrix(y, p, r), v)
+    T = homogeneous(euler_zyx_to_matrix(roll=r, pitch=p, yaw=y), v)
     np.testing.assert_allclose(inv_homogeneous(T), np.linalg.inv(T), atol=1e-9)
     np.testing.assert_allclose(inv_homogeneous(T) @ T, np.eye(4), atol=1e-9)
 
@@ -214,7 +215,7 @@ def test_bad_inputs_raise_clear_errors():
     with pytest.raises(ValueError, match="finite"):
         rot_y(float("nan"))
     with pytest.raises(ValueError, match="pitch"):
-        euler_zyx_to_matrix(0, float("inf"), 0)
+        euler_zyx_to_matrix(roll=0, pitch=float("inf"), yaw=0)
     with pytest.raises(ValueError, match="3x3"):
         matrix_to_euler_zyx(np.eye(2))
     with pytest.raises(ValueError, match="non-finite"):
@@ -231,6 +232,6 @@ def test_bad_inputs_raise_clear_errors():
         inv_homogeneous(np.eye(3))
     with pytest.raises(ValueError, match="not a rotation"):
         matrix_to_euler_zyx(np.diag([1.0, 1.0, -1.0]), check=True)
-    assert matrix_to_euler_zyx(rot_x(0.3), check=True) == pytest.approx((0.0, 0.0, 0.3))
+    assert matrix_to_euler_zyx(rot_x(0.3), check=True) == pytest.approx((0.3, 0.0, 0.0))
     assert not is_rotation(np.diag([1.0, 1.0, -1.0]))
     assert not is_rotation(2 * np.eye(3))

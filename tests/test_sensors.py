@@ -5,7 +5,6 @@ import math
 
 import numpy as np
 import pytest
-import sympy as sp
 from scipy.spatial.transform import Rotation
 
 from thesis_lib import sensors as S
@@ -128,13 +127,6 @@ def test_heading_hand_case_flat():
     assert S.heading_from_mag([1.0, 0.0, -0.5], 0.0, 0.0) == pytest.approx(0.0)
 
 
-def test_rzyx_matches_scipy():
-    rng = np.random.default_rng(4)
-    roll, pitch, yaw = _random_attitudes(20, rng)
-    ref = Rotation.from_euler("ZYX", np.column_stack([yaw, pitch, roll])).as_matrix()
-    assert np.allclose(S.rzyx(roll, pitch, yaw), ref, atol=1e-14)
-
-
 def test_shape_errors():
     with pytest.raises(ValueError, match="N x 3"):
         S.tilt_from_accel(np.zeros((4, 2)))
@@ -142,20 +134,6 @@ def test_shape_errors():
         S.heading_from_mag(np.zeros(4), 0.0, 0.0)
     with pytest.raises(ValueError, match="roll has 2 values for 3 magnetometer samples"):
         S.heading_from_mag(np.ones((3, 3)), [0.0, 0.1], 0.0)
-
-
-def test_sympy_eq35_eq310_eq311():
-    expr, printed = S.symbolic_eq35()
-    assert sp.simplify(expr - printed) == sp.zeros(3, 1)
-    d = S.symbolic_eq310()
-    assert d["consistent"] == sp.zeros(3, 1)
-    assert sp.simplify(d["lhs_matrix"] - d["printed_lhs_matrix"]) == sp.zeros(3, 3)
-    assert sp.simplify(d["rhs"] - d["printed_rhs"]) == sp.zeros(3, 1)
-    assert S.symbolic_eq311_check() == (0, 0)
-    # sympy expression vs numpy, at a numeric point
-    a, b, g, G = sp.symbols("alpha beta gamma g_abs", real=True)
-    f = sp.lambdify((b, g, G), expr, "numpy")
-    assert np.allclose(np.ravel(f(0.3, -0.7, 2.0)), S.accel_from_tilt(-0.7, 0.3, 2.0))
 
 
 def test_fit_hard_iron():

@@ -10,6 +10,7 @@ import pytest
 import sympy as sp
 
 from thesis_lib import symbolic as S
+from thesis_lib.synthetic import accel_from_tilt
 
 
 def test_eq2_6_derivation_matches_print():
@@ -133,8 +134,22 @@ def test_symbolic_pointing_is_eq2_7_on_symbolic_t_final():
     rng = np.random.default_rng(9)
     h = 1e-6
     for v in rng.uniform(-1.2, 1.2, (20, 6)):
-        yaw_e, pitch_e, _ = matrix_to_euler_zyx(f_T(*v, 3.567, 10.99, 4.5))
+        _, pitch_e, yaw_e = matrix_to_euler_zyx(f_T(*v, 3.567, 10.99, 4.5))
         np.testing.assert_allclose(np.ravel(f_p(*v)), (yaw_e, pitch_e), atol=1e-12)
         fd = np.column_stack([(np.ravel(f_p(*(v + h * e))) - np.ravel(f_p(*(v - h * e)))) / (2 * h)
                               for e in np.eye(6)[:3]])
         np.testing.assert_allclose(f_J(*v), fd, atol=1e-6)
+
+
+def test_sensor_derivations_eq3_5_eq3_10_eq3_11():
+    expr, printed = S.eq3_5()
+    assert sp.simplify(expr - printed) == sp.zeros(3, 1)
+    d = S.eq3_10()
+    assert d["consistent"] == sp.zeros(3, 1)
+    assert sp.simplify(d["lhs_matrix"] - d["printed_lhs_matrix"]) == sp.zeros(3, 3)
+    assert sp.simplify(d["rhs"] - d["printed_rhs"]) == sp.zeros(3, 1)
+    assert S.eq3_11_check() == (0, 0)
+    # sympy expression vs numpy, at a numeric point
+    a, b, g, G = sp.symbols("alpha beta gamma g_abs", real=True)
+    f = sp.lambdify((b, g, G), expr, "numpy")
+    assert np.allclose(np.ravel(f(0.3, -0.7, 2.0)), accel_from_tilt(-0.7, 0.3, 2.0))

@@ -8,6 +8,7 @@ import pytest
 
 from thesis_lib import sensors as S
 from thesis_lib import synthetic as Y
+from thesis_lib.angles import zyx_matrices
 from thesis_lib.paths import DATA
 from thesis_lib.recordings import load_recording
 
@@ -42,7 +43,7 @@ def test_body_rate_against_rotation_matrix_derivative():
     m = Y.sinusoid([0.5, 0.4, 1.2], [0.2, 0.3, 0.1], [0.1, 0.2, 0.3])
     t = np.linspace(0, 5, 41)
     h = 1e-6
-    R = lambda tt: S.rzyx(*m(tt).T)  # noqa: E731
+    R = lambda tt: zyx_matrices(**dict(zip(("roll", "pitch", "yaw"), m(tt).T)))  # noqa: E731
     dR = (R(t + h) - R(t - h)) / (2 * h)
     W = np.einsum("nji,njk->nik", R(t), dR)
     w_ref = np.column_stack([W[:, 2, 1], W[:, 0, 2], W[:, 1, 0]])

@@ -8,6 +8,7 @@ import pytest
 
 from thesis_lib import kalman as K
 from thesis_lib import tuning as T
+from thesis_lib.studies import kalman_tuning as KT
 
 
 def _tuning_inputs(n=1500, dt=0.01, seed=3):
@@ -98,20 +99,20 @@ def test_tuning_cases_batched_equal_single_runs():
     inp = _tuning_inputs(n=600)
     inp.truth = np.nan_to_num(inp.truth)
     rest = T.FilterInputs("rest", inp.t, inp.z * 0 + 0.1, inp.rate * 0 + 0.02, inp.dt)
-    cases = T.tuning_cases(moving=inp, rest=rest, window=(1.0, 5.0), rest_from=1.0)
+    cases = KT.tuning_cases(moving=inp, rest=rest, window=(1.0, 5.0), rest_from=1.0)
     for name, c in cases.items():
-        p = T.THESIS_CASES[name]
+        p = KT.THESIS_CASES[name]
         ref = T.run_filter(inp, p["q_angle"], p["q_gyro"], use_gyro=p["use_gyro"], init="first")
         w = (inp.t >= 1.0) & (inp.t <= 5.0)
         np.testing.assert_allclose(c.est, ref[w], atol=1e-12)
     with pytest.raises(KeyError, match="unknown tuning case"):
-        T.tuning_cases(["fig99"], moving=inp, rest=rest)
+        KT.tuning_cases(["fig99"], moving=inp, rest=rest)
 
 
 def test_evaluate_rows_and_measured_r():
     inp = _tuning_inputs(n=600)
     g = T.grid_search([inp], [0.001, 0.003], [0.003, 0.03], 0.05)
-    rows = T.evaluate({"synthetic test": inp, "other": inp}, g, gyro_scale_error=3.0,
+    rows = KT.evaluate({"synthetic test": inp, "other": inp}, g, gyro_scale_error=3.0,
                       r_measured=[1e-4, 1e-4, 4e-4])
     assert len(rows) == 2 * 9 and {r["split"] for r in rows} == {"train", "held-out"}
     by = {r["method"]: r for r in rows if r["split"] == "train"}
@@ -122,7 +123,7 @@ def test_evaluate_rows_and_measured_r():
     got = by["thesis s1, s2 with R = measured variance"]
     assert (got["roll"], got["yaw"]) == pytest.approx((ref[0, 0], ref[1, 2]))
     with pytest.raises(ValueError, match="r_measured"):
-        T.evaluate({"x": inp}, g, r_measured=[1e-4, 0.0, 1e-4])
+        KT.evaluate({"x": inp}, g, r_measured=[1e-4, 0.0, 1e-4])
     rest = T.FilterInputs("rest", np.arange(100.0), np.ones((100, 3)) * [0, 1, 2], np.zeros((100, 3)), 1.0)
     np.testing.assert_allclose(T.measured_r(rest), 0.0, atol=1e-20)
 
@@ -151,5 +152,5 @@ def test_bias_settling_vs_dt_matches_scalar_filter():
     t = np.arange(1, b.size + 1) * dt
     ref = T.settling_time(t, b, tol=0.1 * bias, final=bias)
     assert 0.5 < ref < 10
-    assert T.bias_settling_vs_dt([dt])[0] == pytest.approx(ref, abs=1e-12)
-    assert np.isnan(T.bias_settling_vs_dt([dt], horizon=0.5)[0])    # not settled by then
+    assert KT.bias_settling_vs_dt([dt])[0] == pytest.approx(ref, abs=1e-12)
+    assert np.isnan(KT.bias_settling_vs_dt([dt], horizon=0.5)[0])    # not settled by then

@@ -23,16 +23,15 @@ from pathlib import Path
 
 import numpy as np
 
-from .kalman import wrap_angle
+from .angles import wrap_angle
+from .conditioning import SUNSIDED, Conditioning, fit_hard_iron
 from .paths import DATA, SHARED
 from .recordings import FORMAT, Recording
-from .sensors import SUNSIDED, Conditioning, attitude_from_acc_mag, fit_hard_iron
 
 __all__ = ["DatasetFile", "REGISTRY", "DatasetError", "DatasetMissingError",
            "DatasetChecksumError", "search_dirs", "find", "dataset_path", "verify", "sha256",
            "BroadTrial", "SunsidedRecording", "load_broad", "load_sunsided", "quat_to_rpy",
-           "names", "available", "sunsided_conditioning", "broad_acc_mag_attitude", "YAW_NWU_TO_ENU",
-           "attitude_errors", "sunsided_turn_check"]
+           "names", "available", "sunsided_conditioning", "YAW_NWU_TO_ENU", "attitude_errors"]
 
 BROAD_CITATION = ("D. Laidig, M. Caruso, A. Cereatti, T. Seel, \"BROAD - A Benchmark for Robust "
                   "Inertial Orientation Estimation\", Data 6(7):72, 2021, "
@@ -414,8 +413,8 @@ def load_sunsided(name: str) -> SunsidedRecording:
 
 
 def sunsided_conditioning(hard_iron: bool = True) -> Conditioning:
-    """:data:`~thesis_lib.sensors.SUNSIDED`, optionally with the magnetometer's hard-iron offset
-    fitted (sphere fit, :func:`~thesis_lib.sensors.fit_hard_iron`) to the three rotation files
+    """:data:`~thesis_lib.conditioning.SUNSIDED`, optionally with the magnetometer's hard-iron offset
+    fitted (sphere fit, :func:`~thesis_lib.conditioning.fit_hard_iron`) to the three rotation files
     (about 0.8, -136.7, 25.3 counts)."""
     if not hard_iron:
         return SUNSIDED
@@ -424,19 +423,6 @@ def sunsided_conditioning(hard_iron: bool = True) -> Conditioning:
     centre, _ = fit_hard_iron(mag)
     return replace(SUNSIDED, name="sunsided_hard_iron", mag_offset=tuple(float(v) for v in centre),
                    note=SUNSIDED.note + " Hard-iron offset fitted to the three rotation files.")
-
-
-def broad_acc_mag_attitude(trial: BroadTrial) -> np.ndarray:
-    """Roll, pitch (Eq 3.6-3.7) and ENU yaw (Eq 3.11 + 90 deg) from a BROAD trial's acc/mag.
-
-    BROAD's sensor frame reads +g on the up axis (specific force, as the thesis assumes) and
-    its reference is ENU with magnetic north, while Eq 3.11 gives the yaw in the thesis's NWU
-    frame (x north, y west): ``yaw_ENU = yaw_NWU + pi/2``; roll and pitch are unchanged by the
-    rotation of the world about z. Returns (N, 3) rad, yaw wrapped to (-pi, pi].
-    """
-    rpy = attitude_from_acc_mag(trial.acc, trial.mag)
-    rpy[:, 2] = wrap_angle(rpy[:, 2] + YAW_NWU_TO_ENU)
-    return rpy
 
 
 def attitude_errors(estimate: np.ndarray, truth: np.ndarray, mask: np.ndarray | None = None
@@ -452,45 +438,3 @@ def attitude_errors(estimate: np.ndarray, truth: np.ndarray, mask: np.ndarray | 
         out[f"{name}_rms_deg"] = float(np.sqrt(np.mean(err[:, k] ** 2)))
         out[f"{name}_median_abs_deg"] = float(np.median(np.abs(err[:, k])))
     return out
-
-
-def sunsided_turn_check(name: str, conditioning: Conditioning | None = None) -> dict:
-    """Compare the angle swept in a sunsided rotation file by the accelerometer/magnetometer
-    with the integrated gyroscope (bias taken from the 10-minute stationary file).
-
-    ``rotate_x``: roll ``atan2(Ay, Az)``; ``rotate_y``: the full-circle pitch
-    ``atan2(-Ax, Az)`` (Eq 3.6 folds it into +-90 deg, so the plane angle is used);
-    ``rotate_z``: the heading of Eq 3.11. All unwrapped, in rad, starting at 0.
-
-    Returns ``{"t", "sensor_angle", "gyro_angle", "axis", "sensor"}``.
-    """
-    from .sensors import condition, heading_from_mag, tilt_from_accel
-
-    c = conditioning or sunsided_conditioning()
-    s = load_sunsided(name)
-    axis = {"set2_rotate-ccw-around-x-pointing-forward": 0,
-            "set2_rotate-ccw-around-y-pointing-left": 1,
-            "set2_rotate-ccw-around-z-pointing-up": 2}.get(s.name)
-    if axis is None:
-        raise KeyError(f"{name!r} is not one of the rotation files")
-    bias_counts = load_sunsided("unmoved").gyr_counts.mean(axis=0)
-    acc, gyr, _ = condition(s.acc_counts, s.gyr_counts - bias_counts, np.zeros((1, 3)), c)
-    gyro = np.concatenate([[0.0], np.cumsum(0.5 * (gyr[1:, axis] + gyr[:-1, axis])
-                                            * np.diff(s.t_imu))])
-    if axis == 0:
-        ang = np.arctan2(acc[:, 1], acc[:, 2])
-        sensor = "accelerometer roll (Eq 3.7)"
-    elif axis == 1:
-        ang = np.arctan2(-acc[:, 0], acc[:, 2])
-        sensor = "accelerometer pitch, full circle atan2(-Ax, Az)"
-    else:
-        from .sensors import condition_mag
-        mag = condition_mag(s.mag_counts, c)
-        roll, pitch = tilt_from_accel(acc)
-        ang_m = heading_from_mag(mag, np.interp(s.t_mag, s.t_imu, roll),
-                                 np.interp(s.t_mag, s.t_imu, pitch))
-        ang = np.interp(s.t_imu, s.t_mag, np.unwrap(ang_m))
-        sensor = "magnetometer heading (Eq 3.11)"
-    ang = np.unwrap(ang)
-    return {"t": s.t_imu - s.t_imu[0], "sensor_angle": ang - ang[0], "gyro_angle": gyro,
-            "axis": "xyz"[axis], "sensor": sensor}

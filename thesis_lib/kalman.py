@@ -58,7 +58,11 @@ The scalar :class:`AngleKalman` follows the sketch's arithmetic statement by sta
 can run in ``float32`` to match the AVR/C++ firmware); :func:`run_batch` runs the same
 recursion over a whole recording, vectorised over axes and parameter sets;
 :func:`make_filterpy` / :func:`run_filterpy` build the equivalent
-``filterpy.kalman.KalmanFilter`` (textbook update only).
+``filterpy.kalman.KalmanFilter`` (textbook update only). Angle wrapping is
+:func:`thesis_lib.angles.wrap_angle` (re-exported here as ``kalman.wrap_angle``).
+
+Length: one concern (the thesis's filter) in the three forms that are tested against each
+other, scalar, batch and filterpy; it stays one module so the forms cannot drift apart.
 """
 from __future__ import annotations
 
@@ -69,6 +73,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
+
+from .angles import wrap_angle, wrap_angle_f32, wrap_angle_scalar
 
 if TYPE_CHECKING:
     import filterpy.kalman
@@ -117,40 +123,15 @@ def _check_init(init: str) -> None:
         raise ValueError(f"unknown init {init!r}; choose one of {INITS}")
 
 
-def wrap_angle(a: ArrayLike) -> np.ndarray:
-    """Wrap angle(s) to (−π, π].
-
-    Parameters
-    ----------
-    a : array_like
-        Angle(s) in rad.
-
-    Returns
-    -------
-    ndarray
-        ``a`` shifted by whole turns into (−π, π] (``π`` stays ``π``, ``−π`` becomes ``π``).
-    """
-    return np.pi - np.mod(np.pi - np.asarray(a, dtype=float), 2.0 * np.pi)
-
-
-def _wrap_scalar(a: float) -> float:
-    return math.pi - math.fmod(math.fmod(math.pi - a, 2 * math.pi) + 2 * math.pi, 2 * math.pi)
-
-
-_PI32 = np.float32(math.pi)
-_TWO_PI32 = np.float32(2 * math.pi)
-
-
-def _wrap_f32(a: np.float32) -> np.float32:
-    """Float32 wrap by whole-turn subtraction, as a float C implementation would do it
-    (``while (a > PI) a -= TWO_PI; while (a <= -PI) a += TWO_PI;``)."""
-    if not (-1.0e6 < a < 1.0e6):
-        return a
-    while a > _PI32:
-        a = np.float32(a - _TWO_PI32)
-    while a <= -_PI32:
-        a = np.float32(a + _TWO_PI32)
-    return a
+def _series(z: ArrayLike, rate: ArrayLike, dt: ArrayLike
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One axis's inputs as float arrays: ``z``, ``rate`` (1-D, equal length) and ``dt``
+    broadcast to them; ``ValueError`` naming the shapes otherwise."""
+    z = np.asarray(z, dtype=float)
+    rate = np.asarray(rate, dtype=float)
+    if z.ndim != 1 or rate.shape != z.shape:
+        raise ValueError(f"z and rate must be 1-D of equal length, got {z.shape} and {rate.shape}")
+    return z, rate, np.broadcast_to(np.asarray(dt, dtype=float), z.shape)
 
 
 def _noise(qmode: str, q_angle, q_gyro, dt):
@@ -329,7 +310,7 @@ class AngleKalman:
         z, rate, DT = f(z), f(rate), f(dt)
         wrap = None
         if self.wrap:
-            wrap = _wrap_f32 if f is np.float32 else _wrap_scalar
+            wrap = wrap_angle_f32 if f is np.float32 else wrap_angle_scalar
             z = wrap(z)
         if self.n_steps == 0 and self.init == "first":
             self.angle, self.bias = z, rate
@@ -381,11 +362,7 @@ class AngleKalman:
         ndarray (N,)
             The posterior angle after every step (rad).
         """
-        z = np.asarray(z, dtype=float)
-        rate = np.asarray(rate, dtype=float)
-        if z.ndim != 1 or rate.shape != z.shape:
-            raise ValueError(f"z and rate must be 1-D of equal length, got {z.shape} and {rate.shape}")
-        dts = np.broadcast_to(np.asarray(dt, dtype=float), z.shape)
+        z, rate, dts = _series(z, rate, dt)
         return np.array([self.step(zi, ri, di) for zi, ri, di in zip(z, rate, dts)])
 
 
@@ -673,11 +650,7 @@ def run_filterpy(z: ArrayLike, rate: ArrayLike, dt: ArrayLike, q_angle: float = 
         filterpy's posterior angle after every step.
     """
     _check_init(init)
-    z = np.asarray(z, dtype=float)
-    rate = np.asarray(rate, dtype=float)
-    if z.ndim != 1 or rate.shape != z.shape:
-        raise ValueError(f"z and rate must be 1-D of equal length, got {z.shape} and {rate.shape}")
-    dts = np.broadcast_to(np.asarray(dt, dtype=float), z.shape)
+    z, rate, dts = _series(z, rate, dt)
     x0 = (z[0], rate[0]) if init == "first" else (0.0, 0.0)
     kf = make_filterpy(q_angle, q_gyro, r_angle, form, float(dts[0]), P0=P0, x0=x0)
     out = np.empty_like(z)

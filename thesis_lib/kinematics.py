@@ -4,15 +4,17 @@
   (Eq 2.9, with the translation column ``a cos θ, a sin θ, d``; the thesis prints
   ``α_i cos θ_i, α_i sin θ_i`` there, a typo shown by :func:`dh_transform_as_printed`).
 * :class:`Arm` — the anthropomorphic arm of Table 1 with the link lengths of Appendix B,
-  its end-effector pose on a base of attitude ``(yaw, pitch, roll)``::
+  its end-effector pose on a base of attitude ``base = (roll, pitch, yaw)``::
 
-      T_final = [[R_zyx(yaw, pitch, roll), 0], [0, 1]] · A1(θ1) · A2(θ2) · A3(θ3)   (Eq 4.1)
+      T_final = [[Rz(yaw) Ry(pitch) Rx(roll), 0], [0, 1]] · A1(θ1) · A2(θ2) · A3(θ3)   (Eq 4.1)
 
   and the pointing of the end-effector x axis, ``(yaw_e, pitch_e)`` = (α, β) of Eq 2.7
   applied to ``T_final`` (the orientation state ``x_e`` of Eq 2.21 with the base included),
   with its analytic 2x3 Jacobian.
 
-World frame (§4): z up (against gravity), x north, y west. Radians, centimetres.
+World frame (§4): z up (against gravity), x north, y west. Radians, centimetres. Every
+``base`` argument is the base attitude **(roll, pitch, yaw)**, the package's one order
+(:mod:`thesis_lib.angles`).
 
 Pointing in closed form. The end-effector x axis in the arm's base frame is the first
 column of ⁰₃T (Eq 2.10), ``u(θ) = [C23·C1, C23·S1, S23]`` with ``C23 = cos(θ2+θ3)``. In the
@@ -47,9 +49,10 @@ from typing import Sequence, Union
 
 import numpy as np
 
-from .rotations import euler_zyx_to_matrix, matrix_to_euler_zyx, zyx_entries
+from .rotations import RPY, euler_zyx_to_matrix, matrix_to_euler_zyx, zyx_entries
 
-__all__ = ["dh_transform", "dh_transform_as_printed", "Arm", "as_vec3", "pointing_vector",
+__all__ = ["dh_transform", "dh_transform_as_printed", "Arm", "as_vec3", "base_rotation",
+           "pointing_vector",
            "pointing_kernel", "pointing_jacobian_kernel", "Vec3",
            "L1_CM", "L2_CM", "L3_CM", "JOINT_LIMIT", "VERTICAL_TOL"]
 
@@ -92,6 +95,16 @@ def as_vec3(v: Vec3, name: str) -> tuple[float, float, float]:
     return out
 
 
+def base_rotation(base: Vec3) -> tuple[float, ...]:
+    """Row-major ``R_zyx`` of a base attitude ``(roll, pitch, yaw)`` (rad), as 9 floats.
+
+    The validated entry to the float kernels below (:func:`pointing_kernel`,
+    :func:`pointing_jacobian_kernel`); raises ``ValueError`` on anything but 3 finite numbers.
+    """
+    roll, pitch, yaw = as_vec3(base, "base (roll, pitch, yaw)")
+    return zyx_entries(roll=roll, pitch=pitch, yaw=yaw)
+
+
 # --------------------------------------------------------------------------- float kernels
 def pointing_vector(yaw: float, pitch: float) -> np.ndarray:
     """Unit vector with ZYX yaw/pitch ``(yaw, pitch)``: ``[Cψ·Cβ, Sψ·Cβ, -Sβ]``.
@@ -112,7 +125,7 @@ def pointing_kernel(R: Sequence[float], t1: float, t23: float
     Parameters
     ----------
     R : sequence of 9 float
-        Row-major ``R_zyx(base)`` (:func:`thesis_lib.rotations.zyx_entries`).
+        Row-major ``R_zyx(base)`` (:func:`base_rotation`).
     t1, t23 : float
         θ1 and θ2 + θ3, rad (the pointing depends on nothing else).
 
@@ -269,9 +282,12 @@ class Arm:
                 for t, (off, d, a, al) in zip(th, self.dh_table())]
 
     def base_transform(self, base: Vec3 = (0.0, 0.0, 0.0)) -> np.ndarray:
-        """``[[R_zyx(yaw, pitch, roll), 0], [0, 1]]`` — the first factor of Eq 4.1."""
+        """``[[Rz(yaw) Ry(pitch) Rx(roll), 0], [0, 1]]`` — the first factor of Eq 4.1.
+
+        ``base`` is (roll, pitch, yaw), rad."""
+        roll, pitch, yaw = as_vec3(base, "base (roll, pitch, yaw)")
         T = np.eye(4)
-        T[:3, :3] = euler_zyx_to_matrix(*as_vec3(base, "base (yaw, pitch, roll)"))
+        T[:3, :3] = euler_zyx_to_matrix(roll=roll, pitch=pitch, yaw=yaw)
         return T
 
     def frames(self, theta: Vec3, base: Vec3 = (0.0, 0.0, 0.0)) -> list[np.ndarray]:
@@ -300,7 +316,7 @@ class Arm:
         theta : sequence of 3 float
             Joint angles (θ1, θ2, θ3), rad.
         base : sequence of 3 float
-            Base attitude (yaw, pitch, roll), rad, Euler ZYX.
+            Base attitude (roll, pitch, yaw), rad, Euler ZYX.
 
         Returns
         -------
@@ -347,7 +363,7 @@ class Arm:
     # ---------------------------------------------------------------- pointing
     @staticmethod
     def _base_rot(base: Vec3) -> tuple[float, ...]:
-        return zyx_entries(*as_vec3(base, "base (yaw, pitch, roll)"))
+        return base_rotation(base)
 
     def pointing_direction(self, theta: Vec3, base: Vec3 = (0.0, 0.0, 0.0)) -> np.ndarray:
         """Unit vector of the end-effector x axis in the world (first column of T_final).
@@ -357,7 +373,7 @@ class Arm:
         theta : sequence of 3 float
             Joint angles (θ1, θ2, θ3), rad.
         base : sequence of 3 float
-            Base attitude (yaw, pitch, roll), rad.
+            Base attitude (roll, pitch, yaw), rad.
         """
         t1, t2, t3 = as_vec3(theta, "theta")
         R = self._base_rot(base)
@@ -376,7 +392,7 @@ class Arm:
         theta : sequence of 3 float
             Joint angles (θ1, θ2, θ3), rad.
         base : sequence of 3 float
-            Base attitude (yaw, pitch, roll), rad.
+            Base attitude (roll, pitch, yaw), rad.
 
         Returns
         -------
@@ -403,7 +419,7 @@ class Arm:
         theta : sequence of 3 float
             Joint angles (θ1, θ2, θ3), rad.
         base : sequence of 3 float
-            Base attitude (yaw, pitch, roll), rad.
+            Base attitude (roll, pitch, yaw), rad.
 
         Returns
         -------
@@ -423,6 +439,6 @@ class Arm:
                              f"base={tuple(base)}: the pointing Jacobian is undefined")
         return np.array([[j11, j12, j12], [j21, j22, j22]])
 
-    def euler(self, theta: Vec3, base: Vec3 = (0.0, 0.0, 0.0)) -> tuple[float, float, float]:
-        """Full ZYX Euler angles ``(α, β, γ)`` of T_final (Eq 2.21 with the base included)."""
+    def euler(self, theta: Vec3, base: Vec3 = (0.0, 0.0, 0.0)) -> RPY:
+        """Full ZYX Euler angles ``RPY(γ, β, α)`` of T_final (Eq 2.21 with the base included)."""
         return matrix_to_euler_zyx(self.forward(theta, base))

@@ -41,7 +41,7 @@ __all__ = ["ShapiroResult", "ThesisTableError", "shapiro_wilk", "w_statistic",
            "royston_coefficients", "royston_p_value", "thesis_coefficients",
            "thesis_p_value", "thesis_critical_table", "thesis_coefficient_table",
            "shapiro_francia", "compare_methods", "THESIS_N", "rejection_rate",
-           "quantised_rejection_rate",
+           "quantised_rejection_rate", "noise_stats",
            "window_rejection_rate"]
 
 THESIS_N = range(28, 51)
@@ -301,3 +301,15 @@ def window_rejection_rate(x: ArrayLike, n: int, alpha: float = 0.05, method: str
     rows = x[: k * n].reshape(k, n)
     rows = rows[np.ptp(rows, axis=1) > 0]
     return {"windows": int(rows.shape[0]), "rate": rejection_rate(rows, alpha, method)}
+
+
+def noise_stats(angles_deg: np.ndarray, method: str = "royston") -> list[dict]:
+    """Mean, std (ddof=1, as MATLAB's ``std.m``) and Shapiro-Wilk ``(W, p)`` per angle (deg)."""
+    out = []
+    for k, name in enumerate(("roll", "pitch", "yaw")):
+        x = np.asarray(angles_deg)[:, k]
+        w, p = shapiro_wilk(x, method=method)
+        out.append({"angle": name, "n": x.size, "mean_deg": float(x.mean()),
+                    "std_deg": float(x.std(ddof=1)), "W": w, "p": p,
+                    "levels": int(np.unique(x).size)})
+    return out

@@ -38,20 +38,21 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from . import ik
 from .kinematics import Arm
+from .protocol import (BANNER, FLAGS, PROTOCOL_VERSION, Attitude, DeviceError,  # noqa: F401
+                       GarbledReplyError, JointAck, NoDeviceError, NoReplyError, PrototypeError,
+                       Status, WrongFirmwareError, flag_names)
+from .recordings import COLUMNS, Recording, parse_row, write_recording
+from .twin import Twin, TwinError
 
 __all__ = ["Prototype", "PrototypeError", "NoDeviceError", "NoReplyError",
            "WrongFirmwareError", "GarbledReplyError", "DeviceError", "Attitude", "Status",
            "JointAck", "PointResult", "FLAGS", "flag_names", "PROTOCOL_VERSION", "EMULATED",
-           "device_time", "wait_device", "settle", "table6_experiment", "write_rows", "HILRun",
-           "case2_experiment", "step_latency"]
+           "device_time", "wait_device", "settle"]
 
-PROTOCOL_VERSION = 1
 EMULATED = "emulated"
 """The port name that starts the emulated prototype (``port=None`` too)."""
-FLAGS = {1: "MPU_NACK", 2: "MPU_FROZEN", 4: "MPU_ID", 8: "HMC_NACK", 16: "HMC_FROZEN",
-         32: "HMC_OVERFLOW", 64: "HMC_ID", 128: "OVERRUN"}
-"""Fault flag bits of the ``F`` and ``Q`` replies (``firmware/PROTOCOL.md``)."""
 
 _ROW_RE = re.compile(r"^-?[0-9]+(,-?[0-9]+){9,10}$")
 """A stream row: ``t_us`` and nine counts, optionally the firmware's ``mag_new`` (11th)."""
@@ -62,99 +63,6 @@ _I_RE = re.compile(r"^I (\S+) (\S+) proto=([0-9]+)(.*)$")
 _Q_RE = re.compile(r"^Q" + r" ([0-9]+)" * 7 + "$")
 _U_RE = re.compile(r"^U (-?[0-9]+) (-?[0-9]+) (-?[0-9]+) ([0-7])$")
 _E_RE = re.compile(r"^E ([0-9]+) (\S) (\S+)$")
-BANNER = ("Initializing I2C devices...",)
-
-
-class PrototypeError(RuntimeError):
-    """Base class of the driver's errors."""
-
-
-class NoDeviceError(PrototypeError):
-    """The serial port cannot be opened (nothing attached, wrong name, no permission)."""
-
-
-class NoReplyError(PrototypeError, TimeoutError):
-    """The device sent nothing, or not the expected reply, within the timeout."""
-
-
-class WrongFirmwareError(PrototypeError):
-    """Something answers on the port, but it is not basecomp protocol 1."""
-
-
-class GarbledReplyError(PrototypeError):
-    """Bytes that are not a line of the protocol (noise, wrong baud rate, a broken reply)."""
-
-
-class DeviceError(PrototypeError):
-    """The firmware answered ``E <code> <cmd> <name>``."""
-
-    def __init__(self, code: int, cmd: str, name: str, sent: str):
-        self.code, self.cmd, self.name, self.sent = code, cmd, name, sent
-        super().__init__(f"firmware error E {code} {cmd} {name} in reply to {sent!r}")
-
-
-def flag_names(flags: int) -> list[str]:
-    """Names of the bits set in a flag mask, e.g. ``[\"HMC_OVERFLOW\"]``."""
-    return [n for b, n in FLAGS.items() if flags & b]
-
-
-@dataclass(frozen=True)
-class Attitude:
-    """Filtered base attitude reported by the firmware (``F`` or ``R``)."""
-
-    roll: float
-    pitch: float
-    yaw: float
-    """Radians (Kalman filter outputs)."""
-    t_us: int | None
-    """Firmware ``micros()`` of the sensor read (``F`` only)."""
-    flags: int
-    """Fault flags (``F`` only; 0 for ``R``)."""
-    host_time: float
-    """``time.monotonic()`` when the reply arrived."""
-
-    @property
-    def base(self) -> tuple[float, float, float]:
-        """``(yaw, pitch, roll)``: the base argument of :mod:`thesis_lib.kinematics`/``ik``."""
-        return (self.yaw, self.pitch, self.roll)
-
-    @property
-    def faults(self) -> list[str]:
-        return flag_names(self.flags)
-
-
-@dataclass(frozen=True)
-class Status:
-    """The ``Q`` reply."""
-
-    flags: int
-    latched: int
-    loops: int
-    overruns: int
-    dt_us: int
-    dropped: int
-    clamps: int
-
-    @property
-    def faults(self) -> list[str]:
-        return flag_names(self.flags)
-
-    @property
-    def latched_faults(self) -> list[str]:
-        return flag_names(self.latched)
-
-
-@dataclass(frozen=True)
-class JointAck:
-    """The ``U`` acknowledgement (``V1`` mode): applied integer joint angles and clamp mask."""
-
-    applied_deg: tuple[int, int, int]
-    clamped: int
-
-    @property
-    def clamped_joints(self) -> list[int]:
-        """Joints (1–3) whose value was clamped to ±90°."""
-        return [j + 1 for j in range(3) if self.clamped >> j & 1]
 
 
 @dataclass
@@ -237,8 +145,6 @@ class Prototype:
                                   else 30.0 if free_run else 4.0)
         try:
             if self.emulated:
-                from .twin import Twin
-
                 self.twin = Twin(**twin_options)
                 port = self.twin.port
                 self._lockstep = self.twin.lockstep
@@ -277,8 +183,6 @@ class Prototype:
 
     def _advance(self, seconds: float) -> float:
         """(lockstep) Run the emulation ``seconds`` and collect every byte it sent."""
-        from .twin import TwinError
-
         try:
             self._t_emu = self.twin.run(seconds, host_bytes=self._tx,
                                         timeout=self.LOCKSTEP_WALL_S + 60.0)
@@ -505,8 +409,6 @@ class Prototype:
             device time; a fixed charge models a host of a given speed (e.g. the thesis's
             MATLAB) and keeps the run a function of the seed. Ignored otherwise.
         """
-        from . import ik
-
         solvers = {"thesis": ik.solve_thesis, "dls": ik.solve_dls,
                    "closed_form": ik.solve_closed_form}
         f = solvers[solver] if isinstance(solver, str) else solver
@@ -565,8 +467,6 @@ class Prototype:
         derived here: 1 where the magnetometer triple differs from the previous row.
         Written to ``path`` (format ``gy87-csv 1``) when given.
         """
-        from .recordings import COLUMNS, Recording, parse_row, write_recording
-
         self.rows()
         self.stream(hz)
         wall_end = self._clock() + 2.0 * seconds + self.timeout
@@ -616,6 +516,25 @@ class Prototype:
         return rec
 
     # ------------------------------------------------------------------ shutdown
+    # ------------------------------------------------------------------ device clock
+    def device_time(self) -> float:
+        """Device clock: emulated seconds for the emulated prototype, ``time.monotonic()`` else."""
+        if self._lockstep:
+            return self._t_emu
+        return self.twin.time() if self.twin is not None else time.monotonic()
+
+    def wait_device(self, seconds: float) -> float:
+        """Let ``seconds`` of device time pass (the firmware keeps filtering); returns the time."""
+        t0 = self.device_time()
+        if self._lockstep:
+            return self._advance(seconds)
+        if self.twin is None:
+            time.sleep(seconds)
+            return self.device_time()
+        while (t := self.device_time()) - t0 < seconds:
+            time.sleep(min(0.05, max(0.005, (seconds - (t - t0)) / 4)))
+        return t
+
     def close(self) -> None:
         """Stop streaming, close the port, stop the emulated prototype. Idempotent."""
         if self.closed:
@@ -652,28 +571,18 @@ class Prototype:
         return f"<Prototype {what} {self.identity.get('line', '(no handshake)')}>"
 
 
-# ============================================================================ experiments
-# §5.4 (Table 6) and Case II in the host-in-the-loop architecture, on the emulated prototype.
+# ============================================================================ device clock
 # Times are *device* times: emulated seconds since the harness started (the Twin's clock).
+# The experiments that use them are in thesis_lib.studies.hil.
 
 def device_time(proto: Prototype) -> float:
     """Device clock: emulated seconds for the emulated prototype, ``time.monotonic()`` else."""
-    if proto._lockstep:
-        return proto._t_emu
-    return proto.twin.time() if proto.twin is not None else time.monotonic()
+    return proto.device_time()
 
 
 def wait_device(proto: Prototype, seconds: float) -> float:
     """Let ``seconds`` of device time pass (the firmware keeps filtering); returns the time."""
-    t0 = device_time(proto)
-    if proto._lockstep:
-        return proto._advance(seconds)
-    if proto.twin is None:
-        time.sleep(seconds)
-        return device_time(proto)
-    while (t := device_time(proto)) - t0 < seconds:
-        time.sleep(min(0.05, max(0.005, (seconds - (t - t0)) / 4)))
-    return t
+    return proto.wait_device(seconds)
 
 
 def settle(proto: Prototype, tol_deg: float = 0.3, window_s: float = 1.5,
@@ -695,223 +604,3 @@ def settle(proto: Prototype, tol_deg: float = 0.3, window_s: float = 1.5,
         wait_device(proto, period_s)
 
 
-def table6_experiment(proto: Prototype, table: dict | None = None,
-                      target_deg: tuple[float, float] = (0.0, 60.0), solver: str = "thesis",
-                      min_settle_s: float = 6.0, **solver_kwargs) -> list[dict]:
-    """The experiment of §5.4 on the emulated prototype: each Table 6 base pose is set, the
-    firmware's filters settle, the host solves the IK and sends the angles, the servo pulses
-    are decoded, and the end-effector pointing is computed by forward kinematics.
-
-    Parameters
-    ----------
-    proto : Prototype
-        An emulated prototype (the base pose is set through ``proto.twin``).
-    table : dict, optional
-        :func:`thesis_lib.ik.load_table6` output (degrees); default the thesis's table.
-    target_deg : (yaw_e, pitch_e)
-        §5.4's target, degrees, pitch as an *elevation* (Table 6: Pitch_e = 60°, i.e.
-        β = −60° of Eq 2.7, the reading that fits Table 6 best in
-        :func:`thesis_lib.ik.table6_convention_search`).
-    min_settle_s : float
-        Device seconds to wait at least after each pose change before judging the filters
-        settled (their step response overshoots and settles in ~6 s).
-
-    Returns
-    -------
-    list of dict
-        One row per pose, degrees: the set base, the firmware's estimate, the joints decoded
-        from the servo pulses and Table 6's joints, the pointing (yaw_e, elevation) of both by
-        forward kinematics on the true base, and the pointing error of the emulated run.
-    """
-    from . import ik
-
-    if proto.twin is None:
-        raise PrototypeError("table6_experiment sets the base pose through the emulated "
-                             "prototype; on a real board tilt the base by hand and call point()")
-    tab = ik.load_table6() if table is None else table
-    yaw_d, elev_d = (math.radians(v) for v in target_deg)
-    rows = []
-    for i in range(len(tab["pose"])):
-        base_deg = (float(tab["roll_b"][i]), float(tab["pitch_b"][i]), float(tab["yaw_b"][i]))
-        rpy = [math.radians(v) for v in base_deg]
-        proto.twin.set_attitude(*rpy)
-        wait_device(proto, min_settle_s)
-        att, took = settle(proto)
-        res = proto.point(yaw_d, -elev_d, solver=solver, **solver_kwargs)
-        wait_device(proto, 0.15)                       # > 5 servo frames
-        joints = proto.twin.joints_deg()
-        true_base = (rpy[2], rpy[1], rpy[0])
-        ye, pe = proto.arm.pointing(np.radians(joints), true_base)
-        th_t = [float(tab[f"theta{j}"][i]) for j in (1, 2, 3)]
-        yt, pt = proto.arm.pointing(np.radians(th_t), true_base)
-        err = math.degrees(math.hypot(ik.wrap_angle(ye - yaw_d), -pe - elev_d))
-        rows.append({
-            "pose": int(tab["pose"][i]),
-            "roll_b": base_deg[0], "pitch_b": base_deg[1], "yaw_b": base_deg[2],
-            "roll_est": math.degrees(att.roll), "pitch_est": math.degrees(att.pitch),
-            "yaw_est": math.degrees(att.yaw), "settle_s": took + min_settle_s,
-            "ik_converged": bool(res.ik.converged), "ik_iterations": int(res.ik.iterations),
-            "theta1": joints[0], "theta2": joints[1], "theta3": joints[2],
-            "thesis_theta1": th_t[0], "thesis_theta2": th_t[1], "thesis_theta3": th_t[2],
-            "yaw_e": math.degrees(ye), "pitch_e": -math.degrees(pe),
-            "thesis_yaw_e": math.degrees(yt), "thesis_pitch_e": -math.degrees(pt),
-            "error_deg": err,
-        })
-    return rows
-
-
-def write_rows(rows: list[dict], name: str, floatfmt: str = "{:.2f}") -> tuple:
-    """Write rows as ``figures/<name>.csv`` and a Markdown table ``figures/<name>.md``."""
-    from .paths import figure_path
-
-    cols = list(rows[0])
-    fmt = lambda v: floatfmt.format(v) if isinstance(v, float) else str(v)   # noqa: E731
-    csv_p, md_p = figure_path(name, "csv"), figure_path(name, "md")
-    csv_p.write_text("\n".join([",".join(cols)] + [",".join(fmt(r[c]) for c in cols)
-                                                   for r in rows]) + "\n")
-    md = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
-    md += ["| " + " | ".join(fmt(r[c]) for c in cols) + " |" for r in rows]
-    md_p.write_text("\n".join(md) + "\n")
-    return csv_p, md_p
-
-
-@dataclass
-class HILRun:
-    """A host-in-the-loop run on the emulated prototype (device times, s; angles, rad)."""
-
-    target: tuple[float, float]
-    scenario: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
-    """(t, roll, pitch, yaw) of the base as played (device time)."""
-    cycles: list[dict]
-    """Per host cycle: ``t`` (device time after the cycle), ``base_est`` (yaw, pitch, roll),
-    ``theta`` sent, ``read``/``ik``/``send``/``total`` wall seconds and, in lockstep,
-    ``dev_read``/``dev_ik``/``dev_send``/``dev_total`` emulated seconds."""
-    t: np.ndarray
-    """Time grid of the servo frames (20 ms)."""
-    joints: np.ndarray
-    """(N, 3) joint angles decoded from the servo pulses at ``t``."""
-    base: np.ndarray
-    """(N, 3) true base (yaw, pitch, roll) at ``t``."""
-    pointing: np.ndarray
-    """(N, 2) end-effector (yaw_e, pitch_e) from the decoded joints on the true base."""
-    error: np.ndarray
-    """(N,) pointing error ‖x_d − x_e‖ (yaw wrapped), rad."""
-    ideal_error: np.ndarray
-    """(N,) error of an instantaneous host (closed-form IK on the true base), 1° servo steps."""
-    lag_s: float
-    """Delay of the servo joint-1 trajectory behind the ideal one (cross-correlation)."""
-
-
-def _servo_series(proto: Prototype, t_grid: np.ndarray) -> np.ndarray:
-    """Joint angles (deg) at each grid time from the servo log (last pulse before t)."""
-    from .twin import read_servo_log
-
-    log = read_servo_log(proto.twin.servo_log)
-    out = np.empty((len(t_grid), 3))
-    for ch in (1, 2, 3):
-        sel = log["servo"] == ch
-        ts, js = log["t"][sel], log["joint_deg"][sel]
-        idx = np.searchsorted(ts, t_grid, side="right") - 1
-        out[:, ch - 1] = np.where(idx >= 0, js[np.clip(idx, 0, None)], 0.0)
-    return out
-
-
-def case2_experiment(proto: Prototype, *, step_s: float = 0.2, k_max: int = 70,
-                     target=None, solver: str = "thesis", lead_s: float = 1.0,
-                     tail_s: float = 1.0, **solver_kwargs) -> HILRun:
-    """Appendix B's Case II base oscillation played on the emulated prototype, closed through
-    the host (read ``F`` → IK → ``U``) as fast as the 9600-baud link allows.
-
-    The base follows ``case2_base_trajectory`` with one step ``k`` every ``step_s`` device
-    seconds (linear between steps). Needs a Twin started with ``servo_log=`` (the decoded
-    pulses give the joint trajectory). With ``lockstep=True`` the whole run is a function of
-    the seed (the host's compute is charged ``ik_time_s`` emulated seconds per solve, default
-    0); with ``realtime=True`` the host's real compute time counts, and so does the machine's
-    load (demonstration only: its numbers vary from run to run).
-    """
-    from . import ik
-
-    tw = proto.twin
-    if tw is None or tw.servo_log is None:
-        raise PrototypeError("case2_experiment needs the emulated prototype with servo_log=...")
-    target = ik.CASE_I_GOAL if target is None else tuple(target)
-    k, yaw, pitch, roll = ik.case2_base_trajectory(k_max)
-    ts = np.concatenate([[0.0], lead_s + k * step_s])
-    sc = [np.concatenate([[0.0], a]) for a in (roll, pitch, yaw)]
-    proto.point(*target, solver=solver, **solver_kwargs)   # start from the goal pose
-    wait_device(proto, 0.2)                                  # ... reached by the servos
-    t0 = tw.play(ts, *sc)
-    cycles = []
-    t_end = t0 + ts[-1] + tail_s
-    while True:
-        r = proto.point(*target, solver=solver, **solver_kwargs)
-        t_now = device_time(proto)
-        cycles.append({"t": t_now, "base_est": r.attitude.base, "theta": r.ik.theta,
-                       "iterations": r.ik.iterations, **r.timing,
-                       **{f"dev_{k}": v for k, v in r.device_timing.items()}})
-        if t_now >= t_end:
-            break
-    wait_device(proto, 0.1)
-    grid = np.arange(t0, t_end, 0.02)
-    joints = np.radians(_servo_series(proto, grid))
-    tr = grid - t0
-    base = np.column_stack([np.interp(tr, ts, sc[2]), np.interp(tr, ts, sc[1]),
-                            np.interp(tr, ts, sc[0])])
-    pointing = np.array([proto.arm.pointing(j, b) for j, b in zip(joints, base)])
-    err = np.hypot([ik.wrap_angle(target[0] - y) for y in pointing[:, 0]],
-                   target[1] - pointing[:, 1])
-    ideal = np.empty_like(joints)
-    for i, b in enumerate(base):
-        th = ik.solve_closed_form(proto.arm, target, tuple(b)).theta
-        ideal[i] = np.radians(np.clip(np.trunc(np.degrees(th)), -90, 90))
-    ip = np.array([proto.arm.pointing(j, b) for j, b in zip(ideal, base)])
-    ierr = np.hypot([ik.wrap_angle(target[0] - y) for y in ip[:, 0]], target[1] - ip[:, 1])
-    a = joints[:, 0] - joints[:, 0].mean()
-    b = ideal[:, 0] - ideal[:, 0].mean()
-    lags = np.arange(0, min(len(a) // 3, 150))
-    xc = [np.dot(a[L:], b[:len(b) - L]) for L in lags]
-    lag = float(lags[int(np.argmax(xc))] * 0.02)
-    return HILRun(target, (ts + t0, *sc), cycles, grid, joints, base, pointing, err, ierr, lag)
-
-
-def step_latency(proto: Prototype, steps_deg: Sequence[Sequence[float]] | None = None, *,
-                 target=None, solver: str = "thesis", hold_s: float = 8.0,
-                 settled_deg: float = 1.0, **solver_kwargs) -> list[dict]:
-    """Latency from a base step to the servo pulses, the host-in-the-loop running meanwhile.
-
-    For each base step (roll, pitch, yaw in degrees, applied at device time ``t_step``):
-    ``first_s`` is the delay to the first servo pulse of a new whole degree, ``settled_s`` the
-    delay until every joint stays within ``settled_deg`` of its final value (the firmware's
-    Kalman filters take most of it). Host cycle timings are averaged over the hold (medians;
-    ``dev_*`` keys: emulated seconds, lockstep only). Deterministic with ``lockstep=True``.
-    """
-    from . import ik
-
-    tw = proto.twin
-    if tw is None:
-        raise PrototypeError("step_latency needs the emulated prototype (it steps the base)")
-    target = ik.CASE_I_GOAL if target is None else tuple(target)
-    steps = steps_deg or [(0.0, 0.0, 20.0), (0.0, 0.0, 0.0), (0.0, 15.0, 0.0), (0.0, 0.0, 0.0)]
-    out = []
-    for st in steps:
-        before = tw.joints_deg()
-        t_step = tw.set_attitude(*(math.radians(v) for v in st))
-        cyc = []
-        while device_time(proto) - t_step < hold_s:
-            r = proto.point(*target, solver=solver, **solver_kwargs)
-            cyc.append({**r.timing, **{f"dev_{k}": v for k, v in r.device_timing.items()}})
-        evs = [e for e in list(tw.servo_events) if e.t > t_step]
-        # first pulse of a new whole degree on any joint (pulse jitter is < 0.6°)
-        first = min((e.t for e in evs if abs(e.joint_deg - before[e.channel - 1]) > 0.6),
-                    default=float("nan")) - t_step
-        final = {ch: np.median([e.joint_deg for e in evs if e.channel == ch][-3:])
-                 if any(e.channel == ch for e in evs) else None for ch in (1, 2, 3)}
-        settled = 0.0
-        for e in evs:
-            f = final[e.channel]
-            if f is not None and abs(e.joint_deg - f) > settled_deg:
-                settled = e.t - t_step
-        out.append({"step_deg": tuple(st), "first_s": first, "settled_s": settled,
-                    "events": len(evs), "host_cycles": len(cyc),
-                    **{k: float(np.median([c[k] for c in cyc])) for k in cyc[0]}})
-    return out

@@ -29,8 +29,8 @@ and stripped, so Arduino ``Serial.println`` output parses as is)::
    - ``synthetic`` -- ``yes`` or ``no``
    - ``sample_rate_hz`` -- nominal IMU sample rate (a number; the real times are in ``t_us``)
    - ``conditioning`` -- the constants of Eq 5.1 to apply to the counts: a name of
-     :data:`thesis_lib.sensors.CONDITIONINGS` (``sketch``, ``table5``, ``sunsided``,
-     ``mpu6050_datasheet``) or the one-line JSON of a :class:`thesis_lib.sensors.Conditioning`.
+     :data:`thesis_lib.conditioning.CONDITIONINGS` (``sketch``, ``table5``, ``sunsided``,
+     ``mpu6050_datasheet``) or the one-line JSON of a :class:`thesis_lib.conditioning.Conditioning`.
 
    Recommended keys (free text): ``acc_range``, ``gyr_range``, ``mag_range``, ``mag_rate_hz``,
    ``units`` and, for third-party data, ``license``, ``citation``, ``source_url``. Any other
@@ -75,7 +75,7 @@ from typing import Iterable, Iterator, Sequence
 
 import numpy as np
 
-from .sensors import Conditioning, condition, get_conditioning
+from .conditioning import Conditioning, condition, get_conditioning
 
 __all__ = ["FORMAT", "COLUMNS", "REQUIRED_KEYS", "Recording", "RecordingError",
            "write_recording", "load_recording", "parse_lines", "parse_row", "format_row",
@@ -181,7 +181,7 @@ class Recording:
 
     @property
     def conditioning(self) -> Conditioning:
-        """The :class:`~thesis_lib.sensors.Conditioning` named in the header."""
+        """The :class:`~thesis_lib.conditioning.Conditioning` named in the header."""
         return get_conditioning(self.metadata["conditioning"])
 
     def conditioned(self, c: Conditioning | str | None = None

@@ -15,18 +15,25 @@ Radians throughout. Conventions follow the thesis:
   (``zero="roll"`` puts the free angle into yaw instead). :func:`matrix_to_euler_zyx_thesis`
   reproduces the printed formulas exactly, so the notebooks can show where they fail.
 
+Argument order. Angles go in and come out as **(roll, pitch, yaw)** (the package's one order
+for a base attitude, see :mod:`thesis_lib.angles`): :func:`euler_zyx_to_matrix` and
+:func:`zyx_entries` take them by keyword only, and the extractions return an :class:`RPY`
+named tuple, so ``matrix_to_euler_zyx(R).matrix()`` reproduces ``R``.
+
 The functions work on plain ``math`` floats and small ``numpy`` arrays: they are on the hot
 path of the inverse kinematics (a few microseconds per call).
 """
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import Literal, NamedTuple
 
 import numpy as np
 
+from .angles import zyx_products
+
 __all__ = [
-    "rot_x", "rot_y", "rot_z",
+    "rot_x", "rot_y", "rot_z", "RPY",
     "euler_zyx_to_matrix", "zyx_entries", "matrix_to_euler_zyx", "matrix_to_euler_zyx_thesis",
     "homogeneous", "transl", "trot_x", "trot_y", "trot_z", "inv_homogeneous",
     "is_rotation", "as_rotation", "as_homogeneous", "SINGULAR_TOL",
@@ -78,46 +85,55 @@ def rot_z(a: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def euler_zyx_to_matrix(yaw: float, pitch: float, roll: float) -> np.ndarray:
+class RPY(NamedTuple):
+    """Euler ZYX angles in the package's order, radians: roll γ, pitch β, yaw α."""
+
+    roll: float
+    pitch: float
+    yaw: float
+
+    def matrix(self) -> np.ndarray:
+        """``Rz(yaw) Ry(pitch) Rx(roll)`` of these angles (:func:`euler_zyx_to_matrix`)."""
+        return euler_zyx_to_matrix(roll=self.roll, pitch=self.pitch, yaw=self.yaw)
+
+
+def euler_zyx_to_matrix(*, roll: float, pitch: float, yaw: float) -> np.ndarray:
     """Euler ZYX rotation ``Rz(yaw) @ Ry(pitch) @ Rx(roll)``, written out as in Eq 2.6.
 
     Parameters
     ----------
-    yaw, pitch, roll : float
-        α, β, γ of the thesis, radians.
+    roll, pitch, yaw : float
+        γ, β, α of the thesis, radians (keyword-only: the order cannot be mixed up).
 
     Returns
     -------
     numpy.ndarray
         3x3 rotation matrix.
     """
-    e = zyx_entries(_scalar(yaw, "yaw"), _scalar(pitch, "pitch"), _scalar(roll, "roll"))
+    e = zyx_entries(roll=_scalar(roll, "roll"), pitch=_scalar(pitch, "pitch"),
+                    yaw=_scalar(yaw, "yaw"))
     return np.array([e[0:3], e[3:6], e[6:9]])
 
 
-def zyx_entries(yaw: float, pitch: float, roll: float) -> tuple[float, ...]:
+def zyx_entries(*, roll: float, pitch: float, yaw: float) -> tuple[float, ...]:
     """The nine entries of Eq 2.6, row-major, as plain floats (no validation).
 
-    The one place the Euler ZYX matrix is written out: :func:`euler_zyx_to_matrix`, the
-    forward kinematics and the inverse-kinematics kernels all use it (the kernels work on
-    these floats directly, a few µs per solve).
+    :func:`euler_zyx_to_matrix`, the forward kinematics and the inverse-kinematics kernels all
+    use it (the kernels work on these floats directly, a few µs per solve); the entries are
+    written out once, in :func:`thesis_lib.angles.zyx_products`.
 
     Parameters
     ----------
-    yaw, pitch, roll : float
-        α, β, γ in radians (finite; not checked here).
+    roll, pitch, yaw : float
+        γ, β, α in radians (finite; not checked here), keyword-only.
 
     Returns
     -------
     tuple of float
         ``(R11, R12, R13, R21, R22, R23, R31, R32, R33)``.
     """
-    ca, sa = math.cos(yaw), math.sin(yaw)
-    cb, sb = math.cos(pitch), math.sin(pitch)
-    cg, sg = math.cos(roll), math.sin(roll)
-    return (ca * cb, ca * sb * sg - sa * cg, ca * sb * cg + sa * sg,
-            sa * cb, sa * sb * sg + ca * cg, sa * sb * cg - ca * sg,
-            -sb, cb * sg, cb * cg)
+    return zyx_products(math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch),
+                        math.cos(yaw), math.sin(yaw))
 
 
 def as_rotation(R, name: str = "R") -> np.ndarray:
@@ -155,9 +171,8 @@ def is_rotation(R, tol: float = 1e-9) -> bool:
 
 
 def matrix_to_euler_zyx(R, *, zero: Literal["yaw", "roll"] = "yaw",
-                        tol: float = SINGULAR_TOL, check: bool = False
-                        ) -> tuple[float, float, float]:
-    """Euler ZYX angles ``(yaw, pitch, roll)`` of a rotation matrix (Eq 2.7, corrected).
+                        tol: float = SINGULAR_TOL, check: bool = False) -> RPY:
+    """Euler ZYX angles ``RPY(roll, pitch, yaw)`` of a rotation matrix (Eq 2.7, corrected).
 
     Regular case (``cos(pitch) > tol``)::
 
@@ -176,7 +191,7 @@ def matrix_to_euler_zyx(R, *, zero: Literal["yaw", "roll"] = "yaw",
     ``roll = atan2(R12, R22)`` for R31 = -1 (the thesis's formula) and
     ``roll = atan2(-R12, R22)`` for R31 = +1 (missing from the thesis). With ``zero="roll"``
     yaw takes it: ``yaw = atan2(-R12, R22)`` in both cases. Either way
-    ``euler_zyx_to_matrix(*result)`` reproduces ``R``.
+    ``result.matrix()`` reproduces ``R``.
 
     Parameters
     ----------
@@ -192,8 +207,8 @@ def matrix_to_euler_zyx(R, *, zero: Literal["yaw", "roll"] = "yaw",
 
     Returns
     -------
-    tuple of float
-        ``(yaw, pitch, roll)`` in radians.
+    RPY
+        ``(roll, pitch, yaw)`` in radians.
     """
     if zero not in ("yaw", "roll"):
         raise ValueError(f"zero must be 'yaw' or 'roll', got {zero!r}")
@@ -204,17 +219,16 @@ def matrix_to_euler_zyx(R, *, zero: Literal["yaw", "roll"] = "yaw",
     (r11, r12, _), (r21, r22, _), (r31, r32, r33) = M.tolist()
     cb = math.hypot(r11, r21)
     if cb > tol:
-        return math.atan2(r21, r11), math.atan2(-r31, cb), math.atan2(r32, r33)
+        return RPY(math.atan2(r32, r33), math.atan2(-r31, cb), math.atan2(r21, r11))
     if r31 < 0.0:       # pitch = +pi/2: R12 = sin(roll - yaw), R22 = cos(roll - yaw)
         diff = math.atan2(r12, r22)          # roll - yaw
-        return (0.0, math.pi / 2, diff) if zero == "yaw" else (-diff, math.pi / 2, 0.0)
+        return RPY(diff, math.pi / 2, 0.0) if zero == "yaw" else RPY(0.0, math.pi / 2, -diff)
     # pitch = -pi/2: R12 = -sin(roll + yaw), R22 = cos(roll + yaw)
     tot = math.atan2(-r12, r22)              # roll + yaw
-    return (0.0, -math.pi / 2, tot) if zero == "yaw" else (tot, -math.pi / 2, 0.0)
+    return RPY(tot, -math.pi / 2, 0.0) if zero == "yaw" else RPY(0.0, -math.pi / 2, tot)
 
 
-def matrix_to_euler_zyx_thesis(R, variant: Literal["eq2.7", "appendix_b"] = "eq2.7"
-                               ) -> tuple[float, float, float]:
+def matrix_to_euler_zyx_thesis(R, variant: Literal["eq2.7", "appendix_b"] = "eq2.7") -> RPY:
     """The thesis's Euler extraction exactly as printed, for comparison only.
 
     ``variant="eq2.7"`` (§2.3.1)::
@@ -232,20 +246,20 @@ def matrix_to_euler_zyx_thesis(R, variant: Literal["eq2.7", "appendix_b"] = "eq2
 
     Returns
     -------
-    tuple of float
-        ``(α, β, γ)`` = (yaw, pitch, roll) as the thesis would compute them.
+    RPY
+        ``(γ, β, α)`` = (roll, pitch, yaw) as the thesis would compute them.
     """
     M = as_rotation(R)
     r11, r12, r21, r22 = M[0, 0], M[0, 1], M[1, 0], M[1, 1]
     r31, r32, r33 = M[2, 0], M[2, 1], M[2, 2]
     if variant == "eq2.7":
         if r11 == 0.0 and r21 == 0.0:
-            return 0.0, math.pi / 2, math.atan2(r12, r22)
-        return (math.atan2(r21, r11), math.atan2(-r31, math.sqrt(r31 ** 2 + r33 ** 2)),
-                math.atan2(r32, r33))
+            return RPY(math.atan2(r12, r22), math.pi / 2, 0.0)
+        return RPY(math.atan2(r32, r33), math.atan2(-r31, math.sqrt(r31 ** 2 + r33 ** 2)),
+                   math.atan2(r21, r11))
     if variant == "appendix_b":
-        return (math.atan2(r21, r11), math.atan2(-r31, math.sqrt(r32 ** 2 + r33 ** 2)),
-                math.atan2(r32, r33))
+        return RPY(math.atan2(r32, r33), math.atan2(-r31, math.sqrt(r32 ** 2 + r33 ** 2)),
+                   math.atan2(r21, r11))
     raise ValueError(f"variant must be 'eq2.7' or 'appendix_b', got {variant!r}")
 
 

@@ -1,11 +1,12 @@
-"""Symbolic derivations of the kinematics (sympy): Eq 2.2–2.7, 2.9, 2.10, 2.21, 4.1, Jacobian.
+"""Symbolic derivations (sympy): Eq 2.2–2.7, 2.9, 2.10, 2.21, 4.1, the Jacobian; Eq 3.5, 3.10, 3.11.
 
 Two kinds of objects live here:
 
 * **derivations** — products of elementary matrices computed by sympy
   (:func:`euler_zyx`, :func:`rot_axis` for Eq 2.5, :func:`dh`, :func:`fk_arm`,
   :func:`t_final`, :func:`euler_from_matrix` for Eq 2.7, :func:`pointing`,
-  :func:`pointing_jacobian`);
+  :func:`pointing_jacobian`; for the sensors :func:`eq3_5`, :func:`eq3_10`,
+  :func:`eq3_11_check`);
 * **the equations as printed** in the thesis, typed in from the text
   (:func:`eq2_6_printed`, :func:`eq2_9_printed`, :func:`eq2_10_printed`,
   :func:`eq2_21_printed`), so tests and notebooks can compare them with the derivations.
@@ -14,7 +15,8 @@ The numeric library (:mod:`thesis_lib.rotations`, :mod:`thesis_lib.kinematics`) 
 against these; the ``*_func`` helpers return cached ``lambdify``-ed versions. This module is
 for derivation and checking only — the Appendix B MATLAB code evaluated such symbolic
 expressions with ``subs`` inside the control loop, which is why it took up to a second per
-step (§5.4); the numeric modules never import sympy.
+step (§5.4); the numeric modules never import sympy. Lambdified functions take the base
+attitude in the package's order (roll, pitch, yaw); :func:`euler_zyx` takes it by keyword.
 
 Symbols: yaw, pitch, roll = α, β, γ (base attitude, Euler ZYX); θ1, θ2, θ3 joints;
 L1, L2, L3 link lengths; θ, d, a, α_DH for a generic DH row.
@@ -33,6 +35,7 @@ __all__ = [
     "base_homogeneous", "t_final", "euler_from_matrix", "pointing", "pointing_jacobian",
     "eq2_6_printed", "eq2_9_printed", "eq2_10_printed", "eq2_21_printed",
     "pointing_func", "pointing_jacobian_func", "t_final_func", "equal",
+    "eq3_5", "eq3_10", "eq3_11_check",
 ]
 
 yaw, pitch, roll = sp.symbols("alpha beta gamma", real=True)
@@ -96,15 +99,15 @@ def trans(x=0, y=0, z=0) -> sp.Matrix:
     return _hom(None, (x, y, z))
 
 
-def euler_zyx(a_=yaw, b_=pitch, g_=roll) -> sp.Matrix:
-    """Eq 2.6 derived: ``Rz(α) Ry(β) Rx(γ)``."""
-    return rot_z(a_) * rot_y(b_) * rot_x(g_)
+def euler_zyx(*, roll=roll, pitch=pitch, yaw=yaw) -> sp.Matrix:
+    """Eq 2.6 derived: ``Rz(α) Ry(β) Rx(γ)`` (angles by keyword, default the symbols)."""
+    return rot_z(yaw) * rot_y(pitch) * rot_x(roll)
 
 
-def eq2_6_printed(a_=yaw, b_=pitch, g_=roll) -> sp.Matrix:
+def eq2_6_printed(*, roll=roll, pitch=pitch, yaw=yaw) -> sp.Matrix:
     """Eq 2.6 as printed in §2.3.1."""
-    ca, sa, cb, sb, cg, sg = (sp.cos(a_), sp.sin(a_), sp.cos(b_), sp.sin(b_),
-                              sp.cos(g_), sp.sin(g_))
+    ca, sa, cb, sb, cg, sg = (sp.cos(yaw), sp.sin(yaw), sp.cos(pitch), sp.sin(pitch),
+                              sp.cos(roll), sp.sin(roll))
     return sp.Matrix([
         [ca * cb, ca * sb * sg - sa * cg, ca * sb * cg + sa * sg],
         [sa * cb, sa * sb * sg + ca * cg, sa * sb * cg - ca * sg],
@@ -214,24 +217,24 @@ def pointing_jacobian(with_base: bool = True) -> sp.Matrix:
 
 
 # ----------------------------------------------------------------- numeric versions
-_ARGS = (th1, th2, th3, yaw, pitch, roll)
+_ARGS = (th1, th2, th3, roll, pitch, yaw)
 
 
 @lru_cache(maxsize=None)
 def pointing_func() -> Callable:
-    """``f(θ1, θ2, θ3, yaw, pitch, roll) -> [[α_e], [β_e]]`` (numpy, lambdified)."""
+    """``f(θ1, θ2, θ3, roll, pitch, yaw) -> [[α_e], [β_e]]`` (numpy, lambdified)."""
     return sp.lambdify(_ARGS, pointing(True), "numpy")
 
 
 @lru_cache(maxsize=None)
 def pointing_jacobian_func() -> Callable:
-    """``f(θ1, θ2, θ3, yaw, pitch, roll) -> 2x3 array`` (numpy, lambdified)."""
+    """``f(θ1, θ2, θ3, roll, pitch, yaw) -> 2x3 array`` (numpy, lambdified)."""
     return sp.lambdify(_ARGS, pointing_jacobian(True), "numpy")
 
 
 @lru_cache(maxsize=None)
 def t_final_func() -> Callable:
-    """``f(θ1, θ2, θ3, yaw, pitch, roll, L1, L2, L3) -> 4x4 array`` (lambdified Eq 4.1)."""
+    """``f(θ1, θ2, θ3, roll, pitch, yaw, L1, L2, L3) -> 4x4 array`` (lambdified Eq 4.1)."""
     return sp.lambdify(_ARGS + (L1, L2, L3), t_final(), "numpy")
 
 
@@ -239,3 +242,64 @@ def equal(A, B) -> bool:
     """True when two sympy matrices/expressions are identically equal (simplify(A - B) == 0)."""
     D = sp.Matrix(A) - sp.Matrix(B)
     return all(sp.simplify(sp.expand_trig(e)) == 0 for e in D)
+
+
+# ----------------------------------------------------------------- Eq 3.5, 3.10, 3.11 (§3.2)
+
+def eq3_5() -> tuple[sp.Matrix, sp.Matrix]:
+    """Derive Eq 3.5 in sympy: ``B_g = Rx(g)^T Ry(b)^T Rz(a)^T [0, 0, |g|]^T`` (Eq 3.4).
+
+    Returns
+    -------
+    (expr, printed) : tuple of sympy Matrix
+        The simplified product and the thesis's printed right-hand side of Eq 3.5; their
+        difference simplifies to zero (yaw ``a`` drops out).
+    """
+    a, b, g, G = sp.symbols("alpha beta gamma g_abs", real=True)
+    expr = sp.simplify(rot_x(g).T * rot_y(b).T * rot_z(a).T * sp.Matrix([0, 0, G]))
+    printed = G * sp.Matrix([-sp.sin(b), sp.sin(g) * sp.cos(b), sp.cos(g) * sp.cos(b)])
+    return expr, printed
+
+
+def eq3_10() -> dict:
+    """Derive Eq 3.10 in sympy: ``Ry(b) Rx(g) B_B = Rz(a)^T O_B`` with ``O_B`` of Eq 3.8.
+
+    Returns
+    -------
+    dict
+        ``lhs_matrix`` (the printed 3x3 ``Ry(b) Rx(g)``), ``lhs`` (applied to ``[Mx, My, Mz]``),
+        ``rhs`` (``Rz(a)^T |B| [cos d, 0, sin d]``), ``printed_lhs``/``printed_rhs`` (the
+        thesis's printed Eq 3.10) and ``consistent`` -- ``lhs`` evaluated at the body field
+        ``B_B = R^T O_B`` minus ``rhs``, simplified (zero if Eq 3.10 holds).
+    """
+    a, b, g, d, B = sp.symbols("alpha beta gamma delta B_abs", real=True)
+    mx, my, mz = sp.symbols("M_x M_y M_z", real=True)
+    m = sp.Matrix([mx, my, mz])
+    ob = B * sp.Matrix([sp.cos(d), 0, sp.sin(d)])
+    lhs_matrix = sp.simplify(rot_y(b) * rot_x(g))
+    lhs = sp.expand(lhs_matrix * m)
+    rhs = sp.simplify(rot_z(a).T * ob)
+    printed_matrix = sp.Matrix([[sp.cos(b), sp.sin(b) * sp.sin(g), sp.sin(b) * sp.cos(g)],
+                                [0, sp.cos(g), -sp.sin(g)],
+                                [-sp.sin(b), sp.cos(b) * sp.sin(g), sp.cos(b) * sp.cos(g)]])
+    printed_rhs = B * sp.Matrix([sp.cos(a) * sp.cos(d), -sp.sin(a) * sp.cos(d), sp.sin(d)])
+    body = (rot_z(a) * rot_y(b) * rot_x(g)).T * ob
+    consistent = sp.simplify(lhs_matrix * body - rhs)
+    return {"lhs_matrix": lhs_matrix, "lhs": lhs, "rhs": rhs,
+            "printed_lhs_matrix": printed_matrix, "printed_rhs": printed_rhs,
+            "consistent": consistent}
+
+
+def eq3_11_check() -> tuple[sp.Expr, sp.Expr]:
+    """Eq 3.11 from Eq 3.10: ``tan(a) = -(row 2)/(row 1)``; returns the residual (zero).
+
+    Substitutes the body field of a ZYX attitude into the numerator and denominator of
+    Eq 3.11 and returns ``simplify(num - |B| cos(d) sin(a), den - |B| cos(d) cos(a))``.
+    """
+    a, b, g, d, B = sp.symbols("alpha beta gamma delta B_abs", real=True)
+    ob = B * sp.Matrix([sp.cos(d), 0, sp.sin(d)])
+    mxx, myy, mzz = (rot_z(a) * rot_y(b) * rot_x(g)).T * ob
+    num = mzz * sp.sin(g) - myy * sp.cos(g)
+    den = mxx * sp.cos(b) + myy * sp.sin(b) * sp.sin(g) + mzz * sp.sin(b) * sp.cos(g)
+    return (sp.simplify(num - B * sp.cos(d) * sp.sin(a)),
+            sp.simplify(den - B * sp.cos(d) * sp.cos(a)))

@@ -5,7 +5,7 @@ what an ideal GY-87 would sense -- specific force ``R^T [0, 0, 1] g`` (Eq 3.5, p
 linear-acceleration disturbance), body angular rate from the Euler rates, the body field
 ``R^T B`` of Eq 3.8-3.9 -- then corrupted (white noise, gyro bias with a random walk) and
 mapped to int16 counts by inverting the Eq 5.1 conditioning (default: the sketch's constants,
-:data:`thesis_lib.sensors.SKETCH`), rounded (quantisation) and clipped.
+:data:`thesis_lib.conditioning.SKETCH`), rounded (quantisation) and clipped.
 
 Gyro scale. With ``gyro_scale="conditioning"`` (default) the gyro counts invert the
 conditioning too, so decoding with the same constants returns the true rate in rad/s (for the
@@ -25,19 +25,63 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
+from .angles import zyx_matrices
+from .conditioning import SKETCH, Conditioning, counts_from_values
 from .recordings import FORMAT, Recording, write_recording
-from .sensors import SKETCH, Conditioning, counts_from_values, mag_from_attitude, rzyx
 
 __all__ = ["Motion", "static", "steps", "sinusoid", "case_ii", "figure33_motion", "combine",
            "SensorModel", "Truth", "SyntheticResult", "generate", "euler_rates_to_body",
-           "write_truth", "make_data_files", "DEFAULT_SEED", "SYNTHETIC_FILES"]
+           "write_truth", "make_data_files", "DEFAULT_SEED", "SYNTHETIC_FILES",
+           "accel_from_tilt", "mag_from_attitude"]
 
 DEFAULT_SEED = 2016
 _DEG = math.pi / 180.0
+
+
+# --------------------------------------------------------------------------- sensor model
+# What an ideal GY-87 senses at an attitude (the forward model; the inverse, attitude from the
+# readings, is thesis_lib.sensors).
+
+def accel_from_tilt(roll: Any, pitch: Any, g: float = 1.0) -> np.ndarray:
+    """Eq 3.5: specific force in the body frame, ``g [-sin b, sin r cos b, cos r cos b]``."""
+    r, p = np.broadcast_arrays(np.asarray(roll, float), np.asarray(pitch, float))
+    out = g * np.stack([-np.sin(p), np.sin(r) * np.cos(p), np.cos(r) * np.cos(p)], axis=-1)
+    return out
+
+
+def mag_from_attitude(roll: Any, pitch: Any, yaw: Any, field_world: Any = None,
+                      *, inclination: float | None = None, strength: float = 1.0
+                      ) -> np.ndarray:
+    """Body-frame field ``R^T B_world`` (Eq 3.9).
+
+    Parameters
+    ----------
+    roll, pitch, yaw : float or array_like (N,)
+        ZYX attitude in rad (body -> NWU world).
+    field_world : array_like (3,), optional
+        The field in the NWU world frame. If omitted, Eq 3.8 ``|B| [cos d, 0, sin d]``.
+    inclination : float, optional
+        Eq 3.8's angle ``d`` in rad, measured **upwards** from the horizon (z is up): positive
+        = field pointing up, as at the thesis's southern-hemisphere site. This is minus the
+        geophysical inclination (positive down) that :class:`SensorModel`
+        uses. Default 0.
+    strength : float
+        ``|B|`` for Eq 3.8.
+
+    Returns
+    -------
+    ndarray, shape (3,) or (N, 3)
+        The field in the body frame.
+    """
+    if field_world is None:
+        d = 0.0 if inclination is None else inclination
+        field_world = strength * np.array([math.cos(d), 0.0, math.sin(d)])
+    r = zyx_matrices(roll=roll, pitch=pitch, yaw=yaw)
+    return np.einsum("...ji,j->...i", r, np.asarray(field_world, dtype=float))
 
 
 # --------------------------------------------------------------------------- motions
@@ -309,7 +353,7 @@ def generate(motion: Motion, duration: float, rate_hz: float = 20.0, *,
     t = np.arange(n) / rate_hz
     ang = motion(t)
     omega = euler_rates_to_body(ang, motion.rates(t))
-    r = rzyx(ang[:, 0], ang[:, 1], ang[:, 2])
+    r = zyx_matrices(roll=ang[:, 0], pitch=ang[:, 1], yaw=ang[:, 2])
     f_world = motion.acceleration(t) + np.array([0.0, 0.0, 1.0])
     acc = np.einsum("nji,nj->ni", r, f_world)
     # magnetometer on its own clock; each IMU row carries the latest sample

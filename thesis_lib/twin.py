@@ -32,6 +32,10 @@ equations return the emulated attitude.
 Caveats of simavr 1.6 (state them with any timing): an I2C bit is timed as 1 µs (about 10× a
 100 kHz bus), a UART byte as 11 bit times (1.14 ms at 9600 baud, a real UART sends 10: 1.04 ms),
 and simavr reports an address ACK as status 0x28 (the Wire library accepts it).
+
+Length: one concern, the harness's driver (start/stop, control channel, lockstep clock, servo
+log, the ``python -m thesis_lib.twin`` command line); the wire protocol of the firmware itself
+is :mod:`thesis_lib.protocol`, its driver :mod:`thesis_lib.prototype`.
 """
 from __future__ import annotations
 
@@ -54,7 +58,8 @@ import numpy as np
 
 from .paths import FIRMWARE, ROOT
 
-__all__ = ["TWIN_BIN", "DEFAULT_ELF", "PHASES", "TwinError", "ServoEvent", "Profile", "Twin",
+__all__ = ["TWIN_BIN", "DEFAULT_ELF", "PHASES", "BYTE_S_SIM", "BYTE_S_REAL",
+           "TwinError", "ServoEvent", "Profile", "Twin",
            "build", "find_firmware", "read_servo_log", "joint_from_width", "main"]
 
 TWIN_BIN: Path = FIRMWARE / "twin" / "build" / "twin"
@@ -67,6 +72,12 @@ PHASES: dict[int, str] = {8: "setup", 1: "sensors", 2: "attitude", 3: "filters",
 SERVO_MIN_US, SERVO_MAX_US = 544.0, 2400.0
 """Pulse widths of servo positions 0° and 180° (Arduino ``Servo.write`` convention)."""
 F_CPU = 16_000_000
+
+
+BYTE_S_SIM = 11 / (16e6 / 104 / 16)
+"""Seconds per UART byte in simavr 1.6 (11 bit times at UBRR = 103: 1.144 ms)."""
+BYTE_S_REAL = 10 / 9600
+"""Seconds per byte of a real 8N1 UART at 9600 baud (1.042 ms)."""
 
 
 class TwinError(RuntimeError):

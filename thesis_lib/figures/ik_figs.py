@@ -22,6 +22,7 @@ from matplotlib.figure import Figure
 import numpy as np
 
 from .. import ik
+from ..studies import case2, table6
 from ..kinematics import Arm, pointing_vector
 from ._common import save
 from .kinematics_figs import axes3d, draw_arm, equal_limits
@@ -171,7 +172,7 @@ def fig23(result: ik.IKResult | None = None, arm: Arm | None = None) -> Figure:
     return fig
 
 
-def fig24(run: ik.Case2Run | None = None, others: Mapping[str, ik.Case2Run] | None = None,
+def fig24(run: case2.Case2Run | None = None, others: Mapping[str, case2.Case2Run] | None = None,
           arm: Arm | None = None) -> Figure:
     """Figure 24 — Case II (§5.1.2): base oscillation and the IK response, x = step k, y = rad.
 
@@ -181,12 +182,12 @@ def fig24(run: ik.Case2Run | None = None, others: Mapping[str, ik.Case2Run] | No
     """
     arm = Arm() if arm is None else arm
     if run is None:
-        run = ik.run_case2(arm, ik.solve_thesis)
+        run = case2.run_case2(arm, ik.solve_thesis)
     others = dict(others or {})
     fig, axs = plt.subplots(3, 3, figsize=(11, 8), sharex=True)
     k = run.k
-    panels = [(axs[0, 0], run.base[:, 0], "yaw base"), (axs[0, 1], run.base[:, 1], "pitch base"),
-              (axs[0, 2], run.base[:, 2], "roll base"), (axs[1, 0], run.theta[:, 0], "joint 1"),
+    panels = [(axs[0, 0], run.base[:, 2], "yaw base"), (axs[0, 1], run.base[:, 1], "pitch base"),
+              (axs[0, 2], run.base[:, 0], "roll base"), (axs[1, 0], run.theta[:, 0], "joint 1"),
               (axs[1, 1], run.theta[:, 1], "joint 2"), (axs[1, 2], run.theta[:, 2], "joint 3"),
               (axs[2, 0], run.pointing[:, 0], "yaw effector"),
               (axs[2, 2], run.pointing[:, 1], "pitch effector")]
@@ -194,7 +195,7 @@ def fig24(run: ik.Case2Run | None = None, others: Mapping[str, ik.Case2Run] | No
         ax.plot(k, y, color="tab:blue", lw=1.3, label="thesis (Appendix B)")
         ax.set_title(title, fontsize=10)
     for lab, other, style in zip(others, others.values(), ("--", ":", "-.")):
-        ys = [other.base[:, 0], other.base[:, 1], other.base[:, 2], other.theta[:, 0],
+        ys = [other.base[:, 2], other.base[:, 1], other.base[:, 0], other.theta[:, 0],
               other.theta[:, 1], other.theta[:, 2], other.pointing[:, 0], other.pointing[:, 1]]
         for (ax, _, _), y in zip(panels, ys):
             ax.plot(other.k, y, style, color="tab:orange", lw=1.1, label=lab)
@@ -213,7 +214,7 @@ def fig24(run: ik.Case2Run | None = None, others: Mapping[str, ik.Case2Run] | No
     return fig
 
 
-def _time_error(name: str, runs: Mapping[str, ik.Case2Run], eta: float,
+def _time_error(name: str, runs: Mapping[str, case2.Case2Run], eta: float,
                 zeta: float) -> Figure:
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 6.5), sharex=True)
     markers = ("o", "s", "^", "d", "v")
@@ -239,25 +240,25 @@ def _time_error(name: str, runs: Mapping[str, ik.Case2Run], eta: float,
     return fig
 
 
-def fig25(runs: Mapping[str, ik.Case2Run] | None = None) -> Figure:
+def fig25(runs: Mapping[str, case2.Case2Run] | None = None) -> Figure:
     """Figure 25 — time and error per step for η = 0.4, ζ = 5e-4 (§5.1.3), 60 steps.
 
-    ``runs`` maps a label to a :class:`thesis_lib.ik.Case2Run` (wall-clock ``seconds``), as
-    :func:`thesis_lib.ik.eta_zeta_study` returns; computed when omitted (the sympy run takes
+    ``runs`` maps a label to a :class:`thesis_lib.studies.case2.Case2Run` (wall-clock ``seconds``), as
+    :func:`thesis_lib.studies.case2.eta_zeta_study` returns; computed when omitted (the sympy run takes
     ~10 s).
     """
-    runs = ik.eta_zeta_study(eta=ik.ETA, zeta=ik.ZETA) if runs is None else runs
+    runs = case2.eta_zeta_study(eta=ik.ETA, zeta=ik.ZETA) if runs is None else runs
     return _time_error("fig25", runs, ik.ETA, ik.ZETA)
 
 
-def fig26(runs: Mapping[str, ik.Case2Run] | None = None) -> Figure:
+def fig26(runs: Mapping[str, case2.Case2Run] | None = None) -> Figure:
     """Figure 26 — time and error per step for η = 0.85, ζ = 8e-4 (§5.1.3), 60 steps."""
-    runs = ik.eta_zeta_study(eta=ik.ETA_TUNED, zeta=ik.ZETA_TUNED) if runs is None else runs
+    runs = case2.eta_zeta_study(eta=ik.ETA_TUNED, zeta=ik.ZETA_TUNED) if runs is None else runs
     return _time_error("fig26", runs, ik.ETA_TUNED, ik.ZETA_TUNED)
 
 
 def fig38(table: dict[str, np.ndarray] | None = None,
-          convention: ik.Table6Convention | None = None, arm: Arm | None = None) -> Figure:
+          convention: table6.Table6Convention | None = None, arm: Arm | None = None) -> Figure:
     """Figure 38 — the four static poses of Table 6, rendered from the model (§5.4).
 
     Each panel draws the base plate at the measured attitude, the arm at the commanded joints
@@ -266,9 +267,9 @@ def fig38(table: dict[str, np.ndarray] | None = None,
     Figure 37 is a photo of the prototype; this is the model instead.
     """
     arm = Arm() if arm is None else arm
-    tab = ik.load_table6() if table is None else table
-    conv = ik.Table6Convention(pitch_sign=-1) if convention is None else convention
-    pe = ik.table6_pointing(tab, conv, arm)
+    tab = table6.load_table6() if table is None else table
+    conv = table6.Table6Convention(pitch_sign=-1) if convention is None else convention
+    pe = table6.table6_pointing(tab, conv, arm)
     fig = plt.figure(figsize=(10, 9))
     for i in range(len(tab["pose"])):
         ax = axes3d(fig, 221 + i)

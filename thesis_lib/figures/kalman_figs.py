@@ -12,7 +12,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .. import tuning as T
+from ..studies import kalman_tuning as T
+from ..tuning import AXES
 from ._common import save
 
 if TYPE_CHECKING:
@@ -120,7 +121,7 @@ def _case_figure(case: T.CaseResult, name: str, title: str, axes_shown=(0,)):
                 label="optical truth")
         ax.plot(case.t, _brk(case.est[:, a]), color="C3", lw=1.4,
                 label=f"Kalman (RMSE {case.rmse_window[a] * _DEG:.2f} deg)")
-        ax.set_ylabel(f"{T.AXES[a]} (deg)")
+        ax.set_ylabel(f"{AXES[a]} (deg)")
         ax.legend(loc="best", fontsize=8)
         ax2 = axs[row, 1]
         sel = case.rest_t <= 20.0
@@ -128,7 +129,7 @@ def _case_figure(case: T.CaseResult, name: str, title: str, axes_shown=(0,)):
                  label=f"acc/mag (std {case.rest_std_meas[a] * _DEG:.3f} deg)")
         ax2.plot(case.rest_t[sel], _brk(case.rest_est[sel, a]), color="C3", lw=1.2,
                  label=f"Kalman (std {case.rest_std[a] * _DEG:.3f} deg)")
-        ax2.set_ylabel(f"{T.AXES[a]} at rest (deg)")
+        ax2.set_ylabel(f"{AXES[a]} at rest (deg)")
         ax2.legend(loc="best", fontsize=8)
     axs[0, 0].set_title(_SRC_BROAD, fontsize=9)
     axs[0, 1].set_title(_SRC_REST + "; std after 20 s", fontsize=9)
@@ -213,9 +214,9 @@ def fig36(bias: T.BiasResult | None = None) -> "Figure":
     fig, axs = plt.subplots(3, 1, figsize=(10, 9), sharex=True)
     for a, col in zip(range(3), ("C0", "C1", "C2")):
         axs[0].plot(b.t, b.bias["zero"][:, a] * _DEG, color=col,
-                    label=f"{T.AXES[a]}: zero init, settles {b.settle['zero'][a]:.1f} s")
+                    label=f"{AXES[a]}: zero init, settles {b.settle['zero'][a]:.1f} s")
         axs[0].plot(b.t, b.bias["first"][:, a] * _DEG, color=col, ls="--",
-                    label=f"{T.AXES[a]}: first-sample init, {b.settle['first'][a]:.1f} s")
+                    label=f"{AXES[a]}: first-sample init, {b.settle['first'][a]:.1f} s")
     axs[0].set_ylabel("bias estimate (deg/s)")
     axs[0].legend(fontsize=7, ncol=2)
     axs[0].set_title(_SRC_REST + "; thesis tuning", fontsize=9)

@@ -95,7 +95,7 @@ def draw_arm(ax, arm: Arm, theta, base=(0.0, 0.0, 0.0), *, frame_len: float | No
     ----------
     arm : Arm
     theta, base : sequence of 3 float
-        Joint angles and base attitude (yaw, pitch, roll), rad.
+        Joint angles and base attitude (roll, pitch, yaw), rad.
     frame_len : float, optional
         Length of the frame axes (default a quarter of L2).
     pointer : float
@@ -142,7 +142,7 @@ def fig3(R: np.ndarray | None = None,
     default is ``R = R_zyx(40°, -25°, 20°)``, ``p = (2, 1.5, 1)``. The columns of R are the
     axes of {1} in {0}, the fourth column of T is p (§2.2).
     """
-    R = euler_zyx_to_matrix(math.radians(40), math.radians(-25), math.radians(20)) \
+    R = euler_zyx_to_matrix(roll=math.radians(20), pitch=math.radians(-25), yaw=math.radians(40)) \
         if R is None else np.asarray(R, dtype=float)
     T = homogeneous(R, p)
     fig = plt.figure(figsize=(5.5, 5.0))
@@ -157,8 +157,8 @@ def fig3(R: np.ndarray | None = None,
     return fig
 
 
-def fig4(yaw: float = math.radians(40), pitch: float = math.radians(30),
-         roll: float = math.radians(35)) -> Figure:
+def fig4(*, roll: float = math.radians(35), pitch: float = math.radians(30),
+         yaw: float = math.radians(40)) -> Figure:
     """Figure 4 — Euler ZYX composition (Eq 2.6): the frame after Rz(α), then Ry(β) about the
     new y, then Rx(γ) about the newest x (intrinsic rotations; §2.3.1).
 
@@ -170,7 +170,7 @@ def fig4(yaw: float = math.radians(40), pitch: float = math.radians(30),
              (f"$\\cdot R_y(\\beta={math.degrees(pitch):.0f}°)$", rot_z(yaw) @ rot_y(pitch)),
              (f"$\\cdot R_x(\\gamma={math.degrees(roll):.0f}°)$",
               rot_z(yaw) @ rot_y(pitch) @ rot_x(roll))]
-    assert np.allclose(steps[-1][1], euler_zyx_to_matrix(yaw, pitch, roll))
+    assert np.allclose(steps[-1][1], euler_zyx_to_matrix(roll=roll, pitch=pitch, yaw=yaw))
     fig = plt.figure(figsize=(12, 3.6))
     prev = np.eye(3)
     for k, (title, R) in enumerate(steps):
@@ -214,20 +214,20 @@ def fig5(theta: Sequence[float] = (math.radians(35), math.radians(40), math.radi
     return fig
 
 
-def fig7(arm: Arm | None = None, base: Sequence[float] = (math.radians(30),
+def fig7(arm: Arm | None = None, base: Sequence[float] = (math.radians(15),
                                                          math.radians(-20),
-                                                         math.radians(15))) -> Figure:
+                                                         math.radians(30))) -> Figure:
     """Figure 7 — DH frames of the anthropomorphic RRR arm at θ = 0 (Table 1).
 
     Left: on a level base (the thesis's drawing): z0 up, frame {1} at height L1 turned by
     α1 = π/2 about x, {2} and {3} at L2 and L3 along x. Right: the same θ = 0 on a base
-    rotated by ``base`` (yaw, pitch, roll) — the first factor of Eq 4.1.
+    rotated by ``base`` (roll, pitch, yaw) — the first factor of Eq 4.1.
     """
     arm = arm or Arm()
     fig = plt.figure(figsize=(11, 5))
     for k, (b, title) in enumerate((((0, 0, 0), "level base"),
                                     (base, "base yaw/pitch/roll = "
-                                     + ", ".join(f"{math.degrees(v):.0f}°" for v in base)))):
+                                     + ", ".join(f"{math.degrees(v):.0f}°" for v in base[::-1])))):
         ax = axes3d(fig, 121 + k, title=f"Fig. 7 — RRR frames at θ = 0, {title}")
         pts = draw_arm(ax, arm, (0, 0, 0), b, frame_len=3.0)
         draw_frame(ax, np.eye(4), 5.0, None, alpha=0.25, axis_labels=False, lw=1)
@@ -238,13 +238,13 @@ def fig7(arm: Arm | None = None, base: Sequence[float] = (math.radians(30),
 
 
 def fig14(theta: Sequence[float] = (math.radians(20), math.radians(35), math.radians(25)),
-          base: Sequence[float] = (math.radians(25), math.radians(-15), math.radians(10)),
+          base: Sequence[float] = (math.radians(10), math.radians(-15), math.radians(25)),
           arm: Arm | None = None) -> Figure:
     """Figure 14 — the kinematic chain of the proposed manipulator (§4.1, Eq 4.1).
 
     The thesis showed a virtual rendering of how ``T_final = [R_zyx 0; 0 1]·A1·A2·A3`` is
     composed. Here: the world frame {W} (z up, x north, y west), the base frame {0} turned by
-    R_zyx(yaw, pitch, roll), the DH frames {1}–{3} with the Appendix B link lengths
+    R_zyx of ``base`` (roll, pitch, yaw), the DH frames {1}–{3} with the Appendix B link lengths
     (L1 = 3.567, L2 = 10.99, L3 = 4.5 cm), and the pointing ray along x3.
     """
     arm = arm or Arm()
@@ -257,7 +257,7 @@ def fig14(theta: Sequence[float] = (math.radians(20), math.radians(35), math.rad
         ax.text(*((P[i] + P[i + 1]) / 2), "  " + nm, fontsize=9)
     ye, pe = arm.pointing(theta, base)
     fig.text(0.02, 0.02, f"θ = {', '.join(f'{math.degrees(v):.0f}°' for v in theta)}; "
-             f"base yaw/pitch/roll = {', '.join(f'{math.degrees(v):.0f}°' for v in base)}\n"
+             f"base yaw/pitch/roll = {', '.join(f'{math.degrees(v):.0f}°' for v in base[::-1])}\n"
              f"pointing yaw_e = {math.degrees(ye):.1f}°, pitch_e = {math.degrees(pe):.1f}° "
              "(ZYX pitch < 0 = above the horizon)", fontsize=8)
     equal_limits(ax, pts)

@@ -11,23 +11,16 @@ emulated prototype) and :func:`plot_table6`.
 """
 from __future__ import annotations
 
-import tempfile
-from pathlib import Path
-from types import SimpleNamespace
-from typing import Sequence
-
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..studies.hil import cycle_budget
+from ..twin import BYTE_S_SIM
 from ._common import save
 
 __all__ = ["fig17", "fig21"]
 
 CH_COLORS = ("tab:blue", "tab:orange", "tab:green")
-BYTE_S_SIM = 11 / (16e6 / 104 / 16)
-"""Seconds per UART byte in simavr 1.6 (11 bit times at UBRR = 103: 1.144 ms)."""
-BYTE_S_REAL = 10 / 9600
-"""Seconds per byte of a real 8N1 UART at 9600 baud (1.042 ms)."""
 
 
 def _pulse_formula(theta_deg):
@@ -35,36 +28,7 @@ def _pulse_formula(theta_deg):
     return 544 + np.floor((90 - val) * 1856 / 180)
 
 
-def servo_sweep(sweep_deg: Sequence[float] = (-90, -45, 0, 30, 45, 90), hold_s: float = 0.2,
-                log_path=None) -> dict:
-    """Command each angle of ``sweep_deg`` on all three joints of the emulated prototype and
-    decode the pulses. Returns ``{"log": read_servo_log(...), "sweep": [(θ, t0, t1)], ...}``.
-
-    Runs the emulation in lockstep: the pulses (and so Figure 17) are a function of the
-    commands only, not of the host machine's speed."""
-    from ..prototype import Prototype, wait_device
-    from ..twin import read_servo_log
-
-    tmp = None
-    if log_path is None:
-        tmp = tempfile.TemporaryDirectory(prefix="fig17_")
-        log_path = Path(tmp.name) / "servo.log"
-    marks = []
-    with Prototype.open(port="emulated", servo_log=log_path, lockstep=True) as p:
-        wait_device(p, 0.1)
-        for th in sweep_deg:
-            p.send_joints([th, -th / 2, th / 3], degrees=True)
-            t0 = wait_device(p, 0.05)
-            t1 = wait_device(p, hold_s)
-            marks.append((float(th), t0, t1))
-        wait_device(p, 0.05)
-    log = read_servo_log(log_path)
-    if tmp is not None:
-        tmp.cleanup()
-    return {"log": log, "sweep": marks}
-
-
-def fig17(data: dict | None = None):
+def fig17(data: dict):
     """Figure 17 — servo position control by PWM, from the decoded pulses of the firmware.
 
     (a) the three pulse trains (pins 9, 10, 11) over two 20 ms frames: the firmware's Timer1
@@ -72,8 +36,10 @@ def fig17(data: dict | None = None):
     frame against the commanded joint angle, with the Arduino convention
     ``544 + (90 − int θ)·1856/180`` µs (the thesis's sketch maps joint θ to servo position
     ``90 − θ`` and calls ``Servo.write``).
+
+    ``data`` is what :func:`thesis_lib.studies.hil.servo_sweep` returns (it runs the
+    emulated prototype; this function only draws).
     """
-    data = servo_sweep() if data is None else data
     log, sweep = data["log"], data["sweep"]
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2), gridspec_kw={"width_ratios": [1.4, 1]})
     # (a) waveform: two frames in the middle of the hold of a mid-sweep angle
@@ -127,55 +93,17 @@ def fig17(data: dict | None = None):
     return fig
 
 
-def cycle_budget(run=None, profile=None) -> dict:
-    """Where one host-in-the-loop cycle's time goes, from a :class:`HILRun`'s host timings and
-    the firmware's GPIOR0 profile. Wire times are counted in characters × byte time.
-
-    For a lockstep run (cycles carry ``dev_*`` emulated times) the read and send round trips
-    are the emulated ones (deterministic) and ``ik`` is the solve's wall time on this machine
-    plus whatever was charged to the emulation; ``host["clock"]`` says which."""
-    cyc = run.cycles if run is not None else []
-    med = {}
-    if cyc:
-        m = lambda k: float(np.median([c[k] for c in cyc]))   # noqa: E731
-        if "dev_read" in cyc[0]:
-            med = {"read": m("dev_read"), "send": m("dev_send"),
-                   "ik": m("ik") + m("dev_ik"), "clock": "emulated (lockstep)"}
-            med["total"] = med["read"] + med["ik"] + med["send"]
-        else:
-            med = {k: m(k) for k in ("read", "ik", "send", "total")}
-            med["clock"] = "wall"
-    out = {"host": med}
-    if profile is not None:
-        out["firmware_ms"] = {k: v / 16e3 for k, v in profile.per_loop().items()}
-        out["loop_ms"] = profile.loop_mean / 16e3
-    return out
-
-
-def fig21(run=None, profile=None, *, read_chars: int = 44, u_chars: int = 18,
-          ack_chars: int = 13):
+def fig21(run, profile, *, read_chars: int = 44, u_chars: int = 18, ack_chars: int = 13):
     """Figure 21 — the process of automatic pointing (§4.3), with measured durations.
 
     Left: the host-in-the-loop architecture (GY-87 → Arduino: Eq 3.6/3.7/3.11, three Kalman
     filters → 9600-baud serial → host: IK → serial → Arduino → three servos). Right: one
     cycle as a timeline: the firmware's 20 ms loop split by phase (GPIOR0 markers) and the
     host's read / IK / send round trips (medians of ``run.cycles``), with the characters'
-    wire time at 9600 baud. Without ``run``, a 3 s host-in-the-loop run is made first.
+    wire time at 9600 baud. ``run`` (a :class:`thesis_lib.studies.hil.HILRun`, or anything
+    with ``cycles``) and ``profile`` come from the emulated prototype, e.g.
+    :func:`thesis_lib.studies.hil.pointing_cycles`; this function only draws.
     """
-    from ..prototype import Prototype
-
-    if run is None or profile is None:
-        from ..prototype import device_time
-
-        with Prototype.open(port="emulated", lockstep=True) as p:
-            cyc = []
-            p.twin.profile(reset=True)
-            t_end = device_time(p) + 3.0
-            while device_time(p) < t_end:
-                r = p.point(0.5235987755982988, -0.5235987755982988)
-                cyc.append({**r.timing, **{f"dev_{k}": v for k, v in r.device_timing.items()}})
-            profile = p.twin.profile() if profile is None else profile
-        run = SimpleNamespace(cycles=cyc) if run is None else run
     b = cycle_budget(run, profile)
     host, fw = b["host"], b["firmware_ms"]
     fig = plt.figure(figsize=(12, 4.6))
@@ -243,10 +171,10 @@ def fig21(run=None, profile=None, *, read_chars: int = 44, u_chars: int = 18,
 
 
 def plot_hil_run(run, title: str = "Case II on the emulated prototype (host in the loop)"):
-    """Base attitude, joints and pointing error of a :class:`thesis_lib.prototype.HILRun`."""
+    """Base attitude, joints and pointing error of a :class:`thesis_lib.studies.hil.HILRun`."""
     fig, axs = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
     t = run.t - run.t[0]
-    for i, n in enumerate(("yaw", "pitch", "roll")):
+    for i, n in ((2, "yaw"), (1, "pitch"), (0, "roll")):
         axs[0].plot(t, np.degrees(run.base[:, i]), label=f"base {n}")
     axs[0].set_ylabel("base (deg)")
     axs[0].legend(fontsize=8, ncol=3)

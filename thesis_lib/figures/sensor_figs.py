@@ -5,7 +5,8 @@ available. They are regenerated here from the closest real data: the sunsided
 MPU6050 + HMC5883L stationary recording (the same chip pair, see ``thesis_lib.datasets``),
 conditioned with :func:`thesis_lib.datasets.sunsided_conditioning` (its LSB constants, its
 axis signs and a fitted hard-iron offset). Each figure function takes the samples as
-arguments, so synthetic or other recordings can be shown the same way.
+arguments (:func:`thesis_lib.sensors.stationary_samples`, :func:`thesis_lib.normality.noise_stats`),
+so synthetic or other recordings can be shown the same way.
 """
 from __future__ import annotations
 
@@ -14,61 +15,16 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..normality import noise_stats
+from ..sensors import stationary_samples
 from ._common import save
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-    from ..recordings import Recording
-    from ..sensors import Conditioning
-
-__all__ = ["fig11", "fig27", "fig28", "fig29", "fig30", "fig31", "stationary_samples",
-           "noise_stats"]
+__all__ = ["fig11", "fig27", "fig28", "fig29", "fig30", "fig31"]
 
 _NAMES = (("roll", r"$\gamma$ (roll)"), ("pitch", r"$\beta$ (pitch)"), ("yaw", r"$\alpha$ (yaw)"))
-
-
-def stationary_samples(n: int, start: int = 1000, rec: "Recording | None" = None,
-                       conditioning: "Conditioning | None" = None) -> dict:
-    """``n`` consecutive rows with a fresh magnetometer sample of a stationary recording.
-
-    Defaults: the sunsided 10-minute stationary file (as a ``Recording``) from its
-    ``start``-th fresh magnetometer row on, conditioned by ``sunsided_conditioning()``.
-
-    Returns
-    -------
-    dict
-        ``rec`` (the Recording), ``rows`` (row indices), ``t`` (s), ``acc``/``gyr``/``mag``
-        counts (n x 3), ``angles`` (n x 3, rad: roll, pitch, yaw) and ``conditioning``.
-    """
-    from ..sensors import angles_from_recording
-
-    if rec is None:
-        from ..datasets import load_sunsided, sunsided_conditioning
-        rec = load_sunsided("unmoved").to_recording()
-        conditioning = conditioning or sunsided_conditioning()
-    c = conditioning or rec.conditioning
-    fresh = np.flatnonzero(rec.mag_new)
-    if start + n > fresh.size:
-        raise ValueError(f"only {fresh.size} fresh magnetometer rows; asked {start}+{n}")
-    rows = fresh[start:start + n]
-    ang = angles_from_recording(rec, c, rows)
-    return {"rec": rec, "rows": rows, "t": rec.t[rows], "acc": rec.acc[rows],
-            "gyr": rec.gyr[rows], "mag": rec.mag[rows], "angles": ang, "conditioning": c}
-
-
-def noise_stats(angles_deg: np.ndarray, method: str = "royston") -> list[dict]:
-    """Mean, std (ddof=1, as MATLAB's ``std.m``) and Shapiro-Wilk ``(W, p)`` per angle (deg)."""
-    from ..normality import shapiro_wilk
-
-    out = []
-    for k, (name, _) in enumerate(_NAMES):
-        x = np.asarray(angles_deg)[:, k]
-        w, p = shapiro_wilk(x, method=method)
-        out.append({"angle": name, "n": x.size, "mean_deg": float(x.mean()),
-                    "std_deg": float(x.std(ddof=1)), "W": w, "p": p,
-                    "levels": int(np.unique(x).size)})
-    return out
 
 
 def fig11(roll: float = math.radians(25), pitch: float = math.radians(-20)):
@@ -80,9 +36,10 @@ def fig11(roll: float = math.radians(25), pitch: float = math.radians(-20)):
     """
     import matplotlib.pyplot as plt
 
-    from ..sensors import accel_from_tilt, rzyx
+    from ..angles import zyx_matrices
+    from ..synthetic import accel_from_tilt
 
-    r = rzyx(roll, pitch, 0.0)
+    r = zyx_matrices(roll=roll, pitch=pitch, yaw=0.0)
     a_body = accel_from_tilt(roll, pitch)
     fig = plt.figure(figsize=(6.5, 6))
     ax = fig.add_subplot(111, projection="3d")

@@ -28,7 +28,9 @@ from typing import Literal
 
 import numpy as np
 
-from .kinematics import Arm, Vec3, as_vec3
+from ..kinematics import Arm, Vec3, as_vec3
+from .common import as_target, resolve_limits
+from .thesis import ETA, THESIS_DELTA, ZETA, appendix_b_loop
 
 __all__ = ["SymbolicModel", "thesis_symbolic_model", "solve_thesis_sympy", "clear_sympy_cache",
            "substitution_costs"]
@@ -126,9 +128,9 @@ def _double(M, values: dict) -> np.ndarray:
 
 
 def solve_thesis_sympy(arm: Arm, target, base: Vec3 = (0.0, 0.0, 0.0),
-                       theta0: Vec3 = (0.0, 0.0, 0.0), eta: float = 0.4, zeta: float = 5e-4, *,
+                       theta0: Vec3 = (0.0, 0.0, 0.0), eta: float = ETA, zeta: float = ZETA, *,
                        max_iter: int = 500, guard: Literal["exact", "always", "pinv"] = "exact",
-                       delta: float = 1e-5, positions: bool = True, record: bool = False):
+                       delta: float = THESIS_DELTA, positions: bool = True, record: bool = False):
     """Appendix B's IK loop with symbolic substitution at every iteration.
 
     Same loop (:func:`thesis_lib.ik.appendix_b_loop`), arguments and result as
@@ -144,7 +146,7 @@ def solve_thesis_sympy(arm: Arm, target, base: Vec3 = (0.0, 0.0, 0.0),
     target : (float, float)
         ``G = (yaw_d, pitch_d)``, rad.
     base : (float, float, float)
-        Base attitude (yaw, pitch, roll), rad — substituted for ``a``, ``b``, ``g``.
+        Base attitude (roll, pitch, yaw), rad — substituted for ``g``, ``b``, ``a``.
     theta0, eta, zeta, max_iter, guard, delta, record
         As :func:`thesis_lib.ik.solve_thesis`.
     positions : bool
@@ -154,17 +156,15 @@ def solve_thesis_sympy(arm: Arm, target, base: Vec3 = (0.0, 0.0, 0.0),
     -------
     thesis_lib.ik.IKResult
     """
-    from .ik import _as_target, _limits, appendix_b_loop
-
-    G = _as_target(target, "solve_thesis_sympy")
-    gb = as_vec3(base, "base (yaw, pitch, roll)")
+    G = as_target(target, "solve_thesis_sympy")
+    roll_b, pitch_b, yaw_b = as_vec3(base, "base (roll, pitch, yaw)")
     model = thesis_symbolic_model()
     l1, l2, l3, th1, th2, th3, g, b, a = model.symbols
 
     def values(th) -> dict:
         # subs(..., [l1 l2 l3 th1 th2 th3 g b a], [L1 L2 L3 Theta' angx angy angz])
         return {l1: arm.L1, l2: arm.L2, l3: arm.L3, th1: float(th[0]), th2: float(th[1]),
-                th3: float(th[2]), g: gb[2], b: gb[1], a: gb[0]}
+                th3: float(th[2]), g: roll_b, b: pitch_b, a: yaw_b}
 
     def point(th) -> tuple[float, float]:
         v = values(th)
@@ -178,7 +178,7 @@ def solve_thesis_sympy(arm: Arm, target, base: Vec3 = (0.0, 0.0, 0.0),
         return _double(model.Jf, values(th))
 
     return appendix_b_loop(point, jac, G, theta0, eta, zeta, max_iter=max_iter, guard=guard,
-                           delta=delta, record=record, limits=_limits(arm, None),
+                           delta=delta, record=record, limits=resolve_limits(arm, None),
                            method="thesis_sympy", who="solve_thesis_sympy")
 
 
@@ -206,9 +206,9 @@ def substitution_costs(arm: Arm, theta: Vec3, base: Vec3, *, repeats: int = 3) -
     model = thesis_symbolic_model()
     l1, l2, l3, th1, th2, th3, g, b, a = model.symbols
     t = as_vec3(theta, "theta")
-    gb = as_vec3(base, "base (yaw, pitch, roll)")
+    gb = as_vec3(base, "base (roll, pitch, yaw)")
     v = {l1: arm.L1, l2: arm.L2, l3: arm.L3, th1: t[0], th2: t[1], th3: t[2],
-         g: gb[2], b: gb[1], a: gb[0]}
+         g: gb[0], b: gb[1], a: gb[2]}
 
     def via_subs():
         return _double(model.f_rot, v)[:, 0], _double(model.Jf, v)
