@@ -25,7 +25,9 @@ Errors are specific: :class:`NoDeviceError` (the port cannot be opened),
 :class:`NoReplyError` (nothing, or not the expected line, within the timeout),
 :class:`WrongFirmwareError` (something answers, but not basecomp protocol 1),
 :class:`GarbledReplyError` (bytes that are not a line of the protocol), :class:`DeviceError`
-(the firmware's ``E <code> <cmd> <name>`` reply).
+(the firmware's ``E <code> <cmd> <name>`` reply); they and the reply types are defined in
+:mod:`thesis_lib.protocol`. The experiments that drive this class are
+:mod:`thesis_lib.studies.hil`. Length (~600 lines): one concern, the driver.
 """
 from __future__ import annotations
 
