@@ -41,6 +41,10 @@ kinematics of the actual joints on the *true* base attitude) and the target:
 Caveats of simavr 1.6 (state them with any timing): an I2C bit is timed as 1 µs (about 10× a
 100 kHz bus), a UART byte as 11 bit times (1.14 ms at 9600 baud, a real UART sends 10: 1.04 ms),
 and simavr reports an address ACK as status 0x28 (the Wire library accepts it).
+
+Length: one concern, the harness's driver (start/stop, control channel, lockstep clock, servo
+log, the ``python -m thesis_lib.twin`` command line); the wire protocol of the firmware itself
+is :mod:`thesis_lib.protocol`, its driver :mod:`thesis_lib.prototype`.
 """
 from __future__ import annotations
 
@@ -63,7 +67,8 @@ import numpy as np
 
 from .paths import FIRMWARE, ROOT
 
-__all__ = ["TWIN_BIN", "DEFAULT_ELF", "PHASES", "TwinError", "ServoEvent", "Profile", "Twin",
+__all__ = ["TWIN_BIN", "DEFAULT_ELF", "PHASES", "BYTE_S_SIM", "BYTE_S_REAL",
+           "TwinError", "ServoEvent", "Profile", "Twin",
            "build", "find_firmware", "read_servo_log", "read_truth_log", "joint_from_width",
            "hs422_speed_dps", "Truth", "main", "SERVO_TAU_S", "SERVO_DEADBAND_US"]
 
@@ -89,6 +94,12 @@ def hs422_speed_dps(supply_v: float) -> float:
     if not 4.8 <= supply_v <= 6.0:
         raise ValueError(f"supply_v must be in 4.8..6.0 V (the HS-422's range), got {supply_v!r}")
     return 60.0 / (0.21 + (supply_v - 4.8) * (0.16 - 0.21) / 1.2)
+
+
+BYTE_S_SIM = 11 / (16e6 / 104 / 16)
+"""Seconds per UART byte in simavr 1.6 (11 bit times at UBRR = 103: 1.144 ms)."""
+BYTE_S_REAL = 10 / 9600
+"""Seconds per byte of a real 8N1 UART at 9600 baud (1.042 ms)."""
 
 
 class TwinError(RuntimeError):
