@@ -44,7 +44,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import satellite, sea
+from .. import angles, satellite, sea
 
 __all__ = ["SAT_LON_DEG", "HEADING_DEG", "WAVES_FROM_DEG", "DISH_D_M", "FREQ_HZ",
            "beamwidth_deg", "HALF_BEAM_DEG", "SeaRun", "pointing_error_deg", "run_none",
@@ -78,16 +78,6 @@ def ship_target(date=2026.5) -> satellite.ArmTarget:
     return satellite.arm_target(*satellite.RIO_OFFSHORE, SAT_LON_DEG, date=date)
 
 
-def _rzyx(rpy: np.ndarray) -> np.ndarray:
-    """(N, 3, 3) ``Rz(yaw) Ry(pitch) Rx(roll)`` of (N, 3) roll, pitch, yaw (Eq 2.6)."""
-    r, p, y = rpy[:, 0], rpy[:, 1], rpy[:, 2]
-    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
-    return np.stack([
-        np.stack([cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], -1),
-        np.stack([sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], -1),
-        np.stack([-sp, cp * sr, cp * cr], -1)], -2)
-
-
 def pointing_error_deg(joints_rad: np.ndarray, base_rpy: np.ndarray,
                        target: satellite.ArmTarget) -> np.ndarray:
     """Angle (°) between the arm's x axis and the target, per row.
@@ -99,7 +89,8 @@ def pointing_error_deg(joints_rad: np.ndarray, base_rpy: np.ndarray,
     b = np.asarray(base_rpy, dtype=float).reshape(-1, 3)
     t1, t23 = th[:, 0], th[:, 1] + th[:, 2]
     u = np.column_stack([np.cos(t23) * np.cos(t1), np.cos(t23) * np.sin(t1), np.sin(t23)])
-    d = np.einsum("nij,nj->ni", _rzyx(b), u)
+    R = angles.zyx_matrices(roll=b[:, 0], pitch=b[:, 1], yaw=b[:, 2])
+    d = np.einsum("nij,nj->ni", R.reshape(-1, 3, 3), u)
     tv = target.direction()
     cross = np.linalg.norm(np.cross(d, tv), axis=1)
     return np.degrees(np.arctan2(cross, d @ tv))
