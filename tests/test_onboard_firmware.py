@@ -7,7 +7,7 @@ against independent references.
   targets and base attitudes, with and without a continuity reference ``theta0``, plus the edges
   (elevation +-90 deg, targets behind the arm, targets on the theta1 = +-90 deg limit, narrower
   limits where directions are unreachable and the library flags them).
-* ``ik_sincos`` against numpy's sin / cos; the onboard pulse against the thesis's Servo.write
+* the onboard pulse against the thesis's Servo.write
   formula; the CRC-8 against its published check value; every single-bit corruption of an
   EEPROM record detected.
 * ``T`` / ``P`` against the PROTOCOL.md model of ``tests/test_firmware.py`` (examples and
@@ -29,7 +29,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from thesis_lib import angles, ik
+from thesis_lib import ik
 from thesis_lib.kinematics import Arm
 from thesis_lib.paths import FIRMWARE
 
@@ -58,14 +58,24 @@ def _ik_c(rows: np.ndarray) -> np.ndarray:
 def _ik_py(row: np.ndarray, arm: Arm):
     r = row.astype(F32).astype(float)           # the very inputs the C saw
     limits = ((r[9], r[10]), (r[11], r[12]), (r[13], r[14]))
-    base = (r[2], r[3], r[4])                   # thesis_lib.ik: (roll, pitch, yaw)
+    base = (r[2], r[3], r[4])                   # (roll, pitch, yaw)
     return ik.solve_closed_form(arm, (r[0], r[1]), base, theta0=r[6:9] if r[5] else None,
                                 limits=limits)
 
 
+def _zyx(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """R = Rz(yaw) Ry(pitch) Rx(roll) (Eq 2.6), written out here."""
+    cr, sr, cp, sp, cy, sy = (math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch),
+                              math.cos(yaw), math.sin(yaw))
+    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    return rz @ ry @ rx
+
+
 def _direction(theta: np.ndarray, row: np.ndarray, arm: Arm) -> np.ndarray:
     r = row.astype(F32).astype(float)
-    y, p = arm.pointing(theta, (r[2], r[3], r[4]))                 # (roll, pitch, yaw)
+    y, p = arm.pointing(theta, (r[2], r[3], r[4]))
     return np.array([math.cos(y) * math.cos(p), math.sin(y) * math.cos(p), -math.sin(p)])
 
 
@@ -136,7 +146,7 @@ def test_ik_matches_library_on_random_and_edge_targets(host: Path) -> None:
         r = row.astype(F32).astype(float)
         d = np.array([math.cos(r[0]) * math.cos(r[1]), math.sin(r[0]) * math.cos(r[1]),
                       -math.sin(r[1])])
-        u = angles.zyx_matrices(roll=r[2], pitch=r[3], yaw=r[4]).T @ d
+        u = _zyx(r[2], r[3], r[4]).T @ d
         assert math.hypot(u[0], u[1]) < 1e-3 or _on_a_jump(row, arm, res), (row, g, res.theta)
         excepted.append(i)
     n_rand_exc = sum(i < n_random for i in excepted)
@@ -165,15 +175,6 @@ def test_ik_unreachable_targets_clamped_and_flagged_as_library(host: Path) -> No
             n_unreach += 1
         assert np.max(np.abs(g[:3] - res.theta)) < 1e-4, (row, g, res.theta)
     assert 300 < n_unreach < 2700  # both outcomes well represented
-
-
-def test_sincos_accuracy(host: Path) -> None:
-    """The IK's own sin/cos (one range reduction, two polynomials) against numpy in double."""
-    x = np.concatenate([np.linspace(-7.0, 7.0, 40001), [math.pi, -math.pi, HALF_PI, 0.0, 1e5]]).astype(F32)
-    out = _table(_run("sincos", data="".join(f"{float(v).hex()}\n" for v in x)))
-    xd = x.astype(float)
-    assert np.max(np.abs(out[:, 0] - np.sin(xd))) < 3e-7
-    assert np.max(np.abs(out[:, 1] - np.cos(xd))) < 3e-7
 
 
 def test_onboard_pulse_is_servo_write_at_full_resolution(host: Path) -> None:
@@ -308,7 +309,7 @@ def test_fuzz_target_finds_a_planted_t_bug(tmp_path: Path) -> None:
     subprocess.run(["clang++-14", "-std=c++17", "-O1", "-fsanitize=fuzzer", "-ffp-contract=off",
                     f"-I{src}", str(FIRMWARE / "host" / "fuzz_protocol.cpp"),
                     *(str(src / n) for n in ("protocol.cpp", "format.cpp", "servo_map.cpp",
-                                             "onboard.cpp", "ik_closed.cpp")),
+                                             "pointing.cpp", "ik_closed.cpp")),
                     "-o", str(exe)], check=True, capture_output=True, timeout=180)
     seed = tmp_path / "seed"
     seed.mkdir()

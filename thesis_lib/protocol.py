@@ -1,4 +1,4 @@
-"""The wire protocol of the firmware (``firmware/PROTOCOL.md``, version 1) as Python types.
+"""The wire protocol of the firmware (``firmware/PROTOCOL.md``, versions 1 and 2) as Python types.
 
 The replies of ``firmware/basecomp/protocol.cpp`` parsed into values — :class:`Attitude` (the
 ``F`` and ``R`` replies), :class:`Status` (``Q``), :class:`JointAck` (the ``U``
@@ -9,17 +9,20 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["PROTOCOL_VERSION", "SUPPORTED_PROTOCOLS", "FLAGS", "BANNER", "flag_names", "PrototypeError",
+__all__ = ["PROTOCOL_VERSION", "SUPPORTED_PROTOCOLS", "FLAGS", "POINT_FLAGS", "OnboardStatus",
+           "BANNER", "flag_names", "PrototypeError",
            "NoDeviceError", "NoReplyError", "WrongFirmwareError", "GarbledReplyError",
            "DeviceError", "Attitude", "Status", "JointAck"]
 
 PROTOCOL_VERSION = 2
-"""The newest protocol the driver speaks (``firmware/PROTOCOL.md``); it also speaks 1 (a board
-with protocol 1 firmware has no onboard mode)."""
+"""The newest protocol the driver speaks; version 2 adds the onboard pointing mode (T, P)."""
 SUPPORTED_PROTOCOLS = (1, 2)
+"""Protocols the driver accepts (a board with protocol 1 firmware has no onboard mode)."""
 FLAGS = {1: "MPU_NACK", 2: "MPU_FROZEN", 4: "MPU_ID", 8: "HMC_NACK", 16: "HMC_FROZEN",
          32: "HMC_OVERFLOW", 64: "HMC_ID", 128: "OVERRUN"}
 """Fault flag bits of the ``F`` and ``Q`` replies (``firmware/PROTOCOL.md``)."""
+POINT_FLAGS = {1: "UNREACHABLE", 2: "HOLD", 4: "EEPROM_BAD", 8: "RESTORED", 16: "EEPROM_BUSY"}
+"""Onboard pointing flag bits of the ``P`` reply (protocol 2, ``firmware/PROTOCOL.md``)."""
 BANNER = ("Initializing I2C devices...",)
 """The first line the firmware prints after a reset (the I2Cdev library's banner)."""
 
@@ -37,7 +40,7 @@ class NoReplyError(PrototypeError, TimeoutError):
 
 
 class WrongFirmwareError(PrototypeError):
-    """Something answers on the port, but it is not basecomp protocol 1."""
+    """Something answers on the port, but it is not basecomp protocol 1 or 2."""
 
 
 class GarbledReplyError(PrototypeError):
@@ -114,3 +117,26 @@ class JointAck:
     def clamped_joints(self) -> list[int]:
         """Joints (1–3) whose value was clamped to ±90°."""
         return [j + 1 for j in range(3) if self.clamped >> j & 1]
+
+
+@dataclass(frozen=True)
+class OnboardStatus:
+    """The ``P`` reply (protocol 2): the onboard pointing mode's state."""
+
+    onboard: bool
+    """The board points by itself (after ``T``; a ``U`` ends it)."""
+    target: tuple[float, float]
+    """(yaw_e, elevation), rad, Table 6 convention (kept after a ``U``)."""
+    flags: int
+    """:data:`POINT_FLAGS` bits."""
+    theta: tuple[float, float, float]
+    """Joints of the last onboard solve, rad (before any: the ones it starts from)."""
+    solves: int
+    """IK solves since reset."""
+    host_time: float
+    """``time.monotonic()`` when the reply arrived."""
+
+    @property
+    def flag_names(self) -> list[str]:
+        """Names of the pointing flags set, e.g. ``["HOLD"]``."""
+        return [n for b, n in POINT_FLAGS.items() if self.flags & b]

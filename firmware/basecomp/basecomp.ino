@@ -17,7 +17,7 @@
 #include "health.h"
 #include "hmc5883l.h"
 #include "mpu6050.h"
-#include "onboard.h"
+#include "pointing.h"
 #include "protocol.h"
 #include "servo_map.h"
 #include "phase.h"
@@ -50,6 +50,7 @@ static uint8_t g_stream_count;
 static uint8_t g_row_mag_valid;   // a row has been sent (g_row_mag holds its words)
 static uint8_t g_mag_read_since_row;  // a good magnetometer read since the previous row
 static uint32_t g_next_tick_us;
+static uint32_t g_grid_us;  // a recent start of a servo frame minus FRAME_LEAD_US (micros())
 static uint8_t g_bus_onboard = 0xFF;     // mode the I2C clock is set for (0xFF: not yet)
 static uint8_t g_ee_img[EE_RECORD_LEN];  // record being written to EEPROM, one byte per loop
 static uint8_t g_ee_next = EE_RECORD_LEN;  // next byte of g_ee_img to write (LEN: idle)
@@ -64,7 +65,7 @@ static void send_reply(const Command* cmd) {
     g_proto.joints_changed = 0;
   }
   if (g_proto.store_pending) {  // T, or a U that ended onboard mode: (re)start the record
-    onboard_encode(&g_proto.ob, g_ee_img);
+    pointing_encode(&g_proto.ob, g_ee_img);
     g_ee_next = 0;
     g_proto.store_pending = 0;
   }
@@ -95,12 +96,12 @@ static void eeprom_restore(void) {
   uint8_t rec[EE_RECORD_LEN], mode = 0;
   int16_t y = 0, e = 0;
   eeprom_read_block(rec, (const void*)EE_RECORD_ADDR, EE_RECORD_LEN);
-  const uint8_t v = onboard_decode(rec, &mode, &y, &e);
+  const uint8_t v = pointing_decode(rec, &mode, &y, &e);
   if (v == 2) {
     g_proto.ob.pflags |= PF_EEPROM_BAD;  // corrupt: ignored, host mode
   } else if (v == 1 && mode == 1) {
     const float zero[3] = {0.0f, 0.0f, 0.0f};  // the servos start at 0 deg
-    onboard_set_target(&g_proto.ob, y, e, zero);
+    pointing_set_target(&g_proto.ob, y, e, zero);
     g_proto.ob.pflags |= PF_RESTORED;
   }
 }
@@ -119,9 +120,18 @@ static void init_hmc(uint32_t now_ms) {
   g_hmc_needs_init = f != 0;
 }
 
+// The first point of the loop's 20 ms grid (FRAME_LEAD_US before a servo frame) at or after now.
+// g_grid_us is at most ~1 s behind now: a few additions, no 32-bit division.
+static uint32_t next_grid_tick(uint32_t now) {
+  uint32_t t = g_grid_us;
+  while ((int32_t)(now - t) > 0) t += LOOP_PERIOD_US;
+  return t;
+}
+
 void setup() {
   PHASE(PHASE_SETUP);
   servo_begin(servo_pulse_us(0));  // the thesis attaches the servos first
+  g_grid_us = micros() + FRAME_FIRST_US - FRAME_LEAD_US;
   Serial.begin(SERIAL_BAUD);
 
   proto_state_init(&g_proto);
@@ -134,6 +144,8 @@ void setup() {
   const uint32_t wait_start = millis();
   while (Serial.read() != 'a') {
     clock_update(&g_clock, micros());  // t_us counts from boot even after a wait > 71 min
+    // keep the grid point recent (1 s is 50 frames)
+    if ((uint32_t)(micros() - g_grid_us) >= 1000000UL) g_grid_us += 1000000UL;
     if (g_proto.ob.active && millis() - wait_start >= HANDSHAKE_ONBOARD_MS) break;
   }
 
@@ -153,7 +165,10 @@ void setup() {
 
   estimator_init(&g_est);
   g_parser.reset();
-  g_next_tick_us = micros();
+  // the first iteration starts on the grid: wait for it here (still the setup phase)
+  g_next_tick_us = next_grid_tick(micros());
+  while ((int32_t)(micros() - g_next_tick_us) < 0) {
+  }
   PHASE(PHASE_IDLE);
 }
 
@@ -231,10 +246,10 @@ void loop() {
     g_tel.t_sec = g_clock.sec;
     g_tel.t_usec = g_clock.usec;
   }
-  if (g_proto.ob.active) {  // phase 5: onboard IK on this iteration's estimate -> servos
+  if (g_proto.ob.active) {  // phase 5: onboard IK on this iteration's estimate (as F reports it)
     uint16_t us[3];
-    if (onboard_step(&g_proto.ob, g_est.roll, g_est.pitch, g_est.yaw,
-                     !(flags & FLAGS_SENSOR_FAULT), us))
+    if (pointing_step(&g_proto.ob, g_tel.roll, g_tel.pitch, g_tel.yaw,
+                      !(flags & FLAGS_SENSOR_FAULT), us))
       servo_set(us);
   }
 
@@ -255,10 +270,11 @@ void loop() {
   g_tel.loops++;
 
   const uint32_t end = micros();
-  if (end - start > LOOP_PERIOD_US) {  // overran: restart the schedule from now
+  if (end - start > LOOP_PERIOD_US) {  // overran: restart at the next point of the grid
     g_overrun = FLAG_OVERRUN;
     g_tel.overruns++;
-    g_next_tick_us = end;
+    g_grid_us = g_next_tick_us;  // this iteration's slot: a grid point a few periods ago
+    g_next_tick_us = next_grid_tick(end);
   } else {
     g_overrun = 0;
     g_next_tick_us += LOOP_PERIOD_US;

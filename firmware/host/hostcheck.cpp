@@ -13,7 +13,6 @@
 //   hostcheck ik                  stdin "yaw_d pitch_d roll pitch yaw has_t0 t0_1 t0_2 t0_3
 //                                 lo1 hi1 lo2 hi2 lo3 hi3" (floats, C99 hex or decimal)
 //                                                                 -> "theta1 theta2 theta3 flags"
-//   hostcheck sincos              stdin x (rad)                   -> "sin cos" (ik_sincos)
 //   hostcheck pulse               stdin joint angles (rad)        -> pulse width (us)
 //   hostcheck eeprom              stdin "dec b0 .. b7" (hex bytes) -> "status mode yaw elev"
 //                                 or "enc active yaw_cdeg elev_cdeg" -> 8 hex bytes
@@ -29,12 +28,12 @@
 #include "health.h"
 #include "ik_closed.h"
 #include "kalman.h"
-#include "onboard.h"
+#include "pointing.h"
 #include "protocol.h"
 #include "servo_map.h"
 
 static int usage() {
-  std::fprintf(stderr, "usage: hostcheck kalman|attitude|estimator|servo|fmt|clock|row|proto|health|ik|sincos|pulse|eeprom|onboard ...\n");
+  std::fprintf(stderr, "usage: hostcheck kalman|attitude|estimator|servo|fmt|clock|row|proto|health|ik|pulse|eeprom|onboard ...\n");
   return 2;
 }
 
@@ -224,16 +223,6 @@ static int run_ik() {
   return 0;
 }
 
-static int run_sincos() {
-  char line[256];
-  while (std::fgets(line, sizeof line, stdin)) {
-    float sn, cs;
-    ik_sincos(std::strtof(line, nullptr), &sn, &cs);
-    std::printf("%.9g %.9g\n", (double)sn, (double)cs);
-  }
-  return 0;
-}
-
 static int run_pulse() {
   char line[256];
   while (std::fgets(line, sizeof line, stdin))
@@ -250,18 +239,18 @@ static int run_eeprom() {
       for (int i = 0; i < EE_RECORD_LEN; i++) rec[i] = (uint8_t)std::strtoul(p, &p, 16);
       uint8_t mode = 0;
       int16_t y = 0, e = 0;
-      const uint8_t v = onboard_decode(rec, &mode, &y, &e);
+      const uint8_t v = pointing_decode(rec, &mode, &y, &e);
       std::printf("%u %u %d %d\n", v, mode, y, e);
     } else if (!std::strncmp(line, "enc", 3)) {
       int a, y, e;
       if (std::sscanf(line + 3, "%d %d %d", &a, &y, &e) != 3) return 3;
-      Onboard ob;
-      onboard_init(&ob);
+      Pointing ob;
+      pointing_init(&ob);
       ob.active = (uint8_t)a;
       ob.yaw_cdeg = (int16_t)y;
       ob.elev_cdeg = (int16_t)e;
       uint8_t rec[EE_RECORD_LEN];
-      onboard_encode(&ob, rec);
+      pointing_encode(&ob, rec);
       for (int i = 0; i < EE_RECORD_LEN; i++) std::printf("%02x%c", rec[i], i + 1 < EE_RECORD_LEN ? ' ' : '\n');
     } else {
       return 3;
@@ -271,21 +260,21 @@ static int run_eeprom() {
 }
 
 static int run_onboard() {
-  Onboard ob;
-  onboard_init(&ob);
+  Pointing ob;
+  pointing_init(&ob);
   char line[256];
   while (std::fgets(line, sizeof line, stdin)) {
     if (line[0] == 't') {
       int y, e;
       if (std::sscanf(line + 1, "%d %d", &y, &e) != 2) return 3;
       const float zero[3] = {0, 0, 0};
-      onboard_set_target(&ob, (int16_t)y, (int16_t)e, zero);
+      pointing_set_target(&ob, (int16_t)y, (int16_t)e, zero);
     } else if (line[0] == 's') {
       float r, p, y;
       int ok;
       if (std::sscanf(line + 1, "%f %f %f %d", &r, &p, &y, &ok) != 4) return 3;
       uint16_t us[3] = {0, 0, 0};
-      const uint8_t ch = onboard_step(&ob, r, p, y, (uint8_t)ok, us);
+      const uint8_t ch = pointing_step(&ob, r, p, y, (uint8_t)ok, us);
       std::printf("%u %u %u %u %u %.9g %.9g %.9g\n", ch, us[0], us[1], us[2], ob.pflags,
                   (double)ob.theta[0], (double)ob.theta[1], (double)ob.theta[2]);
     } else {
@@ -310,7 +299,6 @@ int main(int argc, char** argv) {
   if (!std::strcmp(m, "health")) return run_health(arg);
   if (!std::strcmp(m, "ik")) return run_ik();
   if (!std::strcmp(m, "pulse")) return run_pulse();
-  if (!std::strcmp(m, "sincos")) return run_sincos();
   if (!std::strcmp(m, "eeprom")) return run_eeprom();
   if (!std::strcmp(m, "onboard")) return run_onboard();
   return usage();

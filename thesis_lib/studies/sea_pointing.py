@@ -202,7 +202,8 @@ def run_onboard(motion: sea.ShipMotion, target: satellite.ArmTarget, duration_s:
     scn = _scenario(motion, duration_s + 1.0)
     with _open(seed, target) as proto:
         wait_device(proto, 0.5)
-        accepted = proto.set_onboard_target(target.yaw_e, target.elevation)
+        accepted = proto.point_onboard(target.yaw_e, target.elevation)
+        proto.twin.set_target(target.yaw_e, target.elevation)   # truth: the satellite itself
         t0 = proto.twin.play(*scn)
         left = duration_s + 0.05
         while left > 0:                   # runs of 10 s: each answers well within its timeout
