@@ -9,15 +9,14 @@ Exercises: the arm's yaw target from an azimuth and a declination (Table 6 conve
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from .. import satellite, sea
 from ..studies import sea_pointing
+from . import core
 
-__all__ = ["full_run", "results_table", "PRECOMPUTED", "sea_motion_numbers", "sea_motion_view", "make_widget", "check_yaw_target",
-           "check_beamwidth", "KIEL_AZ_DEG", "KIEL_DECL_DEG", "DISH2_D_M", "DISH2_F_HZ"]
+__all__ = ["full_run", "results_table", "PRECOMPUTED", "sea_motion_numbers", "sea_motion_view",
+           "make_widget", "check_yaw_target", "check_beamwidth", "KIEL_AZ_DEG", "KIEL_DECL_DEG", "DISH2_D_M", "DISH2_F_HZ"]
 
 KIEL_AZ_DEG = 168.887
 """Azimuth from Kiel (54.32° N, 10.14° E) to a satellite at 19.2° E (ECOSYSTEM_FACTS)."""
@@ -26,42 +25,23 @@ KIEL_DECL_DEG = 4.28
 DISH2_D_M, DISH2_F_HZ = 0.9, 11.7e9
 """The dish of exercise 2: 0.9 m at 11.7 GHz."""
 
-RIGHT, NOT_YET = "✔ right", "✘ not yet"
-
-
-def _say(ok: bool, msg: str) -> bool:
-    print(f"{RIGHT if ok else NOT_YET}: {msg}")
-    return ok
-
-
-def _number(answer, expected: float, tol: float, what: str, why: str, hint: str) -> bool:
-    if answer is Ellipsis:
-        print(f"… not answered yet (replace the ... ). hint: {hint}")
-        return False
-    try:
-        v = float(answer)
-    except (TypeError, ValueError):
-        return _say(False, f"{what} because {answer!r} is not a number\n  hint: {hint}")
-    if math.isfinite(v) and abs(v - expected) <= tol:
-        return _say(True, f"{what} = {v:g}°")
-    return _say(False, f"{what} = {v:g}° because it is {expected:.4g}° (±{tol:g}): {why}")
-
-
-def check_yaw_target(answer) -> bool:
+@core.check("clockwise from magnetic north first (A_z − D), then flip the sign: the thesis's "
+            "y axis points west")
+def check_yaw_target(answer) -> core.CheckResult:
     """Exercise 1: Yaw_e (degrees) for A_z = 168.887°, D = +4.28°."""
     exp = satellite.wrap_deg(KIEL_DECL_DEG - KIEL_AZ_DEG)
-    return _number(answer, exp, 0.05, "Yaw_e",
-                   "the azimuth from magnetic north is A_z − D, clockwise; the thesis's yaw "
-                   "turns the other way (y points west), so Yaw_e = D − A_z, wrapped to ±180°",
-                   "clockwise from magnetic north first, then flip the sign")
+    return core.check_number(answer, exp, 0.05, "Yaw_e",
+                             "the azimuth from magnetic north is A_z − D, clockwise; the thesis's "
+                             "yaw turns the other way, so Yaw_e = D − A_z, wrapped to ±180°",
+                             unit="°")
 
 
-def check_beamwidth(answer) -> bool:
+@core.check("λ = 299792458 / 11.7e9 metres, then θ3dB ≈ 70 λ / D degrees")
+def check_beamwidth(answer) -> core.CheckResult:
     """Exercise 2: θ3dB (degrees) of a 0.9 m dish at 11.7 GHz."""
     exp = sea_pointing.beamwidth_deg(DISH2_D_M, DISH2_F_HZ)
-    return _number(answer, exp, 0.01, "θ3dB",
-                   "λ = c/f = 0.02562 m and θ3dB ≈ 70 λ/D degrees",
-                   "λ = 299792458 / 11.7e9 metres")
+    return core.check_number(answer, exp, 0.01, "θ3dB",
+                             "λ = c/f = 0.02562 m and θ3dB ≈ 70 λ/D degrees", unit="°")
 
 
 def sea_motion_numbers(sea_state: int = 4, waves_from_deg: float = 60.0,
@@ -91,10 +71,8 @@ def sea_motion_numbers(sea_state: int = 4, waves_from_deg: float = 60.0,
 
 
 def sea_motion_view(sea_state: int = 4, waves_from_deg: float = 60.0,
-                    roll_period_s: float = 6.7) -> dict:
+                    roll_period_s: float = 6.7) -> core.Readout:
     """Widget view: draw roll and pitch; return the numbers of :func:`sea_motion_numbers`."""
-    import sys
-
     import matplotlib.pyplot as plt
 
     out = sea_motion_numbers(sea_state, waves_from_deg, roll_period_s)
@@ -104,19 +82,18 @@ def sea_motion_view(sea_state: int = 4, waves_from_deg: float = 60.0,
     ax.set(xlabel="t (s)", ylabel="°", title=f"sea state {sea_state} (Hs {out['hs_m']} m, "
            f"Tp {out['tp_s']} s): uncompensated error RMS {out['none_rms_deg']:.1f}°")
     ax.legend(loc="upper right")
-    if not ("ipykernel" in sys.modules and "inline" in plt.get_backend().lower()):
-        plt.close(fig)
-    return {k: v for k, v in out.items() if k not in ("t", "attitude")}
+    core.close_figure(fig)
+    return core.Readout({k: v for k, v in out.items() if k not in ("t", "attitude")})
 
 
 def make_widget():
     """``interact`` over sea state (2–6), wave direction (0–180° off the bow), roll period."""
-    from ipywidgets import interact, FloatSlider, IntSlider
+    from ipywidgets import FloatSlider, IntSlider
 
-    return interact(sea_motion_view,
-                    sea_state=IntSlider(value=4, min=2, max=6),
-                    waves_from_deg=FloatSlider(value=60.0, min=0.0, max=180.0, step=15.0),
-                    roll_period_s=FloatSlider(value=6.7, min=4.0, max=12.0, step=0.1))
+    return core.build_interact(
+        sea_motion_view, sea_state=IntSlider(value=4, min=2, max=6),
+        waves_from_deg=FloatSlider(value=60.0, min=0.0, max=180.0, step=15.0),
+        roll_period_s=FloatSlider(value=6.7, min=4.0, max=12.0, step=0.1))
 
 
 def full_run() -> bool:
