@@ -223,7 +223,8 @@ def step_response(run: ArchRun, at_s: float, *, band_deg: float = 1.0,
 
     * ``first_change_s``: from the step to the rising edge of the first servo pulse whose joint
       angle leaves the band its servo's pulses stayed in over the ``noise_window_s`` before the
-      step (widened by 0.1°: the ISR's few-µs jitter and, onboard, the estimate's noise);
+      step (widened by 0.05°, half a 1 µs pulse step: the band itself holds the ISR's jitter and,
+      onboard, the estimate's noise);
     * ``within_deg_s``: from the step until the *actual* joints (HS-422 models) are within
       ``band_deg`` of the closed-form solution for the true new base and stay there
       (the firmware's Kalman filters take most of it);
@@ -238,7 +239,9 @@ def step_response(run: ArchRun, at_s: float, *, band_deg: float = 1.0,
         pre = (t > at_s - noise_window_s) & (t <= at_s)
         if not pre.any():
             continue
-        lo, hi = j[pre].min() - 0.1, j[pre].max() + 0.1
+        # widen by half a pulse step (1 µs = 0.097°): a margin of a whole step sits at the
+        # pulse quantisation and misses a first change of one step (seen with the idle skip)
+        lo, hi = j[pre].min() - 0.05, j[pre].max() + 0.05
         out = np.nonzero((t > at_s) & ((j < lo) | (j > hi)))[0]
         if len(out):
             first = min(first, float(t[out[0]]))
