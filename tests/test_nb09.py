@@ -63,3 +63,31 @@ def test_widget_headless():
     assert beam["roll_rms_deg"] > 3.0
     assert beam == nb09.sea_motion_view(6, 90.0, 6.7)
     assert math.isfinite(beam["none_rms_deg"]) and 0 <= beam["none_in_beam"] <= 1
+
+
+def test_conclusions_match_the_precomputed_table():
+    """Section 6 quotes data/sea_pointing.csv (the table the notebook shows by default)."""
+    from thesis_lib.paths import DATA
+
+    rows = {(r["strategy"], r["sea_state"]): r for r in sea_pointing.read_csv(DATA /
+                                                                            "sea_pointing.csv")}
+    assert len(rows) == 15
+    pct = lambda s, c: 100 * rows[(s, c)]["in_beam"]                     # noqa: E731
+    assert _number(r"in the\s+beam ([0-9]+) % of the time at sea state 2") == round(pct("none", 2))
+    assert _number(r"and ([0-9]+) % at sea state 5") == round(pct("none", 5))
+    assert _number(r"95th-percentile error of\s+([0-9]+)°") == round(rows[("none", 5)]["p95_deg"])
+    assert _number(r"\(([0-9.]+)° RMS instead of") == round(rows[("host", 5)]["rms_deg"], 1)
+    assert _number(r"RMS instead of ([0-9.]+)° at sea") == round(rows[("none", 5)]["rms_deg"], 1)
+    assert _number(r"more than ([0-9]+) % of the time") == round(
+        max(pct("host", c) for c in range(2, 7)))
+    assert rows[("host", 2)]["rms_deg"] > rows[("none", 2)]["rms_deg"]   # "no better" at SS2
+    assert _number(r"in the beam ([0-9]+) % of the time up to sea state 6") == round(
+        min(pct("onboard", c) for c in range(2, 7)))
+    assert _number(r"at ([0-9.]+)° RMS: the") == round(
+        max(rows[("onboard", c)]["rms_deg"] for c in (5, 6)), 1)
+    # "that alone costs 1.58°": the truncated level-ship joints (tests/test_sea_pointing.py)
+    calm = sea.ShipMotion(hs_m=1e-4, tp_s=8.0, seed=1, vessel=sea.Vessel(yaw_noise_deg=1e-6))
+    lost = sea_pointing.summarize(sea_pointing.run_none(calm, sea_pointing.ship_target(),
+                                                        10.0))["rms_deg"]
+    assert _number(r"alone costs ([0-9.]+)° for this") == round(lost, 2)
+    assert lost > sea_pointing.HALF_BEAM_DEG
