@@ -14,7 +14,7 @@ __all__ = ["fig1_frames", "fig_look_angles_map", "fig_sea_spectrum", "fig_ship_m
 
 
 def fig1_frames(azimuth_deg: float, elevation_deg: float, declination_deg: float,
-                name: str = "fig1"):
+                name: str = "fig1_ship_frames"):
     """Figure 1 redrawn: the horizontal–topocentric frame (east, north, up) with the look
     angles A_z, E_l, and the thesis's world frame (x magnetic north, y west, z up) rotated by
     the declination; the arm's yaw is counter-clockwise from x."""
