@@ -8,7 +8,7 @@ NOTEBOOKS := $(sort $(wildcard notebooks/[0-9]*.ipynb))
 export MPLBACKEND := Agg
 export PYTHONHASHSEED := 0
 
-.PHONY: setup sysdeps firmware reproduce test test-fast bench strip clean
+.PHONY: setup sysdeps firmware reproduce test test-fast bench strip student clean
 
 setup: $(STAMP) sysdeps
 
@@ -30,19 +30,21 @@ firmware: sysdeps
 	$(MAKE) -s -C firmware/twin
 
 # Execute every notebook (outputs go to build/notebooks; the committed ones stay clean)
-# and regenerate figures/.
+# and regenerate figures/. THESIS_FULL_RUN=1: the long studies run at the thesis's full length
+# (nbsetup.FULL_RUN); `make test` runs the short default a class sees.
 reproduce: setup firmware
 	mkdir -p figures build/notebooks
 	cd notebooks && for nb in $(notdir $(NOTEBOOKS)); do \
 	  echo "== $$nb"; \
-	  env -u MPLBACKEND ../$(PY) -m jupyter nbconvert --to notebook --execute --ExecutePreprocessor.timeout=600 \
+	  env -u MPLBACKEND THESIS_FULL_RUN=1 ../$(PY) -m jupyter nbconvert --to notebook --execute --ExecutePreprocessor.timeout=600 \
 	    --output-dir=../build/notebooks "$$nb" || exit 1; \
 	done
 	@echo "figures written:"; ls figures
 
-# Every test: unit tests, slow end-to-end runs, and the notebooks under nbval-lax.
-test: setup firmware
-	$(PY) -m pytest --slow -q
+# Every test: unit tests, slow end-to-end runs, the notebooks under nbval-lax (short default),
+# and the student copies of build/student run top to bottom (tests/test_student_copies.py).
+test: setup firmware student
+	env -u THESIS_FULL_RUN $(PY) -m pytest --slow -q
 
 # The fast subset only (what a plain `pytest` runs).
 test-fast: setup
@@ -50,6 +52,10 @@ test-fast: setup
 
 bench: setup firmware
 	$(PY) benchmarks/run.py
+
+# Student copies: every notebook without its solution cells, in build/student/.
+student: setup
+	$(PY) tools/make_student.py --out build/student
 
 # Remove outputs from the notebooks before committing.
 strip: setup

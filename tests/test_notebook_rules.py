@@ -1,0 +1,146 @@
+"""The shape rules of issue 9, for every ``notebooks/[0-9]*.ipynb`` (also ones added later).
+
+Per notebook: no code cell over 25 lines; at most 6 ``assert`` lines in all; at least one
+ipywidgets widget (built in a cell marked ``# NBVAL_IGNORE_OUTPUT``); at least two cells tagged
+``exercise``, each immediately followed by its worked solution, a code cell tagged ``solution``
+with its source collapsed (``"jupyter": {"source_hidden": true}``); the first statement of the
+first code cell is ``from thesis_lib import nbsetup``; no committed outputs; no single-letter
+aliases (``import x as S``), and one alias means one module across all notebooks.
+"""
+from __future__ import annotations
+
+import ast
+import json
+import re
+from pathlib import Path
+
+import pytest
+
+from thesis_lib.paths import ROOT
+
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9]*.ipynb"))
+MAX_CELL_LINES = 25
+MAX_ASSERTS = 6
+WIDGET_CALL = re.compile(r"\binteract(?:ive)?\s*\(|\bmake_widget\s*\(|\b\w+_widget\s*\(")
+IDS = [p.name for p in NOTEBOOKS]
+
+
+def cells(nb: Path) -> list[dict]:
+    return json.loads(nb.read_text(encoding="utf-8"))["cells"]
+
+
+def src(cell: dict) -> str:
+    return "".join(cell["source"])
+
+
+def tags(cell: dict) -> list[str]:
+    return list(cell.get("metadata", {}).get("tags", []))
+
+
+def python_source(cell: dict) -> str:
+    """Cell source with IPython magics / shell lines blanked (so ``ast`` can parse it)."""
+    return "\n".join("" if line.lstrip().startswith(("%", "!")) else line
+                     for line in src(cell).splitlines())
+
+
+def code_lines(cell: dict) -> int:
+    return len(src(cell).rstrip().splitlines())
+
+
+@pytest.mark.parametrize("nb", NOTEBOOKS, ids=IDS)
+def test_no_long_code_cell(nb: Path) -> None:
+    long = [(i, code_lines(c)) for i, c in enumerate(cells(nb))
+            if c["cell_type"] == "code" and code_lines(c) > MAX_CELL_LINES]
+    assert not long, (f"{nb.name}: code cells over {MAX_CELL_LINES} lines (cell, lines): {long}; "
+                      "move the logic into the library")
+
+
+@pytest.mark.parametrize("nb", NOTEBOOKS, ids=IDS)
+def test_few_asserts(nb: Path) -> None:
+    where = [i for i, c in enumerate(cells(nb)) if c["cell_type"] == "code"
+             for line in src(c).splitlines() if re.match(r"\s*assert\b", line)]
+    assert len(where) <= MAX_ASSERTS, (
+        f"{nb.name}: {len(where)} assert lines (cells {sorted(set(where))}), at most "
+        f"{MAX_ASSERTS}; checks of quoted numbers go to tests/test_claims_*.py")
+
+
+@pytest.mark.parametrize("nb", NOTEBOOKS, ids=IDS)
+def test_has_a_widget(nb: Path) -> None:
+    widget_cells = [i for i, c in enumerate(cells(nb))
+                    if c["cell_type"] == "code" and WIDGET_CALL.search(src(c))]
+    assert widget_cells, f"{nb.name}: no widget (ui = interact(f, ...) or nbNN.make_widget())"
+    unmarked = [i for i in widget_cells
+                if not src(cells(nb)[i]).lstrip().startswith("# NBVAL_IGNORE_OUTPUT")]
+    assert not unmarked, f"{nb.name}: widget cells {unmarked} must start with # NBVAL_IGNORE_OUTPUT"
+
+
+@pytest.mark.parametrize("nb", NOTEBOOKS, ids=IDS)
+def test_exercises_followed_by_solutions(nb: Path) -> None:
+    cs = cells(nb)
+    exercises = [i for i, c in enumerate(cs) if "exercise" in tags(c)]
+    assert len(exercises) >= 2, f"{nb.name}: {len(exercises)} cells tagged 'exercise', need >= 2"
+    for i in exercises:
+        nxt = cs[i + 1] if i + 1 < len(cs) else None
+        assert nxt is not None and "solution" in tags(nxt), (
+            f"{nb.name}: exercise cell {i} is not followed by a cell tagged 'solution'")
+    for i, c in enumerate(cs):
+        if "solution" not in tags(c):
+            continue
+        assert i > 0 and "exercise" in tags(cs[i - 1]), (
+            f"{nb.name}: solution cell {i} does not follow an exercise cell")
+        assert c["cell_type"] == "code", f"{nb.name}: solution cell {i} is not a code cell"
+        hidden = c.get("metadata", {}).get("jupyter", {}).get("source_hidden")
+        assert hidden is True, (f"{nb.name}: solution cell {i} not collapsed; set metadata "
+                                '"jupyter": {"source_hidden": true}')
+
+
+@pytest.mark.parametrize("nb", NOTEBOOKS, ids=IDS)
+def test_nbsetup_is_the_first_import(nb: Path) -> None:
+    code = [c for c in cells(nb) if c["cell_type"] == "code"]
+    assert code, f"{nb.name}: no code cell"
+    tree = ast.parse(python_source(code[0]))
+    first = tree.body[0] if tree.body else None
+    ok = (isinstance(first, ast.ImportFrom) and first.module == "thesis_lib"
+          and [a.name for a in first.names] == ["nbsetup"])
+    assert ok, f"{nb.name}: the first statement must be `from thesis_lib import nbsetup`"
+
+
+@pytest.mark.parametrize("nb", NOTEBOOKS, ids=IDS)
+def test_no_committed_outputs(nb: Path) -> None:
+    dirty = [i for i, c in enumerate(cells(nb)) if c["cell_type"] == "code"
+             and (c.get("outputs") or c.get("execution_count"))]
+    assert not dirty, f"{nb.name}: cells {dirty} have outputs; run `make strip`"
+
+
+def aliases(nb: Path) -> list[tuple[int, str, str]]:
+    """``(cell, alias, imported name)`` of every ``as`` alias in the notebook's code."""
+    out = []
+    for i, c in enumerate(cells(nb)):
+        if c["cell_type"] != "code":
+            continue
+        try:
+            tree = ast.parse(python_source(c))
+        except SyntaxError as err:
+            raise AssertionError(f"{nb.name}: cell {i} does not parse: {err}") from None
+        for node in ast.walk(tree):
+            if isinstance(node, (ast.Import, ast.ImportFrom)):
+                base = f"{node.module}." if isinstance(node, ast.ImportFrom) else ""
+                out += [(i, a.asname, base + a.name) for a in node.names if a.asname]
+    return out
+
+
+@pytest.mark.parametrize("nb", NOTEBOOKS, ids=IDS)
+def test_no_single_letter_aliases(nb: Path) -> None:
+    bad = [(i, a, name) for i, a, name in aliases(nb) if len(a) == 1]
+    assert not bad, f"{nb.name}: single-letter aliases (cell, alias, name): {bad}; use readable names"
+
+
+def test_one_alias_one_module_across_notebooks() -> None:
+    seen: dict[str, tuple[str, str]] = {}
+    clashes = []
+    for nb in NOTEBOOKS:
+        for _, a, name in aliases(nb):
+            if a in seen and seen[a][1] != name:
+                clashes.append(f"{a!r}: {seen[a][1]} in {seen[a][0]}, {name} in {nb.name}")
+            seen.setdefault(a, (nb.name, name))
+    assert not clashes, "the same alias names different things: " + "; ".join(clashes)
