@@ -1,0 +1,155 @@
+"""Notebook 01 (rotations, Euler ZYX): the round-trip widget and the exercises' checks.
+
+Widget: base roll/pitch/yaw sliders (degrees, the edge) → the frame after each factor of
+``Rz(yaw) Ry(pitch) Rx(roll)`` (Eq 2.6) and the round trip through the extraction (Eq 2.7,
+corrected), with the gimbal lock at pitch = ±90°, where only yaw ∓ roll survives.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..rotations import euler_zyx_to_matrix, matrix_to_euler_zyx, matrix_to_euler_zyx_thesis
+from . import core
+
+__all__ = ["round_trip", "show_round_trip", "make_widget", "check_r31",
+           "check_gimbal_roll", "check_pitch_function"]
+
+GIMBAL_TOL_DEG = 1e-6
+"""|pitch| within this of 90° counts as gimbal lock in the readout (degrees)."""
+
+
+def round_trip(roll: float, pitch: float, yaw: float) -> core.Readout:
+    """Build ``R = Rz(yaw) Ry(pitch) Rx(roll)``, extract the angles back, rebuild ``R``.
+
+    Parameters
+    ----------
+    roll, pitch, yaw : float
+        γ, β, α in rad.
+
+    Returns
+    -------
+    Readout
+        ``R`` (3×3); ``recovered_deg`` (roll, pitch, yaw) from :func:`matrix_to_euler_zyx`;
+        ``same_angles`` (the recovered angles equal the input, modulo 360°);
+        ``matrix_error`` max |R(recovered) − R|; ``gimbal_lock`` (|pitch| = 90°);
+        ``determined`` / ``determined_deg`` in a lock, the only combination R fixes
+        (roll − yaw at pitch +90°, roll + yaw at −90°, wrapped to (−180°, 180°]);
+        ``thesis_matrix_error`` the same round trip with Eq 2.7 as printed.
+    """
+    R = euler_zyx_to_matrix(yaw=yaw, pitch=pitch, roll=roll)
+    yaw_r, pitch_r, roll_r = matrix_to_euler_zyx(R)
+    back = euler_zyx_to_matrix(yaw=yaw_r, pitch=pitch_r, roll=roll_r)
+    yaw_t, pitch_t, roll_t = matrix_to_euler_zyx_thesis(R)
+    back_t = euler_zyx_to_matrix(yaw=yaw_t, pitch=pitch_t, roll=roll_t)
+    lock = abs(abs(math.degrees(pitch)) - 90.0) < GIMBAL_TOL_DEG
+    given = np.array([roll, pitch, yaw])
+    got = np.array([roll_r, pitch_r, yaw_r])
+    same = bool(np.all(np.abs(np.angle(np.exp(1j * (got - given)))) < 1e-9))
+    out = core.Readout(
+        R=R,
+        recovered_deg=np.degrees(got),
+        same_angles=same,
+        matrix_error=float(np.abs(back - R).max()),
+        gimbal_lock=lock,
+        thesis_matrix_error=float(np.abs(back_t - R).max()),
+    )
+    if lock:
+        # pitch +90°: R fixes roll − yaw; pitch −90°: roll + yaw (notebook 01, gimbal lock)
+        combo = roll - yaw if pitch > 0 else roll + yaw
+        out["determined"] = "roll − yaw" if pitch > 0 else "roll + yaw"
+        out["determined_deg"] = float(math.degrees(math.atan2(math.sin(combo), math.cos(combo))))
+    return out
+
+
+def show_round_trip(roll_deg: float = 20.0, pitch_deg: float = 30.0,
+                    yaw_deg: float = 40.0) -> core.Readout:
+    """Widget view: draw the frame after Rz, Rz·Ry, Rz·Ry·Rx and print the round trip."""
+    import matplotlib.pyplot as plt
+
+    from ..figures.kinematics_figs import axes3d, draw_frame, equal_limits
+    from ..rotations import rot_x, rot_y, rot_z
+
+    roll, pitch, yaw = (math.radians(v) for v in (roll_deg, pitch_deg, yaw_deg))
+    out = round_trip(roll, pitch, yaw)
+    steps = [(f"$R_z({yaw_deg:.0f}°)$", rot_z(yaw)),
+             (f"$\\cdot R_y({pitch_deg:.0f}°)$", rot_z(yaw) @ rot_y(pitch)),
+             (f"$\\cdot R_x({roll_deg:.0f}°)$", out["R"])]
+    fig = plt.figure(figsize=(10, 3.4))
+    prev = np.eye(3)
+    for k, (title, R) in enumerate(steps):
+        ax = axes3d(fig, 131 + k, title=title, world_labels=False)
+        draw_frame(ax, np.eye(3), 1.0, None, alpha=0.15, axis_labels=False, lw=1)
+        draw_frame(ax, prev, 1.0, None, alpha=0.35, axis_labels=False, lw=1.2)
+        draw_frame(ax, R, 1.0, None, primes=k + 1)
+        equal_limits(ax, np.array([[-1, -1, -1], [1, 1, 1]]), pad=0.0)
+        ax.view_init(elev=22, azim=35)
+        prev = R
+    verdict = ("gimbal lock: only " + out["determined"] + " is fixed" if out["gimbal_lock"]
+               else ("round trip returns the same angles" if out["same_angles"]
+                     else "round trip returns other angles, same R"))
+    fig.suptitle(f"(roll, pitch, yaw) back = {core.angles_text(out['recovered_deg'])}; "
+                 f"{verdict}", fontsize=10)
+    core.close_figure(fig)
+    return out
+
+
+def make_widget():
+    """``interact`` over roll, pitch, yaw sliders (degrees; pitch reaches ±90°: gimbal lock)."""
+    from ipywidgets import FloatSlider
+
+    def slider(name: str, value: float, limit: float) -> FloatSlider:
+        return FloatSlider(value=value, min=-limit, max=limit, step=1.0,
+                           description=f"{name} (°)", continuous_update=False)
+
+    return core.build_interact(show_round_trip, roll_deg=slider("roll γ", 20.0, 180.0),
+                               pitch_deg=slider("pitch β", 30.0, 90.0),
+                               yaw_deg=slider("yaw α", 40.0, 180.0))
+
+
+# ----------------------------------------------------------------------------- exercises
+@core.check(hint="Eq 2.6: the bottom-left entry of Rz(α)Ry(β)Rx(γ) depends on β only.")
+def check_r31(answer) -> core.CheckResult:
+    """Exercise 1: the entry R31 of Eq 2.6 for pitch β = 30° (any yaw, roll)."""
+    return core.check_number(answer, -math.sin(math.radians(30.0)), 1e-3, "R31 at β = 30°",
+                             "R31 = −sin β (Eq 2.6), the same for every yaw and roll",
+                             hint="read row 3, column 1 of Eq 2.6")
+
+
+@core.check(hint="Set pitch to +90° in the widget and move yaw and roll together.")
+def check_gimbal_roll(answer) -> core.CheckResult:
+    """Exercise 2: R for roll 50°, pitch +90°, yaw 30°; the library sets yaw = 0 — which roll?"""
+    R = euler_zyx_to_matrix(yaw=math.radians(30.0), pitch=math.pi / 2, roll=math.radians(50.0))
+    expected = math.degrees(matrix_to_euler_zyx(R)[2])
+    return core.check_number(answer, expected, 0.05, "roll returned at pitch +90°",
+                             "at β = +90° R fixes only roll − yaw = 50° − 30°; with yaw set "
+                             "to 0 the roll carries all of it", unit="°")
+
+
+@core.check(hint="def my_pitch(R): return math.atan2(-R[2, 0], math.sqrt(...)) "
+                 "— which two entries go under the square root?")
+def check_pitch_function(answer, n: int = 200, seed: int = 2016) -> core.CheckResult:
+    """Exercise 3: a function ``R -> pitch`` (rad), right for every rotation (not Eq 2.7's)."""
+    rng = np.random.default_rng(seed)
+    worst, where = 0.0, None
+    for roll, pitch, yaw in zip(rng.uniform(-math.pi, math.pi, n),
+                                rng.uniform(-1.5, 1.5, n), rng.uniform(-math.pi, math.pi, n)):
+        R = euler_zyx_to_matrix(yaw=yaw, pitch=pitch, roll=roll)
+        ok, got = core.call_student(answer, R)
+        if not ok:
+            return core.not_yet("your pitch function", got)
+        try:
+            err = abs(float(got) - pitch)
+        except (TypeError, ValueError):
+            return core.not_yet("your pitch function", f"it returned {got!r}, not a number")
+        if not err <= worst:
+            worst, where = err, (roll, pitch, yaw)
+    if worst < 1e-9:
+        return core.right(f"pitch recovered for {n} random rotations (max error {worst:.1e} rad)")
+    roll, pitch, yaw = np.degrees(where)
+    return core.not_yet("your pitch function",
+                        f"at roll {roll:.1f}°, pitch {pitch:.1f}°, yaw {yaw:.1f}° it is off by "
+                        f"{math.degrees(worst):.2f}°: the square root must be cos β for every "
+                        "roll, e.g. √(R32² + R33²) (Appendix B) or √(R11² + R21²)",
+                        hint="Eq 2.7 as printed uses √(R31² + R33²), which is the erratum")
