@@ -188,7 +188,7 @@ def require(datasets: tuple[str, ...] | list[str] = (), firmware: bool = False,
         if wanted:
             print("prerequisites found: " + ", ".join(wanted))
         return True
-    print(f"MISSING ({len(missing)}): the cells that need these will say so and be skipped.")
+    print(f"MISSING ({len(missing)}) — the cells that need it say so and skip; how to get each:")
     for item in missing:
         print("\n- " + item)
     return False

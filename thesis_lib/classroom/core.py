@@ -70,9 +70,12 @@ class CheckResult:
     def __bool__(self) -> bool:
         return self.ok
 
-    def __repr__(self) -> str:  # the printed message already says it; keep the echo short
+    def __repr__(self) -> str:
         state = "right" if self.ok else ("unanswered" if not self.answered else "not yet")
         return f"<check: {state}>"
+
+    def _ipython_display_(self) -> None:
+        """Nothing: the message is already printed (no echo as a cell's last value)."""
 
 
 class Readout(dict):

@@ -1,0 +1,109 @@
+"""Notebook 00 (start here): its map resolves against the library and the thesis; its widget
+and checks work headless (``classroom.nb00``)."""
+from __future__ import annotations
+
+import inspect
+import re
+
+import pytest
+
+from thesis_lib.classroom import nb00
+from thesis_lib.paths import ROOT, SHARED
+
+THESIS = SHARED / "seed" / "000_d238d729ec0c6a45.txt"
+CODE_NAME = re.compile(r"\b((?:rotations|kinematics|ik|kalman|sensors|symbolic|datasets)"
+                       r"(?:\.[A-Za-z_][A-Za-z0-9_]*)+)")
+
+
+def test_supplement_names_exist() -> None:
+    for eq, names in nb00.EQUATION_SUPPLEMENT.items():
+        for name in names:
+            nb00.resolve(name)     # raises LookupError naming the missing part
+
+
+def test_generated_index_entries_cite_their_equation() -> None:
+    index = nb00.equation_index(include_figures=True)
+    for eq, names in index.items():
+        for name in names:
+            obj = nb00.resolve(name)
+            if name in nb00.EQUATION_SUPPLEMENT.get(eq, ()):
+                continue
+            doc = inspect.getdoc(obj) or ""
+            assert eq in nb00._cited(doc), f"{name} listed under Eq {eq} but its docstring does not cite it"
+    # the equations a student meets in 01–03 all have a function
+    for eq in ("2.1", "2.6", "2.7", "2.9", "2.10", "2.14", "2.19", "2.22", "4.1"):
+        assert index.get(eq), f"Eq {eq} has no function in the index"
+
+
+def test_equation_ranges_are_expanded() -> None:
+    assert nb00._cited("Eq 3.6–3.7 and Eq 2.1") == {"3.6", "3.7", "2.1"}
+    assert nb00._cited("Eqs 2.14-2.16") == {"2.14", "2.15", "2.16"}
+
+
+def test_symbol_table_code_names_exist() -> None:
+    for row in nb00.SYMBOLS:
+        for name in CODE_NAME.findall(row[3]):
+            nb00.resolve(name)
+
+
+def test_symbol_table_thesis_names_are_in_the_thesis() -> None:
+    if not THESIS.is_file():
+        pytest.fail(f"the thesis text {THESIS} is missing (../shared/seed)")
+    text = THESIS.read_text(encoding="utf-8")
+    for sym, _, thesis_code, _ in nb00.SYMBOLS:
+        for part in thesis_code.split(";"):
+            names = re.findall(r"\b([A-Za-z_][A-Za-z0-9_]*)\b", part.split(":", 1)[-1])
+            for name in names:
+                if name in {"B", "C", "acc", "Kalman", "tilt", "compensated", "eye", "mean", "pi",
+                            "millis"}:
+                    continue
+                assert re.search(rf"\b{re.escape(name)}\b", text), f"{sym}: {name!r} not in the thesis"
+
+
+def test_every_notebook_is_in_the_course_list() -> None:
+    listed = {n.number: n for n in nb00.NOTEBOOKS}
+    for nb in sorted((ROOT / "notebooks").glob("[0-9]*.ipynb")):
+        number = nb.name[:2]
+        assert number in listed, f"{nb.name} is not listed in classroom.nb00.NOTEBOOKS"
+    for n in nb00.NOTEBOOKS:
+        if n.status == "ready":
+            assert (ROOT / "notebooks" / n.file).is_file(), f"{n.file} listed as ready but absent"
+        assert n.lab_minutes > 0
+
+
+def test_widget_headless() -> None:
+    ui = nb00.make_widget()
+    box = ui.widget.children[0]
+    box.value = "AccXangle"
+    res = ui.widget.result
+    assert any("roll" in v for v in res.values())
+    box.value = "eq 2.6"
+    assert "rotations.euler_zyx_to_matrix" in ui.widget.result["Eq 2.6"]
+    box.value = "zzzz"
+    assert ui.widget.result == {}
+
+
+def test_checks(capsys: pytest.CaptureFixture) -> None:
+    from thesis_lib.rotations import euler_zyx_to_matrix, rot_z
+
+    assert nb00.check_eqm("Mean squared error") and not nb00.check_eqm("maximum error")
+    assert nb00.check_eq26_function(euler_zyx_to_matrix)
+    assert not nb00.check_eq26_function(rot_z)            # wrong signature: reported, not raised
+    assert not nb00.check_eq26_function(lambda yaw, pitch, roll: rot_z(yaw))
+    assert nb00.check_learning_rate_name("n") and not nb00.check_learning_rate_name("eta")
+    assert not nb00.check_eqm(...)
+    assert "not answered yet" in capsys.readouterr().out
+
+
+def test_start_here_markdown_matches_the_data() -> None:
+    import json
+
+    nb = json.loads((ROOT / "notebooks" / "00_start_here.ipynb").read_text(encoding="utf-8"))
+    text = "\n".join("".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "markdown")
+    for n in nb00.NOTEBOOKS:
+        row = f"| {n.number} | [{n.title}]({n.file}) | {n.teaches} | {n.sections} | {n.lab_minutes} min"
+        assert row in text, f"00_start_here: the course table's row {n.number} differs from nb00.NOTEBOOKS"
+    for pt, en in nb00.GLOSSARY.items():
+        assert f"| {pt} | {en} |" in text, f"00_start_here: glossary entry {pt!r} differs"
+    for sym, meaning, *_ in nb00.SYMBOLS:
+        assert f"| {sym} | {meaning} |" in text, f"00_start_here: symbol {sym!r} differs"

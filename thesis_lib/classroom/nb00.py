@@ -1,0 +1,350 @@
+"""Notebook 00 (start here): the map of the package — notebooks, glossary, symbols, equations.
+
+Data only, plus two generated things: :func:`equation_index` (equation number → library
+functions, read from the library's docstrings, completed by :data:`EQUATION_SUPPLEMENT` for
+equations whose functions do not cite their number) and :func:`lookup` (the widget's callback).
+Every dotted name here is resolved by ``tests/test_widgets_00.py``, so a renamed function fails
+a test instead of leaving a dead entry.
+"""
+from __future__ import annotations
+
+import importlib
+import inspect
+import pkgutil
+import re
+from dataclasses import dataclass
+
+from . import core
+
+__all__ = ["Notebook", "NOTEBOOKS", "GLOSSARY", "SYMBOLS", "EQUATION_SUPPLEMENT", "resolve",
+           "equation_index", "lookup", "make_widget", "check_eqm", "check_eq26_function",
+           "check_learning_rate_name"]
+
+
+@dataclass(frozen=True)
+class Notebook:
+    """One notebook of the course."""
+
+    number: str
+    file: str
+    title: str
+    teaches: str
+    lab_minutes: int
+    """Class time a lab needs (reading, widgets, exercises), an estimate by the author."""
+    sections: str
+    """Thesis sections it covers."""
+    status: str = "ready"
+
+
+NOTEBOOKS: tuple[Notebook, ...] = (
+    Notebook("00", "00_start_here.ipynb", "Start here",
+             "what the package is, the order of the notebooks, glossary, symbols, equations", 15,
+             "—"),
+    Notebook("01", "01_rotations_euler.ipynb", "Rotations and Euler ZYX",
+             "frames as homogeneous transforms; roll, pitch, yaw; the ZYX round trip and gimbal lock",
+             45, "§2.2–2.3, Eq 2.1–2.7"),
+    Notebook("02", "02_forward_kinematics.ipynb", "Forward kinematics of the arm",
+             "the DH model of the RRR arm on a moving base, and where its end-effector points",
+             60, "§2.4, §2.5.3, §4.1, Eq 2.8–2.10, 2.21, 4.1"),
+    Notebook("03", "03_inverse_kinematics.ipynb", "Inverse kinematics of the pointing",
+             "solving for the joints: the thesis's gradient method (η, ζ), damped least squares, "
+             "the closed form; Case I/II, Table 6", 75, "§2.5, §5.1, §5.4, Eq 2.11–2.22"),
+    Notebook("04", "04_tilt_heading.ipynb", "Tilt and heading from the IMU",
+             "roll and pitch from gravity, tilt-compensated yaw from the magnetometer", 60,
+             "§3.2, Eq 3.1–3.11"),
+    Notebook("05", "05_sensor_noise_shapiro.ipynb", "Sensor noise and Shapiro–Wilk",
+             "conditioning raw counts; is the angle noise Gaussian? (W and p vs sample size)", 45,
+             "§3.3.1, §5.2, Eq 3.12–3.13, 5.1"),
+    Notebook("06", "06_kalman_tuning.ipynb", "The Kalman filter and its tuning",
+             "the 2-state angle/bias filter of the sketch; choosing Q and R against motion capture",
+             90, "§3.3, §5.3, Eq 3.14–3.31"),
+    Notebook("07", "07_prototype.ipynb", "The prototype from a notebook",
+             "the whole loop — IMU, Kalman, serial link, IK, servos — on the emulated Arduino",
+             60, "§4.3, §5.4"),
+    Notebook("08", "08_onboard_vs_host.ipynb", "Onboard vs host pointing",
+             "why the thesis's loop was slow, and the IK moved onto the Arduino", 60,
+             "§5.4, §6", status="being added (issue 11)"),
+    Notebook("09", "09_ship_and_satellite.ipynb", "A ship at sea, a satellite",
+             "the pointing arm on a rolling ship tracking a satellite, end to end", 60,
+             "§1, §6", status="being added (issue 12)"),
+    Notebook("10", "10_estimators.ipynb", "Attitude estimators vs the state of the art",
+             "the thesis's three Kalman filters against Madgwick, Mahony, VQF on real data", 60,
+             "§3.3, §5.3", status="being added (issue 13)"),
+)
+"""The course, in order (08–10 are being written by other issues; their file names may change)."""
+
+GLOSSARY: dict[str, str] = {
+    "EQM (erro quadrático médio)": "mean squared error, ½eᵀe in Eq 2.14 (Appendix B: mean(e.^2))",
+    "erro": "error (e = x_d − x_e, Eq 2.22)",
+    "tempo": "time (the sketch's `tempo` is the loop's start time, ms)",
+    "tempo real": "real time",
+    "tempo de convergência": "convergence time",
+    "taxa de aprendizado": "learning rate (η, Appendix B `n`)",
+    "critério de parada": "stopping criterion (ζ, Appendix B `ksi`)",
+    "bola de raio ksi": "ball of radius ζ (the stopping region)",
+    "iteração": "iteration (θ update in Case I; base step k in Figs 24–26)",
+    "junta": "joint",
+    "elo": "link",
+    "efetuador (end-effector)": "end-effector (the tool at the tip of the arm)",
+    "apontamento": "pointing",
+    "base": "base (the moving platform the arm stands on)",
+    "cinemática direta": "forward kinematics",
+    "cinemática inversa": "inverse kinematics",
+    "ângulos de Euler": "Euler angles",
+    "rolagem / arfagem / guinada": "roll / pitch / yaw (the thesis uses the English words)",
+    "matriz de rotação": "rotation matrix",
+    "transformação homogênea": "homogeneous transform",
+    "jacobiano": "Jacobian",
+    "pseudoinversa": "pseudo-inverse",
+    "gradiente descendente": "gradient descent",
+    "acelerômetro": "accelerometer",
+    "giroscópio": "gyroscope",
+    "magnetômetro / bússola": "magnetometer / compass",
+    "condicionamento dos sinais": "signal conditioning (offset and gain, Eq 5.1)",
+    "ganho": "gain",
+    "ruído": "noise",
+    "desvio padrão": "standard deviation",
+    "amostra": "sample",
+    "filtro de Kalman": "Kalman filter",
+    "matriz de covariância": "covariance matrix",
+    "viés (bias)": "bias (of the gyroscope)",
+    "regime permanente": "steady state",
+    "servomotor": "servo motor",
+    "protótipo": "prototype",
+    "acurácia": "accuracy",
+    "inconsistência / erro de digitação": "inconsistency / typo (here: the Erratum boxes)",
+}
+"""Portuguese words of the thesis and its code → English."""
+
+SYMBOLS: tuple[tuple[str, str, str, str], ...] = (
+    # (thesis symbol, meaning, name in Appendix B (MATLAB) / C (sketch), name in this package)
+    ("γ", "roll of the base (about x)", "B: g, angx; C: AccXangle (acc), KFangleX (Kalman)",
+     "roll (first of a base=(roll, pitch, yaw) tuple)"),
+    ("β", "pitch of the base (about y)", "B: b, angy; C: AccYangle, KFangleY",
+     "pitch"),
+    ("α", "yaw of the base (about z)", "B: a, angz; C: AccZangle (tilt-compensated), KFangleZ",
+     "yaw"),
+    ("θ1, θ2, θ3", "joint angles", "B: th1 th2 th3, Theta; C: th1 th2 th3",
+     "theta (rad), IKResult.theta"),
+    ("L1, L2, L3", "link lengths (cm)", "B: L1 = 0.3567*10 …", "kinematics.Arm: fields L1, L2, L3"),
+    ("A1, A2, A3", "DH link transforms (Eq 2.9, Table 1)", "B: RRR1 RRR2 RRR3",
+     "kinematics.dh_transform, Arm.link_transforms"),
+    ("R_zyx", "base rotation (Eq 2.6)", "B: Tf", "rotations.euler_zyx_to_matrix"),
+    ("T_final", "base + arm (Eq 4.1)", "B: THRRR3", "kinematics.Arm.forward"),
+    ("x_e = [α_e, β_e]", "pointing of the end-effector x axis (Eq 2.21)", "B: f_rot, P_rot",
+     "kinematics.Arm.pointing"),
+    ("x_d", "desired pointing (goal)", "B: G = [pi/6; -pi/6]", "ik.CASE_I_GOAL (target=)"),
+    ("e", "pointing error (Eq 2.22)", "B: G - P_rot", "ik.pointing_error"),
+    ("EQM", "mean squared error (Eq 2.14)", "B: EQM = mean((G-P_rot).^2)", "IKResult.mse"),
+    ("∇EQM", "gradient of the error (Eq 2.15)", "B: GradEQM", "(inside ik.solve_thesis)"),
+    ("J", "Jacobian of the pointing (Eq 2.13)", "B: Jf, J", "kinematics.Arm.pointing_jacobian"),
+    ("JᵀJ", "the matrix inverted in Eq 2.19", "B: J2", "(inside ik.solve_thesis)"),
+    ("J†", "pseudo-inverse (Eq 2.19)", "B: psJ", "(inside ik.solve_thesis; numpy.linalg.pinv)"),
+    ("η", "learning rate (Eq 2.16, 2.18)", "B: n = 0.4", "ik.ETA, eta="),
+    ("ζ", "stopping bound on EQM", "B: ksi = 5e-4", "ik.ZETA, zeta="),
+    ("δ", "damping added when det(JᵀJ) = 0", "B: 0.00001*eye(3)", "ik.THESIS_DELTA"),
+    ("σ1, σ2", "process noise of angle and bias (Eq 3.18)", "C: Q_angle = 0.003, Q_gyro = 0.03",
+     "kalman.AngleKalman(q_angle=, q_gyro=)"),
+    ("R", "measurement noise variance (Eq 3.28)", "C: R_angle = 0.23*0.23",
+     "kalman.AngleKalman(r_angle=)"),
+    ("P", "error covariance (Eq 3.26)", "C: XP_00 … XP_11", "kalman.AngleKalman: property P"),
+    ("K", "Kalman gain (Eq 3.29)", "C: K_0, K_1", "kalman.AngleKalman: attribute K"),
+    ("θ̇_b", "gyro bias state", "C: x_bias, y_bias, z_bias", "kalman.AngleKalman: attribute bias"),
+    ("θ̇", "gyro rate (rad/s after conditioning)", "C: GyX = GX / 2500", "sensors.condition_gyr"),
+    ("Δt", "loop period", "C: DT = (millis() - tempo) / 1000", "kalman.dt_from_timestamps"),
+    ("A_x, A_y, A_z", "conditioned accelerometer (g)", "C: AcX = (AX - 200) / 16400 …",
+     "sensors.condition_acc"),
+    ("M_x, M_y, M_z", "conditioned magnetometer", "C: MgX = (MX + 390) / 354 …",
+     "sensors.condition_mag"),
+)
+"""Thesis symbol → meaning → Appendix B / C names → this package's names."""
+
+EQUATION_SUPPLEMENT: dict[str, tuple[str, ...]] = {
+    "2.8": ("kinematics.Arm.frames",),
+    "2.10": ("kinematics.Arm.forward_base", "symbolic.fk_arm"),
+    "2.11": ("kinematics.Arm.pointing",),
+    "2.12": ("kinematics.Arm.pointing_jacobian",),
+    "2.13": ("kinematics.Arm.pointing_jacobian", "symbolic.pointing_jacobian"),
+    "2.14": ("ik.solve_thesis",),
+    "2.15": ("ik.solve_thesis",),
+    "2.16": ("ik.solve_thesis",),
+    "2.17": ("ik.solve_thesis", "ik.solve_dls"),
+    "2.18": ("ik.solve_thesis",),
+    "2.19": ("ik.solve_thesis", "ik.guard_rounding_study"),
+    "2.20": ("ik.solve_thesis",),
+    "2.21": ("kinematics.Arm.euler",),
+    "3.2": ("sensors.accel_from_tilt",),
+    "3.3": ("rotations.euler_zyx_to_matrix",),
+    "3.14": ("kalman.AngleKalman", "kalman.make_filterpy"),
+    "3.15": ("kalman.AngleKalman", "kalman.make_filterpy"),
+    "3.16": ("kalman.AngleKalman.step",),
+    "3.17": ("kalman.AngleKalman.step",),
+    "3.18": ("kalman.process_noise",),
+    "3.19": ("kalman.AngleKalman.step",),
+    "3.20": ("kalman.AngleKalman.step",),
+    "3.21": ("kalman.AngleKalman.step",),
+    "3.22": ("kalman.AngleKalman.step",),
+    "3.23": ("kalman.AngleKalman.step",),
+    "3.24": ("kalman.AngleKalman.step",),
+    "3.25": ("kalman.AngleKalman.step",),
+    "3.26": ("kalman.AngleKalman.step", "kalman.process_noise"),
+    "3.27": ("kalman.AngleKalman.step",),
+    "3.28": ("kalman.AngleKalman.step",),
+    "3.29": ("kalman.AngleKalman.step",),
+    "3.30": ("kalman.AngleKalman.step",),
+    "3.31": ("kalman.AngleKalman.step", "kalman.run_batch"),
+    "4.1": ("kinematics.Arm.forward",),
+}
+"""Equations whose functions do not cite the number in their docstrings (written by hand)."""
+
+_EQ = re.compile(r"Eqs?\.?\s*\(?(\d)\.(\d+)(?:\s*[–-]\s*(?:\d\.)?(\d+))?")
+
+
+def resolve(dotted: str):
+    """The object named ``"module.attr[.attr]"`` under ``thesis_lib`` (``"ik.solve_thesis"``).
+
+    Raises
+    ------
+    LookupError
+        Naming the part that does not exist.
+    """
+    parts = dotted.split(".")
+    for cut in range(len(parts), 0, -1):
+        try:
+            obj = importlib.import_module("thesis_lib." + ".".join(parts[:cut]))
+        except ModuleNotFoundError:
+            continue
+        for attr in parts[cut:]:
+            if not hasattr(obj, attr):
+                raise LookupError(f"thesis_lib.{dotted}: {attr!r} not found in "
+                                  f"{getattr(obj, '__name__', obj)!r}")
+            obj = getattr(obj, attr)
+        return obj
+    raise LookupError(f"thesis_lib.{dotted}: no such module")
+
+
+def _cited(doc: str) -> set[str]:
+    """Equation numbers cited in a docstring (``Eq 2.6``, ``Eq 3.6–3.7`` → 3.6, 3.7)."""
+    out = set()
+    for chap, first, last in _EQ.findall(doc):
+        lo = int(first)
+        hi = int(last) if last and int(last) >= lo and int(last) - lo <= 12 else lo
+        out.update(f"{chap}.{k}" for k in range(lo, hi + 1))
+    return out
+
+
+def _members(mod) -> list[tuple[str, object]]:
+    out = []
+    for name, obj in vars(mod).items():
+        if name.startswith("_") or getattr(obj, "__module__", None) != mod.__name__:
+            continue
+        if inspect.isfunction(obj):
+            out.append((name, obj))
+        elif inspect.isclass(obj):
+            out.append((name, obj))
+            out += [(f"{name}.{m}", f) for m, f in vars(obj).items()
+                    if not m.startswith("_") and (inspect.isfunction(f) or isinstance(f, property))]
+    return out
+
+
+def equation_index(include_figures: bool = False) -> dict[str, list[str]]:
+    """Equation number → library functions, from the docstrings (+ :data:`EQUATION_SUPPLEMENT`).
+
+    A function is listed under every equation its docstring cites (``Eq 2.6``, ``Eq 3.6–3.7``).
+    Names are ``module.function`` relative to ``thesis_lib`` (``rotations.euler_zyx_to_matrix``).
+    ``figures`` and ``classroom`` are left out unless ``include_figures``.
+    """
+    import thesis_lib
+
+    index: dict[str, set[str]] = {}
+    for info in pkgutil.walk_packages(thesis_lib.__path__, "thesis_lib."):
+        short = info.name.removeprefix("thesis_lib.")
+        if short.startswith("classroom") or short == "nbsetup" or (
+                short.startswith("figures") and not include_figures):
+            continue
+        mod = importlib.import_module(info.name)
+        for name, obj in _members(mod):
+            doc = inspect.getdoc(obj) or ""
+            for eq in _cited(doc):
+                index.setdefault(eq, set()).add(f"{short}.{name}")
+    for eq, names in EQUATION_SUPPLEMENT.items():
+        index.setdefault(eq, set()).update(names)
+    key = lambda e: tuple(int(x) for x in e.split("."))
+    return {eq: sorted(index[eq]) for eq in sorted(index, key=key)}
+
+
+def lookup(term: str) -> core.Readout:
+    """Widget callback: every glossary, symbol and equation entry matching ``term``."""
+    t = term.strip().lower()
+    out = core.Readout()
+    if not t:
+        return out
+    for pt, en in GLOSSARY.items():
+        if t in pt.lower() or t in en.lower():
+            out[pt] = en
+    for sym, meaning, thesis_code, ours in SYMBOLS:
+        if t in " ".join((sym, meaning, thesis_code, ours)).lower():
+            out[sym] = f"{meaning}; thesis code: {thesis_code}; here: {ours}"
+    if re.fullmatch(r"(eq\s*)?\d\.\d+", t):
+        eq = t.removeprefix("eq").strip()
+        out[f"Eq {eq}"] = ", ".join(equation_index().get(eq, ["(no function)"]))
+    return out
+
+
+def show_lookup(term: str = "ksi") -> core.Readout:
+    """Widget view: print the matching entries (the Readout is displayed below the box)."""
+    out = lookup(term)
+    if not out:
+        print(f"nothing matches {term!r}; try a Portuguese word, a symbol (η, γ) or 'eq 2.6'")
+    return out
+
+
+def make_widget():
+    """A text box: type a Portuguese word, a symbol, a sketch name or ``eq 2.6``."""
+    from ipywidgets import Text
+
+    return core.build_interact(show_lookup, term=Text(value="ksi", description="look up",
+                                                      continuous_update=False))
+
+
+# ----------------------------------------------------------------------------- exercises
+@core.check(hint="EQM are the initials of three Portuguese words; look them up in the widget.")
+def check_eqm(answer) -> core.CheckResult:
+    """Exercise 1: what does EQM stand for, in English?"""
+    text = str(answer).lower().replace("-", " ")
+    if "mean" in text and "squar" in text and "error" in text:
+        return core.right("EQM = erro quadrático médio = mean squared error (Eq 2.14)")
+    return core.not_yet(f"{answer!r}", "EQM = erro quadrático médio: erro = error, "
+                        "quadrático = squared, médio = mean")
+
+
+@core.check(hint="Find 'Eq 2.6' in the index below, and pass the function itself (no quotes).")
+def check_eq26_function(answer) -> core.CheckResult:
+    """Exercise 2: pass the library function that builds the matrix of Eq 2.6 from three angles."""
+    import math
+
+    import numpy as np
+
+    from ..rotations import rot_x, rot_y, rot_z
+
+    angles = {"yaw": 0.4, "pitch": -0.3, "roll": 1.1}
+    ok, got = core.call_student(answer, **angles)
+    if not ok:
+        return core.not_yet("that function", f"calling it with yaw=, pitch=, roll= failed: {got}")
+    want = rot_z(angles["yaw"]) @ rot_y(angles["pitch"]) @ rot_x(angles["roll"])
+    try:
+        err = float(np.abs(np.asarray(got, dtype=float) - want).max())
+    except (TypeError, ValueError):
+        return core.not_yet("that function", f"it returned {type(got).__name__}, not a 3×3 matrix")
+    if math.isfinite(err) and err < 1e-12:
+        return core.right(f"{getattr(answer, '__name__', answer)} builds Rz(α)Ry(β)Rx(γ) (Eq 2.6)")
+    return core.not_yet("that function", f"its matrix differs from Rz(α)Ry(β)Rx(γ) by {err:.2g}")
+
+
+@core.check(hint="In Appendix B the learning rate is one letter; look up 'learning rate'.")
+def check_learning_rate_name(answer) -> core.CheckResult:
+    """Exercise 3: the name of the learning rate η in Appendix B's MATLAB."""
+    if str(answer).strip() == "n":
+        return core.right("η is `n = 0.4` in Appendix B (and ζ is `ksi = 5e-4`)")
+    return core.not_yet(repr(answer), "Appendix B writes `n = 0.4;` under "
+                        "'Taxa de aprendizado' (learning rate)")
