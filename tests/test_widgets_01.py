@@ -65,3 +65,8 @@ def test_checks_right_wrong_unanswered(capsys: pytest.CaptureFixture) -> None:
     assert not nb01.check_pitch_function(lambda R: 1 / 0)
     out = capsys.readouterr().out
     assert "ZeroDivisionError" in out and "not answered yet" in out and "✘ not yet" in out
+
+
+def test_template_function_counts_as_unanswered(capsys: pytest.CaptureFixture) -> None:
+    res = nb01.check_pitch_function(lambda R: ...)
+    assert not res and not res.answered and "not answered yet" in capsys.readouterr().out

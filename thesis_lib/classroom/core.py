@@ -14,9 +14,10 @@ cells, which must still run top to bottom, so:
 
 * a check called with an unanswered exercise (``...`` anywhere in the answer) prints a hint
   and returns a falsy :class:`CheckResult`; it never raises;
-* a check whose answer is a function the student wrote calls it inside a guard: an exception
-  raised by the student's code is reported ("✘ not yet: … because your function raised …"),
-  not propagated;
+* a check whose answer is a function the student wrote calls it inside a guard
+  (:func:`call_student`): an exception raised by the student's code is reported
+  ("✘ not yet: … because your function raised …"), not propagated, and a function still
+  returning the template's ``...`` counts as unanswered;
 * later cells never use names that only an exercise or a solution defines.
 
 A check prints ``✔ right: …`` or ``✘ not yet: … because …`` (and, if given, a hint) and

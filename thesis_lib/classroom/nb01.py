@@ -13,7 +13,9 @@ import numpy as np
 from ..rotations import euler_zyx_to_matrix, matrix_to_euler_zyx, matrix_to_euler_zyx_thesis
 from . import core
 
-__all__ = ["round_trip", "show_round_trip", "make_widget", "check_r31",
+__all__ = ["round_trip", "show_round_trip", "make_widget", "exact_gimbal_lock",
+           "singular_cases", "random_rotations", "round_trip_error", "eq27_pitch_errors",
+           "printed_pitch_error", "show_printed_pitch_error_map", "check_r31",
            "check_gimbal_roll", "check_pitch_function"]
 
 GIMBAL_TOL_DEG = 1e-6
@@ -108,6 +110,94 @@ def make_widget():
                                yaw_deg=slider("yaw α", 40.0, 180.0))
 
 
+# ----------------------------------------------------------------------------- studies
+def exact_gimbal_lock(sign: int, psi: float) -> np.ndarray:
+    """A rotation exactly at gimbal lock: first column ``(0, 0, sign)`` (R11 = R21 = 0 exactly).
+
+    ``sign = -1`` is pitch +90° (``R12 = sin ψ``, ψ = roll − yaw); ``sign = +1`` is pitch −90°
+    (``R12 = −sin ψ``, ψ = roll + yaw). Built from its columns, not from sines of ±π/2, so the
+    zeros are exact.
+    """
+    if sign not in (-1, 1):
+        raise ValueError(f"sign must be -1 (pitch +90°) or +1 (pitch -90°), got {sign!r}")
+    x = np.array([0.0, 0.0, float(sign)])
+    y = np.array([math.sin(psi) if sign < 0 else -math.sin(psi), math.cos(psi), 0.0])
+    return np.column_stack([x, y, np.cross(x, y)])
+
+
+def singular_cases(psi: float = 0.7) -> list[dict]:
+    """Both gimbal-lock cases through the thesis's Eq 2.7 and the library (two conventions).
+
+    Returns
+    -------
+    list of dict
+        ``R31``, ``method``, ``angles_deg`` (roll, pitch, yaw) and ``matrix_error``
+        max |R(angles) − R| for each case and method.
+    """
+    rows = []
+    for sign in (-1, 1):
+        R = exact_gimbal_lock(sign, psi)
+        for name, (yaw, pitch, roll) in (
+                ("thesis Eq 2.7", matrix_to_euler_zyx_thesis(R)),
+                ("library, yaw = 0", matrix_to_euler_zyx(R)),
+                ("library, roll = 0", matrix_to_euler_zyx(R, zero="roll"))):
+            back = euler_zyx_to_matrix(yaw=yaw, pitch=pitch, roll=roll)
+            rows.append({"R31": sign, "method": name,
+                         "angles_deg": np.degrees([roll, pitch, yaw]),
+                         "matrix_error": float(np.abs(back - R).max())})
+    return rows
+
+
+def random_rotations(n: int = 2000, seed: int = 2016) -> np.ndarray:
+    """``n`` rotation matrices drawn uniformly (SciPy's ``Rotation.random``), shape (n, 3, 3)."""
+    from scipy.spatial.transform import Rotation
+
+    return Rotation.random(n, random_state=seed).as_matrix()
+
+
+def round_trip_error(Rs: np.ndarray) -> tuple[float, float]:
+    """Max |R(euler(R)) − R| and max |angles − SciPy's ZYX angles| (rad) over the matrices."""
+    from scipy.spatial.transform import Rotation
+
+    scipy_yaw_pitch_roll = Rotation.from_matrix(Rs).as_euler("ZYX")
+    err_R = err_angles = 0.0
+    for R, ref in zip(Rs, scipy_yaw_pitch_roll):
+        yaw, pitch, roll = matrix_to_euler_zyx(R)
+        back = euler_zyx_to_matrix(yaw=yaw, pitch=pitch, roll=roll)
+        err_R = max(err_R, float(np.abs(back - R).max()))
+        err_angles = max(err_angles, float(np.abs(np.subtract((yaw, pitch, roll), ref)).max()))
+    return err_R, err_angles
+
+
+def eq27_pitch_errors(Rs: np.ndarray, variant: str = "eq2.7") -> np.ndarray:
+    """|β(thesis extraction) − β| in rad for each matrix (``variant`` "eq2.7" or "appendix_b")."""
+    return np.array([abs(matrix_to_euler_zyx_thesis(R, variant)[1] - matrix_to_euler_zyx(R)[1])
+                     for R in Rs])
+
+
+def printed_pitch_error(pitch: float, roll: float, yaw: float = 0.0) -> float:
+    """|β(Eq 2.7 as printed) − β| (rad) for the rotation with these angles (rad)."""
+    R = euler_zyx_to_matrix(yaw=yaw, pitch=pitch, roll=roll)
+    return abs(matrix_to_euler_zyx_thesis(R, "eq2.7")[1] - pitch)
+
+
+def show_printed_pitch_error_map(n_pitch: int = 179, n_roll: int = 181):
+    """Map of the printed Eq 2.7's pitch error over pitch ∈ (−89°, 89°), roll ∈ [−180°, 180°].
+
+    Returns the figure and the grid maximum (degrees).
+    """
+    import matplotlib.pyplot as plt
+
+    pitch_deg, roll_deg = np.meshgrid(np.linspace(-89, 89, n_pitch), np.linspace(-180, 180, n_roll))
+    err = np.degrees(np.vectorize(printed_pitch_error)(np.radians(pitch_deg), np.radians(roll_deg)))
+    fig, ax = plt.subplots(figsize=(7, 4))
+    mesh = ax.pcolormesh(pitch_deg, roll_deg, err, shading="auto", cmap="magma")
+    fig.colorbar(mesh, label="|β(Eq 2.7 printed) − β| (deg)")
+    ax.set(xlabel="true pitch β (deg)", ylabel="roll γ (deg)",
+           title="Eq 2.7 as printed: pitch error (zero only where |tan β| = |sin γ|)")
+    return fig, float(err.max())
+
+
 # ----------------------------------------------------------------------------- exercises
 @core.check(hint="Eq 2.6: the bottom-left entry of Rz(α)Ry(β)Rx(γ) depends on β only.")
 def check_r31(answer) -> core.CheckResult:
@@ -139,6 +229,8 @@ def check_pitch_function(answer, n: int = 200, seed: int = 2016) -> core.CheckRe
         ok, got = core.call_student(answer, R)
         if not ok:
             return core.not_yet("your pitch function", got)
+        if core.is_unanswered(got):      # the template's `return ...`
+            return core.unanswered(check_pitch_function.hint)
         try:
             err = abs(float(got) - pitch)
         except (TypeError, ValueError):
