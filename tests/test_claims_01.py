@@ -46,11 +46,11 @@ def test_printed_pitch_error_example() -> None:
 
 def test_float_gimbal_lock_reads_45_degrees() -> None:
     for beta in (math.pi / 2, -math.pi / 2):
-        R = rotations.euler_zyx_to_matrix(yaw=0.4, pitch=beta, roll=-1.1)
+        R = rotations.euler_zyx_to_matrix(roll=-1.1, pitch=beta, yaw=0.4)
         assert R[0, 0] != 0.0                             # rounding: the exact test misses
-        thesis_beta = math.degrees(rotations.matrix_to_euler_zyx_thesis(R)[1])
+        thesis_beta = math.degrees(rotations.matrix_to_euler_zyx_thesis(R).pitch)
         assert abs(thesis_beta) == pytest.approx(claim(NB, "lock_float_beta"), abs=1e-9)
-        assert rotations.matrix_to_euler_zyx(R)[1] == pytest.approx(beta, abs=1e-12)
+        assert rotations.matrix_to_euler_zyx(R).pitch == pytest.approx(beta, abs=1e-12)
 
 
 def test_singular_cases_as_the_text_says() -> None:

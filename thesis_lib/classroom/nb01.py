@@ -40,14 +40,13 @@ def round_trip(roll: float, pitch: float, yaw: float) -> core.Readout:
         (roll − yaw at pitch +90°, roll + yaw at −90°, wrapped to (−180°, 180°]);
         ``thesis_matrix_error`` the same round trip with Eq 2.7 as printed.
     """
-    R = euler_zyx_to_matrix(yaw=yaw, pitch=pitch, roll=roll)
-    yaw_r, pitch_r, roll_r = matrix_to_euler_zyx(R)
-    back = euler_zyx_to_matrix(yaw=yaw_r, pitch=pitch_r, roll=roll_r)
-    yaw_t, pitch_t, roll_t = matrix_to_euler_zyx_thesis(R)
-    back_t = euler_zyx_to_matrix(yaw=yaw_t, pitch=pitch_t, roll=roll_t)
+    R = euler_zyx_to_matrix(roll=roll, pitch=pitch, yaw=yaw)
+    rpy = matrix_to_euler_zyx(R)
+    back = euler_zyx_to_matrix(**rpy._asdict())
+    back_t = euler_zyx_to_matrix(**matrix_to_euler_zyx_thesis(R)._asdict())
     lock = abs(abs(math.degrees(pitch)) - 90.0) < GIMBAL_TOL_DEG
     given = np.array([roll, pitch, yaw])
-    got = np.array([roll_r, pitch_r, yaw_r])
+    got = np.array(rpy)
     same = bool(np.all(np.abs(np.angle(np.exp(1j * (got - given)))) < 1e-9))
     out = core.Readout(
         R=R,
@@ -137,13 +136,11 @@ def singular_cases(psi: float = 0.7) -> list[dict]:
     rows = []
     for sign in (-1, 1):
         R = exact_gimbal_lock(sign, psi)
-        for name, (yaw, pitch, roll) in (
-                ("thesis Eq 2.7", matrix_to_euler_zyx_thesis(R)),
-                ("library, yaw = 0", matrix_to_euler_zyx(R)),
-                ("library, roll = 0", matrix_to_euler_zyx(R, zero="roll"))):
-            back = euler_zyx_to_matrix(yaw=yaw, pitch=pitch, roll=roll)
-            rows.append({"R31": sign, "method": name,
-                         "angles_deg": np.degrees([roll, pitch, yaw]),
+        for name, rpy in (("thesis Eq 2.7", matrix_to_euler_zyx_thesis(R)),
+                          ("library, yaw = 0", matrix_to_euler_zyx(R)),
+                          ("library, roll = 0", matrix_to_euler_zyx(R, zero="roll"))):
+            back = euler_zyx_to_matrix(**rpy._asdict())
+            rows.append({"R31": sign, "method": name, "angles_deg": np.degrees(rpy),
                          "matrix_error": float(np.abs(back - R).max())})
     return rows
 
@@ -162,23 +159,23 @@ def round_trip_error(Rs: np.ndarray) -> tuple[float, float]:
     scipy_yaw_pitch_roll = Rotation.from_matrix(Rs).as_euler("ZYX")
     err_R = err_angles = 0.0
     for R, ref in zip(Rs, scipy_yaw_pitch_roll):
-        yaw, pitch, roll = matrix_to_euler_zyx(R)
-        back = euler_zyx_to_matrix(yaw=yaw, pitch=pitch, roll=roll)
+        rpy = matrix_to_euler_zyx(R)
+        back = euler_zyx_to_matrix(**rpy._asdict())
         err_R = max(err_R, float(np.abs(back - R).max()))
-        err_angles = max(err_angles, float(np.abs(np.subtract((yaw, pitch, roll), ref)).max()))
+        err_angles = max(err_angles, float(np.abs(np.subtract(rpy[::-1], ref)).max()))
     return err_R, err_angles
 
 
 def eq27_pitch_errors(Rs: np.ndarray, variant: str = "eq2.7") -> np.ndarray:
     """|β(thesis extraction) − β| in rad for each matrix (``variant`` "eq2.7" or "appendix_b")."""
-    return np.array([abs(matrix_to_euler_zyx_thesis(R, variant)[1] - matrix_to_euler_zyx(R)[1])
+    return np.array([abs(matrix_to_euler_zyx_thesis(R, variant).pitch - matrix_to_euler_zyx(R).pitch)
                      for R in Rs])
 
 
 def printed_pitch_error(pitch: float, roll: float, yaw: float = 0.0) -> float:
     """|β(Eq 2.7 as printed) − β| (rad) for the rotation with these angles (rad)."""
-    R = euler_zyx_to_matrix(yaw=yaw, pitch=pitch, roll=roll)
-    return abs(matrix_to_euler_zyx_thesis(R, "eq2.7")[1] - pitch)
+    R = euler_zyx_to_matrix(roll=roll, pitch=pitch, yaw=yaw)
+    return abs(matrix_to_euler_zyx_thesis(R, "eq2.7").pitch - pitch)
 
 
 def show_printed_pitch_error_map(n_pitch: int = 179, n_roll: int = 181):
@@ -210,8 +207,8 @@ def check_r31(answer) -> core.CheckResult:
 @core.check(hint="Set pitch to +90° in the widget and move yaw and roll together.")
 def check_gimbal_roll(answer) -> core.CheckResult:
     """Exercise 2: R for roll 50°, pitch +90°, yaw 30°; the library sets yaw = 0 — which roll?"""
-    R = euler_zyx_to_matrix(yaw=math.radians(30.0), pitch=math.pi / 2, roll=math.radians(50.0))
-    expected = math.degrees(matrix_to_euler_zyx(R)[2])
+    R = euler_zyx_to_matrix(roll=math.radians(50.0), pitch=math.pi / 2, yaw=math.radians(30.0))
+    expected = math.degrees(matrix_to_euler_zyx(R).roll)
     return core.check_number(answer, expected, 0.05, "roll returned at pitch +90°",
                              "at β = +90° R fixes only roll − yaw = 50° − 30°; with yaw set "
                              "to 0 the roll carries all of it", unit="°")
@@ -225,7 +222,7 @@ def check_pitch_function(answer, n: int = 200, seed: int = 2016) -> core.CheckRe
     worst, where = 0.0, None
     for roll, pitch, yaw in zip(rng.uniform(-math.pi, math.pi, n),
                                 rng.uniform(-1.5, 1.5, n), rng.uniform(-math.pi, math.pi, n)):
-        R = euler_zyx_to_matrix(yaw=yaw, pitch=pitch, roll=roll)
+        R = euler_zyx_to_matrix(roll=roll, pitch=pitch, yaw=yaw)
         ok, got = core.call_student(answer, R)
         if not ok:
             return core.not_yet("your pitch function", got)
