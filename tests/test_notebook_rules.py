@@ -144,3 +144,17 @@ def test_one_alias_one_module_across_notebooks() -> None:
                 clashes.append(f"{a!r}: {seen[a][1]} in {seen[a][0]}, {name} in {nb.name}")
             seen.setdefault(a, (nb.name, name))
     assert not clashes, "the same alias names different things: " + "; ".join(clashes)
+
+
+@pytest.mark.parametrize("nb", NOTEBOOKS, ids=IDS)
+def test_classroom_module_and_headless_widget_test(nb: Path) -> None:
+    """Each notebook NN has ``thesis_lib/classroom/nbNN.py`` (callbacks, builder, checks) and a
+    test that drives its widget headless (``tests/test_widgets_NN.py`` or another test file
+    that imports ``classroom.nbNN`` and reads ``.widget.result``)."""
+    number = nb.name[:2]
+    module = ROOT / "thesis_lib" / "classroom" / f"nb{number}.py"
+    assert module.is_file(), f"{nb.name}: no thesis_lib/classroom/nb{number}.py"
+    drivers = [t.name for t in (ROOT / "tests").glob("test_*.py")
+               if f"nb{number}" in (text := t.read_text(encoding="utf-8"))
+               and ".widget.result" in text]
+    assert drivers, f"{nb.name}: no test drives classroom.nb{number}'s widget headless"
