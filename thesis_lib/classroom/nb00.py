@@ -170,7 +170,7 @@ EQUATION_SUPPLEMENT: dict[str, tuple[str, ...]] = {
     "2.16": ("ik.solve_thesis",),
     "2.17": ("ik.solve_thesis", "ik.solve_dls"),
     "2.18": ("ik.solve_thesis",),
-    "2.19": ("ik.solve_thesis", "ik.guard_rounding_study"),
+    "2.19": ("ik.solve_thesis", "studies.guard_rounding.guard_rounding_study"),
     "2.20": ("ik.solve_thesis",),
     "2.21": ("kinematics.Arm.euler",),
     "3.2": ("sensors.accel_from_tilt",),
