@@ -96,14 +96,27 @@ def test_checks(capsys: pytest.CaptureFixture) -> None:
 
 
 def test_start_here_markdown_matches_the_data() -> None:
+    import importlib.util
     import json
 
+    spec = importlib.util.spec_from_file_location("start_here_tables",
+                                                  ROOT / "tools" / "start_here_tables.py")
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
     nb = json.loads((ROOT / "notebooks" / "00_start_here.ipynb").read_text(encoding="utf-8"))
     text = "\n".join("".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "markdown")
+    generated = tool.tables()
+    for name, table in generated.items():
+        assert f"<!-- table:{name} -->\n{table}\n<!-- /table:{name} -->" in text, (
+            f"00_start_here: the {name} table differs from classroom.nb00; run "
+            "`python tools/start_here_tables.py`")
+
+
+def test_listed_file_names_match_the_notebooks_present() -> None:
+    present = {nb.name[:2]: nb.name for nb in (ROOT / "notebooks").glob("[0-9]*.ipynb")}
     for n in nb00.NOTEBOOKS:
-        row = f"| {n.number} | [{n.title}]({n.file}) | {n.teaches} | {n.sections} | {n.lab_minutes} min"
-        assert row in text, f"00_start_here: the course table's row {n.number} differs from nb00.NOTEBOOKS"
-    for pt, en in nb00.GLOSSARY.items():
-        assert f"| {pt} | {en} |" in text, f"00_start_here: glossary entry {pt!r} differs"
-    for sym, meaning, *_ in nb00.SYMBOLS:
-        assert f"| {sym} | {meaning} |" in text, f"00_start_here: symbol {sym!r} differs"
+        if n.number in present:
+            assert n.file == present[n.number] and n.status == "ready", (
+                f"notebook {present[n.number]} is here: set its entry in classroom.nb00.NOTEBOOKS "
+                f"to file={present[n.number]!r}, status='ready', then run "
+                "`python tools/start_here_tables.py`")
