@@ -191,6 +191,9 @@ class Twin:
         refused (never run on a partial input).
     servo_log, marker_log, uart_log : path, optional
         Files for the decoded pulses, every GPIOR0 marker, every UART byte.
+    i2c_log : path, optional
+        File for every I2C bus message (``firmware/twin/i2c_trace.h``; decoded by
+        :func:`thesis_lib.i2c.read_trace`).
     faults : iterable of str
         Faults active from the start (see :meth:`fault`).
     boot_ms : float
@@ -207,7 +210,7 @@ class Twin:
                  scenario=None, counts=None, seed: int = 1, noise=None, gyro_bias=None,
                  realtime: bool = False, lockstep: bool = False,
                  lockstep_wait_s: float = 60.0, servo_log=None,
-                 marker_log=None, uart_log=None, faults: Iterable[str] = (),
+                 marker_log=None, uart_log=None, i2c_log=None, faults: Iterable[str] = (),
                  boot_ms: float = 100.0, reset_on_open: bool = True, link=None,
                  build_first: bool = True, on_event: Callable[[str], None] | None = None,
                  start: bool = True):
@@ -234,7 +237,7 @@ class Twin:
         if lockstep:
             args += ["--lockstep", "--lockstep-wait", f"{float(lockstep_wait_s):g}"]
         for opt, p in (("--servo-log", servo_log), ("--marker-log", marker_log),
-                       ("--uart-log", uart_log), ("--link", link)):
+                       ("--uart-log", uart_log), ("--i2c-log", i2c_log), ("--link", link)):
             if p is not None:
                 args += [opt, str(p)]
         faults = list(faults)

@@ -4,8 +4,8 @@ CC ?= cc
 CFLAGS ?= -O2 -g -std=gnu11 -Wall -Wextra -Wno-unused-parameter
 LDLIBS = -lsimavr -lutil -lm
 BUILD = build
-SRC = twin.c gy87.c
-HDR = gy87.h
+SRC = twin.c gy87.c i2c_trace.c
+HDR = gy87.h i2c_trace.h
 
 all: $(BUILD)/twin
 

@@ -57,6 +57,7 @@
 #include <simavr/avr_ioport.h>
 
 #include "gy87.h"
+#include "i2c_trace.h"
 
 #define F_CPU_HZ 16000000u
 #define POLL_CYCLES 4096u		/* 256 us of emulated time between I/O polls */
@@ -75,6 +76,7 @@ static double servo_event_us = 4.0;	/* report a servo change larger than this */
 static double rx_wait_s = 60.0;		/* lockstep: wall seconds to wait for the host's bytes */
 static int loop_marker = 1;
 static const char *link_path, *servo_log_path, *marker_log_path, *uart_log_path;
+static const char *i2c_log_path;	/* --i2c-log: every TWI message (i2c_trace.c) */
 static FILE *servo_log, *marker_log, *uart_log;
 
 /* pty */
@@ -496,6 +498,7 @@ static void usage(void)
 		"  --marker-log FILE    every GPIOR0 write: cycle value\n"
 		"  --loop-marker N      GPIOR0 value that starts a loop iteration (default 1)\n"
 		"  --uart-log FILE      every UART byte with its emulated time\n"
+		"  --i2c-log FILE       every I2C bus message: t_s dir msg addr data (i2c_trace.h)\n"
 		"  --boot-ms MS         wall ms the MCU stays in reset after the port opens (default 100)\n"
 		"  --no-reset-on-open   do not reset the MCU when a client opens the port\n"
 		"  --run-before-open    run from power-up, before any client opens the port\n"
@@ -546,6 +549,7 @@ int main(int argc, char **argv)
 		else if (!strcmp(a, "--marker-log")) { NEEDV(); marker_log_path = v; }
 		else if (!strcmp(a, "--loop-marker")) { NEEDV(); loop_marker = atoi(v); }
 		else if (!strcmp(a, "--uart-log")) { NEEDV(); uart_log_path = v; }
+		else if (!strcmp(a, "--i2c-log")) { NEEDV(); i2c_log_path = v; }
 		else if (!strcmp(a, "--boot-ms")) { NEEDV(); boot_ms = atof(v); }
 		else if (!strcmp(a, "--no-reset-on-open")) reset_on_open = 0;
 		else if (!strcmp(a, "--run-before-open")) run_before_open = 1;
@@ -601,6 +605,7 @@ int main(int argc, char **argv)
 	if (servo_log_path && !(servo_log = fopen(servo_log_path, "w"))) { fprintf(stderr, "twin: cannot write %s\n", servo_log_path); return 2; }
 	if (marker_log_path && !(marker_log = fopen(marker_log_path, "w"))) { fprintf(stderr, "twin: cannot write %s\n", marker_log_path); return 2; }
 	if (uart_log_path && !(uart_log = fopen(uart_log_path, "w"))) { fprintf(stderr, "twin: cannot write %s\n", uart_log_path); return 2; }
+	if (i2c_log_path && i2c_trace_open(avr, i2c_log_path)) { fprintf(stderr, "twin: cannot write %s\n", i2c_log_path); return 2; }
 	if (servo_log) {
 		fprintf(servo_log, "# emulated prototype: decoded servo pulses (PB1/PB2/PB3 = D9/D10/D11)\n"
 			"# firmware %s; servo_deg = (width - %g)/(%g - %g)*180; joint_deg = 90 - servo_deg\n"
@@ -663,6 +668,7 @@ int main(int argc, char **argv)
 			if (avr->cycle >= run_until_cycle) {
 				if (run_seq != run_done_seq) {
 					if (servo_log) fflush(servo_log);
+					i2c_trace_flush();
 					say("ok run t=%.6f cycle=%llu tx=%llu rx=%llu", emu_now(),
 					    (unsigned long long)avr->cycle, (unsigned long long)pty_tx_total,
 					    (unsigned long long)pty_rx_total);
@@ -695,6 +701,7 @@ int main(int argc, char **argv)
 				if (servo_log) fflush(servo_log);
 				if (marker_log) fflush(marker_log);
 				if (uart_log) fflush(uart_log);
+				i2c_trace_flush();
 			}
 			if (avr->cycle >= stop_cycle) { say("event duration t=%.6f", emu_now()); break; }
 		}
@@ -702,6 +709,7 @@ int main(int argc, char **argv)
 	if (servo_log) fclose(servo_log);
 	if (marker_log) fclose(marker_log);
 	if (uart_log) fclose(uart_log);
+	i2c_trace_close();
 	if (link_path) unlink(link_path);
 	say("bye t=%.6f", emu_now());
 	close(master);
