@@ -168,6 +168,7 @@ def _num(text: str) -> float:
     return float(text.strip().replace(",", "."))
 
 
+@pytest.mark.thesis_text
 def test_coefficient_csv_is_the_printed_tables_9_10():
     printed: dict[int, dict[int, float]] = {}
     for start, stop in (("Tabela 9 –", "Tabela 10 –"), ("Tabela 10 –", "A.2")):
@@ -184,6 +185,7 @@ def test_coefficient_csv_is_the_printed_tables_9_10():
         assert [printed[n][i] for i in sorted(printed[n])] == a.tolist(), n
 
 
+@pytest.mark.thesis_text
 def test_critical_csv_is_the_printed_table_11():
     from thesis_lib.paths import SHARED
 

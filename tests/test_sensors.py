@@ -161,6 +161,7 @@ def test_calibration_from_extremes_recovers_sketch_constants():
     assert S.table5_derived(16600, -16200) == (200, 16400)
 
 
+@pytest.mark.thesis_text
 def test_table5_module_is_the_printed_table():
     """TABLE5_PRINTED against the thesis text itself ("16.6k" = 16600; AcY's V_min is printed
     "-16.3" with the k lost, read as -16300)."""

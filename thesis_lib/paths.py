@@ -14,6 +14,9 @@ FIRMWARE: Path = ROOT / "firmware"
 """The Arduino sketch, its Makefile and the simavr harness."""
 SHARED: Path = ROOT.parent / "shared"
 """``../shared`` beside the checkout (thesis text, external data)."""
+THESIS_TEXT: Path = SHARED / "seed" / "000_d238d729ec0c6a45.txt"
+"""The thesis text (Portuguese, extracted from the PDF); only the tests marked
+``thesis_text`` read it, and they are deselected where it is absent."""
 
 
 def figure_path(name: str, ext: str = "png") -> Path:
