@@ -1,4 +1,5 @@
 # Two commands for a user: `make reproduce` and `make test`. Everything they need is set up here.
+# A third, optional one: `make book` (the executed notebooks as a static HTML book, offline).
 SHELL := /bin/bash
 PYTHON ?= python3
 VENV := .venv
@@ -8,7 +9,7 @@ NOTEBOOKS := $(sort $(wildcard notebooks/[0-9]*.ipynb))
 export MPLBACKEND := Agg
 export PYTHONHASHSEED := 0
 
-.PHONY: setup sysdeps firmware reproduce test test-fast bench strip clean
+.PHONY: setup sysdeps firmware reproduce book test test-fast bench strip clean
 
 setup: $(STAMP) sysdeps
 
@@ -29,8 +30,8 @@ firmware: sysdeps
 	$(MAKE) -s -C firmware
 	$(MAKE) -s -C firmware/twin
 
-# Execute every notebook (outputs go to build/notebooks; the committed ones stay clean)
-# and regenerate figures/.
+# Execute every notebook (outputs go to build/notebooks; the committed ones stay clean),
+# regenerate figures/ and write figures/INDEX.md; fails if any of fig1…fig38 is missing.
 reproduce: setup firmware
 	mkdir -p figures build/notebooks
 	cd notebooks && for nb in $(notdir $(NOTEBOOKS)); do \
@@ -39,8 +40,21 @@ reproduce: setup firmware
 	    --output-dir=../build/notebooks "$$nb" || exit 1; \
 	done
 	@echo "figures written:"; ls figures
+	$(PY) tools/figure_index.py --check
 
-# Every test: unit tests, slow end-to-end runs, and the notebooks under nbval-lax.
+# The static HTML book of the executed notebooks (build/book/html/index.html; works offline:
+# local MathJax, no CDN). Re-executes the notebooks only when build/notebooks is missing or
+# older than them; builds web/ first (the prototype in the browser) when that target exists.
+book: setup
+	@if $(MAKE) -n web >/dev/null 2>&1; then $(MAKE) web; fi
+	@stale=0; for nb in $(notdir $(NOTEBOOKS)); do \
+	  [ build/notebooks/$$nb -nt notebooks/$$nb ] || stale=1; done; \
+	  if [ $$stale = 1 ]; then $(MAKE) reproduce; fi
+	$(PY) tools/build_book.py
+	@echo "open build/book/html/index.html"
+
+# Every test: unit tests, slow end-to-end runs, the notebooks under nbval-lax, and last the book
+# built from the notebooks nbval just executed, opened in headless Chromium (tests/test_book.py).
 test: setup firmware
 	$(PY) -m pytest --slow -q
 

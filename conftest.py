@@ -29,6 +29,8 @@ def pytest_addoption(parser: pytest.Parser) -> None:
 
 
 _THESIS_TEXT_DESELECTED: list[str] = []
+_EXECUTED: dict[str, object] = {}
+"""Notebooks nbval executed in this session (path -> notebook, outputs filled in)."""
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
@@ -47,13 +49,45 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
             keep.append(item)
     if drop:
         config.hook.pytest_deselected(items=drop)
-        items[:] = keep
+    # the book test reads the notebooks nbval executed in this session: it runs last
+    keep.sort(key=lambda it: bool(it.get_closest_marker("book")))
+    items[:] = keep
 
 
-def pytest_terminal_summary(terminalreporter, exitstatus: int, config: pytest.Config) -> None:
-    if _THESIS_TEXT_DESELECTED:
-        from thesis_lib.paths import THESIS_TEXT
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_setup(item: pytest.Item):
+    """nbval starts a notebook's kernel here: without MPLBACKEND (as `make reproduce` runs
+    them), so figures are inline outputs that the book test can show."""
+    saved = os.environ.pop("MPLBACKEND", None) if hasattr(item.parent, "nb") else None
+    try:
+        yield
+    finally:
+        if saved is not None:
+            os.environ["MPLBACKEND"] = saved
 
-        terminalreporter.write_line(
-            f"thesis-text tests deselected: {len(_THESIS_TEXT_DESELECTED)} tests read the "
-            f"thesis text {THESIS_TEXT} (../shared, not in the repository), which is absent")
+
+def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo) -> None:
+    """Keep what nbval executed (one execution pass feeds both nbval and the book test)."""
+    nb = getattr(item.parent, "nb", None)
+    outs = getattr(item, "test_outputs", None)
+    if call.when == "call" and nb is not None and outs is not None:
+        import nbformat
+
+        _EXECUTED[str(item.parent.path)] = nb
+        item.cell.outputs = [nbformat.from_dict(o) for o in outs]   # after nbval compared
+        item.cell.execution_count = item.cell_num + 1
+
+
+def executed_notebooks(dest) -> list:
+    """Write the notebooks nbval executed in this session (with their outputs) to ``dest``;
+    return the paths written (empty if nbval ran no notebook)."""
+    from pathlib import Path
+
+    import nbformat
+
+    out = []
+    for path, nb in sorted(_EXECUTED.items()):
+        p = Path(dest) / Path(path).name
+        nbformat.write(nb, str(p))
+        out.append(p)
+    return out

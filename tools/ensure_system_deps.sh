@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# Install the Debian packages the firmware build, its host tests and the emulated prototype need,
+# Install the Debian packages the firmware build, its host tests, the emulated prototype and the
+# book (Chromium for its browser test, MathJax for offline equations) need,
 # only when something is missing (so `make setup` stays quick on a machine that has them).
 set -euo pipefail
-PKGS=(make g++ gcc-avr avr-libc binutils-avr arduino-core-avr simavr libsimavr-dev clang libclang-rt-14-dev)
+PKGS=(make g++ gcc-avr avr-libc binutils-avr arduino-core-avr simavr libsimavr-dev clang libclang-rt-14-dev
+      chromium libjs-mathjax)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

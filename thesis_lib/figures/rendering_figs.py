@@ -291,7 +291,8 @@ def fig20(theta: Sequence[float] = (0.0, math.radians(30), math.radians(30)),
 # ------------------------------------------------------------------------------ Figure 37
 def fig37(rows: Sequence[Mapping], arm: Arm | None = None,
           target_deg: tuple[float, float] = (0.0, 60.0)) -> Figure:
-    """Figure 37 — the experimental result (§5.4) reproduced on the emulated prototype.
+    """Figure 37 — the experimental result (§5.4) reproduced on the emulated prototype: a
+    rendering in place of the thesis's photos of the real prototype.
 
     One panel per Table 6 base pose: the prototype rendered on the true base at the joint
     angles decoded from the firmware's servo pulses, its pointing ray (x3, dashed) and the

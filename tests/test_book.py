@@ -1,0 +1,144 @@
+"""The HTML book (``make book``) opened in Debian's headless Chromium, offline.
+
+Executed notebooks: this test runs last (conftest orders it after the notebooks) and builds
+the book from the notebooks **nbval executed in this same session** — one execution pass
+feeds both (``make test``: all of them). Run without notebooks in the session it uses
+``build/notebooks`` of ``make reproduce`` when that holds every notebook, else it executes
+them here (nbclient).
+
+Every page of the book: it loads, every image has a non-zero natural size, every equation is
+typeset by the local MathJax (each ``.math`` element holds a rendered SVG, no raw ``$$``, no
+MathJax error), every request is ``file:`` or ``data:``, and the console shows no error and
+no exception. A screenshot of the start page is saved as ``build/book-start.png``.
+"""
+from __future__ import annotations
+
+import json
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from thesis_lib.paths import ROOT
+
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9]*.ipynb"))
+SETTLE_JS = """(() => {
+  if (document.querySelector('.math') === null) return true;
+  if (!(window.MathJax && MathJax.isReady && MathJax.Hub && MathJax.Hub.queue)) return false;
+  const q = MathJax.Hub.queue, msg = document.getElementById('MathJax_Message');
+  return q.pending === 0 && !q.running && !(msg && msg.innerText.trim());
+})()"""
+PAGE_JS = """(() => ({
+  href: location.href,
+  title: document.title,
+  images: Array.from(document.images).map(i => [i.currentSrc || i.src, i.complete,
+                                                 i.naturalWidth, i.naturalHeight]),
+  math: document.querySelectorAll('.math').length,
+  unrendered: Array.from(document.querySelectorAll('.math')).filter(
+      m => !m.querySelector('.MathJax_SVG, .MathJax_SVG_Display')).map(
+      m => m.textContent.slice(0, 80)),
+  errors: document.querySelectorAll('.MathJax_Error, [data-mjx-error], .merror').length,
+  raw: document.body.innerText.includes('$$'),
+  mathjax_error_text: document.body.innerText.includes('Math Processing Error'),
+}))()"""
+
+
+def _executed(dest: Path) -> tuple[list[Path], str]:
+    from conftest import executed_notebooks
+
+    dest.mkdir(parents=True, exist_ok=True)
+    got = executed_notebooks(dest)
+    if got:
+        return got, "executed by nbval in this session"
+    rep = ROOT / "build" / "notebooks"
+    if all((rep / nb.name).is_file() and (rep / nb.name).stat().st_mtime >= nb.stat().st_mtime
+           for nb in NOTEBOOKS):
+        for nb in NOTEBOOKS:
+            shutil.copy2(rep / nb.name, dest / nb.name)
+        return sorted(dest.glob("*.ipynb")), "build/notebooks of `make reproduce`"
+    import nbformat
+    from nbclient import NotebookClient
+
+    for nb in NOTEBOOKS:
+        data = nbformat.read(str(nb), as_version=4)
+        NotebookClient(data, timeout=600, resources={"metadata": {"path": str(nb.parent)}}
+                       ).execute()
+        nbformat.write(data, str(dest / nb.name))
+    return sorted(dest.glob("*.ipynb")), "executed here (nbclient)"
+
+
+@pytest.fixture(scope="module")
+def book(tmp_path_factory):
+    work = tmp_path_factory.mktemp("book")
+    nbs, source = _executed(work / "notebooks")
+    r = subprocess.run([sys.executable, str(ROOT / "tools" / "build_book.py"), "--notebooks",
+                        str(work / "notebooks"), "--out", str(work / "out")],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-3000:]
+    print(f"book built from notebooks {source}")
+    return work / "out" / "html", nbs
+
+
+@pytest.mark.slow
+@pytest.mark.book
+def test_book_opens_offline_in_chromium(book):
+    from cdp import Browser
+
+    html, nbs = book
+    toc = (html.parent / "src" / "_toc.yml").read_text()
+    chapters = re.findall(r"file: (\S+)", toc)
+    root = re.search(r"root: (\S+)", toc).group(1)
+    pages = [root] + chapters
+    assert [p for p in pages if p[:2].isdigit()] == [nb.stem for nb in nbs]
+    problems: list[str] = []
+    with Browser() as b:
+        # the start page: index.html forwards to the book's root page
+        b.open((html / "index.html").as_uri())
+        start = (html / f"{root}.html").as_uri()
+        r = b.open(start, settle_js=SETTLE_JS)
+        (ROOT / "build").mkdir(exist_ok=True)
+        b.screenshot(ROOT / "build" / "book-start.png")
+        visited = 0
+        for page in pages + ["genindex", "search"]:
+            url = (html / f"{page}.html").as_uri()
+            assert (html / f"{page}.html").is_file(), page
+            r = b.open(url, settle_js=SETTLE_JS)
+            info = b.evaluate(PAGE_JS)
+            visited += 1
+            away = [u for u in r["requests"] if not u.startswith(("file:", "data:"))]
+            if away:
+                problems.append(f"{page}: requests leave the machine: {away[:5]}")
+            if r["console_errors"] or r["exceptions"]:
+                problems.append(f"{page}: console errors {json.dumps(r['console_errors'])[:400]}"
+                                f" exceptions {json.dumps(r['exceptions'])[:400]}")
+            bad = [i for i in info["images"] if not (i[1] and i[2] > 0 and i[3] > 0)]
+            if bad:
+                problems.append(f"{page}: images without size: {bad[:5]}")
+            if info["unrendered"] or info["errors"] or info["raw"] or info["mathjax_error_text"]:
+                problems.append(f"{page}: math not typeset: {info['unrendered'][:3]}, "
+                                f"errors {info['errors']}, raw $$ {info['raw']}")
+            if page[:2].isdigit() and not info["images"]:
+                problems.append(f"{page}: an executed notebook page with no figure")
+    assert not problems, "\n".join(problems)
+    assert visited == len(pages) + 2
+    assert (ROOT / "build" / "book-start.png").stat().st_size > 10_000
+
+
+@pytest.mark.slow
+@pytest.mark.book
+def test_book_math_is_typeset_where_the_notebooks_have_equations(book):
+    """At least one notebook page has equations, and they are all rendered (not vacuous)."""
+    from cdp import Browser
+
+    html, nbs = book
+    counts = {}
+    with Browser() as b:
+        for nb in nbs:
+            b.open((html / f"{nb.stem}.html").as_uri(), settle_js=SETTLE_JS)
+            info = b.evaluate(PAGE_JS)
+            counts[nb.stem] = (info["math"], len(info["unrendered"]))
+    assert sum(m for m, _ in counts.values()) > 20, counts
+    assert all(u == 0 for _, u in counts.values()), counts
