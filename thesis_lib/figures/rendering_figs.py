@@ -253,7 +253,8 @@ def render_prototype(ax, arm: Arm, theta, base=(0.0, 0.0, 0.0), *, cube: float =
 
 def fig20(theta: Sequence[float] = (0.0, math.radians(30), math.radians(30)),
           arm: Arm | None = None) -> Figure:
-    """Figure 20 — the RRR prototype, rendered from the kinematic model.
+    """Figure 20 — the RRR prototype: a rendering from the kinematic model in place of the
+    thesis's photo.
 
     Left: the prototype (wooden cube base with the GY-87 at the centre of its top, three
     HS-422 servos, PVC link extensions) at ``theta`` (default Table 6's pose 1 joints, 0°,
