@@ -9,7 +9,8 @@ them here (nbclient).
 Every page of the book: it loads, every image has a non-zero natural size, every equation is
 typeset by the local MathJax (each ``.math`` element holds a rendered SVG, no raw ``$$``, no
 MathJax error), every request is ``file:`` or ``data:``, and the console shows no error and
-no exception. A screenshot of the start page is saved as ``build/book-start.png``.
+no exception. A screenshot of the start page is saved as ``build/book-start.png``. Pages
+copied in from ``web/dist`` (the prototype in the browser) must load without network too.
 """
 from __future__ import annotations
 
@@ -122,6 +123,14 @@ def test_book_opens_offline_in_chromium(book):
                                 f"errors {info['errors']}, raw $$ {info['raw']}")
             if page[:2].isdigit() and not info["images"]:
                 problems.append(f"{page}: an executed notebook page with no figure")
+        # pages copied in from web/dist (the prototype in the browser, issue 14): they load and
+        # stay offline (their own behaviour is tested by web/'s tests)
+        for extra in sorted(set(p.stem for p in html.glob("*.html")) - set(pages)
+                            - {"index", "genindex", "search"}):
+            r = b.open((html / f"{extra}.html").as_uri())
+            away = [u for u in r["requests"] if not u.startswith(("file:", "data:", "blob:"))]
+            if away:
+                problems.append(f"{extra}: requests leave the machine: {away[:5]}")
     assert not problems, "\n".join(problems)
     assert visited == len(pages) + 2
     assert (ROOT / "build" / "book-start.png").stat().st_size > 10_000

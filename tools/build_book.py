@@ -111,11 +111,14 @@ def write_sources(src: Path, nb_dir: Path, figures: Path, web_dist: Path | None)
     extra = ["figures"]
     if web_dist is not None:
         shutil.copytree(web_dist, src / "_extra_web")
-        (src / "prototype.md").write_text(
+        (src / "browser_prototype.md").write_text(
             "# The prototype in the browser\n\n"
-            "The emulated prototype running in the browser (issue 14): "
-            "[open prototype.html](prototype.html)\n", encoding="utf-8")
-        extra.append("prototype")
+            "The emulated prototype running the real firmware in the browser (`web/`):\n\n"
+            '<p><a href="prototype.html">open prototype.html</a></p>\n', encoding="utf-8")
+        extra.append("browser_prototype")
+        if start is None:
+            with open(src / "intro.md", "a", encoding="utf-8") as fh:
+                fh.write("\nAnd [the prototype in the browser](browser_prototype.md).\n")
     toc = {"format": "jb-book", "root": start or "intro",
            "chapters": [{"file": c} for c in chapters if c != start] +
                        [{"file": e} for e in extra]}
