@@ -6,6 +6,16 @@ real prototype (figures 15, 16, 18, 20, 37) cannot be regenerated; where a figur
 one, the model is rendered instead and the docstring says so.
 
 The functions live in one submodule per concern and are re-exported here.
+
+Where the figures added for issue 10 are called (``figures/INDEX.md`` is generated from the
+notebooks' actual calls)::
+
+    01  fig1()                      # or fig1(azimuth, elevation) of a real satellite (rad)
+    02  fig2(), fig6()              # fig6(dh.assign(T0, point, axis)) for another example
+    04  fig9(), fig10()             # fig10(sensing.vibratory_gyro(rate, accel))
+    07  fig15(), fig16(), fig18(), fig20()
+        fig19(studies.i2c_bus.capture_bus())        # the firmware's own I2C traffic
+        fig37(rows)                 # rows = prototype.table6_experiment(proto)
 """
 from ._common import save  # noqa: F401
 from .kinematics_figs import *  # noqa: F401,F403  (figs 3, 4, 5, 7, 14)
