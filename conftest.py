@@ -91,3 +91,13 @@ def executed_notebooks(dest) -> list:
         nbformat.write(nb, str(p))
         out.append(p)
     return out
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus: int, config: pytest.Config) -> None:
+    if _THESIS_TEXT_DESELECTED:
+        from thesis_lib.paths import THESIS_TEXT
+
+        terminalreporter.write_line(
+            f"thesis-text tests deselected: {len(_THESIS_TEXT_DESELECTED)} tests compare with "
+            f"the thesis text {THESIS_TEXT}, which is not here (../shared is not part of the "
+            "repository)")
