@@ -30,13 +30,14 @@ from thesis_lib.paths import ROOT
 # its layer — see ARCHITECTURE.md, "Where a new capability goes".
 LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("foundation", ("thesis_lib", "thesis_lib.paths", "thesis_lib.angles", "thesis_lib.rotations",
-                    "thesis_lib.symbolic", "thesis_lib.satellite.*")),
+                    "thesis_lib.symbolic", "thesis_lib.satellite.*", "thesis_lib.topocentric",
+                    "thesis_lib.hardware")),
     ("data", ("thesis_lib.conditioning", "thesis_lib.recordings", "thesis_lib.datasets",
               "thesis_lib.synthetic", "thesis_lib.sea.*")),
-    ("sensors", ("thesis_lib.sensors.*",)),
+    ("sensors", ("thesis_lib.sensors.*", "thesis_lib.sensing")),
     ("estimators", ("thesis_lib.normality", "thesis_lib.kalman", "thesis_lib.tuning",
                     "thesis_lib.orientation.*", "thesis_lib.onboard.*")),
-    ("kinematics", ("thesis_lib.kinematics",)),
+    ("kinematics", ("thesis_lib.kinematics", "thesis_lib.dh")),
     ("ik", ("thesis_lib.ik.*",)),
     ("devices", ("thesis_lib.twin", "thesis_lib.i2c.*", "thesis_lib.protocol", "thesis_lib.prototype")),
     ("studies", ("thesis_lib.studies.*",)),

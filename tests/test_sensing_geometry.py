@@ -28,7 +28,7 @@ def test_dh_assignment_is_the_dh_procedure(p, z, ang, o):
     if np.linalg.norm(z) < 0.1:
         return
     T0 = np.eye(4)
-    T0[:3, :3] = euler_zyx_to_matrix(*ang)
+    T0[:3, :3] = euler_zyx_to_matrix(roll=ang[0], pitch=ang[1], yaw=ang[2])
     T0[:3, 3] = o
     r = dh.assign(T0, p, z)
     assert np.allclose(r.frame, T0 @ dh_transform(*r.params), atol=1e-9)
@@ -58,7 +58,7 @@ def test_accelerometer_tilt_round_trip_and_ode_equilibrium():
     """f = Rᵀ[0,0,g]: |f| = g; Eq 3.6–3.7 recover roll and pitch; the mass–spring ODE settles
     at the static deflection −m f/k."""
     roll, pitch = 0.4, -0.3
-    R = euler_zyx_to_matrix(1.0, pitch, roll)
+    R = euler_zyx_to_matrix(roll=roll, pitch=pitch, yaw=1.0)
     r = sensing.accelerometer_response(R, mass=2e-9, stiffness=0.5)
     assert math.isclose(np.linalg.norm(r["specific_force"]), sensing.G)
     got = sensors.tilt_from_accel(r["g_units"])

@@ -11,7 +11,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from thesis_lib import dh, figures, hardware, ik, paths, sensors  # noqa: E402
+from thesis_lib import dh, figures, hardware, paths, sensors  # noqa: E402
+from thesis_lib.studies.table6 import load_table6  # noqa: E402
 from thesis_lib.kinematics import Arm  # noqa: E402
 
 
@@ -146,7 +147,7 @@ def test_fig20_renders_the_kinematic_model(figdir):
 
 
 def _table_rows():
-    tab = ik.load_table6()
+    tab = load_table6()
     return [dict(pose=int(tab["pose"][i]), roll_b=float(tab["roll_b"][i]),
                  pitch_b=float(tab["pitch_b"][i]), yaw_b=float(tab["yaw_b"][i]),
                  theta1=float(tab["theta1"][i]), theta2=float(tab["theta2"][i]),
@@ -158,7 +159,7 @@ def _check_fig37(fig, rows):
     arm = Arm()
     for ax, r in zip(fig.axes, rows):
         th = np.radians([r["theta1"], r["theta2"], r["theta3"]])
-        base = np.radians([r["yaw_b"], r["pitch_b"], r["roll_b"]])
+        base = np.radians([r["roll_b"], r["pitch_b"], r["yaw_b"]])
         P = arm.joint_positions(th, base)
         assert any(p.shape == P.shape and np.allclose(p, P) for p in _lines3d(ax))
         assert _has_segment(ax, P[-1], P[-1] + 8.0 * arm.pointing_direction(th, base))
@@ -177,9 +178,10 @@ def test_fig37_renders_the_rows_it_is_given(figdir):
 @pytest.mark.slow
 def test_fig37_from_the_emulated_experiment(figdir):
     """One Table 6 pose through the real study on the emulated prototype, then drawn."""
-    from thesis_lib.prototype import Prototype, table6_experiment
+    from thesis_lib.prototype import Prototype
+    from thesis_lib.studies.hil import table6_experiment
 
-    tab = {k: v[3:4] for k, v in ik.load_table6().items()}
+    tab = {k: v[3:4] for k, v in load_table6().items()}
     with Prototype.open(port="emulated", lockstep=True, seed=2) as p:
         rows = table6_experiment(p, tab, min_settle_s=3.0)
     assert rows[0]["error_deg"] < 3.0

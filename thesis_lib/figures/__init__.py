@@ -15,7 +15,7 @@ notebooks' actual calls)::
     04  fig9(), fig10()             # fig10(sensing.vibratory_gyro(rate, accel))
     07  fig15(), fig16(), fig18(), fig20()
         fig19(studies.i2c_bus.capture_bus())        # the firmware's own I2C traffic
-        fig37(rows)                 # rows = prototype.table6_experiment(proto)
+        fig37(rows)                 # rows = studies.hil.table6_experiment(proto)
 """
 from ._common import save  # noqa: F401
 from .kinematics_figs import *  # noqa: F401,F403  (figs 3, 4, 5, 7, 14)

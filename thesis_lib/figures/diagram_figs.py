@@ -201,7 +201,7 @@ def fig9(roll: float = math.radians(0.0), pitch: float = math.radians(30.0),
     (:func:`thesis_lib.sensing.accelerometer_response`); (b) the three axis readings (in g) as
     the pitch sweeps −90…90°, the decomposition of gravity on the axes that §3.2 inverts.
     """
-    R = euler_zyx_to_matrix(0.0, pitch, roll)
+    R = euler_zyx_to_matrix(roll=roll, pitch=pitch, yaw=0.0)
     resp = sensing.accelerometer_response(R)
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.6))
     ax1.set_aspect("equal")
@@ -236,7 +236,7 @@ def fig9(roll: float = math.radians(0.0), pitch: float = math.radians(30.0),
     ax1.set_title(f"(a) proof mass at rest, pitch = {math.degrees(pitch):.0f}° "
                   "(springs = sensing axes; sag exaggerated)", fontsize=9)
     sweep = np.radians(np.linspace(-90, 90, 181)) if sweep is None else np.asarray(sweep)
-    g = np.array([sensing.accelerometer_response(euler_zyx_to_matrix(0.0, p, roll))["g_units"]
+    g = np.array([sensing.accelerometer_response(euler_zyx_to_matrix(roll=roll, pitch=p, yaw=0.0))["g_units"]
                   for p in sweep])
     for i, (col, n) in enumerate(zip(AXIS_COLORS, "xyz")):
         ax2.plot(np.degrees(sweep), g[:, i], color=col, label=f"$A_{n}$")

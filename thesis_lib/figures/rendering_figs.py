@@ -9,7 +9,7 @@ drawn from the package's own models and says so in its title:
 * Figure 20 — the prototype rendered from the kinematic model (Table 1, Appendix B lengths);
 * Figure 37 — the experiment of §5.4 (the four Table 6 base poses) reproduced on the emulated
   prototype: the arm rendered at the joint angles decoded from the firmware's servo pulses
-  (rows of :func:`thesis_lib.prototype.table6_experiment`).
+  (rows of :func:`thesis_lib.studies.hil.table6_experiment`).
 """
 from __future__ import annotations
 
@@ -186,7 +186,7 @@ def fig18(roll: float = math.radians(20.0), pitch: float = math.radians(-15.0),
     ax.set_ylim(-1, H + 6)
     ax.set_title(f"Fig. 18 — GY-87 module, chips and axes ({RENDER_NOTE})", fontsize=10)
     # 3-D: the board tilted, with its readings
-    R = euler_zyx_to_matrix(yaw, pitch, roll)
+    R = euler_zyx_to_matrix(roll=roll, pitch=pitch, yaw=yaw)
     f = sensing.accelerometer_response(R)["g_units"]
     m_world = np.array([math.cos(inclination), 0.0, -math.sin(inclination)])
     m_body = R.T @ m_world
@@ -298,7 +298,7 @@ def fig37(rows: Sequence[Mapping], arm: Arm | None = None,
     One panel per Table 6 base pose: the prototype rendered on the true base at the joint
     angles decoded from the firmware's servo pulses, its pointing ray (x3, dashed) and the
     target direction (Pitch_e = 60°, Yaw_e = 0°, dotted). ``rows`` are the output of
-    :func:`thesis_lib.prototype.table6_experiment` (degrees).
+    :func:`thesis_lib.studies.hil.table6_experiment` (degrees).
     """
     if not rows:
         raise ValueError("fig37: rows is empty; pass table6_experiment(...) output")
@@ -311,7 +311,7 @@ def fig37(rows: Sequence[Mapping], arm: Arm | None = None,
     d = pointing_vector(yaw_d, -elev_d)
     for k, r in enumerate(rows):
         th = np.radians([r["theta1"], r["theta2"], r["theta3"]])
-        base = (math.radians(r["yaw_b"]), math.radians(r["pitch_b"]), math.radians(r["roll_b"]))
+        base = (math.radians(r["roll_b"]), math.radians(r["pitch_b"]), math.radians(r["yaw_b"]))
         ax = fig.add_subplot(1, n, k + 1, projection="3d")
         ax.set_title(f"pose {r['pose']}: base r/p/y = {r['roll_b']:.1f}/{r['pitch_b']:.1f}/"
                      f"{r['yaw_b']:.1f}°", fontsize=10)
