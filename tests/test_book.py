@@ -102,13 +102,14 @@ def test_book_opens_offline_in_chromium(book):
         r = b.open(start, settle_js=SETTLE_JS)
         (ROOT / "build").mkdir(exist_ok=True)
         b.screenshot(ROOT / "build" / "book-start.png")
-        visited = 0
+        visited, math = 0, {}
         for page in pages + ["genindex", "search"]:
             url = (html / f"{page}.html").as_uri()
             assert (html / f"{page}.html").is_file(), page
             r = b.open(url, settle_js=SETTLE_JS)
             info = b.evaluate(PAGE_JS)
             visited += 1
+            math[page] = info["math"]
             away = [u for u in r["requests"] if not u.startswith(("file:", "data:"))]
             if away:
                 problems.append(f"{page}: requests leave the machine: {away[:5]}")
@@ -133,21 +134,7 @@ def test_book_opens_offline_in_chromium(book):
                 problems.append(f"{extra}: requests leave the machine: {away[:5]}")
     assert not problems, "\n".join(problems)
     assert visited == len(pages) + 2
+    # not vacuous: the notebooks' equations are there (and were all typeset, above)
+    assert sum(v for k, v in math.items() if k[:2].isdigit()) > 20, math
     assert (ROOT / "build" / "book-start.png").stat().st_size > 10_000
 
-
-@pytest.mark.slow
-@pytest.mark.book
-def test_book_math_is_typeset_where_the_notebooks_have_equations(book):
-    """At least one notebook page has equations, and they are all rendered (not vacuous)."""
-    from cdp import Browser
-
-    html, nbs = book
-    counts = {}
-    with Browser() as b:
-        for nb in nbs:
-            b.open((html / f"{nb.stem}.html").as_uri(), settle_js=SETTLE_JS)
-            info = b.evaluate(PAGE_JS)
-            counts[nb.stem] = (info["math"], len(info["unrendered"]))
-    assert sum(m for m, _ in counts.values()) > 20, counts
-    assert all(u == 0 for _, u in counts.values()), counts
