@@ -314,15 +314,14 @@ def fig37(rows: Sequence[Mapping], arm: Arm | None = None,
         base = (math.radians(r["roll_b"]), math.radians(r["pitch_b"]), math.radians(r["yaw_b"]))
         ax = fig.add_subplot(1, n, k + 1, projection="3d")
         ax.set_title(f"pose {r['pose']}: base r/p/y = {r['roll_b']:.1f}/{r['pitch_b']:.1f}/"
-                     f"{r['yaw_b']:.1f}°", fontsize=10)
+                     f"{r['yaw_b']:.1f}°\nθ = {r['theta1']:.0f}, {r['theta2']:.0f}, "
+                     f"{r['theta3']:.0f}° (decoded); pointing yaw {r['yaw_e']:.1f}°, elev "
+                     f"{r['pitch_e']:.1f}°; error {r['error_deg']:.1f}°", fontsize=8)
         pts = render_prototype(ax, arm, th, base, pointer=8.0)
         tip = arm.joint_positions(th, base)[-1]
         ax.plot(*zip(tip, tip + 8.0 * d), ls=":", color="tab:green", lw=1.5)
         equal_limits(ax, np.vstack([pts, tip + 8.0 * d]))
         ax.view_init(elev=15, azim=-75)
-        ax.text2D(0.02, 0.02, f"θ = {r['theta1']:.0f}, {r['theta2']:.0f}, {r['theta3']:.0f}° "
-                  f"(decoded)\npointing yaw {r['yaw_e']:.1f}°, elev {r['pitch_e']:.1f}°; "
-                  f"error {r['error_deg']:.1f}°", transform=ax.transAxes, fontsize=7)
     fig.suptitle("Fig. 37 — experimental result, reproduced on the emulated prototype "
                  f"(target yaw {target_deg[0]:g}°, elevation {target_deg[1]:g}°; dashed: "
                  f"pointing, dotted: target; {RENDER_NOTE})", fontsize=10)
