@@ -60,14 +60,21 @@ def _executed(dest: Path) -> tuple[list[Path], str]:
         for nb in NOTEBOOKS:
             shutil.copy2(rep / nb.name, dest / nb.name)
         return sorted(dest.glob("*.ipynb")), "build/notebooks of `make reproduce`"
+    import os
+
     import nbformat
     from nbclient import NotebookClient
 
-    for nb in NOTEBOOKS:
-        data = nbformat.read(str(nb), as_version=4)
-        NotebookClient(data, timeout=600, resources={"metadata": {"path": str(nb.parent)}}
-                       ).execute()
-        nbformat.write(data, str(dest / nb.name))
+    saved = os.environ.pop("MPLBACKEND", None)      # inline figures, as `make reproduce`
+    try:
+        for nb in NOTEBOOKS:
+            data = nbformat.read(str(nb), as_version=4)
+            NotebookClient(data, timeout=600, resources={"metadata": {"path": str(nb.parent)}}
+                           ).execute()
+            nbformat.write(data, str(dest / nb.name))
+    finally:
+        if saved is not None:
+            os.environ["MPLBACKEND"] = saved
     return sorted(dest.glob("*.ipynb")), "executed here (nbclient)"
 
 
