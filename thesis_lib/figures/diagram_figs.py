@@ -110,9 +110,9 @@ def fig2(theta: Sequence[float] = (math.radians(30), math.radians(35), math.radi
              "joint 3 (about $z_2$)", "end-effector (tool)"]
     for i, n in enumerate(names):
         ax.text(*(P[i] + np.array([0.4, 0.4, 0.6])), n, fontsize=8)
+    offsets = (np.array([-6.0, 0.0, 0.0]), np.array([0, 0, -1.2]), np.array([0, 0, -1.2]))
     for i, n in enumerate(("link 1 ($L_1$)", "link 2 ($L_2$)", "link 3 ($L_3$)")):
-        ax.text(*((P[i] + P[i + 1]) / 2 + np.array([0, 0, -1.2])), n, fontsize=8,
-                color="0.3")
+        ax.text(*((P[i] + P[i + 1]) / 2 + offsets[i]), n, fontsize=8, color="0.3")
     ax.text(*(Ts[0][:3, 3] + np.array([3.0, -3.0, -0.8])), "base (frame {0})", fontsize=8,
             color="saddlebrown")
     equal_limits(ax, pts)
