@@ -16,7 +16,7 @@ import math
 import re
 import shutil
 import subprocess
-from decimal import Decimal
+from decimal import ROUND_HALF_UP, Decimal
 from pathlib import Path
 
 import numpy as np
@@ -405,6 +405,8 @@ class ProtocolModel:
     def __init__(self, flags: int = 0) -> None:
         self.flags, self.latched = flags, 0
         self.verbose, self.stream, self.joint, self.clamps = 0, 0, [0, 0, 0], 0
+        # protocol 2: onboard mode (T), its target in hundredths of a degree, its joints (deg)
+        self.onboard, self.target, self.ob_theta = 0, [0, 0], [0.0, 0.0, 0.0]
         self.state, self.buf, self.letter, self.last, self.unknown_run = "idle", "", "", 0, False
         self.out = bytearray()
 
@@ -443,10 +445,10 @@ class ProtocolModel:
             self.unknown_run = False
         elif ch in " \t":
             pass
-        elif ch in "RFIQ":
+        elif ch in "RFIQP":
             self.unknown_run = False
             self._simple(ch)
-        elif ch in "USV":
+        elif ch in "USVT":
             self.unknown_run = False
             self.state, self.letter, self.buf, self.last = "line", ch, "", ms
         elif not self.unknown_run:
@@ -462,7 +464,10 @@ class ProtocolModel:
             self._say(f"F {TEL['t']} " + " ".join(_arduino_float(TEL[k], 6)
                                                   for k in ("roll", "pitch", "yaw")) + f" {self.flags}")
         elif ch == "I":
-            self._say("I basecomp 1.0.0 proto=1 loop_hz=50 baud=9600")
+            self._say("I basecomp 1.1.0 proto=2 loop_hz=50 baud=9600")
+        elif ch == "P":  # no loop runs in the host build: no solve, no pointing flags
+            th = " ".join(_arduino_float(float(v), 2) for v in self.ob_theta)
+            self._say(f"P {self.onboard} {_cdeg(self.target[0])} {_cdeg(self.target[1])} 0 {th} 0")
         else:
             self._say(f"Q {self.flags} {self.latched | self.flags} {TEL['loops']} {TEL['overruns']} "
                       f"{TEL['dt_us']} {TEL['dropped']} {self.clamps}")
@@ -472,15 +477,25 @@ class ProtocolModel:
         tokens = [t for t in re.split(r"[ \t,]+", self.buf) if t]
         if any(len(t) > 10 or not NUM_RE.fullmatch(t) for t in tokens):
             return self._err(self.letter, 2)
-        if len(tokens) != (3 if self.letter == "U" else 1):
+        if len(tokens) != {"U": 3, "T": 2}.get(self.letter, 1):
             return self._err(self.letter, 3)
         vals = [Decimal(t) for t in tokens]
+        if self.letter == "T":  # rounded to 0.01 (half away from zero), then range-checked
+            c = [int((v * 100).quantize(Decimal(1), rounding=ROUND_HALF_UP)) for v in vals]
+            if abs(c[0]) > 18000 or abs(c[1]) > 9000:
+                return self._err("T", 4)
+            if not self.onboard:  # continuity from the host's joints (float32 deg -> rad -> deg)
+                k = F32(57.2957795130823)
+                self.ob_theta = [F32(F32(F32(j) / k) * k) for j in self.joint]
+            self.onboard, self.target = 1, c
+            return self._say(f"T {_cdeg(c[0])} {_cdeg(c[1])}")
         if self.letter == "U":
             ints = [int(v) for v in vals]  # int(Decimal) truncates toward zero, exactly
             joints = [max(-90, min(90, v)) for v in ints]
             mask = sum(1 << i for i, (a, b) in enumerate(zip(ints, joints)) if a != b)
             self.clamps += bin(mask).count("1")
             self.joint = joints
+            self.onboard = 0  # a U ends onboard mode
             if self.verbose:
                 self._say(f"U {joints[0]} {joints[1]} {joints[2]} {mask}")
             return
@@ -495,7 +510,15 @@ class ProtocolModel:
 
     def state_line(self) -> str:
         j = self.joint
-        return f"#STATE {self.verbose} {self.stream} {j[0]} {j[1]} {j[2]} {self.clamps}\n"
+        out = f"#STATE {self.verbose} {self.stream} {j[0]} {j[1]} {j[2]} {self.clamps}\n"
+        if self.onboard or any(self.target):
+            out += f"#ONBOARD {self.onboard} {self.target[0]} {self.target[1]}\n"
+        return out
+
+
+def _cdeg(c: int) -> str:
+    """Hundredths as a decimal with two digits: -1234 -> '-12.34' (PROTOCOL.md "T")."""
+    return f"{'-' if c < 0 else ''}{abs(c) // 100}.{abs(c) % 100:02d}"
 
 
 def _proto(segments: list[tuple[int, bytes]], flags: int = 0) -> tuple[str, str]:
@@ -531,7 +554,7 @@ PROTOCOL_EXAMPLES = [
     (b"xyz\n", "E 1 x unknown\r\n"),
     (b"\x00", "E 1 ? unknown\r\n"),
     (b"a a\r\n", ""),
-    (b"I", "I basecomp 1.0.0 proto=1 loop_hz=50 baud=9600\r\n"),
+    (b"I", "I basecomp 1.1.0 proto=2 loop_hz=50 baud=9600\r\n"),
     (b"F", "F 12345678 0.250000 -1.500000 3.000000 0\r\n"),
     (b"QQ", "Q 0 0 42 1 20000 3 0\r\nQ 0 0 42 1 20000 3 0\r\n"),
 ]
@@ -645,7 +668,8 @@ def test_fuzz_target_finds_a_planted_bug(tmp_path: Path, bug: str) -> None:
     exe = tmp_path / "fuzz_bad"
     subprocess.run(["clang++-14", "-std=c++17", "-O1", "-fsanitize=fuzzer", "-ffp-contract=off",
                     f"-I{src}", str(FIRMWARE / "host" / "fuzz_protocol.cpp"),
-                    *(str(src / f) for f in ("protocol.cpp", "format.cpp", "servo_map.cpp")),
+                    *(str(src / f) for f in ("protocol.cpp", "format.cpp", "servo_map.cpp",
+                                             "onboard.cpp", "ik_closed.cpp")),
                     "-o", str(exe)],
                    check=True, capture_output=True, timeout=180)
     seed = tmp_path / "seed"
@@ -706,7 +730,7 @@ def test_elf_on_emulated_prototype() -> None:
         assert f[0] == "F" and f[5] == "0"
         assert abs(float(f[2]) - 0.1) < 0.03 and abs(float(f[3]) + 0.2) < 0.03
         assert abs(math.remainder(float(f[4]) - 3.0, 2 * math.pi)) < 0.05
-        assert step(b"I", 0.1).startswith("I basecomp 1.0.0 proto=1")
+        assert step(b"I", 0.1).startswith("I basecomp 1.1.0 proto=2")
 
         # (fault, its flag, flags it may bring along: a saturated -4096 is also frozen)
         for name, bit, also in [("noack-hmc", 8, 0), ("freeze-hmc", 16, 0), ("mag-overflow", 32, 16),

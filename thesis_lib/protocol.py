@@ -1,4 +1,4 @@
-"""The wire protocol of the firmware (``firmware/PROTOCOL.md``, version 1) as Python types.
+"""The wire protocol of the firmware (``firmware/PROTOCOL.md``, versions 1 and 2) as Python types.
 
 The replies of ``firmware/basecomp/protocol.cpp`` parsed into values — :class:`Attitude` (the
 ``F`` and ``R`` replies), :class:`Status` (``Q``), :class:`JointAck` (the ``U``
@@ -9,11 +9,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["PROTOCOL_VERSION", "FLAGS", "BANNER", "flag_names", "PrototypeError",
+__all__ = ["PROTOCOL_VERSION", "SUPPORTED_PROTOCOLS", "FLAGS", "POINT_FLAGS", "BANNER", "flag_names", "PrototypeError",
            "NoDeviceError", "NoReplyError", "WrongFirmwareError", "GarbledReplyError",
            "DeviceError", "Attitude", "Status", "JointAck"]
 
-PROTOCOL_VERSION = 1
+PROTOCOL_VERSION = 2
+"""The newest protocol the driver speaks; version 2 adds the onboard pointing mode (T, P)."""
+SUPPORTED_PROTOCOLS = (1, 2)
+"""Protocols the driver accepts (a board with protocol 1 firmware has no onboard mode)."""
 FLAGS = {1: "MPU_NACK", 2: "MPU_FROZEN", 4: "MPU_ID", 8: "HMC_NACK", 16: "HMC_FROZEN",
          32: "HMC_OVERFLOW", 64: "HMC_ID", 128: "OVERRUN"}
 """Fault flag bits of the ``F`` and ``Q`` replies (``firmware/PROTOCOL.md``)."""
@@ -34,7 +37,7 @@ class NoReplyError(PrototypeError, TimeoutError):
 
 
 class WrongFirmwareError(PrototypeError):
-    """Something answers on the port, but it is not basecomp protocol 1."""
+    """Something answers on the port, but it is not basecomp protocol 1 or 2."""
 
 
 class GarbledReplyError(PrototypeError):

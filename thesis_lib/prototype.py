@@ -42,9 +42,9 @@ import numpy as np
 
 from . import ik
 from .kinematics import Arm
-from .protocol import (BANNER, FLAGS, PROTOCOL_VERSION, Attitude, DeviceError,  # noqa: F401
-                       GarbledReplyError, JointAck, NoDeviceError, NoReplyError, PrototypeError,
-                       Status, WrongFirmwareError, flag_names)
+from .protocol import (BANNER, FLAGS, PROTOCOL_VERSION, SUPPORTED_PROTOCOLS,  # noqa: F401
+                       Attitude, DeviceError, GarbledReplyError, JointAck, NoDeviceError,
+                       NoReplyError, PrototypeError, Status, WrongFirmwareError, flag_names)
 from .recordings import COLUMNS, Recording, parse_row, write_recording
 from .twin import Twin, TwinError
 
@@ -322,11 +322,13 @@ class Prototype:
                 f"firmware (firmware/PROTOCOL.md) at 9600 baud") from None
         except (GarbledReplyError, DeviceError) as exc:
             raise WrongFirmwareError(f"{self.port!r} is not basecomp protocol "
-                                     f"{PROTOCOL_VERSION}: {exc}") from None
+                                     f"{' or '.join(map(str, SUPPORTED_PROTOCOLS))}: {exc}"
+                                     ) from None
         name, version, proto = m.group(1), m.group(2), int(m.group(3))
-        if name != "basecomp" or proto != PROTOCOL_VERSION:
+        if name != "basecomp" or proto not in SUPPORTED_PROTOCOLS:
             raise WrongFirmwareError(f"{self.port!r} runs {name} {version} protocol {proto}; "
-                                     f"this driver speaks basecomp protocol {PROTOCOL_VERSION}")
+                                     f"this driver speaks basecomp protocols "
+                                     f"{', '.join(map(str, SUPPORTED_PROTOCOLS))}")
         self.identity = {"name": name, "version": version, "proto": str(proto),
                          "line": m.group(0)}
         return self.identity

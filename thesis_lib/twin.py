@@ -29,6 +29,15 @@ follow the sketch's ``G/2500`` (rad/s), *not* the MPU6050 datasheet (131 LSB per
 i.e. 7506 per rad/s): the emulation keeps the thesis's constants so that the firmware's own
 equations return the emulated attitude.
 
+Servo dynamics and the true pointing error: each servo is an HS-422 model
+(``firmware/twin/servo_model.h``) that follows its pulses with the datasheet's speed for the
+supply voltage (0.21 s/60° at 4.8 V, 0.16 s/60° at 6 V), an 8 µs deadband and a first-order
+lag (``servo_tau``, default 0.03 s, an assumption), so the harness knows the *actual* joint
+angles. Given a target (:meth:`Twin.set_target`, Table 6 convention: yaw_e about z up,
+elevation above the horizon) it reports the angle between the arm's actual pointing (forward
+kinematics of the actual joints on the *true* base attitude) and the target:
+:meth:`Twin.truth` now, :meth:`Twin.truth_series` over the run.
+
 Caveats of simavr 1.6 (state them with any timing): an I2C bit is timed as 1 µs (about 10× a
 100 kHz bus), a UART byte as 11 bit times (1.14 ms at 9600 baud, a real UART sends 10: 1.04 ms),
 and simavr reports an address ACK as status 0x28 (the Wire library accepts it).
@@ -60,18 +69,31 @@ from .paths import FIRMWARE, ROOT
 
 __all__ = ["TWIN_BIN", "DEFAULT_ELF", "PHASES", "BYTE_S_SIM", "BYTE_S_REAL",
            "TwinError", "ServoEvent", "Profile", "Twin",
-           "build", "find_firmware", "read_servo_log", "joint_from_width", "main"]
+           "build", "find_firmware", "read_servo_log", "read_truth_log", "joint_from_width",
+           "hs422_speed_dps", "Truth", "main", "SERVO_TAU_S", "SERVO_DEADBAND_US"]
 
 TWIN_BIN: Path = FIRMWARE / "twin" / "build" / "twin"
 """The harness binary built by ``make -C firmware/twin``."""
 DEFAULT_ELF: Path = FIRMWARE / "build" / "basecomp.elf"
 """The firmware built by ``make -C firmware`` (``firmware/PROTOCOL.md``)."""
 PHASES: dict[int, str] = {8: "setup", 1: "sensors", 2: "attitude", 3: "filters", 4: "serial",
-                          0: "idle"}
+                          5: "ik", 0: "idle"}
 """GPIOR0 phase markers of the firmware (``firmware/PROTOCOL.md``)."""
 SERVO_MIN_US, SERVO_MAX_US = 544.0, 2400.0
 """Pulse widths of servo positions 0° and 180° (Arduino ``Servo.write`` convention)."""
 F_CPU = 16_000_000
+SERVO_TAU_S = 0.03
+"""Default first-order lag of the emulated HS-422 (an assumption; the datasheet gives none)."""
+SERVO_DEADBAND_US = 8.0
+"""HS-422 datasheet deadband width, µs."""
+
+
+def hs422_speed_dps(supply_v: float) -> float:
+    """HS-422 operating speed (deg/s) at ``supply_v``: 60° in 0.21 s at 4.8 V, 0.16 s at 6.0 V
+    (datasheet), linear in between; the harness's rule (``servo_model.c``)."""
+    if not 4.8 <= supply_v <= 6.0:
+        raise ValueError(f"supply_v must be in 4.8..6.0 V (the HS-422's range), got {supply_v!r}")
+    return 60.0 / (0.21 + (supply_v - 4.8) * (0.16 - 0.21) / 1.2)
 
 
 BYTE_S_SIM = 11 / (16e6 / 104 / 16)
@@ -138,6 +160,56 @@ class ServoEvent:
     joint_deg: float
     wall: float
     """``time.monotonic()`` when the host received the event."""
+
+
+@dataclass
+class Truth:
+    """What the emulated prototype knows and a real one does not (arrays over time, or scalars
+    for :meth:`Twin.truth`): angles in radians, times in emulated seconds."""
+
+    t: np.ndarray
+    commanded: np.ndarray
+    """(N, 3) joint angles the servos were last sent (from the pulse widths)."""
+    actual: np.ndarray
+    """(N, 3) joint angles of the HS-422 models."""
+    base: np.ndarray
+    """(N, 3) true base attitude (roll, pitch, yaw); NaN while raw counts are replayed."""
+    pointing: np.ndarray
+    """(N, 2) the arm's actual pointing (yaw_e, elevation) on the true base."""
+    error: np.ndarray
+    """(N,) angle between that pointing and the target (NaN without a target)."""
+    targets: list = field(default_factory=list)
+    """``(t, yaw_e, elevation)`` of every target set (from the log)."""
+
+
+def read_truth_log(path) -> Truth:
+    """Load a ``--truth-log`` file (degrees on disk, radians here).
+
+    Raises
+    ------
+    ValueError
+        Naming the file and line of a row without the 13 fields.
+    """
+    rows, targets = [], []
+    text = Path(path).read_text()
+    lines = text.split("\n")[:-1]            # a last line still being written is left out
+    for lineno, line in enumerate(lines, 1):
+        if line.startswith("# target "):
+            f = line.split()
+            targets.append((float(f[5].split("=")[1]), math.radians(float(f[2])),
+                            math.radians(float(f[3]))))
+            continue
+        if line.startswith("#") or not line.strip():
+            continue
+        f = line.split()
+        if len(f) != 13:
+            raise ValueError(f"{path}:{lineno}: expected 13 fields (t cmd1..3 act1..3 roll "
+                             f"pitch yaw yaw_e elev err_deg), found {len(f)}")
+        rows.append([float(x) for x in f])
+    a = np.array(rows, dtype=float).reshape(-1, 13)
+    r = np.radians
+    return Truth(a[:, 0], r(a[:, 1:4]), r(a[:, 4:7]), r(a[:, 7:10]), r(a[:, 10:12]),
+                 r(a[:, 12]), targets)
 
 
 @dataclass
@@ -213,7 +285,10 @@ class Twin:
                  marker_log=None, uart_log=None, i2c_log=None, faults: Iterable[str] = (),
                  boot_ms: float = 100.0, reset_on_open: bool = True, link=None,
                  build_first: bool = True, on_event: Callable[[str], None] | None = None,
-                 start: bool = True):
+                 start: bool = True, servo_supply: float = 4.8,
+                 servo_tau: float = SERVO_TAU_S, servo_deadband_us: float = SERVO_DEADBAND_US,
+                 target: Sequence[float] | None = None, truth_log=None,
+                 truth_dt: float = 0.01):
         if build_first and not TWIN_BIN.exists():
             build()
         if not TWIN_BIN.exists():
@@ -245,6 +320,20 @@ class Twin:
             args += ["--fault", ",".join(faults)]
         if not reset_on_open:
             args.append("--no-reset-on-open")
+        hs422_speed_dps(servo_supply)            # validates the voltage
+        if not (servo_tau >= 0 and servo_deadband_us >= 0 and truth_dt > 0):
+            raise ValueError(f"Twin: need servo_tau >= 0, servo_deadband_us >= 0, truth_dt > 0; "
+                             f"got {servo_tau!r}, {servo_deadband_us!r}, {truth_dt!r}")
+        self.truth_log = Path(truth_log) if truth_log is not None else self._tmp / "truth.log"
+        args += ["--servo-supply", f"{servo_supply:g}", "--servo-tau", f"{servo_tau:g}",
+                 "--servo-deadband", f"{servo_deadband_us:g}", "--truth-log",
+                 str(self.truth_log), "--truth-dt", f"{truth_dt:g}"]
+        if target is not None:
+            ty, te = (math.degrees(float(v)) for v in target)
+            args += ["--target", f"{ty:.6f},{te:.6f}"]
+        self.servo_params = {"supply_v": float(servo_supply), "tau_s": float(servo_tau),
+                             "deadband_us": float(servo_deadband_us),
+                             "speed_dps": hs422_speed_dps(servo_supply)}
         args.append(str(self.elf))
         self.args = args
         self.servo_log = Path(servo_log) if servo_log is not None else None
@@ -450,6 +539,46 @@ class Twin:
         s = self.servo()
         return joint_from_width([s["med1"], s["med2"], s["med3"]])
 
+    # ------------------------------------------------------------------ truth (servo models)
+    def set_target(self, yaw_e: float, elevation: float) -> float:
+        """The pointing target of the true error (rad; Table 6 convention: yaw_e about z up from
+        the reference heading, elevation above the horizon). Returns its emulated time."""
+        if not (math.isfinite(yaw_e) and math.isfinite(elevation)
+                and abs(elevation) <= math.pi / 2 + 1e-12):
+            raise ValueError(f"set_target: need finite yaw_e and |elevation| <= pi/2 (rad), "
+                             f"got {yaw_e!r}, {elevation!r}")
+        r = self.command(f"target {math.degrees(yaw_e):.6f} {math.degrees(elevation):.6f}")
+        return float(r["t"])
+
+    def clear_target(self) -> None:
+        self.command("target off")
+
+    def truth(self) -> dict[str, float]:
+        """Now: ``t``, commanded and actual joints ``cmd1..3``, ``act1..3``, the true base
+        ``roll pitch yaw``, the actual pointing ``yaw_e elev`` and ``error`` (all rad; NaN
+        where unknown)."""
+        r = self.command("truth")
+        out = {k: (float(v) if k == "t" else math.radians(float(v)))
+               for k, v in r.items() if k not in ("_reply", "err_deg")}
+        out["error"] = math.radians(float(r["err_deg"]))
+        return out
+
+    def truth_series(self) -> Truth:
+        """The whole run so far from the truth log (one row per ``truth_dt`` of emulated time):
+        commanded and actual joints, true base, actual pointing, true pointing error."""
+        self.command("time")                  # the harness flushes the log every 0.1 s / run
+        return read_truth_log(self.truth_log)
+
+    def true_error(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(t, error)``: the true pointing error (rad) over the run so far."""
+        tr = self.truth_series()
+        return tr.t, tr.error
+
+    def eeprom(self, addr: int, value: int | None = None) -> int:
+        """Read (or write, then read) one byte of the MCU's EEPROM, which survives resets."""
+        r = self.command(f"eeprom {int(addr)}" + ("" if value is None else f" {int(value)}"))
+        return int(r["value"])
+
     def profile(self, reset: bool = False) -> Profile:
         """Cycles per GPIOR0 phase (names from :data:`PHASES`) and per loop iteration."""
         if reset:
@@ -599,7 +728,7 @@ def main(argv: list[str] | None = None) -> int:
         description="Run the emulated prototype (firmware ELF on simavr + emulated GY-87). "
                     "Prints the serial port; then type control commands: "
                     "'set ROLL PITCH YAW' (degrees), 'fault NAME on|off', 'servo', 'profile', "
-                    "'quit'.")
+                    "'truth' (actual joints, true pointing error), 'target YAW ELEV', 'quit'.")
     ap.add_argument("--firmware", help="firmware ELF (default firmware/build/basecomp.elf)")
     ap.add_argument("--servo-log", help="file for the decoded servo angles")
     ap.add_argument("--scenario", help="base trajectory file: rows 't roll pitch yaw' (s, deg)")
@@ -610,7 +739,22 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--fault", action="append", default=[], help="fault active from the start")
     ap.add_argument("--duration", type=float, help="stop after this many wall seconds")
     ap.add_argument("--quiet", action="store_true", help="do not print servo changes")
+    ap.add_argument("--servo-supply", type=float, default=4.8,
+                    help="HS-422 supply voltage, 4.8..6.0 V (speed 0.21..0.16 s/60 deg)")
+    ap.add_argument("--servo-tau", type=float, default=SERVO_TAU_S,
+                    help=f"servo first-order lag, s (default {SERVO_TAU_S})")
+    ap.add_argument("--target", help="YAW_E,ELEVATION (degrees): report the true pointing error")
+    ap.add_argument("--truth-log", help="file for the true-error series (actual joints, true "
+                    "base, pointing, error every 10 ms)")
     a = ap.parse_args(argv)
+    target = None
+    if a.target is not None:
+        try:
+            target = [math.radians(float(v)) for v in a.target.split(",")]
+            if len(target) != 2:
+                raise ValueError
+        except ValueError:
+            ap.error(f"--target wants YAW_E,ELEVATION in degrees, got {a.target!r}")
     try:
         att = [math.radians(float(v)) for v in a.attitude.split(",")]
         if len(att) != 3:
@@ -626,8 +770,9 @@ def main(argv: list[str] | None = None) -> int:
         build(quiet=True)
         tw = Twin(a.firmware, attitude=att, scenario=a.scenario, seed=a.seed,
                   realtime=not a.fast, servo_log=a.servo_log, link=a.link, faults=a.fault,
-                  on_event=show)
-    except TwinError as exc:
+                  on_event=show, servo_supply=a.servo_supply, servo_tau=a.servo_tau,
+                  target=target, truth_log=a.truth_log)
+    except (TwinError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     with tw:
@@ -635,7 +780,7 @@ def main(argv: list[str] | None = None) -> int:
         if a.servo_log:
             print(f"servo log: {a.servo_log}", flush=True)
         print("9600 baud 8N1; opening the port resets the MCU. Commands: set R P Y | fault NAME "
-              "on|off | servo | profile | stats | quit", flush=True)
+              "on|off | servo | truth | target YAW ELEV | profile | stats | quit", flush=True)
         t_end = time.monotonic() + a.duration if a.duration else None
         try:
             if t_end is not None:
@@ -654,6 +799,16 @@ def main(argv: list[str] | None = None) -> int:
                         print(f"error: {exc}", flush=True)
         except KeyboardInterrupt:
             pass
+        if target is not None and tw.alive:
+            tr = tw.truth_series()
+            err = np.degrees(tr.error[np.isfinite(tr.error)])
+            if len(err):
+                print(f"true pointing error (actual joints on the true base vs target): "
+                      f"mean {err.mean():.2f} deg, max {err.max():.2f} deg, last {err[-1]:.2f} "
+                      f"deg over {tr.t[-1] - tr.t[0]:.1f} s", flush=True)
+            else:
+                print("true pointing error: no samples (the MCU runs once a client has opened "
+                      "the serial port)", flush=True)
     return 0
 
 

@@ -3,11 +3,13 @@
 //
 // GY-87 (MPU6050 + HMC5883L) -> Eq 5.1 conditioning -> roll/pitch (Eq 3.6-3.7) and
 // tilt-compensated yaw (Eq 3.11) -> three 2-state Kalman filters (Appendix C) -> serial;
-// joint angles from the host -> clamp [-90, 90] -> three servos (pins 9, 10, 11).
+// joint angles from the host -> clamp [-90, 90] -> three servos (pins 9, 10, 11); or, in the
+// onboard mode of protocol 2 (T), the closed-form IK on the UNO itself -> servos.
 // What differs from the thesis sketch, and the serial protocol: ../PROTOCOL.md.
 // Build: `make -C firmware` (or open this folder in the Arduino IDE / arduino-cli).
 #include <Arduino.h>
 #include <Wire.h>
+#include <avr/eeprom.h>
 
 #include "attitude.h"
 #include "config.h"
@@ -15,6 +17,7 @@
 #include "health.h"
 #include "hmc5883l.h"
 #include "mpu6050.h"
+#include "onboard.h"
 #include "protocol.h"
 #include "servo_map.h"
 #include "phase.h"
@@ -47,6 +50,9 @@ static uint8_t g_stream_count;
 static uint8_t g_row_mag_valid;   // a row has been sent (g_row_mag holds its words)
 static uint8_t g_mag_read_since_row;  // a good magnetometer read since the previous row
 static uint32_t g_next_tick_us;
+static uint8_t g_bus_onboard = 0xFF;     // mode the I2C clock is set for (0xFF: not yet)
+static uint8_t g_ee_img[EE_RECORD_LEN];  // record being written to EEPROM, one byte per loop
+static uint8_t g_ee_next = EE_RECORD_LEN;  // next byte of g_ee_img to write (LEN: idle)
 
 static void send_reply(const Command* cmd) {
   const uint8_t n = proto_execute(cmd, &g_proto, &g_tel, g_reply);
@@ -56,6 +62,46 @@ static void send_reply(const Command* cmd) {
     for (uint8_t i = 0; i < 3; i++) us[i] = servo_pulse_us(g_proto.joint[i]);
     servo_set(us);
     g_proto.joints_changed = 0;
+  }
+  if (g_proto.store_pending) {  // T, or a U that ended onboard mode: (re)start the record
+    onboard_encode(&g_proto.ob, g_ee_img);
+    g_ee_next = 0;
+    g_proto.store_pending = 0;
+  }
+}
+
+// Write the next byte of a pending EEPROM record when the EEPROM is free (a byte takes 3.4 ms
+// in hardware, so one per 20 ms iteration never waits); the CRC byte goes last, so a reset
+// mid-way leaves a record that fails its check (ignored and flagged at the next boot).
+static void eeprom_service(void) {
+  if (g_ee_next < EE_RECORD_LEN && eeprom_is_ready()) {
+    eeprom_update_byte((uint8_t*)(EE_RECORD_ADDR + g_ee_next), g_ee_img[g_ee_next]);
+    if (++g_ee_next == EE_RECORD_LEN) g_proto.ob.pflags &= (uint8_t)~PF_EEPROM_BAD;
+  }
+  if (g_ee_next < EE_RECORD_LEN) g_proto.ob.pflags |= PF_EEPROM_BUSY;
+  else g_proto.ob.pflags &= (uint8_t)~PF_EEPROM_BUSY;
+}
+
+// The I2C clock of the mode: I2C_HZ in host mode, ONBOARD_I2C_HZ in onboard mode (between
+// transactions: Wire is idle outside the sensor phase).
+static void bus_speed_update(void) {
+  if (g_bus_onboard == g_proto.ob.active) return;
+  g_bus_onboard = g_proto.ob.active;
+  Wire.setClock(g_bus_onboard ? ONBOARD_I2C_HZ : I2C_HZ);
+}
+
+// Boot: restore the onboard target kept in EEPROM (PROTOCOL.md "Onboard target in EEPROM").
+static void eeprom_restore(void) {
+  uint8_t rec[EE_RECORD_LEN], mode = 0;
+  int16_t y = 0, e = 0;
+  eeprom_read_block(rec, (const void*)EE_RECORD_ADDR, EE_RECORD_LEN);
+  const uint8_t v = onboard_decode(rec, &mode, &y, &e);
+  if (v == 2) {
+    g_proto.ob.pflags |= PF_EEPROM_BAD;  // corrupt: ignored, host mode
+  } else if (v == 1 && mode == 1) {
+    const float zero[3] = {0.0f, 0.0f, 0.0f};  // the servos start at 0 deg
+    onboard_set_target(&g_proto.ob, y, e, zero);
+    g_proto.ob.pflags |= PF_RESTORED;
   }
 }
 
@@ -78,15 +124,21 @@ void setup() {
   servo_begin(servo_pulse_us(0));  // the thesis attaches the servos first
   Serial.begin(SERIAL_BAUD);
 
-  // Thesis handshake: print 'a', wait for 'a' (everything else is read and dropped).
+  proto_state_init(&g_proto);
+  eeprom_restore();
+
+  // Thesis handshake: print 'a', wait for 'a' (everything else is read and dropped). A board
+  // with a restored onboard target stops waiting after HANDSHAKE_ONBOARD_MS (no host needed).
   Serial.println('a');
   clock_init(&g_clock);
+  const uint32_t wait_start = millis();
   while (Serial.read() != 'a') {
     clock_update(&g_clock, micros());  // t_us counts from boot even after a wait > 71 min
+    if (g_proto.ob.active && millis() - wait_start >= HANDSHAKE_ONBOARD_MS) break;
   }
 
   Wire.begin();
-  Wire.setClock(100000);
+  bus_speed_update();
   Wire.setWireTimeout(25000, true);
   Serial.println(F("Initializing I2C devices..."));
   const uint32_t now_ms = millis();
@@ -100,7 +152,6 @@ void setup() {
                                   : F("HMC5883l connection successful"));
 
   estimator_init(&g_est);
-  proto_state_init(&g_proto);
   g_parser.reset();
   g_next_tick_us = micros();
   PHASE(PHASE_IDLE);
@@ -180,6 +231,12 @@ void loop() {
     g_tel.t_sec = g_clock.sec;
     g_tel.t_usec = g_clock.usec;
   }
+  if (g_proto.ob.active) {  // phase 5: onboard IK on this iteration's estimate -> servos
+    uint16_t us[3];
+    if (onboard_step(&g_proto.ob, g_est.roll, g_est.pitch, g_est.yaw,
+                     !(flags & FLAGS_SENSOR_FAULT), us))
+      servo_set(us);
+  }
 
   PHASE(PHASE_SERIAL);
   Command cmd;
@@ -193,6 +250,8 @@ void loop() {
     g_stream_count = 0;
     if (!(flags & FLAG_MPU_NACK)) stream_row();
   }
+  eeprom_service();
+  bus_speed_update();
   g_tel.loops++;
 
   const uint32_t end = micros();

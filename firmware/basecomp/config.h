@@ -4,13 +4,23 @@
 
 #include <stdint.h>
 
-#define BASECOMP_VERSION "1.0.0"
-#define BASECOMP_PROTO 1
+#define BASECOMP_VERSION "1.1.0"
+#define BASECOMP_PROTO 2
 
 // Main loop: fixed 50 Hz (PROTOCOL.md "Main loop").
 #define LOOP_HZ 50
 static const uint32_t LOOP_PERIOD_US = 1000000UL / LOOP_HZ;
 #define SERIAL_BAUD 9600
+
+// Handshake: with an onboard target restored from EEPROM the wait for the host's 'a' ends
+// after this long (a board pointing by itself needs no host); without one it waits forever.
+#define HANDSHAKE_ONBOARD_MS 3000UL
+
+// I2C bus: the thesis's 100 kHz in host mode; in onboard mode the 400 kHz fast mode that both
+// chips are rated for (MPU6050, HMC5883L datasheets) cuts the sensor reads from ~2.4 ms to
+// ~0.6 ms of the 5 ms loop budget. Boards with weak pull-ups: set 100000 (PROTOCOL.md).
+#define I2C_HZ 100000UL
+#define ONBOARD_I2C_HZ 400000UL
 
 // Protocol limits (PROTOCOL.md "Commands" / "Errors").
 #define CMD_TIMEOUT_MS 1000UL  // a command with arguments must reach its EOL within this silence
@@ -28,6 +38,7 @@ static const uint32_t LOOP_PERIOD_US = 1000000UL / LOOP_HZ;
 #define PHASE_ATTITUDE 2
 #define PHASE_FILTERS 3
 #define PHASE_SERIAL 4
+#define PHASE_IK 5             // onboard mode: closed-form IK + servo update
 #define PHASE_SETUP 8
 
 // Fault flags (PROTOCOL.md "Flags").

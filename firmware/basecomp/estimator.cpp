@@ -29,15 +29,18 @@ void estimator_update(Estimator* e, const int16_t raw[N_CHANNELS], uint32_t t_us
 
   PHASE(PHASE_FILTERS);
   const float dt = seconds_since(t_us, e->last_rp_us, e->have_rp);
-  // the sketch's order: Y (pitch), X (roll), Z (yaw); the filters are independent
-  e->pitch = kalman_step(&e->kf_pitch, e->z_pitch, c[GY], dt);
-  e->roll = kalman_step(&e->kf_roll, e->z_roll, c[GX], dt);
+  // the sketch's order: Y (pitch), X (roll), Z (yaw); the filters are independent, and share
+  // the (measurement-independent) covariance step when their P and DT are the same
+  KalmanShare share;
+  share.valid = 0;
+  e->pitch = kalman_step_shared(&e->kf_pitch, e->z_pitch, c[GY], dt, &share);
+  e->roll = kalman_step_shared(&e->kf_roll, e->z_roll, c[GX], dt, &share);
   e->dt = dt;
   e->last_rp_us = t_us;
   e->have_rp = 1;
   if (mag_ok) {
-    e->yaw = kalman_step(&e->kf_yaw, e->z_yaw, c[GZ],
-                         seconds_since(t_us, e->last_yaw_us, e->have_yaw));
+    e->yaw = kalman_step_shared(&e->kf_yaw, e->z_yaw, c[GZ],
+                                seconds_since(t_us, e->last_yaw_us, e->have_yaw), &share);
     e->last_yaw_us = t_us;
     e->have_yaw = 1;
   }

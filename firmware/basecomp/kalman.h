@@ -20,9 +20,21 @@ struct Kalman {
   uint8_t wrap;
 };
 
+// The covariance recursion does not depend on the measurements: filters with the same P and
+// DT get the same new P and gains. A KalmanShare remembers one (P, DT) -> (P', K0, K1) step so
+// that the next filter with bitwise the same P and DT reuses it (the sketch's three filters all
+// start at P0 and, in normal running, step with the same DT): the same numbers, fewer cycles.
+struct KalmanShare {
+  float P[4], dt;      // input of the remembered step
+  float Pn[4], K0, K1;  // its result
+  uint8_t valid;
+};
+
 void kalman_init(Kalman* k, bool wrap);
 // One loop iteration: predict with the gyro rate over dt (s), update with the measured angle z.
 float kalman_step(Kalman* k, float z, float rate, float dt);
+// The same, reusing / remembering the covariance step in *share (nullptr: kalman_step).
+float kalman_step_shared(Kalman* k, float z, float rate, float dt, KalmanShare* share);
 // Wrap to (-pi, pi].
 float wrap_pi(float a);
 

@@ -75,8 +75,9 @@ bool Parser::feed(uint8_t b, uint32_t now_ms, Command* out) {
     case 'F':
     case 'I':
     case 'Q':
+    case 'P':
       unknown_run_ = 0;
-      out->type = b == 'R' ? CMD_R : b == 'F' ? CMD_F : b == 'I' ? CMD_I : CMD_Q;
+      out->type = b == 'R' ? CMD_R : b == 'F' ? CMD_F : b == 'I' ? CMD_I : b == 'Q' ? CMD_Q : CMD_P;
       out->letter = (char)b;
       out->err = ERR_NONE;
       out->n = 0;
@@ -84,6 +85,7 @@ bool Parser::feed(uint8_t b, uint32_t now_ms, Command* out) {
     case 'U':
     case 'S':
     case 'V':
+    case 'T':
       unknown_run_ = 0;
       state_ = ST_LINE;
       letter_ = (char)b;
@@ -108,13 +110,17 @@ static bool parse_number(const char* s, uint8_t len, Number* out) {
     i = 1;
   }
   int32_t ip = 0;
-  uint8_t digits = 0, frac_nonzero = 0, point = 0;
+  uint8_t digits = 0, frac_nonzero = 0, point = 0, fdigits = 0, frac2 = 0, round_up = 0;
   for (; i < len; i++) {
     const char c = s[i];
     if (c >= '0' && c <= '9') {
       digits++;
       if (point) {
         if (c != '0') frac_nonzero = 1;
+        // hundredths: the first two fraction digits, rounded half away from zero by the third
+        if (fdigits < 2) frac2 = (uint8_t)(frac2 * 10 + (c - '0'));
+        else if (fdigits == 2) round_up = c >= '5';
+        if (fdigits < 3) fdigits++;
       } else {
         ip = ip * 10 + (c - '0');
         if (ip > NUM_SATURATE) ip = NUM_SATURATE;
@@ -126,13 +132,16 @@ static bool parse_number(const char* s, uint8_t len, Number* out) {
     }
   }
   if (digits == 0) return false;
+  if (fdigits == 1) frac2 = (uint8_t)(frac2 * 10);
+  const int32_t centi = ip * 100 + frac2 + round_up;  // ip <= 1e6: fits
   out->ip = neg ? -ip : ip;
   out->frac_nonzero = frac_nonzero;
+  out->centi = neg ? -centi : centi;
   return true;
 }
 
 void Parser::finish_line(Command* out) {
-  const uint8_t need = letter_ == 'U' ? 3 : 1;
+  const uint8_t need = letter_ == 'U' ? 3 : letter_ == 'T' ? 2 : 1;
   uint8_t n = 0, i = 0, bad_count = 0;
   while (i < len_) {
     while (i < len_ && is_sep(buf_[i])) i++;
@@ -162,6 +171,16 @@ void Parser::finish_line(Command* out) {
     out->type = CMD_U;
     return;
   }
+  if (letter_ == 'T') {  // yaw_e in [-180, 180], elevation in [-90, 90] (after rounding to 0.01)
+    const int32_t y = out->num[0].centi, e = out->num[1].centi;
+    if (y >= -T_YAW_MAX_CDEG && y <= T_YAW_MAX_CDEG && e >= -T_ELEV_MAX_CDEG &&
+        e <= T_ELEV_MAX_CDEG) {
+      out->type = CMD_T;
+      return;
+    }
+    set_error(out, letter_, ERR_RANGE);
+    return;
+  }
   const Number v = out->num[0];
   const bool integral = !v.frac_nonzero;
   if (letter_ == 'S') {
@@ -188,7 +207,26 @@ void proto_state_init(ProtoState* s) {
   s->joint[0] = s->joint[1] = s->joint[2] = 0;
   s->joints_changed = 0;
   s->clamps = 0;
+  onboard_init(&s->ob);
+  s->store_pending = 0;
 }
+
+// A value in hundredths as a decimal with 2 digits: -1234 -> "-12.34".
+static uint8_t fmt_cdeg(char* out, int32_t c) {
+  uint8_t n = 0;
+  if (c < 0) {
+    out[n++] = '-';
+    c = -c;
+  }
+  n += fmt_u32(out + n, (uint32_t)c / 100u);
+  out[n++] = '.';
+  out[n++] = (char)('0' + (uint32_t)c / 10u % 10u);
+  out[n++] = (char)('0' + (uint32_t)c % 10u);
+  out[n] = 0;
+  return n;
+}
+
+static const float RAD_TO_DEG_F = 57.2957795130823f;
 
 static const char* err_name(uint8_t e) {
   switch (e) {
@@ -263,6 +301,11 @@ uint8_t proto_execute(const Command* c, ProtoState* s, Telemetry* t, char* out) 
       }
       for (uint8_t i = 0; i < 3; i++) s->joint[i] = j[i];
       s->joints_changed = 1;
+      if (s->ob.active) {  // back to the thesis's host mode (and remember it across resets)
+        s->ob.active = 0;
+        s->ob.pflags &= (uint8_t)~(PF_UNREACHABLE | PF_HOLD);
+        s->store_pending = 1;
+      }
       if (!s->verbose) return 0;
       out[n++] = 'U';
       for (uint8_t i = 0; i < 3; i++) {
@@ -283,6 +326,35 @@ uint8_t proto_execute(const Command* c, ProtoState* s, Telemetry* t, char* out) 
       n = fmt_str(out, "V ");
       out[n++] = (char)('0' + s->verbose);
       return (uint8_t)(n + fmt_str(out + n, "\r\n"));
+    case CMD_T: {
+      float now[3];  // continuity: from the last onboard solve, or from the host's joints
+      for (uint8_t i = 0; i < 3; i++)
+        now[i] = s->ob.active ? s->ob.theta[i] : (float)s->joint[i] / RAD_TO_DEG_F;
+      onboard_set_target(&s->ob, (int16_t)c->num[0].centi, (int16_t)c->num[1].centi, now);
+      s->store_pending = 1;
+      n = fmt_str(out, "T ");
+      n += fmt_cdeg(out + n, s->ob.yaw_cdeg);
+      out[n++] = ' ';
+      n += fmt_cdeg(out + n, s->ob.elev_cdeg);
+      return (uint8_t)(n + fmt_str(out + n, "\r\n"));
+    }
+    case CMD_P: {
+      n = fmt_str(out, "P ");
+      out[n++] = (char)('0' + s->ob.active);
+      out[n++] = ' ';
+      n += fmt_cdeg(out + n, s->ob.yaw_cdeg);
+      out[n++] = ' ';
+      n += fmt_cdeg(out + n, s->ob.elev_cdeg);
+      out[n++] = ' ';
+      n += fmt_u32(out + n, s->ob.pflags);
+      for (uint8_t i = 0; i < 3; i++) {
+        out[n++] = ' ';
+        n += fmt_float(out + n, s->ob.theta[i] * RAD_TO_DEG_F, 2);
+      }
+      out[n++] = ' ';
+      n += fmt_u32(out + n, s->ob.solves);
+      return (uint8_t)(n + fmt_str(out + n, "\r\n"));
+    }
     case CMD_ERR:
       return fmt_error(out, c->letter, c->err);
     default:

@@ -9,6 +9,7 @@
 
 #include "config.h"
 #include "format.h"  // Clock64 and the formatters, used with the replies
+#include "onboard.h"
 
 enum CmdType {
   CMD_NONE = 0,
@@ -19,6 +20,8 @@ enum CmdType {
   CMD_U,  // joint angles (thesis)
   CMD_S,  // streaming rate
   CMD_V,  // acknowledgement mode
+  CMD_T,  // onboard pointing target (protocol 2)
+  CMD_P,  // onboard pointing status (protocol 2)
   CMD_ERR
 };
 
@@ -38,6 +41,7 @@ enum ErrCode {
 struct Number {
   int32_t ip;  // signed integer part: exact truncation toward zero of the decimal value
   uint8_t frac_nonzero;
+  int32_t centi;  // the value in hundredths, rounded half away from zero (exact, from the digits)
 };
 
 struct Command {
@@ -88,6 +92,8 @@ struct ProtoState {
   int8_t joint[3];    // applied joint angles (deg), always in [-90, 90]
   uint8_t joints_changed;  // set by a valid U; the caller clears it after moving the servos
   uint32_t clamps;    // joint values clamped since boot
+  Onboard ob;         // onboard pointing (T / P, protocol 2)
+  uint8_t store_pending;  // set by T and by a U that ends onboard mode: the caller writes EEPROM
 };
 
 void proto_state_init(ProtoState* s);

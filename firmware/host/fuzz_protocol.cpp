@@ -15,12 +15,17 @@
 //   - a U applies trunc(x) clamped to [-90, 90] for each of its three numbers x (strtod), so a
 //     half-received, truncated, garbled or overlong U never moves a servo; every applied joint
 //     angle is in [-90, 90] and its pulse in [544, 2400] us;
+//   - a T (protocol 2) likewise: executed only when complete, in time and well formed, with
+//     two numbers whose values rounded to 0.01 are within [-180, 180] and [-90, 90]; it then
+//     holds exactly those hundredths (checked against strtod within half a hundredth) and is in
+//     onboard mode; a U leaves onboard mode; P, like R F I Q, changes nothing;
 //   - a timeout error comes exactly when a line has seen more than 1000 ms of silence;
 //   - a length error exactly at the 40th character after the letter;
 //   - a reply fits its buffer, is one whole line ("\r\n" at the end, no other CR/LF) and is
 //     printable ASCII; errors and read commands change no state.
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 
@@ -143,7 +148,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (!got) {
       CHECK(p.length() < LINE_MAX);
       if (!was_busy && p.busy()) {  // a command with arguments starts at its letter
-        CHECK(b == 'U' || b == 'S' || b == 'V');
+        CHECK(b == 'U' || b == 'S' || b == 'V' || b == 'T');
         ref.open = true;
         ref.letter = (char)b;
         ref.len = 0;
@@ -160,11 +165,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 
     // A command (or an error) is complete: compare with the reference.
     double vals[3] = {0, 0, 0};
-    if (c.type == CMD_U || c.type == CMD_S || c.type == CMD_V ||
+    if (c.type == CMD_U || c.type == CMD_S || c.type == CMD_V || c.type == CMD_T ||
         (c.type == CMD_ERR && (c.err == ERR_NUMBER || c.err == ERR_COUNT ||
                                c.err == ERR_RANGE))) {
       CHECK(ref.open && eol && c.letter == ref.letter);
-      const RefVerdict v = ref_line(ref.bytes, ref.len, ref.letter == 'U' ? 3 : 1, vals);
+      const RefVerdict v =
+          ref_line(ref.bytes, ref.len, ref.letter == 'U' ? 3 : ref.letter == 'T' ? 2 : 1, vals);
       if (c.type == CMD_ERR && c.err == ERR_NUMBER) CHECK(v == REF_NUMBER);
       else if (c.type == CMD_ERR && c.err == ERR_COUNT) CHECK(v == REF_COUNT);
       else CHECK(v == REF_OK);  // executed, or S/V with a well-formed value out of range
@@ -172,7 +178,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     } else if (c.type == CMD_ERR && c.err == ERR_LENGTH) {
       CHECK(ref.open && !eol && ref.len == LINE_MAX - 1);  // letter + 39 fit, the 40th not
       ref.open = false;
-    } else {  // R F I Q and unknown bytes come only between lines
+    } else {  // R F I Q P and unknown bytes come only between lines
       CHECK(!ref.open && !was_busy);
       CHECK(c.type != CMD_ERR || c.err == ERR_UNKNOWN);
     }
@@ -181,6 +187,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       if (ref.letter == 'S') {
         CHECK(!(integral && (vals[0] == 0 || vals[0] == 1 || vals[0] == 2 || vals[0] == 5 ||
                              vals[0] == 10)));
+      } else if (ref.letter == 'T') {  // out of range after rounding to 0.01 (margin: rounding)
+        CHECK(std::fabs(vals[0]) > 180.004999 || std::fabs(vals[1]) > 90.004999);
       } else {
         CHECK(!(integral && (vals[0] == 0 || vals[0] == 1)));
       }
@@ -199,7 +207,23 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         CHECK(us >= SERVO_MIN_US && us <= SERVO_MAX_US);
       }
       CHECK(s.joints_changed == 1);
+      CHECK(s.ob.active == 0);  // a U returns to host mode
       s.joints_changed = 0;
+      s.store_pending = 0;
+    } else if (c.type == CMD_T) {
+      CHECK(s.ob.active == 1 && s.store_pending == 1);
+      CHECK(std::fabs(s.ob.yaw_cdeg - vals[0] * 100.0) <= 0.5 + 1e-6);
+      CHECK(std::fabs(s.ob.elev_cdeg - vals[1] * 100.0) <= 0.5 + 1e-6);
+      CHECK(s.ob.yaw_cdeg >= -18000 && s.ob.yaw_cdeg <= 18000);
+      CHECK(s.ob.elev_cdeg >= -9000 && s.ob.elev_cdeg <= 9000);
+      // the reply names exactly the accepted hundredths
+      char want[40];
+      std::snprintf(want, sizeof want, "T %s%d.%02d %s%d.%02d\r\n", s.ob.yaw_cdeg < 0 ? "-" : "",
+                    std::abs(s.ob.yaw_cdeg) / 100, std::abs(s.ob.yaw_cdeg) % 100,
+                    s.ob.elev_cdeg < 0 ? "-" : "", std::abs(s.ob.elev_cdeg) / 100,
+                    std::abs(s.ob.elev_cdeg) % 100);
+      CHECK(std::strcmp(reply, want) == 0);
+      s.store_pending = 0;
     } else if (c.type == CMD_S) {
       CHECK(s.stream_hz == vals[0]);
       CHECK(s.stream_hz == 0 || s.stream_hz == 1 || s.stream_hz == 2 || s.stream_hz == 5 ||

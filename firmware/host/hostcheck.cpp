@@ -10,6 +10,15 @@
 //   hostcheck row                 stdin "sec usec ax..mz mag_new" -> stream row bytes
 //   hostcheck proto <flags>       stdin "<t_ms> [hex bytes]"      -> reply bytes, then "#STATE ..."
 //   hostcheck health <n_words>    stdin n_words ints per line     -> "frozen overflow" per read
+//   hostcheck ik                  stdin "yaw_d pitch_d roll pitch yaw has_t0 t0_1 t0_2 t0_3
+//                                 lo1 hi1 lo2 hi2 lo3 hi3" (floats, C99 hex or decimal)
+//                                                                 -> "theta1 theta2 theta3 flags"
+//   hostcheck sincos              stdin x (rad)                   -> "sin cos" (ik_sincos)
+//   hostcheck pulse               stdin joint angles (rad)        -> pulse width (us)
+//   hostcheck eeprom              stdin "dec b0 .. b7" (hex bytes) -> "status mode yaw elev"
+//                                 or "enc active yaw_cdeg elev_cdeg" -> 8 hex bytes
+//   hostcheck onboard             stdin "t yaw_cdeg elev_cdeg" | "s roll pitch yaw ok" per line
+//                                 -> per s: "changed us1 us2 us3 pflags theta1 theta2 theta3"
 // Floats are printed with %.9g (exact float32 round trip).
 #include <cstdio>
 #include <cstdlib>
@@ -18,12 +27,14 @@
 #include "attitude.h"
 #include "estimator.h"
 #include "health.h"
+#include "ik_closed.h"
 #include "kalman.h"
+#include "onboard.h"
 #include "protocol.h"
 #include "servo_map.h"
 
 static int usage() {
-  std::fprintf(stderr, "usage: hostcheck kalman|attitude|estimator|servo|fmt|clock|row|proto|health ...\n");
+  std::fprintf(stderr, "usage: hostcheck kalman|attitude|estimator|servo|fmt|clock|row|proto|health|ik|sincos|pulse|eeprom|onboard ...\n");
   return 2;
 }
 
@@ -169,6 +180,8 @@ static int run_proto(int flags) {
   }
   std::printf("#STATE %u %u %d %d %d %lu\n", s.verbose, s.stream_hz, s.joint[0], s.joint[1],
               s.joint[2], (unsigned long)s.clamps);
+  if (s.ob.active || s.ob.yaw_cdeg || s.ob.elev_cdeg)  // protocol 2: the onboard target
+    std::printf("#ONBOARD %u %d %d\n", s.ob.active, s.ob.yaw_cdeg, s.ob.elev_cdeg);
   return 0;
 }
 
@@ -186,6 +199,102 @@ static int run_health(int n_words) {
   return 0;
 }
 
+static int run_ik() {
+  char line[1024];
+  while (std::fgets(line, sizeof line, stdin)) {
+    float v[15];
+    char* p = line;
+    for (int i = 0; i < 15; i++) {
+      char* end = nullptr;
+      v[i] = std::strtof(p, &end);
+      if (end == p) return 3;
+      p = end;
+    }
+    IkTarget t;
+    ik_target(&t, v[0], v[1]);
+    IkLimits lim;
+    for (int i = 0; i < 3; i++) {
+      lim.lo[i] = v[9 + 2 * i];
+      lim.hi[i] = v[10 + 2 * i];
+    }
+    float th[3];
+    const uint8_t f = ik_solve(&t, v[2], v[3], v[4], v[5] != 0.0f ? v + 6 : nullptr, &lim, th);
+    std::printf("%.9g %.9g %.9g %u\n", (double)th[0], (double)th[1], (double)th[2], f);
+  }
+  return 0;
+}
+
+static int run_sincos() {
+  char line[256];
+  while (std::fgets(line, sizeof line, stdin)) {
+    float sn, cs;
+    ik_sincos(std::strtof(line, nullptr), &sn, &cs);
+    std::printf("%.9g %.9g\n", (double)sn, (double)cs);
+  }
+  return 0;
+}
+
+static int run_pulse() {
+  char line[256];
+  while (std::fgets(line, sizeof line, stdin))
+    std::printf("%u\n", servo_pulse_from_rad(std::strtof(line, nullptr)));
+  return 0;
+}
+
+static int run_eeprom() {
+  char line[256];
+  while (std::fgets(line, sizeof line, stdin)) {
+    if (!std::strncmp(line, "dec", 3)) {
+      uint8_t rec[EE_RECORD_LEN];
+      char* p = line + 3;
+      for (int i = 0; i < EE_RECORD_LEN; i++) rec[i] = (uint8_t)std::strtoul(p, &p, 16);
+      uint8_t mode = 0;
+      int16_t y = 0, e = 0;
+      const uint8_t v = onboard_decode(rec, &mode, &y, &e);
+      std::printf("%u %u %d %d\n", v, mode, y, e);
+    } else if (!std::strncmp(line, "enc", 3)) {
+      int a, y, e;
+      if (std::sscanf(line + 3, "%d %d %d", &a, &y, &e) != 3) return 3;
+      Onboard ob;
+      onboard_init(&ob);
+      ob.active = (uint8_t)a;
+      ob.yaw_cdeg = (int16_t)y;
+      ob.elev_cdeg = (int16_t)e;
+      uint8_t rec[EE_RECORD_LEN];
+      onboard_encode(&ob, rec);
+      for (int i = 0; i < EE_RECORD_LEN; i++) std::printf("%02x%c", rec[i], i + 1 < EE_RECORD_LEN ? ' ' : '\n');
+    } else {
+      return 3;
+    }
+  }
+  return 0;
+}
+
+static int run_onboard() {
+  Onboard ob;
+  onboard_init(&ob);
+  char line[256];
+  while (std::fgets(line, sizeof line, stdin)) {
+    if (line[0] == 't') {
+      int y, e;
+      if (std::sscanf(line + 1, "%d %d", &y, &e) != 2) return 3;
+      const float zero[3] = {0, 0, 0};
+      onboard_set_target(&ob, (int16_t)y, (int16_t)e, zero);
+    } else if (line[0] == 's') {
+      float r, p, y;
+      int ok;
+      if (std::sscanf(line + 1, "%f %f %f %d", &r, &p, &y, &ok) != 4) return 3;
+      uint16_t us[3] = {0, 0, 0};
+      const uint8_t ch = onboard_step(&ob, r, p, y, (uint8_t)ok, us);
+      std::printf("%u %u %u %u %u %.9g %.9g %.9g\n", ch, us[0], us[1], us[2], ob.pflags,
+                  (double)ob.theta[0], (double)ob.theta[1], (double)ob.theta[2]);
+    } else {
+      return 3;
+    }
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
   if (argc < 2) return usage();
   const char* m = argv[1];
@@ -199,5 +308,10 @@ int main(int argc, char** argv) {
   if (!std::strcmp(m, "row")) return run_row();
   if (!std::strcmp(m, "proto")) return run_proto(arg);
   if (!std::strcmp(m, "health")) return run_health(arg);
+  if (!std::strcmp(m, "ik")) return run_ik();
+  if (!std::strcmp(m, "pulse")) return run_pulse();
+  if (!std::strcmp(m, "sincos")) return run_sincos();
+  if (!std::strcmp(m, "eeprom")) return run_eeprom();
+  if (!std::strcmp(m, "onboard")) return run_onboard();
   return usage();
 }

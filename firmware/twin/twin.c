@@ -20,6 +20,12 @@
  *   attitude               the emulated attitude now
  *   time                   emulated time, cycles, wall time
  *   servo                  last decoded pulse of each servo, and the median of the last 5
+ *   target YAW ELEV | off  the pointing target of the true error (Table 6 convention: yaw_e
+ *                          about z up, elevation above the horizon, degrees)
+ *   truth                  actual joint angles of the HS-422 models (servo_model.h), their
+ *                          commands, the true base attitude, the arm's actual pointing (FK of
+ *                          the actual joints on the true base) and its angle to the target
+ *   eeprom ADDR [VALUE]    read (or write) one byte of the MCU's EEPROM (kept across resets)
  *   profile [reset]        cycles per GPIOR0 phase marker and per loop iteration
  *   stats                  bus and UART counters
  *   run S [N]              (--lockstep) advance S emulated seconds, reply when done with the
@@ -58,6 +64,8 @@
 
 #include "gy87.h"
 #include "i2c_trace.h"
+#include "servo_model.h"
+#include <simavr/avr_eeprom.h>
 
 #define F_CPU_HZ 16000000u
 #define POLL_CYCLES 4096u		/* 256 us of emulated time between I/O polls */
@@ -114,6 +122,17 @@ typedef struct {
 	double hist[5];			/* last five widths: their median rejects ISR-latency jitter */
 } servo_t;
 static servo_t servo[NSERVO];
+
+/* servo dynamics and the true pointing error (servo_model.h) */
+static servo_params_t servo_par;
+static servo_model_t servo_mod[NSERVO];
+static double servo_supply_v = 4.8, servo_tau_s = 0.03, servo_deadband_us = 8.0;
+static int have_target;
+static double target_deg[2];		/* yaw_e, elevation */
+static const char *truth_log_path;
+static FILE *truth_log;
+static double truth_dt = 0.01;		/* s between truth-log rows */
+static uint64_t next_truth_cycle;
 
 /* profiling (GPIOR0 markers) */
 typedef struct { uint64_t n, total, min, max; } stat_t;
@@ -208,6 +227,8 @@ static void servo_hook(struct avr_irq_t *irq, uint32_t value, void *param)
 		s->pulses++;
 		double sdeg = (w - servo_min_us) * 180.0 / (servo_max_us - servo_min_us);
 		double joint = 90.0 - sdeg;	/* the sketch's map(val, 90, -90, 0, 180) */
+		/* the servo takes the new command over at the end of the pulse */
+		servo_model_command(&servo_mod[ch], &servo_par, emu_now(), joint);
 		if (servo_log)
 			fprintf(servo_log, "%.6f %d %.2f %.2f %.2f %.1f\n", s->t_rise, ch + 1, w,
 				sdeg, joint, s->period_us);
@@ -228,6 +249,60 @@ static double servo_median(const servo_t *s)
 	for (int i = 1; i < n; i++)
 		for (int j = i; j > 0 && v[j - 1] > v[j]; j--) { double x = v[j]; v[j] = v[j - 1]; v[j - 1] = x; }
 	return n ? v[n / 2] : 0.0;
+}
+
+/* ------------------------------------------------------------------ true pointing error */
+/* The arm's actual pointing: x axis d = Rz(yaw) Ry(pitch) Rx(roll) [C23 C1, C23 S1, S23] (Eq 2.10,
+ * 2.6) of the actual joints on the true base; the target t = [Cy Ce, Sy Ce, Se]; error = angle. */
+typedef struct {
+	double t, cmd[NSERVO], act[NSERVO], att[3], yaw_e, elev, err_deg;
+} truth_t;
+
+static void truth_now(truth_t *o)
+{
+	double now = emu_now(), rate[3];
+	o->t = now;
+	for (int i = 0; i < NSERVO; i++) {
+		servo_model_advance(&servo_mod[i], &servo_par, now);
+		o->cmd[i] = servo_mod[i].cmd;
+		o->act[i] = servo_mod[i].pos;
+	}
+	o->yaw_e = o->elev = o->err_deg = NAN;
+	if (gy.source == SRC_COUNTS) {	/* replayed counts: the true attitude is not known */
+		o->att[0] = o->att[1] = o->att[2] = NAN;
+		return;
+	}
+	gy87_attitude(&gy, (double)(avr->cycle - gy.origin_cycle) / F_CPU_HZ, o->att, rate);
+	double r = M_PI / 180.0, t1 = o->act[0] * r, t23 = (o->act[1] + o->act[2]) * r;
+	double u[3] = {cos(t23) * cos(t1), cos(t23) * sin(t1), sin(t23)};
+	double cr = cos(o->att[0]), sr = sin(o->att[0]), cp = cos(o->att[1]), sp = sin(o->att[1]);
+	double cy = cos(o->att[2]), sy = sin(o->att[2]);
+	double R[3][3] = {
+		{cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr},
+		{sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr},
+		{-sp, cp * sr, cp * cr},
+	};
+	double d[3];
+	for (int i = 0; i < 3; i++) d[i] = R[i][0] * u[0] + R[i][1] * u[1] + R[i][2] * u[2];
+	o->yaw_e = atan2(d[1], d[0]) / r;
+	o->elev = atan2(d[2], hypot(d[0], d[1])) / r;
+	if (have_target) {
+		double ty = target_deg[0] * r, te = target_deg[1] * r;
+		double tv[3] = {cos(ty) * cos(te), sin(ty) * cos(te), sin(te)};
+		double cx = d[1] * tv[2] - d[2] * tv[1], cyy = d[2] * tv[0] - d[0] * tv[2];
+		double cz = d[0] * tv[1] - d[1] * tv[0];
+		double dot = d[0] * tv[0] + d[1] * tv[1] + d[2] * tv[2];
+		o->err_deg = atan2(sqrt(cx * cx + cyy * cyy + cz * cz), dot) / r;
+	}
+}
+
+static void truth_log_row(void)
+{
+	truth_t o;
+	truth_now(&o);
+	fprintf(truth_log, "%.6f %.4f %.4f %.4f %.4f %.4f %.4f %.5f %.5f %.5f %.4f %.4f %.5f\n", o.t,
+		o.cmd[0], o.cmd[1], o.cmd[2], o.act[0], o.act[1], o.act[2], o.att[0] * 180 / M_PI,
+		o.att[1] * 180 / M_PI, o.att[2] * 180 / M_PI, o.yaw_e, o.elev, o.err_deg);
 }
 
 /* ------------------------------------------------------------------ profiling */
@@ -361,6 +436,8 @@ static void command(char *line)
 		say("ok attitude t=%.6f roll=%.6f pitch=%.6f yaw=%.6f", emu_now(),
 		    a[0] * 180 / M_PI, a[1] * 180 / M_PI, a[2] * 180 / M_PI);
 	} else if (!strcmp(c, "time")) {
+		if (servo_log) fflush(servo_log);	/* a reader of the logs sees every row so far */
+		if (truth_log) fflush(truth_log);
 		say("ok time t=%.6f cycle=%llu wall=%.6f held=%d client=%d", emu_now(),
 		    (unsigned long long)avr->cycle, wall_now(), held, client_open);
 	} else if (!strcmp(c, "servo")) {
@@ -371,13 +448,53 @@ static void command(char *line)
 				      i + 1, servo[i].width_us, i + 1, servo_median(&servo[i]), i + 1,
 				      servo[i].period_us, i + 1, (unsigned long long)servo[i].pulses);
 		say("%s", buf);
+	} else if (!strcmp(c, "target")) {
+		if (argc == 2 && !strcmp(argv[1], "off")) { have_target = 0; say("ok target off t=%.6f", emu_now()); return; }
+		double v[2];
+		char *end0 = NULL, *end1 = NULL;
+		if (argc == 3) { v[0] = strtod(argv[1], &end0); v[1] = strtod(argv[2], &end1); }
+		if (argc != 3 || *end0 || *end1 || !isfinite(v[0]) || !isfinite(v[1]) || fabs(v[1]) > 90) {
+			say("err target: expected 'target YAW_E ELEVATION' (degrees, |elevation| <= 90) or 'target off'");
+			return;
+		}
+		have_target = 1;
+		target_deg[0] = v[0];
+		target_deg[1] = v[1];
+		if (truth_log) fprintf(truth_log, "# target %.4f %.4f at t=%.6f\n", v[0], v[1], emu_now());
+		say("ok target yaw=%.4f elev=%.4f t=%.6f", v[0], v[1], emu_now());
+	} else if (!strcmp(c, "truth")) {
+		truth_t o;
+		truth_now(&o);
+		say("ok truth t=%.6f cmd1=%.4f cmd2=%.4f cmd3=%.4f act1=%.4f act2=%.4f act3=%.4f "
+		    "roll=%.5f pitch=%.5f yaw=%.5f yaw_e=%.4f elev=%.4f err_deg=%.5f", o.t, o.cmd[0],
+		    o.cmd[1], o.cmd[2], o.act[0], o.act[1], o.act[2], o.att[0] * 180 / M_PI,
+		    o.att[1] * 180 / M_PI, o.att[2] * 180 / M_PI, o.yaw_e, o.elev, o.err_deg);
+	} else if (!strcmp(c, "eeprom")) {
+		char *e1 = NULL, *e2 = NULL;
+		long addr = argc >= 2 ? strtol(argv[1], &e1, 0) : -1;
+		long val = argc == 3 ? strtol(argv[2], &e2, 0) : 0;
+		if (argc < 2 || argc > 3 || *e1 || addr < 0 || addr >= 1024 || (argc == 3 && (*e2 || val < 0 || val > 255))) {
+			say("err eeprom: expected 'eeprom ADDR [VALUE]' (ADDR 0..1023, VALUE 0..255)");
+			return;
+		}
+		uint8_t b = (uint8_t)val;
+		avr_eeprom_desc_t ee = {.ee = &b, .offset = (uint16_t)addr, .size = 1};
+		if (argc == 3) {
+			avr_ioctl(avr, AVR_IOCTL_EEPROM_SET, &ee);
+		}
+		ee.ee = NULL;
+		avr_ioctl(avr, AVR_IOCTL_EEPROM_GET, &ee);
+		say("ok eeprom addr=%ld value=%u", addr, ee.ee ? ee.ee[0] : 0u);
 	} else if (!strcmp(c, "profile")) {
 		if (argc == 2 && !strcmp(argv[1], "reset")) { profile_reset(); say("ok profile reset"); }
 		else profile_report();
 	} else if (!strcmp(c, "stats")) {
-		say("ok stats t=%.6f i2c_reads=%llu uart_tx=%llu uart_rx=%llu uart_dropped=%llu faults=%d",
-		    emu_now(), (unsigned long long)gy.reads, (unsigned long long)uart_tx_bytes,
-		    (unsigned long long)uart_rx_bytes, (unsigned long long)uart_dropped, gy.faults);
+		/* TWBR (0xB8) and the TWPS bits of TWSR (0xB9): the I2C clock the firmware set
+		 * (simavr times the bus independently of it; see README "Caveats") */
+		say("ok stats t=%.6f i2c_reads=%llu uart_tx=%llu uart_rx=%llu uart_dropped=%llu faults=%d "
+		    "twbr=%u twps=%u", emu_now(), (unsigned long long)gy.reads,
+		    (unsigned long long)uart_tx_bytes, (unsigned long long)uart_rx_bytes,
+		    (unsigned long long)uart_dropped, gy.faults, avr->data[0xB8], avr->data[0xB9] & 3u);
 	} else if (!strcmp(c, "run")) {
 		char *end = NULL, *end2 = NULL;
 		double s = argc >= 2 ? strtod(argv[1], &end) : -1;
@@ -395,7 +512,7 @@ static void command(char *line)
 	} else if (!strcmp(c, "quit")) {
 		stop_flag = 1;
 	} else {
-		say("err unknown command '%s' (set, scenario, counts, fault, attitude, time, servo, profile, stats, run, reset, quit)", c);
+		say("err unknown command '%s' (set, scenario, counts, fault, attitude, time, servo, target, truth, eeprom, profile, stats, run, reset, quit)", c);
 	}
 }
 
@@ -495,6 +612,12 @@ static void usage(void)
 		"  --duration S         stop after S emulated seconds\n"
 		"  --servo-log FILE     decoded pulses: t_rise ch width_us servo_deg joint_deg period_us\n"
 		"  --servo-us MIN,MAX   pulse widths of servo 0 and 180 degrees (default 544,2400)\n"
+		"  --servo-supply V     HS-422 supply: speed 0.21 s/60 deg at 4.8 V .. 0.16 at 6.0 (default 4.8)\n"
+		"  --servo-tau S        first-order lag of each servo, s (default 0.03)\n"
+		"  --servo-deadband US  servo deadband width, us (default 8)\n"
+		"  --target YAW,ELEV    pointing target of the true error (degrees)\n"
+		"  --truth-log FILE     rows every --truth-dt s: t cmd1..3 act1..3 roll pitch yaw yaw_e elev err_deg\n"
+		"  --truth-dt S         truth-log period (default 0.01)\n"
 		"  --marker-log FILE    every GPIOR0 write: cycle value\n"
 		"  --loop-marker N      GPIOR0 value that starts a loop iteration (default 1)\n"
 		"  --uart-log FILE      every UART byte with its emulated time\n"
@@ -547,6 +670,12 @@ int main(int argc, char **argv)
 		else if (!strcmp(a, "--servo-log")) { NEEDV(); servo_log_path = v; }
 		else if (!strcmp(a, "--servo-us")) { NEEDV(); if (sscanf(v, "%lf,%lf", &servo_min_us, &servo_max_us) != 2) { fprintf(stderr, "twin: --servo-us wants MIN,MAX\n"); return 2; } }
 		else if (!strcmp(a, "--marker-log")) { NEEDV(); marker_log_path = v; }
+		else if (!strcmp(a, "--servo-supply")) { NEEDV(); servo_supply_v = atof(v); if (servo_supply_v < 4.8 || servo_supply_v > 6.0) { fprintf(stderr, "twin: --servo-supply wants 4.8..6.0 V (the HS-422's range)\n"); return 2; } }
+		else if (!strcmp(a, "--servo-tau")) { NEEDV(); servo_tau_s = atof(v); if (!(servo_tau_s >= 0)) { fprintf(stderr, "twin: --servo-tau wants seconds >= 0\n"); return 2; } }
+		else if (!strcmp(a, "--servo-deadband")) { NEEDV(); servo_deadband_us = atof(v); if (!(servo_deadband_us >= 0)) { fprintf(stderr, "twin: --servo-deadband wants us >= 0\n"); return 2; } }
+		else if (!strcmp(a, "--target")) { NEEDV(); if (sscanf(v, "%lf,%lf", &target_deg[0], &target_deg[1]) != 2 || fabs(target_deg[1]) > 90) { fprintf(stderr, "twin: --target wants YAW,ELEV in degrees\n"); return 2; } have_target = 1; }
+		else if (!strcmp(a, "--truth-log")) { NEEDV(); truth_log_path = v; }
+		else if (!strcmp(a, "--truth-dt")) { NEEDV(); truth_dt = atof(v); if (!(truth_dt > 0)) { fprintf(stderr, "twin: --truth-dt wants seconds > 0\n"); return 2; } }
 		else if (!strcmp(a, "--loop-marker")) { NEEDV(); loop_marker = atoi(v); }
 		else if (!strcmp(a, "--uart-log")) { NEEDV(); uart_log_path = v; }
 		else if (!strcmp(a, "--i2c-log")) { NEEDV(); i2c_log_path = v; }
@@ -586,6 +715,8 @@ int main(int argc, char **argv)
 	avr_register_io_write(avr, GPIOR0_ADDR, gpior0_hook, NULL);
 
 	gy87_init(&gy, avr, seed);
+	servo_params_init(&servo_par, servo_supply_v, servo_tau_s, servo_deadband_us, servo_min_us, servo_max_us);
+	for (int i = 0; i < NSERVO; i++) servo_model_init(&servo_mod[i], 0.0, 0.0);
 	if (have_noise) { gy.sigma_acc = noise[0]; gy.sigma_gyro = noise[1]; gy.sigma_mag = noise[2]; }
 	if (have_bias) for (int i = 0; i < 3; i++) gy.gyro_bias[i] = bias[i];
 	gy.mag_incl = incl * M_PI / 180.0;
@@ -606,6 +737,14 @@ int main(int argc, char **argv)
 	if (marker_log_path && !(marker_log = fopen(marker_log_path, "w"))) { fprintf(stderr, "twin: cannot write %s\n", marker_log_path); return 2; }
 	if (uart_log_path && !(uart_log = fopen(uart_log_path, "w"))) { fprintf(stderr, "twin: cannot write %s\n", uart_log_path); return 2; }
 	if (i2c_log_path && i2c_trace_open(avr, i2c_log_path)) { fprintf(stderr, "twin: cannot write %s\n", i2c_log_path); return 2; }
+	if (truth_log_path && !(truth_log = fopen(truth_log_path, "w"))) { fprintf(stderr, "twin: cannot write %s\n", truth_log_path); return 2; }
+	if (truth_log) {
+		fprintf(truth_log, "# emulated prototype: HS-422 models (supply %.2f V: %.1f deg/s, tau %.4f s, deadband %.2f us)\n"
+			"# actual joints on the true base attitude; err_deg = angle to the target (nan: none)\n",
+			servo_supply_v, servo_par.rate_dps, servo_par.tau_s, servo_deadband_us);
+		if (have_target) fprintf(truth_log, "# target %.4f %.4f at t=0.000000\n", target_deg[0], target_deg[1]);
+		fprintf(truth_log, "# t_s cmd1 cmd2 cmd3 act1 act2 act3 roll pitch yaw yaw_e elev err_deg\n");
+	}
 	if (servo_log) {
 		fprintf(servo_log, "# emulated prototype: decoded servo pulses (PB1/PB2/PB3 = D9/D10/D11)\n"
 			"# firmware %s; servo_deg = (width - %g)/(%g - %g)*180; joint_deg = 90 - servo_deg\n"
@@ -669,6 +808,7 @@ int main(int argc, char **argv)
 				if (run_seq != run_done_seq) {
 					if (servo_log) fflush(servo_log);
 					i2c_trace_flush();
+					if (truth_log) fflush(truth_log);
 					say("ok run t=%.6f cycle=%llu tx=%llu rx=%llu", emu_now(),
 					    (unsigned long long)avr->cycle, (unsigned long long)pty_tx_total,
 					    (unsigned long long)pty_rx_total);
@@ -686,6 +826,11 @@ int main(int argc, char **argv)
 		}
 		if (avr->cycle >= next_poll) {
 			next_poll = avr->cycle + POLL_CYCLES;
+			if (truth_log && avr->cycle >= next_truth_cycle) {
+				truth_log_row();
+				next_truth_cycle += (uint64_t)llround(truth_dt * F_CPU_HZ);
+				if (next_truth_cycle <= avr->cycle) next_truth_cycle = avr->cycle + 1;
+			}
 			int wait_ms = 0;
 			if (realtime) {
 				double ahead = (double)(avr->cycle - rt_ref_cycle) / F_CPU_HZ - (wall_now() - rt_ref_wall);
@@ -702,6 +847,7 @@ int main(int argc, char **argv)
 				if (marker_log) fflush(marker_log);
 				if (uart_log) fflush(uart_log);
 				i2c_trace_flush();
+				if (truth_log) fflush(truth_log);
 			}
 			if (avr->cycle >= stop_cycle) { say("event duration t=%.6f", emu_now()); break; }
 		}
@@ -710,6 +856,7 @@ int main(int argc, char **argv)
 	if (marker_log) fclose(marker_log);
 	if (uart_log) fclose(uart_log);
 	i2c_trace_close();
+	if (truth_log) fclose(truth_log);
 	if (link_path) unlink(link_path);
 	say("bye t=%.6f", emu_now());
 	close(master);
