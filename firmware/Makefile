@@ -25,7 +25,7 @@ SIZE := avr-size
 DEFS   := -mmcu=$(MCU) -DF_CPU=$(F_CPU) -DARDUINO=10807 -DARDUINO_AVR_UNO -DARDUINO_ARCH_AVR \
           -DDECIMAL_DIG=9 -DSERIAL_TX_BUFFER_SIZE=128
 INCS   := -I$(CORE_DIR) -I$(VARIANT) -I$(WIRE_DIR) -I$(WIRE_DIR)/utility -I$(SKETCH)
-COMMON := $(DEFS) $(INCS) -Os -g -flto -ffunction-sections -fdata-sections -MMD
+COMMON := $(DEFS) $(INCS) -Os -g -flto -ffunction-sections -fdata-sections -MMD -MP
 CFLAGS   := $(COMMON) -std=gnu11 -fno-fat-lto-objects -w
 CXXFLAGS := $(COMMON) -std=gnu++11 -fpermissive -fno-exceptions -fno-threadsafe-statics \
             -fno-fat-lto-objects -w
@@ -86,7 +86,7 @@ $(BUILD)/core $(BUILD)/sketch $(BUILD)/host:
 	mkdir -p $@
 
 # ---- host side: the pure modules with the host compiler ----------------------------------
-PURE     := attitude kalman estimator protocol format servo_map health ik_closed onboard
+PURE     := attitude kalman estimator protocol format servo_map health ik_closed pointing
 PURE_SRC := $(patsubst %,$(SKETCH)/%.cpp,$(PURE))
 HOSTCXX  ?= g++
 HOSTFLAGS := -std=c++17 -O2 -g -Wall -Wextra -Werror -ffp-contract=off -I$(SKETCH)

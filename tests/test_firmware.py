@@ -669,7 +669,7 @@ def test_fuzz_target_finds_a_planted_bug(tmp_path: Path, bug: str) -> None:
     subprocess.run(["clang++-14", "-std=c++17", "-O1", "-fsanitize=fuzzer", "-ffp-contract=off",
                     f"-I{src}", str(FIRMWARE / "host" / "fuzz_protocol.cpp"),
                     *(str(src / f) for f in ("protocol.cpp", "format.cpp", "servo_map.cpp",
-                                             "onboard.cpp", "ik_closed.cpp")),
+                                             "pointing.cpp", "ik_closed.cpp")),
                     "-o", str(exe)],
                    check=True, capture_output=True, timeout=180)
     seed = tmp_path / "seed"

@@ -63,6 +63,16 @@ def _ik_py(row: np.ndarray, arm: Arm):
                                 limits=limits)
 
 
+def _zyx(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """R = Rz(yaw) Ry(pitch) Rx(roll) (Eq 2.6), written out here."""
+    cr, sr, cp, sp, cy, sy = (math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch),
+                              math.cos(yaw), math.sin(yaw))
+    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    return rz @ ry @ rx
+
+
 def _direction(theta: np.ndarray, row: np.ndarray, arm: Arm) -> np.ndarray:
     r = row.astype(F32).astype(float)
     y, p = arm.pointing(theta, (r[4], r[3], r[2]))
@@ -136,7 +146,7 @@ def test_ik_matches_library_on_random_and_edge_targets(host: Path) -> None:
         r = row.astype(F32).astype(float)
         d = np.array([math.cos(r[0]) * math.cos(r[1]), math.sin(r[0]) * math.cos(r[1]),
                       -math.sin(r[1])])
-        u = np.array(ik._base_rot(r[4], r[3], r[2])).reshape(3, 3).T @ d
+        u = _zyx(r[2], r[3], r[4]).T @ d
         assert math.hypot(u[0], u[1]) < 1e-3 or _on_a_jump(row, arm, res), (row, g, res.theta)
         excepted.append(i)
     n_rand_exc = sum(i < n_random for i in excepted)
@@ -308,7 +318,7 @@ def test_fuzz_target_finds_a_planted_t_bug(tmp_path: Path) -> None:
     subprocess.run(["clang++-14", "-std=c++17", "-O1", "-fsanitize=fuzzer", "-ffp-contract=off",
                     f"-I{src}", str(FIRMWARE / "host" / "fuzz_protocol.cpp"),
                     *(str(src / n) for n in ("protocol.cpp", "format.cpp", "servo_map.cpp",
-                                             "onboard.cpp", "ik_closed.cpp")),
+                                             "pointing.cpp", "ik_closed.cpp")),
                     "-o", str(exe)], check=True, capture_output=True, timeout=180)
     seed = tmp_path / "seed"
     seed.mkdir()

@@ -17,7 +17,7 @@
 #include "health.h"
 #include "hmc5883l.h"
 #include "mpu6050.h"
-#include "onboard.h"
+#include "pointing.h"
 #include "protocol.h"
 #include "servo_map.h"
 #include "phase.h"
@@ -64,7 +64,7 @@ static void send_reply(const Command* cmd) {
     g_proto.joints_changed = 0;
   }
   if (g_proto.store_pending) {  // T, or a U that ended onboard mode: (re)start the record
-    onboard_encode(&g_proto.ob, g_ee_img);
+    pointing_encode(&g_proto.ob, g_ee_img);
     g_ee_next = 0;
     g_proto.store_pending = 0;
   }
@@ -95,12 +95,12 @@ static void eeprom_restore(void) {
   uint8_t rec[EE_RECORD_LEN], mode = 0;
   int16_t y = 0, e = 0;
   eeprom_read_block(rec, (const void*)EE_RECORD_ADDR, EE_RECORD_LEN);
-  const uint8_t v = onboard_decode(rec, &mode, &y, &e);
+  const uint8_t v = pointing_decode(rec, &mode, &y, &e);
   if (v == 2) {
     g_proto.ob.pflags |= PF_EEPROM_BAD;  // corrupt: ignored, host mode
   } else if (v == 1 && mode == 1) {
     const float zero[3] = {0.0f, 0.0f, 0.0f};  // the servos start at 0 deg
-    onboard_set_target(&g_proto.ob, y, e, zero);
+    pointing_set_target(&g_proto.ob, y, e, zero);
     g_proto.ob.pflags |= PF_RESTORED;
   }
 }
@@ -231,10 +231,10 @@ void loop() {
     g_tel.t_sec = g_clock.sec;
     g_tel.t_usec = g_clock.usec;
   }
-  if (g_proto.ob.active) {  // phase 5: onboard IK on this iteration's estimate -> servos
+  if (g_proto.ob.active) {  // phase 5: onboard IK on this iteration's estimate (as F reports it)
     uint16_t us[3];
-    if (onboard_step(&g_proto.ob, g_est.roll, g_est.pitch, g_est.yaw,
-                     !(flags & FLAGS_SENSOR_FAULT), us))
+    if (pointing_step(&g_proto.ob, g_tel.roll, g_tel.pitch, g_tel.yaw,
+                      !(flags & FLAGS_SENSOR_FAULT), us))
       servo_set(us);
   }
 

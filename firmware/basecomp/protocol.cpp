@@ -207,7 +207,7 @@ void proto_state_init(ProtoState* s) {
   s->joint[0] = s->joint[1] = s->joint[2] = 0;
   s->joints_changed = 0;
   s->clamps = 0;
-  onboard_init(&s->ob);
+  pointing_init(&s->ob);
   s->store_pending = 0;
 }
 
@@ -330,7 +330,7 @@ uint8_t proto_execute(const Command* c, ProtoState* s, Telemetry* t, char* out) 
       float now[3];  // continuity: from the last onboard solve, or from the host's joints
       for (uint8_t i = 0; i < 3; i++)
         now[i] = s->ob.active ? s->ob.theta[i] : (float)s->joint[i] / RAD_TO_DEG_F;
-      onboard_set_target(&s->ob, (int16_t)c->num[0].centi, (int16_t)c->num[1].centi, now);
+      pointing_set_target(&s->ob, (int16_t)c->num[0].centi, (int16_t)c->num[1].centi, now);
       s->store_pending = 1;
       n = fmt_str(out, "T ");
       n += fmt_cdeg(out + n, s->ob.yaw_cdeg);

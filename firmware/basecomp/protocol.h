@@ -9,7 +9,7 @@
 
 #include "config.h"
 #include "format.h"  // Clock64 and the formatters, used with the replies
-#include "onboard.h"
+#include "pointing.h"
 
 enum CmdType {
   CMD_NONE = 0,
@@ -92,7 +92,7 @@ struct ProtoState {
   int8_t joint[3];    // applied joint angles (deg), always in [-90, 90]
   uint8_t joints_changed;  // set by a valid U; the caller clears it after moving the servos
   uint32_t clamps;    // joint values clamped since boot
-  Onboard ob;         // onboard pointing (T / P, protocol 2)
+  Pointing ob;         // onboard pointing (T / P, protocol 2)
   uint8_t store_pending;  // set by T and by a U that ends onboard mode: the caller writes EEPROM
 };
 

@@ -29,7 +29,7 @@
 #include "health.h"
 #include "ik_closed.h"
 #include "kalman.h"
-#include "onboard.h"
+#include "pointing.h"
 #include "protocol.h"
 #include "servo_map.h"
 
@@ -250,18 +250,18 @@ static int run_eeprom() {
       for (int i = 0; i < EE_RECORD_LEN; i++) rec[i] = (uint8_t)std::strtoul(p, &p, 16);
       uint8_t mode = 0;
       int16_t y = 0, e = 0;
-      const uint8_t v = onboard_decode(rec, &mode, &y, &e);
+      const uint8_t v = pointing_decode(rec, &mode, &y, &e);
       std::printf("%u %u %d %d\n", v, mode, y, e);
     } else if (!std::strncmp(line, "enc", 3)) {
       int a, y, e;
       if (std::sscanf(line + 3, "%d %d %d", &a, &y, &e) != 3) return 3;
-      Onboard ob;
-      onboard_init(&ob);
+      Pointing ob;
+      pointing_init(&ob);
       ob.active = (uint8_t)a;
       ob.yaw_cdeg = (int16_t)y;
       ob.elev_cdeg = (int16_t)e;
       uint8_t rec[EE_RECORD_LEN];
-      onboard_encode(&ob, rec);
+      pointing_encode(&ob, rec);
       for (int i = 0; i < EE_RECORD_LEN; i++) std::printf("%02x%c", rec[i], i + 1 < EE_RECORD_LEN ? ' ' : '\n');
     } else {
       return 3;
@@ -271,21 +271,21 @@ static int run_eeprom() {
 }
 
 static int run_onboard() {
-  Onboard ob;
-  onboard_init(&ob);
+  Pointing ob;
+  pointing_init(&ob);
   char line[256];
   while (std::fgets(line, sizeof line, stdin)) {
     if (line[0] == 't') {
       int y, e;
       if (std::sscanf(line + 1, "%d %d", &y, &e) != 2) return 3;
       const float zero[3] = {0, 0, 0};
-      onboard_set_target(&ob, (int16_t)y, (int16_t)e, zero);
+      pointing_set_target(&ob, (int16_t)y, (int16_t)e, zero);
     } else if (line[0] == 's') {
       float r, p, y;
       int ok;
       if (std::sscanf(line + 1, "%f %f %f %d", &r, &p, &y, &ok) != 4) return 3;
       uint16_t us[3] = {0, 0, 0};
-      const uint8_t ch = onboard_step(&ob, r, p, y, (uint8_t)ok, us);
+      const uint8_t ch = pointing_step(&ob, r, p, y, (uint8_t)ok, us);
       std::printf("%u %u %u %u %u %.9g %.9g %.9g\n", ch, us[0], us[1], us[2], ob.pflags,
                   (double)ob.theta[0], (double)ob.theta[1], (double)ob.theta[2]);
     } else {

@@ -2,8 +2,8 @@
 // run every loop on the filtered attitude (ik_closed.h), the servo pulses it gives, and the
 // EEPROM record that keeps the target across resets. Pure code (no Arduino headers): the
 // EEPROM bytes are written by the sketch (basecomp.ino), one byte per loop iteration.
-#ifndef BASECOMP_ONBOARD_H
-#define BASECOMP_ONBOARD_H
+#ifndef BASECOMP_POINTING_H
+#define BASECOMP_POINTING_H
 
 #include <stdint.h>
 
@@ -26,7 +26,7 @@
 #define EE_MAGIC 0xB7
 #define EE_LAYOUT 1
 
-struct Onboard {
+struct Pointing {
   uint8_t active;          // 1: onboard pointing, 0: host mode
   uint8_t pflags;          // PF_*
   int16_t yaw_cdeg;        // target yaw_e, 0.01 deg, [-18000, 18000]
@@ -36,13 +36,13 @@ struct Onboard {
   uint32_t solves;         // IK solves since boot
 };
 
-void onboard_init(Onboard* ob);
+void pointing_init(Pointing* ob);
 // Set the target (0.01 deg, in range) and switch to onboard pointing. theta_now: the joints the
 // arm is at (rad), the continuity reference of the first solve.
-void onboard_set_target(Onboard* ob, int16_t yaw_cdeg, int16_t elev_cdeg, const float theta_now[3]);
+void pointing_set_target(Pointing* ob, int16_t yaw_cdeg, int16_t elev_cdeg, const float theta_now[3]);
 // One loop iteration in onboard mode: sensors_ok = no sensor fault flag. Returns 1 with new
 // pulse widths in us[3] (544..2400 us), 0 when the servos are to stay where they are.
-uint8_t onboard_step(Onboard* ob, float roll, float pitch, float yaw, uint8_t sensors_ok,
+uint8_t pointing_step(Pointing* ob, float roll, float pitch, float yaw, uint8_t sensors_ok,
                      uint16_t us[3]);
 
 // Servo pulse (us, rounded) of a joint angle in rad, clamped to [-pi/2, pi/2]: the
@@ -52,10 +52,10 @@ uint16_t servo_pulse_from_rad(float theta);
 // CRC-8 (polynomial 0x07, init 0, no reflection: CRC-8/SMBUS) of n bytes.
 uint8_t crc8(const uint8_t* p, uint8_t n);
 // Record: magic, layout, mode, yaw (int16 LE), elevation (int16 LE), CRC-8 of bytes 0..6.
-void onboard_encode(const Onboard* ob, uint8_t rec[EE_RECORD_LEN]);
+void pointing_encode(const Pointing* ob, uint8_t rec[EE_RECORD_LEN]);
 // Decode a record read from EEPROM: 0 blank (all 0xFF, nothing stored), 1 valid (mode and
 // target in *mode, *yaw_cdeg, *elev_cdeg), 2 corrupt (bad magic, layout, CRC, mode or range).
-uint8_t onboard_decode(const uint8_t rec[EE_RECORD_LEN], uint8_t* mode, int16_t* yaw_cdeg,
+uint8_t pointing_decode(const uint8_t rec[EE_RECORD_LEN], uint8_t* mode, int16_t* yaw_cdeg,
                        int16_t* elev_cdeg);
 
 #endif

@@ -1,4 +1,4 @@
-#include "onboard.h"
+#include "pointing.h"
 
 #include <math.h>
 
@@ -7,7 +7,7 @@
 
 static const float CDEG_TO_RAD = 3.14159265358979f / 18000.0f;
 
-void onboard_init(Onboard* ob) {
+void pointing_init(Pointing* ob) {
   ob->active = 0;
   ob->pflags = 0;
   ob->yaw_cdeg = ob->elev_cdeg = 0;
@@ -16,7 +16,7 @@ void onboard_init(Onboard* ob) {
   ob->solves = 0;
 }
 
-void onboard_set_target(Onboard* ob, int16_t yaw_cdeg, int16_t elev_cdeg, const float theta_now[3]) {
+void pointing_set_target(Pointing* ob, int16_t yaw_cdeg, int16_t elev_cdeg, const float theta_now[3]) {
   ob->yaw_cdeg = yaw_cdeg;
   ob->elev_cdeg = elev_cdeg;
   // Table 6's convention: Yaw_e about z up, elevation above the horizon = -pitch_e (Eq 2.7)
@@ -35,7 +35,7 @@ uint16_t servo_pulse_from_rad(float theta) {
   return (uint16_t)(us + 0.5f);
 }
 
-uint8_t onboard_step(Onboard* ob, float roll, float pitch, float yaw, uint8_t sensors_ok,
+uint8_t pointing_step(Pointing* ob, float roll, float pitch, float yaw, uint8_t sensors_ok,
                      uint16_t us[3]) {
   if (!ob->active) return 0;
   if (!sensors_ok) {
@@ -67,7 +67,7 @@ uint8_t crc8(const uint8_t* p, uint8_t n) {
   return c;
 }
 
-void onboard_encode(const Onboard* ob, uint8_t rec[EE_RECORD_LEN]) {
+void pointing_encode(const Pointing* ob, uint8_t rec[EE_RECORD_LEN]) {
   rec[0] = EE_MAGIC;
   rec[1] = EE_LAYOUT;
   rec[2] = ob->active;
@@ -78,7 +78,7 @@ void onboard_encode(const Onboard* ob, uint8_t rec[EE_RECORD_LEN]) {
   rec[7] = crc8(rec, EE_RECORD_LEN - 1);
 }
 
-uint8_t onboard_decode(const uint8_t rec[EE_RECORD_LEN], uint8_t* mode, int16_t* yaw_cdeg,
+uint8_t pointing_decode(const uint8_t rec[EE_RECORD_LEN], uint8_t* mode, int16_t* yaw_cdeg,
                        int16_t* elev_cdeg) {
   uint8_t blank = 1;
   for (uint8_t i = 0; i < EE_RECORD_LEN; i++) blank &= rec[i] == 0xFF;
