@@ -7,7 +7,7 @@ against independent references.
   targets and base attitudes, with and without a continuity reference ``theta0``, plus the edges
   (elevation +-90 deg, targets behind the arm, targets on the theta1 = +-90 deg limit, narrower
   limits where directions are unreachable and the library flags them).
-* ``ik_sincos`` against numpy's sin / cos; the onboard pulse against the thesis's Servo.write
+* the onboard pulse against the thesis's Servo.write
   formula; the CRC-8 against its published check value; every single-bit corruption of an
   EEPROM record detected.
 * ``T`` / ``P`` against the PROTOCOL.md model of ``tests/test_firmware.py`` (examples and
@@ -175,15 +175,6 @@ def test_ik_unreachable_targets_clamped_and_flagged_as_library(host: Path) -> No
             n_unreach += 1
         assert np.max(np.abs(g[:3] - res.theta)) < 1e-4, (row, g, res.theta)
     assert 300 < n_unreach < 2700  # both outcomes well represented
-
-
-def test_sincos_accuracy(host: Path) -> None:
-    """The IK's own sin/cos (one range reduction, two polynomials) against numpy in double."""
-    x = np.concatenate([np.linspace(-7.0, 7.0, 40001), [math.pi, -math.pi, HALF_PI, 0.0, 1e5]]).astype(F32)
-    out = _table(_run("sincos", data="".join(f"{float(v).hex()}\n" for v in x)))
-    xd = x.astype(float)
-    assert np.max(np.abs(out[:, 0] - np.sin(xd))) < 3e-7
-    assert np.max(np.abs(out[:, 1] - np.cos(xd))) < 3e-7
 
 
 def test_onboard_pulse_is_servo_write_at_full_resolution(host: Path) -> None:

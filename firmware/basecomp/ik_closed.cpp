@@ -25,30 +25,6 @@ void ik_target(IkTarget* t, float yaw_d, float pitch_d) {
   t->d[2] = -sinf(pitch_d);
 }
 
-void ik_sincos(float x, float* s, float* c) {
-  if (!(x > -1.0e4f && x < 1.0e4f)) {  // far outside the base angles' range, or NaN: libm
-    *s = sinf(x);
-    *c = cosf(x);
-    return;
-  }
-  // x = q pi/2 + r, |r| <= pi/4; pi/2 in two parts (Cody-Waite): q C1 is exact for |q| < 2^13
-  const int16_t q = (int16_t)floorf(x * 0.636619772f + 0.5f);
-  const float fq = (float)q;
-  const float r = (x - fq * 1.5703125f) - fq * 4.83826794e-4f;
-  const float z = r * r;
-  // near-minimax polynomials on [0, pi/4] (Lawson-weighted least squares, tests/test_firmware.py
-  // checks the result against sin/cos to 3e-7 on a dense grid)
-  const float sr = r + r * z * (-1.6666650670e-01f + z * (8.3319786812e-03f + z * -1.9495638442e-04f));
-  const float cr = 1.0f + z * (-4.9999999725e-01f + z * (4.1666623324e-02f +
-                   z * (-1.3886763787e-03f + z * 2.4390449950e-05f)));
-  switch (q & 3) {
-    case 0: *s = sr; *c = cr; break;
-    case 1: *s = cr; *c = -sr; break;
-    case 2: *s = -sr; *c = -cr; break;
-    default: *s = -cr; *c = sr; break;
-  }
-}
-
 static float __attribute__((noinline)) clampf(float x, float lo, float hi) {
   return x < lo ? lo : (x > hi ? hi : x);
 }
@@ -58,6 +34,16 @@ static void __attribute__((noinline)) rot2(float c, float s, float* p, float* q)
   const float a = *p, b = *q;
   *p = c * a + s * b;
   *q = c * b - s * a;
+}
+
+// squared distance between two joint vectors (the continuity cost of the library)
+static float __attribute__((noinline)) dist2(const float a[3], const float b[3]) {
+  float d = 0.0f;
+  for (uint8_t i = 0; i < 3; i++) {
+    const float e = a[i] - b[i];
+    d += e * e;
+  }
+  return d;
 }
 
 // theta2 + theta3 = t23 with both inside their limits, theta2 as close to theta3 as possible
@@ -77,7 +63,10 @@ uint8_t ik_solve(const IkTarget* t, float roll, float pitch, float yaw, const fl
   // cos / sin of yaw (alpha), pitch (beta), roll (gamma): R_b = Rz(alpha) Ry(beta) Rx(gamma)
   const float ang[3] = {yaw, pitch, roll};
   float c[3], s[3];
-  for (uint8_t i = 0; i < 3; i++) ik_sincos(ang[i], &s[i], &c[i]);
+  for (uint8_t i = 0; i < 3; i++) {
+    c[i] = cosf(ang[i]);
+    s[i] = sinf(ang[i]);
+  }
   // u = R^T d = Rx^T Ry^T Rz^T d
   float ux = t->d[0], uy = t->d[1], uz = t->d[2];
   rot2(c[0], s[0], &ux, &uy);
@@ -111,7 +100,7 @@ uint8_t ik_solve(const IkTarget* t, float roll, float pitch, float yaw, const fl
   // +-pi, so with narrower ones (the servos') they are not tried (the same choice, fewer cycles)
   const uint8_t ncand = (lo1 > -IK_PI && hi1 < IK_PI) ? 1 : 3;
   for (uint8_t pass = 0; pass < 2; pass++) {
-    uint8_t found = 0;
+    uint8_t found = 0, costed = pass;  // pass 0 needs the cost only once there is a competitor
     for (uint8_t b = 0; b < nb; b++) {
       float t23 = b23[b], s2, s3;
       if (pass) t23 = clampf(t23, lim->lo[1] + lim->lo[2], lim->hi[1] + lim->hi[2]);
@@ -124,17 +113,19 @@ uint8_t ik_solve(const IkTarget* t, float roll, float pitch, float yaw, const fl
       for (uint8_t k = 0; k < (pass ? 3 : ncand); k++) {  // theta1, theta1 - 2 pi, theta1 + 2 pi (the library's order)
         if (k == 1) c1 -= IK_TWO_PI;
         else if (k == 2) c1 += 2.0f * IK_TWO_PI;
-        float cost;
+        float cost = 0.0f;
         if (!pass) {
           if (!(c1 >= lo1 && c1 <= hi1)) continue;
-          const float e0 = c1 - ref[0], e1 = s2 - ref[1], e2 = s3 - ref[2];
-          cost = e0 * e0 + e1 * e1 + e2 * e2;
+          if (found) {  // a second candidate (e.g. near theta1 = +-90 deg): compare distances
+            if (!costed) best = dist2(theta, ref);
+            costed = 1;
+            const float cand[3] = {c1, s2, s3};
+            cost = dist2(cand, ref);
+          }
         } else {  // forward pointing of the clipped candidate: d = Rz Ry Rx u (Eq 2.7)
           const float t1 = clampf(c1, lim->lo[0], lim->hi[0]), t23c = s2 + s3;
-          float s1, c1_, s23, c23;
-          ik_sincos(t1, &s1, &c1_);
-          ik_sincos(t23c, &s23, &c23);
-          float dx = c23 * c1_, dy = c23 * s1, dz = s23;
+          const float c23 = cosf(t23c);
+          float dx = c23 * cosf(t1), dy = c23 * sinf(t1), dz = sinf(t23c);
           rot2(c[2], -s[2], &dy, &dz);
           rot2(c[1], s[1], &dx, &dz);
           rot2(c[0], -s[0], &dx, &dy);
@@ -145,7 +136,7 @@ uint8_t ik_solve(const IkTarget* t, float roll, float pitch, float yaw, const fl
         }
         if (!found || cost < best) {
           found = 1;
-          best = cost;
+          best = cost;  // (pass 0, first candidate: not yet costed, overwritten when needed)
           theta[0] = c1;  // clipped below (the slack of pass 0, the clip of pass 1)
           theta[1] = s2;
           theta[2] = s3;

@@ -37,9 +37,6 @@ struct IkLimits {
 // Slack on the limits for float32 rounding (the library: 1e-12 in double).
 #define IK_LIMIT_SLACK 1.0e-6f
 
-// sin and cos of x together: one range reduction, two polynomials (|error| < 3e-7 for
-// |x| < 1e4; libm beyond): about half the cycles of avr-libc's sin + cos on the AVR.
-void ik_sincos(float x, float* s, float* c);
 void ik_limits_default(IkLimits* lim);  // +-pi/2 on all three joints
 void ik_target(IkTarget* t, float yaw_d, float pitch_d);
 // Solve for a base attitude (roll, pitch, yaw, rad). theta0: prefer the solution nearest to it

@@ -13,7 +13,6 @@
 //   hostcheck ik                  stdin "yaw_d pitch_d roll pitch yaw has_t0 t0_1 t0_2 t0_3
 //                                 lo1 hi1 lo2 hi2 lo3 hi3" (floats, C99 hex or decimal)
 //                                                                 -> "theta1 theta2 theta3 flags"
-//   hostcheck sincos              stdin x (rad)                   -> "sin cos" (ik_sincos)
 //   hostcheck pulse               stdin joint angles (rad)        -> pulse width (us)
 //   hostcheck eeprom              stdin "dec b0 .. b7" (hex bytes) -> "status mode yaw elev"
 //                                 or "enc active yaw_cdeg elev_cdeg" -> 8 hex bytes
@@ -34,7 +33,7 @@
 #include "servo_map.h"
 
 static int usage() {
-  std::fprintf(stderr, "usage: hostcheck kalman|attitude|estimator|servo|fmt|clock|row|proto|health|ik|sincos|pulse|eeprom|onboard ...\n");
+  std::fprintf(stderr, "usage: hostcheck kalman|attitude|estimator|servo|fmt|clock|row|proto|health|ik|pulse|eeprom|onboard ...\n");
   return 2;
 }
 
@@ -224,16 +223,6 @@ static int run_ik() {
   return 0;
 }
 
-static int run_sincos() {
-  char line[256];
-  while (std::fgets(line, sizeof line, stdin)) {
-    float sn, cs;
-    ik_sincos(std::strtof(line, nullptr), &sn, &cs);
-    std::printf("%.9g %.9g\n", (double)sn, (double)cs);
-  }
-  return 0;
-}
-
 static int run_pulse() {
   char line[256];
   while (std::fgets(line, sizeof line, stdin))
@@ -310,7 +299,6 @@ int main(int argc, char** argv) {
   if (!std::strcmp(m, "health")) return run_health(arg);
   if (!std::strcmp(m, "ik")) return run_ik();
   if (!std::strcmp(m, "pulse")) return run_pulse();
-  if (!std::strcmp(m, "sincos")) return run_sincos();
   if (!std::strcmp(m, "eeprom")) return run_eeprom();
   if (!std::strcmp(m, "onboard")) return run_onboard();
   return usage();
