@@ -238,3 +238,51 @@ def test_onboard_mode_on_the_real_elf() -> None:
         link.step(b"a", 0.3)
         p4 = _p(link.step(b"P", 0.1))
         assert p4[0] == "0" and int(p4[3]) & 4 and p4[1:3] == ["0.00", "0.00"]
+
+
+@pytest.mark.slow
+def test_cli_reports_the_true_error(tmp_path) -> None:
+    """``python -m thesis_lib.twin --target 0,60 --truth-log``: with the servos at 0° after the
+    handshake the arm's x axis is horizontal at heading 0 on a level base, so the true error
+    to a target at elevation 60° is 60° (geometry), in the log, in ``truth`` and on exit."""
+    import subprocess
+    import sys
+
+    from thesis_lib.paths import ROOT
+
+    log = tmp_path / "truth.log"
+    p = subprocess.Popen([sys.executable, "-m", "thesis_lib.twin", "--fast", "--quiet",
+                          "--target", "0,60", "--truth-log", str(log)], stdin=subprocess.PIPE,
+                         stdout=subprocess.PIPE, text=True, cwd=ROOT)
+    try:
+        port = p.stdout.readline().split()[2]
+        p.stdout.readline()
+        with serial.Serial(port, 9600, timeout=0.05) as s:
+            end = time.monotonic() + 60
+            while b"a\r\n" not in s.read(100):
+                assert time.monotonic() < end
+            s.write(b"a")
+            end = time.monotonic() + 60
+            while True:                      # until the truth log has a second of rows
+                p.stdin.write("truth\n")
+                p.stdin.flush()
+                while (line := p.stdout.readline()).startswith("event"):
+                    pass                     # open / reset events come on the same output
+                assert line.startswith("ok truth"), line
+                if float(line.split("t=")[1].split()[0]) > 1.5:
+                    break
+                assert time.monotonic() < end
+                time.sleep(0.1)
+            assert float(line.split("err_deg=")[1].split()[0]) == pytest.approx(60.0, abs=0.05)
+        p.stdin.write("quit\n")
+        p.stdin.flush()
+        out = p.stdout.read()
+        assert p.wait(60) == 0
+    finally:
+        if p.poll() is None:
+            p.kill()
+            p.wait()
+    m = re.search(r"true pointing error .*mean ([0-9.]+) deg, max ([0-9.]+) deg", out)
+    assert m and float(m.group(1)) == pytest.approx(60.0, abs=0.05), out
+    tr = read_truth_log(log)
+    assert len(tr.t) > 50 and np.allclose(np.degrees(tr.error), 60.0, atol=0.05)
