@@ -50,6 +50,7 @@ static uint8_t g_stream_count;
 static uint8_t g_row_mag_valid;   // a row has been sent (g_row_mag holds its words)
 static uint8_t g_mag_read_since_row;  // a good magnetometer read since the previous row
 static uint32_t g_next_tick_us;
+static uint32_t g_grid_us;  // a recent start of a servo frame minus FRAME_LEAD_US (micros())
 static uint8_t g_bus_onboard = 0xFF;     // mode the I2C clock is set for (0xFF: not yet)
 static uint8_t g_ee_img[EE_RECORD_LEN];  // record being written to EEPROM, one byte per loop
 static uint8_t g_ee_next = EE_RECORD_LEN;  // next byte of g_ee_img to write (LEN: idle)
@@ -119,9 +120,18 @@ static void init_hmc(uint32_t now_ms) {
   g_hmc_needs_init = f != 0;
 }
 
+// The first point of the loop's 20 ms grid (FRAME_LEAD_US before a servo frame) at or after now.
+// g_grid_us is at most ~1 s behind now: a few additions, no 32-bit division.
+static uint32_t next_grid_tick(uint32_t now) {
+  uint32_t t = g_grid_us;
+  while ((int32_t)(now - t) > 0) t += LOOP_PERIOD_US;
+  return t;
+}
+
 void setup() {
   PHASE(PHASE_SETUP);
   servo_begin(servo_pulse_us(0));  // the thesis attaches the servos first
+  g_grid_us = micros() + FRAME_FIRST_US - FRAME_LEAD_US;
   Serial.begin(SERIAL_BAUD);
 
   proto_state_init(&g_proto);
@@ -134,6 +144,8 @@ void setup() {
   const uint32_t wait_start = millis();
   while (Serial.read() != 'a') {
     clock_update(&g_clock, micros());  // t_us counts from boot even after a wait > 71 min
+    // keep the grid point recent (1 s is 50 frames)
+    if ((uint32_t)(micros() - g_grid_us) >= 1000000UL) g_grid_us += 1000000UL;
     if (g_proto.ob.active && millis() - wait_start >= HANDSHAKE_ONBOARD_MS) break;
   }
 
@@ -153,7 +165,10 @@ void setup() {
 
   estimator_init(&g_est);
   g_parser.reset();
-  g_next_tick_us = micros();
+  // the first iteration starts on the grid: wait for it here (still the setup phase)
+  g_next_tick_us = next_grid_tick(micros());
+  while ((int32_t)(micros() - g_next_tick_us) < 0) {
+  }
   PHASE(PHASE_IDLE);
 }
 
@@ -255,10 +270,11 @@ void loop() {
   g_tel.loops++;
 
   const uint32_t end = micros();
-  if (end - start > LOOP_PERIOD_US) {  // overran: restart the schedule from now
+  if (end - start > LOOP_PERIOD_US) {  // overran: restart at the next point of the grid
     g_overrun = FLAG_OVERRUN;
     g_tel.overruns++;
-    g_next_tick_us = end;
+    g_grid_us = g_next_tick_us;  // this iteration's slot: a grid point a few periods ago
+    g_next_tick_us = next_grid_tick(end);
   } else {
     g_overrun = 0;
     g_next_tick_us += LOOP_PERIOD_US;

@@ -12,6 +12,14 @@
 static const uint32_t LOOP_PERIOD_US = 1000000UL / LOOP_HZ;
 #define SERIAL_BAUD 9600
 
+// Loop phase: an iteration starts this long before a servo frame (Timer1 and micros() run off
+// the same crystal, so the phase holds): the onboard IK (done ~4.9 ms into the iteration)
+// reaches the servos at the next frame start, so a base step is at most one loop period plus
+// this lead from its first pulse (PROTOCOL.md "Main loop").
+#define FRAME_LEAD_US 6000UL
+// Timer1's first frame starts this long after servo_begin (servo_timer1.cpp: OCR1A = 200 ticks).
+#define FRAME_FIRST_US 100UL
+
 // Handshake: with an onboard target restored from EEPROM the wait for the host's 'a' ends
 // after this long (a board pointing by itself needs no host); without one it waits forever.
 #define HANDSHAKE_ONBOARD_MS 3000UL
