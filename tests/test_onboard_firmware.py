@@ -58,7 +58,7 @@ def _ik_c(rows: np.ndarray) -> np.ndarray:
 def _ik_py(row: np.ndarray, arm: Arm):
     r = row.astype(F32).astype(float)           # the very inputs the C saw
     limits = ((r[9], r[10]), (r[11], r[12]), (r[13], r[14]))
-    base = (r[4], r[3], r[2])                   # thesis_lib.ik: (yaw, pitch, roll)
+    base = (r[2], r[3], r[4])                   # (roll, pitch, yaw)
     return ik.solve_closed_form(arm, (r[0], r[1]), base, theta0=r[6:9] if r[5] else None,
                                 limits=limits)
 
@@ -75,7 +75,7 @@ def _zyx(roll: float, pitch: float, yaw: float) -> np.ndarray:
 
 def _direction(theta: np.ndarray, row: np.ndarray, arm: Arm) -> np.ndarray:
     r = row.astype(F32).astype(float)
-    y, p = arm.pointing(theta, (r[4], r[3], r[2]))
+    y, p = arm.pointing(theta, (r[2], r[3], r[4]))
     return np.array([math.cos(y) * math.cos(p), math.sin(y) * math.cos(p), -math.sin(p)])
 
 
@@ -197,7 +197,7 @@ def test_onboard_step_holds_on_a_sensor_fault(host: Path) -> None:
         assert held[0] == "0" and int(held[4]) & 2 and held[5:] == out[0][5:]  # joints kept
     assert out[3][0] == "1" and int(out[3][4]) & 2 == 0 and out[3][1:4] == out[0][1:4]
     # the pulses are those of the library's closed form for that attitude, target (0, 60 deg)
-    res = ik.solve_closed_form(Arm(), (0.0, -math.radians(60)), (0.3, -0.2, 0.1), theta0=(0, 0, 0))
+    res = ik.solve_closed_form(Arm(), (0.0, -math.radians(60)), (0.1, -0.2, 0.3), theta0=(0, 0, 0))
     want = 544 + (90 - np.degrees(res.theta)) * 1856 / 180
     assert np.all(np.abs(np.array(out[0][1:4], dtype=float) - want) <= 0.51)
 

@@ -98,7 +98,7 @@ def test_servo_step_response_is_the_hs422_model(supply: float, tau: float) -> No
     assert tr.t[k0] > t_send
     t_c = tr.t[k0 - 1]                        # the step is between rows k0-1 and k0
     want_cmd = 90 - (544 + 30 * 1856 // 180 - 544) * 180 / 1856
-    assert cmd[k0] == pytest.approx(want_cmd, abs=0.1)
+    assert cmd[k0] == pytest.approx(want_cmd, abs=0.2)    # pulse jitter of the ISR: ~1 us
     act = np.degrees(tr.actual[:, 0])
     t = tr.t[k0:] - t_c
     # the step time is known to one log row (2 ms): compare within that uncertainty
@@ -133,7 +133,7 @@ def test_true_error_is_forward_kinematics_of_the_actual_joints() -> None:
     act = np.array([now["act1"], now["act2"], now["act3"]])
     assert np.allclose(np.degrees(act), [20, 30, -10], atol=0.5)        # arrived (deadband)
     assert np.allclose([now["roll"], now["pitch"], now["yaw"]], rpy, atol=1e-6)
-    ye, pe = arm.pointing(act, (rpy[2], rpy[1], rpy[0]))                # (yaw, pitch, roll)
+    ye, pe = arm.pointing(act, tuple(rpy))                              # (roll, pitch, yaw)
     assert now["yaw_e"] == pytest.approx(ye, abs=2e-4)
     assert now["elev"] == pytest.approx(-pe, abs=2e-4)                  # elevation = -beta
     d = np.array([math.cos(ye) * math.cos(pe), math.sin(ye) * math.cos(pe), -math.sin(pe)])
@@ -184,7 +184,7 @@ def test_onboard_mode_on_the_real_elf() -> None:
         err = tw.truth()["error"]
         assert math.degrees(err) <= 1.5, f"true pointing error {math.degrees(err):.2f} deg"
         f = link.step(b"F", 0.1).split()
-        est = (float(f[4]), float(f[3]), float(f[2]))       # (yaw, pitch, roll)
+        est = (float(f[2]), float(f[3]), float(f[4]))       # (roll, pitch, yaw)
         from thesis_lib import ik
         res = ik.solve_closed_form(arm, (0.0, -target[1]), est, theta0=np.radians(
             [float(v) for v in p1[4:7]]))
