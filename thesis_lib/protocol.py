@@ -9,7 +9,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["PROTOCOL_VERSION", "SUPPORTED_PROTOCOLS", "FLAGS", "POINT_FLAGS", "BANNER", "flag_names", "PrototypeError",
+__all__ = ["PROTOCOL_VERSION", "SUPPORTED_PROTOCOLS", "FLAGS", "POINT_FLAGS", "OnboardStatus",
+           "BANNER", "flag_names", "PrototypeError",
            "NoDeviceError", "NoReplyError", "WrongFirmwareError", "GarbledReplyError",
            "DeviceError", "Attitude", "Status", "JointAck"]
 
@@ -20,6 +21,8 @@ SUPPORTED_PROTOCOLS = (1, 2)
 FLAGS = {1: "MPU_NACK", 2: "MPU_FROZEN", 4: "MPU_ID", 8: "HMC_NACK", 16: "HMC_FROZEN",
          32: "HMC_OVERFLOW", 64: "HMC_ID", 128: "OVERRUN"}
 """Fault flag bits of the ``F`` and ``Q`` replies (``firmware/PROTOCOL.md``)."""
+POINT_FLAGS = {1: "UNREACHABLE", 2: "HOLD", 4: "EEPROM_BAD", 8: "RESTORED", 16: "EEPROM_BUSY"}
+"""Onboard pointing flag bits of the ``P`` reply (protocol 2, ``firmware/PROTOCOL.md``)."""
 BANNER = ("Initializing I2C devices...",)
 """The first line the firmware prints after a reset (the I2Cdev library's banner)."""
 
@@ -114,3 +117,26 @@ class JointAck:
     def clamped_joints(self) -> list[int]:
         """Joints (1–3) whose value was clamped to ±90°."""
         return [j + 1 for j in range(3) if self.clamped >> j & 1]
+
+
+@dataclass(frozen=True)
+class OnboardStatus:
+    """The ``P`` reply (protocol 2): the onboard pointing mode's state."""
+
+    onboard: bool
+    """The board points by itself (after ``T``; a ``U`` ends it)."""
+    target: tuple[float, float]
+    """(yaw_e, elevation), rad, Table 6 convention (kept after a ``U``)."""
+    flags: int
+    """:data:`POINT_FLAGS` bits."""
+    theta: tuple[float, float, float]
+    """Joints of the last onboard solve, rad (before any: the ones it starts from)."""
+    solves: int
+    """IK solves since reset."""
+    host_time: float
+    """``time.monotonic()`` when the reply arrived."""
+
+    @property
+    def flag_names(self) -> list[str]:
+        """Names of the pointing flags set, e.g. ``["HOLD"]``."""
+        return [n for b, n in POINT_FLAGS.items() if self.flags & b]

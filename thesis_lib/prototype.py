@@ -10,20 +10,24 @@ One class, :class:`Prototype`, and one call that differs only in the port (as
         att = proto.read_attitude()          # filtered roll, pitch, yaw (rad) from the firmware
         proto.send_joints([0.1, 0.5, 0.5])   # joint angles (rad) -> servo pulses
         res = proto.point(0.0, -math.pi / 3) # host-side IK of the thesis (§4.3), then send
+        proto.point_onboard(0.0, math.pi / 3)  # protocol 2: the UNO points by itself
 
 The host-in-the-loop architecture of the thesis (§4.3, Figure 21): the Arduino reads the GY-87,
 computes the attitude (Eq 3.6, 3.7, 3.11) and three Kalman filters; the PC (MATLAB in the thesis,
 Python here) asks for the filtered angles over the 9600-baud link, solves the inverse kinematics
-(§2.5.3) and sends the three joint angles back; the Arduino drives the servos.
+(§2.5.3) and sends the three joint angles back; the Arduino drives the servos. With protocol 2
+firmware the loop can close on the board instead (:meth:`Prototype.point_onboard`: the UNO
+solves the closed-form IK every 20 ms loop; :meth:`Prototype.leave_onboard` returns to host mode).
 
-The wire protocol is ``firmware/PROTOCOL.md`` (version 1): boot line ``a``, handshake byte
-``a``, the thesis's ``R`` (2 decimals) and ``U`` commands, and the extensions ``F`` (full
+The wire protocol is ``firmware/PROTOCOL.md`` (versions 1 and 2): boot line ``a``, handshake
+byte ``a``, the thesis's ``R`` (2 decimals) and ``U`` commands, and the extensions ``F`` (full
 precision with fault flags), ``I`` (identity), ``Q`` (status), ``S`` (raw-count streaming in the
-:mod:`thesis_lib.recordings` row syntax) and ``V`` (acknowledged ``U``).
+:mod:`thesis_lib.recordings` row syntax), ``V`` (acknowledged ``U``) and, in version 2, ``T``
+(onboard pointing) and ``P`` (its status).
 
 Errors are specific: :class:`NoDeviceError` (the port cannot be opened),
 :class:`NoReplyError` (nothing, or not the expected line, within the timeout),
-:class:`WrongFirmwareError` (something answers, but not basecomp protocol 1),
+:class:`WrongFirmwareError` (something answers, but not basecomp protocol 1 or 2),
 :class:`GarbledReplyError` (bytes that are not a line of the protocol), :class:`DeviceError`
 (the firmware's ``E <code> <cmd> <name>`` reply); they and the reply types are defined in
 :mod:`thesis_lib.protocol`. The experiments that drive this class are
@@ -42,15 +46,17 @@ import numpy as np
 
 from . import ik
 from .kinematics import Arm
-from .protocol import (BANNER, FLAGS, PROTOCOL_VERSION, SUPPORTED_PROTOCOLS,  # noqa: F401
-                       Attitude, DeviceError, GarbledReplyError, JointAck, NoDeviceError,
-                       NoReplyError, PrototypeError, Status, WrongFirmwareError, flag_names)
+from .protocol import (BANNER, FLAGS, POINT_FLAGS, PROTOCOL_VERSION,  # noqa: F401
+                       SUPPORTED_PROTOCOLS, Attitude, DeviceError, GarbledReplyError, JointAck,
+                       NoDeviceError, NoReplyError, OnboardStatus, PrototypeError, Status,
+                       WrongFirmwareError, flag_names)
 from .recordings import COLUMNS, Recording, parse_row, write_recording
 from .twin import Twin, TwinError
 
 __all__ = ["Prototype", "PrototypeError", "NoDeviceError", "NoReplyError",
            "WrongFirmwareError", "GarbledReplyError", "DeviceError", "Attitude", "Status",
            "JointAck", "PointResult", "FLAGS", "flag_names", "PROTOCOL_VERSION", "EMULATED",
+           "SUPPORTED_PROTOCOLS", "POINT_FLAGS", "OnboardStatus",
            "device_time", "wait_device", "settle"]
 
 EMULATED = "emulated"
@@ -64,6 +70,8 @@ _R_RE = re.compile(rf"^({_NUM}) ({_NUM}) ({_NUM})$")
 _I_RE = re.compile(r"^I (\S+) (\S+) proto=([0-9]+)(.*)$")
 _Q_RE = re.compile(r"^Q" + r" ([0-9]+)" * 7 + "$")
 _U_RE = re.compile(r"^U (-?[0-9]+) (-?[0-9]+) (-?[0-9]+) ([0-7])$")
+_T_RE = re.compile(rf"^T ({_NUM}) ({_NUM})$")
+_P_RE = re.compile(rf"^P ([01]) ({_NUM}) ({_NUM}) ([0-9]+) ({_NUM}) ({_NUM}) ({_NUM}) ([0-9]+)$")
 _E_RE = re.compile(r"^E ([0-9]+) (\S) (\S+)$")
 
 
@@ -446,6 +454,71 @@ class Prototype:
         return PointResult(att, (yaw, pitch), res, sent, ack,
                            {"read": t1 - t0, "ik": t2 - t1, "send": t3 - t2, "total": t3 - t0},
                            dev)
+
+    # ------------------------------------------------------------------ onboard mode (protocol 2)
+    def point_onboard(self, yaw_e: float, elevation: float) -> tuple[float, float]:
+        """Let the board point by itself (``T``, protocol 2): the UNO solves the closed-form IK
+        on its own filtered attitude every 20 ms loop and drives the servos.
+
+        Parameters
+        ----------
+        yaw_e, elevation : float
+            Target direction, rad, in Table 6's convention: yaw_e about z up from the reference
+            heading, elevation above the horizon (= −pitch of :meth:`point`). yaw_e is wrapped
+            to (−π, π]; the firmware keeps hundredths of a degree.
+
+        Returns
+        -------
+        (yaw_e, elevation)
+            The values the board accepted (its ``T`` reply), rad.
+
+        Raises
+        ------
+        PrototypeError
+            The firmware speaks protocol 1 (no onboard mode).
+        DeviceError
+            The board rejected the command (e.g. ``E 4 T range`` for |elevation| > 90°); the
+            message names the reply and the line sent.
+        """
+        if not (math.isfinite(yaw_e) and math.isfinite(elevation)):
+            raise ValueError(f"point_onboard: need finite yaw_e and elevation (rad), got "
+                             f"{yaw_e!r}, {elevation!r}")
+        self._need_protocol(2, "point_onboard")
+        y = math.degrees(math.remainder(yaw_e, 2 * math.pi))
+        e = math.degrees(elevation)
+        line = f"T{y:.2f} {max(-9999.0, min(9999.0, e)):.2f}"
+        self._write((line + "\n").encode("ascii"))
+        m = self._expect(line, _T_RE)
+        accepted = (math.radians(float(m.group(1))), math.radians(float(m.group(2))))
+        if self.twin is not None:                # the emulated prototype tracks the true error
+            self.twin.set_target(*accepted)
+        return accepted
+
+    def onboard_status(self) -> OnboardStatus:
+        """Mode, target, pointing flags, last onboard joints and solve count (``P``)."""
+        self._need_protocol(2, "onboard_status")
+        self._write(b"P")
+        m = self._expect("P", _P_RE)
+        g = m.groups()
+        return OnboardStatus(g[0] == "1", (math.radians(float(g[1])), math.radians(float(g[2]))),
+                             int(g[3]), tuple(math.radians(float(v)) for v in g[4:7]), int(g[7]),
+                             time.monotonic())
+
+    def leave_onboard(self, theta: Sequence[float] | None = None, *,
+                      degrees: bool = False) -> JointAck | None:
+        """Back to the thesis's host mode: a ``U`` with ``theta`` (default: the board's last
+        onboard joints, from ``P``, so the arm stays where it is up to the ``U``'s whole-degree
+        truncation). Returns the acknowledgement (``V1`` mode)."""
+        if theta is None:
+            st = self.onboard_status()
+            theta, degrees = st.theta, False
+        return self.send_joints(theta, degrees=degrees)
+
+    def _need_protocol(self, version: int, what: str) -> None:
+        have = int(self.identity.get("proto", "0"))
+        if have < version:
+            raise PrototypeError(f"{what} needs basecomp protocol {version}; {self.port!r} runs "
+                                 f"{self.identity.get('line', '(no handshake)')!r}")
 
     # ------------------------------------------------------------------ recording
     def stream(self, hz: int) -> None:
