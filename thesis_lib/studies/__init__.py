@@ -11,6 +11,7 @@ it (figures draw what a study returns). Import the module you need::
 :mod:`~thesis_lib.studies.table6`           the Table 6 check of §5.4 (convention search)
 :mod:`~thesis_lib.studies.kalman_tuning`    the tuning cases, bias study and RMSE study (§5.3)
 :mod:`~thesis_lib.studies.hil`              host-in-the-loop experiments on the emulated prototype
+:mod:`~thesis_lib.studies.onboard`          onboard pointing vs host-in-the-loop, true error (issue 11)
 :mod:`~thesis_lib.studies.tables`           writing a result table next to the figures
 
 A new study (sea pointing, estimator comparison, onboard vs host …) is a new module here;
