@@ -223,7 +223,8 @@ def step_response(run: ArchRun, at_s: float, *, band_deg: float = 1.0,
 
     * ``first_change_s``: from the step to the rising edge of the first servo pulse whose joint
       angle leaves the band its servo's pulses stayed in over the ``noise_window_s`` before the
-      step (widened by 0.1°: the ISR's few-µs jitter and, onboard, the estimate's noise);
+      step (widened by 0.1°: onboard, the estimate's noise), and whose next pulse is outside too
+      (a single pulse out is the firmware ISR's occasional few-µs jitter, not a new width);
     * ``within_deg_s``: from the step until the *actual* joints (HS-422 models) are within
       ``band_deg`` of the closed-form solution for the true new base and stay there
       (the firmware's Kalman filters take most of it);
@@ -239,7 +240,9 @@ def step_response(run: ArchRun, at_s: float, *, band_deg: float = 1.0,
         if not pre.any():
             continue
         lo, hi = j[pre].min() - 0.1, j[pre].max() + 0.1
-        out = np.nonzero((t > at_s) & ((j < lo) | (j > hi)))[0]
+        outside = (t > at_s) & ((j < lo) | (j > hi))
+        # a new width persists; the ISR's occasional few-µs jitter does not: two in a row
+        out = np.nonzero(outside[:-1] & outside[1:])[0]
         if len(out):
             first = min(first, float(t[out[0]]))
     new_base = run.motion.at([run.motion.duration])[0]
