@@ -61,9 +61,9 @@ NOTEBOOKS: tuple[Notebook, ...] = (
     Notebook("07", "07_prototype.ipynb", "The prototype from a notebook",
              "the whole loop — IMU, Kalman, serial link, IK, servos — on the emulated Arduino",
              60, "§4.3, §5.4"),
-    Notebook("08", "08_onboard_vs_host.ipynb", "Onboard vs host pointing",
-             "why the thesis's loop was slow, and the IK moved onto the Arduino", 60,
-             "§5.4, §6", status="being added (issue 11)"),
+    Notebook("08", "08_onboard.ipynb", "Onboard vs host pointing",
+             "why the thesis's loop was slow, and the IK moved onto the Arduino: true pointing "
+             "error, latency and cycle budget of both architectures", 45, "§4.3, §5.4, §6"),
     Notebook("09", "09_ship_and_satellite.ipynb", "A ship at sea, a satellite",
              "the pointing arm on a rolling ship tracking a satellite, end to end", 60,
              "§1, §6", status="being added (issue 12)"),

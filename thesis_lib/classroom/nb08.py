@@ -6,7 +6,6 @@ function the tests call headless) and checks the two exercises.
 """
 from __future__ import annotations
 
-import os
 from typing import Mapping, Sequence
 
 import numpy as np
@@ -19,8 +18,8 @@ __all__ = ["FULL_RUN", "COLORS", "plot_motions", "plot_true_error", "summary_row
            "error_readout", "show_error", "make_widget", "worst_case_first_pulse_ms",
            "sensor_phase_cycles", "check_worst_case_latency", "check_sensor_phase_100khz"]
 
-FULL_RUN: bool = getattr(nbsetup, "FULL_RUN", os.environ.get("THESIS_FULL_RUN") == "1")
-"""The long motions (``THESIS_FULL_RUN=1``, set by ``make reproduce``): ``nbsetup.FULL_RUN``."""
+FULL_RUN: bool = nbsetup.FULL_RUN
+"""The long motions (``THESIS_FULL_RUN=1``, set by ``make reproduce``)."""
 COLORS = {"onboard": "tab:green", "host": "tab:red"}
 LOOP_MS = 20.0
 """The firmware's loop period and the servo frame (PROTOCOL.md), ms."""
