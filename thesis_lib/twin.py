@@ -276,6 +276,19 @@ class Twin:
         Symlink to the pty (e.g. ``/tmp/ttyTWIN``) for programs that want a fixed name.
     build_first : bool
         Run :func:`build` when the harness binary is missing.
+    servo_supply : float
+        HS-422 supply voltage, 4.8–6.0 V: the servo models' speed (:func:`hs422_speed_dps`).
+    servo_tau : float
+        First-order lag of each servo model, s (:data:`SERVO_TAU_S`, an assumption).
+    servo_deadband_us : float
+        Deadband width, µs (:data:`SERVO_DEADBAND_US`, the datasheet's).
+    target : (yaw_e, elevation), optional
+        Pointing target of the true error from the start (rad; see :meth:`set_target`).
+    truth_log : path, optional
+        File for the truth series (default: a file in the twin's temporary directory);
+        :meth:`truth_series` reads it.
+    truth_dt : float
+        Emulated seconds between truth-log rows.
     """
 
     def __init__(self, elf=None, *, attitude: Sequence[float] = (0.0, 0.0, 0.0),
