@@ -2,6 +2,10 @@
 
 A plain ``pytest`` runs the fast tests; ``pytest --slow`` (what ``make test`` runs) adds the
 tests marked ``slow``. Slow tests are *deselected*, never skipped, so a CI run reports no skips.
+
+Tests marked ``thesis_text`` compare the package with the thesis text itself
+(``../shared/seed/``, not redistributed with the repository). Where it is absent (a fresh
+clone) they are deselected too, and the run ends with one line saying so.
 """
 from __future__ import annotations
 
@@ -24,12 +28,76 @@ def pytest_addoption(parser: pytest.Parser) -> None:
                      help="also run tests marked slow (end-to-end)")
 
 
+_THESIS_TEXT_DESELECTED: list[str] = []
+_EXECUTED: dict[str, object] = {}
+"""Notebooks nbval executed in this session (path -> notebook, outputs filled in)."""
+
+
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    if config.getoption("--slow"):
-        return
+    from thesis_lib.paths import THESIS_TEXT
+
+    slow = config.getoption("--slow")
+    have_text = THESIS_TEXT.is_file()
     keep, drop = [], []
     for item in items:
-        (drop if item.get_closest_marker("slow") else keep).append(item)
+        if item.get_closest_marker("thesis_text") and not have_text:
+            _THESIS_TEXT_DESELECTED.append(item.nodeid)
+            drop.append(item)
+        elif item.get_closest_marker("slow") and not slow:
+            drop.append(item)
+        else:
+            keep.append(item)
     if drop:
         config.hook.pytest_deselected(items=drop)
-        items[:] = keep
+    # the book test reads the notebooks nbval executed in this session: it runs last
+    keep.sort(key=lambda it: bool(it.get_closest_marker("book")))
+    items[:] = keep
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_setup(item: pytest.Item):
+    """nbval starts a notebook's kernel here: without MPLBACKEND (as `make reproduce` runs
+    them), so figures are inline outputs that the book test can show."""
+    saved = os.environ.pop("MPLBACKEND", None) if hasattr(item.parent, "nb") else None
+    try:
+        yield
+    finally:
+        if saved is not None:
+            os.environ["MPLBACKEND"] = saved
+
+
+def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo) -> None:
+    """Keep what nbval executed (one execution pass feeds both nbval and the book test)."""
+    nb = getattr(item.parent, "nb", None)
+    outs = getattr(item, "test_outputs", None)
+    if call.when == "call" and nb is not None and outs is not None:
+        import nbformat
+
+        _EXECUTED[str(item.parent.path)] = nb
+        item.cell.outputs = [nbformat.from_dict(o) for o in outs]   # after nbval compared
+        item.cell.execution_count = item.cell_num + 1
+
+
+def executed_notebooks(dest) -> list:
+    """Write the notebooks nbval executed in this session (with their outputs) to ``dest``;
+    return the paths written (empty if nbval ran no notebook)."""
+    from pathlib import Path
+
+    import nbformat
+
+    out = []
+    for path, nb in sorted(_EXECUTED.items()):
+        p = Path(dest) / Path(path).name
+        nbformat.write(nb, str(p))
+        out.append(p)
+    return out
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus: int, config: pytest.Config) -> None:
+    if _THESIS_TEXT_DESELECTED:
+        from thesis_lib.paths import THESIS_TEXT
+
+        terminalreporter.write_line(
+            f"thesis-text tests deselected: {len(_THESIS_TEXT_DESELECTED)} tests compare with "
+            f"the thesis text {THESIS_TEXT}, which is not here (../shared is not part of the "
+            "repository)")

@@ -70,9 +70,9 @@ _R_RE = re.compile(rf"^({_NUM}) ({_NUM}) ({_NUM})$")
 _I_RE = re.compile(r"^I (\S+) (\S+) proto=([0-9]+)(.*)$")
 _Q_RE = re.compile(r"^Q" + r" ([0-9]+)" * 7 + "$")
 _U_RE = re.compile(r"^U (-?[0-9]+) (-?[0-9]+) (-?[0-9]+) ([0-7])$")
+_T_RE = re.compile(rf"^T ({_NUM}) ({_NUM})$")
 _P_RE = re.compile(rf"^P ([01]) ({_NUM}) ({_NUM}) ([0-9]+) ({_NUM}) ({_NUM}) ({_NUM}) ([0-9]+)$")
 _E_RE = re.compile(r"^E ([0-9]+) (\S) (\S+)$")
-_T_RE = re.compile(rf"^T ({_NUM}) ({_NUM})$")
 
 
 @dataclass
@@ -236,7 +236,7 @@ class Prototype:
                 return text.decode("ascii")
             if self._clock() >= deadline:
                 return None
-            if self._lockstep:      # run until the next line end (or the deadline)
+            if self._lockstep:
                 self._advance(max(deadline - self._t_emu, 1e-6), until_line=True)
                 continue
             try:

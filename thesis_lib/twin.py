@@ -254,8 +254,8 @@ class Twin:
     gyro_bias : (x, y, z), optional
         Gyro bias in counts (default drawn from the seed).
     realtime : bool
-        Throttle emulated time to wall time (the classroom); else run free (~12× real time
-        measured here with ``fast_idle``, see benchmarks/bench_sea.py and bench_twin.py).
+        Throttle emulated time to wall time (the classroom); else run free (~3–5× real time
+        measured here, see benchmarks/bench_twin.py).
     lockstep : bool
         Advance only in :meth:`run` (fully deterministic, serial included).
     lockstep_wait_s : float
@@ -263,6 +263,9 @@ class Twin:
         refused (never run on a partial input).
     servo_log, marker_log, uart_log : path, optional
         Files for the decoded pulses, every GPIOR0 marker, every UART byte.
+    i2c_log : path, optional
+        File for every I2C bus message (``firmware/twin/i2c_trace.h``; decoded by
+        :func:`thesis_lib.i2c.read_trace`).
     faults : iterable of str
         Faults active from the start (see :meth:`fault`).
     boot_ms : float
@@ -273,6 +276,19 @@ class Twin:
         Symlink to the pty (e.g. ``/tmp/ttyTWIN``) for programs that want a fixed name.
     build_first : bool
         Run :func:`build` when the harness binary is missing.
+    servo_supply : float
+        HS-422 supply voltage, 4.8–6.0 V: the servo models' speed (:func:`hs422_speed_dps`).
+    servo_tau : float
+        First-order lag of each servo model, s (:data:`SERVO_TAU_S`, an assumption).
+    servo_deadband_us : float
+        Deadband width, µs (:data:`SERVO_DEADBAND_US`, the datasheet's).
+    target : (yaw_e, elevation), optional
+        Pointing target of the true error from the start (rad; see :meth:`set_target`).
+    truth_log : path, optional
+        File for the truth series (default: a file in the twin's temporary directory);
+        :meth:`truth_series` reads it.
+    truth_dt : float
+        Emulated seconds between truth-log rows.
     fast_idle : bool
         Skip the firmware's idle busy-wait (``firmware/twin/fastidle.h``: the core sleeps
         until the next interrupt or until just before the next 50 Hz tick; ~2.5× faster, the
@@ -283,7 +299,7 @@ class Twin:
                  scenario=None, counts=None, seed: int = 1, noise=None, gyro_bias=None,
                  realtime: bool = False, lockstep: bool = False,
                  lockstep_wait_s: float = 60.0, servo_log=None,
-                 marker_log=None, uart_log=None, faults: Iterable[str] = (),
+                 marker_log=None, uart_log=None, i2c_log=None, faults: Iterable[str] = (),
                  boot_ms: float = 100.0, reset_on_open: bool = True, link=None,
                  build_first: bool = True, on_event: Callable[[str], None] | None = None,
                  start: bool = True, servo_supply: float = 4.8,
@@ -313,7 +329,7 @@ class Twin:
         if lockstep:
             args += ["--lockstep", "--lockstep-wait", f"{float(lockstep_wait_s):g}"]
         for opt, p in (("--servo-log", servo_log), ("--marker-log", marker_log),
-                       ("--uart-log", uart_log), ("--link", link)):
+                       ("--uart-log", uart_log), ("--i2c-log", i2c_log), ("--link", link)):
             if p is not None:
                 args += [opt, str(p)]
         faults = list(faults)

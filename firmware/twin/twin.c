@@ -66,6 +66,7 @@
 
 #include "gy87.h"
 #include "fastidle.h"
+#include "i2c_trace.h"
 #include "servo_model.h"
 #include <simavr/avr_eeprom.h>
 
@@ -88,6 +89,7 @@ static int loop_marker = 1;
 static int fast_idle = 1;		/* skip the idle busy-wait (fastidle.h); --no-fast-idle */
 #define IDLE_MARKER 0			/* GPIOR0 value of the idle phase (firmware/PROTOCOL.md) */
 static const char *link_path, *servo_log_path, *marker_log_path, *uart_log_path;
+static const char *i2c_log_path;	/* --i2c-log: every TWI message (i2c_trace.c) */
 static FILE *servo_log, *marker_log, *uart_log;
 
 /* pty */
@@ -632,6 +634,7 @@ static void usage(void)
 		"  --marker-log FILE    every GPIOR0 write: cycle value\n"
 		"  --loop-marker N      GPIOR0 value that starts a loop iteration (default 1)\n"
 		"  --uart-log FILE      every UART byte with its emulated time\n"
+		"  --i2c-log FILE       every I2C bus message: t_s dir msg addr data (i2c_trace.h)\n"
 		"  --boot-ms MS         wall ms the MCU stays in reset after the port opens (default 100)\n"
 		"  --no-reset-on-open   do not reset the MCU when a client opens the port\n"
 		"  --run-before-open    run from power-up, before any client opens the port\n"
@@ -689,6 +692,7 @@ int main(int argc, char **argv)
 		else if (!strcmp(a, "--truth-dt")) { NEEDV(); truth_dt = atof(v); if (!(truth_dt > 0)) { fprintf(stderr, "twin: --truth-dt wants seconds > 0\n"); return 2; } }
 		else if (!strcmp(a, "--loop-marker")) { NEEDV(); loop_marker = atoi(v); }
 		else if (!strcmp(a, "--uart-log")) { NEEDV(); uart_log_path = v; }
+		else if (!strcmp(a, "--i2c-log")) { NEEDV(); i2c_log_path = v; }
 		else if (!strcmp(a, "--boot-ms")) { NEEDV(); boot_ms = atof(v); }
 		else if (!strcmp(a, "--no-reset-on-open")) reset_on_open = 0;
 		else if (!strcmp(a, "--run-before-open")) run_before_open = 1;
@@ -751,6 +755,7 @@ int main(int argc, char **argv)
 	if (servo_log_path && !(servo_log = fopen(servo_log_path, "w"))) { fprintf(stderr, "twin: cannot write %s\n", servo_log_path); return 2; }
 	if (marker_log_path && !(marker_log = fopen(marker_log_path, "w"))) { fprintf(stderr, "twin: cannot write %s\n", marker_log_path); return 2; }
 	if (uart_log_path && !(uart_log = fopen(uart_log_path, "w"))) { fprintf(stderr, "twin: cannot write %s\n", uart_log_path); return 2; }
+	if (i2c_log_path && i2c_trace_open(avr, i2c_log_path)) { fprintf(stderr, "twin: cannot write %s\n", i2c_log_path); return 2; }
 	if (truth_log_path && !(truth_log = fopen(truth_log_path, "w"))) { fprintf(stderr, "twin: cannot write %s\n", truth_log_path); return 2; }
 	if (truth_log) {
 		fprintf(truth_log, "# emulated prototype: HS-422 models (supply %.2f V: %.1f deg/s, tau %.4f s, deadband %.2f us)\n"
@@ -822,6 +827,7 @@ int main(int argc, char **argv)
 			if (avr->cycle >= run_until_cycle) {
 				if (run_seq != run_done_seq) {
 					if (servo_log) fflush(servo_log);
+					i2c_trace_flush();
 					if (truth_log) fflush(truth_log);
 					say("ok run t=%.6f cycle=%llu tx=%llu rx=%llu", emu_now(),
 					    (unsigned long long)avr->cycle, (unsigned long long)pty_tx_total,
@@ -868,6 +874,7 @@ int main(int argc, char **argv)
 				if (servo_log) fflush(servo_log);
 				if (marker_log) fflush(marker_log);
 				if (uart_log) fflush(uart_log);
+				i2c_trace_flush();
 				if (truth_log) fflush(truth_log);
 			}
 			if (avr->cycle >= stop_cycle) { say("event duration t=%.6f", emu_now()); break; }
@@ -876,6 +883,7 @@ int main(int argc, char **argv)
 	if (servo_log) fclose(servo_log);
 	if (marker_log) fclose(marker_log);
 	if (uart_log) fclose(uart_log);
+	i2c_trace_close();
 	if (truth_log) fclose(truth_log);
 	if (link_path) unlink(link_path);
 	say("bye t=%.6f", emu_now());
