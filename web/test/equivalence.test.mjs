@@ -1,0 +1,76 @@
+// The same firmware, scenario, host bytes and faults on both emulators: the simavr harness
+// (firmware/twin, C, libsimavr 1.6, in lockstep) and the JS machine (src/machine.js, avr8js) must
+// give the same serial bytes, at the same emulated times, and servo pulses within 10 us.
+import { test } from 'node:test';
+import assert from 'node:assert/strict';
+import { existsSync } from 'node:fs';
+import { runJs, runTwin, TWIN, ELF, HEX } from './twin_driver.mjs';
+
+// Base attitude (s, degrees: roll pitch yaw): rest, a 20 deg roll step at 1 s, a yaw ramp
+// through +-180 deg, a pitch sine (0.5 Hz, Case II-like amplitude), back to rest.
+function scenario() {
+  const rows = [[0, 0, 0, 0], [1.0, 0, 0, 0], [1.02, 20, 0, 0], [2.5, 20, 0, 0], [3.0, 20, -10, 150], [3.5, 20, -10, 190]];
+  for (let k = 1; k <= 40; k++) {
+    const t = 3.5 + k * 0.1;
+    rows.push([Number(t.toFixed(2)), 20 - k * 0.5, -10 + 15 * Math.sin(Math.PI * (t - 3.5)), 190 - k]);
+  }
+  rows.push([9.0, 0, 0, 0], [14.0, 0, 0, 0]);
+  return rows;
+}
+
+// Host commands (PROTOCOL.md) and GY-87 faults, interleaved with runs.
+function schedule() {
+  const s = [{ run: 0.3 }, { send: 'a' }, { run: 0.2 }, { send: 'I' }, { run: 0.1 }, { send: 'V1\n' }, { run: 0.1 }];
+  const cmds = ['F', 'R', 'Q', 'U10 -20.5 30\n', 'F', 'U100 -5 -300\n', 'xyz', 'R', 'U10 20\n', 'S5\n'];
+  for (const c of cmds) s.push({ send: c }, { run: 0.15 });
+  s.push({ run: 1.0 }, { send: 'S0\n' }, { run: 0.2 });
+  const faults = [['noack-mpu', 4.0, 5.0], ['freeze-hmc', 5.5, 7.0], ['mag-overflow', 7.5, 8.2], ['noack-hmc', 8.6, 9.2], ['freeze-mpu', 9.5, 11.0]];
+  let t = s.reduce((a, x) => a + (x.run || 0), 0);
+  const polls = ['F', 'Q', 'R'];
+  let k = 0;
+  const at = (tt) => { if (tt > t) { s.push({ run: Number((tt - t).toFixed(6)) }); t = tt; } };
+  for (const [name, on, off] of faults) {
+    at(on); s.push({ fault: name, on: true });
+    for (let tt = on + 0.25; tt < off; tt += 0.25) { at(Number(tt.toFixed(2))); s.push({ send: polls[k++ % 3] }); }
+    at(off); s.push({ fault: name, on: false });
+    at(off + 0.3); s.push({ send: 'Q' });
+  }
+  at(11.6); s.push({ send: 'U-30 45 0\nF' });
+  at(12.0);
+  return s;
+}
+
+const fmt = (c) => (c / 16e6).toFixed(6);
+
+test('simavr harness and JS machine: same serial bytes and servo pulses over 12 s, faults included', { timeout: 300000 }, async () => {
+  for (const f of [TWIN, ELF, HEX]) assert.ok(existsSync(f), `${f} missing: run 'make firmware' first`);
+  const opts = { scenario: scenario(), seed: 7 };
+  const sched = schedule();
+  const tw = await runTwin(sched, opts);
+  const js = runJs(sched, opts);
+  assert.equal(js.cycles, tw.cycles, 'both ran the same number of cycles');
+  const text = (x) => Buffer.from(x.serial.map((p) => p[1])).toString('latin1');
+  const a = text(tw), b = text(js);
+  // the run must exercise what it claims: banner, replies, stream rows, every fault flag
+  assert.match(a, /MPU6050 connection successful/);
+  assert.match(a, /^F \d+ /m);
+  assert.match(a, /^E 7 R fault/m);
+  assert.match(a, /^\d+(,-?\d+){9},[01]\r$/m);
+  const flags = [...a.matchAll(/^Q \d+ (\d+) /gm)].reduce((o, m) => o | Number(m[1]), 0);
+  assert.equal(flags & 0x3b, 0x3b, `latched flags seen: ${flags} (want MPU_NACK, MPU_FROZEN, HMC_NACK, HMC_FROZEN, HMC_OVERFLOW)`);
+  assert.equal(b, a, 'serial bytes differ');
+  const ta = tw.serial.map((p) => p[0].toFixed(6)), tb = js.serial.map((p) => fmt(p[0]));
+  assert.deepEqual(tb, ta, 'serial byte times differ');
+  assert.ok(tw.pulses.length > 3 * 50 * 11, `only ${tw.pulses.length} pulses`);
+  assert.equal(js.pulses.length, tw.pulses.length, 'number of servo pulses');
+  let worst = 0;
+  for (let i = 0; i < tw.pulses.length; i++) {
+    const [t1, c1, w1] = tw.pulses[i], [t2, c2, w2] = js.pulses[i];
+    assert.equal(c2, c1, `pulse ${i}: channel`);
+    assert.ok(Math.abs(t2 - t1) < 2e-6, `pulse ${i}: rise at ${t2} vs ${t1}`);
+    worst = Math.max(worst, Math.abs(w2 - w1));
+  }
+  assert.ok(worst <= 10, `servo widths differ by up to ${worst} us`);
+  const widths = new Set(tw.pulses.map((p) => Math.round(p[2])));
+  assert.ok(widths.size >= 4, 'the U commands moved the servos');
+});
