@@ -1,0 +1,95 @@
+"""Write web/build/scenarios.json: the base-attitude scenarios the browser prototype can play.
+
+Run at build time (``make web``) from the project's library, so the page carries the same
+trajectories the notebooks use; seeded and deterministic. Each scenario is rows
+``[t_s, roll, pitch, yaw]`` (radians) for the emulated GY-87 (linear interpolation between rows,
+as the simavr harness's scenario files), with a label, a source line and a ``synthetic`` flag.
+
+* step      synthetic: 20° roll step at 1 s, held (the firmware's filters settle, the arm follows).
+* case2     Appendix B's Case II base oscillation (``thesis_lib.ik.case2_base_trajectory``):
+            yaw, then pitch, then roll swing by ±0.5 rad; the thesis gives steps k, not times:
+            played here at 0.2 s per step.
+* broad02   a 20 s segment of BROAD trial 02's optical ground truth (Laidig et al. 2021,
+            CC BY 4.0, ``thesis_lib.datasets.load_broad``), at 50 Hz, yaw relative to its start.
+* sea       a sea state from ``thesis_lib.sea`` (engineer h12) when that module is installed;
+            otherwise left out and the JSON says so under ``_skipped``.
+"""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+
+def _rows(t, roll, pitch, yaw):
+    return [[round(float(a), 4), round(float(b), 6), round(float(c), 6), round(float(d), 6)]
+            for a, b, c, d in zip(t, roll, pitch, yaw)]
+
+
+def step() -> dict:
+    r = np.radians(20.0)
+    return {"label": "step: 20° roll at 1 s", "synthetic": True,
+            "source": "synthetic, web/tools/make_scenarios.py",
+            "rows": [[0.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [1.05, r, 0.0, 0.0],
+                     [30.0, r, 0.0, 0.0]]}
+
+
+def case2() -> dict:
+    from thesis_lib import ik
+    k, yaw, pitch, roll = ik.case2_base_trajectory()
+    t = 1.0 + 0.2 * k
+    rows = [[0.0, 0.0, 0.0, 0.0]] + _rows(t, roll, pitch, yaw)
+    return {"label": "Case II (Appendix B): yaw, pitch, roll ±0.5 rad, 0.2 s per step",
+            "synthetic": True, "source": "thesis_lib.ik.case2_base_trajectory", "rows": rows}
+
+
+def broad02(seconds: float = 20.0) -> dict:
+    from thesis_lib import datasets
+    tr = datasets.load_broad("broad02")
+    ok = tr.valid & tr.movement
+    i0 = int(np.argmax(ok))
+    sel = np.arange(i0, len(tr.t))
+    sel = sel[(tr.t[sel] - tr.t[i0] <= seconds) & tr.valid[sel]]
+    step_n = max(1, int(round(tr.sampling_rate / 50.0)))
+    sel = sel[::step_n]
+    t = tr.t[sel] - tr.t[sel[0]] + 1.0
+    yaw = np.unwrap(tr.yaw[sel])
+    yaw = yaw - yaw[0]
+    yaw = (yaw + np.pi) % (2 * np.pi) - np.pi
+    rows = [[0.0, float(tr.roll[sel[0]]), float(tr.pitch[sel[0]]), 0.0]]
+    rows += _rows(t, tr.roll[sel], tr.pitch[sel], yaw)
+    return {"label": f"BROAD trial 02, {seconds:.0f} s of optical ground truth (50 Hz)",
+            "synthetic": False,
+            "source": "BROAD (Laidig, Caruso, Cereatti, Seel 2021), CC BY 4.0, "
+                      f"{tr.name}, via thesis_lib.datasets.load_broad", "rows": rows}
+
+
+def sea() -> dict:
+    from thesis_lib import sea as sea_mod  # engineer h12's module
+    fn = getattr(sea_mod, "web_scenario", None) or getattr(sea_mod, "sea_state_attitude", None)
+    if fn is None:
+        raise ImportError("thesis_lib.sea has no web_scenario/sea_state_attitude")
+    t, roll, pitch, yaw = fn(duration=60.0, rate_hz=20.0, seed=1)
+    return {"label": "sea state (thesis_lib.sea, seeded)", "synthetic": True,
+            "source": "thesis_lib.sea", "rows": _rows(np.asarray(t) + 1.0, roll, pitch, yaw)}
+
+
+def main(out: str) -> int:
+    scen, skipped = {}, {}
+    for name, fn in (("step", step), ("case2", case2), ("broad02", broad02), ("sea", sea)):
+        try:
+            scen[name] = fn()
+        except (ImportError, KeyError, FileNotFoundError, AttributeError) as e:
+            skipped[name] = f"{type(e).__name__}: {e}"
+    scen["_skipped"] = skipped
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    Path(out).write_text(json.dumps(scen, separators=(",", ":")))
+    print(f"make_scenarios: {out}: {', '.join(k for k in scen if k != '_skipped')}"
+          + (f"; skipped {', '.join(skipped)}" if skipped else ""))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1] if len(sys.argv) > 1 else "web/build/scenarios.json"))
