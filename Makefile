@@ -9,7 +9,7 @@ NOTEBOOKS := $(sort $(wildcard notebooks/[0-9]*.ipynb))
 export MPLBACKEND := Agg
 export PYTHONHASHSEED := 0
 
-.PHONY: setup sysdeps firmware reproduce book test test-fast bench strip student clean
+.PHONY: setup sysdeps firmware web reproduce book test test-fast bench strip student clean
 
 setup: $(STAMP) sysdeps
 
@@ -29,6 +29,17 @@ sysdeps:
 firmware: sysdeps
 	$(MAKE) -s -C firmware
 	$(MAKE) -s -C firmware/twin
+
+# The prototype in the browser (web/): the pinned npm toolchain (npm ci from package-lock.json,
+# no browser download), the scenarios from the library, the bundle web/dist/prototype.html (+ the
+# anywidget module web/dist/widget.js) with the firmware HEX inlined.
+WEB_STAMP := web/node_modules/.installed
+$(WEB_STAMP): web/package.json web/package-lock.json
+	cd web && PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1 npm ci --no-audit --no-fund --loglevel=error
+	touch $@
+web: setup firmware $(WEB_STAMP)
+	$(PY) web/tools/make_scenarios.py web/build/scenarios.json
+	cd web && node build.mjs
 
 # Execute every notebook (outputs go to build/notebooks; the committed ones stay clean),
 # regenerate figures/ and write figures/INDEX.md; fails if any of fig1…fig38 is missing.
@@ -59,14 +70,14 @@ book: setup
 # the student copies of build/student run top to bottom (tests/test_student_copies.py), and last
 # the book built from the notebooks nbval just executed, opened in headless Chromium
 # (tests/test_book.py).
-test: setup firmware student
+test: setup firmware web student
 	env -u THESIS_FULL_RUN $(PY) -m pytest --slow -q
 
 # The fast subset only (what a plain `pytest` runs).
 test-fast: setup
 	$(PY) -m pytest -q
 
-bench: setup firmware
+bench: setup firmware web
 	$(PY) benchmarks/run.py
 
 # Student copies: every notebook without its solution cells, in build/student/.
@@ -81,3 +92,4 @@ clean:
 	rm -rf build figures
 	-$(MAKE) -s -C firmware clean
 	-$(MAKE) -s -C firmware/twin clean
+	rm -rf web/dist web/build

@@ -1,0 +1,138 @@
+"""The prototype in the browser (web/): the JS emulator against the simavr harness, the page in a
+real browser, and the JS ports against the library.
+
+* ``test_js_arm_matches_the_library``: web/src/arm.js (drawing, the page's host-mode IK) against
+  ``thesis_lib.kinematics`` / ``thesis_lib.ik.solve_closed_form`` on random vectors.
+* ``test_emulators_agree`` (slow): ``node --test web/test/equivalence.test.mjs`` — the same
+  firmware, scenario, host bytes and five GY-87 faults on simavr (lockstep) and on avr8js; serial
+  bytes and their emulated times identical, servo pulses within 10 µs, over 12 emulated seconds.
+* ``test_page_in_chromium`` (slow): headless Debian chromium opens ``prototype.html`` from
+  file:// — from the built book when ``make book`` has made one, else from ``web/dist`` — and
+  the banner appears in ``#serial-log``; no request leaves the machine; no console error; after
+  the reader moves the base and target sliders in a pointing mode the decoded servo angles are
+  ``solve_closed_form``'s (the reference is computed here, in Python); a screenshot is written
+  to ``build/web/prototype.png``.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+from thesis_lib import ik
+from thesis_lib.kinematics import Arm
+from thesis_lib.paths import ROOT
+
+WEB = ROOT / "web"
+NODE = shutil.which("node")
+
+
+def _need_web():
+    """The bundle and toolchain are made by ``make web`` (a prerequisite of ``make test``)."""
+    missing = [p for p in (WEB / "node_modules" / "avr8js", WEB / "dist" / "prototype.html")
+               if not p.exists()]
+    if NODE is None or missing:
+        pytest.fail(f"web/ not built ({', '.join(map(str, missing)) or 'node missing'}): run `make web`")
+
+
+def _node(args, timeout, **kw):
+    return subprocess.run([NODE, *args], cwd=WEB, capture_output=True, text=True, timeout=timeout,
+                          **kw)
+
+
+def _base(roll, pitch, yaw):
+    """The library's base tuple for a (roll, pitch, yaw) attitude."""
+    return (yaw, pitch, roll)
+
+
+def test_js_arm_matches_the_library():
+    _need_web()
+    rng = np.random.default_rng(14)
+    cases = []
+    for _ in range(200):
+        theta = rng.uniform(-1.4, 1.4, 3)
+        base = rng.uniform(-0.6, 0.6, 3) * np.array([1, 1, 4])
+        target = (rng.uniform(-1.2, 1.2), rng.uniform(-1.2, 1.2))
+        cases.append({"theta": theta.tolist(), "base": base.tolist(), "target": target})
+    script = ("import('./src/arm.js').then((a) => { const cs = JSON.parse(process.argv[1]);"
+              " console.log(JSON.stringify(cs.map((c) => ({ p: a.pointing(c.theta, c.base),"
+              " f: a.frames(c.theta, c.base)[3], s: a.solveClosedForm(c.target, c.base) })))); })")
+    r = _node(["--input-type=module", "-e", script, json.dumps(cases)], 60)
+    assert r.returncode == 0, r.stderr
+    arm = Arm()
+    for c, js in zip(cases, json.loads(r.stdout)):
+        base = _base(*c["base"])
+        np.testing.assert_allclose(js["p"], arm.pointing(c["theta"], base), atol=1e-12)
+        np.testing.assert_allclose(np.array(js["f"]), arm.forward(c["theta"], base), atol=1e-12)
+        ref = ik.solve_closed_form(arm, c["target"], base)
+        if ref.converged:
+            np.testing.assert_allclose(js["s"], ref.theta, atol=1e-12)
+
+
+@pytest.mark.slow
+def test_emulators_agree():
+    _need_web()
+    r = _node(["--test", "--test-reporter=spec", "test/equivalence.test.mjs"], 600)
+    assert r.returncode == 0, f"node --test failed:\n{r.stdout[-4000:]}\n{r.stderr[-2000:]}"
+    assert "pass 1" in r.stdout or "✔" in r.stdout, r.stdout
+
+
+def _page() -> "os.PathLike":
+    """prototype.html of the built book when there is one, else the bundle in web/dist."""
+    for cand in sorted((ROOT / "build").glob("book/**/prototype.html")):
+        return cand
+    return WEB / "dist" / "prototype.html"
+
+
+@pytest.mark.slow
+def test_page_in_chromium(tmp_path):
+    _need_web()
+    chromium = os.environ.get("CHROMIUM", "/usr/bin/chromium")
+    if not os.path.exists(chromium):
+        pytest.fail(f"{chromium} missing: tools/ensure_system_deps.sh installs Debian's chromium")
+    shot = ROOT / "build" / "web" / "prototype.png"
+    shot.unlink(missing_ok=True)
+    settings = [{"base": [0, 0, 0], "target": [30, 30]},
+                {"base": [20, 0, 0], "target": [30, 30]},
+                {"base": [-10, 15, 40], "target": [-20, 45]}]
+    sp = tmp_path / "settings.json"
+    sp.write_text(json.dumps(settings))
+    r = _node(["test/browser_check.mjs", str(_page()), str(shot), str(sp)], 400)
+    assert r.returncode == 0, f"browser check failed:\n{r.stdout[-2000:]}\n{r.stderr[-3000:]}"
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    # the firmware's banner (PROTOCOL.md) in the serial monitor
+    assert "a\nInitializing I2C devices...\nMPU6050 connection successful\nHMC5883l connection " \
+           "successful" in out["banner"], out["banner"]
+    # nothing but the page itself and the worker's blob
+    foreign = [u for u in out["requests"] if not (u.startswith("file://") or u.startswith("blob:"))]
+    assert not foreign, f"requests left the page: {foreign}"
+    assert out["errors"] == [], out["errors"]
+    assert shot.exists() and shot.stat().st_size > 10_000
+    arm = Arm()
+    prev = None
+    for s in out["samples"]:
+        roll, pitch, yaw = (math.radians(v) for v in s["base"])
+        np.testing.assert_allclose(s["att"], (roll, pitch, yaw), atol=1e-9)   # the slider moved
+        assert s["flags"] == 0, s
+        target = (math.radians(s["target"][0]), -math.radians(s["target"][1]))
+        joints = np.array(s["joints"])
+        # against the IK at the firmware's own attitude estimate: U truncates to whole degrees,
+        # the servo pulse is whole microseconds (0.1°)
+        est = ik.solve_closed_form(arm, target, _base(*s["estimate"]))
+        assert est.converged
+        np.testing.assert_allclose(joints, np.degrees(est.theta), atol=1.15,
+                                   err_msg=f"{out['mode']} mode, at the estimate, {s}")
+        # against the IK at the true (emulated) base attitude: plus the filters' error
+        true = ik.solve_closed_form(arm, target, _base(roll, pitch, yaw))
+        np.testing.assert_allclose(joints, np.degrees(true.theta), atol=3.0,
+                                   err_msg=f"{out['mode']} mode, at the true attitude, {s}")
+        if prev is not None:            # the sliders changed the angles, as the IK says
+            dref = np.degrees(true.theta) - prev[1]
+            assert np.abs(dref).max() > 5
+            np.testing.assert_allclose(joints - prev[0], dref, atol=3.5)
+        prev = (joints, np.degrees(true.theta))
