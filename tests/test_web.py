@@ -136,3 +136,50 @@ def test_page_in_chromium(tmp_path):
             assert np.abs(dref).max() > 5
             np.testing.assert_allclose(joints - prev[0], dref, atol=3.5)
         prev = (joints, np.degrees(true.theta))
+
+
+# --------------------------------------------------------------------------- the notebook widget
+
+def test_widget_carries_the_bundle_and_queues_commands():
+    _need_web()
+    from thesis_lib import webwidget
+    w = webwidget.PrototypeWidget(seed=3)
+    assert w._esm == webwidget.BUNDLE.read_text()
+    assert "basecomp" in w._esm or ":1000" in w._esm        # the firmware HEX is inlined
+    sent = []
+    w.send = sent.append                     # what would go to the browser
+    w.serial_write("F")
+    w.set_attitude(0.1, -0.2, 0.3)
+    w.fault("freeze-hmc", True)
+    assert sent == [{"type": "send", "text": "F"}, {"type": "attitude", "att": [0.1, -0.2, 0.3]},
+                    {"type": "fault", "name": "freeze-hmc", "on": True}]
+    w._on_front_end_msg(w, {"type": "line", "line": "I basecomp 1.0.0"}, [])
+    assert list(w.lines) == ["I basecomp 1.0.0"]
+    with pytest.raises(ValueError, match="unknown fault 'smoke'"):
+        w.fault("smoke")
+    with pytest.raises(ValueError, match="finite"):
+        w.set_attitude(math.nan, 0, 0)
+    with pytest.raises(ValueError, match="timing"):
+        webwidget.PrototypeWidget(timing="fast")
+
+
+def test_widget_says_how_to_build_a_missing_bundle(monkeypatch, tmp_path):
+    from thesis_lib import webwidget
+    monkeypatch.setattr(webwidget, "BUNDLE", tmp_path / "widget.js")
+    with pytest.raises(FileNotFoundError, match="make web"):
+        webwidget.PrototypeWidget()
+
+
+@pytest.mark.slow
+def test_widget_front_end_in_chromium():
+    """dist/widget.js with a stand-in anywidget model: boots, forwards lines, takes commands."""
+    _need_web()
+    r = _node(["test/widget_check.mjs", "dist/widget.js"], 200)
+    assert r.returncode == 0, f"{r.stdout[-2000:]}\n{r.stderr[-3000:]}"
+    out = json.loads(r.stdout.strip().splitlines()[-1])
+    assert out["errors"] == [], out["errors"]
+    assert [u for u in out["requests"] if not u.startswith("blob:")] == []
+    assert out["lines"][:4] == ["a", "Initializing I2C devices...", "MPU6050 connection successful",
+                                "HMC5883l connection successful"]
+    assert any(line.startswith("I basecomp ") for line in out["lines"])
+    assert out["cleanup"] == "function"

@@ -7,7 +7,7 @@
 //   { fault: 'name', on: bool } switch a GY-87 fault (names of the harness's `fault` command)
 // Both emulators start with the same scenario (rows t roll pitch yaw, s and degrees) and seed,
 // the MCU reset at emulated time 0 (the harness's reset when its port is opened).
-import { spawn } from 'node:child_process';
+import { spawn, spawnSync } from 'node:child_process';
 import { mkdtempSync, openSync, closeSync, writeSync, readFileSync, writeFileSync, constants, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, resolve, dirname } from 'node:path';
@@ -62,6 +62,10 @@ export async function runTwin(schedule, { scenario, seed = 1, twin = TWIN, elf =
   const dir = mkdtempSync(join(tmpdir(), 'web-equiv-'));
   const ulog = join(dir, 'uart.log'), slog = join(dir, 'servo.log');
   const args = ['--lockstep', '--quiet', '--boot-ms', '0', '--seed', String(seed), '--uart-log', ulog, '--servo-log', slog];
+  // a harness that skips the firmware's idle busy-wait (engineer h12's fast idle) is not cycle-exact:
+  // run it instruction by instruction, as plain simavr
+  const help = spawnSync(twin, ['--help'], { encoding: 'utf8' });
+  if (`${help.stdout}${help.stderr}`.includes('--no-fast-idle')) args.push('--no-fast-idle');
   if (scenario) {
     writeFileSync(join(dir, 'scenario.txt'), scenarioText(scenario));
     args.push('--scenario', join(dir, 'scenario.txt'));
