@@ -199,7 +199,11 @@ export function mount(root, opts = {}) {
     mesh.quaternion.setFromUnitVectors(yAxis, d.normalize());
   }
   let raf = 0;
-  function draw() {
+  let lastDraw = 0;
+  function draw(now) {
+    raf = requestAnimationFrame(draw);
+    if (now - lastDraw < 33) return; // 30 frames/s: leave the cores to the emulation
+    lastDraw = now;
     const w = view.clientWidth || 420, h = view.clientHeight || 420;
     if (renderer.domElement.width !== Math.round(w * renderer.getPixelRatio())) {
       renderer.setSize(w, h, false);
@@ -230,7 +234,6 @@ export function mount(root, opts = {}) {
     hud.textContent = `t ${st.t.toFixed(1)} s  ${st.ratio.toFixed(2)}× real time${slow}\n`
       + `joints ${st.joints.map((j) => j.toFixed(1)).join(' ')}°  pointing yaw ${deg(pe).toFixed(1)}° elev ${(-deg(el2)).toFixed(1)}°`;
     hud.style.whiteSpace = 'pre';
-    raf = requestAnimationFrame(draw);
   }
   raf = requestAnimationFrame(draw);
 
