@@ -113,6 +113,9 @@ def test_page_in_chromium(tmp_path):
     assert not foreign, f"requests left the page: {foreign}"
     assert out["errors"] == [], out["errors"]
     assert shot.exists() and shot.stat().st_size > 10_000
+    # onboard pointing (protocol 2, T) when the firmware has it; else the thesis's host loop
+    onboard = b"proto=2" in (ROOT / "firmware" / "build" / "basecomp.elf").read_bytes()
+    assert out["mode"] == ("onboard" if onboard else "host"), out["mode"]
     arm = Arm()
     prev = None
     for s in out["samples"]:

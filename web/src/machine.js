@@ -73,7 +73,7 @@ class Interrupts {
   raise(v) {
     if (v.pending) return;
     const { data } = this.cpu;
-    data[v.flagRegister] |= v.flagMask;
+    if (v.flagRegister >= 0) data[v.flagRegister] |= v.flagMask;
     if (data[v.enableRegister] & v.enableMask) {
       v.pending = true;
       this.fifo.push(v);
@@ -83,7 +83,7 @@ class Interrupts {
 
   clear(v, clearFlag = true) {
     v.pending = false;
-    if (clearFlag && !v.sticky) this.cpu.data[v.flagRegister] &= ~v.flagMask;
+    if (clearFlag && !v.sticky && v.flagRegister >= 0) this.cpu.data[v.flagRegister] &= ~v.flagMask;
   }
 
   /** After each instruction: follow I-flag changes, then service (avr_service_interrupts). */
@@ -287,6 +287,44 @@ class Usart {
     }
     cpu.data[UDR0] = v;
     return v;
+  }
+}
+
+
+// ------------------------------------------------------------------ EEPROM (simavr 1.6)
+// A write completes at once (EEPE reads 0 again right away), the EE_READY interrupt follows
+// 3.4 ms later; EEMPE clears itself 4 cycles after it is set. The contents survive a reset.
+const EECR = 0x3f, EEDR = 0x40, EEARL = 0x41, EEARH = 0x42;
+
+class Eeprom {
+  constructor(m, mem) {
+    this.m = m;
+    this.mem = mem;
+    const { cpu } = m;
+    this.cpu = cpu;
+    this.ready = { address: 0x2c, flagRegister: -1, flagMask: 0, enableRegister: EECR, enableMask: 0x08 };
+    this.mpeEv = null;
+    this.readyEv = null;
+    cpu.writeHooks[EECR] = (v) => { this.write(v); return true; };
+  }
+
+  write(v) {
+    const d = this.cpu.data, m = this.m;
+    const eempe = d[EECR] & 0x04;
+    d[EECR] = v;
+    if (!eempe && (d[EECR] & 0x04)) {
+      m.cancel(this.mpeEv);
+      this.mpeEv = m.at(m.now() + 4, () => { this.mpeEv = null; d[EECR] &= ~0x04; });
+    }
+    const addr = (d[EEARL] | (d[EEARH] << 8)) & (this.mem.length - 1);
+    if (eempe && (d[EECR] & 0x02)) {
+      this.mem[addr] = d[EEDR];
+      d[EECR] &= ~0x04;
+      m.cancel(this.readyEv);
+      this.readyEv = m.at(m.now() + 3400 * 16, () => { this.readyEv = null; m.irq.raise(this.ready); });
+    }
+    if (d[EECR] & 0x01) d[EEDR] = this.mem[addr];
+    d[EECR] &= ~0x03;
   }
 }
 
@@ -598,6 +636,7 @@ export class Machine {
     this.onSerial = opts.onSerial || null;
     this.onServo = opts.onServo || null;
     this.onMarker = opts.onMarker || null;
+    this.eepromMem = new Uint8Array(1024).fill(0xff); // erased; kept across resets
     this.servo = [0, 1, 2].map(() => ({ rise: -1, lastRise: -1, high: false, width: 0, period: 0, pulses: 0 }));
     this.build();
   }
@@ -614,6 +653,7 @@ export class Machine {
     this.usart = new Usart(this, this.timing === 'simavr' ? 1 : 0);
     this.usart.onByte = (b, c) => { if (this.onSerial) this.onSerial(b, c); };
     this.twi = new Twi(this, this.gy, this.timing);
+    this.eeprom = new Eeprom(this, this.eepromMem);
     this.portB.addListener((value) => this.pins(value));
     cpu.writeHooks[GPIOR0] = (v) => { cpu.data[GPIOR0] = v; if (this.onMarker) this.onMarker(v, this.now()); return true; };
     this.gy.reset();

@@ -137,13 +137,21 @@ export function mount(root, opts = {}) {
     if (scen.value) worker.postMessage({ type: 'scenario', rows: scenarios[scen.value].rows });
     else sendAttitude();
   });
+  // onboard (protocol 2): "T yaw elev" when the target changes, at most every 250 ms (each T
+  // writes the EEPROM record); leaving it takes a U (PROTOCOL.md): hold the present joints
+  let tTimer = 0;
   function applyMode() {
     if (!ready) return;
     if (mode.value === 'onboard') {
-      const t = `T ${(+tyaw.input.value).toFixed(1)} ${(+tel.input.value).toFixed(1)}\n`;
-      if (t !== lastT) { send(t); lastT = t; }
-    } else if (lastT !== null && mode.value !== 'onboard') {
-      send('T\n'); lastT = null; // leave onboard mode (PROTOCOL.md: T without arguments)
+      if (tTimer) return;
+      const t = `T${(+tyaw.input.value).toFixed(1)} ${(+tel.input.value).toFixed(1)}\n`;
+      if (t !== lastT) {
+        send(t); lastT = t;
+        tTimer = setTimeout(() => { tTimer = 0; applyMode(); }, 250);
+      }
+    } else if (lastT !== null) {
+      send(`U${st.joints.map((j) => Math.trunc(j)).join(' ')}\n`);
+      lastT = null;
     }
   }
   mode.addEventListener('change', applyMode);
@@ -245,6 +253,7 @@ export function mount(root, opts = {}) {
     destroy() {
       cancelAnimationFrame(raf);
       clearInterval(hostTimer);
+      clearTimeout(tTimer);
       worker.terminate();
       URL.revokeObjectURL(url);
       renderer.dispose();

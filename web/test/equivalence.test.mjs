@@ -3,7 +3,7 @@
 // give the same serial bytes, at the same emulated times, and servo pulses within 10 us.
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
-import { existsSync } from 'node:fs';
+import { existsSync, readFileSync } from 'node:fs';
 import { runJs, runTwin, TWIN, ELF, HEX } from './twin_driver.mjs';
 
 // Base attitude (s, degrees: roll pitch yaw): rest, a 20 deg roll step at 1 s, a yaw ramp
@@ -19,9 +19,11 @@ function scenario() {
 }
 
 // Host commands (PROTOCOL.md) and GY-87 faults, interleaved with runs.
-function schedule() {
+// onboard: the firmware has protocol 2's T mode (engineer h11): point at targets on board too
+function schedule(onboard) {
   const s = [{ run: 0.3 }, { send: 'a' }, { run: 0.2 }, { send: 'I' }, { run: 0.1 }, { send: 'V1\n' }, { run: 0.1 }];
   const cmds = ['F', 'R', 'Q', 'U10 -20.5 30\n', 'F', 'U100 -5 -300\n', 'xyz', 'R', 'U10 20\n', 'S5\n'];
+  if (onboard) cmds.push('T30 30\n', 'P', 'T-20.5 45.25\n', 'P');
   for (const c of cmds) s.push({ send: c }, { run: 0.15 });
   s.push({ run: 1.0 }, { send: 'S0\n' }, { run: 0.2 });
   const faults = [['noack-mpu', 4.0, 5.0], ['freeze-hmc', 5.5, 7.0], ['mag-overflow', 7.5, 8.2], ['noack-hmc', 8.6, 9.2], ['freeze-mpu', 9.5, 11.0]];
@@ -35,6 +37,7 @@ function schedule() {
     at(off); s.push({ fault: name, on: false });
     at(off + 0.3); s.push({ send: 'Q' });
   }
+  if (onboard) { at(11.3); s.push({ send: 'P' }); }
   at(11.6); s.push({ send: 'U-30 45 0\nF' });
   at(12.0);
   return s;
@@ -45,7 +48,8 @@ const fmt = (c) => (c / 16e6).toFixed(6);
 test('simavr harness and JS machine: same serial bytes and servo pulses over 12 s, faults included', { timeout: 300000 }, async () => {
   for (const f of [TWIN, ELF, HEX]) assert.ok(existsSync(f), `${f} missing: run 'make firmware' first`);
   const opts = { scenario: scenario(), seed: 7 };
-  const sched = schedule();
+  const onboard = readFileSync(HEX, 'utf8').length > 0 && /proto=2/.test(readFileSync(ELF, 'latin1'));
+  const sched = schedule(onboard);
   const tw = await runTwin(sched, opts);
   const js = runJs(sched, opts);
   assert.equal(js.cycles, tw.cycles, 'both ran the same number of cycles');
@@ -58,6 +62,7 @@ test('simavr harness and JS machine: same serial bytes and servo pulses over 12 
   assert.match(a, /^\d+(,-?\d+){9},[01]\r$/m);
   const flags = [...a.matchAll(/^Q \d+ (\d+) /gm)].reduce((o, m) => o | Number(m[1]), 0);
   assert.equal(flags & 0x3b, 0x3b, `latched flags seen: ${flags} (want MPU_NACK, MPU_FROZEN, HMC_NACK, HMC_FROZEN, HMC_OVERFLOW)`);
+  if (onboard) assert.match(a, /^P 1 -20\.50 45\.25 /m);
   assert.equal(b, a, 'serial bytes differ');
   const ta = tw.serial.map((p) => p[0].toFixed(6)), tb = js.serial.map((p) => fmt(p[0]));
   assert.deepEqual(tb, ta, 'serial byte times differ');
