@@ -11,8 +11,9 @@ as the simavr harness's scenario files), with a label, a source line and a ``syn
             played here at 0.2 s per step.
 * broad02   a 20 s segment of BROAD trial 02's optical ground truth (Laidig et al. 2021,
             CC BY 4.0, ``thesis_lib.datasets.load_broad``), at 50 Hz, yaw relative to its start.
-* sea       a sea state from ``thesis_lib.sea`` (engineer h12) when that module is installed;
-            otherwise left out and the JSON says so under ``_skipped``.
+* sea       sea state 4 from ``thesis_lib.sea`` (engineer h12), seeded, 60 s at 20 Hz, yaw
+            relative to its start; left out (the JSON says so under ``_skipped``) while that
+            module is not in the library.
 """
 from __future__ import annotations
 
@@ -66,14 +67,15 @@ def broad02(seconds: float = 20.0) -> dict:
                       f"{tr.name}, via thesis_lib.datasets.load_broad", "rows": rows}
 
 
-def sea() -> dict:
-    from thesis_lib import sea as sea_mod  # engineer h12's module
-    fn = getattr(sea_mod, "web_scenario", None) or getattr(sea_mod, "sea_state_attitude", None)
-    if fn is None:
-        raise ImportError("thesis_lib.sea has no web_scenario/sea_state_attitude")
-    t, roll, pitch, yaw = fn(duration=60.0, rate_hz=20.0, seed=1)
-    return {"label": "sea state (thesis_lib.sea, seeded)", "synthetic": True,
-            "source": "thesis_lib.sea", "rows": _rows(np.asarray(t) + 1.0, roll, pitch, yaw)}
+def sea(code: int = 4, seconds: float = 60.0) -> dict:
+    from thesis_lib import sea as sea_mod  # engineer h12's module (issue 12)
+    motion = sea_mod.for_sea_state(code, seed=1)
+    t, roll, pitch, yaw = motion.scenario(seconds, dt_s=0.05)
+    yaw = np.asarray(yaw) - yaw[0]
+    rows = [[0.0, float(roll[0]), float(pitch[0]), 0.0]] + _rows(np.asarray(t) + 1.0, roll, pitch, yaw)
+    return {"label": f"sea state {code}, {seconds:.0f} s (thesis_lib.sea, seeded)", "synthetic": True,
+            "source": f"synthetic, thesis_lib.sea.for_sea_state({code}, seed=1): {motion.describe()}",
+            "rows": rows}
 
 
 def main(out: str) -> int:
