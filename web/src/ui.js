@@ -170,8 +170,8 @@ export function mount(root, opts = {}) {
   scene.background = new THREE.Color(0xf4f6f8);
   const camera = new THREE.PerspectiveCamera(40, 1, 0.1, 500);
   camera.up.set(0, 0, 1);
-  camera.position.set(26, -22, 18);
-  camera.lookAt(4, 0, 5);
+  camera.position.set(34, -40, 30);
+  camera.lookAt(6, 2, 8);
   scene.add(new THREE.HemisphereLight(0xffffff, 0x777788, 2.2));
   const sun = new THREE.DirectionalLight(0xffffff, 1.5);
   sun.position.set(20, -10, 40);
@@ -230,12 +230,12 @@ export function mount(root, opts = {}) {
     const T = F[3];
     const tip = pts[3];
     const dir = new THREE.Vector3(T[0][0], T[1][0], T[2][0]);
-    rayGeo.setFromPoints([tip, tip.clone().addScaledVector(dir, 30)]);
+    rayGeo.setFromPoints([tip, tip.clone().addScaledVector(dir, 18)]);
     const ty = rad(+tyaw.input.value), te = rad(+tel.input.value);
     const tdir = new THREE.Vector3(Math.cos(ty) * Math.cos(te), Math.sin(ty) * Math.cos(te), Math.sin(te));
-    tgtGeo.setFromPoints([tip, tip.clone().addScaledVector(tdir, 30)]);
+    tgtGeo.setFromPoints([tip, tip.clone().addScaledVector(tdir, 20)]);
     tgt.computeLineDistances();
-    star.position.copy(tip).addScaledVector(tdir, 30);
+    star.position.copy(tip).addScaledVector(tdir, 20);
     renderer.render(scene, camera);
     const [pe, el2] = pointing(th, st.att);
     const slow = st.ratio < 0.95 ? ` (machine too slow: ${st.ratio.toFixed(2)}× real time)` : '';
