@@ -1,9 +1,10 @@
 """The prototype in the browser (web/): the JS emulator against the simavr harness, the page in a
-real browser, and the JS ports against the library.
+real browser, and the JS ports against the library. The tests that need the bundle (``make web``,
+a prerequisite of ``make test``) are marked slow.
 
 * ``test_js_arm_matches_the_library``: web/src/arm.js (drawing, the page's host-mode IK) against
   ``thesis_lib.kinematics`` / ``thesis_lib.ik.solve_closed_form`` on random vectors.
-* ``test_emulators_agree`` (slow): ``node --test web/test/equivalence.test.mjs`` — the same
+* ``test_emulators_agree`` (slow): ``node --test web/test/{units,equivalence}.test.mjs`` — the same
   firmware, scenario, host bytes and five GY-87 faults on simavr (lockstep) and on avr8js; serial
   bytes and their emulated times identical, servo pulses within 10 µs, over 12 emulated seconds.
 * ``test_page_in_chromium`` (slow): headless Debian chromium opens ``prototype.html`` from
@@ -51,7 +52,8 @@ def _base(roll, pitch, yaw):
 
 
 def test_js_arm_matches_the_library():
-    _need_web()
+    if NODE is None:                     # arm.js has no dependency: only node is needed
+        pytest.fail("node missing: tools/ensure_system_deps.sh installs nodejs")
     rng = np.random.default_rng(14)
     cases = []
     for _ in range(200):
@@ -77,9 +79,9 @@ def test_js_arm_matches_the_library():
 @pytest.mark.slow
 def test_emulators_agree():
     _need_web()
-    r = _node(["--test", "--test-reporter=spec", "test/equivalence.test.mjs"], 600)
+    r = _node(["--test", "--test-reporter=tap", "test/units.test.mjs", "test/equivalence.test.mjs"], 600)
     assert r.returncode == 0, f"node --test failed:\n{r.stdout[-4000:]}\n{r.stderr[-2000:]}"
-    assert "pass 1" in r.stdout or "✔" in r.stdout, r.stdout
+    assert "# pass 5" in r.stdout and "# fail 0" in r.stdout, r.stdout[-2000:]
 
 
 def _page() -> "os.PathLike":
@@ -143,6 +145,7 @@ def test_page_in_chromium(tmp_path):
 
 # --------------------------------------------------------------------------- the notebook widget
 
+@pytest.mark.slow
 def test_widget_carries_the_bundle_and_queues_commands():
     _need_web()
     from thesis_lib import webwidget
