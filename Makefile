@@ -45,7 +45,7 @@ web: setup firmware $(WEB_STAMP)
 # regenerate figures/ and write figures/INDEX.md; fails if any of fig1…fig38 is missing.
 # THESIS_FULL_RUN=1: the long studies run at the thesis's full length (nbsetup.FULL_RUN);
 # `make test` runs the short default a class sees.
-reproduce: setup firmware
+reproduce: setup firmware web
 	mkdir -p figures build/notebooks
 	cd notebooks && for nb in $(notdir $(NOTEBOOKS)); do \
 	  echo "== $$nb"; \
