@@ -645,6 +645,7 @@ export class Machine {
     const cpu = new CPU(new Uint16Array(this.flash.buffer.slice(0)), 0x800);
     this.cpu = cpu;
     this.events = []; // sorted {when, fn, periodic, done}
+    this.nextAt = Infinity; // when of events[0]
     this.irq = new Interrupts(cpu);
     this.timers = [new Timer(this, TIMER0), new Timer(this, TIMER1)]; // timer2: unused by the firmware
     this.portB = new AVRIOPort(cpu, portBConfig);
@@ -682,12 +683,14 @@ export class Machine {
     let i = ev.length;
     while (i > 0 && ev[i - 1].when > e.when) i--;
     ev.splice(i, 0, e);
+    this.nextAt = ev[0].when;
   }
 
   cancel(e) {
     if (!e) return;
     const i = this.events.indexOf(e);
     if (i >= 0) this.events.splice(i, 1);
+    this.nextAt = this.events.length ? this.events[0].when : Infinity;
   }
 
   processTimers() {
@@ -704,6 +707,7 @@ export class Machine {
         if (when) { e.when = when; this.insert(e); } else if (e.done) e.done();
       } else e.fn();
     }
+    this.nextAt = ev.length ? ev[0].when : Infinity;
   }
 
   pins(value) {
@@ -734,23 +738,30 @@ export class Machine {
   /** Run until the absolute cycle count reaches `until` (at an instruction boundary). */
   runUntil(until) {
     const { cpu, irq } = this;
+    const data = cpu.data, prog = cpu.progMem;
     const base = this.cycleBase;
     const target = until - base;
     while (cpu.cycles < target) {
-      const iBefore = (cpu.data[SREG] & 0x80) !== 0;
-      const op = cpu.progMem[cpu.pc];
+      const iBefore = data[SREG] & 0x80;
+      const op = prog[cpu.pc];
       avrInstruction(cpu);
       if ((op & 0xff00) === 0x9800) cpu.cycles++; // CBI takes 2 cycles (avr8js 0.21.1 counts 1)
-      // avr8js's own clock events (its timers)
-      let ce = cpu.nextClockEvent;
-      while (ce && ce.cycles <= cpu.cycles) {
-        ce.callback();
-        cpu.nextClockEvent = ce.next;
-        ce = cpu.nextClockEvent;
-      }
-      irq.service(iBefore);
-      if (this.events.length && this.events[0].when <= base + cpu.cycles) this.processTimers();
-      if (irq.state) irq.serviceNow();
+      if (cpu.nextClockEvent !== null) this.clockEvents();
+      const iNow = data[SREG] & 0x80;
+      if (iNow !== iBefore) irq.state = iNow ? -2 : 0; // simavr's avr_sreg_set(S_I, ...)
+      if (this.nextAt <= base + cpu.cycles) this.processTimers();
+      if (irq.state !== 0) irq.serviceNow();
+    }
+  }
+
+  /** avr8js's own clock events (none of the peripherals used here schedules any). */
+  clockEvents() {
+    const { cpu } = this;
+    let ce = cpu.nextClockEvent;
+    while (ce && ce.cycles <= cpu.cycles) {
+      ce.callback();
+      cpu.nextClockEvent = ce.next;
+      ce = cpu.nextClockEvent;
     }
   }
 
