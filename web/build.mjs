@@ -10,7 +10,9 @@ const need = ['../firmware/build/basecomp.hex', 'build/scenarios.json'];
 for (const f of need) {
   if (!existsSync(f)) { console.error(`build.mjs: ${f} missing (make firmware; python tools/make_scenarios.py)`); process.exit(1); }
 }
-const common = { bundle: true, minify: true, target: 'es2020', loader: { '.hex': 'text', '.json': 'json' }, logLevel: 'warning', legalComments: 'none' };
+// third-party notices travel with the bundle (both MIT)
+const banner = { js: '/*! avr8js 0.21.1, Copyright (c) Uri Shaked and contributors, MIT License. three.js 0.187.0, Copyright 2010-2026 Three.js Authors, MIT License. The firmware HEX and the rest: this project. */' };
+const common = { bundle: true, minify: true, target: 'es2020', loader: { '.hex': 'text', '.json': 'json' }, logLevel: 'warning', legalComments: 'eof', banner };
 const w = await esbuild.build({ ...common, entryPoints: ['src/worker.js'], format: 'iife', write: false });
 const workerCode = w.outputFiles[0].text;
 const inlineWorker = {
