@@ -47,8 +47,8 @@ def _node(args, timeout, **kw):
 
 
 def _base(roll, pitch, yaw):
-    """The library's base tuple for a (roll, pitch, yaw) attitude."""
-    return (yaw, pitch, roll)
+    """The library's base tuple for a (roll, pitch, yaw) attitude (the package's order)."""
+    return (roll, pitch, yaw)
 
 
 def test_js_arm_matches_the_library():

@@ -6,7 +6,7 @@ trajectories the notebooks use; seeded and deterministic. Each scenario is rows
 as the simavr harness's scenario files), with a label, a source line and a ``synthetic`` flag.
 
 * step      synthetic: 20° roll step at 1 s, held (the firmware's filters settle, the arm follows).
-* case2     Appendix B's Case II base oscillation (``thesis_lib.ik.case2_base_trajectory``):
+* case2     Appendix B's Case II base oscillation (``thesis_lib.studies.case2.case2_base_trajectory``):
             yaw, then pitch, then roll swing by ±0.5 rad; the thesis gives steps k, not times:
             played here at 0.2 s per step.
 * broad02   a 20 s segment of BROAD trial 02's optical ground truth (Laidig et al. 2021,
@@ -38,12 +38,12 @@ def step() -> dict:
 
 
 def case2() -> dict:
-    from thesis_lib import ik
-    k, yaw, pitch, roll = ik.case2_base_trajectory()
+    from thesis_lib.studies.case2 import case2_base_trajectory
+    k, roll, pitch, yaw = case2_base_trajectory()
     t = 1.0 + 0.2 * k
     rows = [[0.0, 0.0, 0.0, 0.0]] + _rows(t, roll, pitch, yaw)
     return {"label": "Case II (Appendix B): yaw, pitch, roll ±0.5 rad, 0.2 s per step",
-            "synthetic": True, "source": "thesis_lib.ik.case2_base_trajectory", "rows": rows}
+            "synthetic": True, "source": "thesis_lib.studies.case2.case2_base_trajectory", "rows": rows}
 
 
 def broad02(seconds: float = 20.0) -> dict:
