@@ -16,9 +16,10 @@ import { Machine, F_CPU } from '../src/machine.js';
 import { parseTable, SRC_SCENARIO, FAULTS } from '../src/gy87.js';
 
 export const ROOT = resolve(dirname(fileURLToPath(import.meta.url)), '..', '..');
-export const TWIN = join(ROOT, 'firmware', 'twin', 'build', 'twin');
-export const ELF = join(ROOT, 'firmware', 'build', 'basecomp.elf');
-export const HEX = join(ROOT, 'firmware', 'build', 'basecomp.hex');
+// WEB_TWIN / WEB_ELF / WEB_HEX point the test at another build (e.g. another branch's harness)
+export const TWIN = process.env.WEB_TWIN || join(ROOT, 'firmware', 'twin', 'build', 'twin');
+export const ELF = process.env.WEB_ELF || join(ROOT, 'firmware', 'build', 'basecomp.elf');
+export const HEX = process.env.WEB_HEX || join(ROOT, 'firmware', 'build', 'basecomp.hex');
 
 /** Scenario rows as the harness's file format. */
 export function scenarioText(rows) {
