@@ -117,7 +117,7 @@ export function mount(root, opts = {}) {
   let lastT = null;
   function onLine(line) {
     if (line === 'a') { ready = false; send('a'); }
-    if (line.startsWith('HMC5883l connection')) { ready = true; lastT = null; applyMode(); }
+    if (line.startsWith('HMC5883l connection')) { ready = true; lastT = null; applyMode(); setTimeout(startScene, 0); }
     for (const f of listeners) f(line);
     if (mode.value === 'host' && line.startsWith('F ')) {
       const p = line.split(/\s+/);
@@ -163,87 +163,96 @@ export function mount(root, opts = {}) {
   resetBtn.addEventListener('click', () => worker.postMessage({ type: 'reset' }));
 
   // ---------------------------------------------------------------- three.js scene
-  const renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
-  renderer.setPixelRatio(Math.min(2, window.devicePixelRatio || 1));
-  view.prepend(renderer.domElement);
-  const scene = new THREE.Scene();
-  scene.background = new THREE.Color(0xf4f6f8);
-  const camera = new THREE.PerspectiveCamera(40, 1, 0.1, 500);
-  camera.up.set(0, 0, 1);
-  camera.position.set(34, -40, 30);
-  camera.lookAt(6, 2, 8);
-  scene.add(new THREE.HemisphereLight(0xffffff, 0x777788, 2.2));
-  const sun = new THREE.DirectionalLight(0xffffff, 1.5);
-  sun.position.set(20, -10, 40);
-  scene.add(sun);
-  const grid = new THREE.GridHelper(60, 12, 0x99aabb, 0xccd4dd);
-  grid.rotation.x = Math.PI / 2;
-  scene.add(grid);
-  const world = new THREE.AxesHelper(8);
-  scene.add(world);
-  const baseGroup = new THREE.Group();
-  scene.add(baseGroup);
-  const plate = new THREE.Mesh(new THREE.BoxGeometry(16, 12, 0.8), new THREE.MeshStandardMaterial({ color: 0x8899aa }));
-  plate.position.z = -0.4;
-  baseGroup.add(plate);
-  baseGroup.add(new THREE.AxesHelper(6));
-  const linkMat = new THREE.MeshStandardMaterial({ color: 0xdd7722 });
-  const jointMat = new THREE.MeshStandardMaterial({ color: 0x334455 });
-  const links = [0, 1, 2].map(() => { const m = new THREE.Mesh(new THREE.CylinderGeometry(0.6, 0.6, 1, 16), linkMat); scene.add(m); return m; });
-  const joints = [0, 1, 2, 3].map(() => { const m = new THREE.Mesh(new THREE.SphereGeometry(0.9, 16, 12), jointMat); scene.add(m); return m; });
-  const rayGeo = new THREE.BufferGeometry().setFromPoints([new THREE.Vector3(), new THREE.Vector3()]);
-  const ray = new THREE.Line(rayGeo, new THREE.LineBasicMaterial({ color: 0xcc0000 }));
-  scene.add(ray);
-  const tgtGeo = new THREE.BufferGeometry().setFromPoints([new THREE.Vector3(), new THREE.Vector3()]);
-  const tgt = new THREE.Line(tgtGeo, new THREE.LineDashedMaterial({ color: 0x0044cc, dashSize: 1.5, gapSize: 1 }));
-  scene.add(tgt);
-  const star = new THREE.Mesh(new THREE.SphereGeometry(1.2, 12, 8), new THREE.MeshBasicMaterial({ color: 0x0044cc }));
-  scene.add(star);
-  const yAxis = new THREE.Vector3(0, 1, 0);
-  function place(mesh, a, b) {
-    const d = new THREE.Vector3().subVectors(b, a);
-    mesh.position.copy(a).addScaledVector(d, 0.5);
-    mesh.scale.set(1, Math.max(d.length(), 1e-6), 1);
-    mesh.quaternion.setFromUnitVectors(yAxis, d.normalize());
-  }
+  // Set up after the firmware's banner (or 1.5 s): creating the WebGL context blocks the main
+  // thread for a while (much longer with software GL), and the serial monitor comes first.
   let raf = 0;
-  let lastDraw = 0;
-  function draw(now) {
-    raf = requestAnimationFrame(draw);
-    if (now - lastDraw < 33) return; // 30 frames/s: leave the cores to the emulation
-    lastDraw = now;
-    const w = view.clientWidth || 420, h = view.clientHeight || 420;
-    if (renderer.domElement.width !== Math.round(w * renderer.getPixelRatio())) {
-      renderer.setSize(w, h, false);
-      renderer.domElement.style.width = '100%';
-      renderer.domElement.style.height = '100%';
-      camera.aspect = w / h;
-      camera.updateProjectionMatrix();
+  let renderer = null;
+  let sceneStarted = false;
+  function startScene() {
+    if (sceneStarted) return;
+    sceneStarted = true;
+    renderer = new THREE.WebGLRenderer({ antialias: true });
+    renderer.setPixelRatio(Math.min(2, window.devicePixelRatio || 1));
+    view.prepend(renderer.domElement);
+    const scene = new THREE.Scene();
+    scene.background = new THREE.Color(0xf4f6f8);
+    const camera = new THREE.PerspectiveCamera(40, 1, 0.1, 500);
+    camera.up.set(0, 0, 1);
+    camera.position.set(34, -40, 30);
+    camera.lookAt(6, 2, 8);
+    scene.add(new THREE.HemisphereLight(0xffffff, 0x777788, 2.2));
+    const sun = new THREE.DirectionalLight(0xffffff, 1.5);
+    sun.position.set(20, -10, 40);
+    scene.add(sun);
+    const grid = new THREE.GridHelper(60, 12, 0x99aabb, 0xccd4dd);
+    grid.rotation.x = Math.PI / 2;
+    scene.add(grid);
+    const world = new THREE.AxesHelper(8);
+    scene.add(world);
+    const baseGroup = new THREE.Group();
+    scene.add(baseGroup);
+    const plate = new THREE.Mesh(new THREE.BoxGeometry(16, 12, 0.8), new THREE.MeshStandardMaterial({ color: 0x8899aa }));
+    plate.position.z = -0.4;
+    baseGroup.add(plate);
+    baseGroup.add(new THREE.AxesHelper(6));
+    const linkMat = new THREE.MeshStandardMaterial({ color: 0xdd7722 });
+    const jointMat = new THREE.MeshStandardMaterial({ color: 0x334455 });
+    const links = [0, 1, 2].map(() => { const m = new THREE.Mesh(new THREE.CylinderGeometry(0.6, 0.6, 1, 16), linkMat); scene.add(m); return m; });
+    const joints = [0, 1, 2, 3].map(() => { const m = new THREE.Mesh(new THREE.SphereGeometry(0.9, 16, 12), jointMat); scene.add(m); return m; });
+    const rayGeo = new THREE.BufferGeometry().setFromPoints([new THREE.Vector3(), new THREE.Vector3()]);
+    const ray = new THREE.Line(rayGeo, new THREE.LineBasicMaterial({ color: 0xcc0000 }));
+    scene.add(ray);
+    const tgtGeo = new THREE.BufferGeometry().setFromPoints([new THREE.Vector3(), new THREE.Vector3()]);
+    const tgt = new THREE.Line(tgtGeo, new THREE.LineDashedMaterial({ color: 0x0044cc, dashSize: 1.5, gapSize: 1 }));
+    scene.add(tgt);
+    const star = new THREE.Mesh(new THREE.SphereGeometry(1.2, 12, 8), new THREE.MeshBasicMaterial({ color: 0x0044cc }));
+    scene.add(star);
+    const yAxis = new THREE.Vector3(0, 1, 0);
+    function place(mesh, a, b) {
+      const d = new THREE.Vector3().subVectors(b, a);
+      mesh.position.copy(a).addScaledVector(d, 0.5);
+      mesh.scale.set(1, Math.max(d.length(), 1e-6), 1);
+      mesh.quaternion.setFromUnitVectors(yAxis, d.normalize());
     }
-    const th = st.joints.map(rad);
-    const F = frames(th, st.att);
-    const R = F[0];
-    baseGroup.setRotationFromMatrix(new THREE.Matrix4().set(R[0][0], R[0][1], R[0][2], 0, R[1][0], R[1][1], R[1][2], 0, R[2][0], R[2][1], R[2][2], 0, 0, 0, 0, 1));
-    const pts = F.map((T) => new THREE.Vector3(T[0][3], T[1][3], T[2][3]));
-    for (let i = 0; i < 3; i++) place(links[i], pts[i], pts[i + 1]);
-    for (let i = 0; i < 4; i++) joints[i].position.copy(pts[i]);
-    const T = F[3];
-    const tip = pts[3];
-    const dir = new THREE.Vector3(T[0][0], T[1][0], T[2][0]);
-    rayGeo.setFromPoints([tip, tip.clone().addScaledVector(dir, 18)]);
-    const ty = rad(+tyaw.input.value), te = rad(+tel.input.value);
-    const tdir = new THREE.Vector3(Math.cos(ty) * Math.cos(te), Math.sin(ty) * Math.cos(te), Math.sin(te));
-    tgtGeo.setFromPoints([tip, tip.clone().addScaledVector(tdir, 20)]);
-    tgt.computeLineDistances();
-    star.position.copy(tip).addScaledVector(tdir, 20);
-    renderer.render(scene, camera);
-    const [pe, el2] = pointing(th, st.att);
-    const slow = st.ratio < 0.95 ? ` (machine too slow: ${st.ratio.toFixed(2)}× real time)` : '';
-    hud.textContent = `t ${st.t.toFixed(1)} s  ${st.ratio.toFixed(2)}× real time${slow}\n`
-      + `joints ${st.joints.map((j) => j.toFixed(1)).join(' ')}°  pointing yaw ${deg(pe).toFixed(1)}° elev ${(-deg(el2)).toFixed(1)}°`;
-    hud.style.whiteSpace = 'pre';
+    let lastDraw = 0;
+    function draw(now) {
+      raf = requestAnimationFrame(draw);
+      if (now - lastDraw < 33) return; // 30 frames/s: leave the cores to the emulation
+      lastDraw = now;
+      const w = view.clientWidth || 420, h = view.clientHeight || 420;
+      if (renderer.domElement.width !== Math.round(w * renderer.getPixelRatio())) {
+        renderer.setSize(w, h, false);
+        renderer.domElement.style.width = '100%';
+        renderer.domElement.style.height = '100%';
+        camera.aspect = w / h;
+        camera.updateProjectionMatrix();
+      }
+      const th = st.joints.map(rad);
+      const F = frames(th, st.att);
+      const R = F[0];
+      baseGroup.setRotationFromMatrix(new THREE.Matrix4().set(R[0][0], R[0][1], R[0][2], 0, R[1][0], R[1][1], R[1][2], 0, R[2][0], R[2][1], R[2][2], 0, 0, 0, 0, 1));
+      const pts = F.map((T) => new THREE.Vector3(T[0][3], T[1][3], T[2][3]));
+      for (let i = 0; i < 3; i++) place(links[i], pts[i], pts[i + 1]);
+      for (let i = 0; i < 4; i++) joints[i].position.copy(pts[i]);
+      const T = F[3];
+      const tip = pts[3];
+      const dir = new THREE.Vector3(T[0][0], T[1][0], T[2][0]);
+      rayGeo.setFromPoints([tip, tip.clone().addScaledVector(dir, 18)]);
+      const ty = rad(+tyaw.input.value), te = rad(+tel.input.value);
+      const tdir = new THREE.Vector3(Math.cos(ty) * Math.cos(te), Math.sin(ty) * Math.cos(te), Math.sin(te));
+      tgtGeo.setFromPoints([tip, tip.clone().addScaledVector(tdir, 20)]);
+      tgt.computeLineDistances();
+      star.position.copy(tip).addScaledVector(tdir, 20);
+      renderer.render(scene, camera);
+      const [pe, el2] = pointing(th, st.att);
+      const slow = st.ratio < 0.95 ? ` (machine too slow: ${st.ratio.toFixed(2)}× real time)` : '';
+      hud.textContent = `t ${st.t.toFixed(1)} s  ${st.ratio.toFixed(2)}× real time${slow}\n`
+        + `joints ${st.joints.map((j) => j.toFixed(1)).join(' ')}°  pointing yaw ${deg(pe).toFixed(1)}° elev ${(-deg(el2)).toFixed(1)}°`;
+      hud.style.whiteSpace = 'pre';
+    }
+    raf = requestAnimationFrame(draw);
   }
-  raf = requestAnimationFrame(draw);
+  const sceneTimer = setTimeout(startScene, 1500);
 
   return {
     worker,
@@ -256,7 +265,8 @@ export function mount(root, opts = {}) {
       clearTimeout(tTimer);
       worker.terminate();
       URL.revokeObjectURL(url);
-      renderer.dispose();
+      clearTimeout(sceneTimer);
+      if (renderer) renderer.dispose();
       root.replaceChildren();
     },
   };

@@ -40,13 +40,12 @@ function slice() {
   if (!paused) {
     let want = emuRef + (now - wallRef) * factor;
     const have = m.seconds();
-    if (want - have > 0.25) { // fell behind: restart the pacing from here (no sprint)
-      wallRef = now; emuRef = have; want = have + 0.05 * factor;
+    if (want - have > 0.25 * factor) { // fell behind: drop the backlog (no sprint to catch up)
+      wallRef = now - 0.05; emuRef = have; want = have + 0.05 * factor;
     }
-    const budgetEnd = performance.now() + 40;
-    let target = Math.min(want, have + 0.05 * factor);
-    while (m.seconds() < target && performance.now() < budgetEnd) {
-      m.runUntil(Math.min(Math.round(target * F_CPU), m.now() + 16000 * 2));
+    const budgetEnd = performance.now() + 40; // then let messages in
+    while (m.seconds() < want && performance.now() < budgetEnd) {
+      m.runUntil(Math.min(Math.round(want * F_CPU), m.now() + 32000));
     }
     statEmu += m.seconds() - have;
   } else {
