@@ -118,6 +118,9 @@ def test_page_in_chromium(tmp_path):
     # onboard pointing (protocol 2, T) when the firmware has it; else the thesis's host loop
     onboard = b"proto=2" in (ROOT / "firmware" / "build" / "basecomp.elf").read_bytes()
     assert out["mode"] == ("onboard" if onboard else "host"), out["mode"]
+    # the step scenario moved the base (20° roll), the fault switch made the MPU6050 silent (Q)
+    np.testing.assert_allclose(out["scenario_att"], (math.radians(20), 0, 0), atol=1e-9)
+    assert out["fault_flags"][0] & 1 and out["fault_flags"][1] & 1, out["fault_flags"]
     arm = Arm()
     prev = None
     for s in out["samples"]:

@@ -24,7 +24,7 @@ try {
     const page = await ctx.newPage();
     const t0 = Date.now();
     await page.goto(pathToFileURL(page_).href);
-    await page.waitForFunction(() => (document.getElementById('serial-log')?.textContent || '').includes('HMC5883l connection'), null, { timeout: 60000, polling: 10 });
+    await page.waitForFunction(() => /HMC5883l connection (successful|failed)\n/.test(document.getElementById('serial-log')?.textContent || ''), null, { timeout: 60000, polling: 10 });
     out.load_ms.push(Date.now() - t0);
     const emu = () => page.evaluate(() => window.thesisPrototype.state().t);
     const measure = async (ms) => { const a = await emu(), w = Date.now(); await page.waitForTimeout(ms); return (await emu() - a) / ((Date.now() - w) / 1000); };

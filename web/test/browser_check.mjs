@@ -31,7 +31,7 @@ try {
   page.on('pageerror', (e) => out.errors.push(`pageerror: ${e.message}`));
   const t0 = Date.now();
   await page.goto(pathToFileURL(pagePath).href);
-  await page.waitForFunction(() => (document.getElementById('serial-log')?.textContent || '').includes('HMC5883l connection'), null, { timeout: 60000 });
+  await page.waitForFunction(() => /HMC5883l connection (successful|failed)\n/.test(document.getElementById('serial-log')?.textContent || ''), null, { timeout: 60000 });
   out.banner_ms = Date.now() - t0;
   out.banner = await page.evaluate(() => document.getElementById('serial-log').textContent);
   const emu = () => page.evaluate(() => window.thesisPrototype.state());
@@ -69,6 +69,19 @@ try {
     const f = /\nF (\d+) (\S+) (\S+) (\S+) (\d+)/.exec(tail);
     out.samples.push({ ...s, joints: st.joints, att: st.att, widths: st.widths, t: st.t, estimate: [+f[2], +f[3], +f[4]], flags: +f[5] });
   }
+  // a scenario plays (the step: 20 deg roll at 1 s) and a fault switch reaches the GY-87
+  await page.selectOption('#scenario', 'step');
+  await waitEmu(2.0);
+  out.scenario_att = (await emu()).att;
+  await page.check('#fault-noack-mpu');
+  await waitEmu(0.5);
+  const n1 = await page.evaluate(() => document.getElementById('serial-log').textContent.length);
+  await page.fill('#serial-input', 'Q');
+  await page.press('#serial-input', 'Enter');
+  await page.waitForFunction((n) => /\nQ \d+ /.test(document.getElementById('serial-log').textContent.slice(n - 1)), n1, { timeout: 30000 });
+  const q = /\nQ (\d+) (\d+) /.exec(await page.evaluate((n) => document.getElementById('serial-log').textContent.slice(n - 1), n1));
+  out.fault_flags = [+q[1], +q[2]];
+  await page.uncheck('#fault-noack-mpu');
   mkdirSync(dirname(resolve(shot)), { recursive: true });
   await page.screenshot({ path: shot });
   out.log_tail = (await page.evaluate(() => document.getElementById('serial-log').textContent)).slice(-400);
