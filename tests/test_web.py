@@ -84,11 +84,14 @@ def test_emulators_agree():
     assert "# pass 5" in r.stdout and "# fail 0" in r.stdout, r.stdout[-2000:]
 
 
-def _page() -> "os.PathLike":
-    """prototype.html of the built book when there is one, else the bundle in web/dist."""
+def _page():
+    """prototype.html of the built book (``make book`` copies web/dist in) when it is the present
+    bundle, else the bundle in web/dist (a stale book copy would test old code)."""
+    dist = WEB / "dist" / "prototype.html"
     for cand in sorted((ROOT / "build").glob("book/**/prototype.html")):
-        return cand
-    return WEB / "dist" / "prototype.html"
+        if cand.read_bytes() == dist.read_bytes():
+            return cand
+    return dist
 
 
 @pytest.mark.slow
