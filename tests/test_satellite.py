@@ -120,3 +120,15 @@ def test_arm_target_convention_and_pointing():
 def test_below_horizon_error_names_station_and_satellite():
     with pytest.raises(satellite.BelowHorizonError, match=r"120\.00° W.*54\.32° N, 10\.14° E"):
         satellite.arm_target(*KIEL, -120.0)
+
+
+def test_arm_target_agrees_with_topocentric_without_declination():
+    """thesis_lib.topocentric (Figure 1, true north) is the D = 0 case of arm_target."""
+    from thesis_lib import topocentric
+
+    for lat, lon, slon in ((-23.1, -43.2, -70.0), (54.32, 10.14, 19.2), (10.0, 30.0, 60.0)):
+        tgt = satellite.arm_target(lat, lon, slon, declination_deg=0.0)
+        want = topocentric.pointing_from_look(math.radians(tgt.azimuth_deg), tgt.elevation)
+        assert tgt.pointing == pytest.approx(want, abs=1e-12)
+        assert tgt.direction() == pytest.approx(
+            topocentric.look_vector(math.radians(tgt.azimuth_deg), tgt.elevation), abs=1e-12)
