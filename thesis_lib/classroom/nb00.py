@@ -64,9 +64,9 @@ NOTEBOOKS: tuple[Notebook, ...] = (
     Notebook("08", "08_onboard.ipynb", "Onboard vs host pointing",
              "why the thesis's loop was slow, and the IK moved onto the Arduino: true pointing "
              "error, latency and cycle budget of both architectures", 45, "§4.3, §5.4, §6"),
-    Notebook("09", "09_ship_and_satellite.ipynb", "A ship at sea, a satellite",
-             "the pointing arm on a rolling ship tracking a satellite, end to end", 60,
-             "§1, §6", status="being added (issue 12)"),
+    Notebook("09", "09_sea.ipynb", "A ship at sea, a satellite",
+             "the pointing arm on a rolling ship tracking a satellite, end to end: look angles, "
+             "a JONSWAP sea, none / host-in-the-loop / onboard", 60, "§1, §4.3, §6"),
     Notebook("10", "10_estimators.ipynb", "Attitude estimators vs the state of the art",
              "the thesis's three Kalman filters against Madgwick, Mahony, VQF on real data", 60,
              "§3.3, §5.3", status="being added (issue 13)"),
