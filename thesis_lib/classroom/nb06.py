@@ -1,0 +1,245 @@
+"""Notebook 06 (the Kalman filter of the thesis and its tuning, §3.3, §5.3): widget, exercises.
+
+The widget runs the thesis's three filters (the Appendix C sketch, ``form="thesis"``) with
+the σ1, σ2 and R the student picks on a segment of BROAD trial 02 (real myon IMU, optical
+motion capture as truth; Laidig et al. 2021, CC BY 4.0) and shows the output and its RMSE
+against the motion capture. The exercises go from "change a number" to "write the filter".
+"""
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+
+from .. import kalman, tuning
+from . import core
+
+__all__ = ["SEGMENT", "LEAD_IN_S", "segment_inputs", "kalman_on_segment", "show_kalman",
+           "make_widget", "check_large_q_rmse", "check_scaling", "check_kalman_step",
+           "study_grid", "plot_grid", "rmse_of", "train_mean", "rows_text", "cases_text"]
+
+SEGMENT = tuning.FIG_WINDOW
+"""Scored window (s) of BROAD trial 02: the slow roll swing to −175° of figures 32–35."""
+LEAD_IN_S = 8.0
+"""The filters start this long before the window (from the first measurement, §5.3.2)."""
+
+
+@lru_cache(maxsize=1)
+def segment_inputs() -> "tuning.FilterInputs":
+    """Filter inputs of BROAD trial 02 from ``SEGMENT[0] − LEAD_IN_S`` to ``SEGMENT[1]``;
+    ``mask`` selects the scored window (rows with optical truth only)."""
+    full = tuning.broad_inputs(tuning.FIG_TRIAL)
+    keep = (full.t >= SEGMENT[0] - LEAD_IN_S) & (full.t <= SEGMENT[1])
+    t = full.t[keep]
+    truth = full.truth[keep]
+    mask = (t >= SEGMENT[0]) & np.all(np.isfinite(truth), axis=1)
+    dt = full.dt if np.ndim(full.dt) == 0 else np.asarray(full.dt)[keep]
+    return tuning.FilterInputs(name=full.name, t=t, z=full.z[keep], rate=full.rate[keep],
+                               dt=dt, truth=truth, mask=mask,
+                               note=full.note + f", {t[0]:.0f}–{t[-1]:.0f} s", meta=full.meta)
+
+
+def kalman_on_segment(sigma1: float = 0.003, sigma2: float = 0.03, r_angle: float = 0.23 ** 2,
+                      *, inputs: "tuning.FilterInputs | None" = None) -> core.Readout:
+    """The thesis's filters (sketch form, roll/yaw wrapped) with σ1, σ2, R on the segment.
+
+    Returns
+    -------
+    Readout
+        ``rmse_deg`` (3,) of the filter and ``rmse_meas_deg`` (3,) of the raw acc/mag angles
+        against the motion capture (roll, pitch, yaw) over the scored window; ``t``, ``est``,
+        ``meas``, ``truth`` (N, 3) rad there; ``params`` (σ1, σ2, R).
+    """
+    inp = segment_inputs() if inputs is None else inputs
+    est = tuning.run_filter(inp, sigma1, sigma2, r_angle, init="first")
+    m = np.asarray(inp.mask, bool)
+    return core.Readout(rmse_deg=np.degrees(tuning.rmse(est[m], inp.truth[m])),
+                        rmse_meas_deg=np.degrees(tuning.rmse(inp.z[m], inp.truth[m])),
+                        params=(float(sigma1), float(sigma2), float(r_angle)),
+                        t=inp.t[m], est=est[m], meas=inp.z[m], truth=inp.truth[m])
+
+
+def show_kalman(sigma1: float = 0.003, sigma2: float = 0.03, sqrt_r: float = 0.23
+                ) -> core.Readout:
+    """Widget view: roll of the filter, the accelerometer and the motion capture.
+
+    ``sqrt_r`` is √R (rad; the sketch's 0.23): the filter gets ``R = sqrt_r²``. Returns the
+    RMSEs only (the trajectories stay out of the printed readout).
+    """
+    import matplotlib.pyplot as plt
+
+    res = kalman_on_segment(sigma1, sigma2, sqrt_r ** 2)
+    f = res["rmse_deg"]
+    fig, ax = plt.subplots(figsize=(9, 3.2))
+    deg = np.degrees
+    ax.plot(res["t"], deg(res["meas"][:, 0]), lw=0.5, color="0.6",
+            label=f"accelerometer (RMSE {res['rmse_meas_deg'][0]:.2f}°)")
+    ax.plot(res["t"], deg(res["truth"][:, 0]), lw=1.0, color="k", label="motion capture")
+    ax.plot(res["t"], deg(res["est"][:, 0]), lw=1.2, color="tab:red",
+            label=f"Kalman (RMSE {f[0]:.2f}°)")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("roll [deg]")
+    ax.legend(fontsize=8, loc="lower left")
+    ax.set_title(f"BROAD trial 02, thesis filter: σ1 = {sigma1:.2g}, σ2 = {sigma2:.2g}, "
+                 f"R = {sqrt_r:.2g}²; RMSE roll/pitch/yaw {f[0]:.2f} / {f[1]:.2f} / {f[2]:.2f}°",
+                 fontsize=9)
+    core.close_figure(fig)
+    return core.Readout(rmse_deg=res["rmse_deg"], rmse_meas_deg=res["rmse_meas_deg"],
+                        params=res["params"])
+
+
+def make_widget():
+    """``interact`` over σ1, σ2 and √R (log sliders around the thesis's 0.003, 0.03, 0.23)."""
+    from ipywidgets import FloatLogSlider
+
+    def slider(name, value, lo, hi, fmt):
+        return FloatLogSlider(value=value, base=10, min=lo, max=hi, step=0.1, description=name,
+                              readout_format=fmt, continuous_update=False)
+
+    return core.build_interact(show_kalman, sigma1=slider("σ1", 0.003, -5, 0, ".1e"),
+                               sigma2=slider("σ2", 0.03, -6, 0, ".1e"),
+                               sqrt_r=slider("√R (rad)", 0.23, -3, 0, ".2g"))
+
+
+# ------------------------------------------------------------------------------- the study
+def study_grid(full: bool) -> tuple[np.ndarray, np.ndarray]:
+    """The (σ1, σ2) grid of the BROAD search: the full 20 × 20 (``full``, ``make reproduce``)
+    or every other value, 10 × 10 — both contain the thesis's 0.003 and 0.03 exactly."""
+    if full:
+        return tuning.GRID_Q_ANGLE, tuning.GRID_Q_GYRO
+    return tuning.GRID_Q_ANGLE[::2], tuning.GRID_Q_GYRO[::2]
+
+
+def plot_grid(grid: "tuning.GridResult") -> None:
+    """Train-mean RMSE over the (σ1, σ2) grid per axis, the best point and the thesis's."""
+    import matplotlib.pyplot as plt
+
+    fig, axs = plt.subplots(1, 3, figsize=(13, 3.8))
+    for a, ax in enumerate(axs):
+        im = ax.pcolormesh(np.log10(grid.q_gyro), np.log10(grid.q_angle),
+                           np.degrees(grid.mean[..., a]), shading="nearest", cmap="viridis")
+        fig.colorbar(im, ax=ax, label="train-mean RMSE (deg)")
+        s1, s2, _ = grid.best(a)
+        ax.plot(np.log10(s2), np.log10(s1), "r*", ms=12, label="best")
+        ax.plot(np.log10(0.03), np.log10(0.003), "wo", ms=7, label="thesis")
+        ax.set_title(tuning.AXES[a])
+        ax.set_xlabel("log10 σ2")
+        ax.set_ylabel("log10 σ1")
+    axs[0].legend(fontsize=8)
+    fig.suptitle(f"BROAD trials 02 + 11: RMSE over the {grid.rmse.shape[1]} × "
+                 f"{grid.rmse.shape[2]} (σ1, σ2) grid (R = 0.23²)", fontsize=10)
+    fig.tight_layout()
+    core.close_figure(fig)
+
+
+def rmse_of(rows: list[dict], trial: str, method: str) -> np.ndarray:
+    """(roll, pitch, yaw) RMSE (deg) of the row of ``trial`` (``"02"``) whose method starts
+    with ``method`` in :func:`thesis_lib.tuning.evaluate`'s table."""
+    found = [r for r in rows if r["trial"] == trial and r["method"].startswith(method)]
+    if len(found) != 1:
+        raise KeyError(f"{len(found)} rows for trial {trial!r}, method {method!r}")
+    return np.array([found[0]["roll"], found[0]["pitch"], found[0]["yaw"]])
+
+
+def train_mean(rows: list[dict], method: str) -> np.ndarray:
+    """Mean over the training trials of :func:`rmse_of`."""
+    return np.mean([rmse_of(rows, t[:2], method) for t in tuning.TRAIN_TRIALS], axis=0)
+
+
+def rows_text(rows: list[dict]) -> str:
+    """:func:`thesis_lib.tuning.evaluate`'s rows as an aligned table (degrees)."""
+    out = [f"{'trial':5} {'split':8} {'method':48} {'roll':>7} {'pitch':>7} {'yaw':>7}"
+           "   (RMSE, deg)"]
+    for r in rows:
+        out.append(f"{r['trial']:5} {r['split']:8} {r['method']:48} {r['roll']:7.2f} "
+                   f"{r['pitch']:7.2f} {r['yaw']:7.2f}")
+    return "\n".join(out)
+
+
+def cases_text(cases: dict) -> str:
+    """The tuning cases of figures 32–35: σ1, σ2, RMSE in the window, std left at rest."""
+    out = [f"{'case':6} {'':32} {'σ1':>7} {'σ2':>6}   RMSE roll/pitch/yaw (deg)   "
+           "std at rest (deg)"]
+    for c, r in cases.items():
+        rm, st = np.degrees(r.rmse_window), np.degrees(r.rest_std)
+        out.append(f"{c:6} {r.label:32} {r.q_angle:7.4f} {r.q_gyro:6.3f}   "
+                   + " ".join(f"{v:6.2f}" for v in rm) + "      "
+                   + " ".join(f"{v:6.3f}" for v in st))
+    r = next(iter(cases.values()))
+    out.append(f"{'acc/mag alone':39}   " + " ".join(f"{v:6.2f}" for v in
+                                                    np.degrees(r.rmse_meas_window))
+               + "      " + " ".join(f"{v:6.3f}" for v in np.degrees(r.rest_std_meas)))
+    return "\n".join(out)
+
+
+# ------------------------------------------------------------------------------- exercises
+@core.check(hint="Set the widget's σ1 to 0.03 and σ2 to 0.3 (keep √R = 0.23) and read the "
+                 "filter's roll RMSE.")
+def check_large_q_rmse(answer) -> core.CheckResult:
+    """Exercise 1: roll RMSE (deg) on the segment with figure 34's "Q too large" tuning
+    (σ1 = 0.03, σ2 = 0.3, R = 0.23²)."""
+    big = kalman_on_segment(0.03, 0.3)
+    final = kalman_on_segment(0.003, 0.03)
+    result = core.check_number(answer, float(big["rmse_deg"][0]), 0.05,
+                               "roll RMSE with σ1 = 0.03, σ2 = 0.3",
+                               "read it off the widget with those two values", unit="°")
+    if result:
+        print(f"  final tuning {final['rmse_deg'][0]:.2f}°, accelerometer alone "
+              f"{final['rmse_meas_deg'][0]:.2f}°: a large Q says 'the model is poor', so the "
+              "filter follows the accelerometer, its linear accelerations included")
+    return result
+
+
+@core.check(hint="Multiply all three sliders by 10 (σ1 0.03, σ2 0.3, √R 2.3) and compare the "
+                 "roll RMSE with the thesis's values: answer = the change in degrees.")
+def check_scaling(answer) -> core.CheckResult:
+    """Exercise 2: change of the roll RMSE (deg) when σ1, σ2 and √R are all multiplied by 10."""
+    a = float(kalman_on_segment(0.003, 0.03, 0.23 ** 2)["rmse_deg"][0])
+    b = float(kalman_on_segment(0.03, 0.3, 2.3 ** 2)["rmse_deg"][0])
+    why = (f"roll RMSE {a:.3f}° → {b:.3f}°: the gains depend on Q and R only through Q/R "
+           "(apart from the fixed P0, forgotten after a few steps), so only the ratios matter "
+           "— which is why the search in section 6 keeps R fixed")
+    result = core.check_number(answer, b - a, 0.02, "change of the roll RMSE", why, unit="°")
+    if result:
+        print("  " + why)
+    return result
+
+
+@core.check(hint="Predict x̄ = A x + B u, P̄ = A P Aᵀ + Q with Q = diag(σ1², σ2²)·Δt; update "
+                 "K = P̄Hᵀ/(HP̄Hᵀ + R), x = x̄ + K (z − H x̄), P = (I − K H) P̄.")
+def check_kalman_step(answer, n: int = 300) -> core.CheckResult:
+    """Exercise 3: ``f(x, P, z, rate, dt, sigma1, sigma2, r) -> (x, P)``, one predict + update
+    of the 2-state filter as printed (Eq 3.24–3.31), checked against
+    ``kalman.AngleKalman(form="equations")`` over ``n`` synthetic steps (seeded)."""
+    rng = np.random.default_rng(3)
+    dt = 0.02
+    t = np.arange(n) * dt
+    truth = 0.5 * np.sin(2 * np.pi * 0.4 * t)                      # synthetic motion
+    rate = np.gradient(truth, dt) + 0.05 + 0.01 * rng.standard_normal(n)
+    z = truth + 0.03 * rng.standard_normal(n)
+    ref = kalman.AngleKalman(0.003, 0.03, 0.23 ** 2, form="equations")
+    x, P = np.zeros(2), np.diag(kalman.P0_THESIS).astype(float)
+    for k in range(n):
+        ref.step(z[k], rate[k], dt)
+        ok, out = core.call_student(answer, x.copy(), P.copy(), float(z[k]), float(rate[k]), dt,
+                                    0.003, 0.03, 0.23 ** 2)
+        if not ok:
+            return core.not_yet("your filter step", out)
+        if out is None:                      # the exercise's `...` body: not written yet
+            return core.unanswered(check_kalman_step.hint)
+        try:
+            x = np.asarray(out[0], float).reshape(2)
+            P = np.asarray(out[1], float).reshape(2, 2)
+        except (TypeError, ValueError, IndexError):
+            return core.not_yet("your filter step", f"it returned {out!r}, not (x, P)")
+        if not (np.allclose(x, ref.x, atol=1e-9) and np.allclose(P, ref.P, atol=1e-9)):
+            what = ("the angle" if abs(x[0] - ref.x[0]) > 1e-9 else
+                    "the bias" if abs(x[1] - ref.x[1]) > 1e-9 else "P")
+            return core.not_yet("your filter step",
+                                f"at step {k} {what} differs (x = {np.round(x, 6)}, expected "
+                                f"{np.round(ref.x, 6)})",
+                                hint="A = [[1, −Δt], [0, 1]], B = [Δt, 0]; Q is multiplied "
+                                     "by Δt (Eq 3.26)")
+    return core.right(f"{n} steps match the printed equations to 1e-9 (final angle "
+                      f"{math.degrees(x[0]):.2f}°, bias {math.degrees(x[1]):.2f}°/s)")
