@@ -60,6 +60,14 @@ def kalman_on_segment(sigma1: float = 0.003, sigma2: float = 0.03, r_angle: floa
                         t=inp.t[m], est=est[m], meas=inp.z[m], truth=inp.truth[m])
 
 
+def _for_plot(angle_rad: np.ndarray) -> np.ndarray:
+    """Degrees, with a gap where a wrapped angle jumps by more than 180° (no vertical line)."""
+    y = np.degrees(np.asarray(angle_rad, float))
+    out = y.copy()
+    out[1:][np.abs(np.diff(y)) > 180.0] = np.nan
+    return out
+
+
 def show_kalman(sigma1: float = 0.003, sigma2: float = 0.03, sqrt_r: float = 0.23
                 ) -> core.Readout:
     """Widget view: roll of the filter, the accelerometer and the motion capture.
@@ -71,19 +79,20 @@ def show_kalman(sigma1: float = 0.003, sigma2: float = 0.03, sqrt_r: float = 0.2
 
     res = kalman_on_segment(sigma1, sigma2, sqrt_r ** 2)
     f = res["rmse_deg"]
-    fig, ax = plt.subplots(figsize=(9, 3.2))
-    deg = np.degrees
-    ax.plot(res["t"], deg(res["meas"][:, 0]), lw=0.5, color="0.6",
+    fig, ax = plt.subplots(figsize=(9, 3.4))
+    ax.plot(res["t"], _for_plot(res["meas"][:, 0]), lw=0.5, color="0.6",
             label=f"accelerometer (RMSE {res['rmse_meas_deg'][0]:.2f}°)")
-    ax.plot(res["t"], deg(res["truth"][:, 0]), lw=1.0, color="k", label="motion capture")
-    ax.plot(res["t"], deg(res["est"][:, 0]), lw=1.2, color="tab:red",
+    ax.plot(res["t"], _for_plot(res["truth"][:, 0]), lw=1.0, color="k", label="motion capture")
+    ax.plot(res["t"], _for_plot(res["est"][:, 0]), lw=1.2, color="tab:red",
             label=f"Kalman (RMSE {f[0]:.2f}°)")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("roll [deg]")
-    ax.legend(fontsize=8, loc="lower left")
+    ax.set_ylim(-200, 200)
+    ax.legend(fontsize=8, loc="upper center", ncol=3)
     ax.set_title(f"BROAD trial 02, thesis filter: σ1 = {sigma1:.2g}, σ2 = {sigma2:.2g}, "
                  f"R = {sqrt_r:.2g}²; RMSE roll/pitch/yaw {f[0]:.2f} / {f[1]:.2f} / {f[2]:.2f}°",
                  fontsize=9)
+    fig.tight_layout()
     core.close_figure(fig)
     return core.Readout(rmse_deg=res["rmse_deg"], rmse_meas_deg=res["rmse_meas_deg"],
                         params=res["params"])
