@@ -75,3 +75,15 @@ def test_checks_right_wrong_unanswered(capsys: pytest.CaptureFixture) -> None:
     assert not nb05.check_w_statistic(not_written).answered
     out = capsys.readouterr().out
     assert "IndexError" in out and "not answered yet" in out and "✘ not yet" in out
+
+
+def test_check_reports_missing_data(monkeypatch: pytest.MonkeyPatch,
+                                    capsys: pytest.CaptureFixture) -> None:
+    from thesis_lib.datasets import DatasetMissingError
+
+    def missing():
+        raise DatasetMissingError("set2_unmoved-with-x-pointing-forward-10min.npz not found (test)")
+
+    monkeypatch.setattr(nb05, "rest_angles", missing)
+    assert not nb05.check_rejection_fraction(0.05)
+    assert "it needs the sunsided recording" in capsys.readouterr().out

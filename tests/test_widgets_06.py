@@ -82,3 +82,15 @@ def test_checks_right_wrong_unanswered(capsys: pytest.CaptureFixture) -> None:
     assert not nb06.check_kalman_step(not_written).answered
     out = capsys.readouterr().out
     assert "not (x, P)" in out and "not answered yet" in out and "Eq 3.26" in out
+
+
+def test_checks_report_missing_data(monkeypatch: pytest.MonkeyPatch,
+                                    capsys: pytest.CaptureFixture) -> None:
+    from thesis_lib.datasets import DatasetMissingError
+
+    def missing():
+        raise DatasetMissingError("02_undisturbed_slow_rotation_B.npz not found (test)")
+
+    monkeypatch.setattr(nb06, "segment_inputs", missing)
+    assert not nb06.check_large_q_rmse(1.9) and not nb06.check_scaling(0.0)
+    assert "it needs BROAD trial 02" in capsys.readouterr().out

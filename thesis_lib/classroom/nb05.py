@@ -94,7 +94,12 @@ def make_widget():
 def check_rejection_fraction(answer, n: int = 50) -> core.CheckResult:
     """Exercise 1: the fraction of windows of ``n`` samples a 5 % Shapiro–Wilk test rejects
     when the noise is white and Gaussian (and what the real file gives)."""
-    ang = np.degrees(rest_angles())
+    from ..datasets import DatasetError
+
+    try:
+        ang = np.degrees(rest_angles())
+    except DatasetError as err:
+        return core.not_yet("this check", f"it needs the sunsided recording: {err}")
     rates = [normality.window_rejection_rate(ang[:, k], n)["rate"] for k in range(3)]
     seen = ", ".join(f"{a} {r:.3f}" for a, r in zip(ANGLES, rates))
     why = ("under normality p is uniform on (0, 1), so a 5 % test rejects 5 % of the windows "

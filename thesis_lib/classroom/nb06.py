@@ -13,6 +13,7 @@ from functools import lru_cache
 import numpy as np
 
 from .. import kalman, tuning
+from ..datasets import DatasetError
 from . import core
 
 __all__ = ["SEGMENT", "LEAD_IN_S", "segment_inputs", "kalman_on_segment", "show_kalman",
@@ -188,8 +189,10 @@ def cases_text(cases: dict) -> str:
 def check_large_q_rmse(answer) -> core.CheckResult:
     """Exercise 1: roll RMSE (deg) on the segment with figure 34's "Q too large" tuning
     (σ1 = 0.03, σ2 = 0.3, R = 0.23²)."""
-    big = kalman_on_segment(0.03, 0.3)
-    final = kalman_on_segment(0.003, 0.03)
+    try:
+        big, final = kalman_on_segment(0.03, 0.3), kalman_on_segment(0.003, 0.03)
+    except DatasetError as err:
+        return core.not_yet("this check", f"it needs BROAD trial 02: {err}")
     result = core.check_number(answer, float(big["rmse_deg"][0]), 0.05,
                                "roll RMSE with σ1 = 0.03, σ2 = 0.3",
                                "read it off the widget with those two values", unit="°")
@@ -204,8 +207,11 @@ def check_large_q_rmse(answer) -> core.CheckResult:
                  "roll RMSE with the thesis's values: answer = the change in degrees.")
 def check_scaling(answer) -> core.CheckResult:
     """Exercise 2: change of the roll RMSE (deg) when σ1, σ2 and √R are all multiplied by 10."""
-    a = float(kalman_on_segment(0.003, 0.03, 0.23 ** 2)["rmse_deg"][0])
-    b = float(kalman_on_segment(0.03, 0.3, 2.3 ** 2)["rmse_deg"][0])
+    try:
+        a = float(kalman_on_segment(0.003, 0.03, 0.23 ** 2)["rmse_deg"][0])
+        b = float(kalman_on_segment(0.03, 0.3, 2.3 ** 2)["rmse_deg"][0])
+    except DatasetError as err:
+        return core.not_yet("this check", f"it needs BROAD trial 02: {err}")
     why = (f"roll RMSE {a:.3f}° → {b:.3f}°: the gains depend on Q and R only through Q/R "
            "(apart from the fixed P0, forgotten after a few steps), so only the ratios matter "
            "— which is why the search in section 6 keeps R fixed")
