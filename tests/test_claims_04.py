@@ -66,7 +66,7 @@ def test_broad_gimbal_lock() -> None:
     assert_quoted(far["roll_rms_deg"], NB, "roll_02_far")
     # independent of the library's mask: the same RMS from the raw arrays
     tr = datasets.load_broad(name)
-    est = datasets.broad_acc_mag_attitude(tr)
+    est = sensors.broad_acc_mag_attitude(tr)
     keep = tr.movement & (np.abs(tr.pitch) <= math.radians(80)) & np.all(np.isfinite(tr.rpy), 1)
     err = np.angle(np.exp(1j * (est[keep, 0] - tr.rpy[keep, 0])))
     assert math.degrees(math.sqrt(np.mean(err ** 2))) == pytest.approx(far["roll_rms_deg"])

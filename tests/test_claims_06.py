@@ -12,7 +12,7 @@ from scipy import stats
 
 from thesis_lib import kalman, tuning
 from thesis_lib.classroom import nb06
-from thesis_lib.studies import kalman_forms
+from thesis_lib.studies import kalman_forms, kalman_tuning
 
 NB = "06_kalman_tuning"
 
@@ -28,7 +28,8 @@ def rest() -> tuning.FilterInputs:
 
 @pytest.fixture(scope="module")
 def cases(rest) -> dict:
-    return tuning.tuning_cases(moving=tuning.broad_inputs(tuning.FIG_TRIAL), rest=rest)
+    moving = tuning.broad_inputs(kalman_tuning.FIG_TRIAL)
+    return kalman_tuning.tuning_cases(moving=moving, rest=rest)
 
 
 def test_tuning_cases(cases: dict) -> None:
@@ -43,7 +44,7 @@ def test_tuning_cases(cases: dict) -> None:
 
 
 def test_knock_recovery_and_overshoot() -> None:
-    ok, x3 = tuning.disturbance_case("conditioning"), tuning.disturbance_case("mpu6050")
+    ok, x3 = kalman_tuning.disturbance_case("conditioning"), kalman_tuning.disturbance_case("mpu6050")
     assert ok.metadata["synthetic"] == "yes"
     for case in ("fig33", "fig35", "fig34"):
         assert_quoted(ok.recovery[case], NB, f"recovery_{case}")
@@ -65,7 +66,7 @@ def test_inplace_and_missing_dt() -> None:
 
 
 def test_bias(rest) -> None:
-    bias = tuning.bias_dynamics(rest)
+    bias = kalman_tuning.bias_dynamics(rest)
     assert_quoted(np.degrees(bias.final_bias[0]), NB, "final_bias_x")
     assert_quoted(np.degrees(bias.final_bias[2]), NB, "final_bias_z")
     assert_quoted(np.degrees(bias.bias["zero"][:, 2].min()), NB, "yaw_bias_swing")
@@ -74,7 +75,8 @@ def test_bias(rest) -> None:
     assert_quoted(bias.settle["zero"].min(), NB, "bias_settle_zero_min")
     assert_quoted(bias.settle["zero"].max(), NB, "bias_settle_zero_max")
     dts = [0.0044, 0.01, 0.02, 0.05, 0.1]
-    sketch, printed = tuning.bias_settling_vs_dt(dts), tuning.bias_settling_vs_dt(dts, form="equations")
+    sketch, printed = (kalman_tuning.bias_settling_vs_dt(dts),
+                       kalman_tuning.bias_settling_vs_dt(dts, form="equations"))
     assert_quoted(sketch.min(), NB, "noisefree_sketch_min")
     assert_quoted(sketch.max(), NB, "noisefree_sketch_max")
     assert_quoted(printed.min(), NB, "noisefree_printed_min")
@@ -85,9 +87,10 @@ def test_bias(rest) -> None:
 def table(rest) -> list[dict]:
     """The BROAD table; its quoted rows do not depend on the grid, so a one-point grid (the
     thesis's tuning) stands in for the search."""
-    inputs = {n: tuning.broad_inputs(n) for n in tuning.TRAIN_TRIALS + tuning.HELD_OUT_TRIALS}
-    grid = tuning.grid_search([inputs[n] for n in tuning.TRAIN_TRIALS], [0.003], [0.03])
-    return tuning.evaluate(inputs, grid, r_measured=tuning.measured_r(rest))
+    inputs = {n: tuning.broad_inputs(n)
+              for n in kalman_tuning.TRAIN_TRIALS + kalman_tuning.HELD_OUT_TRIALS}
+    grid = tuning.grid_search([inputs[n] for n in kalman_tuning.TRAIN_TRIALS], [0.003], [0.03])
+    return kalman_tuning.evaluate(inputs, grid, r_measured=tuning.measured_r(rest))
 
 
 @pytest.mark.slow
@@ -117,7 +120,7 @@ def test_broad_table(table: list[dict], rest) -> None:
 
 
 def test_sketch_dt_lag() -> None:
-    inp = tuning.broad_inputs(tuning.TRAIN_TRIALS[0])
+    inp = tuning.broad_inputs(kalman_tuning.TRAIN_TRIALS[0])
     t_ms = np.floor((inp.t - inp.t[0]) * 1000) / 1000
     lagged = tuning.FilterInputs(inp.name, inp.t, inp.z, inp.rate,
                                  kalman.dt_from_timestamps(t_ms, sketch_lag=True), inp.truth,

@@ -16,8 +16,9 @@ import pytest
 from claim_rounding import assert_quoted
 
 from thesis_lib import twin
-from thesis_lib.prototype import Prototype, case2_experiment, step_latency, table6_experiment
+from thesis_lib.prototype import Prototype
 from thesis_lib.studies import table6_pointing
+from thesis_lib.studies.hil import case2_experiment, step_latency, table6_experiment
 
 NB = "07_prototype"
 SEED = 2016

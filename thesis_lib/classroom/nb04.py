@@ -114,7 +114,7 @@ def show_sunsided_turns() -> core.Readout:
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.4))
     out = core.Readout()
     for ax, name in zip(axes, ("rotate_x", "rotate_y", "rotate_z")):
-        r = datasets.sunsided_turn_check(name, cond)
+        r = sensors.sunsided_turn_check(name, cond)
         end = np.degrees([r["sensor_angle"][-1], r["gyro_angle"][-1]])
         out[name] = end
         ax.plot(r["t"], np.degrees(r["sensor_angle"]), label=r["sensor"])
@@ -135,7 +135,7 @@ def show_broad_trial(name: str = "02_undisturbed_slow_rotation_B") -> None:
     from .. import datasets
 
     tr = datasets.load_broad(name)
-    est = datasets.broad_acc_mag_attitude(tr)
+    est = sensors.broad_acc_mag_attitude(tr)
     fig, axes = plt.subplots(3, 1, figsize=(9, 6), sharex=True)
     for k, label in enumerate(("roll", "pitch", "yaw (ENU)")):
         axes[k].plot(tr.t, np.degrees(est[:, k]), lw=0.6, label="acc/mag (Eq 3.6, 3.7, 3.11)")

@@ -13,6 +13,7 @@ from functools import lru_cache
 import numpy as np
 
 from .. import kalman, tuning
+from ..studies import kalman_tuning
 from ..datasets import DatasetError
 from . import core
 
@@ -20,7 +21,7 @@ __all__ = ["SEGMENT", "LEAD_IN_S", "segment_inputs", "kalman_on_segment", "show_
            "make_widget", "check_large_q_rmse", "check_scaling", "check_kalman_step",
            "study_grid", "plot_grid", "rmse_of", "train_mean", "rows_text", "cases_text"]
 
-SEGMENT = tuning.FIG_WINDOW
+SEGMENT = kalman_tuning.FIG_WINDOW
 """Scored window (s) of BROAD trial 02: the slow roll swing to −175° of figures 32–35."""
 LEAD_IN_S = 8.0
 """The filters start this long before the window (from the first measurement, §5.3.2)."""
@@ -30,7 +31,7 @@ LEAD_IN_S = 8.0
 def segment_inputs() -> "tuning.FilterInputs":
     """Filter inputs of BROAD trial 02 from ``SEGMENT[0] − LEAD_IN_S`` to ``SEGMENT[1]``;
     ``mask`` selects the scored window (rows with optical truth only)."""
-    full = tuning.broad_inputs(tuning.FIG_TRIAL)
+    full = tuning.broad_inputs(kalman_tuning.FIG_TRIAL)
     keep = (full.t >= SEGMENT[0] - LEAD_IN_S) & (full.t <= SEGMENT[1])
     t = full.t[keep]
     truth = full.truth[keep]
@@ -117,8 +118,8 @@ def study_grid(full: bool) -> tuple[np.ndarray, np.ndarray]:
     """The (σ1, σ2) grid of the BROAD search: the full 20 × 20 (``full``, ``make reproduce``)
     or every other value, 10 × 10 — both contain the thesis's 0.003 and 0.03 exactly."""
     if full:
-        return tuning.GRID_Q_ANGLE, tuning.GRID_Q_GYRO
-    return tuning.GRID_Q_ANGLE[::2], tuning.GRID_Q_GYRO[::2]
+        return kalman_tuning.GRID_Q_ANGLE, kalman_tuning.GRID_Q_GYRO
+    return kalman_tuning.GRID_Q_ANGLE[::2], kalman_tuning.GRID_Q_GYRO[::2]
 
 
 def plot_grid(grid: "tuning.GridResult") -> None:
@@ -145,7 +146,7 @@ def plot_grid(grid: "tuning.GridResult") -> None:
 
 def rmse_of(rows: list[dict], trial: str, method: str) -> np.ndarray:
     """(roll, pitch, yaw) RMSE (deg) of the row of ``trial`` (``"02"``) whose method starts
-    with ``method`` in :func:`thesis_lib.tuning.evaluate`'s table."""
+    with ``method`` in :func:`thesis_lib.studies.kalman_tuning.evaluate`'s table."""
     found = [r for r in rows if r["trial"] == trial and r["method"].startswith(method)]
     if len(found) != 1:
         raise KeyError(f"{len(found)} rows for trial {trial!r}, method {method!r}")
@@ -154,11 +155,11 @@ def rmse_of(rows: list[dict], trial: str, method: str) -> np.ndarray:
 
 def train_mean(rows: list[dict], method: str) -> np.ndarray:
     """Mean over the training trials of :func:`rmse_of`."""
-    return np.mean([rmse_of(rows, t[:2], method) for t in tuning.TRAIN_TRIALS], axis=0)
+    return np.mean([rmse_of(rows, t[:2], method) for t in kalman_tuning.TRAIN_TRIALS], axis=0)
 
 
 def rows_text(rows: list[dict]) -> str:
-    """:func:`thesis_lib.tuning.evaluate`'s rows as an aligned table (degrees)."""
+    """:func:`thesis_lib.studies.kalman_tuning.evaluate`'s rows as an aligned table (degrees)."""
     out = [f"{'trial':5} {'split':8} {'method':48} {'roll':>7} {'pitch':>7} {'yaw':>7}"
            "   (RMSE, deg)"]
     for r in rows:

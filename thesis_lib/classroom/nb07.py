@@ -18,7 +18,8 @@ from .. import twin
 from . import core
 
 if TYPE_CHECKING:
-    from ..prototype import HILRun, Prototype
+    from ..prototype import Prototype
+    from ..studies.hil import HILRun
 
 __all__ = ["TARGET_DEG", "drive_base", "show_base", "make_widget", "check_r_quantum",
            "check_pulse_width", "check_lag_error", "pulse_width_reference"]

@@ -37,7 +37,7 @@ def conditioning_yaw_error(duration: float = 36.0, rate_hz: float = 10.0) -> dic
         sample), ``max_sketch_deg`` and ``max_table5_deg`` (max absolute error).
     """
     from .. import sensors, synthetic
-    from ..kalman import wrap_angle
+    from ..angles import wrap_angle
 
     model = synthetic.SensorModel(gyro_bias=(0, 0, 0), gyro_bias_rw=0.0, mag_rate_hz=rate_hz)
     res = synthetic.generate(synthetic.steps([0.0], [[0, 0, 2 * np.pi]], ramp=duration),
@@ -68,12 +68,12 @@ def broad_errors(names: Sequence[str] | None = None) -> list[dict]:
         ``roll_rms_deg``, ``pitch_rms_deg``, ``yaw_rms_deg`` (angles wrapped, rows without
         optical truth skipped).
     """
-    from .. import datasets
+    from .. import datasets, sensors
 
     rows = []
     for name in (datasets.names("broad") if names is None else names):
         tr = datasets.load_broad(name)
-        est = datasets.broad_acc_mag_attitude(tr)
+        est = sensors.broad_acc_mag_attitude(tr)
         for phase, mask in (("rest", ~tr.movement), ("motion", tr.movement)):
             rows.append({"trial": name, "phase": phase,
                          **datasets.attitude_errors(est, tr.rpy, mask)})
@@ -91,8 +91,8 @@ def gimbal_fraction(name: str, limit: float = GIMBAL_LIMIT) -> float:
 
 def broad_errors_away_from_gimbal(name: str, limit: float = GIMBAL_LIMIT) -> dict:
     """:func:`thesis_lib.datasets.attitude_errors` over a trial's motion with |pitch| ≤ limit."""
-    from .. import datasets
+    from .. import datasets, sensors
 
     tr = datasets.load_broad(name)
     far = tr.movement & (np.abs(tr.pitch) <= limit)
-    return datasets.attitude_errors(datasets.broad_acc_mag_attitude(tr), tr.rpy, far)
+    return datasets.attitude_errors(sensors.broad_acc_mag_attitude(tr), tr.rpy, far)

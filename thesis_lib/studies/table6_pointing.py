@@ -1,6 +1,6 @@
 """How precisely can the thesis's host point the arm? (§5.4, Table 6): notebook 07's study.
 
-From the rows of :func:`thesis_lib.prototype.table6_experiment` (the emulated prototype's
+From the rows of :func:`thesis_lib.studies.hil.table6_experiment` (the emulated prototype's
 filtered base estimate per pose), the host's IK is re-run three ways — Appendix B's solver with
 the sketch's ``int()`` truncation (what the prototype does), the same with rounding, and a
 converged damped-least-squares solver with rounding — and each joint set is scored by forward
@@ -22,16 +22,16 @@ TARGET_DEG = (0.0, 60.0)
 
 def lib_base(roll: float, pitch: float, yaw: float) -> tuple[float, float, float]:
     """A base attitude (rad) as the ``base=`` argument of ``ik`` and ``Arm.pointing``."""
-    return (yaw, pitch, roll)
+    return (roll, pitch, yaw)
 
 
 def pointing_error(arm, theta: np.ndarray, base: tuple, target_deg=TARGET_DEG) -> float:
     """Pointing error (deg) of joints ``theta`` (rad) on ``base`` against the target."""
-    from ..ik import wrap_angle
+    from ..angles import wrap_angle_scalar
 
     yaw_t, elev_t = (math.radians(v) for v in target_deg)
     ye, pe = arm.pointing(np.asarray(theta, float), base)
-    return math.degrees(math.hypot(float(wrap_angle(ye - yaw_t)), -pe - elev_t))
+    return math.degrees(math.hypot(wrap_angle_scalar(ye - yaw_t), -pe - elev_t))
 
 
 def pointing_by_solver(rows: list[dict], arm=None, target_deg=TARGET_DEG) -> list[dict]:
