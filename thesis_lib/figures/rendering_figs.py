@@ -9,7 +9,7 @@ drawn from the package's own models and says so in its title:
 * Figure 20 — the prototype rendered from the kinematic model (Table 1, Appendix B lengths);
 * Figure 37 — the experiment of §5.4 (the four Table 6 base poses) reproduced on the emulated
   prototype: the arm rendered at the joint angles decoded from the firmware's servo pulses
-  (rows of :func:`thesis_lib.prototype.table6_experiment`).
+  (rows of :func:`thesis_lib.studies.hil.table6_experiment`).
 """
 from __future__ import annotations
 
@@ -186,7 +186,7 @@ def fig18(roll: float = math.radians(20.0), pitch: float = math.radians(-15.0),
     ax.set_ylim(-1, H + 6)
     ax.set_title(f"Fig. 18 — GY-87 module, chips and axes ({RENDER_NOTE})", fontsize=10)
     # 3-D: the board tilted, with its readings
-    R = euler_zyx_to_matrix(yaw, pitch, roll)
+    R = euler_zyx_to_matrix(roll=roll, pitch=pitch, yaw=yaw)
     f = sensing.accelerometer_response(R)["g_units"]
     m_world = np.array([math.cos(inclination), 0.0, -math.sin(inclination)])
     m_body = R.T @ m_world
@@ -253,7 +253,8 @@ def render_prototype(ax, arm: Arm, theta, base=(0.0, 0.0, 0.0), *, cube: float =
 
 def fig20(theta: Sequence[float] = (0.0, math.radians(30), math.radians(30)),
           arm: Arm | None = None) -> Figure:
-    """Figure 20 — the RRR prototype, rendered from the kinematic model.
+    """Figure 20 — the RRR prototype: a rendering from the kinematic model in place of the
+    thesis's photo.
 
     Left: the prototype (wooden cube base with the GY-87 at the centre of its top, three
     HS-422 servos, PVC link extensions) at ``theta`` (default Table 6's pose 1 joints, 0°,
@@ -291,12 +292,13 @@ def fig20(theta: Sequence[float] = (0.0, math.radians(30), math.radians(30)),
 # ------------------------------------------------------------------------------ Figure 37
 def fig37(rows: Sequence[Mapping], arm: Arm | None = None,
           target_deg: tuple[float, float] = (0.0, 60.0)) -> Figure:
-    """Figure 37 — the experimental result (§5.4) reproduced on the emulated prototype.
+    """Figure 37 — the experimental result (§5.4) reproduced on the emulated prototype: a
+    rendering in place of the thesis's photos of the real prototype.
 
     One panel per Table 6 base pose: the prototype rendered on the true base at the joint
     angles decoded from the firmware's servo pulses, its pointing ray (x3, dashed) and the
     target direction (Pitch_e = 60°, Yaw_e = 0°, dotted). ``rows`` are the output of
-    :func:`thesis_lib.prototype.table6_experiment` (degrees).
+    :func:`thesis_lib.studies.hil.table6_experiment` (degrees).
     """
     if not rows:
         raise ValueError("fig37: rows is empty; pass table6_experiment(...) output")
@@ -309,18 +311,17 @@ def fig37(rows: Sequence[Mapping], arm: Arm | None = None,
     d = pointing_vector(yaw_d, -elev_d)
     for k, r in enumerate(rows):
         th = np.radians([r["theta1"], r["theta2"], r["theta3"]])
-        base = (math.radians(r["yaw_b"]), math.radians(r["pitch_b"]), math.radians(r["roll_b"]))
+        base = (math.radians(r["roll_b"]), math.radians(r["pitch_b"]), math.radians(r["yaw_b"]))
         ax = fig.add_subplot(1, n, k + 1, projection="3d")
         ax.set_title(f"pose {r['pose']}: base r/p/y = {r['roll_b']:.1f}/{r['pitch_b']:.1f}/"
-                     f"{r['yaw_b']:.1f}°", fontsize=10)
+                     f"{r['yaw_b']:.1f}°\nθ = {r['theta1']:.0f}, {r['theta2']:.0f}, "
+                     f"{r['theta3']:.0f}° (decoded); pointing yaw {r['yaw_e']:.1f}°, elev "
+                     f"{r['pitch_e']:.1f}°; error {r['error_deg']:.1f}°", fontsize=8)
         pts = render_prototype(ax, arm, th, base, pointer=8.0)
         tip = arm.joint_positions(th, base)[-1]
         ax.plot(*zip(tip, tip + 8.0 * d), ls=":", color="tab:green", lw=1.5)
         equal_limits(ax, np.vstack([pts, tip + 8.0 * d]))
         ax.view_init(elev=15, azim=-75)
-        ax.text2D(0.02, 0.02, f"θ = {r['theta1']:.0f}, {r['theta2']:.0f}, {r['theta3']:.0f}° "
-                  f"(decoded)\npointing yaw {r['yaw_e']:.1f}°, elev {r['pitch_e']:.1f}°; "
-                  f"error {r['error_deg']:.1f}°", transform=ax.transAxes, fontsize=7)
     fig.suptitle("Fig. 37 — experimental result, reproduced on the emulated prototype "
                  f"(target yaw {target_deg[0]:g}°, elevation {target_deg[1]:g}°; dashed: "
                  f"pointing, dotted: target; {RENDER_NOTE})", fontsize=10)
