@@ -70,5 +70,6 @@ def test_checks_right_wrong_unanswered(capsys: pytest.CaptureFixture) -> None:
     assert not nb04.check_tilt(lambda acc: 1 / 0)
     unanswered = nb04.check_tilt(not_written)
     assert not unanswered and not unanswered.answered
+    assert not nb04.check_tilt(lambda acc: ...).answered      # returns the template's ...
     out = capsys.readouterr().out
     assert "ZeroDivisionError" in out and "not answered yet" in out and "−A_x" in out

@@ -205,7 +205,7 @@ def check_tilt(answer, n: int = 200, seed: int = 7) -> core.CheckResult:
         ok, got = core.call_student(answer, acc[k].copy())
         if not ok:
             return core.not_yet("your tilt function", got)
-        if got is None:                      # the exercise's `...` body: not written yet
+        if got is None or core.is_unanswered(got):  # a `...` body: not written yet
             return core.unanswered(check_tilt.hint)
         try:
             r, p = (float(v) for v in got)

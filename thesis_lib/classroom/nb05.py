@@ -142,7 +142,7 @@ def check_w_statistic(answer) -> core.CheckResult:
             ok, got = core.call_student(answer, x.copy(), a.copy())
             if not ok:
                 return core.not_yet("your W function", got)
-            if got is None:                  # the exercise's `...` body: not written yet
+            if got is None or core.is_unanswered(got):  # a `...` body: not written yet
                 return core.unanswered(check_w_statistic.hint)
             try:
                 got = float(got)

@@ -242,7 +242,7 @@ def check_kalman_step(answer, n: int = 300) -> core.CheckResult:
                                     0.003, 0.03, 0.23 ** 2)
         if not ok:
             return core.not_yet("your filter step", out)
-        if out is None:                      # the exercise's `...` body: not written yet
+        if out is None or core.is_unanswered(out):  # a `...` body: not written yet
             return core.unanswered(check_kalman_step.hint)
         try:
             x = np.asarray(out[0], float).reshape(2)

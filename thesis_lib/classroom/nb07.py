@@ -150,7 +150,7 @@ def check_pulse_width(answer) -> core.CheckResult:
         ok, w = core.call_student(answer, th)
         if not ok:
             return core.not_yet("your pulse function", w)
-        if w is None:                        # the exercise's `...` body: not written yet
+        if w is None or core.is_unanswered(w):      # a `...` body: not written yet
             return core.unanswered(check_pulse_width.hint)
         try:
             w = float(w)
