@@ -90,6 +90,13 @@ def book(tmp_path_factory):
     return work / "out" / "html", nbs
 
 
+def _has_figure(nbs: list[Path], page: str) -> bool:
+    """True if the executed notebook behind ``page`` has an image output."""
+    nb = json.loads(next(p for p in nbs if p.stem == page).read_text(encoding="utf-8"))
+    return any(k.startswith("image/") for c in nb["cells"] for o in c.get("outputs", [])
+               for k in o.get("data", {}))
+
+
 @pytest.mark.slow
 @pytest.mark.book
 def test_book_opens_offline_in_chromium(book):
@@ -129,8 +136,9 @@ def test_book_opens_offline_in_chromium(book):
             if info["unrendered"] or info["errors"] or info["raw"] or info["mathjax_error_text"]:
                 problems.append(f"{page}: math not typeset: {info['unrendered'][:3]}, "
                                 f"errors {info['errors']}, raw $$ {info['raw']}")
-            if page[:2].isdigit() and not info["images"]:
-                problems.append(f"{page}: an executed notebook page with no figure")
+            if page[:2].isdigit() and not info["images"] and _has_figure(nbs, page):
+                problems.append(f"{page}: its executed notebook draws figures, the page shows "
+                                f"none")
         # pages copied in from web/dist (the prototype in the browser, issue 14): they load and
         # stay offline (their own behaviour is tested by web/'s tests)
         for extra in sorted(set(p.stem for p in html.glob("*.html")) - set(pages)
