@@ -47,7 +47,7 @@ SK_OBJ := $(BUILD)/sketch/$(SKETCH).ino.o $(patsubst $(SKETCH)/%.cpp,$(BUILD)/sk
 ELF := $(BUILD)/$(SKETCH).elf
 HEX := $(BUILD)/$(SKETCH).hex
 
-.PHONY: all size host clean
+.PHONY: all size host qfilter-lib clean
 all: $(HEX) size
 
 $(BUILD)/core/%.c.o: %.c | $(BUILD)/core
@@ -94,7 +94,14 @@ FUZZCXX  ?= clang++-14
 FUZZFLAGS := -std=c++17 -O1 -g -fsanitize=fuzzer,address,undefined \
              -fno-sanitize-recover=undefined -ffp-contract=off -I$(SKETCH)
 
-host: $(BUILD)/host/hostcheck $(BUILD)/host/fuzz_protocol
+QF_LIB := $(BUILD)/host/libqfilter.so
+host: $(BUILD)/host/hostcheck $(BUILD)/host/fuzz_protocol $(QF_LIB)
+
+# The onboard orientation estimator (qfilter.cpp) as a host shared library for
+# thesis_lib.orientation (ctypes): the same source as the firmware's, parameters at run time.
+qfilter-lib: $(QF_LIB)
+$(QF_LIB): $(SKETCH)/qfilter.cpp $(SKETCH)/qfilter.h | $(BUILD)/host
+	$(HOSTCXX) $(HOSTFLAGS) -fPIC -shared -DQF_RUNTIME_PARAMS $(SKETCH)/qfilter.cpp -o $@
 
 $(BUILD)/host/hostcheck: host/hostcheck.cpp $(PURE_SRC) $(wildcard $(SKETCH)/*.h) | $(BUILD)/host
 	$(HOSTCXX) $(HOSTFLAGS) host/hostcheck.cpp $(PURE_SRC) -lm -o $@

@@ -1,0 +1,88 @@
+// The "onboard" orientation estimator: a quaternion complementary filter for the ATmega328P,
+// float32, one call per loop iteration (thesis_lib.orientation "onboard"; design in
+// notebooks/10_estimators.ipynb and thesis_lib/orientation/onboard.py).
+//
+// What it fixes in the thesis's three Euler-angle Kalman filters (notebook 10):
+//  * attitude is a unit quaternion q = [w, x, y, z], sensor -> earth (ENU, magnetic north),
+//    v_E = q v_S q*: no gimbal lock, no angle wrap, body rates integrated as body rates
+//    (q <- q * exp(w dt / 2), exact to 1e-6 up to 0.5 rad per step);
+//  * gyro bias estimated in 3-D from the corrections (and fast at rest);
+//  * accelerometer correction only about the horizontal earth axes, from the specific force
+//    low-passed in the earth frame (tau_lp; linear accelerations average out there, as the
+//    velocity stays bounded), with a slow gain (tau_acc); samples with |a| far from 1 g
+//    (taps) are left out of the low-pass;
+//  * magnetometer correction only about the vertical earth axis (heading), skipped when the
+//    field's norm or dip differ from a reference learned on the way (disturbances); a field
+//    that stays different for t_newref seconds becomes the new reference.
+//
+// Inputs: gyro in rad/s, accelerometer in g (1 g = 1; any unit scaled so that gravity is 1),
+// magnetometer in any unit, dt in s. One implementation: the firmware builds it with the
+// parameters as compile-time constants (QF_DEFAULT_*); the host shared library
+// (make -C firmware qfilter-lib, QF_RUNTIME_PARAMS) takes a QfParams struct.
+// Pure code: no Arduino headers.
+#ifndef BASECOMP_QFILTER_H
+#define BASECOMP_QFILTER_H
+
+#include <stdint.h>
+
+// Default parameters (tuned on BROAD trials 02, 07, 11, 24, 32 at 285.7 and 47.6 Hz;
+// thesis_lib/studies/estimators.py tune_onboard, see notebook 10).
+#define QF_DEFAULT_TAU_LP 2.0f        // s, low-pass of the earth-frame specific force
+#define QF_DEFAULT_TAU_ACC 2.0f       // s, accelerometer (tilt) correction time constant
+#define QF_DEFAULT_TAU_MAG 6.0f       // s, magnetometer (heading) correction time constant
+#define QF_DEFAULT_ACC_GATE 0.15f     // g: skip the accelerometer when ||a| - 1| exceeds this
+#define QF_DEFAULT_KI 0.0025f         // 1/s^2, bias gain (bias rate per rad of correction)
+#define QF_DEFAULT_REST_GYR 0.04f     // rad/s: |w - b| below this (and |a| within 0.05 g) is rest
+#define QF_DEFAULT_TAU_REST 1.5f      // s: rest this long, then the bias follows the gyro
+#define QF_DEFAULT_MAG_NORM 0.10f     // relative: reject |m| further than this from the reference
+#define QF_DEFAULT_MAG_DIP 0.10f      // reject sin(dip) further than this from the reference
+#define QF_DEFAULT_T_NEWREF 20.0f     // s: a rejected field this long becomes the reference
+
+struct QfParams {
+  float tau_lp, tau_acc, tau_mag, acc_gate, ki, rest_gyr, tau_rest, mag_norm, mag_dip, t_newref;
+};
+
+// Flags of the last update (QFilter.flags).
+#define QF_FLAG_ACC_USED 0x01
+#define QF_FLAG_MAG_USED 0x02
+#define QF_FLAG_REST 0x04
+#define QF_FLAG_MAG_REJECTED 0x08
+
+struct QFilter {
+  float q[4];          // w, x, y, z (sensor -> ENU)
+  float b[3];          // gyro bias (rad/s)
+  float lp[3];         // low-passed specific force in the estimate's earth frame (g)
+  float m_norm, m_dip;  // magnetometer reference: norm and sin(dip) = m_E,z / |m|
+  float t_rest;        // s at rest so far
+  float t_rej;         // s of continuous magnetometer rejection
+  uint8_t init;        // 0 until the first sample with a valid accelerometer
+  uint8_t flags;       // QF_FLAG_* of the last update
+};
+
+#ifdef QF_RUNTIME_PARAMS
+#define QF_PARAMS_ARG , const QfParams* p
+#else
+#define QF_PARAMS_ARG
+#endif
+
+void qf_init(QFilter* f);
+// One step: gyro g (rad/s), accelerometer a (g), magnetometer m (any unit, ignored when
+// mag_ok == 0), step dt (s). The first call with a usable accelerometer initialises q from
+// the accelerometer (and the magnetometer, if valid) and integrates nothing.
+void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3], uint8_t mag_ok,
+               float dt QF_PARAMS_ARG);
+// ZYX roll, pitch, yaw (rad) of q; yaw relative to magnetic north in ENU (x east).
+void qf_euler(const QFilter* f, float* roll, float* pitch, float* yaw);
+
+#ifdef QF_RUNTIME_PARAMS
+extern "C" {
+// Host library (ctypes): run the filter over n samples (row-major n x 3 doubles), write the
+// n x 4 quaternions (doubles). dt is one value (constant rate) or NULL with dts[n].
+// mag may be NULL (no magnetometer). Returns 0, or -1 on a NULL argument.
+int qf_run(const QfParams* p, int n, const double* gyr, const double* acc, const double* mag,
+           double dt, const double* dts, double* quat_out, double* bias_out, uint8_t* flags_out);
+int qf_sizeof_state(void);
+}
+#endif
+
+#endif

@@ -1,0 +1,317 @@
+"""The package's own estimator, the one the firmware runs (``firmware/basecomp/qfilter.cpp``).
+
+A quaternion complementary filter designed for the ATmega328P in float32 at 50 Hz, from what
+goes wrong with the thesis's three Euler-angle Kalman filters (notebook 10):
+
+1. **Attitude as a unit quaternion** (sensor → ENU). Body rates are integrated as body rates,
+   ``q ← q ⊗ exp(ω Δt / 2)`` (the thesis adds ``gx, gy, gz`` to roll, pitch, yaw as if they were
+   Euler-angle rates), no gimbal lock at pitch ±90°, no wrap at ±180°.
+2. **Gyro bias in 3-D**: integral feedback of the accelerometer and magnetometer corrections
+   (rotated into the body frame, gain ``ki``), and, after ``tau_rest`` s at rest (|ω − b| <
+   ``rest_gyr`` and |a| within 0.05 g of 1 g), a low-pass of the gyro itself.
+3. **Accelerometer correction of tilt only**, about horizontal earth axes, time constant
+   ``tau_acc`` s, towards the specific force **low-passed in the earth frame** (``tau_lp`` s):
+   there linear accelerations average out, as the velocity of a hand-held or ship-borne base
+   stays bounded, while gravity does not (the thesis trusts every accelerometer sample with a
+   fixed Kalman gain). Samples with ``||a| − 1 g| > acc_gate`` (taps) stay out of the low-pass.
+   The stored low-pass is rotated with every correction, so it stays in the estimate's frame.
+4. **Magnetometer correction of heading only**, about the earth's vertical (the thesis's Eq 3.11
+   puts magnetometer errors into the yaw and, through the tilt compensation, takes tilt errors
+   into it), time constant ``tau_mag``, and skipped while the field's norm or dip differ from
+   a reference (relative ``mag_norm``, ``mag_dip`` in sin(dip)): disturbances. The reference
+   follows slow changes, and a field that stays different for ``t_newref`` s is adopted.
+
+One implementation: the C source is compiled into the firmware (parameters as compile-time
+constants) and into a host shared library (``make -C firmware qfilter-lib``) that
+:func:`run` calls through :mod:`ctypes`. :func:`reference` is a plain-numpy float64 rewrite of
+the same equations (a per-sample Python loop, slow) to check the C against.
+
+Units: gyro rad/s, accelerometer in **g** (specific force; gravity reads 1), magnetometer any
+unit, Δt in s.
+"""
+from __future__ import annotations
+
+import ctypes
+import math
+import re
+import subprocess
+from pathlib import Path
+
+import numpy as np
+
+from ..paths import FIRMWARE
+from . import quat
+
+__all__ = ["PARAM_NAMES", "DEFAULTS", "FLAG_ACC_USED", "FLAG_MAG_USED", "FLAG_REST",
+           "FLAG_MAG_REJECTED", "OnboardLibraryError", "library_path", "library", "run",
+           "reference", "MAKE_COMMAND"]
+
+SOURCE = FIRMWARE / "basecomp" / "qfilter.cpp"
+HEADER = FIRMWARE / "basecomp" / "qfilter.h"
+MAKE_COMMAND = "make -C firmware qfilter-lib"
+PARAM_NAMES = ("tau_lp", "tau_acc", "tau_mag", "acc_gate", "ki", "rest_gyr", "tau_rest", "mag_norm",
+               "mag_dip", "t_newref")
+FLAG_ACC_USED, FLAG_MAG_USED, FLAG_REST, FLAG_MAG_REJECTED = 0x01, 0x02, 0x04, 0x08
+REST_ACC_G = 0.05
+"""|a| within this of 1 g counts as rest (fixed in the C)."""
+
+
+def _read_defaults() -> dict[str, float]:
+    """The firmware's ``QF_DEFAULT_*`` constants, read from ``qfilter.h`` (one source)."""
+    text = HEADER.read_text()
+    out = {}
+    for name in PARAM_NAMES:
+        m = re.search(rf"#define QF_DEFAULT_{name.upper()}\s+([-+0-9.eE]+)f", text)
+        if not m:
+            raise RuntimeError(f"{HEADER}: no '#define QF_DEFAULT_{name.upper()} <float>f'")
+        out[name] = float(m.group(1))
+    return out
+
+
+DEFAULTS: dict[str, float] = _read_defaults()
+"""Default (tuned) parameters, as compiled into the firmware."""
+
+
+class OnboardLibraryError(RuntimeError):
+    """The host build of the C estimator is missing and could not be built."""
+
+
+class _Params(ctypes.Structure):
+    _fields_ = [(n, ctypes.c_float) for n in PARAM_NAMES]
+
+
+def library_path() -> Path:
+    """Where ``make -C firmware qfilter-lib`` writes the host library."""
+    return FIRMWARE / "build" / "host" / "libqfilter.so"
+
+
+_LIB: list = []
+
+
+def library(build: bool = True) -> ctypes.CDLL:
+    """The host shared library of ``qfilter.cpp``, built first if missing or out of date.
+
+    Raises
+    ------
+    OnboardLibraryError
+        If the library is absent (or older than its source) and ``make`` fails or is not
+        allowed (``build=False``); the message names the command to run.
+    """
+    path = library_path()
+    stale = (not path.exists()
+             or path.stat().st_mtime < max(SOURCE.stat().st_mtime, HEADER.stat().st_mtime))
+    if stale and _LIB:
+        _LIB.clear()
+    if _LIB:
+        return _LIB[0]
+    if stale:
+        err = "not allowed to build (build=False)"
+        if build:
+            try:
+                res = subprocess.run(["make", "-s", "-C", str(FIRMWARE), "qfilter-lib"],
+                                     capture_output=True, text=True, timeout=300)
+                err = (res.stderr or res.stdout).strip()[-800:] if res.returncode else ""
+            except (OSError, subprocess.TimeoutExpired) as exc:
+                err = str(exc)
+        if err or not path.exists():
+            raise OnboardLibraryError(
+                f"the onboard estimator's host library {path} is missing or older than "
+                f"{SOURCE.name}; build it with `{MAKE_COMMAND}` (needs g++). Build said: {err}")
+    lib = ctypes.CDLL(str(path))
+    dp = ctypes.POINTER(ctypes.c_double)
+    lib.qf_run.argtypes = [ctypes.POINTER(_Params), ctypes.c_int, dp, dp, dp, ctypes.c_double,
+                           dp, dp, dp, ctypes.POINTER(ctypes.c_uint8)]
+    lib.qf_run.restype = ctypes.c_int
+    lib.qf_sizeof_state.restype = ctypes.c_int
+    _LIB.append(lib)
+    return lib
+
+
+def _params(params: dict) -> dict[str, float]:
+    unknown = set(params) - set(PARAM_NAMES)
+    if unknown:
+        raise TypeError(f"onboard: unknown parameter(s) {sorted(unknown)}; known: {PARAM_NAMES}")
+    p = {**DEFAULTS, **{k: float(v) for k, v in params.items()}}
+    for k in ("tau_lp", "tau_acc", "tau_mag", "tau_rest", "t_newref"):
+        if not p[k] > 0:
+            raise ValueError(f"onboard: {k} must be > 0 s, got {p[k]!r}")
+    for k in ("acc_gate", "ki", "rest_gyr", "mag_norm", "mag_dip"):
+        if not (math.isfinite(p[k]) and p[k] >= 0):
+            raise ValueError(f"onboard: {k} must be finite and >= 0, got {p[k]!r}")
+    return p
+
+
+def _inputs(gyr, acc_g, mag, dt):
+    g = np.ascontiguousarray(gyr, dtype=float)
+    a = np.ascontiguousarray(acc_g, dtype=float)
+    if g.ndim != 2 or g.shape[1] != 3 or a.shape != g.shape:
+        raise ValueError(f"onboard: gyr and acc must both be (N, 3), got {g.shape} and {a.shape}")
+    m = None if mag is None else np.ascontiguousarray(mag, dtype=float)
+    if m is not None and m.shape != g.shape:
+        raise ValueError(f"onboard: mag must be (N, 3) like gyr, got {m.shape}")
+    d = np.asarray(dt, dtype=float)
+    if d.ndim == 0:
+        if not (np.isfinite(d) and d > 0):
+            raise ValueError(f"onboard: dt must be finite and > 0 s, got {float(d)!r}")
+        dts = None
+    else:
+        if d.shape != (g.shape[0],) or not np.all(np.isfinite(d) & (d >= 0)):
+            raise ValueError(f"onboard: dt must be a scalar or ({g.shape[0]},) finite values >= 0")
+        dts = np.ascontiguousarray(d)
+    return g, a, m, d, dts
+
+
+def run(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
+    """Run the C estimator (host build of the firmware's ``qfilter.cpp``) over a recording.
+
+    Parameters
+    ----------
+    gyr : array (N, 3)
+        rad/s.
+    acc_g : array (N, 3)
+        Specific force in g.
+    mag : array (N, 3) or None
+        Magnetometer (any unit); ``None``: no heading correction (6D).
+    dt : float or array (N,)
+        Step(s) in s.
+    return_all : bool
+        Also return the gyro bias (N, 3) and the per-step flags (N,) (``FLAG_*``).
+    **params
+        Any of :data:`PARAM_NAMES` (default :data:`DEFAULTS`).
+
+    Returns
+    -------
+    q : ndarray (N, 4)
+        ``[w, x, y, z]`` sensor → ENU (magnetic north), float32 arithmetic as on the AVR.
+    """
+    p = _params(params)
+    g, a, m, d, dts = _inputs(gyr, acc_g, mag, dt)
+    lib = library()
+    n = g.shape[0]
+    q = np.empty((n, 4))
+    bias = np.empty((n, 3)) if return_all else None
+    flags = np.empty(n, np.uint8) if return_all else None
+    dp = ctypes.POINTER(ctypes.c_double)
+
+    def ptr(x):
+        return None if x is None else x.ctypes.data_as(dp)
+
+    rc = lib.qf_run(ctypes.byref(_Params(**p)), n, ptr(g), ptr(a), ptr(m),
+                    float(d) if dts is None else 0.0, ptr(dts), ptr(q), ptr(bias),
+                    None if flags is None else flags.ctypes.data_as(ctypes.POINTER(ctypes.c_uint8)))
+    if rc != 0:
+        raise RuntimeError(f"qf_run returned {rc}")
+    return (q, bias, flags) if return_all else q
+
+
+# --------------------------------------------------------------------------- numpy reference
+
+_Z = np.array([0.0, 0.0, 1.0])
+
+
+def _heading_error(q, m):
+    me = quat.rotate(q, m)
+    n = float(np.linalg.norm(m))
+    h = math.hypot(me[0], me[1])
+    if not (n > 0 and h > 0.1 * n):
+        return None
+    return math.atan2(-me[0], me[1]), n, me[2] / n
+
+
+def _earth_correction(q, e):
+    """Small rotation by the earth-frame rotation vector ``e``, exact exponential."""
+    ang = float(np.linalg.norm(e))
+    if ang == 0.0:
+        return q
+    return quat.multiply(quat.from_axis_angle(e / ang, ang), q)
+
+
+def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
+    """Plain-numpy float64 rewrite of the estimator (a Python loop: ~0.1 ms per sample).
+
+    Same equations as the C (module docstring), written with :mod:`.quat`'s helpers and exact
+    exponentials instead of the C's series and first-order corrections. Arguments and result as
+    for :func:`run`.
+    """
+    p = _params(params)
+    g, a, m, d, dts = _inputs(gyr, acc_g, mag, dt)
+    n = g.shape[0]
+    out = np.empty((n, 4))
+    bias_out = np.empty((n, 3))
+    flags_out = np.zeros(n, np.uint8)
+    q = np.array([1.0, 0.0, 0.0, 0.0])
+    b = np.zeros(3)
+    lp = _Z.copy()                  # low-passed earth-frame specific force (g)
+    ref = None                      # (norm, sin dip) of the accepted field
+    t_rest = t_rej = 0.0
+    started = False
+    for k in range(n):
+        step = float(d) if dts is None else float(dts[k])
+        an = float(np.linalg.norm(a[k]))
+        fl = 0
+        if not an > 0:
+            pass
+        elif not started:
+            up = a[k] / an
+            axis = np.cross(up, _Z)
+            s = float(np.linalg.norm(axis))
+            tilt = math.atan2(s, up[2])
+            q = (quat.from_axis_angle(axis / s, tilt) if s > 1e-12 else
+                 (q if up[2] > 0 else np.array([0.0, 1.0, 0.0, 0.0])))
+            if m is not None:
+                he = _heading_error(q, m[k])
+                if he is not None:
+                    q = quat.multiply(quat.from_axis_angle(_Z, -he[0]), q)
+                    ref = (he[1], he[2])
+            started = True
+        else:
+            w = g[k] - b
+            wn = float(np.linalg.norm(w))
+            if wn > 0:
+                q = quat.multiply(q, quat.from_axis_angle(w / wn, wn * step))
+            dev = an - 1.0
+            if wn < p["rest_gyr"] and abs(dev) < REST_ACC_G:
+                t_rest += step
+            else:
+                t_rest = 0.0
+            if t_rest >= p["tau_rest"]:
+                b = b + step / p["tau_rest"] * (g[k] - b)
+                fl |= FLAG_REST
+            if abs(dev) < p["acc_gate"]:
+                lp = lp + min(step / p["tau_lp"], 1.0) * (quat.rotate(q, a[k]) - lp)
+                fl |= FLAG_ACC_USED
+            ln = float(np.linalg.norm(lp))
+            if ln > 0:
+                e = np.array([lp[1], -lp[0], 0.0]) / ln
+                r = quat.from_axis_angle(_Z, 0.0)
+                ang = min(step / p["tau_acc"], 1.0) * float(np.linalg.norm(e))
+                if ang > 0:
+                    r = quat.from_axis_angle(e / np.linalg.norm(e), ang)
+                q = quat.multiply(r, q)
+                lp = quat.rotate(r, lp)
+                b = b - p["ki"] * step * quat.rotate(quat.conjugate(q), e)
+            if m is not None:
+                he = _heading_error(q, m[k])
+                if he is not None:
+                    psi, norm, dip = he
+                    if ref is None:
+                        ref = (norm, dip)
+                    if (abs(norm - ref[0]) < p["mag_norm"] * ref[0]
+                            and abs(dip - ref[1]) < p["mag_dip"]):
+                        e = np.array([0.0, 0.0, -psi])
+                        q = _earth_correction(q, min(step / p["tau_mag"], 1.0) * e)
+                        b = b - p["ki"] * step * quat.rotate(quat.conjugate(q), e)
+                        kr = step / p["t_newref"]
+                        ref = (ref[0] + kr * (norm - ref[0]), ref[1] + kr * (dip - ref[1]))
+                        t_rej = 0.0
+                        fl |= FLAG_MAG_USED
+                    else:
+                        t_rej += step
+                        fl |= FLAG_MAG_REJECTED
+                        if t_rej >= p["t_newref"]:
+                            ref, t_rej = (norm, dip), 0.0
+            q = q / np.linalg.norm(q)
+        out[k] = q
+        bias_out[k] = b
+        flags_out[k] = fl
+    return (out, bias_out, flags_out) if return_all else out
