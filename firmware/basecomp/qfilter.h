@@ -25,17 +25,17 @@
 
 #include <stdint.h>
 
-// Default parameters (tuned on BROAD trials 02, 07, 11, 24, 32 at 285.7 and 47.6 Hz;
-// thesis_lib/studies/estimators.py tune_onboard, see notebook 10).
+// Default parameters: tuned on BROAD trials 02, 07, 11, 24, 32 at 285.7 and 47.6 Hz only
+// (thesis_lib/studies/estimators.py: tune_onboard from INITIAL_DESIGN; notebook 10).
 #define QF_DEFAULT_TAU_LP 2.0f        // s, low-pass of the earth-frame specific force
-#define QF_DEFAULT_TAU_ACC 2.0f       // s, accelerometer (tilt) correction time constant
+#define QF_DEFAULT_TAU_ACC 1.5f       // s, accelerometer (tilt) correction time constant
 #define QF_DEFAULT_TAU_MAG 6.0f       // s, magnetometer (heading) correction time constant
-#define QF_DEFAULT_ACC_GATE 0.15f     // g: skip the accelerometer when ||a| - 1| exceeds this
-#define QF_DEFAULT_KI 0.0025f         // 1/s^2, bias gain (bias rate per rad of correction)
-#define QF_DEFAULT_REST_GYR 0.04f     // rad/s: |w - b| below this (and |a| within 0.05 g) is rest
-#define QF_DEFAULT_TAU_REST 1.5f      // s: rest this long, then the bias follows the gyro
-#define QF_DEFAULT_MAG_NORM 0.10f     // relative: reject |m| further than this from the reference
-#define QF_DEFAULT_MAG_DIP 0.10f      // reject sin(dip) further than this from the reference
+#define QF_DEFAULT_ACC_GATE 2.0f      // g: skip the accelerometer when ||a| - 1| exceeds this
+#define QF_DEFAULT_KI 0.0f            // 1/s^2, bias gain (bias rate per rad of correction)
+#define QF_DEFAULT_REST_GYR 0.02f     // rad/s: |w - b| below this (and |a| within 0.05 g) is rest
+#define QF_DEFAULT_TAU_REST 3.0f      // s: rest this long, then the bias follows the gyro
+#define QF_DEFAULT_MAG_NORM 0.04f     // relative: reject |m| further than this from the reference
+#define QF_DEFAULT_MAG_DIP 0.02f      // reject sin(dip) further than this from the reference
 #define QF_DEFAULT_T_NEWREF 20.0f     // s: a rejected field this long becomes the reference
 
 struct QfParams {

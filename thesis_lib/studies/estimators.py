@@ -1,0 +1,205 @@
+"""Orientation estimators on the BROAD trials: the comparison table and the onboard tuning.
+
+Every estimator of :mod:`thesis_lib.orientation` runs on every shipped BROAD trial at the
+recording's 285.7 Hz and at the firmware's rate (every 6th sample: 47.6 Hz, the closest to the
+firmware's 50 Hz loop that BROAD's clock allows; a 50 Hz loop reads one instantaneous sample
+per iteration, so the samples are taken as they are, not averaged) and is scored with BROAD's
+metric (:func:`thesis_lib.orientation.broad_errors`).
+
+The onboard estimator's parameters were tuned with :func:`tune_onboard` on
+:data:`TUNE_TRIALS` only; :data:`HELDOUT_TRIALS` are reported separately.
+"""
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import datasets
+from ..orientation import ESTIMATORS, broad_errors, estimate, onboard
+
+__all__ = ["TUNE_TRIALS", "HELDOUT_TRIALS", "DECIMATIONS", "ESTIMATOR_NAMES", "TrialData",
+           "trial_data", "score", "INITIAL_DESIGN", "comparison", "TuneResult", "tune_onboard", "TUNE_GRID",
+           "ratio_summary"]
+
+TUNE_TRIALS = ("02_undisturbed_slow_rotation_B", "07_undisturbed_fast_rotation_B",
+               "11_undisturbed_slow_translation_B", "24_disturbed_tapping_A",
+               "32_disturbed_attached_magnet_1cm")
+"""Trials the onboard tuning sees: slow and fast rotation, translation, tapping, a magnet
+attached to the sensor."""
+
+HELDOUT_TRIALS = ("05_undisturbed_slow_rotation_with_breaks_B",
+                  "14_undisturbed_slow_translation_with_breaks_B",
+                  "27_disturbed_phone_vibration_B", "31_disturbed_stationary_magnet_D",
+                  "36_disturbed_attached_magnet_5cm")
+"""Trials it never sees: breaks, vibration, a stationary magnet, a weaker attached magnet."""
+
+DECIMATIONS = {1: "285.7 Hz", 6: "47.6 Hz"}
+"""Sample step → label: BROAD's rate and the firmware's (about 50 Hz)."""
+
+ESTIMATOR_NAMES = ("thesis", "madgwick", "mahony", "fusion", "vqf", "onboard")
+
+
+@dataclass
+class TrialData:
+    """One BROAD trial at one sample step ``decimate`` (rows ``0, d, 2d, ...``)."""
+
+    trial: datasets.BroadTrial
+    decimate: int
+    gyr: np.ndarray
+    acc: np.ndarray
+    mag: np.ndarray
+    rate_hz: float
+
+    @property
+    def name(self) -> str:
+        return self.trial.name
+
+
+_CACHE: dict[str, datasets.BroadTrial] = {}
+
+
+def trial_data(name: str, decimate: int = 1) -> TrialData:
+    """Load (cached) a BROAD trial and keep every ``decimate``-th sample."""
+    d = int(decimate)
+    if d < 1 or d != decimate:
+        raise ValueError(f"decimate must be a positive integer, got {decimate!r}")
+    key = datasets.REGISTRY[name].name if name in datasets.REGISTRY else name
+    tr = _CACHE.get(key) or datasets.load_broad(name)
+    _CACHE[tr.name] = tr
+    return TrialData(trial=tr, decimate=d, gyr=np.ascontiguousarray(tr.gyr[::d]),
+                     acc=np.ascontiguousarray(tr.acc[::d]), mag=np.ascontiguousarray(tr.mag[::d]),
+                     rate_hz=tr.sampling_rate / d)
+
+
+def score(est: str, data: TrialData, **params) -> dict:
+    """Run estimator ``est`` on ``data`` and return BROAD's errors, the wall time and the
+    quaternions (key ``"q"``)."""
+    t0 = time.perf_counter()
+    q = estimate(est, data.gyr, data.acc, data.mag, data.rate_hz, **params)
+    dt = time.perf_counter() - t0
+    e = broad_errors(q, data.trial, decimate=data.decimate)
+    return {"estimator": est, "trial": data.name, "rate": DECIMATIONS.get(data.decimate,
+            f"{data.rate_hz:.1f} Hz"), "decimate": data.decimate, "total": e["total"],
+            "heading": e["heading"], "inclination": e["inclination"], "n": e["n"],
+            "seconds": dt, "q": q}
+
+
+def comparison(trials: Iterable[str] | None = None, estimators: Sequence[str] = ESTIMATOR_NAMES,
+               decimations: Sequence[int] = tuple(DECIMATIONS), *,
+               skip: Iterable[tuple[str, int]] = ()) -> list[dict]:
+    """Every estimator on every trial at every sample step: one row each (no quaternions).
+
+    ``skip`` lists ``(estimator, decimate)`` pairs not to run (e.g. the slow pure-Python
+    ``ahrs`` filters at 285.7 Hz in a quick notebook run).
+    """
+    trials = datasets.names("broad") if trials is None else list(trials)
+    skip = set(skip)
+    rows = []
+    for name in trials:
+        for d in decimations:
+            data = trial_data(name, d)
+            for est in estimators:
+                if est not in ESTIMATORS:
+                    raise KeyError(f"unknown estimator {est!r}")
+                if (est, d) in skip:
+                    continue
+                r = score(est, data)
+                r.pop("q")
+                r["split"] = ("tune" if data.name in TUNE_TRIALS else
+                              "held-out" if data.name in HELDOUT_TRIALS else "other")
+                rows.append(r)
+    return rows
+
+
+def ratio_summary(rows: list[dict], of: str = "onboard", to: str = "vqf") -> list[dict]:
+    """Per trial and rate, ``total(of) / total(to)``; plus median and max per rate and split."""
+    by = {(r["estimator"], r["trial"], r["decimate"]): r for r in rows}
+    out = []
+    for (est, trial, d), r in sorted(by.items(), key=lambda kv: (kv[0][2], kv[0][1])):
+        if est != of or (to, trial, d) not in by:
+            continue
+        ref = by[(to, trial, d)]
+        out.append({"trial": trial, "decimate": d, "split": r.get("split", ""),
+                    of: r["total"], to: ref["total"], "ratio": r["total"] / ref["total"]})
+    return out
+
+
+# --------------------------------------------------------------------------- tuning
+
+INITIAL_DESIGN: dict[str, float] = {
+    "tau_lp": 2.0, "tau_acc": 2.0, "tau_mag": 6.0, "acc_gate": 10.0, "ki": 0.0025,
+    "rest_gyr": 0.04, "tau_rest": 1.5, "mag_norm": 0.10, "mag_dip": 0.10, "t_newref": 20.0}
+"""The hand-chosen starting point of the tuning (time constants of a few seconds as VQF's, wide
+disturbance thresholds, no accelerometer gate). ``tune_onboard(start=INITIAL_DESIGN)`` gives
+the firmware's ``QF_DEFAULT_*`` values."""
+
+TUNE_GRID: dict[str, tuple[float, ...]] = {
+    "tau_lp": (0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0),
+    "tau_acc": (0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0),
+    "tau_mag": (2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0),
+    "acc_gate": (0.3, 0.5, 1.0, 2.0, 10.0),
+    "ki": (0.0, 0.0005, 0.001, 0.0025, 0.005, 0.01),
+    "rest_gyr": (0.01, 0.02, 0.04, 0.08),
+    "tau_rest": (0.5, 1.0, 1.5, 3.0),
+    "mag_norm": (0.02, 0.04, 0.06, 0.1, 0.2),
+    "mag_dip": (0.02, 0.04, 0.06, 0.1, 0.2),
+    "t_newref": (5.0, 10.0, 20.0, 40.0, 1e6),
+}
+"""Values tried for each parameter by :func:`tune_onboard`."""
+
+
+@dataclass
+class TuneResult:
+    """Outcome of :func:`tune_onboard`: the best parameters, their objective, the history
+    ``(parameter, value, objective)`` of every evaluation, and the VQF references used."""
+
+    params: dict[str, float]
+    objective: float
+    history: list[tuple[str, float, float]] = field(default_factory=list)
+    vqf_total: dict[tuple[str, int], float] = field(default_factory=dict)
+    trials: tuple[str, ...] = ()
+
+
+def tune_onboard(trials: Sequence[str] = TUNE_TRIALS, decimations: Sequence[int] = (1, 6), *,
+                 start: dict[str, float] | None = None,
+                 grid: dict[str, Sequence[float]] | None = None, sweeps: int = 2) -> TuneResult:
+    """Coordinate-descent search of the onboard estimator's parameters.
+
+    Objective: the mean over ``trials`` × ``decimations`` of ``log(total_onboard /
+    total_vqf)`` (both on the same data, VQF with its defaults), i.e. the geometric mean of the
+    ratio the targets are stated in, plus ``max(0, log(ratio / 1.8))`` per case so that no
+    single trial is sacrificed. Each sweep goes through the parameters in
+    :data:`TUNE_GRID` order and keeps, for each, the grid value with the lowest objective
+    (the others held). Only ``trials`` are loaded.
+    """
+    grid = TUNE_GRID if grid is None else grid
+    cases = [trial_data(n, d) for n in trials for d in decimations]
+    vqf_total = {(c.name, c.decimate): score("vqf", c)["total"] for c in cases}
+
+    def objective(p: dict[str, float]) -> float:
+        tot = 0.0
+        for c in cases:
+            q = onboard.run(c.gyr, c.acc / 9.80665, c.mag, 1.0 / c.rate_hz, **p)
+            r = broad_errors(q, c.trial, decimate=c.decimate)["total"] / vqf_total[(c.name, c.decimate)]
+            tot += math.log(r) + max(0.0, math.log(r / 1.8))
+        return tot / len(cases)
+
+    best = dict(INITIAL_DESIGN if start is None else start)
+    best_obj = objective(best)
+    history = [("start", float("nan"), best_obj)]
+    for _ in range(int(sweeps)):
+        for name, values in grid.items():
+            for v in values:
+                if v == best[name]:
+                    continue
+                trial_p = {**best, name: float(v)}
+                obj = objective(trial_p)
+                history.append((name, float(v), obj))
+                if obj < best_obj - 1e-9:
+                    best, best_obj = trial_p, obj
+    return TuneResult(params=best, objective=best_obj, history=history, vqf_total=vqf_total,
+                      trials=tuple(c.name for c in cases[::len(decimations)]))
