@@ -86,7 +86,7 @@ $(BUILD)/core $(BUILD)/sketch $(BUILD)/host:
 	mkdir -p $@
 
 # ---- host side: the pure modules with the host compiler ----------------------------------
-PURE     := attitude kalman estimator protocol format servo_map health
+PURE     := attitude kalman estimator protocol format servo_map health qfilter onboard
 PURE_SRC := $(patsubst %,$(SKETCH)/%.cpp,$(PURE))
 HOSTCXX  ?= g++
 HOSTFLAGS := -std=c++17 -O2 -g -Wall -Wextra -Werror -ffp-contract=off -I$(SKETCH)

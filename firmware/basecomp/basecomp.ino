@@ -15,6 +15,7 @@
 #include "health.h"
 #include "hmc5883l.h"
 #include "mpu6050.h"
+#include "onboard.h"
 #include "protocol.h"
 #include "servo_map.h"
 #include "phase.h"
@@ -33,6 +34,7 @@ static Telemetry g_tel;
 static char g_reply[REPLY_MAX];
 
 static Estimator g_est;
+static QFilter g_qf;  // the onboard estimator, run beside g_est; O1 reports it
 static Clock64 g_clock;
 static FrozenDetector g_fz_mpu, g_fz_hmc;
 static int16_t g_raw[N_CHANNELS];
@@ -100,6 +102,7 @@ void setup() {
                                   : F("HMC5883l connection successful"));
 
   estimator_init(&g_est);
+  qf_init(&g_qf);
   proto_state_init(&g_proto);
   g_parser.reset();
   g_next_tick_us = micros();
@@ -173,9 +176,15 @@ void loop() {
   clock_update(&g_clock, t_sample);
   if (!(flags & FLAGS_MPU_FAULT)) {  // phases 2 (attitude) and 3 (filters)
     estimator_update(&g_est, g_raw, t_sample, !(flags & FLAGS_HMC_FAULT));
-    g_tel.roll = g_est.roll;
-    g_tel.pitch = g_est.pitch;
-    g_tel.yaw = g_est.yaw;
+    PHASE(PHASE_ONBOARD);
+    onboard_update(&g_qf, g_raw, g_est.dt, !(flags & FLAGS_HMC_FAULT));
+    if (g_proto.estimator) {
+      onboard_angles(&g_qf, &g_tel.roll, &g_tel.pitch, &g_tel.yaw);
+    } else {
+      g_tel.roll = g_est.roll;
+      g_tel.pitch = g_est.pitch;
+      g_tel.yaw = g_est.yaw;
+    }
     g_tel.dt_us = (uint32_t)(g_est.dt * 1.0e6f + 0.5f);
     g_tel.t_sec = g_clock.sec;
     g_tel.t_usec = g_clock.usec;

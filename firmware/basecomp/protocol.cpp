@@ -84,6 +84,7 @@ bool Parser::feed(uint8_t b, uint32_t now_ms, Command* out) {
     case 'U':
     case 'S':
     case 'V':
+    case 'O':
       unknown_run_ = 0;
       state_ = ST_LINE;
       letter_ = (char)b;
@@ -169,9 +170,9 @@ void Parser::finish_line(Command* out) {
       out->type = CMD_S;
       return;
     }
-  } else {  // 'V'
+  } else {  // 'V' and 'O': 0 or 1
     if (integral && (v.ip == 0 || v.ip == 1)) {
-      out->type = CMD_V;
+      out->type = letter_ == 'O' ? CMD_O : CMD_V;
       return;
     }
   }
@@ -188,6 +189,7 @@ void proto_state_init(ProtoState* s) {
   s->joint[0] = s->joint[1] = s->joint[2] = 0;
   s->joints_changed = 0;
   s->clamps = 0;
+  s->estimator = 0;
 }
 
 static const char* err_name(uint8_t e) {
@@ -282,6 +284,11 @@ uint8_t proto_execute(const Command* c, ProtoState* s, Telemetry* t, char* out) 
       s->verbose = (uint8_t)c->num[0].ip;
       n = fmt_str(out, "V ");
       out[n++] = (char)('0' + s->verbose);
+      return (uint8_t)(n + fmt_str(out + n, "\r\n"));
+    case CMD_O:
+      s->estimator = (uint8_t)c->num[0].ip;
+      n = fmt_str(out, "O ");
+      out[n++] = (char)('0' + s->estimator);
       return (uint8_t)(n + fmt_str(out + n, "\r\n"));
     case CMD_ERR:
       return fmt_error(out, c->letter, c->err);

@@ -19,6 +19,7 @@ enum CmdType {
   CMD_U,  // joint angles (thesis)
   CMD_S,  // streaming rate
   CMD_V,  // acknowledgement mode
+  CMD_O,  // orientation estimator selection (0 thesis Kalman filters, 1 onboard)
   CMD_ERR
 };
 
@@ -88,6 +89,7 @@ struct ProtoState {
   int8_t joint[3];    // applied joint angles (deg), always in [-90, 90]
   uint8_t joints_changed;  // set by a valid U; the caller clears it after moving the servos
   uint32_t clamps;    // joint values clamped since boot
+  uint8_t estimator;  // O: 0 = the thesis's Kalman filters (default), 1 = onboard quaternion filter
 };
 
 void proto_state_init(ProtoState* s);

@@ -6,7 +6,7 @@
 //  * attitude is a unit quaternion q = [w, x, y, z], sensor -> earth (ENU, magnetic north),
 //    v_E = q v_S q*: no gimbal lock, no angle wrap, body rates integrated as body rates
 //    (q <- q * exp(w dt / 2), exact to 1e-6 up to 0.5 rad per step);
-//  * gyro bias estimated in 3-D from the corrections (and fast at rest);
+//  * gyro bias estimated in 3-D at rest (the gyro low-passed after tau_rest s of rest);
 //  * accelerometer correction only about the horizontal earth axes, from the specific force
 //    low-passed in the earth frame (tau_lp; linear accelerations average out there, as the
 //    velocity stays bounded), with a slow gain (tau_acc); samples with |a| far from 1 g
@@ -27,20 +27,23 @@
 
 // Default parameters: tuned on BROAD trials 02, 07, 11, 24, 32 at 285.7 and 47.6 Hz only
 // (thesis_lib/studies/estimators.py: tune_onboard from INITIAL_DESIGN; notebook 10).
-#define QF_DEFAULT_TAU_LP 2.0f        // s, low-pass of the earth-frame specific force
-#define QF_DEFAULT_TAU_ACC 1.5f       // s, accelerometer (tilt) correction time constant
-#define QF_DEFAULT_TAU_MAG 6.0f       // s, magnetometer (heading) correction time constant
+#define QF_DEFAULT_TAU_LP 1.5f        // s, low-pass of the earth-frame specific force
+#define QF_DEFAULT_TAU_ACC 2.0f       // s, accelerometer (tilt) correction time constant
+#define QF_DEFAULT_TAU_MAG 8.0f       // s, magnetometer (heading) correction time constant
 #define QF_DEFAULT_ACC_GATE 2.0f      // g: skip the accelerometer when ||a| - 1| exceeds this
-#define QF_DEFAULT_KI 0.0f            // 1/s^2, bias gain (bias rate per rad of correction)
 #define QF_DEFAULT_REST_GYR 0.02f     // rad/s: |w - b| below this (and |a| within 0.05 g) is rest
 #define QF_DEFAULT_TAU_REST 3.0f      // s: rest this long, then the bias follows the gyro
-#define QF_DEFAULT_MAG_NORM 0.04f     // relative: reject |m| further than this from the reference
-#define QF_DEFAULT_MAG_DIP 0.02f      // reject sin(dip) further than this from the reference
-#define QF_DEFAULT_T_NEWREF 20.0f     // s: a rejected field this long becomes the reference
+#define QF_DEFAULT_MAG_NORM 0.02f     // relative: reject |m| further than this from the reference
+#define QF_DEFAULT_MAG_DIP 0.01f      // reject sin(dip) further than this from the reference
+#define QF_DEFAULT_T_NEWREF 1.0e6f    // s: a rejected field this long becomes the reference
 
 struct QfParams {
-  float tau_lp, tau_acc, tau_mag, acc_gate, ki, rest_gyr, tau_rest, mag_norm, mag_dip, t_newref;
+  float tau_lp, tau_acc, tau_mag, acc_gate, rest_gyr, tau_rest, mag_norm, mag_dip, t_newref;
 };
+
+// Start-up: the first QF_INIT_STEPS steps correct with gain 1 (tilt and heading converge in a
+// few steps from any start but upside down) and take every field as the reference.
+#define QF_INIT_STEPS 20
 
 // Flags of the last update (QFilter.flags).
 #define QF_FLAG_ACC_USED 0x01
@@ -55,7 +58,7 @@ struct QFilter {
   float m_norm, m_dip;  // magnetometer reference: norm and sin(dip) = m_E,z / |m|
   float t_rest;        // s at rest so far
   float t_rej;         // s of continuous magnetometer rejection
-  uint8_t init;        // 0 until the first sample with a valid accelerometer
+  uint8_t init;        // steps taken, up to QF_INIT_STEPS (start-up: full-gain corrections)
   uint8_t flags;       // QF_FLAG_* of the last update
 };
 
@@ -67,8 +70,7 @@ struct QFilter {
 
 void qf_init(QFilter* f);
 // One step: gyro g (rad/s), accelerometer a (g), magnetometer m (any unit, ignored when
-// mag_ok == 0), step dt (s). The first call with a usable accelerometer initialises q from
-// the accelerometer (and the magnetometer, if valid) and integrates nothing.
+// mag_ok == 0), step dt (s). A sample with |a| = 0 (or NaN) changes nothing.
 void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3], uint8_t mag_ok,
                float dt QF_PARAMS_ARG);
 // ZYX roll, pitch, yaw (rad) of q; yaw relative to magnetic north in ENU (x east).

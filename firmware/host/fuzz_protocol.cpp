@@ -143,7 +143,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (!got) {
       CHECK(p.length() < LINE_MAX);
       if (!was_busy && p.busy()) {  // a command with arguments starts at its letter
-        CHECK(b == 'U' || b == 'S' || b == 'V');
+        CHECK(b == 'U' || b == 'S' || b == 'V' || b == 'O');
         ref.open = true;
         ref.letter = (char)b;
         ref.len = 0;
@@ -160,7 +160,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
 
     // A command (or an error) is complete: compare with the reference.
     double vals[3] = {0, 0, 0};
-    if (c.type == CMD_U || c.type == CMD_S || c.type == CMD_V ||
+    if (c.type == CMD_U || c.type == CMD_S || c.type == CMD_V || c.type == CMD_O ||
         (c.type == CMD_ERR && (c.err == ERR_NUMBER || c.err == ERR_COUNT ||
                                c.err == ERR_RANGE))) {
       CHECK(ref.open && eol && c.letter == ref.letter);
@@ -206,6 +206,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
             s.stream_hz == 10);
     } else if (c.type == CMD_V) {
       CHECK(s.verbose == vals[0] && s.verbose <= 1);
+    } else if (c.type == CMD_O) {
+      CHECK(s.estimator == vals[0] && s.estimator <= 1);
     } else {
       // errors and read-only commands change nothing
       CHECK(std::memcmp(&before, &s, sizeof s) == 0);

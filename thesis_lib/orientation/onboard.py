@@ -6,9 +6,10 @@ goes wrong with the thesis's three Euler-angle Kalman filters (notebook 10):
 1. **Attitude as a unit quaternion** (sensor → ENU). Body rates are integrated as body rates,
    ``q ← q ⊗ exp(ω Δt / 2)`` (the thesis adds ``gx, gy, gz`` to roll, pitch, yaw as if they were
    Euler-angle rates), no gimbal lock at pitch ±90°, no wrap at ±180°.
-2. **Gyro bias in 3-D**: integral feedback of the accelerometer and magnetometer corrections
-   (rotated into the body frame, gain ``ki``), and, after ``tau_rest`` s at rest (|ω − b| <
-   ``rest_gyr`` and |a| within 0.05 g of 1 g), a low-pass of the gyro itself.
+2. **Gyro bias in 3-D**, estimated at rest: after ``tau_rest`` s at rest (|ω − b| <
+   ``rest_gyr`` and |a| within 0.05 g of 1 g) the bias follows the gyro (a low-pass with
+   time constant ``tau_rest``). (An integral feedback of the corrections, as Mahony's, was
+   tried: the tuning set its gain to 0, so it was removed to save flash.)
 3. **Accelerometer correction of tilt only**, about horizontal earth axes, time constant
    ``tau_acc`` s, towards the specific force **low-passed in the earth frame** (``tau_lp`` s):
    there linear accelerations average out, as the velocity of a hand-held or ship-borne base
@@ -20,6 +21,10 @@ goes wrong with the thesis's three Euler-angle Kalman filters (notebook 10):
    into it), time constant ``tau_mag``, and skipped while the field's norm or dip differ from
    a reference (relative ``mag_norm``, ``mag_dip`` in sin(dip)): disturbances. The reference
    follows slow changes, and a field that stays different for ``t_newref`` s is adopted.
+
+Start-up: the first :data:`INIT_STEPS` steps correct tilt and heading with gain 1 and take
+every field as the magnetometer reference (they converge in a few steps from any start but
+upside down).
 
 One implementation: the C source is compiled into the firmware (parameters as compile-time
 constants) and into a host shared library (``make -C firmware qfilter-lib``) that
@@ -49,9 +54,11 @@ __all__ = ["PARAM_NAMES", "DEFAULTS", "FLAG_ACC_USED", "FLAG_MAG_USED", "FLAG_RE
 SOURCE = FIRMWARE / "basecomp" / "qfilter.cpp"
 HEADER = FIRMWARE / "basecomp" / "qfilter.h"
 MAKE_COMMAND = "make -C firmware qfilter-lib"
-PARAM_NAMES = ("tau_lp", "tau_acc", "tau_mag", "acc_gate", "ki", "rest_gyr", "tau_rest", "mag_norm",
+PARAM_NAMES = ("tau_lp", "tau_acc", "tau_mag", "acc_gate", "rest_gyr", "tau_rest", "mag_norm",
                "mag_dip", "t_newref")
 FLAG_ACC_USED, FLAG_MAG_USED, FLAG_REST, FLAG_MAG_REJECTED = 0x01, 0x02, 0x04, 0x08
+INIT_STEPS = 20
+"""Start-up steps with full-gain corrections (``QF_INIT_STEPS``)."""
 REST_ACC_G = 0.05
 """|a| within this of 1 g counts as rest (fixed in the C)."""
 
@@ -135,7 +142,7 @@ def _params(params: dict) -> dict[str, float]:
     for k in ("tau_lp", "tau_acc", "tau_mag", "tau_rest", "t_newref"):
         if not p[k] > 0:
             raise ValueError(f"onboard: {k} must be > 0 s, got {p[k]!r}")
-    for k in ("acc_gate", "ki", "rest_gyr", "mag_norm", "mag_dip"):
+    for k in ("acc_gate", "rest_gyr", "mag_norm", "mag_dip"):
         if not (math.isfinite(p[k]) and p[k] >= 0):
             raise ValueError(f"onboard: {k} must be finite and >= 0, got {p[k]!r}")
     return p
@@ -209,29 +216,20 @@ def run(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
 _Z = np.array([0.0, 0.0, 1.0])
 
 
-def _heading_error(q, m):
-    me = quat.rotate(q, m)
-    n = float(np.linalg.norm(m))
-    h = math.hypot(me[0], me[1])
-    if not (n > 0 and h > 0.1 * n):
-        return None
-    return math.atan2(-me[0], me[1]), n, me[2] / n
-
-
-def _earth_correction(q, e):
-    """Small rotation by the earth-frame rotation vector ``e``, exact exponential."""
+def _small_rotation(e: np.ndarray) -> np.ndarray:
+    """The rotation by the rotation vector ``e`` (exact exponential)."""
     ang = float(np.linalg.norm(e))
     if ang == 0.0:
-        return q
-    return quat.multiply(quat.from_axis_angle(e / ang, ang), q)
+        return np.array([1.0, 0.0, 0.0, 0.0])
+    return quat.from_axis_angle(e / ang, ang)
 
 
 def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
-    """Plain-numpy float64 rewrite of the estimator (a Python loop: ~0.1 ms per sample).
+    """Plain-numpy float64 rewrite of the estimator (a Python loop: ~0.3 ms per sample).
 
     Same equations as the C (module docstring), written with :mod:`.quat`'s helpers and exact
-    exponentials instead of the C's series and first-order corrections. Arguments and result as
-    for :func:`run`.
+    exponentials where the C uses series and first-order rotations. Arguments and result as for
+    :func:`run`.
     """
     p = _params(params)
     g, a, m, d, dts = _inputs(gyr, acc_g, mag, dt)
@@ -242,75 +240,56 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
     q = np.array([1.0, 0.0, 0.0, 0.0])
     b = np.zeros(3)
     lp = _Z.copy()                  # low-passed earth-frame specific force (g)
-    ref = None                      # (norm, sin dip) of the accepted field
+    ref_norm = ref_dip = 0.0        # magnetometer reference
     t_rest = t_rej = 0.0
-    started = False
+    steps = 0
     for k in range(n):
         step = float(d) if dts is None else float(dts[k])
         an = float(np.linalg.norm(a[k]))
         fl = 0
-        if not an > 0:
-            pass
-        elif not started:
-            up = a[k] / an
-            axis = np.cross(up, _Z)
-            s = float(np.linalg.norm(axis))
-            tilt = math.atan2(s, up[2])
-            q = (quat.from_axis_angle(axis / s, tilt) if s > 1e-12 else
-                 (q if up[2] > 0 else np.array([0.0, 1.0, 0.0, 0.0])))
-            if m is not None:
-                he = _heading_error(q, m[k])
-                if he is not None:
-                    q = quat.multiply(quat.from_axis_angle(_Z, -he[0]), q)
-                    ref = (he[1], he[2])
-            started = True
-        else:
+        if an > 0:
+            starting = steps < INIT_STEPS
+            steps += 1
+
+            def gain(tau):
+                return 1.0 if starting else min(step / tau, 1.0)
+
             w = g[k] - b
             wn = float(np.linalg.norm(w))
-            if wn > 0:
-                q = quat.multiply(q, quat.from_axis_angle(w / wn, wn * step))
+            q = quat.multiply(q, _small_rotation(w * step))
             dev = an - 1.0
-            if wn < p["rest_gyr"] and abs(dev) < REST_ACC_G:
-                t_rest += step
-            else:
-                t_rest = 0.0
+            t_rest = t_rest + step if (wn < p["rest_gyr"] and abs(dev) < REST_ACC_G) else 0.0
             if t_rest >= p["tau_rest"]:
                 b = b + step / p["tau_rest"] * (g[k] - b)
                 fl |= FLAG_REST
             if abs(dev) < p["acc_gate"]:
-                lp = lp + min(step / p["tau_lp"], 1.0) * (quat.rotate(q, a[k]) - lp)
+                lp = lp + gain(p["tau_lp"]) * (quat.rotate(q, a[k]) - lp)
                 fl |= FLAG_ACC_USED
-            ln = float(np.linalg.norm(lp))
-            if ln > 0:
-                e = np.array([lp[1], -lp[0], 0.0]) / ln
-                r = quat.from_axis_angle(_Z, 0.0)
-                ang = min(step / p["tau_acc"], 1.0) * float(np.linalg.norm(e))
-                if ang > 0:
-                    r = quat.from_axis_angle(e / np.linalg.norm(e), ang)
-                q = quat.multiply(r, q)
-                lp = quat.rotate(r, lp)
-                b = b - p["ki"] * step * quat.rotate(quat.conjugate(q), e)
+            e = gain(p["tau_acc"]) * np.cross(lp, _Z) / np.linalg.norm(lp)
             if m is not None:
-                he = _heading_error(q, m[k])
-                if he is not None:
-                    psi, norm, dip = he
-                    if ref is None:
-                        ref = (norm, dip)
-                    if (abs(norm - ref[0]) < p["mag_norm"] * ref[0]
-                            and abs(dip - ref[1]) < p["mag_dip"]):
-                        e = np.array([0.0, 0.0, -psi])
-                        q = _earth_correction(q, min(step / p["tau_mag"], 1.0) * e)
-                        b = b - p["ki"] * step * quat.rotate(quat.conjugate(q), e)
+                me = quat.rotate(q, m[k])
+                norm = float(np.linalg.norm(m[k]))
+                if norm > 0 and math.hypot(me[0], me[1]) > 0.1 * norm:
+                    dip = me[2] / norm
+                    if starting or not ref_norm > 0:
+                        ref_norm, ref_dip = norm, dip
+                    if (abs(norm - ref_norm) < p["mag_norm"] * ref_norm
+                            and abs(dip - ref_dip) < p["mag_dip"]):
+                        e[2] = -gain(p["tau_mag"]) * math.atan2(-me[0], me[1])
                         kr = step / p["t_newref"]
-                        ref = (ref[0] + kr * (norm - ref[0]), ref[1] + kr * (dip - ref[1]))
+                        ref_norm += kr * (norm - ref_norm)
+                        ref_dip += kr * (dip - ref_dip)
                         t_rej = 0.0
                         fl |= FLAG_MAG_USED
                     else:
                         t_rej += step
                         fl |= FLAG_MAG_REJECTED
                         if t_rej >= p["t_newref"]:
-                            ref, t_rej = (norm, dip), 0.0
+                            ref_norm, ref_dip, t_rej = norm, dip, 0.0
+            r = _small_rotation(e)
+            q = quat.multiply(r, q)
             q = q / np.linalg.norm(q)
+            lp = quat.rotate(r, lp)
         out[k] = q
         bias_out[k] = b
         flags_out[k] = fl

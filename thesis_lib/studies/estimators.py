@@ -131,7 +131,7 @@ def ratio_summary(rows: list[dict], of: str = "onboard", to: str = "vqf") -> lis
 # --------------------------------------------------------------------------- tuning
 
 INITIAL_DESIGN: dict[str, float] = {
-    "tau_lp": 2.0, "tau_acc": 2.0, "tau_mag": 6.0, "acc_gate": 10.0, "ki": 0.0025,
+    "tau_lp": 2.0, "tau_acc": 2.0, "tau_mag": 6.0, "acc_gate": 10.0,
     "rest_gyr": 0.04, "tau_rest": 1.5, "mag_norm": 0.10, "mag_dip": 0.10, "t_newref": 20.0}
 """The hand-chosen starting point of the tuning (time constants of a few seconds as VQF's, wide
 disturbance thresholds, no accelerometer gate). ``tune_onboard(start=INITIAL_DESIGN)`` gives
@@ -142,11 +142,10 @@ TUNE_GRID: dict[str, tuple[float, ...]] = {
     "tau_acc": (0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0),
     "tau_mag": (2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0),
     "acc_gate": (0.3, 0.5, 1.0, 2.0, 10.0),
-    "ki": (0.0, 0.0005, 0.001, 0.0025, 0.005, 0.01),
-    "rest_gyr": (0.01, 0.02, 0.04, 0.08),
+    "rest_gyr": (0.005, 0.01, 0.02, 0.04, 0.08),
     "tau_rest": (0.5, 1.0, 1.5, 3.0),
-    "mag_norm": (0.02, 0.04, 0.06, 0.1, 0.2),
-    "mag_dip": (0.02, 0.04, 0.06, 0.1, 0.2),
+    "mag_norm": (0.01, 0.02, 0.04, 0.06, 0.1, 0.2),
+    "mag_dip": (0.01, 0.02, 0.04, 0.06, 0.1, 0.2),
     "t_newref": (5.0, 10.0, 20.0, 40.0, 1e6),
 }
 """Values tried for each parameter by :func:`tune_onboard`."""
@@ -169,24 +168,25 @@ def tune_onboard(trials: Sequence[str] = TUNE_TRIALS, decimations: Sequence[int]
                  grid: dict[str, Sequence[float]] | None = None, sweeps: int = 2) -> TuneResult:
     """Coordinate-descent search of the onboard estimator's parameters.
 
-    Objective: the mean over ``trials`` × ``decimations`` of ``log(total_onboard /
-    total_vqf)`` (both on the same data, VQF with its defaults), i.e. the geometric mean of the
-    ratio the targets are stated in, plus ``max(0, log(ratio / 1.8))`` per case so that no
-    single trial is sacrificed. Each sweep goes through the parameters in
-    :data:`TUNE_GRID` order and keeps, for each, the grid value with the lowest objective
-    (the others held). Only ``trials`` are loaded.
+    Objective, over ``trials`` × ``decimations`` (VQF with its defaults on the same data as the
+    yardstick): ``0.5 · mean(log r) + 0.5 · max(log r)``, ``r = total_onboard / total_vqf``,
+    after the two targets (the typical ratio and the worst trial); the max term keeps one trial
+    where the onboard filter wins by far (e.g. the attached magnet) from paying for a loss on
+    another. Each sweep goes through the parameters in :data:`TUNE_GRID` order and keeps, for
+    each, the grid value with the lowest objective (the others held). Only ``trials`` are
+    loaded.
     """
     grid = TUNE_GRID if grid is None else grid
     cases = [trial_data(n, d) for n in trials for d in decimations]
     vqf_total = {(c.name, c.decimate): score("vqf", c)["total"] for c in cases}
 
     def objective(p: dict[str, float]) -> float:
-        tot = 0.0
+        logs = []
         for c in cases:
             q = onboard.run(c.gyr, c.acc / 9.80665, c.mag, 1.0 / c.rate_hz, **p)
-            r = broad_errors(q, c.trial, decimate=c.decimate)["total"] / vqf_total[(c.name, c.decimate)]
-            tot += math.log(r) + max(0.0, math.log(r / 1.8))
-        return tot / len(cases)
+            tot = broad_errors(q, c.trial, decimate=c.decimate)["total"]
+            logs.append(math.log(tot / vqf_total[(c.name, c.decimate)]))
+        return 0.5 * sum(logs) / len(logs) + 0.5 * max(logs)
 
     best = dict(INITIAL_DESIGN if start is None else start)
     best_obj = objective(best)

@@ -1,0 +1,15 @@
+#include "onboard.h"
+
+#include "kalman.h"  // wrap_pi
+
+void onboard_update(QFilter* f, const int16_t raw[N_CHANNELS], float dt, uint8_t mag_ok) {
+  float c[N_CHANNELS];
+  attitude_condition(raw, c);
+  qf_update(f, c + GX, c + AX, c + MX, mag_ok, dt);
+}
+
+void onboard_angles(const QFilter* f, float* roll, float* pitch, float* yaw) {
+  float yaw_enu;
+  qf_euler(f, roll, pitch, &yaw_enu);
+  *yaw = wrap_pi(yaw_enu - 1.57079632679490f);
+}
