@@ -446,7 +446,7 @@ class ProtocolModel:
         elif ch in "RFIQ":
             self.unknown_run = False
             self._simple(ch)
-        elif ch in "USV":
+        elif ch in "USVO":
             self.unknown_run = False
             self.state, self.letter, self.buf, self.last = "line", ch, "", ms
         elif not self.unknown_run:
@@ -484,13 +484,14 @@ class ProtocolModel:
             if self.verbose:
                 self._say(f"U {joints[0]} {joints[1]} {joints[2]} {mask}")
             return
-        allowed = (0, 1, 2, 5, 10) if self.letter == "S" else (0, 1)
+        allowed = (0, 1, 2, 5, 10) if self.letter == "S" else (0, 1)  # V, O: 0 or 1
         if vals[0] not in allowed:
             return self._err(self.letter, 4)
         if self.letter == "S":
             self.stream = int(vals[0])
-        else:
+        elif self.letter == "V":
             self.verbose = int(vals[0])
+        # O (estimator selection) changes only what R and F report, fixed here (TEL)
         self._say(f"{self.letter} {int(vals[0])}")
 
     def state_line(self) -> str:
@@ -528,6 +529,7 @@ PROTOCOL_EXAMPLES = [
     (b"U" + b"1 " * 20 + b"\n", "E 6 U length\r\n"),
     (b"S5\nS3\nS-0\n", "S 5\r\nE 4 S range\r\nS 0\r\n"),
     (b"V2\n", "E 4 V range\r\n"),
+    (b"O1\nO0\nO2\nO\n", "O 1\r\nO 0\r\nE 4 O range\r\nE 3 O count\r\n"),
     (b"xyz\n", "E 1 x unknown\r\n"),
     (b"\x00", "E 1 ? unknown\r\n"),
     (b"a a\r\n", ""),

@@ -67,7 +67,8 @@ TWIN_BIN: Path = FIRMWARE / "twin" / "build" / "twin"
 DEFAULT_ELF: Path = FIRMWARE / "build" / "basecomp.elf"
 """The firmware built by ``make -C firmware`` (``firmware/PROTOCOL.md``)."""
 PHASES: dict[int, str] = {8: "setup", 1: "sensors", 2: "attitude", 3: "filters", 4: "serial",
-                          0: "idle"}
+                          0: "idle", 6: "onboard",
+                          7: "onboard_angles"}
 """GPIOR0 phase markers of the firmware (``firmware/PROTOCOL.md``)."""
 SERVO_MIN_US, SERVO_MAX_US = 544.0, 2400.0
 """Pulse widths of servo positions 0° and 180° (Arduino ``Servo.write`` convention)."""

@@ -175,10 +175,12 @@ void loop() {
 
   clock_update(&g_clock, t_sample);
   if (!(flags & FLAGS_MPU_FAULT)) {  // phases 2 (attitude) and 3 (filters)
-    estimator_update(&g_est, g_raw, t_sample, !(flags & FLAGS_HMC_FAULT));
+    float cond[N_CHANNELS];
+    estimator_update_c(&g_est, g_raw, t_sample, !(flags & FLAGS_HMC_FAULT), cond);
     PHASE(PHASE_ONBOARD);
-    onboard_update(&g_qf, g_raw, g_est.dt, !(flags & FLAGS_HMC_FAULT));
+    onboard_update(&g_qf, cond, g_est.dt, !(flags & FLAGS_HMC_FAULT));
     if (g_proto.estimator) {
+      PHASE(PHASE_ONBOARD_ANGLES);
       onboard_angles(&g_qf, &g_tel.roll, &g_tel.pitch, &g_tel.yaw);
     } else {
       g_tel.roll = g_est.roll;

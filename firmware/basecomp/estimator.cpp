@@ -21,8 +21,13 @@ static float seconds_since(uint32_t t_us, uint32_t since_us, uint8_t have) {
 }
 
 void estimator_update(Estimator* e, const int16_t raw[N_CHANNELS], uint32_t t_us, uint8_t mag_ok) {
-  PHASE(PHASE_ATTITUDE);
   float c[N_CHANNELS];
+  estimator_update_c(e, raw, t_us, mag_ok, c);
+}
+
+void estimator_update_c(Estimator* e, const int16_t raw[N_CHANNELS], uint32_t t_us,
+                        uint8_t mag_ok, float c[N_CHANNELS]) {
+  PHASE(PHASE_ATTITUDE);
   attitude_condition(raw, c);
   attitude_tilt(c, &e->z_roll, &e->z_pitch);
   if (mag_ok) e->z_yaw = attitude_yaw(c, e->z_roll, e->z_pitch);

@@ -23,5 +23,9 @@ void estimator_init(Estimator* e);
 // One iteration with raw counts read at t_us (micros()). The MPU6050 data must be valid;
 // mag_ok = 0 skips the yaw filter (its estimate is held).
 void estimator_update(Estimator* e, const int16_t raw[N_CHANNELS], uint32_t t_us, uint8_t mag_ok);
+// The same with the conditioned channels written to cond (attitude_condition of raw), for the
+// onboard estimator to reuse.
+void estimator_update_c(Estimator* e, const int16_t raw[N_CHANNELS], uint32_t t_us,
+                        uint8_t mag_ok, float cond[N_CHANNELS]);
 
 #endif

@@ -2,9 +2,7 @@
 
 #include "kalman.h"  // wrap_pi
 
-void onboard_update(QFilter* f, const int16_t raw[N_CHANNELS], float dt, uint8_t mag_ok) {
-  float c[N_CHANNELS];
-  attitude_condition(raw, c);
+void onboard_update(QFilter* f, const float c[N_CHANNELS], float dt, uint8_t mag_ok) {
   qf_update(f, c + GX, c + AX, c + MX, mag_ok, dt);
 }
 

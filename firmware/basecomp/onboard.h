@@ -10,9 +10,10 @@
 #include "attitude.h"
 #include "qfilter.h"
 
-// One loop iteration with raw counts (valid MPU6050 data), the step dt (s) and mag_ok = 0 when
-// the magnetometer words are not fresh/valid (then only gyro and accelerometer are used).
-void onboard_update(QFilter* f, const int16_t raw[N_CHANNELS], float dt, uint8_t mag_ok);
+// One loop iteration with the conditioned channels (attitude_condition, shared with the thesis
+// estimator), the step dt (s) and mag_ok = 0 when the magnetometer is faulty (then gyro and
+// accelerometer only).
+void onboard_update(QFilter* f, const float cond[N_CHANNELS], float dt, uint8_t mag_ok);
 // roll, pitch (rad) and yaw (rad, NWU: ENU yaw - pi/2, wrapped to (-pi, pi]).
 void onboard_angles(const QFilter* f, float* roll, float* pitch, float* yaw);
 

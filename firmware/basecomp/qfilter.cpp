@@ -55,9 +55,25 @@ void qf_init(QFilter* f) {
   f->flags = 0;
 }
 
+// dt / tau, at most 1 (a multiplication: 1 / tau folds to a constant in the firmware build)
 static float gain(float dt, float tau) {
-  const float k = dt / tau;
+  const float k = dt * (1.0f / tau);
   return k > 1.0f ? 1.0f : k;
+}
+
+// atan2(y, x) to within 1e-5 rad for the heading error (Abramowitz & Stegun 4.4.47 on
+// [0, 1], octant reduction), at about half the cycles of avr-libc's atan2f
+static float atan2_approx(float y, float x) {
+  const float ax = x < 0.0f ? -x : x, ay = y < 0.0f ? -y : y;
+  const float mx = ax > ay ? ax : ay;
+  if (!(mx > 0.0f)) return 0.0f;
+  const float z = (ax > ay ? ay : ax) / mx;
+  const float z2 = z * z;
+  float r = z * (0.9998660f + z2 * (-0.3302995f + z2 * (0.1801410f + z2 * (-0.0851330f +
+                                                                         z2 * 0.0208351f))));
+  if (ay > ax) r = 1.57079632679490f - r;
+  if (x < 0.0f) r = 3.14159265358979f - r;
+  return y < 0.0f ? -r : r;
 }
 
 void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3], uint8_t mag_ok,
@@ -87,7 +103,7 @@ void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3],
   f->t_rest = (w2 < rg * rg && dev < 0.05f && dev > -0.05f) ? f->t_rest + dt : 0.0f;
   const float tau_rest = P_(TAU_REST, tau_rest);
   if (f->t_rest >= tau_rest) {
-    const float k = dt / tau_rest;
+    const float k = gain(dt, tau_rest);
     for (uint8_t i = 0; i < 3; i++) f->b[i] += k * (g[i] - f->b[i]);
     f->flags |= QF_FLAG_REST;
   }
@@ -123,8 +139,8 @@ void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3],
       const float dtol = P_(MAG_DIP, mag_dip);
       const float t_new = P_(T_NEWREF, t_newref);
       if (dn < tol && dn > -tol && dd < dtol && dd > -dtol) {
-        e[2] = -(starting ? 1.0f : gain(dt, P_(TAU_MAG, tau_mag))) * atan2f(-v[0], v[1]);
-        const float kr = dt / t_new;  // the reference follows slow changes
+        e[2] = -(starting ? 1.0f : gain(dt, P_(TAU_MAG, tau_mag))) * atan2_approx(-v[0], v[1]);
+        const float kr = gain(dt, t_new);  // the reference follows slow changes
         f->m_norm += kr * dn;
         f->m_dip += kr * dd;
         f->t_rej = 0.0f;
@@ -143,13 +159,18 @@ void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3],
 
   // 5. both corrections as one small earth-frame rotation r = [1, e/2]: q <- r q, and the
   // stored low-pass turned with it (first order: lp += e x lp) so it stays in the same frame
-  const float r[4] = {1.0f, 0.5f * e[0], 0.5f * e[1], 0.5f * e[2]};
-  qmul(r, f->q, t);
+  // r q = [w - (e . u) / 2, u + (w e + e x u) / 2] for q = [w, u]
+  float c[3];
+  cross(e, f->q + 1, c);
+  t[0] = f->q[0];
+  for (uint8_t i = 0; i < 3; i++) {
+    t[0] -= 0.5f * e[i] * f->q[i + 1];
+    t[i + 1] = f->q[i + 1] + 0.5f * (f->q[0] * e[i] + c[i]);
+  }
   float n = 0.0f;
   for (uint8_t i = 0; i < 4; i++) n += t[i] * t[i];
   n = 1.0f / sqrtf(n);
   for (uint8_t i = 0; i < 4; i++) f->q[i] = t[i] * n;
-  float c[3];
   cross(e, f->lp, c);
   for (uint8_t i = 0; i < 3; i++) f->lp[i] += c[i];
 }

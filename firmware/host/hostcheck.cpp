@@ -4,6 +4,8 @@
 //   hostcheck kalman <wrap 0|1>   stdin "z rate dt" per line      -> angle
 //   hostcheck attitude            stdin 9 raw counts per line     -> 9 conditioned, roll pitch yaw
 //   hostcheck estimator           stdin "t_us ax..mz mag_ok"      -> roll pitch yaw z_roll z_pitch z_yaw dt
+//   hostcheck onboard             stdin "t_us ax..mz mag_ok"      -> roll pitch yaw(NWU) qw qx qy qz
+//                                 (the loop's order: thesis estimator, then onboard with its dt)
 //   hostcheck servo               (no input) v in -1000..1000     -> "v joint clamped position pulse_us"
 //   hostcheck fmt <digits>        stdin floats (C99 hex or decimal) -> Arduino-style formatting
 //   hostcheck clock               stdin micros() readings         -> unwrapped t_us
@@ -19,11 +21,12 @@
 #include "estimator.h"
 #include "health.h"
 #include "kalman.h"
+#include "onboard.h"
 #include "protocol.h"
 #include "servo_map.h"
 
 static int usage() {
-  std::fprintf(stderr, "usage: hostcheck kalman|attitude|estimator|servo|fmt|clock|row|proto|health ...\n");
+  std::fprintf(stderr, "usage: hostcheck kalman|attitude|estimator|onboard|servo|fmt|clock|row|proto|health ...\n");
   return 2;
 }
 
@@ -73,6 +76,31 @@ static int run_estimator() {
     estimator_update(&e, raw, (uint32_t)t, (uint8_t)mag_ok);
     std::printf("%.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", (double)e.roll, (double)e.pitch,
                 (double)e.yaw, (double)e.z_roll, (double)e.z_pitch, (double)e.z_yaw, (double)e.dt);
+  }
+  return 0;
+}
+
+static int run_onboard() {
+  Estimator e;
+  estimator_init(&e);
+  QFilter f;
+  qf_init(&f);
+  char line[256];
+  unsigned long t;
+  int v[9], mag_ok;
+  while (std::fgets(line, sizeof line, stdin)) {
+    if (std::sscanf(line, "%lu %d %d %d %d %d %d %d %d %d %d", &t, &v[0], &v[1], &v[2], &v[3],
+                    &v[4], &v[5], &v[6], &v[7], &v[8], &mag_ok) != 11)
+      return 3;
+    int16_t raw[9];
+    for (int i = 0; i < 9; i++) raw[i] = (int16_t)v[i];
+    float c[9];
+    estimator_update_c(&e, raw, (uint32_t)t, (uint8_t)mag_ok, c);
+    onboard_update(&f, c, e.dt, (uint8_t)mag_ok);
+    float r, p, y;
+    onboard_angles(&f, &r, &p, &y);
+    std::printf("%.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", (double)r, (double)p, (double)y,
+                (double)f.q[0], (double)f.q[1], (double)f.q[2], (double)f.q[3]);
   }
   return 0;
 }
@@ -193,6 +221,7 @@ int main(int argc, char** argv) {
   if (!std::strcmp(m, "kalman")) return run_kalman(arg);
   if (!std::strcmp(m, "attitude")) return run_attitude();
   if (!std::strcmp(m, "estimator")) return run_estimator();
+  if (!std::strcmp(m, "onboard")) return run_onboard();
   if (!std::strcmp(m, "servo")) return run_servo();
   if (!std::strcmp(m, "fmt")) return run_fmt(arg);
   if (!std::strcmp(m, "clock")) return run_clock();
