@@ -48,6 +48,7 @@ void qf_init(QFilter* f) {
   for (uint8_t i = 0; i < 3; i++) {
     f->b[i] = 0.0f;
     f->lp[i] = i == 2 ? 1.0f : 0.0f;
+    f->g_lp[i] = 0.0f;
   }
   f->m_norm = f->m_dip = 0.0f;
   f->t_rest = f->t_rej = 0.0f;
@@ -97,10 +98,20 @@ void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3],
   qmul(f->q, dq, t);
   for (uint8_t i = 0; i < 4; i++) f->q[i] = t[i];
 
-  // 2. rest: |w| small and |a| within 0.05 g of 1 g for tau_rest s -> bias follows the gyro
+  // 2. rest: the gyro within rest_gyr of its 0.5 s low-pass (whatever the bias) and |a| within
+  // 0.05 g of 1 g, for tau_rest s -> the bias follows the gyro
   const float dev = an - 1.0f;
   const float rg = P_(REST_GYR, rest_gyr);
-  f->t_rest = (w2 < rg * rg && dev < 0.05f && dev > -0.05f) ? f->t_rest + dt : 0.0f;
+  const float kg = starting ? 1.0f : gain(dt, 0.5f);
+  float d2 = 0.0f;
+  for (uint8_t i = 0; i < 3; i++) {
+    f->g_lp[i] += kg * (g[i] - f->g_lp[i]);
+    const float d = g[i] - f->g_lp[i];
+    d2 += d * d;
+  }
+  // (and |w - b| < 0.15 rad/s: a slow steady turn is not taken for a bias)
+  f->t_rest = (d2 < rg * rg && w2 < 0.0225f && dev < 0.05f && dev > -0.05f) ? f->t_rest + dt
+                                                                             : 0.0f;
   const float tau_rest = P_(TAU_REST, tau_rest);
   if (f->t_rest >= tau_rest) {
     const float k = gain(dt, tau_rest);

@@ -6,7 +6,8 @@
 //  * attitude is a unit quaternion q = [w, x, y, z], sensor -> earth (ENU, magnetic north),
 //    v_E = q v_S q*: no gimbal lock, no angle wrap, body rates integrated as body rates
 //    (q <- q * exp(w dt / 2), exact to 1e-6 up to 0.5 rad per step);
-//  * gyro bias estimated in 3-D at rest (the gyro low-passed after tau_rest s of rest);
+//  * gyro bias estimated in 3-D at rest (rest: the gyro steady, whatever its bias, and |a|
+//    close to 1 g, for tau_rest s; then the bias follows the gyro);
 //  * accelerometer correction only about the horizontal earth axes, from the specific force
 //    low-passed in the earth frame (tau_lp; linear accelerations average out there, as the
 //    velocity stays bounded), with a slow gain (tau_acc); samples with |a| far from 1 g
@@ -31,8 +32,8 @@
 #define QF_DEFAULT_TAU_ACC 2.0f       // s, accelerometer (tilt) correction time constant
 #define QF_DEFAULT_TAU_MAG 8.0f       // s, magnetometer (heading) correction time constant
 #define QF_DEFAULT_ACC_GATE 2.0f      // g: skip the accelerometer when ||a| - 1| exceeds this
-#define QF_DEFAULT_REST_GYR 0.02f     // rad/s: |w - b| below this (and |a| within 0.05 g) is rest
-#define QF_DEFAULT_TAU_REST 3.0f      // s: rest this long, then the bias follows the gyro
+#define QF_DEFAULT_REST_GYR 0.01f     // rad/s: |g - lowpass(g)| below this (|a| within 0.05 g): rest
+#define QF_DEFAULT_TAU_REST 1.0f      // s: rest this long, then the bias follows the gyro
 #define QF_DEFAULT_MAG_NORM 0.02f     // relative: reject |m| further than this from the reference
 #define QF_DEFAULT_MAG_DIP 0.01f      // reject sin(dip) further than this from the reference
 #define QF_DEFAULT_T_NEWREF 1.0e6f    // s: a rejected field this long becomes the reference
@@ -55,6 +56,7 @@ struct QFilter {
   float q[4];          // w, x, y, z (sensor -> ENU)
   float b[3];          // gyro bias (rad/s)
   float lp[3];         // low-passed specific force in the estimate's earth frame (g)
+  float g_lp[3];       // gyro low-passed over 0.5 s (rest detection)
   float m_norm, m_dip;  // magnetometer reference: norm and sin(dip) = m_E,z / |m|
   float t_rest;        // s at rest so far
   float t_rej;         // s of continuous magnetometer rejection

@@ -6,9 +6,11 @@ goes wrong with the thesis's three Euler-angle Kalman filters (notebook 10):
 1. **Attitude as a unit quaternion** (sensor → ENU). Body rates are integrated as body rates,
    ``q ← q ⊗ exp(ω Δt / 2)`` (the thesis adds ``gx, gy, gz`` to roll, pitch, yaw as if they were
    Euler-angle rates), no gimbal lock at pitch ±90°, no wrap at ±180°.
-2. **Gyro bias in 3-D**, estimated at rest: after ``tau_rest`` s at rest (|ω − b| <
-   ``rest_gyr`` and |a| within 0.05 g of 1 g) the bias follows the gyro (a low-pass with
-   time constant ``tau_rest``). (An integral feedback of the corrections, as Mahony's, was
+2. **Gyro bias in 3-D**, estimated at rest: after ``tau_rest`` s at rest (the gyro within
+   ``rest_gyr`` of its own 0.5 s low-pass, so that an unknown bias of several °/s, as the
+   MPU6050's, does not hide the rest; |ω − b| below 0.15 rad/s, so that a slow steady turn is
+   not taken for a bias; |a| within 0.05 g of 1 g) the bias follows the gyro (a
+   low-pass with time constant ``tau_rest``). (An integral feedback of the corrections, as Mahony's, was
    tried: the tuning set its gain to 0, so it was removed to save flash.)
 3. **Accelerometer correction of tilt only**, about horizontal earth axes, time constant
    ``tau_acc`` s, towards the specific force **low-passed in the earth frame** (``tau_lp`` s):
@@ -59,6 +61,8 @@ PARAM_NAMES = ("tau_lp", "tau_acc", "tau_mag", "acc_gate", "rest_gyr", "tau_rest
 FLAG_ACC_USED, FLAG_MAG_USED, FLAG_REST, FLAG_MAG_REJECTED = 0x01, 0x02, 0x04, 0x08
 INIT_STEPS = 20
 """Start-up steps with full-gain corrections (``QF_INIT_STEPS``)."""
+REST_MAX_RATE = 0.15
+"""rad/s: above this |ω − b| is never rest, however steady (fixed in the C)."""
 REST_ACC_G = 0.05
 """|a| within this of 1 g counts as rest (fixed in the C)."""
 
@@ -240,6 +244,7 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
     q = np.array([1.0, 0.0, 0.0, 0.0])
     b = np.zeros(3)
     lp = _Z.copy()                  # low-passed earth-frame specific force (g)
+    g_lp = np.zeros(3)              # gyro low-passed over 0.5 s
     ref_norm = ref_dip = 0.0        # magnetometer reference
     t_rest = t_rej = 0.0
     steps = 0
@@ -254,13 +259,14 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
             def gain(tau):
                 return 1.0 if starting else min(step / tau, 1.0)
 
-            w = g[k] - b
-            wn = float(np.linalg.norm(w))
-            q = quat.multiply(q, _small_rotation(w * step))
+            q = quat.multiply(q, _small_rotation((g[k] - b) * step))
             dev = an - 1.0
-            t_rest = t_rest + step if (wn < p["rest_gyr"] and abs(dev) < REST_ACC_G) else 0.0
+            g_lp = g_lp + gain(0.5) * (g[k] - g_lp)
+            steady = (float(np.linalg.norm(g[k] - g_lp)) < p["rest_gyr"]
+                      and float(np.linalg.norm(g[k] - b)) < REST_MAX_RATE)
+            t_rest = t_rest + step if (steady and abs(dev) < REST_ACC_G) else 0.0
             if t_rest >= p["tau_rest"]:
-                b = b + step / p["tau_rest"] * (g[k] - b)
+                b = b + min(step / p["tau_rest"], 1.0) * (g[k] - b)
                 fl |= FLAG_REST
             if abs(dev) < p["acc_gate"]:
                 lp = lp + gain(p["tau_lp"]) * (quat.rotate(q, a[k]) - lp)

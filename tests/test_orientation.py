@@ -1,0 +1,299 @@
+"""thesis_lib.orientation: quaternion helpers and BROAD's metric against scipy and the published
+definitions, every estimator against BROAD's truth, the onboard C filter against its numpy
+rewrite and against exact kinematics, and the VQF numbers measured independently for
+ECOSYSTEM_FACTS.md reproduced."""
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from thesis_lib import kalman, sensors
+from thesis_lib.orientation import (ESTIMATORS, broad_errors, error_angles, estimate, onboard,
+                                    packages, quat, thesis)
+from thesis_lib.studies import estimators as study
+
+RNG = np.random.default_rng(13)
+
+
+def _sc(q: np.ndarray) -> Rotation:
+    """[w, x, y, z] -> scipy (scalar last)."""
+    return Rotation.from_quat(np.asarray(q)[..., [1, 2, 3, 0]])
+
+
+def _from_sc(r: Rotation) -> np.ndarray:
+    return r.as_quat()[..., [3, 0, 1, 2]]
+
+
+# --------------------------------------------------------------------------- quaternions
+
+def test_quaternion_helpers_match_scipy() -> None:
+    a, b = Rotation.random(200, random_state=1), Rotation.random(200, random_state=2)
+    qa, qb = _from_sc(a), _from_sc(b)
+    prod = quat.multiply(qa, qb)
+    assert np.allclose(_sc(prod).as_matrix(), (a * b).as_matrix(), atol=1e-12)
+    v = RNG.normal(size=(200, 3))
+    assert np.allclose(quat.rotate(qa, v), a.apply(v), atol=1e-12)
+    assert np.allclose(quat.rotate(quat.conjugate(qa), v), a.inv().apply(v), atol=1e-12)
+    rpy = quat.to_zyx(qa)
+    assert np.allclose(rpy[:, ::-1], a.as_euler("ZYX"), atol=1e-9)
+    back = quat.from_zyx(rpy[:, 0], rpy[:, 1], rpy[:, 2])
+    assert np.allclose(_sc(back).as_matrix(), a.as_matrix(), atol=1e-12)
+    assert np.allclose(quat.angle(prod), (a * b).magnitude(), atol=1e-12)
+
+
+# --------------------------------------------------------------------------- BROAD metric
+
+def test_error_angles_follow_the_published_definitions() -> None:
+    truth = Rotation.random(300, random_state=3)
+    qt = _from_sc(truth)
+    ang = RNG.uniform(0.0, 3.0, 300)
+    # a pure heading error (rotation about the earth's vertical, left-multiplied)
+    e = error_angles(_from_sc(Rotation.from_rotvec(ang[:, None] * [0, 0, 1]) * truth), qt)
+    assert np.allclose(e["heading"], ang) and np.allclose(e["total"], ang)
+    assert np.allclose(e["inclination"], 0.0, atol=1e-7)
+    # a pure inclination error (about a horizontal axis)
+    phi = RNG.uniform(0, 2 * np.pi, 300)
+    axis = np.column_stack([np.cos(phi), np.sin(phi), np.zeros(300)])
+    e = error_angles(_from_sc(Rotation.from_rotvec(ang[:, None] * axis) * truth), qt)
+    assert np.allclose(e["inclination"], ang) and np.allclose(e["heading"], 0.0, atol=1e-7)
+    # any error: total = scipy's angle of q_est q_true*; inclination = angle between the true
+    # and the estimated vertical (seen from the earth frame)
+    est = Rotation.random(300, random_state=4)
+    e = error_angles(_from_sc(est), qt)
+    err = est * truth.inv()
+    assert np.allclose(e["total"], err.magnitude(), atol=1e-9)
+    tilt = np.arccos(np.clip(err.apply([0.0, 0.0, 1.0])[:, 2], -1, 1))
+    assert np.allclose(e["inclination"], tilt, atol=1e-6)
+    # sign of the quaternions does not matter
+    assert np.allclose(error_angles(-_from_sc(est), qt)["total"], e["total"])
+
+
+def test_broad_errors_skip_nan_truth_and_rest_and_infer_decimation() -> None:
+    n = 1000
+    truth = _from_sc(Rotation.random(n, random_state=5))
+    movement = np.zeros(n, bool)
+    movement[200:900] = True
+    truth[300:320] = np.nan                       # optical dropouts
+    err = np.full(n, math.radians(2.0))
+    err[:200] = math.radians(50.0)                # large errors outside the movement phase
+    est = _from_sc(Rotation.from_rotvec(err[:, None] * [0, 0, 1]) * _sc(np.nan_to_num(truth, nan=1.0)))
+    trial = SimpleNamespace(name="synthetic", quat=truth, movement=movement)
+    out = broad_errors(est, trial)
+    assert out["n"] == 700 - 20
+    assert out["total"] == pytest.approx(2.0) and out["heading"] == pytest.approx(2.0)
+    assert out["inclination"] == pytest.approx(0.0, abs=1e-5)
+    sub = broad_errors(est[::6], trial)           # every 6th row: inferred
+    assert sub["n"] == int((movement[::6] & np.isfinite(truth[::6]).all(1)).sum())
+    with pytest.raises(ValueError, match="do not cover"):
+        broad_errors(est[:-3], trial, decimate=1)
+
+
+# VQF 2.1.2, 9D online with default parameters, BROAD's metric, measured for
+# /work/shared/ECOSYSTEM_FACTS.md by another session (285.7 Hz; every 6th sample).
+VQF_REFERENCE = {
+    "02": (1.38, 1.45), "05": (0.99, 1.09), "07": (1.75, 5.41), "11": (0.90, 0.87),
+    "14": (0.73, 0.73), "24": (1.55, 2.41), "27": (6.73, 6.00), "31": (3.21, 3.17),
+    "32": (7.67, 7.99), "36": (2.39, 3.19),
+}
+
+
+@pytest.mark.parametrize("trial", sorted(VQF_REFERENCE))
+def test_vqf_on_broad_reproduces_the_reference_numbers(trial: str) -> None:
+    for d, want in zip((1, 6), VQF_REFERENCE[trial]):
+        data = study.trial_data(f"broad{trial}", d)
+        got = study.score("vqf", data)["total"]
+        assert got == pytest.approx(want, abs=0.006), (trial, d)
+
+
+# --------------------------------------------------------------------------- estimators
+
+@pytest.mark.parametrize("name", ["vqf", "madgwick", "mahony", "fusion", "onboard", "thesis"])
+def test_every_estimator_is_in_broads_frame(name: str) -> None:
+    """On the slow-rotation trial at 47.6 Hz every maintained estimator is within a few
+    degrees of BROAD's truth (a frame mistake costs tens of degrees); the thesis filter is
+    far worse (notebook 10), but its heading is in the right frame at rest."""
+    data = study.trial_data("broad02", 6)
+    r = study.score(name, data)
+    q = r.pop("q")
+    assert q.shape == (data.gyr.shape[0], 4)
+    assert np.allclose(np.linalg.norm(q, axis=1), 1.0)
+    if name == "thesis":
+        rest = slice(1000, 1800)                  # 21-38 s: at rest, filters settled
+        e = error_angles(q[rest], data.trial.quat[::6][rest])
+        assert np.nanmedian(np.degrees(e["heading"])) < 5.0
+        assert r["total"] > 5.0
+    else:
+        assert r["total"] < 2.5 and r["heading"] < 2.5, r
+
+
+def test_frame_conversions_are_needed() -> None:
+    """Without the +90° about the vertical, Madgwick (ahrs) and Fusion are ~90° off."""
+    data = study.trial_data("broad02", 6)
+    for name in ("madgwick", "fusion"):
+        q = ESTIMATORS[name](data.gyr, data.acc, data.mag, data.rate_hz)
+        raw = quat.multiply(quat.conjugate(packages.NWU_TO_ENU), q)
+        assert broad_errors(raw, data.trial)["heading"] > 80.0, name
+
+
+def test_thesis_estimator_is_the_firmware_filters_composed_zyx() -> None:
+    data = study.trial_data("broad11", 6)
+    n = 3000
+    g, a, m = data.gyr[:n], data.acc[:n], data.mag[:n]
+    z = sensors.attitude_from_acc_mag(a, m)
+    ang = np.column_stack([kalman.AngleKalman(wrap=w).run(z[:, i], g[:, i], 1 / data.rate_hz)
+                           for i, w in enumerate((True, False, True))])
+    q = thesis.thesis(g, a, m, data.rate_hz)
+    want = Rotation.from_euler("ZYX", np.column_stack([ang[:, 2] + np.pi / 2, ang[:, 1], ang[:, 0]]))
+    assert np.allclose(np.abs(np.sum(q * _from_sc(want), axis=1)), 1.0, atol=1e-9)
+
+
+def test_estimate_rejects_bad_input() -> None:
+    g = np.zeros((10, 3))
+    a = np.tile([0.0, 0.0, 9.81], (10, 1))
+    with pytest.raises(KeyError, match="unknown estimator"):
+        estimate("kalman", g, a, None, 50.0)
+    bad = a.copy()
+    bad[4, 1] = np.nan
+    with pytest.raises(ValueError, match="acc row 4"):
+        estimate("onboard", g, bad, None, 50.0)
+    with pytest.raises(ValueError, match="mag must be"):
+        estimate("vqf", g, a, np.zeros((9, 3)), 50.0)
+    with pytest.raises(ValueError, match="needs the magnetometer"):
+        estimate("thesis", g, a, None, 50.0)
+    with pytest.raises(TypeError, match="unknown parameter"):
+        estimate("onboard", g, a, None, 50.0, tau=1.0)
+
+
+# --------------------------------------------------------------------------- onboard
+
+def test_onboard_c_agrees_with_the_numpy_reference_on_broad() -> None:
+    """The host build of firmware/basecomp/qfilter.cpp (float32, series, first-order
+    corrections) against the float64 numpy rewrite (exact exponentials) on trial 02 at 47.6 Hz:
+    within 0.05° everywhere."""
+    data = study.trial_data("broad02", 6)
+    a = data.acc / packages.STANDARD_GRAVITY
+    qc, bc, fc = onboard.run(data.gyr, a, data.mag, 1 / data.rate_hz, return_all=True)
+    qr, br, fr = onboard.reference(data.gyr, a, data.mag, 1 / data.rate_hz, return_all=True)
+    diff = np.degrees(error_angles(qc, qr)["total"])
+    assert diff.max() < 0.05, diff.max()
+    assert np.mean(fc == fr) > 0.999
+    assert np.abs(bc - br).max() < 1e-4
+
+
+def test_onboard_integrates_body_rates_exactly() -> None:
+    """Gyro only (no accelerometer use, no rest detection): 1446 °/s about an oblique axis at
+    47.6 Hz for 2 s equals scipy's exact rotation q(t) = exp(ω t)."""
+    rate = 285.714 / 6
+    n = int(2 * rate)
+    w = np.radians(1446.0) * np.array([0.48, -0.6, 0.64]) / np.linalg.norm([0.48, -0.6, 0.64])
+    g = np.tile(w, (n, 1))
+    a = np.tile([0.0, 0.0, 1.0], (n, 1))
+    q = onboard.run(g, a, None, 1 / rate, acc_gate=0.0, rest_gyr=0.0)
+    want = _from_sc(Rotation.from_rotvec(np.arange(1, n + 1)[:, None] / rate * w))
+    assert np.degrees(error_angles(q, want)["total"]).max() < 0.01
+
+
+def _static_scene(seconds: float, rate: float, rpy, bias, seed: int):
+    """Synthetic (seeded): a still sensor at ZYX ``rpy`` (ENU), BROAD-like field, noise."""
+    rng = np.random.default_rng(seed)
+    n = int(seconds * rate)
+    r = Rotation.from_euler("ZYX", [rpy[2], rpy[1], rpy[0]])
+    acc = r.inv().apply([0.0, 0.0, 1.0]) + 0.003 * rng.standard_normal((n, 3))
+    mag = r.inv().apply([0.0, 15.5, -41.0]) + 0.2 * rng.standard_normal((n, 3))
+    gyr = np.asarray(bias) + 0.003 * rng.standard_normal((n, 3))
+    return gyr, acc, mag, _from_sc(r)
+
+
+def test_onboard_converges_and_learns_the_gyro_bias_at_rest() -> None:
+    rate = 50.0
+    bias = [0.01, -0.02, 0.015]
+    g, a, m, truth = _static_scene(60.0, rate, np.radians([20.0, -10.0, 50.0]), bias, seed=1)
+    q, b, flags = onboard.run(g, a, m, 1 / rate, return_all=True)
+    err = np.degrees(error_angles(q[-500:], np.tile(truth, (500, 1)))["total"])
+    assert err.max() < 0.3
+    assert np.allclose(b[-1], bias, atol=2e-3)
+    assert np.mean(flags & onboard.FLAG_REST > 0) > 0.5
+    assert np.mean(flags[-500:] & onboard.FLAG_MAG_USED > 0) > 0.5
+
+
+def test_onboard_heading_survives_a_disturbed_field() -> None:
+    """A 20 %-of-field body-fixed disturbance for 20 s: rejected (norm/dip check), the
+    heading holds; with the checks disabled it is pulled away."""
+    rate = 50.0
+    g, a, m, truth = _static_scene(80.0, rate, np.radians([5.0, 5.0, -120.0]), [0, 0, 0], seed=2)
+    k = slice(int(40 * rate), int(60 * rate))
+    m[k] += 0.2 * 44.0 * np.array([0.6, 0.8, 0.0])
+    q, _, flags = onboard.run(g, a, m, 1 / rate, return_all=True)
+    loose = onboard.run(g, a, m, 1 / rate, mag_norm=10.0, mag_dip=10.0)
+    tt = np.tile(truth, (len(q), 1))
+    held = np.degrees(error_angles(q[k], tt[k])["heading"]).max()
+    pulled = np.degrees(error_angles(loose[k], tt[k])["heading"]).max()
+    assert np.mean(flags[k] & onboard.FLAG_MAG_REJECTED > 0) > 0.95
+    assert held < 0.5 and pulled > 5.0, (held, pulled)
+
+
+def test_onboard_library_error_names_the_make_command(monkeypatch, tmp_path) -> None:
+    monkeypatch.setattr(onboard, "library_path", lambda: tmp_path / "absent" / "libqfilter.so")
+    saved = list(onboard._LIB)
+    onboard._LIB.clear()
+    try:
+        with pytest.raises(onboard.OnboardLibraryError, match="make -C firmware qfilter-lib"):
+            onboard.library(build=False)
+    finally:
+        onboard._LIB[:] = saved
+
+
+def test_firmware_build_of_the_onboard_filter_matches_the_library(tmp_path) -> None:
+    """hostcheck's "onboard" mode is the firmware's path (raw counts -> the sketch's
+    conditioning -> qfilter with the compile-time QF_DEFAULT_* -> R's angles, yaw in NWU); the
+    ctypes library (run-time parameters = onboard.DEFAULTS read from the header) on the same
+    counts, conditioned in Python, gives the same orientation: the defaults are the firmware's."""
+    import subprocess
+
+    from thesis_lib.paths import FIRMWARE
+    from thesis_lib.studies import onboard_replay
+
+    subprocess.run(["make", "-s", "-C", str(FIRMWARE), "host"], check=True, capture_output=True,
+                   timeout=300)
+    bc = onboard_replay.broad_counts("broad24")
+    raw = bc["counts"][::6][:6000].astype(int)
+    t_us = 1_000_000 + 21_000 * np.arange(len(raw))
+    text = "".join(f"{t} {' '.join(map(str, r))} 1\n" for t, r in zip(t_us, raw))
+    out = subprocess.run([str(FIRMWARE / "build" / "host" / "hostcheck"), "onboard"],
+                         input=text.encode(), capture_output=True, check=True, timeout=60).stdout
+    fw = np.array([[float(v) for v in ln.split()] for ln in out.decode().splitlines()])
+    acc, gyr, mag = sensors.condition(raw[:, 0:3], raw[:, 3:6], raw[:, 6:9], sensors.SKETCH)
+    dt = np.full(len(raw), np.float32(21_000) * np.float32(1e-6))
+    dt[0] = 0.02                                   # the firmware's first step: the loop period
+    q = onboard.run(gyr, acc, mag, dt)
+    diff = np.degrees(error_angles(fw[:, 3:7], q)["total"])
+    assert diff.max() < 0.01, diff.max()
+    rpy = quat.to_zyx(fw[:, 3:7])
+    assert np.allclose(fw[:, 0:2], rpy[:, 0:2], atol=1e-5)
+    assert np.allclose(np.angle(np.exp(1j * (fw[:, 2] - rpy[:, 2] + np.pi / 2))), 0, atol=1e-5)
+    # taps exceed the MPU6050 range the firmware sets (+-2 g) now and then: clipped
+    assert 0 < bc["clipped"]["acc"] < 0.01 and bc["clipped"]["gyr"] == bc["clipped"]["mag"] == 0
+
+
+@pytest.mark.slow
+def test_tuning_sees_only_its_trials_and_gives_the_firmware_defaults(monkeypatch) -> None:
+    from thesis_lib import datasets
+
+    seen = []
+    real = datasets.load_broad
+
+    def spy(name):
+        tr = real(name)
+        seen.append(tr.name)
+        return tr
+
+    monkeypatch.setattr(datasets, "load_broad", spy)
+    monkeypatch.setattr(study, "_CACHE", {})
+    res = study.tune_onboard()
+    assert set(seen) == set(study.TUNE_TRIALS)
+    assert not set(seen) & set(study.HELDOUT_TRIALS)
+    assert res.params == onboard.DEFAULTS
