@@ -297,3 +297,21 @@ def test_tuning_sees_only_its_trials_and_gives_the_firmware_defaults(monkeypatch
     assert set(seen) == set(study.TUNE_TRIALS)
     assert not set(seen) & set(study.HELDOUT_TRIALS)
     assert res.params == onboard.DEFAULTS
+
+
+@pytest.mark.slow
+def test_broad_replay_on_the_emulated_prototype() -> None:
+    """60 s of trial 02 as GY-87 counts through the real ELF on simavr with O1: the on-device
+    onboard estimate agrees with the host build on the same reads, its BROAD error is that of
+    the Python run, the loop never overruns and the estimator stays within 48 000 cycles."""
+    from thesis_lib.studies import onboard_replay
+    from thesis_lib.twin import build
+
+    build()
+    r = onboard_replay.replay("broad02", seconds=60.0)
+    assert r.overruns == 0
+    assert r.device["n"] > 50 and r.device["total"] < 2.0
+    assert abs(r.device["total"] - r.python["total"]) < 0.3
+    assert r.device_vs_python_deg < 0.5
+    assert r.profile["onboard_max"] <= 48_000
+    assert r.profile["loop_mean"] == pytest.approx(320_000, abs=1000)
