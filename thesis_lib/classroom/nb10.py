@@ -65,16 +65,18 @@ def gimbal_demo(trial: str = "broad02", half_s: float = 4.0) -> dict:
 def euler_rate_demo(trial: str = "broad02", seconds: float = 3.0) -> dict:
     """Gyro only, from the truth: adding ``gx, gy, gz`` to roll, pitch, yaw (what the thesis's
     three filters do between measurements) against integrating them as body rates
-    (``q ← q ⊗ exp(ω Δt/2)``), on the 3-s window where the two part most."""
+    (``q ← q ⊗ exp(ω Δt/2)``), on the 3-s window (|pitch| < 60° throughout) where the two part
+    most."""
     data = study.trial_data(trial, 1)
     tr = data.trial
     dt = 1.0 / data.rate_hz
     n = int(seconds * data.rate_hz)
     starts = np.flatnonzero(tr.movement & tr.valid)[::n // 2]
-    best = None
+    best, finals = None, []
     for s in starts[:-2]:
         sl = slice(s, s + n)
-        if not tr.valid[sl].all():
+        # away from pitch +-90 deg (that is 2.1's failure, not this one)
+        if not tr.valid[sl].all() or np.abs(tr.pitch[sl]).max() > math.radians(60.0):
             continue
         g = tr.gyr[sl]
         rpy = np.array([tr.roll[s], tr.pitch[s], tr.yaw[s]]) + np.cumsum(g * dt, axis=0)
@@ -84,11 +86,13 @@ def euler_rate_demo(trial: str = "broad02", seconds: float = 3.0) -> dict:
         q_b = quat.multiply(tr.quat[s], q_b)
         err_e = error_angles(q_e, tr.quat[sl])["total"]
         err_b = error_angles(q_b, tr.quat[sl])["total"]
+        finals.append((err_e[-1], err_b[-1]))
         if best is None or err_e[-1] - err_b[-1] > best["gap"]:
             best = {"t": tr.t[sl] - tr.t[s], "euler_err": err_e, "body_err": err_b,
                     "gap": float(err_e[-1] - err_b[-1]), "t0": float(tr.t[s])}
     best["euler_final_deg"] = float(_deg(best["euler_err"][-1]))
     best["body_final_deg"] = float(_deg(best["body_err"][-1]))
+    best["median_final_deg"] = tuple(float(v) for v in _deg(np.median(finals, axis=0)))
     return best
 
 
@@ -113,18 +117,21 @@ def wrap_demo(trial: str = "broad05", half_s: float = 6.0) -> dict:
 
 
 def magnet_demo(trial: str = "broad31") -> dict:
-    """A magnet in the room: Eq 3.11's heading, the thesis filter's and the onboard filter's
-    heading errors over the trial, and where the onboard filter rejected the field."""
+    """A magnet in the room: the heading Eq 3.11 gives with the **true** tilt (so only the
+    field is to blame), the thesis filter's and the onboard filter's heading errors, and where
+    the onboard filter rejected the field."""
     data = study.trial_data(trial, 1)
     tr = data.trial
-    z = sensors.attitude_from_acc_mag(tr.acc, tr.mag)
-    q_meas = quat.from_zyx(z[:, 0], z[:, 1], z[:, 2] + YAW_NWU_TO_ENU)
+    ok = tr.valid
+    yaw = np.full(len(tr.t), np.nan)
+    yaw[ok] = sensors.heading_from_mag(tr.mag[ok], tr.roll[ok], tr.pitch[ok]) + YAW_NWU_TO_ENU
+    q_meas = quat.from_zyx(tr.roll, tr.pitch, yaw)
     q_th = estimate("thesis", data.gyr, data.acc, data.mag, data.rate_hz)
     q_on, _, flags = onboard.run(data.gyr, data.acc / 9.80665, data.mag, 1.0 / data.rate_hz,
                                  return_all=True)
     h = {k: error_angles(v, tr.quat)["heading"] for k, v in
-         (("measured", q_meas), ("thesis", q_th), ("onboard", q_on))}
-    m = tr.movement & tr.valid
+         (("Eq 3.11, true tilt", q_meas), ("thesis", q_th), ("onboard", q_on))}
+    m = tr.movement & ok
     return {"t": tr.t, "heading_err": h, "rejected": (flags & onboard.FLAG_MAG_REJECTED) > 0,
             "field_norm": np.linalg.norm(tr.mag, axis=1),
             "rms_deg": {k: float(_deg(np.sqrt(np.mean(v[m] ** 2)))) for k, v in h.items()}}
@@ -174,7 +181,7 @@ def show_demo(name: str, demo: dict | None = None) -> dict:
         ax.plot(d["t"], _deg(d["nowrap"]), "C3", label="sketch's filter (no wrap)")
         ax.plot(d["t"], _deg(d["wrap"]), "C2--", label="firmware's filter (wrapped)")
     elif name == "magnet":
-        for k, c in (("measured", "C7"), ("thesis", "C3"), ("onboard", "C2")):
+        for k, c in (("Eq 3.11, true tilt", "C7"), ("thesis", "C3"), ("onboard", "C2")):
             ax.plot(d["t"], _deg(d["heading_err"][k]), c, lw=0.8, label=f"{k} heading error")
         ax.fill_between(d["t"], 0, 1, where=d["rejected"], color="C1", alpha=0.15,
                         transform=ax.get_xaxis_transform(), label="onboard: field rejected")
@@ -190,12 +197,13 @@ def show_demo(name: str, demo: dict | None = None) -> dict:
 
 # --------------------------------------------------------------------------- comparison
 
-SLOW = ("madgwick", "mahony")
+SLOW = ("thesis", "madgwick", "mahony")
+"""Python loops per sample: at 285.7 Hz only in the full run."""
 
 
 def comparison_rows(full: bool | None = None) -> list[dict]:
-    """Every estimator on every trial at 47.6 Hz; at 285.7 Hz all but the pure-Python ahrs
-    filters unless ``full`` (default :func:`full_run`)."""
+    """Every estimator on every trial at 47.6 Hz; at 285.7 Hz all but the per-sample Python
+    loops (:data:`SLOW`) unless ``full`` (default :func:`full_run`)."""
     full = full_run() if full is None else full
     skip = () if full else tuple((e, 1) for e in SLOW)
     return study.comparison(skip=skip)
