@@ -28,6 +28,7 @@ sysdeps:
 # The Arduino sketch (.elf/.hex, size budget) and the simavr harness of the emulated prototype.
 firmware: sysdeps
 	$(MAKE) -s -C firmware
+	$(MAKE) -s -C firmware qfilter-lib
 	$(MAKE) -s -C firmware/twin
 
 # Execute every notebook (outputs go to build/notebooks; the committed ones stay clean),
