@@ -37,6 +37,8 @@
 #define QF_DEFAULT_MAG_NORM 0.02f     // relative: reject |m| further than this from the reference
 #define QF_DEFAULT_MAG_DIP 0.01f      // reject sin(dip) further than this from the reference
 #define QF_DEFAULT_T_NEWREF 1.0e6f    // s: a rejected field this long becomes the reference
+                                      // (the tuning chose "never"; the reference then stays
+                                      // the start-up field: see notebook 10 on trial 36)
 
 struct QfParams {
   float tau_lp, tau_acc, tau_mag, acc_gate, rest_gyr, tau_rest, mag_norm, mag_dip, t_newref;
