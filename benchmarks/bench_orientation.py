@@ -113,7 +113,9 @@ def _avr_rows() -> list[dict]:
                  f"{r.clipped['gyr']:.3f}/{r.clipped['mag']:.3f}"},
         {"metric": "BROAD 02, the same reads through the host build (Python)",
          "value": r.python["total"], "unit": "deg", "target": "", "pass": "",
-         "note": f"device vs host estimate RMS {r.device_vs_python_deg:.3f} deg"},
+         "note": f"device vs host estimate RMS {r.device_vs_python_deg:.3f} deg; the host's "
+                 f"own estimate moves {r.python_shift_1ms_deg:.3f} deg RMS with every read 1 ms "
+                 "later"},
     ]
     return rows
 

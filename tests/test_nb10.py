@@ -62,3 +62,16 @@ def test_comparison_table_and_default_split() -> None:
     by = {(r["estimator"], r["rate"]): r["total"] for r in rows}
     assert ratio == pytest.approx(by[("onboard", "47.6 Hz")] / by[("vqf", "47.6 Hz")], abs=0.01)
     assert np.isfinite(ratio)
+
+
+def test_thesis_filter_claims_of_the_notebook() -> None:
+    """Notebook 10, section 4: at 47.6 Hz the thesis filter is at least 5° off on every trial;
+    with a magnet Mahony (ahrs defaults) drifts about as far (31, 32), with the 5 cm one
+    farther (36)."""
+    rows = study.comparison(estimators=("thesis",), decimations=(6,))
+    assert min(r["total"] for r in rows) >= 5.0
+    thesis = {r["trial"][:2]: r["total"] for r in rows}
+    mahony = {t: study.score("mahony", study.trial_data(f"broad{t}", 6))["total"]
+              for t in ("31", "32", "36")}
+    assert mahony["36"] > thesis["36"]
+    assert all(mahony[t] > 0.6 * thesis[t] for t in ("31", "32"))

@@ -87,6 +87,7 @@ class ReplayResult:
     device: dict = field(default_factory=dict)
     python: dict = field(default_factory=dict)
     device_vs_python_deg: float = float("nan")   # RMS angle between the two estimates
+    python_shift_1ms_deg: float = float("nan")   # the host's own change with reads 1 ms later
     overruns: int = -1
     profile: dict = field(default_factory=dict)   # cycles per loop of each GPIOR0 phase
     clipped: dict = field(default_factory=dict)
@@ -152,16 +153,24 @@ def replay(trial: str = "02_undisturbed_slow_rotation_B", seconds: float | None 
     # the same counts, read at the loop's instants, through the host build of the same code
     n_loop = int(round((t_read[-1] - first_read) / 0.02)) + 1
     t_loop = first_read + 0.02 * np.arange(n_loop)
-    row_mpu = np.searchsorted(t_rows, t_loop, side="right") - 1
-    t_hmc = np.floor((t_loop + reset_t) * hmc_hz) / hmc_hz - reset_t
-    row_hmc = np.clip(np.searchsorted(t_rows, t_hmc, side="right") - 1, 0, None)
-    acc, gyr, _ = sensors.condition(counts[row_mpu, 0:3], counts[row_mpu, 3:6],
-                                    np.ones((1, 3)), sensors.SKETCH)
-    mag = sensors.condition_mag(counts[row_hmc, 6:9], sensors.SKETCH)
-    q_loop = onboard.run(gyr, acc, mag, 0.02)
+
+    def host(shift: float):
+        row_mpu = np.searchsorted(t_rows, t_loop + shift, side="right") - 1
+        t_hmc = np.floor((t_loop + shift + reset_t) * hmc_hz) / hmc_hz - reset_t
+        row_hmc = np.clip(np.searchsorted(t_rows, t_hmc, side="right") - 1, 0, None)
+        acc, gyr, _ = sensors.condition(counts[row_mpu, 0:3], counts[row_mpu, 3:6],
+                                        np.ones((1, 3)), sensors.SKETCH)
+        mag = sensors.condition_mag(counts[row_hmc, 6:9], sensors.SKETCH)
+        return onboard.run(gyr, acc, mag, 0.02), row_mpu
+
+    q_loop, row_mpu = host(0.0)
     k = np.clip(np.rint((t_read - first_read) / 0.02).astype(int), 0, n_loop - 1)
     q_py = q_loop[k]
     rows = row_mpu[k]
+    # how much the host result itself moves when every read is 1 ms later (the sensitivity
+    # of the filter to which samples it reads, against which device vs host is to be judged)
+    shifted = host(1e-3)[0][k]
+    sens = np.degrees(quat.angle(quat.multiply(shifted, quat.conjugate(q_py))))
     truth = tr.quat[rows]
     mask = tr.movement[rows] & np.isfinite(truth).all(axis=1)
 
@@ -176,6 +185,7 @@ def replay(trial: str = "02_undisturbed_slow_rotation_B", seconds: float | None 
     return ReplayResult(trial=tr.name, seconds=total, t_read=t_read, rows=rows, q_device=q_dev,
                         q_python=q_py, device=errs(q_dev), python=errs(q_py),
                         device_vs_python_deg=float(np.sqrt(np.mean(diff ** 2))),
+                        python_shift_1ms_deg=float(np.sqrt(np.mean(sens ** 2))),
                         overruns=overruns,
                         profile={"per_phase_mean": per_loop,
                                  "onboard_max": prof.phases.get("onboard", {}).get("max"),
