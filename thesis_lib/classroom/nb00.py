@@ -68,8 +68,9 @@ NOTEBOOKS: tuple[Notebook, ...] = (
              "the pointing arm on a rolling ship tracking a satellite, end to end", 60,
              "§1, §6", status="being added (issue 12)"),
     Notebook("10", "10_estimators.ipynb", "Attitude estimators vs the state of the art",
-             "the thesis's three Kalman filters against Madgwick, Mahony, VQF on real data", 60,
-             "§3.3, §5.3", status="being added (issue 13)"),
+             "why the thesis's three Kalman filters fail on real motion (BROAD); VQF, Madgwick, "
+             "Mahony, Fusion and the firmware's own quaternion filter compared", 60,
+             "§3.3, §5.3, Eq 3.6–3.11, 3.24–3.31"),
 )
 """The course, in order (08–10 are being written by other issues; their file names may change)."""
 
