@@ -248,7 +248,7 @@ def test_onboard_library_error_names_the_make_command(monkeypatch, tmp_path) -> 
 
 
 def test_firmware_build_of_the_onboard_filter_matches_the_library(tmp_path) -> None:
-    """hostcheck's "onboard" mode is the firmware's path (raw counts -> the sketch's
+    """hostcheck's "qfilter" mode is the firmware's path (raw counts -> the sketch's
     conditioning -> qfilter with the compile-time QF_DEFAULT_* -> R's angles, yaw in NWU); the
     ctypes library (run-time parameters = onboard.DEFAULTS read from the header) on the same
     counts, conditioned in Python, gives the same orientation: the defaults are the firmware's."""
@@ -263,7 +263,7 @@ def test_firmware_build_of_the_onboard_filter_matches_the_library(tmp_path) -> N
     raw = bc["counts"][::6][:6000].astype(int)
     t_us = 1_000_000 + 21_000 * np.arange(len(raw))
     text = "".join(f"{t} {' '.join(map(str, r))} 1\n" for t, r in zip(t_us, raw))
-    out = subprocess.run([str(FIRMWARE / "build" / "host" / "hostcheck"), "onboard"],
+    out = subprocess.run([str(FIRMWARE / "build" / "host" / "hostcheck"), "qfilter"],
                          input=text.encode(), capture_output=True, check=True, timeout=60).stdout
     fw = np.array([[float(v) for v in ln.split()] for ln in out.decode().splitlines()])
     acc, gyr, mag = sensors.condition(raw[:, 0:3], raw[:, 3:6], raw[:, 6:9], sensors.SKETCH)

@@ -3,11 +3,13 @@
 //
 // GY-87 (MPU6050 + HMC5883L) -> Eq 5.1 conditioning -> roll/pitch (Eq 3.6-3.7) and
 // tilt-compensated yaw (Eq 3.11) -> three 2-state Kalman filters (Appendix C) -> serial;
-// joint angles from the host -> clamp [-90, 90] -> three servos (pins 9, 10, 11).
+// joint angles from the host -> clamp [-90, 90] -> three servos (pins 9, 10, 11); or, in the
+// onboard mode of protocol 2 (T), the closed-form IK on the UNO itself -> servos.
 // What differs from the thesis sketch, and the serial protocol: ../PROTOCOL.md.
 // Build: `make -C firmware` (or open this folder in the Arduino IDE / arduino-cli).
 #include <Arduino.h>
 #include <Wire.h>
+#include <avr/eeprom.h>
 
 #include "attitude.h"
 #include "config.h"
@@ -16,6 +18,7 @@
 #include "hmc5883l.h"
 #include "mpu6050.h"
 #include "onboard.h"
+#include "pointing.h"
 #include "protocol.h"
 #include "servo_map.h"
 #include "phase.h"
@@ -49,6 +52,10 @@ static uint8_t g_stream_count;
 static uint8_t g_row_mag_valid;   // a row has been sent (g_row_mag holds its words)
 static uint8_t g_mag_read_since_row;  // a good magnetometer read since the previous row
 static uint32_t g_next_tick_us;
+static uint32_t g_grid_us;  // a recent start of a servo frame minus FRAME_LEAD_US (micros())
+static uint8_t g_bus_onboard = 0xFF;     // mode the I2C clock is set for (0xFF: not yet)
+static uint8_t g_ee_img[EE_RECORD_LEN];  // record being written to EEPROM, one byte per loop
+static uint8_t g_ee_next = EE_RECORD_LEN;  // next byte of g_ee_img to write (LEN: idle)
 
 static void send_reply(const Command* cmd) {
   const uint8_t n = proto_execute(cmd, &g_proto, &g_tel, g_reply);
@@ -58,6 +65,46 @@ static void send_reply(const Command* cmd) {
     for (uint8_t i = 0; i < 3; i++) us[i] = servo_pulse_us(g_proto.joint[i]);
     servo_set(us);
     g_proto.joints_changed = 0;
+  }
+  if (g_proto.store_pending) {  // T, or a U that ended onboard mode: (re)start the record
+    pointing_encode(&g_proto.ob, g_ee_img);
+    g_ee_next = 0;
+    g_proto.store_pending = 0;
+  }
+}
+
+// Write the next byte of a pending EEPROM record when the EEPROM is free (a byte takes 3.4 ms
+// in hardware, so one per 20 ms iteration never waits); the CRC byte goes last, so a reset
+// mid-way leaves a record that fails its check (ignored and flagged at the next boot).
+static void eeprom_service(void) {
+  if (g_ee_next < EE_RECORD_LEN && eeprom_is_ready()) {
+    eeprom_update_byte((uint8_t*)(EE_RECORD_ADDR + g_ee_next), g_ee_img[g_ee_next]);
+    if (++g_ee_next == EE_RECORD_LEN) g_proto.ob.pflags &= (uint8_t)~PF_EEPROM_BAD;
+  }
+  if (g_ee_next < EE_RECORD_LEN) g_proto.ob.pflags |= PF_EEPROM_BUSY;
+  else g_proto.ob.pflags &= (uint8_t)~PF_EEPROM_BUSY;
+}
+
+// The I2C clock of the mode: I2C_HZ in host mode, ONBOARD_I2C_HZ in onboard mode (between
+// transactions: Wire is idle outside the sensor phase).
+static void bus_speed_update(void) {
+  if (g_bus_onboard == g_proto.ob.active) return;
+  g_bus_onboard = g_proto.ob.active;
+  Wire.setClock(g_bus_onboard ? ONBOARD_I2C_HZ : I2C_HZ);
+}
+
+// Boot: restore the onboard target kept in EEPROM (PROTOCOL.md "Onboard target in EEPROM").
+static void eeprom_restore(void) {
+  uint8_t rec[EE_RECORD_LEN], mode = 0;
+  int16_t y = 0, e = 0;
+  eeprom_read_block(rec, (const void*)EE_RECORD_ADDR, EE_RECORD_LEN);
+  const uint8_t v = pointing_decode(rec, &mode, &y, &e);
+  if (v == 2) {
+    g_proto.ob.pflags |= PF_EEPROM_BAD;  // corrupt: ignored, host mode
+  } else if (v == 1 && mode == 1) {
+    const float zero[3] = {0.0f, 0.0f, 0.0f};  // the servos start at 0 deg
+    pointing_set_target(&g_proto.ob, y, e, zero);
+    g_proto.ob.pflags |= PF_RESTORED;
   }
 }
 
@@ -75,20 +122,37 @@ static void init_hmc(uint32_t now_ms) {
   g_hmc_needs_init = f != 0;
 }
 
+// The first point of the loop's 20 ms grid (FRAME_LEAD_US before a servo frame) at or after now.
+// g_grid_us is at most ~1 s behind now: a few additions, no 32-bit division.
+static uint32_t next_grid_tick(uint32_t now) {
+  uint32_t t = g_grid_us;
+  while ((int32_t)(now - t) > 0) t += LOOP_PERIOD_US;
+  return t;
+}
+
 void setup() {
   PHASE(PHASE_SETUP);
   servo_begin(servo_pulse_us(0));  // the thesis attaches the servos first
+  g_grid_us = micros() + FRAME_FIRST_US - FRAME_LEAD_US;
   Serial.begin(SERIAL_BAUD);
 
-  // Thesis handshake: print 'a', wait for 'a' (everything else is read and dropped).
+  proto_state_init(&g_proto);
+  eeprom_restore();
+
+  // Thesis handshake: print 'a', wait for 'a' (everything else is read and dropped). A board
+  // with a restored onboard target stops waiting after HANDSHAKE_ONBOARD_MS (no host needed).
   Serial.println('a');
   clock_init(&g_clock);
+  const uint32_t wait_start = millis();
   while (Serial.read() != 'a') {
     clock_update(&g_clock, micros());  // t_us counts from boot even after a wait > 71 min
+    // keep the grid point recent (1 s is 50 frames)
+    if ((uint32_t)(micros() - g_grid_us) >= 1000000UL) g_grid_us += 1000000UL;
+    if (g_proto.ob.active && millis() - wait_start >= HANDSHAKE_ONBOARD_MS) break;
   }
 
   Wire.begin();
-  Wire.setClock(100000);
+  bus_speed_update();
   Wire.setWireTimeout(25000, true);
   Serial.println(F("Initializing I2C devices..."));
   const uint32_t now_ms = millis();
@@ -103,9 +167,11 @@ void setup() {
 
   estimator_init(&g_est);
   qf_init(&g_qf);
-  proto_state_init(&g_proto);
   g_parser.reset();
-  g_next_tick_us = micros();
+  // the first iteration starts on the grid: wait for it here (still the setup phase)
+  g_next_tick_us = next_grid_tick(micros());
+  while ((int32_t)(micros() - g_next_tick_us) < 0) {
+  }
   PHASE(PHASE_IDLE);
 }
 
@@ -191,6 +257,12 @@ void loop() {
     g_tel.t_sec = g_clock.sec;
     g_tel.t_usec = g_clock.usec;
   }
+  if (g_proto.ob.active) {  // phase 5: onboard IK on this iteration's estimate (as F reports it)
+    uint16_t us[3];
+    if (pointing_step(&g_proto.ob, g_tel.roll, g_tel.pitch, g_tel.yaw,
+                      !(flags & FLAGS_SENSOR_FAULT), us))
+      servo_set(us);
+  }
 
   PHASE(PHASE_SERIAL);
   Command cmd;
@@ -204,13 +276,16 @@ void loop() {
     g_stream_count = 0;
     if (!(flags & FLAG_MPU_NACK)) stream_row();
   }
+  eeprom_service();
+  bus_speed_update();
   g_tel.loops++;
 
   const uint32_t end = micros();
-  if (end - start > LOOP_PERIOD_US) {  // overran: restart the schedule from now
+  if (end - start > LOOP_PERIOD_US) {  // overran: restart at the next point of the grid
     g_overrun = FLAG_OVERRUN;
     g_tel.overruns++;
-    g_next_tick_us = end;
+    g_grid_us = g_next_tick_us;  // this iteration's slot: a grid point a few periods ago
+    g_next_tick_us = next_grid_tick(end);
   } else {
     g_overrun = 0;
     g_next_tick_us += LOOP_PERIOD_US;

@@ -56,8 +56,20 @@ void qf_init(QFilter* f) {
   f->flags = 0;
 }
 
+// y += k (x - y) for 3-vectors; returns |x - y|^2 after the step (one copy for all four
+// low-passes: flash)
+__attribute__((noinline)) static float lowpass3(float y[3], const float x[3], float k) {
+  float d2 = 0.0f;
+  for (uint8_t i = 0; i < 3; i++) {
+    y[i] += k * (x[i] - y[i]);
+    const float d = x[i] - y[i];
+    d2 += d * d;
+  }
+  return d2;
+}
+
 // dt / tau, at most 1 (a multiplication: 1 / tau folds to a constant in the firmware build)
-static float gain(float dt, float tau) {
+__attribute__((noinline)) static float gain(float dt, float tau) {
   const float k = dt * (1.0f / tau);
   return k > 1.0f ? 1.0f : k;
 }
@@ -103,19 +115,14 @@ void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3],
   const float dev = an - 1.0f;
   const float rg = P_(REST_GYR, rest_gyr);
   const float kg = starting ? 1.0f : gain(dt, 0.5f);
-  float d2 = 0.0f;
-  for (uint8_t i = 0; i < 3; i++) {
-    f->g_lp[i] += kg * (g[i] - f->g_lp[i]);
-    const float d = g[i] - f->g_lp[i];
-    d2 += d * d;
-  }
+  const float d2 = lowpass3(f->g_lp, g, kg);
   // (and |w - b| < 0.15 rad/s: a slow steady turn is not taken for a bias)
   f->t_rest = (d2 < rg * rg && w2 < 0.0225f && dev < 0.05f && dev > -0.05f) ? f->t_rest + dt
                                                                              : 0.0f;
   const float tau_rest = P_(TAU_REST, tau_rest);
   if (f->t_rest >= tau_rest) {
     const float k = gain(dt, tau_rest);
-    for (uint8_t i = 0; i < 3; i++) f->b[i] += k * (g[i] - f->b[i]);
+    lowpass3(f->b, g, k);
     f->flags |= QF_FLAG_REST;
   }
 
@@ -126,7 +133,7 @@ void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3],
   if (dev < gate && dev > -gate) {
     qrot(f->q, a, v);
     const float kl = starting ? 1.0f : gain(dt, P_(TAU_LP, tau_lp));
-    for (uint8_t i = 0; i < 3; i++) f->lp[i] += kl * (v[i] - f->lp[i]);  // vectors, not directions
+    lowpass3(f->lp, v, kl);  // vectors, not directions
     f->flags |= QF_FLAG_ACC_USED;
   }
   const float ln = sqrtf(sq3(f->lp));
