@@ -313,5 +313,8 @@ def test_broad_replay_on_the_emulated_prototype() -> None:
     assert r.device["n"] > 50 and r.device["total"] < 2.0
     assert abs(r.device["total"] - r.python["total"]) < 0.3
     assert r.device_vs_python_deg < 0.5
-    assert r.profile["onboard_max"] <= 48_000
+    # the target (issue 13) on the mean; the max also counts the interrupt handlers (UART, Timer0,
+    # the servo Timer1) that fall into the phase, and is reported by benchmarks/bench_orientation
+    assert r.profile["per_phase_mean"]["onboard"] <= 48_000
+    assert r.profile["onboard_max"] <= 56_000
     assert r.profile["loop_mean"] == pytest.approx(320_000, abs=1000)

@@ -344,9 +344,9 @@ def test_profile_reports_the_fixed_50_hz_loop_split_by_phase():
         prof = tw.profile()
     assert prof.loops > 10
     assert abs(prof.loop_mean - 16e6 / 50) < 16e6 / 50 * 1e-3    # 20 ms of 16 MHz cycles
-    for name in ("sensors", "attitude", "filters", "onboard", "serial", "idle"):
+    for name in ("sensors", "attitude", "filters", "serial", "idle"):
         assert prof.phases[name]["n"] >= prof.loops
-    work = sum(prof.per_loop()[k] for k in ("sensors", "attitude", "filters", "onboard", "serial"))
+    work = sum(prof.per_loop()[k] for k in ("sensors", "attitude", "filters", "serial"))
     assert work + prof.per_loop()["idle"] == pytest.approx(prof.loop_mean, rel=0.01)
 
 

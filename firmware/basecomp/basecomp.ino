@@ -37,7 +37,8 @@ static Telemetry g_tel;
 static char g_reply[REPLY_MAX];
 
 static Estimator g_est;
-static QFilter g_qf;  // the onboard estimator, run beside g_est; O1 reports it
+static QFilter g_qf;  // the onboard estimator: runs while O1 is selected, restarted by O1
+static uint8_t g_qf_running;
 static Clock64 g_clock;
 static FrozenDetector g_fz_mpu, g_fz_hmc;
 static int16_t g_raw[N_CHANNELS];
@@ -243,12 +244,15 @@ void loop() {
   if (!(flags & FLAGS_MPU_FAULT)) {  // phases 2 (attitude) and 3 (filters)
     float cond[N_CHANNELS];
     estimator_update_c(&g_est, g_raw, t_sample, !(flags & FLAGS_HMC_FAULT), cond);
-    PHASE(PHASE_ONBOARD);
-    onboard_update(&g_qf, cond, g_est.dt, !(flags & FLAGS_HMC_FAULT));
-    if (g_proto.estimator) {
+    if (g_proto.estimator) {  // O1: the onboard estimator (started afresh when selected)
+      if (!g_qf_running) qf_init(&g_qf);
+      g_qf_running = 1;
+      PHASE(PHASE_ONBOARD);
+      onboard_update(&g_qf, cond, g_est.dt, !(flags & FLAGS_HMC_FAULT));
       PHASE(PHASE_ONBOARD_ANGLES);
       onboard_angles(&g_qf, &g_tel.roll, &g_tel.pitch, &g_tel.yaw);
     } else {
+      g_qf_running = 0;
       g_tel.roll = g_est.roll;
       g_tel.pitch = g_est.pitch;
       g_tel.yaw = g_est.yaw;

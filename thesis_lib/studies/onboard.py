@@ -288,7 +288,7 @@ def cycle_budget(mode: str = "onboard", *, seed: int = 2016, seconds: float = 2.
     f_scl = F_CPU / (16 + 2 * twbr * 4 ** twps)
     emu_bus = I2C_BITS_PER_LOOP * F_CPU / 1e6          # simavr: 1 µs per bit
     rows, busy_e, busy_r = [], 0.0, 0.0
-    order = [c for c in (1, 2, 3, 5, 4, 0) if PHASES.get(c) in prof.phases]
+    order = [c for c in (1, 2, 3, 6, 7, 5, 4, 0) if PHASES.get(c) in prof.phases]
     for code in order:
         name = PHASES[code]
         ph = prof.phases[name]

@@ -131,8 +131,9 @@ def replay(trial: str = "02_undisturbed_slow_rotation_B", seconds: float | None 
             link.step(b"a", 0.3)                   # banner
             lines = link.step(b"O%d\nFQ" % select, 0.1)
             f0 = next(p for p in map(_parse_f, lines) if p)
-            q0 = next(ln for ln in lines if ln.startswith("Q "))
-            first_read = f0[0] * 1e-6 - int(q0.split()[3]) * 0.02
+            # O1 is executed in the serial phase of the iteration whose read F reports: the
+            # onboard estimator starts afresh in the next iteration
+            first_read = f0[0] * 1e-6 + 0.02
             tw.profile(reset=True)
             dt_poll = 1.0 / read_hz
             t = f0[0] * 1e-6
