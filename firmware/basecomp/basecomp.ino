@@ -17,6 +17,7 @@
 #include "health.h"
 #include "hmc5883l.h"
 #include "mpu6050.h"
+#include "onboard.h"
 #include "pointing.h"
 #include "protocol.h"
 #include "servo_map.h"
@@ -36,6 +37,8 @@ static Telemetry g_tel;
 static char g_reply[REPLY_MAX];
 
 static Estimator g_est;
+static QFilter g_qf;  // the onboard estimator: runs while O1 is selected, restarted by O1
+static uint8_t g_qf_running;
 static Clock64 g_clock;
 static FrozenDetector g_fz_mpu, g_fz_hmc;
 static int16_t g_raw[N_CHANNELS];
@@ -164,6 +167,7 @@ void setup() {
                                   : F("HMC5883l connection successful"));
 
   estimator_init(&g_est);
+  qf_init(&g_qf);
   g_parser.reset();
   // the first iteration starts on the grid: wait for it here (still the setup phase)
   g_next_tick_us = next_grid_tick(micros());
@@ -238,10 +242,21 @@ void loop() {
 
   clock_update(&g_clock, t_sample);
   if (!(flags & FLAGS_MPU_FAULT)) {  // phases 2 (attitude) and 3 (filters)
-    estimator_update(&g_est, g_raw, t_sample, !(flags & FLAGS_HMC_FAULT));
-    g_tel.roll = g_est.roll;
-    g_tel.pitch = g_est.pitch;
-    g_tel.yaw = g_est.yaw;
+    float cond[N_CHANNELS];
+    estimator_update_c(&g_est, g_raw, t_sample, !(flags & FLAGS_HMC_FAULT), cond);
+    if (g_proto.estimator) {  // O1: the onboard estimator (started afresh when selected)
+      if (!g_qf_running) qf_init(&g_qf);
+      g_qf_running = 1;
+      PHASE(PHASE_ONBOARD);
+      onboard_update(&g_qf, cond, g_est.dt, !(flags & FLAGS_HMC_FAULT));
+      PHASE(PHASE_ONBOARD_ANGLES);
+      onboard_angles(&g_qf, &g_tel.roll, &g_tel.pitch, &g_tel.yaw);
+    } else {
+      g_qf_running = 0;
+      g_tel.roll = g_est.roll;
+      g_tel.pitch = g_est.pitch;
+      g_tel.yaw = g_est.yaw;
+    }
     g_tel.dt_us = (uint32_t)(g_est.dt * 1.0e6f + 0.5f);
     g_tel.t_sec = g_clock.sec;
     g_tel.t_usec = g_clock.usec;

@@ -20,6 +20,7 @@ enum CmdType {
   CMD_U,  // joint angles (thesis)
   CMD_S,  // streaming rate
   CMD_V,  // acknowledgement mode
+  CMD_O,  // orientation estimator selection (0 thesis Kalman filters, 1 onboard)
   CMD_T,  // onboard pointing target (protocol 2)
   CMD_P,  // onboard pointing status (protocol 2)
   CMD_ERR
@@ -92,6 +93,7 @@ struct ProtoState {
   int8_t joint[3];    // applied joint angles (deg), always in [-90, 90]
   uint8_t joints_changed;  // set by a valid U; the caller clears it after moving the servos
   uint32_t clamps;    // joint values clamped since boot
+  uint8_t estimator;  // O: 0 = the thesis's Kalman filters (default), 1 = onboard quaternion filter
   Pointing ob;         // onboard pointing (T / P, protocol 2)
   uint8_t store_pending;  // set by T and by a U that ends onboard mode: the caller writes EEPROM
 };

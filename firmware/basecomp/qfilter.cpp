@@ -1,0 +1,229 @@
+#include "qfilter.h"
+
+#include <math.h>
+
+#ifdef QF_RUNTIME_PARAMS
+#define P_(name, field) (p->field)
+#else
+#define P_(name, field) (QF_DEFAULT_##name)
+#endif
+
+// Written for flash size on the AVR (every float operation is a library call there): one
+// copy of each vector operation, the corrections of both sensors applied as one rotation.
+
+static float sq3(const float v[3]) { return v[0] * v[0] + v[1] * v[1] + v[2] * v[2]; }
+
+// out = a * b (Hamilton product): out[i] = sum_j +-a[j] b[i ^ j], the minus signs in QNEG
+// (bit 4 i + j); a loop rather than 16 unrolled products, for flash size
+static const uint16_t QNEG = 0x0E | (0x8 << 4) | (0x2 << 8) | (0x4 << 12);
+static void qmul(const float a[4], const float b[4], float out[4]) {
+  for (uint8_t i = 0; i < 4; i++) {
+    float acc = 0.0f;
+    for (uint8_t j = 0; j < 4; j++) {
+      const float p = a[j] * b[i ^ j];
+      acc = ((QNEG >> (4 * i + j)) & 1) ? acc - p : acc + p;
+    }
+    out[i] = acc;
+  }
+}
+
+static void cross(const float a[3], const float b[3], float out[3]) {
+  for (uint8_t i = 0; i < 3; i++) {
+    const uint8_t j = i == 2 ? 0 : i + 1, k = j == 2 ? 0 : j + 1;
+    out[i] = a[j] * b[k] - a[k] * b[j];
+  }
+}
+
+// out = q v q* (sensor -> earth): t = 2 u x v, out = v + w t + u x t
+static void qrot(const float q[4], const float v[3], float out[3]) {
+  float t[3], c[3];
+  cross(q + 1, v, t);
+  for (uint8_t i = 0; i < 3; i++) t[i] *= 2.0f;
+  cross(q + 1, t, c);
+  for (uint8_t i = 0; i < 3; i++) out[i] = v[i] + q[0] * t[i] + c[i];
+}
+
+void qf_init(QFilter* f) {
+  for (uint8_t i = 0; i < 4; i++) f->q[i] = i == 0 ? 1.0f : 0.0f;
+  for (uint8_t i = 0; i < 3; i++) {
+    f->b[i] = 0.0f;
+    f->lp[i] = i == 2 ? 1.0f : 0.0f;
+    f->g_lp[i] = 0.0f;
+  }
+  f->m_norm = f->m_dip = 0.0f;
+  f->t_rest = f->t_rej = 0.0f;
+  f->init = 0;
+  f->flags = 0;
+}
+
+// y += k (x - y) for 3-vectors; returns |x - y|^2 after the step (one copy for all four
+// low-passes: flash)
+__attribute__((noinline)) static float lowpass3(float y[3], const float x[3], float k) {
+  float d2 = 0.0f;
+  for (uint8_t i = 0; i < 3; i++) {
+    y[i] += k * (x[i] - y[i]);
+    const float d = x[i] - y[i];
+    d2 += d * d;
+  }
+  return d2;
+}
+
+// dt / tau, at most 1 (a multiplication: 1 / tau folds to a constant in the firmware build)
+__attribute__((noinline)) static float gain(float dt, float tau) {
+  const float k = dt * (1.0f / tau);
+  return k > 1.0f ? 1.0f : k;
+}
+
+// atan2(y, x) to within 1e-5 rad for the heading error (Abramowitz & Stegun 4.4.47 on
+// [0, 1], octant reduction), at about half the cycles of avr-libc's atan2f
+static float atan2_approx(float y, float x) {
+  const float ax = x < 0.0f ? -x : x, ay = y < 0.0f ? -y : y;
+  const float mx = ax > ay ? ax : ay;
+  if (!(mx > 0.0f)) return 0.0f;
+  const float z = (ax > ay ? ay : ax) / mx;
+  const float z2 = z * z;
+  float r = z * (0.9998660f + z2 * (-0.3302995f + z2 * (0.1801410f + z2 * (-0.0851330f +
+                                                                         z2 * 0.0208351f))));
+  if (ay > ax) r = 1.57079632679490f - r;
+  if (x < 0.0f) r = 3.14159265358979f - r;
+  return y < 0.0f ? -r : r;
+}
+
+void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3], uint8_t mag_ok,
+               float dt QF_PARAMS_ARG) {
+  const float an = sqrtf(sq3(a));
+  f->flags = 0;
+  if (!(an > 0.0f)) return;  // no accelerometer direction (all zero or NaN): hold
+  const uint8_t starting = f->init < QF_INIT_STEPS;
+  if (starting) f->init++;
+
+  // 1. gyro: q <- q * exp(w dt / 2), w = g - b; cos and sin(x)/x by their series to x^4
+  // (error < 1e-6 for a half-angle x < 0.27 rad, i.e. 1500 deg/s at 50 Hz)
+  float w[3];
+  for (uint8_t i = 0; i < 3; i++) w[i] = g[i] - f->b[i];
+  const float w2 = sq3(w);
+  const float h = 0.5f * dt;
+  const float x2 = h * h * w2;
+  const float s = h * (1.0f - x2 * ((1.0f / 6.0f) - x2 * (1.0f / 120.0f)));
+  const float dq[4] = {1.0f - x2 * (0.5f - x2 * (1.0f / 24.0f)), s * w[0], s * w[1], s * w[2]};
+  float t[4];
+  qmul(f->q, dq, t);
+  for (uint8_t i = 0; i < 4; i++) f->q[i] = t[i];
+
+  // 2. rest: the gyro within rest_gyr of its 0.5 s low-pass (whatever the bias) and |a| within
+  // 0.05 g of 1 g, for tau_rest s -> the bias follows the gyro
+  const float dev = an - 1.0f;
+  const float rg = P_(REST_GYR, rest_gyr);
+  const float kg = starting ? 1.0f : gain(dt, 0.5f);
+  const float d2 = lowpass3(f->g_lp, g, kg);
+  // (and |w - b| < 0.15 rad/s: a slow steady turn is not taken for a bias)
+  f->t_rest = (d2 < rg * rg && w2 < 0.0225f && dev < 0.05f && dev > -0.05f) ? f->t_rest + dt
+                                                                             : 0.0f;
+  const float tau_rest = P_(TAU_REST, tau_rest);
+  if (f->t_rest >= tau_rest) {
+    const float k = gain(dt, tau_rest);
+    lowpass3(f->b, g, k);
+    f->flags |= QF_FLAG_REST;
+  }
+
+  // 3. accelerometer: low-pass the specific force in the earth frame (samples within acc_gate
+  // of 1 g only); the tilt correction turns the earth frame about a horizontal axis towards it
+  float v[3];
+  const float gate = P_(ACC_GATE, acc_gate);
+  if (dev < gate && dev > -gate) {
+    qrot(f->q, a, v);
+    const float kl = starting ? 1.0f : gain(dt, P_(TAU_LP, tau_lp));
+    lowpass3(f->lp, v, kl);  // vectors, not directions
+    f->flags |= QF_FLAG_ACC_USED;
+  }
+  const float ln = sqrtf(sq3(f->lp));
+  const float ka = (starting ? 1.0f : gain(dt, P_(TAU_ACC, tau_acc))) / ln;
+  float e[3] = {ka * f->lp[1], -ka * f->lp[0], 0.0f};  // k (lp x z) / |lp|
+
+  // 4. magnetometer: heading error = angle of the horizontal earth-frame field from north
+  // (+y); corrected about earth z only, when norm and sin(dip) match the reference
+  if (mag_ok) {
+    qrot(f->q, m, v);
+    const float n2 = sq3(m);
+    if (n2 > 0.0f && v[0] * v[0] + v[1] * v[1] > 0.01f * n2) {  // field not within 6 deg of vertical
+      const float norm = sqrtf(n2);
+      const float dip = v[2] / norm;
+      if (starting || !(f->m_norm > 0.0f)) {  // start-up or first field: the reference
+        f->m_norm = norm;
+        f->m_dip = dip;
+      }
+      const float dn = norm - f->m_norm, dd = dip - f->m_dip;
+      const float tol = P_(MAG_NORM, mag_norm) * f->m_norm;
+      const float dtol = P_(MAG_DIP, mag_dip);
+      const float t_new = P_(T_NEWREF, t_newref);
+      if (dn < tol && dn > -tol && dd < dtol && dd > -dtol) {
+        e[2] = -(starting ? 1.0f : gain(dt, P_(TAU_MAG, tau_mag))) * atan2_approx(-v[0], v[1]);
+        const float kr = gain(dt, t_new);  // the reference follows slow changes
+        f->m_norm += kr * dn;
+        f->m_dip += kr * dd;
+        f->t_rej = 0.0f;
+        f->flags |= QF_FLAG_MAG_USED;
+      } else {
+        f->t_rej += dt;
+        f->flags |= QF_FLAG_MAG_REJECTED;
+        if (f->t_rej >= t_new) {  // a lasting change of the field: adopt it
+          f->m_norm = norm;
+          f->m_dip = dip;
+          f->t_rej = 0.0f;
+        }
+      }
+    }
+  }
+
+  // 5. both corrections as one small earth-frame rotation r = [1, e/2]: q <- r q, and the
+  // stored low-pass turned with it (first order: lp += e x lp) so it stays in the same frame
+  // r q = [w - (e . u) / 2, u + (w e + e x u) / 2] for q = [w, u]
+  float c[3];
+  cross(e, f->q + 1, c);
+  t[0] = f->q[0];
+  for (uint8_t i = 0; i < 3; i++) {
+    t[0] -= 0.5f * e[i] * f->q[i + 1];
+    t[i + 1] = f->q[i + 1] + 0.5f * (f->q[0] * e[i] + c[i]);
+  }
+  float n = 0.0f;
+  for (uint8_t i = 0; i < 4; i++) n += t[i] * t[i];
+  n = 1.0f / sqrtf(n);
+  for (uint8_t i = 0; i < 4; i++) f->q[i] = t[i] * n;
+  cross(e, f->lp, c);
+  for (uint8_t i = 0; i < 3; i++) f->lp[i] += c[i];
+}
+
+void qf_euler(const QFilter* f, float* roll, float* pitch, float* yaw) {
+  const float w = f->q[0], x = f->q[1], y = f->q[2], z = f->q[3];
+  *roll = atan2f(2.0f * (w * x + y * z), 1.0f - 2.0f * (x * x + y * y));
+  const float sp = 2.0f * (w * y - z * x);
+  const float cp2 = 1.0f - sp * sp;
+  *pitch = atan2f(sp, cp2 > 0.0f ? sqrtf(cp2) : 0.0f);
+  *yaw = atan2f(2.0f * (w * z + x * y), 1.0f - 2.0f * (y * y + z * z));
+}
+
+#ifdef QF_RUNTIME_PARAMS
+extern "C" int qf_sizeof_state(void) { return (int)sizeof(QFilter); }
+
+extern "C" int qf_run(const QfParams* p, int n, const double* gyr, const double* acc,
+                      const double* mag, double dt, const double* dts, double* quat_out,
+                      double* bias_out, uint8_t* flags_out) {
+  if (!p || !gyr || !acc || !quat_out || n < 0) return -1;
+  QFilter f;
+  qf_init(&f);
+  for (int k = 0; k < n; k++) {
+    float g[3], a[3], m[3];
+    for (int i = 0; i < 3; i++) {
+      g[i] = (float)gyr[3 * k + i];
+      a[i] = (float)acc[3 * k + i];
+      m[i] = mag ? (float)mag[3 * k + i] : 0.0f;
+    }
+    qf_update(&f, g, a, m, mag ? 1 : 0, dts ? (float)dts[k] : (float)dt, p);
+    for (int i = 0; i < 4; i++) quat_out[4 * k + i] = (double)f.q[i];
+    if (bias_out)
+      for (int i = 0; i < 3; i++) bias_out[3 * k + i] = (double)f.b[i];
+    if (flags_out) flags_out[k] = f.flags;
+  }
+  return 0;
+}
+#endif
