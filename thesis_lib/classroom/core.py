@@ -205,6 +205,22 @@ def build_interact(view: Callable[..., Any], **controls: Any) -> Any:
     return interact(bound, **controls)
 
 
+def degree_slider(name: str, value: float, limit: float) -> Any:
+    """A ``FloatSlider`` over ±``limit`` degrees in 1° steps, applied on release.
+
+    Parameters
+    ----------
+    name : str
+        The label; `` (°)`` is appended.
+    value, limit : float
+        Start value and symmetric range, degrees.
+    """
+    from ipywidgets import FloatSlider
+
+    return FloatSlider(value=value, min=-limit, max=limit, step=1.0,
+                       description=f"{name} (°)", continuous_update=False)
+
+
 def close_figure(fig: Any) -> None:
     """Show ``fig`` inline in a notebook; close it elsewhere (tests, scripts: no figure leak)."""
     import sys

@@ -98,12 +98,7 @@ def show_round_trip(roll_deg: float = 20.0, pitch_deg: float = 30.0,
 
 def make_widget():
     """``interact`` over roll, pitch, yaw sliders (degrees; pitch reaches ±90°: gimbal lock)."""
-    from ipywidgets import FloatSlider
-
-    def slider(name: str, value: float, limit: float) -> FloatSlider:
-        return FloatSlider(value=value, min=-limit, max=limit, step=1.0,
-                           description=f"{name} (°)", continuous_update=False)
-
+    slider = core.degree_slider
     return core.build_interact(show_round_trip, roll_deg=slider("roll γ", 20.0, 180.0),
                                pitch_deg=slider("pitch β", 30.0, 90.0),
                                yaw_deg=slider("yaw α", 40.0, 180.0))

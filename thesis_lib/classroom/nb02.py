@@ -78,12 +78,7 @@ def show_arm(theta1_deg: float = 30.0, theta2_deg: float = 20.0, theta3_deg: flo
 
 def make_widget():
     """``interact`` over θ1..θ3 (±90°, the joint travel) and base roll, pitch, yaw (±45°)."""
-    from ipywidgets import FloatSlider
-
-    def slider(name: str, value: float, limit: float) -> FloatSlider:
-        return FloatSlider(value=value, min=-limit, max=limit, step=1.0,
-                           description=f"{name} (°)", continuous_update=False)
-
+    slider = core.degree_slider
     return core.build_interact(
         show_arm, theta1_deg=slider("θ1", 30.0, 90.0), theta2_deg=slider("θ2", 20.0, 90.0),
         theta3_deg=slider("θ3", 20.0, 90.0), roll_deg=slider("base roll", 0.0, 45.0),

@@ -90,11 +90,8 @@ def show_base(proto: "Prototype", roll_deg: float = 0.0, pitch_deg: float = 0.0,
 def make_widget(proto: "Prototype"):
     """``interact`` of :func:`show_base` on ``proto``: base roll, pitch, yaw sliders (degrees),
     applied on release (each change runs about 6 s of emulated firmware)."""
-    from ipywidgets import FloatSlider
-
-    def slider(name: str, limit: float) -> FloatSlider:
-        return FloatSlider(value=0.0, min=-limit, max=limit, step=1.0,
-                           description=f"{name} (°)", continuous_update=False)
+    def slider(name: str, limit: float):
+        return core.degree_slider(name, 0.0, limit)
 
     return core.build_interact(partial(show_base, proto), roll_deg=slider("roll γ", 30.0),
                                pitch_deg=slider("pitch β", 30.0),
