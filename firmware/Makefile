@@ -9,13 +9,12 @@ F_CPU     := 16000000L
 ARDUINO   ?= /usr/share/arduino/hardware/arduino/avr
 CORE_DIR  := $(ARDUINO)/cores/arduino
 VARIANT   := $(ARDUINO)/variants/standard
-WIRE_DIR  := $(ARDUINO)/libraries/Wire/src
 BUILD     := build
-# 30 KB: the team's target was 28 KB (28672 B); protocol 2's onboard pointing (issue 11) and the
-# onboard orientation estimator (issue 13) together need 29.7 KB, inside the UNO's 32 256 B
-# (32 KB minus the optiboot bootloader) with 1.5 KB to spare. A lead's decision to confirm or
-# revert (then one of the two must shrink by ~1.1 KB; -mrelax alone saves ~0.4 KB): see the issue 13 report.
-FLASH_MAX := 30720
+# 28 KB (28672 B) of the UNO's 32 256 B (32 KB minus the optiboot bootloader): the target of
+# issues 11 and 13. With both (onboard pointing + onboard estimator) the sketch needed 29.7 KB
+# over the Arduino Wire library; the own small TWI master (basecomp/i2c_regs.cpp) brought it
+# back to 27.6 KB, with the usual flags (no -mrelax, no -mcall-prologues).
+FLASH_MAX := 28672
 # 1.2 KB of static SRAM (.data + .bss): leaves ~800 B of the 2 KB for the stack
 SRAM_MAX  := 1228
 
@@ -28,7 +27,7 @@ SIZE := avr-size
 # SERIAL_TX_BUFFER_SIZE=128: a stream row (up to 83 B) must fit the transmit buffer (core: 64)
 DEFS   := -mmcu=$(MCU) -DF_CPU=$(F_CPU) -DARDUINO=10807 -DARDUINO_AVR_UNO -DARDUINO_ARCH_AVR \
           -DDECIMAL_DIG=9 -DSERIAL_TX_BUFFER_SIZE=128
-INCS   := -I$(CORE_DIR) -I$(VARIANT) -I$(WIRE_DIR) -I$(WIRE_DIR)/utility -I$(SKETCH)
+INCS   := -I$(CORE_DIR) -I$(VARIANT) -I$(SKETCH)
 COMMON := $(DEFS) $(INCS) -Os -g -flto -ffunction-sections -fdata-sections -MMD -MP
 CFLAGS   := $(COMMON) -std=gnu11 -fno-fat-lto-objects -w
 CXXFLAGS := $(COMMON) -std=gnu++11 -fpermissive -fno-exceptions -fno-threadsafe-statics \
@@ -37,12 +36,12 @@ SKFLAGS  := $(COMMON) -std=gnu++11 -fno-exceptions -fno-threadsafe-statics -Wall
 ASFLAGS  := $(DEFS) $(INCS) -x assembler-with-cpp -flto -MMD
 LDFLAGS  := -mmcu=$(MCU) -Os -flto -fuse-linker-plugin -Wl,--gc-sections
 
-CORE_C   := $(wildcard $(CORE_DIR)/*.c) $(WIRE_DIR)/utility/twi.c
-CORE_CXX := $(wildcard $(CORE_DIR)/*.cpp) $(WIRE_DIR)/Wire.cpp
+CORE_C   := $(wildcard $(CORE_DIR)/*.c)
+CORE_CXX := $(wildcard $(CORE_DIR)/*.cpp)
 CORE_S   := $(wildcard $(CORE_DIR)/*.S)
 CORE_OBJ := $(patsubst %,$(BUILD)/core/%.o,$(notdir $(CORE_C) $(CORE_CXX) $(CORE_S)))
-vpath %.c   $(CORE_DIR) $(WIRE_DIR)/utility
-vpath %.cpp $(CORE_DIR) $(WIRE_DIR)
+vpath %.c   $(CORE_DIR)
+vpath %.cpp $(CORE_DIR)
 vpath %.S   $(CORE_DIR)
 
 SK_CPP := $(wildcard $(SKETCH)/*.cpp)

@@ -30,7 +30,7 @@ from thesis_lib.paths import FIRMWARE
 BUILD = FIRMWARE / "build"
 HOSTCHECK = BUILD / "host" / "hostcheck"
 FUZZER = BUILD / "host" / "fuzz_protocol"
-FLASH_MAX, SRAM_MAX = 30 * 1024, 1228  # firmware/Makefile: 28 KB target raised, see there
+FLASH_MAX, SRAM_MAX = 28 * 1024, 1228  # firmware/Makefile's budget (issues 11 and 13)
 F32 = np.float32
 
 

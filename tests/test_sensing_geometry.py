@@ -138,6 +138,7 @@ def test_pin_use_matches_the_firmware():
     assert re.search(r"DDRB \|= _BV\(PB1\) \| _BV\(PB2\) \| _BV\(PB3\)", src)
     for k, pin in enumerate(("D9", "D10", "D11")):
         assert f"θ{k + 1}" in hardware.UNO_PIN_USE[pin] and f"PB{k + 1}" in hardware.UNO_PIN_USE[pin]
-    assert "Wire.begin()" in (FIRMWARE / "basecomp" / "basecomp.ino").read_text()
+    assert "i2c_begin(" in (FIRMWARE / "basecomp" / "basecomp.ino").read_text()
+    assert "TWCR" in (FIRMWARE / "basecomp" / "i2c_regs.cpp").read_text()  # the TWI itself
     assert "SDA" in hardware.UNO_PIN_USE["A4"] and "SCL" in hardware.UNO_PIN_USE["A5"]
     assert {c["address"] for c in hardware.GY87_CHIPS.values()} == {0x68, 0x1E}

@@ -40,7 +40,7 @@ kinematics of the actual joints on the *true* base attitude) and the target:
 
 Caveats of simavr 1.6 (state them with any timing): an I2C bit is timed as 1 µs (about 10× a
 100 kHz bus), a UART byte as 11 bit times (1.14 ms at 9600 baud, a real UART sends 10: 1.04 ms),
-and simavr reports an address ACK as status 0x28 (the Wire library accepts it).
+and simavr reports an address ACK as status 0x28 (the firmware's TWI master accepts it).
 
 Length: one concern, the harness's driver (start/stop, control channel, lockstep clock, servo
 log, the ``python -m thesis_lib.twin`` command line); the wire protocol of the firmware itself

@@ -8,7 +8,6 @@
 // What differs from the thesis sketch, and the serial protocol: ../PROTOCOL.md.
 // Build: `make -C firmware` (or open this folder in the Arduino IDE / arduino-cli).
 #include <Arduino.h>
-#include <Wire.h>
 #include <avr/eeprom.h>
 
 #include "attitude.h"
@@ -16,6 +15,7 @@
 #include "estimator.h"
 #include "health.h"
 #include "hmc5883l.h"
+#include "i2c_regs.h"
 #include "mpu6050.h"
 #include "onboard.h"
 #include "pointing.h"
@@ -87,11 +87,11 @@ static void eeprom_service(void) {
 }
 
 // The I2C clock of the mode: I2C_HZ in host mode, ONBOARD_I2C_HZ in onboard mode (between
-// transactions: Wire is idle outside the sensor phase).
+// transactions: the TWI is idle outside the sensor phase).
 static void bus_speed_update(void) {
   if (g_bus_onboard == g_proto.ob.active) return;
   g_bus_onboard = g_proto.ob.active;
-  Wire.setClock(g_bus_onboard ? ONBOARD_I2C_HZ : I2C_HZ);
+  i2c_set_clock(g_bus_onboard ? ONBOARD_I2C_HZ : I2C_HZ);
 }
 
 // Boot: restore the onboard target kept in EEPROM (PROTOCOL.md "Onboard target in EEPROM").
@@ -152,9 +152,8 @@ void setup() {
     if (g_proto.ob.active && millis() - wait_start >= HANDSHAKE_ONBOARD_MS) break;
   }
 
-  Wire.begin();
+  i2c_begin(I2C_HZ);  // as Wire.begin(): 100 kHz until the mode is known
   bus_speed_update();
-  Wire.setWireTimeout(25000, true);
   Serial.println(F("Initializing I2C devices..."));
   const uint32_t now_ms = millis();
   frozen_init(&g_fz_mpu, 6);
