@@ -7,7 +7,7 @@ import re
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import assume, given, settings, strategies as st
 from scipy.integrate import solve_ivp
 
 from thesis_lib import dh, hardware, sensing, sensors, topocentric
@@ -30,6 +30,11 @@ def test_dh_assignment_is_the_dh_procedure(p, z, ang, o):
     T0 = np.eye(4)
     T0[:3, :3] = euler_zyx_to_matrix(roll=ang[0], pitch=ang[1], yaw=ang[2])
     T0[:3, 3] = o
+    # axes a hair from parallel (0 < angle < 1 mrad) put the common normal's feet ~1/angle² away:
+    # the closest-point solve loses ~1/angle² of float precision there, so 1e-9 cannot hold;
+    # exactly parallel axes take the parallel branch and stay in the test
+    sin_angle = np.linalg.norm(np.cross(T0[:3, 2], np.asarray(z) / np.linalg.norm(z)))
+    assume(not (1e-9 < sin_angle < 1e-3))
     r = dh.assign(T0, p, z)
     assert np.allclose(r.frame, T0 @ dh_transform(*r.params), atol=1e-9)
     assert np.allclose(r.steps[-1], r.frame, atol=1e-9)
