@@ -46,12 +46,16 @@ web: setup firmware $(WEB_STAMP)
 # regenerate figures/ and write figures/INDEX.md; fails if any of fig1…fig38 is missing.
 # THESIS_FULL_RUN=1: the long studies run at the thesis's full length (nbsetup.FULL_RUN);
 # `make test` runs the short default a class sees.
+# One cell may take this long (the full sea table of notebook 09 takes ~13 min on a loaded machine).
+CELL_TIMEOUT ?= 1800
 reproduce: setup firmware web
 	mkdir -p figures build/notebooks
 	cd notebooks && for nb in $(notdir $(NOTEBOOKS)); do \
 	  echo "== $$nb"; \
-	  env -u MPLBACKEND THESIS_FULL_RUN=1 ../$(PY) -m jupyter nbconvert --to notebook --execute --ExecutePreprocessor.timeout=3600 \
-	    --output-dir=../build/notebooks "$$nb" || exit 1; \
+	  run() { env -u MPLBACKEND THESIS_FULL_RUN=1 ../$(PY) -m jupyter nbconvert --to notebook --execute \
+	    --ExecutePreprocessor.timeout=$(CELL_TIMEOUT) --output-dir=../build/notebooks "$$nb"; }; \
+	  run || { echo "== $$nb failed or timed out (a lost kernel message was seen once under load); one retry"; \
+	           run; } || exit 1; \
 	done
 	@echo "figures written:"; ls figures
 	$(PY) tools/figure_index.py --check
