@@ -19,7 +19,7 @@ function scenario() {
 }
 
 // Host commands (PROTOCOL.md) and GY-87 faults, interleaved with runs.
-// onboard: the firmware has protocol 2's T mode (engineer h11): point at targets on board too
+// onboard: the firmware has protocol 2's T mode (issue 11): point at targets on board too
 function schedule(onboard) {
   const s = [{ run: 0.3 }, { send: 'a' }, { run: 0.2 }, { send: 'I' }, { run: 0.1 }, { send: 'V1\n' }, { run: 0.1 }];
   const cmds = ['F', 'R', 'Q', 'U10 -20.5 30\n', 'F', 'U100 -5 -300\n', 'xyz', 'R', 'U10 20\n', 'S5\n'];

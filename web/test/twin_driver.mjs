@@ -63,7 +63,7 @@ export async function runTwin(schedule, { scenario, seed = 1, twin = TWIN, elf =
   const dir = mkdtempSync(join(tmpdir(), 'web-equiv-'));
   const ulog = join(dir, 'uart.log'), slog = join(dir, 'servo.log');
   const args = ['--lockstep', '--quiet', '--boot-ms', '0', '--seed', String(seed), '--uart-log', ulog, '--servo-log', slog];
-  // a harness that skips the firmware's idle busy-wait (engineer h12's fast idle) is not cycle-exact:
+  // a harness that skips the firmware's idle busy-wait (the fast idle of issue 12) is not cycle-exact:
   // run it instruction by instruction, as plain simavr
   const help = spawnSync(twin, ['--help'], { encoding: 'utf8' });
   if (`${help.stdout}${help.stderr}`.includes('--no-fast-idle')) args.push('--no-fast-idle');

@@ -11,7 +11,7 @@ as the simavr harness's scenario files), with a label, a source line and a ``syn
             played here at 0.2 s per step.
 * broad02   a 20 s segment of BROAD trial 02's optical ground truth (Laidig et al. 2021,
             CC BY 4.0, ``thesis_lib.datasets.load_broad``), at 50 Hz, yaw relative to its start.
-* sea       sea state 4 from ``thesis_lib.sea`` (engineer h12), seeded, 60 s at 20 Hz, yaw
+* sea       sea state 4 from ``thesis_lib.sea`` (issue 12), seeded, 60 s at 20 Hz, yaw
             relative to its start; left out (the JSON says so under ``_skipped``) while that
             module is not in the library.
 """
@@ -68,7 +68,7 @@ def broad02(seconds: float = 20.0) -> dict:
 
 
 def sea(code: int = 4, seconds: float = 60.0) -> dict:
-    from thesis_lib import sea as sea_mod  # engineer h12's module (issue 12)
+    from thesis_lib import sea as sea_mod  # issue 12's sea-state motions
     motion = sea_mod.for_sea_state(code, seed=1)
     t, roll, pitch, yaw = motion.scenario(seconds, dt_s=0.05)
     yaw = np.asarray(yaw) - yaw[0]
