@@ -50,13 +50,7 @@ web: setup firmware $(WEB_STAMP)
 CELL_TIMEOUT ?= 1800
 reproduce: setup firmware web
 	mkdir -p figures build/notebooks
-	cd notebooks && for nb in $(notdir $(NOTEBOOKS)); do \
-	  echo "== $$nb"; \
-	  run() { env -u MPLBACKEND THESIS_FULL_RUN=1 ../$(PY) -m jupyter nbconvert --to notebook --execute \
-	    --ExecutePreprocessor.timeout=$(CELL_TIMEOUT) --output-dir=../build/notebooks "$$nb"; }; \
-	  run || { echo "== $$nb failed or timed out (a lost kernel message was seen once under load); one retry"; \
-	           run; } || exit 1; \
-	done
+	THESIS_FULL_RUN=1 $(PY) tools/run_notebooks.py --out build/notebooks --cell-timeout $(CELL_TIMEOUT) $(NOTEBOOKS)
 	@echo "figures written:"; ls figures
 	$(PY) tools/figure_index.py --check
 
