@@ -46,8 +46,10 @@ web: setup firmware $(WEB_STAMP)
 # regenerate figures/ and write figures/INDEX.md; fails if any of fig1…fig38 is missing.
 # THESIS_FULL_RUN=1: the long studies run at the thesis's full length (nbsetup.FULL_RUN);
 # `make test` runs the short default a class sees.
-# One cell may take this long (the full sea table of notebook 09 takes ~13 min on a loaded machine).
-CELL_TIMEOUT ?= 1800
+# One cell may take this long (the full sea table of notebook 09 took ~13 min on a loaded machine).
+# Executing a notebook with widgets was seen to hang (idle kernel, no reply) a few times in 20 runs,
+# with nbconvert and nbclient alike: a hung notebook fails after CELL_TIMEOUT and is run once more.
+CELL_TIMEOUT ?= 1200
 reproduce: setup firmware web
 	mkdir -p figures build/notebooks
 	THESIS_FULL_RUN=1 $(PY) tools/run_notebooks.py --out build/notebooks --cell-timeout $(CELL_TIMEOUT) $(NOTEBOOKS)
