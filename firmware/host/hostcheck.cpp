@@ -71,23 +71,35 @@ static int run_attitude() {
   return 0;
 }
 
+// One stdin row of the estimator modes: "t_ms ax ay az gx gy gz mx my mz mag_ok".
+// Returns 1 on a row, 0 at the end of input, -1 on a malformed row.
+static int read_sensor_row(int16_t raw[9], uint32_t* t_ms, uint8_t* mag_ok) {
+  char line[256];
+  if (!std::fgets(line, sizeof line, stdin)) return 0;
+  unsigned long t;
+  int v[9], m;
+  if (std::sscanf(line, "%lu %d %d %d %d %d %d %d %d %d %d", &t, &v[0], &v[1], &v[2], &v[3],
+                  &v[4], &v[5], &v[6], &v[7], &v[8], &m) != 11)
+    return -1;
+  for (int i = 0; i < 9; i++) raw[i] = (int16_t)v[i];
+  *t_ms = (uint32_t)t;
+  *mag_ok = (uint8_t)m;
+  return 1;
+}
+
 static int run_estimator() {
   Estimator e;
   estimator_init(&e);
-  char line[256];
-  unsigned long t;
-  int v[9], mag_ok;
-  while (std::fgets(line, sizeof line, stdin)) {
-    if (std::sscanf(line, "%lu %d %d %d %d %d %d %d %d %d %d", &t, &v[0], &v[1], &v[2], &v[3],
-                    &v[4], &v[5], &v[6], &v[7], &v[8], &mag_ok) != 11)
-      return 3;
-    int16_t raw[9];
-    for (int i = 0; i < 9; i++) raw[i] = (int16_t)v[i];
-    estimator_update(&e, raw, (uint32_t)t, (uint8_t)mag_ok);
+  int16_t raw[9];
+  uint32_t t;
+  uint8_t mag_ok;
+  int got;
+  while ((got = read_sensor_row(raw, &t, &mag_ok)) == 1) {
+    estimator_update(&e, raw, t, mag_ok);
     std::printf("%.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", (double)e.roll, (double)e.pitch,
                 (double)e.yaw, (double)e.z_roll, (double)e.z_pitch, (double)e.z_yaw, (double)e.dt);
   }
-  return 0;
+  return got < 0 ? 3 : 0;
 }
 
 static int run_qfilter() {
@@ -95,24 +107,20 @@ static int run_qfilter() {
   estimator_init(&e);
   QFilter f;
   qf_init(&f);
-  char line[256];
-  unsigned long t;
-  int v[9], mag_ok;
-  while (std::fgets(line, sizeof line, stdin)) {
-    if (std::sscanf(line, "%lu %d %d %d %d %d %d %d %d %d %d", &t, &v[0], &v[1], &v[2], &v[3],
-                    &v[4], &v[5], &v[6], &v[7], &v[8], &mag_ok) != 11)
-      return 3;
-    int16_t raw[9];
-    for (int i = 0; i < 9; i++) raw[i] = (int16_t)v[i];
+  int16_t raw[9];
+  uint32_t t;
+  uint8_t mag_ok;
+  int got;
+  while ((got = read_sensor_row(raw, &t, &mag_ok)) == 1) {
     float c[9];
-    estimator_update_c(&e, raw, (uint32_t)t, (uint8_t)mag_ok, c);
-    onboard_update(&f, c, e.dt, (uint8_t)mag_ok);
+    estimator_update_c(&e, raw, t, mag_ok, c);
+    onboard_update(&f, c, e.dt, mag_ok);
     float r, p, y;
     onboard_angles(&f, &r, &p, &y);
     std::printf("%.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", (double)r, (double)p, (double)y,
                 (double)f.q[0], (double)f.q[1], (double)f.q[2], (double)f.q[3]);
   }
-  return 0;
+  return got < 0 ? 3 : 0;
 }
 
 static int run_servo() {
