@@ -47,8 +47,8 @@ web: setup firmware $(WEB_STAMP)
 # THESIS_FULL_RUN=1: the long studies run at the thesis's full length (nbsetup.FULL_RUN);
 # `make test` runs the short default a class sees.
 # One cell may take this long (the full sea table of notebook 09 took ~13 min on a loaded machine).
-# Executing a notebook with widgets was seen to hang (idle kernel, no reply) a few times in 20 runs,
-# with nbconvert and nbclient alike: a hung notebook fails after CELL_TIMEOUT and is run once more.
+# tools/run_notebooks.py executes through tools/nbexec.py: plain nbclient/nbconvert stalled on a
+# missed zmq wake-up (the kernel's reply unread in the client's socket), see there.
 CELL_TIMEOUT ?= 1200
 reproduce: setup firmware web
 	mkdir -p figures build/notebooks

@@ -4,7 +4,7 @@ Executed notebooks: this test runs last (conftest orders it after the notebooks)
 the book from the notebooks **nbval executed in this same session** — one execution pass
 feeds both (``make test``: all of them). Run without notebooks in the session it uses
 ``build/notebooks`` of ``make reproduce`` when that holds every notebook, else it executes
-them here (nbclient).
+them here (nbclient, through tools/nbexec.py).
 
 Every page of the book: it loads, every image has a non-zero natural size, every equation is
 typeset by the local MathJax (each ``.math`` element holds a rendered SVG, no raw ``$$``, no
@@ -23,6 +23,7 @@ from pathlib import Path
 
 import pytest
 
+from script_util import load_script
 from thesis_lib.paths import ROOT
 
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9]*.ipynb"))
@@ -63,14 +64,14 @@ def _executed(dest: Path) -> tuple[list[Path], str]:
     import os
 
     import nbformat
-    from nbclient import NotebookClient
+
+    nbexec = load_script("tools/nbexec.py")
 
     saved = os.environ.pop("MPLBACKEND", None)      # inline figures, as `make reproduce`
     try:
         for nb in NOTEBOOKS:
             data = nbformat.read(str(nb), as_version=4)
-            NotebookClient(data, timeout=600, resources={"metadata": {"path": str(nb.parent)}}
-                           ).execute()
+            nbexec.execute_notebook(data, nb.parent, cell_timeout=600)
             nbformat.write(data, str(dest / nb.name))
     finally:
         if saved is not None:

@@ -2,22 +2,19 @@
 `make reproduce` runs at its end."""
 from __future__ import annotations
 
-import importlib.util
 import json
 import re
 
 import pytest
 
+from script_util import load_script
 from thesis_lib import figures
 from thesis_lib.figures.catalog import CATALOG, KINDS
 from thesis_lib.paths import ROOT, THESIS_TEXT
 
 
 def _tool():
-    spec = importlib.util.spec_from_file_location("figure_index", ROOT / "tools" / "figure_index.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("tools/figure_index.py")
 
 
 def test_every_thesis_figure_has_a_function_and_a_kind():
@@ -78,3 +75,11 @@ def test_notebook_scan_and_missing_check(tmp_path):
 def test_repository_notebooks_call_only_existing_figures():
     calls = _tool().notebook_calls(ROOT / "notebooks")
     assert calls and all(n in CATALOG for n in calls)
+
+
+def test_every_thesis_figure_is_drawn_by_a_notebook():
+    # `make reproduce` only runs the notebooks: a figure no notebook calls is missing after it
+    # (fig31 was, once notebook 05 was rewritten), which this catches without running anything.
+    calls = _tool().notebook_calls(ROOT / "notebooks")
+    missing = sorted(set(CATALOG) - set(calls))
+    assert not missing, f"no notebook calls fig{missing}: `make reproduce` would not write them"

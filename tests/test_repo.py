@@ -1,13 +1,13 @@
 """Repository hygiene: notebooks committed clean, set-up module first, figure registry sane."""
 from __future__ import annotations
 
-import importlib.util
 import json
 import re
 from pathlib import Path
 
 import pytest
 
+from script_util import load_script
 from thesis_lib.paths import ROOT
 
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9]*.ipynb"))
@@ -42,9 +42,7 @@ def test_figure_functions_are_named_after_thesis_numbers() -> None:
 
 
 def test_benchmark_table_formatting() -> None:
-    spec = importlib.util.spec_from_file_location("bench_run", ROOT / "benchmarks" / "run.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
+    mod = load_script("benchmarks/run.py")
     text = mod.format_table([{"case": "a", "median_us": 12.5}, {"case": "bb", "median_us": 3.0,
                                                                "extra": "x"}])
     lines = text.splitlines()

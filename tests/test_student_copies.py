@@ -6,13 +6,13 @@ depend on a solution. The execution test is slow (one kernel run per notebook, d
 """
 from __future__ import annotations
 
-import importlib.util
 import json
 import os
 from pathlib import Path
 
 import pytest
 
+from script_util import load_script
 from thesis_lib.paths import ROOT
 
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9]*.ipynb"))
@@ -21,10 +21,7 @@ UNANSWERED = "not answered yet"
 
 
 def _tool():
-    spec = importlib.util.spec_from_file_location("make_student", ROOT / "tools" / "make_student.py")
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load_script("tools/make_student.py")
 
 
 def test_student_copy_drops_solutions_only() -> None:
@@ -58,17 +55,16 @@ def test_written_copy_has_exercises_and_no_solutions(nb: Path, tmp_path: Path) -
 @pytest.mark.parametrize("nb", NOTEBOOKS, ids=lambda p: p.name)
 def test_student_copy_runs_top_to_bottom(nb: Path) -> None:
     import nbformat
-    from nbclient import NotebookClient
     from nbclient.exceptions import CellExecutionError
+
+    nbexec = load_script("tools/nbexec.py")
 
     (copy,) = _tool().write_student_copies([nb], OUT)
     book = nbformat.read(copy, as_version=4)
     env_full = os.environ.pop("THESIS_FULL_RUN", None)   # the short default, as in class
     try:
-        client = NotebookClient(book, timeout=600, kernel_name="python3",
-                                resources={"metadata": {"path": str(ROOT / "notebooks")}})
         try:
-            client.execute()
+            nbexec.execute_notebook(book, ROOT / "notebooks", cell_timeout=600)
         except CellExecutionError as err:
             pytest.fail(f"build/student/{copy.name} stops with an error:\n{str(err)[-2000:]}")
     finally:

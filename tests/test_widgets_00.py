@@ -96,13 +96,11 @@ def test_checks(capsys: pytest.CaptureFixture) -> None:
 
 
 def test_start_here_markdown_matches_the_data() -> None:
-    import importlib.util
     import json
 
-    spec = importlib.util.spec_from_file_location("start_here_tables",
-                                                  ROOT / "tools" / "start_here_tables.py")
-    tool = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(tool)
+    from script_util import load_script
+
+    tool = load_script("tools/start_here_tables.py")
     nb = json.loads((ROOT / "notebooks" / "00_start_here.ipynb").read_text(encoding="utf-8"))
     text = "\n".join("".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "markdown")
     generated = tool.tables()

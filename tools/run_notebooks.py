@@ -3,9 +3,10 @@
     python tools/run_notebooks.py --out build/notebooks notebooks/00_start_here.ipynb ...
 
 Each notebook runs in a fresh kernel started in ``notebooks/`` (as Jupyter does), with the
-inline matplotlib backend (``MPLBACKEND`` removed, so figures land in the outputs). A cell may
-take ``--cell-timeout`` seconds; a notebook that fails or times out is run once more, and the
-run says so, before the command fails naming the notebook and the cell.
+inline matplotlib backend (``MPLBACKEND`` removed, so figures land in the outputs), through
+``tools/nbexec.py`` (nbclient with sliced channel waits: the plain nbclient/nbconvert run
+stalled on a missed zmq wake-up, see there). A cell may take ``--cell-timeout`` seconds; a
+notebook that fails is stopped at once, naming the notebook and the cell.
 """
 from __future__ import annotations
 
@@ -16,15 +17,14 @@ import time
 from pathlib import Path
 
 import nbformat
-from nbclient import NotebookClient
 from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
+from nbexec import execute_notebook
 
 
 def run_one(path: Path, out_dir: Path, cell_timeout: float) -> None:
     """Execute ``path`` top to bottom and write it to ``out_dir``; raise on an error."""
     nb = nbformat.read(str(path), as_version=4)
-    NotebookClient(nb, timeout=cell_timeout, kernel_name="python3",
-                   resources={"metadata": {"path": str(path.parent)}}).execute()
+    execute_notebook(nb, path.parent, cell_timeout)
     nbformat.write(nb, str(out_dir / path.name))
 
 
@@ -37,19 +37,16 @@ def main(argv: list[str] | None = None) -> int:
     os.environ.pop("MPLBACKEND", None)
     args.out.mkdir(parents=True, exist_ok=True)
     for path in args.notebooks:
-        for attempt in (1, 2):
-            t0 = time.perf_counter()
-            print(f"== {path.name}" + (" (retry)" if attempt == 2 else ""), flush=True)
-            try:
-                run_one(path, args.out, args.cell_timeout)
-            except (CellExecutionError, CellTimeoutError, DeadKernelError, RuntimeError) as err:
-                print(f"{path}: {type(err).__name__}: {str(err)[-2000:]}", file=sys.stderr)
-                if attempt == 2:
-                    print(f"{path}: failed twice; stopping", file=sys.stderr)
-                    return 1
-                continue
-            print(f"   {time.perf_counter() - t0:.1f} s -> {args.out / path.name}", flush=True)
-            break
+        t0 = time.perf_counter()
+        print(f"== {path.name}", flush=True)
+        try:
+            run_one(path, args.out, args.cell_timeout)
+        except (CellExecutionError, CellTimeoutError, DeadKernelError, RuntimeError) as err:
+            print(f"{path}: {type(err).__name__}: {str(err)[-2000:]}", file=sys.stderr)
+            print(f"{path}: stopped after {time.perf_counter() - t0:.0f} s; the notebooks "
+                  "after it were not run", file=sys.stderr)
+            return 1
+        print(f"   {time.perf_counter() - t0:.1f} s -> {args.out / path.name}", flush=True)
     return 0
 
 
