@@ -1,16 +1,17 @@
-"""Execute a notebook with nbclient without the lost-reply hang (``make reproduce``, tests).
+"""Execute a notebook with nbclient without the lost-reply stall (``make reproduce``, tests).
 
 nbclient talks to the kernel through ``jupyter_client``'s asyncio client, which waits for a
 message with ``await socket.poll(timeout)`` on a ``zmq.asyncio`` socket. That wait is woken by
-the socket's *edge-triggered* ``ZMQ_FD``. On this project's notebooks it sometimes misses the
-edge: the kernel has sent ``execute_reply`` and gone idle, and the reply sits unread in the
-client's shell socket (``EVENTS`` shows ``POLLIN``), but the asyncio poll is never woken. The
-run then stalls until the cell timeout (see ``tools/run_notebooks.py``: 4 hangs in 50 runs of
-notebook 01 on a loaded 2-core machine). nbval uses the blocking client (``zmq_poll``,
-level-triggered) and never stalled.
+the socket's *edge-triggered* ``ZMQ_FD``. Here it sometimes missed the edge: the kernel had
+sent ``execute_reply`` and gone idle, and the reply sat unread in the client's shell socket
+(``EVENTS`` showed ``POLLIN``), but the poll slept on until its timeout, the cell timeout.
+Measured on notebook 01 on this 2-core machine under load (a ``make reproduce`` beside it):
+plain nbclient stalled in 3 of 37 runs, this client in 0 of 80. ``tests/test_nbexec.py``
+reproduces the mechanism on a bare socket whose edge has been drained. nbval uses the
+blocking client (``zmq_poll``, level-triggered) and never stalled.
 
-The cure here is to wait in short slices: each new ``poll`` first checks ``EVENTS`` (the level)
-and returns at once when a message is already queued, so a missed edge costs at most one slice
+The cure is to wait in short slices: each new ``poll`` first checks ``EVENTS`` (the level) and
+returns at once when a message is already queued, so a missed edge costs at most one slice
 instead of the whole cell timeout. The cell timeout itself is unchanged.
 """
 from __future__ import annotations
