@@ -151,14 +151,11 @@ def test_quantisation_and_window_rates():
 # the data files against the thesis text itself (an independent transcription check)
 # ----------------------------------------------------------------------------------------
 
-THESIS_TEXT = "seed/000_d238d729ec0c6a45.txt"
-
-
 def _thesis_block(start: str, stop: str) -> list[list[str]]:
     """Tab-separated rows of the thesis text between the lines starting ``start``/``stop``."""
-    from thesis_lib.paths import SHARED
+    from thesis_lib.paths import THESIS_TEXT
 
-    lines = (SHARED / THESIS_TEXT).read_text(encoding="utf-8").splitlines()
+    lines = THESIS_TEXT.read_text(encoding="utf-8").splitlines()
     i = next(k for k, ln in enumerate(lines) if ln.startswith(start) and "\t" not in ln)
     j = next(k for k in range(i + 1, len(lines)) if lines[k].startswith(stop))
     return [ln.split("\t") for ln in lines[i + 1:j] if "\t" in ln]
@@ -187,9 +184,9 @@ def test_coefficient_csv_is_the_printed_tables_9_10():
 
 @pytest.mark.thesis_text
 def test_critical_csv_is_the_printed_table_11():
-    from thesis_lib.paths import SHARED
+    from thesis_lib.paths import THESIS_TEXT
 
-    lines = (SHARED / THESIS_TEXT).read_text(encoding="utf-8").splitlines()
+    lines = THESIS_TEXT.read_text(encoding="utf-8").splitlines()
     i = next(k for k, ln in enumerate(lines) if ln.startswith("Tabela 11 –") and "\t" not in ln)
     header = lines[i + 2].split("\t")
     assert header[0] == "p"

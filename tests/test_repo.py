@@ -62,3 +62,60 @@ def test_nbsetup_rejects_old_versions(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setitem(nbsetup.MIN_VERSIONS, "numpy", "999.0")
     with pytest.raises(RuntimeError, match="numpy"):
         nbsetup.check_versions()
+
+
+def _thesis_text_readers(source: str) -> list[str]:
+    """Names of the ``test_*`` functions of ``source`` that reach the thesis text without the
+    ``thesis_text`` marker: they use ``THESIS_TEXT`` or ``SHARED``, a module-level name made
+    from them, or a module-level helper that does."""
+    import ast
+
+    tree = ast.parse(source)
+    funcs = {n.name: n for n in tree.body if isinstance(n, ast.FunctionDef)}
+    roots = {"THESIS_TEXT", "SHARED"}
+
+    def names_in(node: ast.AST) -> set[str]:
+        return {n.id for n in ast.walk(node) if isinstance(n, ast.Name)} | {
+            n.attr for n in ast.walk(node) if isinstance(n, ast.Attribute)}
+
+    tainted = set(roots)
+    for node in tree.body:
+        if isinstance(node, (ast.Assign, ast.AnnAssign)) and node.value is not None \
+                and names_in(node.value) & roots:
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            tainted |= {t.id for t in targets if isinstance(t, ast.Name)}
+
+    def uses(fn: ast.FunctionDef, seen: set[str]) -> bool:
+        for node in ast.walk(fn):
+            if isinstance(node, ast.Name) and node.id in funcs and node.id not in seen:
+                seen.add(node.id)
+                if uses(funcs[node.id], seen):
+                    return True
+            if (isinstance(node, ast.Name) and node.id in tainted) or (
+                    isinstance(node, ast.Attribute) and node.attr in roots):
+                return True
+        return False
+
+    def marked(fn: ast.FunctionDef) -> bool:
+        return any(isinstance(d, ast.Attribute) and d.attr == "thesis_text"
+                   for d in fn.decorator_list)
+
+    return [name for name, fn in funcs.items()
+            if name.startswith("test_") and uses(fn, {name}) and not marked(fn)]
+
+
+def test_thesis_text_readers_are_marked() -> None:
+    # Without ../shared the marked ones are deselected (conftest); an unmarked reader fails in
+    # every fresh clone, which only a run without ../shared would show.
+    planted = ("from thesis_lib.paths import THESIS_TEXT\nimport pytest\n"
+               "def _lines():\n    return THESIS_TEXT.read_text()\n"
+               "def test_a():\n    assert _lines()\n"
+               "@pytest.mark.thesis_text\ndef test_b():\n    assert _lines()\n"
+               "def test_c():\n    assert 1\n"
+               "from thesis_lib.paths import SHARED\nTEXT = SHARED / 'seed' / 'x.txt'\n"
+               "def test_d():\n    assert TEXT.read_text()\n")
+    assert _thesis_text_readers(planted) == ["test_a", "test_d"]
+    found = {f.name: _thesis_text_readers(f.read_text(encoding="utf-8"))
+             for f in sorted((ROOT / "tests").glob("test_*.py"))}
+    bad = {k: v for k, v in found.items() if v}
+    assert not bad, f"tests reading the thesis text without @pytest.mark.thesis_text: {bad}"

@@ -165,9 +165,9 @@ def test_calibration_from_extremes_recovers_sketch_constants():
 def test_table5_module_is_the_printed_table():
     """TABLE5_PRINTED against the thesis text itself ("16.6k" = 16600; AcY's V_min is printed
     "-16.3" with the k lost, read as -16300)."""
-    from thesis_lib.paths import SHARED
+    from thesis_lib.paths import THESIS_TEXT
 
-    lines = (SHARED / "seed/000_d238d729ec0c6a45.txt").read_text(encoding="utf-8").splitlines()
+    lines = THESIS_TEXT.read_text(encoding="utf-8").splitlines()
     i = next(k for k, ln in enumerate(lines) if ln.startswith("Tabela 5 –") and "\t" not in ln)
     assert lines[i + 2].split("\t") == ["ADC", "Vmax", "Vmin", "Vos", "Ganho"]
 

@@ -8,9 +8,8 @@ import re
 import pytest
 
 from thesis_lib.classroom import nb00
-from thesis_lib.paths import ROOT, SHARED
+from thesis_lib.paths import ROOT, THESIS_TEXT
 
-THESIS = SHARED / "seed" / "000_d238d729ec0c6a45.txt"
 CODE_NAME = re.compile(r"\b((?:rotations|kinematics|ik|kalman|sensors|symbolic|datasets)"
                        r"(?:\.[A-Za-z_][A-Za-z0-9_]*)+)")
 
@@ -46,10 +45,9 @@ def test_symbol_table_code_names_exist() -> None:
             nb00.resolve(name)
 
 
+@pytest.mark.thesis_text
 def test_symbol_table_thesis_names_are_in_the_thesis() -> None:
-    if not THESIS.is_file():
-        pytest.fail(f"the thesis text {THESIS} is missing (../shared/seed)")
-    text = THESIS.read_text(encoding="utf-8")
+    text = THESIS_TEXT.read_text(encoding="utf-8")
     for sym, _, thesis_code, _ in nb00.SYMBOLS:
         for part in thesis_code.split(";"):
             names = re.findall(r"\b([A-Za-z_][A-Za-z0-9_]*)\b", part.split(":", 1)[-1])
