@@ -56,21 +56,26 @@ void qf_init(QFilter* f) {
   f->flags = 0;
 }
 
-// y += k (x - y) for 3-vectors; returns |x - y|^2 after the step (one copy for all four
-// low-passes: flash)
-__attribute__((noinline)) static float lowpass3(float y[3], const float x[3], float k) {
+// y += k (x - y) for 3-vectors; with want_d2, returns |x - y|^2 after the step (only the gyro's
+// low-pass needs it: ~1000 AVR cycles saved for the others). One copy for all low-passes: flash
+__attribute__((noinline)) static float lowpass3(float y[3], const float x[3], float k,
+                                                uint8_t want_d2) {
   float d2 = 0.0f;
   for (uint8_t i = 0; i < 3; i++) {
     y[i] += k * (x[i] - y[i]);
-    const float d = x[i] - y[i];
-    d2 += d * d;
+    if (want_d2) {
+      const float d = x[i] - y[i];
+      d2 += d * d;
+    }
   }
   return d2;
 }
 
-// dt / tau, at most 1 (a multiplication: 1 / tau folds to a constant in the firmware build)
-__attribute__((noinline)) static float gain(float dt, float tau) {
-  const float k = dt * (1.0f / tau);
+// dt / tau = dt * inv_tau, at most 1. The callers pass 1 / tau: in the firmware build tau is a
+// constant, so 1 / tau folds at compile time (inside this noinline function it was a float
+// division, ~480 AVR cycles, on every call); the host build divides at the call, as before.
+__attribute__((noinline)) static float gain(float dt, float inv_tau) {
+  const float k = dt * inv_tau;
   return k > 1.0f ? 1.0f : k;
 }
 
@@ -114,15 +119,15 @@ void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3],
   // 0.05 g of 1 g, for tau_rest s -> the bias follows the gyro
   const float dev = an - 1.0f;
   const float rg = P_(REST_GYR, rest_gyr);
-  const float kg = starting ? 1.0f : gain(dt, 0.5f);
-  const float d2 = lowpass3(f->g_lp, g, kg);
+  const float kg = starting ? 1.0f : gain(dt, 1.0f / 0.5f);
+  const float d2 = lowpass3(f->g_lp, g, kg, 1);
   // (and |w - b| < 0.15 rad/s: a slow steady turn is not taken for a bias)
   f->t_rest = (d2 < rg * rg && w2 < 0.0225f && dev < 0.05f && dev > -0.05f) ? f->t_rest + dt
                                                                              : 0.0f;
   const float tau_rest = P_(TAU_REST, tau_rest);
   if (f->t_rest >= tau_rest) {
-    const float k = gain(dt, tau_rest);
-    lowpass3(f->b, g, k);
+    const float k = gain(dt, 1.0f / tau_rest);
+    lowpass3(f->b, g, k, 0);
     f->flags |= QF_FLAG_REST;
   }
 
@@ -132,12 +137,12 @@ void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3],
   const float gate = P_(ACC_GATE, acc_gate);
   if (dev < gate && dev > -gate) {
     qrot(f->q, a, v);
-    const float kl = starting ? 1.0f : gain(dt, P_(TAU_LP, tau_lp));
-    lowpass3(f->lp, v, kl);  // vectors, not directions
+    const float kl = starting ? 1.0f : gain(dt, 1.0f / P_(TAU_LP, tau_lp));
+    lowpass3(f->lp, v, kl, 0);  // vectors, not directions
     f->flags |= QF_FLAG_ACC_USED;
   }
   const float ln = sqrtf(sq3(f->lp));
-  const float ka = (starting ? 1.0f : gain(dt, P_(TAU_ACC, tau_acc))) / ln;
+  const float ka = (starting ? 1.0f : gain(dt, 1.0f / P_(TAU_ACC, tau_acc))) / ln;
   float e[3] = {ka * f->lp[1], -ka * f->lp[0], 0.0f};  // k (lp x z) / |lp|
 
   // 4. magnetometer: heading error = angle of the horizontal earth-frame field from north
@@ -157,8 +162,8 @@ void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3],
       const float dtol = P_(MAG_DIP, mag_dip);
       const float t_new = P_(T_NEWREF, t_newref);
       if (dn < tol && dn > -tol && dd < dtol && dd > -dtol) {
-        e[2] = -(starting ? 1.0f : gain(dt, P_(TAU_MAG, tau_mag))) * atan2_approx(-v[0], v[1]);
-        const float kr = gain(dt, t_new);  // the reference follows slow changes
+        e[2] = -(starting ? 1.0f : gain(dt, 1.0f / P_(TAU_MAG, tau_mag))) * atan2_approx(-v[0], v[1]);
+        const float kr = gain(dt, 1.0f / t_new);  // the reference follows slow changes
         f->m_norm += kr * dn;
         f->m_dip += kr * dd;
         f->t_rej = 0.0f;
@@ -185,9 +190,13 @@ void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3],
     t[0] -= 0.5f * e[i] * f->q[i + 1];
     t[i + 1] = f->q[i + 1] + 0.5f * (f->q[0] * e[i] + c[i]);
   }
+  // renormalise: q was a unit quaternion and the step is small, so |t|^2 = 1 + d with tiny d
+  // and one Newton step from 1, 1 / sqrt(1 + d) ~ 1 - d / 2, is exact to 3/8 d^2 (< 4e-9 for
+  // |d| < 1e-4: below float resolution); larger steps (start-up) take the exact root
   float n = 0.0f;
   for (uint8_t i = 0; i < 4; i++) n += t[i] * t[i];
-  n = 1.0f / sqrtf(n);
+  const float dn = n - 1.0f;
+  n = (dn < 1e-4f && dn > -1e-4f) ? 1.0f - 0.5f * dn : 1.0f / sqrtf(n);
   for (uint8_t i = 0; i < 4; i++) f->q[i] = t[i] * n;
   cross(e, f->lp, c);
   for (uint8_t i = 0; i < 3; i++) f->lp[i] += c[i];
