@@ -23,7 +23,8 @@ import serial
 
 from thesis_lib import twin as twin_mod
 from thesis_lib.kinematics import Arm
-from thesis_lib.twin import Twin, hs422_speed_dps, read_servo_log, read_truth_log
+from thesis_lib.twin import (SERVO_DEADBAND_US, SERVO_MAX_US, SERVO_MIN_US, Twin, hs422_speed_dps,
+                             read_servo_log, read_truth_log)
 
 DB_US = 8.0
 US_PER_DEG = 1856 / 180
@@ -240,11 +241,35 @@ def test_onboard_mode_on_the_real_elf() -> None:
         assert p4[0] == "0" and int(p4[3]) & 4 and p4[1:3] == ["0.00", "0.00"]
 
 
+_HALF_DEADBAND_DEG = 0.5 * SERVO_DEADBAND_US * 180.0 / (SERVO_MAX_US - SERVO_MIN_US)
+_PULSE_DEG = 180.0 / (SERVO_MAX_US - SERVO_MIN_US)          # one microsecond of pulse
+_REST_BOUND_DEG = 2 * (_HALF_DEADBAND_DEG + _PULSE_DEG)      # elevation = joint 2 + joint 3
+
+
+def _check_rest_truth(cmd_deg, act_deg, err_deg: float) -> None:
+    """The servos commanded to 0° (to one pulse microsecond), each HS-422 model standing inside
+    its deadband around its command, and the reported true error equal to the geometry of those
+    actual joints on a level base (Eq 2.10: x axis [C23 C1, C23 S1, S23]) against the target
+    (yaw 0°, elevation 60°). Where a servo stops inside its deadband depends on how it got there
+    (a servo approaching its command stops at the deadband's edge), so the error is 60° only to
+    within the deadband."""
+    cmd, act = np.asarray(cmd_deg, float), np.asarray(act_deg, float)
+    assert np.all(np.abs(cmd) <= _PULSE_DEG + 1e-3), cmd
+    assert np.all(np.abs(act - cmd) <= _HALF_DEADBAND_DEG + 1e-3), (cmd, act)
+    t1, t23 = np.radians(act[0]), np.radians(act[1] + act[2])
+    u = np.array([np.cos(t23) * np.cos(t1), np.cos(t23) * np.sin(t1), np.sin(t23)])
+    target = np.array([np.cos(np.radians(60.0)), 0.0, np.sin(np.radians(60.0))])
+    expect = np.degrees(np.arctan2(np.linalg.norm(np.cross(u, target)), u @ target))
+    assert err_deg == pytest.approx(expect, abs=2e-3)
+    assert abs(err_deg - 60.0) <= _REST_BOUND_DEG
+
+
 @pytest.mark.slow
 def test_cli_reports_the_true_error(tmp_path) -> None:
     """``python -m thesis_lib.twin --target 0,60 --truth-log``: with the servos at 0° after the
     handshake the arm's x axis is horizontal at heading 0 on a level base, so the true error
-    to a target at elevation 60° is 60° (geometry), in the log, in ``truth`` and on exit."""
+    to a target at elevation 60° is 60° (geometry) to within the servos' deadband, in the log,
+    in ``truth`` and on exit (:func:`_check_rest_truth`)."""
     import subprocess
     import sys
 
@@ -273,7 +298,10 @@ def test_cli_reports_the_true_error(tmp_path) -> None:
                     break
                 assert time.monotonic() < end
                 time.sleep(0.1)
-            assert float(line.split("err_deg=")[1].split()[0]) == pytest.approx(60.0, abs=0.05)
+            reply = dict(kv.split("=") for kv in line.split()[2:])
+            _check_rest_truth([float(reply[f"cmd{i}"]) for i in (1, 2, 3)],
+                              [float(reply[f"act{i}"]) for i in (1, 2, 3)],
+                              float(reply["err_deg"]))
         p.stdin.write("quit\n")
         p.stdin.flush()
         out = p.stdout.read()
@@ -283,6 +311,9 @@ def test_cli_reports_the_true_error(tmp_path) -> None:
             p.kill()
             p.wait()
     m = re.search(r"true pointing error .*mean ([0-9.]+) deg, max ([0-9.]+) deg", out)
-    assert m and float(m.group(1)) == pytest.approx(60.0, abs=0.05), out
+    assert m and abs(float(m.group(1)) - 60.0) <= _REST_BOUND_DEG, out
     tr = read_truth_log(log)
-    assert len(tr.t) > 50 and np.allclose(np.degrees(tr.error), 60.0, atol=0.05)
+    assert len(tr.t) > 50
+    for k in range(0, len(tr.t), 5):
+        _check_rest_truth(np.degrees(tr.commanded[k]), np.degrees(tr.actual[k]),
+                          float(np.degrees(tr.error[k])))
