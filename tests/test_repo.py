@@ -22,6 +22,18 @@ def test_notebook_committed_without_outputs(nb: Path) -> None:
 
 
 @pytest.mark.parametrize("nb", NOTEBOOKS, ids=lambda p: p.name)
+def test_notebook_cells_have_unique_ids(nb: Path) -> None:
+    # nbformat 4.5 wants an id on every cell (a cell added by a script once had none: nbformat
+    # warned, and will refuse such notebooks)
+    data = json.loads(nb.read_text())
+    ids = [c.get("id") for c in data["cells"]]
+    if (data["nbformat"], data["nbformat_minor"]) >= (4, 5):
+        missing = [i for i, v in enumerate(ids) if not v]
+        assert not missing, f"{nb.name}: cells {missing} have no id"
+        assert len(set(ids)) == len(ids), f"{nb.name}: duplicate cell ids"
+
+
+@pytest.mark.parametrize("nb", NOTEBOOKS, ids=lambda p: p.name)
 def test_notebook_imports_setup_first(nb: Path) -> None:
     data = json.loads(nb.read_text())
     code = [c for c in data["cells"] if c["cell_type"] == "code"]
