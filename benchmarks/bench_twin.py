@@ -21,7 +21,9 @@ from thesis_lib.studies.hil import step_latency
 CAVEAT = "simavr: I2C bit = 1 µs (~10x a 100 kHz bus), UART byte = 11 bits"
 
 
-def _speed(realtime: bool, wall_s: float = 2.0, repeats: int = 3) -> list[float]:
+def emulated_speed(realtime: bool, wall_s: float = 2.0, repeats: int = 3) -> list[float]:
+    """Emulated seconds per wall second of ``Prototype.open(port="emulated")``, ``repeats``
+    runs of ``wall_s`` each (also used by bench_web)."""
     out = []
     for _ in range(repeats):
         with Prototype.open(port="emulated", realtime=realtime) as p:
@@ -34,12 +36,12 @@ def _speed(realtime: bool, wall_s: float = 2.0, repeats: int = 3) -> list[float]
 def run() -> list[dict]:
     twin.build()
     rows = []
-    free = _speed(False)
+    free = emulated_speed(False)
     rows.append({"metric": "emulation speed, free run", "value": statistics.median(free),
                  "unit": "emulated s / wall s", "target": ">= 1 (faster than real time)",
                  "pass": statistics.median(free) >= 1.0,
                  "note": f"median of {len(free)} x 2 s, firmware in its 50 Hz loop"})
-    rt = _speed(True, repeats=1)
+    rt = emulated_speed(True, repeats=1)
     rows.append({"metric": "emulation speed, real-time mode", "value": rt[0],
                  "unit": "emulated s / wall s", "target": "1 +- 0.02",
                  "pass": abs(rt[0] - 1) <= 0.02, "note": "cycle-timer throttle"})

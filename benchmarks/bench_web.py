@@ -14,22 +14,11 @@ import json
 import shutil
 import statistics
 import subprocess
-import time
 
+from bench_twin import emulated_speed
 from thesis_lib.paths import ROOT
-from thesis_lib.prototype import Prototype
 
 WEB = ROOT / "web"
-
-
-def _harness_speed(wall_s: float = 2.0, repeats: int = 3) -> float:
-    out = []
-    for _ in range(repeats):
-        with Prototype.open(port="emulated", realtime=False) as p:
-            t0, w0 = p.twin.time(), time.monotonic()
-            time.sleep(wall_s)
-            out.append((p.twin.time() - t0) / (time.monotonic() - w0))
-    return statistics.median(out)
 
 
 def run() -> list[dict]:
@@ -41,7 +30,7 @@ def run() -> list[dict]:
     if r.returncode:
         raise RuntimeError(f"bench_browser.mjs failed: {r.stderr[-2000:]}")
     b = json.loads(r.stdout.strip().splitlines()[-1])
-    harness = _harness_speed()
+    harness = statistics.median(emulated_speed(realtime=False))
     load = statistics.median(b["load_ms"])
     paced = statistics.median(b["paced"])
     cap = statistics.median(b["capacity"])
