@@ -23,8 +23,7 @@ import serial
 
 from thesis_lib import twin as twin_mod
 from thesis_lib.kinematics import Arm
-from thesis_lib.twin import (SERVO_DEADBAND_US, SERVO_MAX_US, SERVO_MIN_US, Twin, hs422_speed_dps,
-                             read_servo_log, read_truth_log)
+from thesis_lib.twin import Twin, hs422_speed_dps, read_servo_log, read_truth_log
 
 DB_US = 8.0
 US_PER_DEG = 1856 / 180
@@ -241,9 +240,8 @@ def test_onboard_mode_on_the_real_elf() -> None:
         assert p4[0] == "0" and int(p4[3]) & 4 and p4[1:3] == ["0.00", "0.00"]
 
 
-_US_DEG = 180.0 / (SERVO_MAX_US - SERVO_MIN_US)             # one microsecond of pulse
-_HALF_DEADBAND_DEG = 0.5 * SERVO_DEADBAND_US * _US_DEG
-_JITTER_DEG = SERVO_DEADBAND_US * _US_DEG                    # pulse-edge jitter allowed: 8 us
+_HALF_DEADBAND_DEG = 0.5 * DB_US / US_PER_DEG
+_JITTER_DEG = DB_US / US_PER_DEG                             # pulse-edge jitter allowed: 8 us
 _REST_BOUND_DEG = 2 * (_JITTER_DEG + _HALF_DEADBAND_DEG)     # elevation = joint 2 + joint 3
 
 
