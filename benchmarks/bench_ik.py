@@ -3,10 +3,10 @@
 Rows: one Case I solve (level base, θ0 = 0, goal (π/6, -π/6)) and the whole Case II loop
 (71 base attitudes, restarting from the previous θ), for
 (a) the thesis method the way the thesis ran it — symbolic expressions evaluated with
-    ``subs`` at every iteration (:func:`thesis_lib.ik.solve_thesis_sympy`, few repeats);
-(a') the same algorithm on floats (:func:`thesis_lib.ik.solve_thesis`);
-(b) damped least squares (:func:`thesis_lib.ik.solve_dls`);
-(c) the closed form (:func:`thesis_lib.ik.solve_closed_form`).
+    ``subs`` at every iteration (:func:`thesis_lib.arm.ik.solve_thesis_sympy`, few repeats);
+(a') the same algorithm on floats (:func:`thesis_lib.arm.ik.solve_thesis`);
+(b) damped least squares (:func:`thesis_lib.arm.ik.solve_dls`);
+(c) the closed form (:func:`thesis_lib.arm.ik.solve_closed_form`).
 Times are medians of wall-clock repeats (``time.perf_counter``), CPython, one core; sympy's
 memo cache is emptied before each repeat of (a) (a repeated identical solve would hit it).
 ``per_solve_us`` divides a Case II loop by its steps (the loop's bookkeeping included); the
@@ -19,9 +19,9 @@ from __future__ import annotations
 import statistics
 import time
 
-from thesis_lib import ik
+from thesis_lib.arm import ik
 from thesis_lib.studies import case2
-from thesis_lib.kinematics import Arm
+from thesis_lib.arm.kinematics import Arm
 
 ARM = Arm()
 TARGETS_US = {"closed_form": 20.0, "dls": 200.0}
@@ -47,7 +47,7 @@ def _median_per_call(fn, calls: int, repeats: int, setup=None):
 
 def run(quick: bool = False) -> list[dict]:
     """Measure and return the table rows (``quick`` cuts repeats, for smoke tests)."""
-    from thesis_lib.ik import clear_sympy_cache, thesis_symbolic_model
+    from thesis_lib.arm.ik import clear_sympy_cache, thesis_symbolic_model
 
     t0 = time.perf_counter()
     thesis_symbolic_model()

@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from thesis_lib import kalman as K
+from thesis_lib.estimators import kalman as K
 
 GRID_TARGET_S = 5.0
 
@@ -79,7 +79,8 @@ def run() -> list[dict]:
                  "median_s": m, "cpu_s": _CPU[-1], "filter_steps_per_s": nf / m, "target": "",
                  "pass": ""})
 
-    from thesis_lib import datasets, tuning
+    from thesis_lib.data import datasets
+    from thesis_lib.estimators import tuning
     from thesis_lib.studies import kalman_tuning
     trial = kalman_tuning.TRAIN_TRIALS[0]
     if datasets.available(trial):

@@ -17,10 +17,10 @@ from pathlib import Path
 
 import numpy as np
 
-from thesis_lib import twin
+from thesis_lib.devices import twin
 from thesis_lib.paths import FIRMWARE
-from thesis_lib.prototype import Prototype, wait_device
-from thesis_lib.studies import onboard
+from thesis_lib.devices.prototype import Prototype, wait_device
+from thesis_lib.studies import onboard_pointing
 
 CAVEAT = "simavr I2C bit = 1 µs; corrected to the firmware's real bus clock"
 
@@ -53,7 +53,7 @@ def _static_error(poses_deg) -> list[float]:
     """True pointing error (deg) at rest, onboard, after the filters settle at each pose."""
     out = []
     with Prototype.open(port="emulated", lockstep=True, seed=2016) as p:
-        p.point_onboard(*onboard.TARGET)
+        p.point_onboard(*onboard_pointing.TARGET)
         for pose in poses_deg:
             p.twin.set_attitude(*np.radians(pose))
             wait_device(p, 7.0)
@@ -68,7 +68,7 @@ def run() -> list[dict]:
     twin.build()
     rows = []
     for mode in ("onboard", "host"):
-        budget = onboard.cycle_budget(mode=mode)
+        budget = onboard_pointing.cycle_budget(mode=mode)
         for r in budget:
             if r["phase"] == "idle":
                 continue
@@ -86,9 +86,9 @@ def run() -> list[dict]:
         first, within, cycles = [], [], []
         for i in range(n_phase):
             at = 1.0 + i * 0.020 / n_phase
-            step = onboard.step_motion(at_s=at, duration_s=at + 2.0)
-            run_ = onboard.run_architecture(arch, step, settle_s=2.0)
-            lat = onboard.step_response(run_, at)
+            step = onboard_pointing.step_motion(at_s=at, duration_s=at + 2.0)
+            run_ = onboard_pointing.run_architecture(arch, step, settle_s=2.0)
+            lat = onboard_pointing.step_response(run_, at)
             first.append(lat["first_change_s"] * 1e3)
             within.append(lat["within_deg_s"] * 1e3)
             if run_.host_cycles is not None:

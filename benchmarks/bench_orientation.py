@@ -20,7 +20,7 @@ import numpy as np
 
 from thesis_lib.paths import FIRMWARE
 from thesis_lib.studies import estimators as study
-from thesis_lib.studies import onboard_replay
+from thesis_lib.studies import qfilter_replay
 
 
 def _accuracy_rows(rows: list[dict]) -> list[dict]:
@@ -58,7 +58,7 @@ def _ratio_rows(rows: list[dict]) -> list[dict]:
 def _speed_rows() -> list[dict]:
     from vqf import VQF
 
-    from thesis_lib.orientation import estimate
+    from thesis_lib.estimators.orientation import estimate
 
     data = study.trial_data("broad02", 1)          # 186 s at 285.7 Hz
     g, a, m = data.gyr, data.acc, data.mag
@@ -90,7 +90,7 @@ def _avr_rows() -> list[dict]:
              "target": "<= 28672", "pass": "PASS" if flash <= 28672 else "FAIL"},
             {"metric": "firmware static SRAM (whole sketch)", "value": sram, "unit": "B",
              "target": "<= 1228", "pass": "PASS" if sram <= 1228 else "FAIL"}]
-    r = onboard_replay.replay("broad02")
+    r = qfilter_replay.replay("broad02")
     prof = r.profile
     rows += [
         {"metric": "AVR cycles per loop, onboard estimator (phase 6), mean",

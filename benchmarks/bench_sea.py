@@ -13,7 +13,9 @@ import time
 
 import numpy as np
 
-from thesis_lib import satellite, sea, twin
+from thesis_lib.core import satellite
+from thesis_lib.data import sea
+from thesis_lib.devices import twin
 from thesis_lib.studies import sea_pointing
 
 N = 1_000_000
@@ -40,7 +42,7 @@ def _look_angle_rows() -> list[dict]:
 
 
 def _emulation(seconds: float, fast_idle: bool, scn) -> float:
-    from thesis_lib.prototype import Prototype, wait_device
+    from thesis_lib.devices.prototype import Prototype, wait_device
 
     with Prototype.open(port="emulated", lockstep=True, ack=False, fast_idle=fast_idle) as p:
         p.twin.play(*scn)

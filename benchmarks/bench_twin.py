@@ -1,6 +1,6 @@
 """Emulated prototype: emulation speed, base-step → servo latency (host in the loop), firmware cycles per phase.
 
-Runs the real firmware ELF on the simavr harness (``thesis_lib.twin``). Caveat for every timing:
+Runs the real firmware ELF on the simavr harness (``thesis_lib.devices.twin``). Caveat for every timing:
 simavr 1.6 times an I2C bit as 1 µs (~10× faster than a 100 kHz bus) and a UART byte as 11 bit
 times (1.14 ms; a real 8N1 UART at 9600 baud takes 1.04 ms).
 
@@ -14,8 +14,8 @@ import math
 import statistics
 import time
 
-from thesis_lib import twin
-from thesis_lib.prototype import Prototype, wait_device
+from thesis_lib.devices import twin
+from thesis_lib.devices.prototype import Prototype, wait_device
 from thesis_lib.studies.hil import step_latency
 
 CAVEAT = "simavr: I2C bit = 1 µs (~10x a 100 kHz bus), UART byte = 11 bits"

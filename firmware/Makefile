@@ -89,7 +89,7 @@ $(BUILD)/core $(BUILD)/sketch $(BUILD)/host:
 	mkdir -p $@
 
 # ---- host side: the pure modules with the host compiler ----------------------------------
-PURE     := attitude kalman estimator protocol format servo_map health ik_closed pointing qfilter onboard
+PURE     := attitude kalman estimator protocol format servo_map health ik_closed pointing qfilter qfilter_step
 PURE_SRC := $(patsubst %,$(SKETCH)/%.cpp,$(PURE))
 HOSTCXX  ?= g++
 HOSTFLAGS := -std=c++17 -O2 -g -Wall -Wextra -Werror -ffp-contract=off -I$(SKETCH)
@@ -101,7 +101,7 @@ QF_LIB := $(BUILD)/host/libqfilter.so
 host: $(BUILD)/host/hostcheck $(BUILD)/host/fuzz_protocol $(QF_LIB)
 
 # The onboard orientation estimator (qfilter.cpp) as a host shared library for
-# thesis_lib.orientation (ctypes): the same source as the firmware's, parameters at run time.
+# thesis_lib.estimators.orientation (ctypes): the same source as the firmware's, parameters at run time.
 qfilter-lib: $(QF_LIB)
 $(QF_LIB): $(SKETCH)/qfilter.cpp $(SKETCH)/qfilter.h | $(BUILD)/host
 	$(HOSTCXX) $(HOSTFLAGS) -fPIC -shared -DQF_RUNTIME_PARAMS $(SKETCH)/qfilter.cpp -o $@

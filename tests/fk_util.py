@@ -5,9 +5,9 @@ import math
 
 import numpy as np
 
-from thesis_lib.angles import wrap_angle_scalar
-from thesis_lib.kinematics import Arm, dh_transform
-from thesis_lib.rotations import euler_zyx_to_matrix
+from thesis_lib.core.angles import wrap_angle_scalar
+from thesis_lib.arm.kinematics import Arm, dh_transform
+from thesis_lib.core.rotations import euler_zyx_to_matrix
 
 ARM = Arm()
 

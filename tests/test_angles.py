@@ -1,5 +1,5 @@
-"""The one angle home (thesis_lib.angles): the wrap range (−π, π] of every flavour, and the
-vectorised ZYX matrices against scipy and the scalar Eq 2.6 of thesis_lib.rotations."""
+"""The one angle home (thesis_lib.core.angles): the wrap range (−π, π] of every flavour, and the
+vectorised ZYX matrices against scipy and the scalar Eq 2.6 of thesis_lib.core.rotations."""
 from __future__ import annotations
 
 import math
@@ -10,9 +10,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from thesis_lib.angles import (wrap_angle, wrap_angle_f32, wrap_angle_scalar, zyx_matrices,
-                               zyx_products)
-from thesis_lib.rotations import euler_zyx_to_matrix
+from thesis_lib.core.angles import wrap_angle, wrap_angle_f32, wrap_angle_scalar, zyx_matrices, zyx_products
+from thesis_lib.core.rotations import euler_zyx_to_matrix
 
 
 def test_wrap_range_is_half_open_everywhere():

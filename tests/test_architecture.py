@@ -24,27 +24,23 @@ import pytest
 
 from thesis_lib.paths import ROOT
 
-# The ONE layer table, bottom → top. A module may import modules of its own layer or of a lower
-# one, never of a higher one. ``"x.*"`` stands for ``x`` and every module below it. Modules not
-# written yet are registered already (they land in parallel branches); a new module is added at
-# its layer — see ARCHITECTURE.md, "Where a new capability goes".
-LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
-    ("foundation", ("thesis_lib", "thesis_lib.paths", "thesis_lib.angles", "thesis_lib.rotations",
-                    "thesis_lib.symbolic", "thesis_lib.satellite.*", "thesis_lib.topocentric",
-                    "thesis_lib.hardware")),
-    ("data", ("thesis_lib.conditioning", "thesis_lib.recordings", "thesis_lib.datasets",
-              "thesis_lib.synthetic", "thesis_lib.sea.*")),
-    ("sensors", ("thesis_lib.sensors.*", "thesis_lib.sensing")),
-    ("estimators", ("thesis_lib.normality", "thesis_lib.kalman", "thesis_lib.tuning",
-                    "thesis_lib.orientation.*", "thesis_lib.onboard.*")),
-    ("kinematics", ("thesis_lib.kinematics", "thesis_lib.dh")),
-    ("ik", ("thesis_lib.ik.*",)),
-    ("devices", ("thesis_lib.twin", "thesis_lib.i2c.*", "thesis_lib.protocol", "thesis_lib.prototype")),
-    ("studies", ("thesis_lib.studies.*",)),
-    ("figures", ("thesis_lib.figures.*",)),
-    ("notebook support", ("thesis_lib.nbsetup", "thesis_lib.classroom.*",
-                          "thesis_lib.webwidget.*")),
-)
+import thesis_lib
+
+
+def derive_layers(src: Path = ROOT, package: str = "thesis_lib") -> tuple[tuple[str, tuple[str, ...]], ...]:
+    """The layer table, bottom → top, derived from the folders: one layer per sub-package named
+    in ``thesis_lib.LAYERS`` (its order), the loose modules where ``thesis_lib.LOOSE`` puts
+    them. ``"x.*"`` stands for ``x`` and every module below it."""
+    loose = thesis_lib.LOOSE
+    table = [("below the layers", (package,) + tuple(
+        f"{package}.{m}" for m, at in loose.items() if at is None))]
+    for name in thesis_lib.LAYERS:
+        table.append((name, (f"{package}.{name}.*",) + tuple(
+            f"{package}.{m}" for m, at in loose.items() if at == name)))
+    return tuple(table)
+
+
+LAYERS = derive_layers()
 
 
 @dataclass(frozen=True)
@@ -187,13 +183,23 @@ def cycles(nodes, edges: list[Edge]) -> list[list[str]]:
     return out
 
 
-def problems(src: Path, package: str, layers=LAYERS) -> list[str]:
-    """Every violation of the rules above, one line each (empty when the package is clean)."""
+def problems(src: Path, package: str, layers=LAYERS, short_names=()) -> list[str]:
+    """Every violation of the rules above, one line each (empty when the package is clean).
+
+    ``short_names``: the package's compatibility names (``thesis_lib.SHORT_NAMES``); the
+    package's own modules must use the real names, or the graph would not see the edge."""
     mods, edges, reads = import_graph(src, package)
     out = []
     for m in mods:
         if layer_of(m, layers) is None:
-            out.append(f"{m} is in no layer: add {m} to LAYERS at its layer, see ARCHITECTURE.md")
+            out.append(f"{m} is in no layer: put it in a layer folder (or name it in "
+                       f"{package}.LOOSE), see ARCHITECTURE.md")
+    for e in edges:
+        if e.imported == package:
+            for n in e.names:
+                if n in short_names:
+                    out.append(f"{e.importer} imports the short name {package}.{n} at line "
+                               f"{e.line}: use the module's real name in the library")
     for comp in cycles(mods, edges):
         ring = [e for e in edges if e.importer in comp and e.imported in comp]
         where = "; ".join(f"{e.importer}:{e.line} imports {e.imported}" for e in ring)
@@ -220,17 +226,49 @@ def problems(src: Path, package: str, layers=LAYERS) -> list[str]:
 
 # ------------------------------------------------------------------ the real package
 def test_thesis_lib_has_one_direction():
-    found = problems(ROOT, "thesis_lib")
+    found = problems(ROOT, "thesis_lib", short_names=thesis_lib.SHORT_NAMES)
     assert not found, "\n".join(found)
 
 
-def test_layer_table_names_every_module_once():
+def test_folders_are_the_layers():
+    """Every sub-package of thesis_lib is a layer of thesis_lib.LAYERS and every layer a
+    folder; beside them only the few loose modules of thesis_lib.LOOSE."""
+    pkg = ROOT / "thesis_lib"
+    folders = {p.name for p in pkg.iterdir() if (p / "__init__.py").is_file()}
+    assert folders == set(thesis_lib.LAYERS), (folders ^ set(thesis_lib.LAYERS))
+    loose = {p.stem for p in pkg.glob("*.py")} - {"__init__"}
+    assert loose == set(thesis_lib.LOOSE), loose ^ set(thesis_lib.LOOSE)
+    assert len(loose) <= 5
     mods = module_files(ROOT, "thesis_lib")
     assert len(mods) > 30                     # the walk found the package (not vacuous)
-    entries = [e for _, es in LAYERS for e in es]
-    assert len(entries) == len(set(entries)), "an entry of LAYERS appears twice"
     for m in mods:
-        assert layer_of(m) is not None, f"add {m} to LAYERS at its layer, see ARCHITECTURE.md"
+        assert layer_of(m) is not None, m
+
+
+def test_short_names_are_the_real_modules():
+    """thesis_lib.<short> is the very module object of its folder, for every short name, and
+    its sub-modules resolve too (one module, two names)."""
+    import importlib
+    for short, real in thesis_lib.SHORT_NAMES.items():
+        a = importlib.import_module(f"thesis_lib.{short}")
+        b = importlib.import_module(f"thesis_lib.{real}")
+        assert a is b, short
+        assert a.__spec__.name == f"thesis_lib.{real}", short
+        assert a.__name__ == f"thesis_lib.{real}"
+    from thesis_lib.ik import dls
+    from thesis_lib.arm.ik import dls as dls_real
+    assert dls is dls_real
+    with pytest.raises(ModuleNotFoundError):
+        importlib.import_module("thesis_lib.ik.no_such_solver")
+    with pytest.raises(AttributeError, match="no_such_thing"):
+        getattr(thesis_lib, "no_such_thing")
+
+
+def test_short_names_catch_library_use(tmp_path):
+    """A library module importing a short name is reported (the graph would miss its edge)."""
+    src = _plant(tmp_path, {**CLEAN, "base.py": "from fake import shortcut\n"})
+    found = problems(src, "fake", PLANTED_LAYERS, short_names={"shortcut": "pkg.inner"})
+    assert any("short name fake.shortcut" in p for p in found), found
 
 
 def test_graph_sees_function_level_and_type_checking_imports():
@@ -238,21 +276,27 @@ def test_graph_sees_function_level_and_type_checking_imports():
     import, a TYPE_CHECKING import and a relative import two levels up."""
     _, edges, _ = import_graph(ROOT, "thesis_lib")
     pairs = {(e.importer, e.imported) for e in edges}
-    assert ("thesis_lib.prototype", "thesis_lib.twin") in pairs            # inside __init__
-    assert ("thesis_lib.kalman", "thesis_lib.angles") in pairs
-    assert ("thesis_lib.figures.sensor_figs", "thesis_lib.synthetic") in pairs   # in fig11
-    assert ("thesis_lib.studies.case2", "thesis_lib.ik") in pairs           # from ..ik import
-    assert ("thesis_lib.ik.sympy_loop", "thesis_lib.ik.common") in pairs    # from .common
+    assert ("thesis_lib.devices.prototype", "thesis_lib.devices.twin") in pairs            # inside __init__
+    assert ("thesis_lib.estimators.kalman", "thesis_lib.core.angles") in pairs
+    assert ("thesis_lib.figures.sensor_figs", "thesis_lib.data.synthetic") in pairs   # in fig11
+    assert ("thesis_lib.studies.case2", "thesis_lib.arm.ik") in pairs           # from ..ik import
+    assert ("thesis_lib.arm.ik.sympy_loop", "thesis_lib.arm.ik.common") in pairs    # from .common
 
 
-def test_architecture_md_names_every_layer_and_module():
+def test_architecture_md_is_written_by_the_tool():
+    """ARCHITECTURE.md is what tools/architecture.py writes from the package (so it names every
+    layer and module and cannot go stale), and every module has a docstring for it."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("architecture_tool", ROOT / "tools" / "architecture.py")
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
     text = (ROOT / "ARCHITECTURE.md").read_text(encoding="utf-8")
-    for layer, _ in LAYERS:
-        assert layer in text, f"ARCHITECTURE.md does not name the layer {layer!r}"
+    assert text == tool.render(), "ARCHITECTURE.md is stale: run `python tools/architecture.py`"
+    for layer in thesis_lib.LAYERS:
+        assert f"## `{layer}/`" in text
     for m in module_files(ROOT, "thesis_lib"):
-        if m != "thesis_lib" and not m.rsplit(".", 1)[-1].startswith("_"):
-            assert f"`{m.removeprefix('thesis_lib.')}`" in text or f"`{m}`" in text, \
-                f"ARCHITECTURE.md does not list {m}"
+        if not m.rsplit(".", 1)[-1].startswith("_"):
+            assert f"`{m}`" in text, m
 
 
 # ------------------------------------------------------------------ the checker itself
@@ -300,7 +344,7 @@ def test_checker_passes_a_clean_package(tmp_path):
     # a private module used outside its package
     ({"top.py": "from .pkg._helpers import h\n"}, "private module fake.pkg._helpers"),
     # a module missing from the table
-    ({"extra.py": "X = 1\n"}, "add fake.extra to LAYERS at its layer, see ARCHITECTURE.md"),
+    ({"extra.py": "X = 1\n"}, "fake.extra is in no layer"),
     # importing a package's submodule from outside runs the package: an edge to it too
     ({"pkg/__init__.py": "from .inner import g\nfrom ..top import util\n"}, "upward import: fake.pkg"),
 ])

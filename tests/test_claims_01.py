@@ -1,7 +1,7 @@
 """The numbers notebook 01's prose quotes, recomputed by the library (``nbclaims``).
 
 Independent sides: the prose (read from the notebook's markdown) and the library's computation
-(``thesis_lib.rotations`` through ``classroom.nb01``), with SciPy's ``Rotation`` as the round
+(``thesis_lib.core.rotations`` through ``classroom.nb01``), with SciPy's ``Rotation`` as the round
 trip's reference. Editing either the text or the code so they disagree fails here.
 """
 from __future__ import annotations
@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 from nbclaims import claim
-from thesis_lib import nbsetup, rotations
+from thesis_lib import nbsetup
+from thesis_lib.core import rotations
 from thesis_lib.classroom import nb01
 
 NB = "01_rotations_euler"

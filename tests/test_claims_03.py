@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from nbclaims import claim
-from thesis_lib import ik
+from thesis_lib.arm import ik
 from thesis_lib.classroom import nb03
 
 NB = "03_inverse_kinematics"

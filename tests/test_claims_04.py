@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 from claim_rounding import assert_quoted
 
-from thesis_lib import datasets, sensors
+from thesis_lib.data import datasets
+from thesis_lib.sensors import attitude as sensors
 from thesis_lib.studies import acc_mag
 
 NB = "04_tilt_heading"

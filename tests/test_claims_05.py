@@ -13,7 +13,7 @@ import pytest
 from claim_rounding import assert_quoted, quoted
 from scipy import stats
 
-from thesis_lib import normality
+from thesis_lib.estimators import normality
 from thesis_lib.classroom import nb05
 from thesis_lib.studies import noise
 
@@ -21,7 +21,7 @@ NB = "05_sensor_noise_shapiro"
 
 
 def test_gyro_bias() -> None:
-    from thesis_lib import datasets
+    from thesis_lib.data import datasets
 
     gyr = datasets.load_sunsided("unmoved").to_recording().gyr
     bias = gyr.mean(axis=0) / 131.0                    # 131 LSB/(deg/s), MPU6050 datasheet

@@ -10,7 +10,7 @@ import pytest
 from claim_rounding import assert_quoted, quoted
 from scipy import stats
 
-from thesis_lib import kalman, tuning
+from thesis_lib.estimators import kalman, tuning
 from thesis_lib.classroom import nb06
 from thesis_lib.studies import kalman_forms, kalman_tuning
 

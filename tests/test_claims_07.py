@@ -15,10 +15,11 @@ import numpy as np
 import pytest
 from claim_rounding import assert_quoted
 
-from thesis_lib import twin
-from thesis_lib.prototype import Prototype
-from thesis_lib.studies import table6_pointing
-from thesis_lib.studies.hil import case2_experiment, step_latency, table6_experiment
+from thesis_lib.devices import twin
+from thesis_lib.devices.prototype import Prototype
+from thesis_lib.studies import table6
+from thesis_lib.studies.hil import case2_experiment, step_latency
+from thesis_lib.studies.table6 import table6_experiment
 
 NB = "07_prototype"
 SEED = 2016
@@ -43,8 +44,8 @@ def test_table6(table6_rows: list[dict]) -> None:
     assert_quoted(max(r["error_deg"] for r in table6_rows), NB, "table6_max_error")
     assert_quoted(table6_rows[3]["theta1"], NB, "pose4_theta1")
     # a converged solver with rounding leaves only the servos' 1° steps (+ the filters)
-    assert all(r["dls_round"] < 1.5 for r in table6_pointing.pointing_by_solver(table6_rows))
-    both = table6_pointing.theta1_insensitivity(table6_rows[3])
+    assert all(r["dls_round"] < 1.5 for r in table6.pointing_by_solver(table6_rows))
+    both = table6.theta1_insensitivity(table6_rows[3])
     assert abs(both["thesis"][1] - both["emulated"][1]) < 1.5
 
 

@@ -90,7 +90,7 @@ def test_require_reports_missing_without_raising(capsys: pytest.CaptureFixture,
 
 def test_require_names_where_to_get_a_missing_file(capsys: pytest.CaptureFixture,
                                                    monkeypatch: pytest.MonkeyPatch, tmp_path) -> None:
-    from thesis_lib import datasets
+    from thesis_lib.data import datasets
 
     name = datasets.names()[0]
     monkeypatch.setattr(datasets, "search_dirs", lambda: [tmp_path])

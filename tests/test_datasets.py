@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from thesis_lib import datasets as ds
-from thesis_lib import sensors as S
-from thesis_lib.recordings import load_recording, write_recording
+from thesis_lib.data import datasets as ds
+from thesis_lib.sensors import attitude as S
+from thesis_lib.data.recordings import load_recording, write_recording
 
 
 @pytest.fixture

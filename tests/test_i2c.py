@@ -12,7 +12,7 @@ import re
 
 import pytest
 
-from thesis_lib import i2c
+from thesis_lib.devices import i2c
 from thesis_lib.paths import FIRMWARE
 
 M, S = "M", "S"

@@ -1,7 +1,7 @@
 """Inverse kinematics solvers (thesis §2.5, §5.1, Appendix B); the studies: test_studies.py.
 
 References used here, all independent of the solver under test:
-* forward kinematics of :class:`thesis_lib.kinematics.Arm` and explicit DH products
+* forward kinematics of :class:`thesis_lib.arm.kinematics.Arm` and explicit DH products
   (``dh_transform``, ``euler_zyx_to_matrix``) to check every solution;
 * finite differences of ``Arm.pointing`` for the Jacobian;
 * the closed-form geometry of Case I on a level base (the pointing is linear there:
@@ -18,10 +18,10 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from fk_util import ARM, fk_error as _fk_error, fk_pointing as _fk_pointing
-from thesis_lib.kinematics import Arm
-from thesis_lib import ik
-from thesis_lib.angles import wrap_angle_scalar
-from thesis_lib.ik.sympy_loop import _double
+from thesis_lib.arm.kinematics import Arm
+from thesis_lib.arm import ik
+from thesis_lib.core.angles import wrap_angle_scalar
+from thesis_lib.arm.ik.sympy_loop import _double
 RNG_SEED = 20160
 
 

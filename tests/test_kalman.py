@@ -1,4 +1,4 @@
-"""Tests of thesis_lib.kalman against independent references.
+"""Tests of thesis_lib.estimators.kalman against independent references.
 
 References: a literal transcription of the Appendix C sketch (``kalmanFilterX``) written
 here statement by statement; the printed matrix equations 3.25–3.31 evaluated with numpy
@@ -13,8 +13,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from thesis_lib import kalman as K
-from thesis_lib.angles import wrap_angle_f32
+from thesis_lib.estimators import kalman as K
+from thesis_lib.core.angles import wrap_angle_f32
 
 # ----------------------------------------------------------------------------------------
 # references

@@ -10,11 +10,9 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from thesis_lib import symbolic as S
-from thesis_lib.kinematics import (VERTICAL_TOL, Arm, dh_transform, dh_transform_as_printed,
-                                   pointing_jacobian_kernel, pointing_kernel, pointing_vector)
-from thesis_lib.rotations import (euler_zyx_to_matrix, matrix_to_euler_zyx, rot_z, transl,
-                                  trot_x, trot_z, zyx_entries)
+from thesis_lib.core import symbolic as S
+from thesis_lib.arm.kinematics import VERTICAL_TOL, Arm, dh_transform, dh_transform_as_printed, pointing_jacobian_kernel, pointing_kernel, pointing_vector
+from thesis_lib.core.rotations import euler_zyx_to_matrix, matrix_to_euler_zyx, rot_z, transl, trot_x, trot_z, zyx_entries
 
 ARM = Arm()
 joint = st.floats(-math.pi / 2, math.pi / 2)

@@ -8,7 +8,8 @@ import re
 
 import pytest
 
-from thesis_lib import satellite, sea
+from thesis_lib.core import satellite
+from thesis_lib.data import sea
 from thesis_lib.classroom import nb09
 from thesis_lib.paths import ROOT
 from thesis_lib.studies import sea_pointing

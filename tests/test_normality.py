@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from thesis_lib import normality as N
+from thesis_lib.estimators import normality as N
 
 
 @pytest.mark.parametrize("n", [3, 4, 5, 6, 7, 10, 11, 12, 20, 28, 50, 200, 1000, 5000])

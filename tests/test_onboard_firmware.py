@@ -2,7 +2,7 @@
 servo pulses, the EEPROM record and the T / P commands, compiled for the host and checked
 against independent references.
 
-* ``firmware/basecomp/ik_closed.cpp`` against :func:`thesis_lib.ik.solve_closed_form` (double
+* ``firmware/basecomp/ik_closed.cpp`` against :func:`thesis_lib.arm.ik.solve_closed_form` (double
   precision, the library's joint limits) on shared float32 vectors made here: >= 10 000 random
   targets and base attitudes, with and without a continuity reference ``theta0``, plus the edges
   (elevation +-90 deg, targets behind the arm, targets on the theta1 = +-90 deg limit, narrower
@@ -29,8 +29,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from thesis_lib import ik
-from thesis_lib.kinematics import Arm
+from thesis_lib.arm import ik
+from thesis_lib.arm.kinematics import Arm
 from thesis_lib.paths import FIRMWARE
 
 from test_firmware import HOSTCHECK, _make, _proto, _run, _table

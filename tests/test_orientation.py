@@ -1,4 +1,4 @@
-"""thesis_lib.orientation: quaternion helpers and BROAD's metric against scipy and the published
+"""thesis_lib.estimators.orientation: quaternion helpers and BROAD's metric against scipy and the published
 definitions, every estimator against BROAD's truth, the onboard C filter against its numpy
 rewrite and against exact kinematics, and the VQF numbers measured independently for
 ECOSYSTEM_FACTS.md reproduced."""
@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from thesis_lib import kalman, sensors
-from thesis_lib.orientation import (ESTIMATORS, broad_errors, error_angles, estimate, onboard,
-                                    packages, quat, thesis)
+from thesis_lib.estimators import kalman
+from thesis_lib.sensors import attitude as sensors
+from thesis_lib.estimators.orientation import ESTIMATORS, broad_errors, error_angles, estimate, qfilter, packages, quat, thesis
 from thesis_lib.studies import estimators as study
 
 RNG = np.random.default_rng(13)
@@ -176,8 +176,8 @@ def test_onboard_c_agrees_with_the_numpy_reference_on_broad() -> None:
     within 0.05° everywhere."""
     data = study.trial_data("broad02", 6)
     a = data.acc / packages.STANDARD_GRAVITY
-    qc, bc, fc = onboard.run(data.gyr, a, data.mag, 1 / data.rate_hz, return_all=True)
-    qr, br, fr = onboard.reference(data.gyr, a, data.mag, 1 / data.rate_hz, return_all=True)
+    qc, bc, fc = qfilter.run(data.gyr, a, data.mag, 1 / data.rate_hz, return_all=True)
+    qr, br, fr = qfilter.reference(data.gyr, a, data.mag, 1 / data.rate_hz, return_all=True)
     diff = np.degrees(error_angles(qc, qr)["total"])
     assert diff.max() < 0.05, diff.max()
     assert np.mean(fc == fr) > 0.999
@@ -192,7 +192,7 @@ def test_onboard_integrates_body_rates_exactly() -> None:
     w = np.radians(1446.0) * np.array([0.48, -0.6, 0.64]) / np.linalg.norm([0.48, -0.6, 0.64])
     g = np.tile(w, (n, 1))
     a = np.tile([0.0, 0.0, 1.0], (n, 1))
-    q = onboard.run(g, a, None, 1 / rate, acc_gate=0.0, rest_gyr=0.0)
+    q = qfilter.run(g, a, None, 1 / rate, acc_gate=0.0, rest_gyr=0.0)
     want = _from_sc(Rotation.from_rotvec(np.arange(1, n + 1)[:, None] / rate * w))
     assert np.degrees(error_angles(q, want)["total"]).max() < 0.01
 
@@ -212,12 +212,12 @@ def test_onboard_converges_and_learns_the_gyro_bias_at_rest() -> None:
     rate = 50.0
     bias = [0.01, -0.02, 0.015]
     g, a, m, truth = _static_scene(60.0, rate, np.radians([20.0, -10.0, 50.0]), bias, seed=1)
-    q, b, flags = onboard.run(g, a, m, 1 / rate, return_all=True)
+    q, b, flags = qfilter.run(g, a, m, 1 / rate, return_all=True)
     err = np.degrees(error_angles(q[-500:], np.tile(truth, (500, 1)))["total"])
     assert err.max() < 0.3
     assert np.allclose(b[-1], bias, atol=2e-3)
-    assert np.mean(flags & onboard.FLAG_REST > 0) > 0.5
-    assert np.mean(flags[-500:] & onboard.FLAG_MAG_USED > 0) > 0.5
+    assert np.mean(flags & qfilter.FLAG_REST > 0) > 0.5
+    assert np.mean(flags[-500:] & qfilter.FLAG_MAG_USED > 0) > 0.5
 
 
 def test_onboard_heading_survives_a_disturbed_field() -> None:
@@ -227,39 +227,39 @@ def test_onboard_heading_survives_a_disturbed_field() -> None:
     g, a, m, truth = _static_scene(80.0, rate, np.radians([5.0, 5.0, -120.0]), [0, 0, 0], seed=2)
     k = slice(int(40 * rate), int(60 * rate))
     m[k] += 0.2 * 44.0 * np.array([0.6, 0.8, 0.0])
-    q, _, flags = onboard.run(g, a, m, 1 / rate, return_all=True)
-    loose = onboard.run(g, a, m, 1 / rate, mag_norm=10.0, mag_dip=10.0)
+    q, _, flags = qfilter.run(g, a, m, 1 / rate, return_all=True)
+    loose = qfilter.run(g, a, m, 1 / rate, mag_norm=10.0, mag_dip=10.0)
     tt = np.tile(truth, (len(q), 1))
     held = np.degrees(error_angles(q[k], tt[k])["heading"]).max()
     pulled = np.degrees(error_angles(loose[k], tt[k])["heading"]).max()
-    assert np.mean(flags[k] & onboard.FLAG_MAG_REJECTED > 0) > 0.95
+    assert np.mean(flags[k] & qfilter.FLAG_MAG_REJECTED > 0) > 0.95
     assert held < 0.5 and pulled > 5.0, (held, pulled)
 
 
 def test_onboard_library_error_names_the_make_command(monkeypatch, tmp_path) -> None:
     monkeypatch.setattr(onboard, "library_path", lambda: tmp_path / "absent" / "libqfilter.so")
-    saved = list(onboard._LIB)
-    onboard._LIB.clear()
+    saved = list(qfilter._LIB)
+    qfilter._LIB.clear()
     try:
-        with pytest.raises(onboard.OnboardLibraryError, match="make -C firmware qfilter-lib"):
-            onboard.library(build=False)
+        with pytest.raises(qfilter.OnboardLibraryError, match="make -C firmware qfilter-lib"):
+            qfilter.library(build=False)
     finally:
-        onboard._LIB[:] = saved
+        qfilter._LIB[:] = saved
 
 
 def test_firmware_build_of_the_onboard_filter_matches_the_library(tmp_path) -> None:
     """hostcheck's "qfilter" mode is the firmware's path (raw counts -> the sketch's
     conditioning -> qfilter with the compile-time QF_DEFAULT_* -> R's angles, yaw in NWU); the
-    ctypes library (run-time parameters = onboard.DEFAULTS read from the header) on the same
+    ctypes library (run-time parameters = qfilter.DEFAULTS read from the header) on the same
     counts, conditioned in Python, gives the same orientation: the defaults are the firmware's."""
     import subprocess
 
     from thesis_lib.paths import FIRMWARE
-    from thesis_lib.studies import onboard_replay
+    from thesis_lib.studies import qfilter_replay
 
     subprocess.run(["make", "-s", "-C", str(FIRMWARE), "host"], check=True, capture_output=True,
                    timeout=300)
-    bc = onboard_replay.broad_counts("broad24")
+    bc = qfilter_replay.broad_counts("broad24")
     raw = bc["counts"][::6][:6000].astype(int)
     t_us = 1_000_000 + 21_000 * np.arange(len(raw))
     text = "".join(f"{t} {' '.join(map(str, r))} 1\n" for t, r in zip(t_us, raw))
@@ -269,7 +269,7 @@ def test_firmware_build_of_the_onboard_filter_matches_the_library(tmp_path) -> N
     acc, gyr, mag = sensors.condition(raw[:, 0:3], raw[:, 3:6], raw[:, 6:9], sensors.SKETCH)
     dt = np.full(len(raw), np.float32(21_000) * np.float32(1e-6))
     dt[0] = 0.02                                   # the firmware's first step: the loop period
-    q = onboard.run(gyr, acc, mag, dt)
+    q = qfilter.run(gyr, acc, mag, dt)
     diff = np.degrees(error_angles(fw[:, 3:7], q)["total"])
     assert diff.max() < 0.01, diff.max()
     rpy = quat.to_zyx(fw[:, 3:7])
@@ -281,7 +281,7 @@ def test_firmware_build_of_the_onboard_filter_matches_the_library(tmp_path) -> N
 
 @pytest.mark.slow
 def test_tuning_sees_only_its_trials_and_gives_the_firmware_defaults(monkeypatch) -> None:
-    from thesis_lib import datasets
+    from thesis_lib.data import datasets
 
     seen = []
     real = datasets.load_broad
@@ -296,7 +296,7 @@ def test_tuning_sees_only_its_trials_and_gives_the_firmware_defaults(monkeypatch
     res = study.tune_onboard()
     assert set(seen) == set(study.TUNE_TRIALS)
     assert not set(seen) & set(study.HELDOUT_TRIALS)
-    assert res.params == onboard.DEFAULTS
+    assert res.params == qfilter.DEFAULTS
 
 
 @pytest.mark.slow
@@ -304,11 +304,11 @@ def test_broad_replay_on_the_emulated_prototype() -> None:
     """60 s of trial 02 as GY-87 counts through the real ELF on simavr with O1: the on-device
     onboard estimate agrees with the host build on the same reads, its BROAD error is that of
     the Python run, the loop never overruns and the estimator stays within 48 000 cycles."""
-    from thesis_lib.studies import onboard_replay
-    from thesis_lib.twin import build
+    from thesis_lib.studies import qfilter_replay
+    from thesis_lib.devices.twin import build
 
     build()
-    r = onboard_replay.replay("broad02", seconds=60.0)
+    r = qfilter_replay.replay("broad02", seconds=60.0)
     assert r.overruns == 0
     assert r.device["n"] > 50 and r.device["total"] < 2.0
     assert abs(r.device["total"] - r.python["total"]) < 0.3

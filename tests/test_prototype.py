@@ -2,7 +2,7 @@
 host-in-the-loop path against the emulated prototype running the real firmware (slow).
 
 References: the emulated attitude the test sets, the forward kinematics of
-``thesis_lib.kinematics.Arm`` (independent of the driver), the protocol's clamping rule, the
+``thesis_lib.arm.kinematics.Arm`` (independent of the driver), the protocol's clamping rule, the
 sketch's conditioning constants written out here.
 
 No assertion depends on the machine's speed: the end-to-end tests share a lockstep emulation
@@ -20,12 +20,11 @@ import time
 import numpy as np
 import pytest
 
-from thesis_lib import twin as twin_mod
-from thesis_lib.kinematics import Arm
-from thesis_lib.prototype import (DeviceError, GarbledReplyError, NoDeviceError, NoReplyError,
-                                  Prototype, WrongFirmwareError, flag_names)
+from thesis_lib.devices import twin as twin_mod
+from thesis_lib.arm.kinematics import Arm
+from thesis_lib.devices.prototype import DeviceError, GarbledReplyError, NoDeviceError, NoReplyError, Prototype, WrongFirmwareError, flag_names
 from proc_util import pid_alive
-from thesis_lib.twin import Twin
+from thesis_lib.devices.twin import Twin
 
 
 
@@ -190,7 +189,7 @@ def proto():
 
 def settle(p: Prototype, seconds: float = 3.0):
     """Let ``seconds`` of emulated time pass (the firmware's filters run meanwhile)."""
-    from thesis_lib.prototype import wait_device
+    from thesis_lib.devices.prototype import wait_device
     wait_device(p, seconds)
 
 
@@ -249,7 +248,7 @@ def test_clamping_through_the_driver(proto):
 
 @pytest.mark.slow
 def test_record_writes_a_loadable_recording(proto, tmp_path):
-    from thesis_lib.recordings import load_recording
+    from thesis_lib.data.recordings import load_recording
 
     proto.twin.set_attitude(*np.radians([5.0, 10.0, 0.0]))
     path = tmp_path / "rec.csv"
@@ -297,7 +296,7 @@ def test_the_twin_port_opened_as_a_real_board_and_no_process_left():
 @pytest.mark.slow
 def test_lockstep_driver_runs_are_identical():
     """In lockstep the whole exchange (serial included) is a function of the seed only."""
-    from thesis_lib.prototype import wait_device
+    from thesis_lib.devices.prototype import wait_device
 
     def one():
         with Prototype.open(port="emulated", lockstep=True, seed=3) as p:

@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from thesis_lib.prototype import DeviceError, Prototype, PrototypeError
+from thesis_lib.devices.prototype import DeviceError, Prototype, PrototypeError
 from test_prototype import FAST, fake  # noqa: F401  (the fixture)
 
 V2 = {b"I": b"I basecomp 1.1.0 proto=2 loop_hz=50 baud=9600\r\n"}

@@ -6,9 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from thesis_lib.recordings import (COLUMNS, FORMAT, Recording, RecordingError, RecordingWriter,
-                                   format_row,
-                                   load_recording, parse_lines, parse_row, write_recording)
+from thesis_lib.data.recordings import COLUMNS, FORMAT, Recording, RecordingError, RecordingWriter, format_row, load_recording, parse_lines, parse_row, write_recording
 
 HEADER = """# format: gy87-csv 1
 # source: test

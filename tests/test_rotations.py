@@ -12,11 +12,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from thesis_lib import symbolic as S
-from thesis_lib.rotations import (euler_zyx_to_matrix, homogeneous, inv_homogeneous,
-                                  is_rotation, matrix_to_euler_zyx,
-                                  matrix_to_euler_zyx_thesis, rot_x, rot_y, rot_z, transl,
-                                  trot_x, trot_y, trot_z)
+from thesis_lib.core import symbolic as S
+from thesis_lib.core.rotations import euler_zyx_to_matrix, homogeneous, inv_homogeneous, is_rotation, matrix_to_euler_zyx, matrix_to_euler_zyx_thesis, rot_x, rot_y, rot_z, transl, trot_x, trot_y, trot_z
 
 angle = st.floats(-2 * math.pi, 2 * math.pi, allow_nan=False)
 yaw_s = st.floats(-math.pi + 1e-9, math.pi - 1e-9)

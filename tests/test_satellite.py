@@ -1,4 +1,4 @@
-"""thesis_lib.satellite against independent references: skyfield 1.55 (offline, built-in
+"""thesis_lib.core.satellite against independent references: skyfield 1.55 (offline, built-in
 timescale; its own WGS84 and frames), the textbook spherical-Earth formulas, the Kiel values
 of /work/shared/ECOSYSTEM_FACTS.md, and pygeomag's WMM2025 at the same point."""
 from __future__ import annotations
@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 
-from thesis_lib import satellite
-from thesis_lib.kinematics import Arm
+from thesis_lib.core import satellite
+from thesis_lib.arm.kinematics import Arm
 
 KIEL = (54.32, 10.14)
 
@@ -123,8 +123,8 @@ def test_below_horizon_error_names_station_and_satellite():
 
 
 def test_arm_target_agrees_with_topocentric_without_declination():
-    """thesis_lib.topocentric (Figure 1, true north) is the D = 0 case of arm_target."""
-    from thesis_lib import topocentric
+    """thesis_lib.core.topocentric (Figure 1, true north) is the D = 0 case of arm_target."""
+    from thesis_lib.core import topocentric
 
     for lat, lon, slon in ((-23.1, -43.2, -70.0), (54.32, 10.14, 19.2), (10.0, 30.0, 60.0)):
         tgt = satellite.arm_target(lat, lon, slon, declination_deg=0.0)

@@ -1,4 +1,4 @@
-"""thesis_lib.sea: the synthetic sea against its formulas, checked by independent methods
+"""thesis_lib.data.sea: the synthetic sea against its formulas, checked by independent methods
 (numerical integration of the JONSWAP formula, scipy's Welch estimate of the generated
 records, scipy.signal.lsim of the roll ODE driven by the generated wave slope)."""
 from __future__ import annotations
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from scipy import integrate, signal
 
-from thesis_lib import sea
+from thesis_lib.data import sea
 
 
 def test_jonswap_integrates_to_hs():
@@ -116,7 +116,7 @@ def test_bad_input_named():
 
 def test_scenario_file_and_cli(tmp_path):
     out = tmp_path / "s.txt"
-    r = subprocess.run([sys.executable, "-m", "thesis_lib.sea", "--sea-state", "4", "--seed",
+    r = subprocess.run([sys.executable, "-m", "thesis_lib.data.sea", "--sea-state", "4", "--seed",
                         "7", "--duration", "20", "--dt", "0.02", "-o", str(out)],
                        capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
@@ -127,6 +127,6 @@ def test_scenario_file_and_cli(tmp_path):
     m = sea.for_sea_state(4, seed=7)
     att = np.degrees(m.attitude(rows[:, 0]))
     assert np.allclose(rows[:, 1:3], att[:, :2], atol=1e-5)
-    r = subprocess.run([sys.executable, "-m", "thesis_lib.sea", "--hs", "1", "-o", str(out)],
+    r = subprocess.run([sys.executable, "-m", "thesis_lib.data.sea", "--hs", "1", "-o", str(out)],
                        capture_output=True, text=True)
     assert r.returncode != 0 and "--hs needs --tp" in r.stderr

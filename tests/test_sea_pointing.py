@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from thesis_lib import satellite, sea
-from thesis_lib.kinematics import Arm, pointing_vector
+from thesis_lib.core import satellite
+from thesis_lib.data import sea
+from thesis_lib.arm.kinematics import Arm, pointing_vector
 from thesis_lib.studies import sea_pointing as sp
 
 

@@ -10,10 +10,12 @@ import pytest
 from hypothesis import assume, given, settings, strategies as st
 from scipy.integrate import solve_ivp
 
-from thesis_lib import dh, hardware, sensing, sensors, topocentric
-from thesis_lib.kinematics import Arm, dh_transform, pointing_vector
+from thesis_lib.arm import dh
+from thesis_lib.core import hardware, topocentric
+from thesis_lib.sensors import mems as sensing, attitude as sensors
+from thesis_lib.arm.kinematics import Arm, dh_transform, pointing_vector
 from thesis_lib.paths import FIRMWARE
-from thesis_lib.rotations import euler_zyx_to_matrix
+from thesis_lib.core.rotations import euler_zyx_to_matrix
 
 unit = st.floats(-1, 1, allow_nan=False)
 coord = st.floats(-5, 5, allow_nan=False)
@@ -125,7 +127,7 @@ def test_look_angles_are_the_arms_pointing(az, el):
 def test_servo_law_matches_the_harness_decoder_and_firmware():
     """hardware.servo_pulse_us is the firmware's U mapping: the harness's independent decoder
     (twin.joint_from_width) reads back int θ within the 1856/180 µs quantisation."""
-    from thesis_lib.twin import joint_from_width
+    from thesis_lib.devices.twin import joint_from_width
 
     th = np.linspace(-95, 95, 1901)
     back = joint_from_width(hardware.servo_pulse_us(th))

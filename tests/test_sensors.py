@@ -1,4 +1,4 @@
-"""thesis_lib.sensors against the printed equations, sympy, scipy's rotations and hand values."""
+"""thesis_lib.sensors.attitude against the printed equations, sympy, scipy's rotations and hand values."""
 from __future__ import annotations
 
 import math
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from thesis_lib import sensors as S
+from thesis_lib.sensors import attitude as S
 
 
 def test_sketch_constants_are_the_printed_equations():
@@ -148,7 +148,7 @@ def test_fit_hard_iron():
 
 
 def test_calibration_from_extremes_recovers_sketch_constants():
-    from thesis_lib import synthetic as Y
+    from thesis_lib.data import synthetic as Y
 
     poses = [[np.pi, 0, 0], [np.pi / 2, 0, 0], [-np.pi / 2, 0, 0], [0, -np.pi / 2, 0],
              [0, np.pi / 2, 0], [0, 0, 0]]
@@ -184,7 +184,7 @@ def test_table5_module_is_the_printed_table():
 
 @pytest.mark.parametrize("bad", [[0.0, 0.0, 0.0], [np.nan, 0.0, 1.0], [np.inf, 1.0, 0.0]])
 def test_tilt_and_heading_reject_rows_without_direction(bad):
-    from thesis_lib.sensors import heading_from_mag, tilt_from_accel
+    from thesis_lib.sensors.attitude import heading_from_mag, tilt_from_accel
 
     good = [0.1, -0.2, 0.97]
     with pytest.raises(ValueError, match=r"acc: row 1 .*no direction"):

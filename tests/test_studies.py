@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from fk_util import ARM, fk_error as _fk_error, fk_pointing as _fk_pointing
-from thesis_lib import ik
+from thesis_lib.arm import ik
 from thesis_lib.studies import case2, guard_rounding, table6
 
 

@@ -1,4 +1,4 @@
-"""The sympy derivations of thesis_lib.symbolic against the equations as the thesis prints
+"""The sympy derivations of thesis_lib.core.symbolic against the equations as the thesis prints
 them (Eq 2.6, 2.9, 2.10, 2.21), against Rodrigues' formula (Eq 2.5) and against each other
 (Eq 2.7 variants, Jacobian)."""
 from __future__ import annotations
@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from thesis_lib import symbolic as S
-from thesis_lib.synthetic import accel_from_tilt
+from thesis_lib.core import symbolic as S
+from thesis_lib.data.synthetic import accel_from_tilt
 
 
 def test_eq2_6_derivation_matches_print():
@@ -128,7 +128,7 @@ def test_t_final_is_base_times_arm():
 def test_symbolic_pointing_is_eq2_7_on_symbolic_t_final():
     """x_e of the sympy model = the numeric Eq 2.7 extraction applied to the sympy T_final;
     its Jacobian = central differences of it (both lambdified, no thesis_lib numerics)."""
-    from thesis_lib.rotations import matrix_to_euler_zyx
+    from thesis_lib.core.rotations import matrix_to_euler_zyx
 
     f_p, f_J, f_T = S.pointing_func(), S.pointing_jacobian_func(), S.t_final_func()
     rng = np.random.default_rng(9)

@@ -6,11 +6,11 @@ import math
 import numpy as np
 import pytest
 
-from thesis_lib import sensors as S
-from thesis_lib import synthetic as Y
-from thesis_lib.angles import zyx_matrices
+from thesis_lib.sensors import attitude as S
+from thesis_lib.data import synthetic as Y
+from thesis_lib.core.angles import zyx_matrices
 from thesis_lib.paths import DATA
-from thesis_lib.recordings import load_recording
+from thesis_lib.data.recordings import load_recording
 
 
 def test_seeded_and_labelled():

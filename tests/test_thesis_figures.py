@@ -11,9 +11,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from thesis_lib import dh, figures, hardware, paths, sensors  # noqa: E402
+from thesis_lib.arm import dh
+from thesis_lib import figures, paths
+from thesis_lib.core import hardware
+from thesis_lib.sensors import attitude as sensors  # noqa: E402
 from thesis_lib.studies.table6 import load_table6  # noqa: E402
-from thesis_lib.kinematics import Arm  # noqa: E402
+from thesis_lib.arm.kinematics import Arm  # noqa: E402
 
 
 @pytest.fixture(autouse=True)
@@ -64,7 +67,7 @@ def test_fig6_frames_are_the_dh_products(figdir):
     fig = figures.fig6()
     _made(figdir, "fig6")
     r = dh.assign(np.eye(4), *figures.diagram_figs.DH_EXAMPLE)
-    from thesis_lib.kinematics import dh_transform
+    from thesis_lib.arm.kinematics import dh_transform
 
     # each panel's solid frame is T0·(partial product of Rz Tz Tx Rx); the last is {1}
     partial = [dh_transform(r.theta, 0, 0, 0), dh_transform(r.theta, r.d, 0, 0),
@@ -87,7 +90,7 @@ def test_fig9_readings_are_the_decomposition_of_gravity(figdir):
 
 
 def test_fig10_draws_the_simulated_gyro(figdir):
-    from thesis_lib import sensing
+    from thesis_lib.sensors import mems as sensing
 
     run = sensing.vibratory_gyro(lambda t: 0.5 + 0 * t, duration=0.03)
     fig = figures.fig10(run)
@@ -178,8 +181,8 @@ def test_fig37_renders_the_rows_it_is_given(figdir):
 @pytest.mark.slow
 def test_fig37_from_the_emulated_experiment(figdir):
     """One Table 6 pose through the real study on the emulated prototype, then drawn."""
-    from thesis_lib.prototype import Prototype
-    from thesis_lib.studies.hil import table6_experiment
+    from thesis_lib.devices.prototype import Prototype
+    from thesis_lib.studies.table6 import table6_experiment
 
     tab = {k: v[3:4] for k, v in load_table6().items()}
     with Prototype.open(port="emulated", lockstep=True, seed=2) as p:
@@ -190,7 +193,7 @@ def test_fig37_from_the_emulated_experiment(figdir):
 
 @pytest.mark.slow
 def test_fig19_draws_the_decoded_transaction(figdir):
-    from thesis_lib import i2c
+    from thesis_lib.devices import i2c
     from thesis_lib.studies.i2c_bus import capture_bus
 
     cap = capture_bus(0.05)

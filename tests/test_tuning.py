@@ -1,4 +1,4 @@
-"""Tests of thesis_lib.tuning on synthetic inputs with a known truth (the BROAD study itself
+"""Tests of thesis_lib.estimators.tuning on synthetic inputs with a known truth (the BROAD study itself
 runs in notebook 06): RMSE, grid search against brute force, settling time, Euler-rate input
 against the synthetic generator's body rates, the recording pipeline, the tuning cases."""
 from __future__ import annotations
@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from thesis_lib import kalman as K
-from thesis_lib import tuning as T
+from thesis_lib.estimators import kalman as K
+from thesis_lib.estimators import tuning as T
 from thesis_lib.studies import kalman_tuning as KT
 
 
@@ -64,8 +64,8 @@ def test_settling_time_of_exponential():
 
 
 def test_euler_rate_input_inverts_body_rates():
-    """thesis_lib.synthetic maps Euler rates to body rates; euler_rate_input maps them back."""
-    from thesis_lib import synthetic
+    """thesis_lib.data.synthetic maps Euler rates to body rates; euler_rate_input maps them back."""
+    from thesis_lib.data import synthetic
 
     rng = np.random.default_rng(0)
     ang = np.column_stack([rng.uniform(-3, 3, 50), rng.uniform(-1.2, 1.2, 50), rng.uniform(-3, 3, 50)])
@@ -79,7 +79,7 @@ def test_recording_inputs_recover_truth_of_noise_free_synthetic():
     """Counts → Eq 5.1 → Eq 3.6/3.7/3.11 on a noise-free synthetic GY-87 gives the truth back;
     the filter then tracks it once it is fed Euler rates, and misses by ~1° with the sketch's
     body rates (the modelling error of Eq 3.24 away from level)."""
-    from thesis_lib import synthetic
+    from thesis_lib.data import synthetic
 
     motion = synthetic.sinusoid([0.3, 0.2, 0.5], [0.2, 0.3, 0.1], offset=(0.0, 0.0, 0.4))
     res = synthetic.generate(motion, 20.0, rate_hz=50.0, noise=False)

@@ -1,4 +1,4 @@
-"""The emulated prototype (firmware/twin + thesis_lib.twin), talked to with raw bytes.
+"""The emulated prototype (firmware/twin + thesis_lib.devices.twin), talked to with raw bytes.
 
 References are independent of the harness code: the thesis sketch's conditioning constants
 (Appendix C) and attitude equations (Eq 3.6, 3.7, 3.11) written out here, scipy's rotations,
@@ -21,10 +21,10 @@ import pytest
 import serial
 from scipy.spatial.transform import Rotation
 
-from thesis_lib import twin as twin_mod
+from thesis_lib.devices import twin as twin_mod
 from thesis_lib.paths import ROOT
 from proc_util import pid_alive
-from thesis_lib.twin import Twin, TwinError, joint_from_width, read_servo_log
+from thesis_lib.devices.twin import Twin, TwinError, joint_from_width, read_servo_log
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -193,8 +193,8 @@ def test_replayed_counts_come_back_through_the_firmware_in_order(tmp_path):
         assert readline(s) == b"S 10\r\n"
         row = readline(s).decode().strip().split(",")
     assert [int(x) for x in row[1:10]] == [1234, -2345, 15000, -77, 88, -99, -111, 222, -333]
-    # the same from a thesis_lib.recordings.Recording (what a user replays)
-    from thesis_lib.recordings import Recording
+    # the same from a thesis_lib.data.recordings.Recording (what a user replays)
+    from thesis_lib.data.recordings import Recording
     rec = Recording({"format": "gy87-csv 1", "source": "test", "device": "test", "synthetic": "yes",
                      "sample_rate_hz": "10", "conditioning": "sketch"},
                     [0, 100_000], [[1, 2, 3], [4, 5, 6]], [[7, 8, 9], [10, 11, 12]],
@@ -356,7 +356,7 @@ def test_cli_prints_the_port_and_writes_the_servo_log(tmp_path):
     import threading
 
     log = tmp_path / "servo.log"
-    p = subprocess.Popen([sys.executable, "-m", "thesis_lib.twin", "--fast", "--servo-log",
+    p = subprocess.Popen([sys.executable, "-m", "thesis_lib.devices.twin", "--fast", "--servo-log",
                           str(log), "--quiet"], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                          text=True, cwd=ROOT)
     lines: queue.Queue[str] = queue.Queue()

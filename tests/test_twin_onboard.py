@@ -5,10 +5,10 @@ References, independent of the harness code:
 * the HS-422 step response written out here in closed form from the model's definition
   (a ramp at the datasheet speed, then an exponential with time constant tau, stopping at the
   edge of the deadband) and the datasheet speeds (0.21 s/60 deg at 4.8 V, 0.16 s/60 deg at 6 V);
-* the true pointing error against ``thesis_lib.kinematics.Arm.pointing`` (the DH model's
+* the true pointing error against ``thesis_lib.arm.kinematics.Arm.pointing`` (the DH model's
   forward kinematics) of the actual joints on the true base attitude;
 * onboard pointing: the arm within 1.5 deg of the target by that same true error, the servo
-  pulses within a pulse-rounding of ``thesis_lib.ik.solve_closed_form`` on the firmware's own
+  pulses within a pulse-rounding of ``thesis_lib.arm.ik.solve_closed_form`` on the firmware's own
   estimate (``F``).
 """
 from __future__ import annotations
@@ -21,9 +21,9 @@ import numpy as np
 import pytest
 import serial
 
-from thesis_lib import twin as twin_mod
-from thesis_lib.kinematics import Arm
-from thesis_lib.twin import Twin, hs422_speed_dps, read_servo_log, read_truth_log
+from thesis_lib.devices import twin as twin_mod
+from thesis_lib.arm.kinematics import Arm
+from thesis_lib.devices.twin import Twin, hs422_speed_dps, read_servo_log, read_truth_log
 
 DB_US = 8.0
 US_PER_DEG = 1856 / 180
@@ -185,7 +185,7 @@ def test_onboard_mode_on_the_real_elf() -> None:
         assert math.degrees(err) <= 1.5, f"true pointing error {math.degrees(err):.2f} deg"
         f = link.step(b"F", 0.1).split()
         est = (float(f[2]), float(f[3]), float(f[4]))       # (roll, pitch, yaw)
-        from thesis_lib import ik
+        from thesis_lib.arm import ik
         res = ik.solve_closed_form(arm, (0.0, -target[1]), est, theta0=np.radians(
             [float(v) for v in p1[4:7]]))
         sv = tw.servo()
@@ -267,7 +267,7 @@ def _check_rest_truth(cmd_deg, act_deg, err_deg: float) -> None:
 
 @pytest.mark.slow
 def test_cli_reports_the_true_error(tmp_path) -> None:
-    """``python -m thesis_lib.twin --target 0,60 --truth-log``: with the servos at 0° after the
+    """``python -m thesis_lib.devices.twin --target 0,60 --truth-log``: with the servos at 0° after the
     handshake the arm's x axis is horizontal at heading 0 on a level base, so the true error
     to a target at elevation 60° is 60° (geometry) to within the servos' pulse jitter and
     deadband, in the log, in ``truth`` and on exit (:func:`_check_rest_truth`)."""
@@ -277,7 +277,7 @@ def test_cli_reports_the_true_error(tmp_path) -> None:
     from thesis_lib.paths import ROOT
 
     log = tmp_path / "truth.log"
-    p = subprocess.Popen([sys.executable, "-m", "thesis_lib.twin", "--fast", "--quiet",
+    p = subprocess.Popen([sys.executable, "-m", "thesis_lib.devices.twin", "--fast", "--quiet",
                           "--target", "0,60", "--truth-log", str(log)], stdin=subprocess.PIPE,
                          stdout=subprocess.PIPE, text=True, cwd=ROOT)
     try:

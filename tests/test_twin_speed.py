@@ -12,8 +12,8 @@ import time
 import numpy as np
 import pytest
 
-from thesis_lib.prototype import Prototype, wait_device
-from thesis_lib.twin import read_servo_log
+from thesis_lib.devices.prototype import Prototype, wait_device
+from thesis_lib.devices.twin import read_servo_log
 
 JITTER_US = 10.0   # as tests/test_twin.py: ISR latency moves a pulse edge by up to ~6 µs
 
@@ -53,7 +53,7 @@ def test_fast_idle_computes_the_same(tmp_path):
 def _session_until_newline():
     import serial
 
-    from thesis_lib.twin import Twin
+    from thesis_lib.devices.twin import Twin
 
     with Twin(lockstep=True, seed=3) as tw:
         s = serial.Serial(tw.port, 9600, timeout=0.05)

@@ -3,7 +3,7 @@ real browser, and the JS ports against the library. The tests that need the bund
 a prerequisite of ``make test``) are marked slow.
 
 * ``test_js_arm_matches_the_library``: web/src/arm.js (drawing, the page's host-mode IK) against
-  ``thesis_lib.kinematics`` / ``thesis_lib.ik.solve_closed_form`` on random vectors.
+  ``thesis_lib.arm.kinematics`` / ``thesis_lib.arm.ik.solve_closed_form`` on random vectors.
 * ``test_emulators_agree`` (slow): ``node --test web/test/{units,equivalence}.test.mjs`` — the same
   firmware, scenario, host bytes and five GY-87 faults on simavr (lockstep) and on avr8js; serial
   bytes and their emulated times identical, servo pulses within 10 µs, over 12 emulated seconds.
@@ -25,8 +25,8 @@ import subprocess
 import numpy as np
 import pytest
 
-from thesis_lib import ik
-from thesis_lib.kinematics import Arm
+from thesis_lib.arm import ik
+from thesis_lib.arm.kinematics import Arm
 from thesis_lib.paths import ROOT
 
 WEB = ROOT / "web"
@@ -154,7 +154,7 @@ def test_page_in_chromium(tmp_path):
 @pytest.mark.slow
 def test_widget_carries_the_bundle_and_queues_commands():
     _need_web()
-    from thesis_lib import webwidget
+    from thesis_lib.classroom import webwidget
     w = webwidget.PrototypeWidget(seed=3)
     assert w._esm == webwidget.BUNDLE.read_text()
     assert "basecomp" in w._esm or ":1000" in w._esm        # the firmware HEX is inlined
@@ -176,7 +176,7 @@ def test_widget_carries_the_bundle_and_queues_commands():
 
 
 def test_widget_says_how_to_build_a_missing_bundle(monkeypatch, tmp_path):
-    from thesis_lib import webwidget
+    from thesis_lib.classroom import webwidget
     monkeypatch.setattr(webwidget, "BUNDLE", tmp_path / "widget.js")
     with pytest.raises(FileNotFoundError, match="make web"):
         webwidget.PrototypeWidget()

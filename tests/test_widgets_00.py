@@ -82,7 +82,7 @@ def test_widget_headless() -> None:
 
 
 def test_checks(capsys: pytest.CaptureFixture) -> None:
-    from thesis_lib.rotations import euler_zyx_to_matrix, rot_z
+    from thesis_lib.core.rotations import euler_zyx_to_matrix, rot_z
 
     assert nb00.check_eqm("Mean squared error") and not nb00.check_eqm("maximum error")
     assert nb00.check_eq26_function(euler_zyx_to_matrix)

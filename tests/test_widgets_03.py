@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from thesis_lib import ik
+from thesis_lib.arm import ik
 from thesis_lib.classroom import nb03
 
 

@@ -10,7 +10,9 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from thesis_lib import datasets, normality, sensors
+from thesis_lib.data import datasets
+from thesis_lib.estimators import normality
+from thesis_lib.sensors import attitude as sensors
 from thesis_lib.classroom import nb05
 
 
@@ -79,7 +81,7 @@ def test_checks_right_wrong_unanswered(capsys: pytest.CaptureFixture) -> None:
 
 def test_check_reports_missing_data(monkeypatch: pytest.MonkeyPatch,
                                     capsys: pytest.CaptureFixture) -> None:
-    from thesis_lib.datasets import DatasetMissingError
+    from thesis_lib.data.datasets import DatasetMissingError
 
     def missing():
         raise DatasetMissingError("set2_unmoved-with-x-pointing-forward-10min.npz not found (test)")

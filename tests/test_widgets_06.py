@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from thesis_lib import kalman, tuning
+from thesis_lib.estimators import kalman, tuning
 from thesis_lib.classroom import nb06
 
 
@@ -86,7 +86,7 @@ def test_checks_right_wrong_unanswered(capsys: pytest.CaptureFixture) -> None:
 
 def test_checks_report_missing_data(monkeypatch: pytest.MonkeyPatch,
                                     capsys: pytest.CaptureFixture) -> None:
-    from thesis_lib.datasets import DatasetMissingError
+    from thesis_lib.data.datasets import DatasetMissingError
 
     def missing():
         raise DatasetMissingError("02_undisturbed_slow_rotation_B.npz not found (test)")

@@ -10,11 +10,11 @@ import math
 import numpy as np
 import pytest
 
-from thesis_lib import twin
+from thesis_lib.devices import twin
 from thesis_lib.classroom import nb07
-from thesis_lib.kinematics import Arm
-from thesis_lib.prototype import Prototype
-from thesis_lib.studies.table6_pointing import lib_base
+from thesis_lib.arm.kinematics import Arm
+from thesis_lib.devices.prototype import Prototype
+from thesis_lib.studies.table6 import lib_base
 
 
 @pytest.fixture(scope="module")

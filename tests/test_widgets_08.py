@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from thesis_lib.classroom import nb08
-from thesis_lib.studies import onboard
+from thesis_lib.studies import onboard_pointing
 
 
 @pytest.fixture(autouse=True)
@@ -26,12 +26,12 @@ def _runs() -> dict:
     rng = np.random.default_rng(8)
     out = {}
     for name in ("step", "case2"):
-        motion = onboard.step_motion() if name == "step" else onboard.case2_motion()
+        motion = onboard_pointing.step_motion() if name == "step" else onboard_pointing.case2_motion()
         for arch, scale in (("onboard", 0.5), ("host", 2.0)):
             t = np.arange(0.0, motion.duration, 0.01)
             err = np.radians(scale * rng.random(len(t)))
             z = np.zeros((len(t), 3))
-            out[(name, arch)] = onboard.ArchRun(arch, motion, onboard.TARGET, t, err, z, z, z)
+            out[(name, arch)] = onboard_pointing.ArchRun(arch, motion, onboard_pointing.TARGET, t, err, z, z, z)
     return out
 
 
@@ -55,7 +55,7 @@ def test_summary_rows_and_plots() -> None:
     rows = nb08.summary_rows(runs)
     assert [(r["motion"], r["architecture"]) for r in rows] == list(runs)
     nb08.plot_true_error(runs)
-    nb08.plot_motions([onboard.step_motion(), onboard.case2_motion()])
+    nb08.plot_motions([onboard_pointing.step_motion(), onboard_pointing.case2_motion()])
     nb08.plot_budget([{"phase": "sensors", "real_us": 970.0}, {"phase": "ik", "real_us": 1700.0},
                       {"phase": "idle", "real_us": 15000.0}])
 

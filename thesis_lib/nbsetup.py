@@ -123,7 +123,7 @@ def missing_prerequisites(datasets: tuple[str, ...] | list[str] = (), firmware: 
     Parameters
     ----------
     datasets : sequence of str
-        Names or aliases of :data:`thesis_lib.datasets.REGISTRY` files (``"broad02"``, ...).
+        Names or aliases of :data:`thesis_lib.data.datasets.REGISTRY` files (``"broad02"``, ...).
     firmware : bool
         The firmware ELF and the simavr harness of the emulated prototype are needed.
     toolchain : bool
@@ -137,8 +137,8 @@ def missing_prerequisites(datasets: tuple[str, ...] | list[str] = (), firmware: 
     """
     import shutil
 
-    from . import datasets as registry
-    from .paths import FIRMWARE
+    from thesis_lib.data import datasets as registry
+    from thesis_lib.paths import FIRMWARE
 
     out: list[str] = []
     for name in datasets:

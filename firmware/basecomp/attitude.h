@@ -1,6 +1,6 @@
 // Attitude from raw GY-87 counts: conditioning (Eq 5.1, the Appendix C sketch's constants),
 // roll/pitch from the accelerometer (Eq 3.6-3.7), tilt-compensated yaw (Eq 3.11).
-// Pure code (float32 on the host and on the AVR), checked against thesis_lib.sensors.
+// Pure code (float32 on the host and on the AVR), checked against thesis_lib.sensors.attitude.
 #ifndef BASECOMP_ATTITUDE_H
 #define BASECOMP_ATTITUDE_H
 

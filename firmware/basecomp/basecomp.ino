@@ -17,7 +17,7 @@
 #include "hmc5883l.h"
 #include "i2c_regs.h"
 #include "mpu6050.h"
-#include "onboard.h"
+#include "qfilter_step.h"
 #include "pointing.h"
 #include "protocol.h"
 #include "servo_map.h"
@@ -247,9 +247,9 @@ void loop() {
       if (!g_qf_running) qf_init(&g_qf);
       g_qf_running = 1;
       PHASE(PHASE_ONBOARD);
-      onboard_update(&g_qf, cond, g_est.dt, !(flags & FLAGS_HMC_FAULT));
+      qfilter_step(&g_qf, cond, g_est.dt, !(flags & FLAGS_HMC_FAULT));
       PHASE(PHASE_ONBOARD_ANGLES);
-      onboard_angles(&g_qf, &g_tel.roll, &g_tel.pitch, &g_tel.yaw);
+      qfilter_angles(&g_qf, &g_tel.roll, &g_tel.pitch, &g_tel.yaw);
     } else {
       g_qf_running = 0;
       g_tel.roll = g_est.roll;

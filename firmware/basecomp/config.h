@@ -46,7 +46,7 @@ static const uint32_t LOOP_PERIOD_US = 1000000UL / LOOP_HZ;
 #define PHASE_ATTITUDE 2
 #define PHASE_FILTERS 3
 #define PHASE_SERIAL 4
-#define PHASE_ONBOARD 6        // the onboard quaternion estimator (onboard.h), every loop
+#define PHASE_ONBOARD 6        // the onboard quaternion estimator (qfilter_step.h), every loop
 #define PHASE_ONBOARD_ANGLES 7 // its quaternion -> roll, pitch, yaw for R/F (only when O1)
 #define PHASE_IK 5             // onboard mode: closed-form IK + servo update
 #define PHASE_SETUP 8

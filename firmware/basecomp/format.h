@@ -25,7 +25,7 @@ uint8_t fmt_i32(char* out, int32_t v);
 // sec * 1e6 + usec in decimal, no leading zeros.
 uint8_t fmt_time(char* out, uint32_t sec, uint32_t usec);
 // One stream data row "t_us,ax,ay,az,gx,gy,gz,mx,my,mz,mag_new\r\n" (PROTOCOL.md "S";
-// the row syntax of thesis_lib.recordings, format gy87-csv 1).
+// the row syntax of thesis_lib.data.recordings, format gy87-csv 1).
 uint8_t fmt_row(char* out, uint32_t sec, uint32_t usec, const int16_t raw[9], uint8_t mag_new);
 
 #endif

@@ -47,7 +47,7 @@ static float __attribute__((noinline)) dist2(const float a[3], const float b[3])
 }
 
 // theta2 + theta3 = t23 with both inside their limits, theta2 as close to theta3 as possible
-// (thesis_lib.ik._split); returns 0 when no split exists.
+// (thesis_lib.arm.ik._split); returns 0 when no split exists.
 static uint8_t split23(float t23, const IkLimits* lim, float* t2, float* t3) {
   float a = t23 - lim->hi[2], b = t23 - lim->lo[2];
   if (a < lim->lo[1]) a = lim->lo[1];

@@ -1,5 +1,5 @@
 // Closed-form inverse kinematics of the pointing (the RRR arm of the thesis, Eq 2.10), on the
-// AVR in float32: a mirror of thesis_lib.ik.solve_closed_form, checked against it on shared
+// AVR in float32: a mirror of thesis_lib.arm.ik.solve_closed_form, checked against it on shared
 // vectors by the host build (firmware/host/hostcheck.cpp `ik`, tests/test_firmware.py).
 //
 // The x axis of the end effector in the arm frame is u = [C23 C1, C23 S1, S23]; the desired

@@ -1,6 +1,6 @@
 // The 2-state (angle, gyro bias) Kalman filter of Appendix C, statement by statement
 // (kalmanFilterX/Y/Z: Q = diag(Q_angle^2, Q_gyro^2 * DT), in-place covariance update),
-// i.e. thesis_lib.kalman.AngleKalman(form="thesis"), with an optional wrap to (-pi, pi] of
+// i.e. thesis_lib.estimators.kalman.AngleKalman(form="thesis"), with an optional wrap to (-pi, pi] of
 // the measurement, the innovation and the estimate for the yaw filter (wrap=True there).
 // Pure code, float32.
 #ifndef BASECOMP_KALMAN_H

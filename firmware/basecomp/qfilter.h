@@ -1,5 +1,5 @@
 // The "onboard" orientation estimator: a quaternion complementary filter for the ATmega328P,
-// float32, one call per loop iteration (thesis_lib.orientation "onboard"; design in
+// float32, one call per loop iteration (thesis_lib.estimators.orientation "onboard"; design in
 // notebooks/10_estimators.ipynb and thesis_lib/orientation/onboard.py).
 //
 // What it fixes in the thesis's three Euler-angle Kalman filters (notebook 10):

@@ -30,7 +30,7 @@
 #include "health.h"
 #include "ik_closed.h"
 #include "kalman.h"
-#include "onboard.h"
+#include "qfilter_step.h"
 #include "pointing.h"
 #include "protocol.h"
 #include "servo_map.h"
@@ -114,9 +114,9 @@ static int run_qfilter() {
   while ((got = read_sensor_row(raw, &t, &mag_ok)) == 1) {
     float c[9];
     estimator_update_c(&e, raw, t, mag_ok, c);
-    onboard_update(&f, c, e.dt, mag_ok);
+    qfilter_step(&f, c, e.dt, mag_ok);
     float r, p, y;
-    onboard_angles(&f, &r, &p, &y);
+    qfilter_angles(&f, &r, &p, &y);
     std::printf("%.9g %.9g %.9g %.9g %.9g %.9g %.9g\n", (double)r, (double)p, (double)y,
                 (double)f.q[0], (double)f.q[1], (double)f.q[2], (double)f.q[3]);
   }

@@ -1,6 +1,6 @@
 /*
  * i2c_trace.h - a log of every message on the emulated I2C (TWI) bus, for decoding the
- * firmware's own sensor traffic (thesis_lib.i2c turns it into transactions; Figure 19).
+ * firmware's own sensor traffic (thesis_lib.devices.i2c turns it into transactions; Figure 19).
  *
  * One line per simavr TWI message, in the order the bus saw them:
  *     t_s dir msg addr data

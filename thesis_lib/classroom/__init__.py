@@ -7,7 +7,7 @@ plain functions returning the numbers they display, tested headless — a builde
 the ``interact`` object (``make_widget()``), and the ``check_…(answer)`` functions of its
 exercises. See :mod:`~thesis_lib.classroom.core` for the conventions.
 """
-from . import core
-from .core import CheckResult, Readout, check, is_unanswered
+from thesis_lib.classroom import core
+from thesis_lib.classroom.core import CheckResult, Readout, check, is_unanswered
 
 __all__ = ["core", "CheckResult", "Readout", "check", "is_unanswered"]

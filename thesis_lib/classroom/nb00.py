@@ -14,7 +14,7 @@ import pkgutil
 import re
 from dataclasses import dataclass
 
-from . import core
+from thesis_lib.classroom import core
 
 __all__ = ["Notebook", "NOTEBOOKS", "GLOSSARY", "SYMBOLS", "EQUATION_SUPPLEMENT", "resolve",
            "equation_index", "lookup", "make_widget", "check_eqm", "check_eq26_function",
@@ -326,7 +326,7 @@ def check_eq26_function(answer) -> core.CheckResult:
 
     import numpy as np
 
-    from ..rotations import rot_x, rot_y, rot_z
+    from thesis_lib.core.rotations import rot_x, rot_y, rot_z
 
     angles = {"yaw": 0.4, "pitch": -0.3, "roll": 1.1}
     ok, got = core.call_student(answer, **angles)

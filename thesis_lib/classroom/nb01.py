@@ -10,8 +10,8 @@ import math
 
 import numpy as np
 
-from ..rotations import euler_zyx_to_matrix, matrix_to_euler_zyx, matrix_to_euler_zyx_thesis
-from . import core
+from thesis_lib.core.rotations import euler_zyx_to_matrix, matrix_to_euler_zyx, matrix_to_euler_zyx_thesis
+from thesis_lib.classroom import core
 
 __all__ = ["round_trip", "show_round_trip", "make_widget", "exact_gimbal_lock",
            "singular_cases", "random_rotations", "round_trip_error", "eq27_pitch_errors",
@@ -69,8 +69,8 @@ def show_round_trip(roll_deg: float = 20.0, pitch_deg: float = 30.0,
     """Widget view: draw the frame after Rz, Rz·Ry, Rz·Ry·Rx and print the round trip."""
     import matplotlib.pyplot as plt
 
-    from ..figures.kinematics_figs import axes3d, draw_frame, equal_limits
-    from ..rotations import rot_x, rot_y, rot_z
+    from thesis_lib.figures.kinematics_figs import axes3d, draw_frame, equal_limits
+    from thesis_lib.core.rotations import rot_x, rot_y, rot_z
 
     roll, pitch, yaw = (math.radians(v) for v in (roll_deg, pitch_deg, yaw_deg))
     out = round_trip(roll, pitch, yaw)

@@ -11,8 +11,8 @@ import timeit
 
 import numpy as np
 
-from ..kinematics import Arm
-from . import core
+from thesis_lib.arm.kinematics import Arm
+from thesis_lib.classroom import core
 
 __all__ = ["arm_pointing", "show_arm", "make_widget", "case1_errors", "table6_forward",
            "jacobian_checks", "symbolic_vs_analytic_seconds", "check_tip_at_zero",
@@ -60,7 +60,7 @@ def show_arm(theta1_deg: float = 30.0, theta2_deg: float = 20.0, theta3_deg: flo
     """Widget view: draw the arm on its base with the pointing ray; return :func:`arm_pointing`."""
     import matplotlib.pyplot as plt
 
-    from ..figures.kinematics_figs import axes3d, draw_arm, equal_limits
+    from thesis_lib.figures.kinematics_figs import axes3d, draw_arm, equal_limits
 
     theta = tuple(math.radians(v) for v in (theta1_deg, theta2_deg, theta3_deg))
     base = tuple(math.radians(v) for v in (roll_deg, pitch_deg, yaw_deg))
@@ -103,7 +103,7 @@ def table6_forward(arm: Arm = ARM) -> np.ndarray:
     Rows: pose 1–4. Joints and base angles are read as printed (degrees → rad here) and pushed
     through Eq 4.1 + Eq 2.7; nothing is fitted.
     """
-    from ..studies import table6
+    from thesis_lib.studies import table6
 
     tab = table6.load_table6()
     return table6.table6_pointing(tab, table6.Table6Convention(), arm)
@@ -112,8 +112,8 @@ def table6_forward(arm: Arm = ARM) -> np.ndarray:
 def jacobian_checks(n: int = 300, seed: int = 2016, h: float = 1e-6,
                     arm: Arm = ARM) -> dict[str, float]:
     """Max |J − J_finite differences| and max |J − J_sympy| over ``n`` random poses and bases."""
-    from ..angles import wrap_angle
-    from ..symbolic import pointing_jacobian_func
+    from thesis_lib.core.angles import wrap_angle
+    from thesis_lib.core.symbolic import pointing_jacobian_func
 
     f_sym = pointing_jacobian_func()
     rng = np.random.default_rng(seed)
@@ -131,7 +131,7 @@ def jacobian_checks(n: int = 300, seed: int = 2016, h: float = 1e-6,
 
 def symbolic_vs_analytic_seconds(repeats: int = 3) -> dict[str, float]:
     """Seconds per evaluation of the pointing Jacobian: sympy ``evalf(subs=…)`` vs analytic."""
-    from .. import symbolic
+    from thesis_lib.core import symbolic
 
     values = (0.1, 0.2, 0.3, 0.05, -0.2, 0.1)         # θ1, θ2, θ3, roll, pitch, yaw
     subs = dict(zip((symbolic.th1, symbolic.th2, symbolic.th3, symbolic.roll, symbolic.pitch,

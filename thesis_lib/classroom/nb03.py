@@ -1,7 +1,7 @@
 """Notebook 03 (inverse kinematics): the η/ζ/target convergence widget and the exercises' checks.
 
 Widget: learning rate η, stopping bound ζ (log slider), target (yaw_d, elevation) and a base
-pitch → the thesis's gradient solve (Appendix B on floats, :func:`thesis_lib.ik.solve_thesis`)
+pitch → the thesis's gradient solve (Appendix B on floats, :func:`thesis_lib.arm.ik.solve_thesis`)
 drawn as EQM per update against ζ, with the number of updates, and, on a level base, the
 number the contraction ``EQM_k = (1 − η)^{2k} EQM_0`` predicts.
 """
@@ -11,9 +11,9 @@ import math
 
 import numpy as np
 
-from .. import ik
-from ..kinematics import Arm
-from . import core
+from thesis_lib.arm import ik
+from thesis_lib.arm.kinematics import Arm
+from thesis_lib.classroom import core
 
 __all__ = ["predicted_updates", "convergence", "show_convergence", "make_widget",
            "left_vs_right_pinv", "case2_runs", "study_steps", "eta_zeta_runs",
@@ -126,7 +126,7 @@ def left_vs_right_pinv(theta=(0.3, 0.2, 0.1), base=(0.05, -0.2, 0.1),
 
 def case2_runs(arm: Arm = ARM) -> dict:
     """Case II (Appendix B's base oscillation) for the thesis solver, DLS and the closed form."""
-    from ..studies import case2
+    from thesis_lib.studies import case2
 
     return {"thesis": case2.run_case2(arm, ik.solve_thesis),
             "DLS": case2.run_case2(arm, ik.solve_dls),
@@ -136,14 +136,14 @@ def case2_runs(arm: Arm = ARM) -> dict:
 def study_steps(full_run: bool) -> int:
     """Steps of the η/ζ study: the thesis's 60 in a full run, 10 by default (the sympy run
     costs ~0.3 s per step; the point — the symbolic evaluation's cost ratio — shows in 10)."""
-    from ..studies import case2
+    from thesis_lib.studies import case2
 
     return case2.ETA_ZETA_STEPS if full_run else 10
 
 
 def eta_zeta_runs(n_steps: int, arm: Arm = ARM) -> dict[float, dict]:
     """The §5.1.3 study for (η, ζ) = (0.4, 5e-4) and (0.85, 8e-4) over ``n_steps`` steps."""
-    from ..studies import case2
+    from thesis_lib.studies import case2
 
     return {eta: case2.eta_zeta_study(arm, eta, zeta, n_steps=n_steps)
             for eta, zeta in ((ik.ETA, ik.ZETA), (ik.ETA_TUNED, ik.ZETA_TUNED))}
@@ -151,7 +151,7 @@ def eta_zeta_runs(n_steps: int, arm: Arm = ARM) -> dict[float, dict]:
 
 def updates_ratio(n_steps: int = 60, arm: Arm = ARM) -> tuple[int, int]:
     """θ updates of the float thesis solver over ``n_steps`` Case II steps: (η 0.4, η 0.85)."""
-    from ..studies import case2
+    from thesis_lib.studies import case2
 
     counts = []
     for eta, zeta in ((ik.ETA, ik.ZETA), (ik.ETA_TUNED, ik.ZETA_TUNED)):
@@ -163,7 +163,7 @@ def updates_ratio(n_steps: int = 60, arm: Arm = ARM) -> tuple[int, int]:
 def table6_ranking() -> tuple[list, object, np.ndarray]:
     """Table 6's 384 readings ranked, the plain reading (as labelled, Pitch_e = −β), and its
     (Yaw_e, Pitch_e) per pose in degrees."""
-    from ..studies import table6
+    from thesis_lib.studies import table6
 
     tab = table6.load_table6()
     ranked = table6.table6_convention_search(tab)
@@ -174,7 +174,7 @@ def table6_ranking() -> tuple[list, object, np.ndarray]:
 def closed_form_vs_table6(arm: Arm = ARM) -> list[dict]:
     """For each Table 6 pose: the closed-form IK (nearest to the recorded joints) for the goal
     elevation 60°, the recorded joints, and how much θ1 moves the pointing (|∂x_e/∂θ1|)."""
-    from ..studies import table6
+    from thesis_lib.studies import table6
 
     tab = table6.load_table6()
     natural = table6.Table6Convention(pitch_sign=-1)

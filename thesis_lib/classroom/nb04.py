@@ -10,8 +10,8 @@ import math
 
 import numpy as np
 
-from .. import sensors
-from . import core
+from thesis_lib.sensors import attitude as sensors
+from thesis_lib.classroom import core
 
 __all__ = ["gravity_decomposition", "show_gravity", "make_widget", "check_ax",
            "check_gyro_divisor", "check_tilt", "GYRO_LSB_PER_DPS", "table5_text",
@@ -108,7 +108,7 @@ def show_sunsided_turns() -> core.Readout:
     """
     import matplotlib.pyplot as plt
 
-    from .. import datasets
+    from thesis_lib.data import datasets
 
     cond = datasets.sunsided_conditioning()
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.4))
@@ -132,7 +132,7 @@ def show_broad_trial(name: str = "02_undisturbed_slow_rotation_B") -> None:
     """Roll, pitch, yaw of a BROAD trial from acc/mag (Eq 3.6, 3.7, 3.11) against its truth."""
     import matplotlib.pyplot as plt
 
-    from .. import datasets
+    from thesis_lib.data import datasets
 
     tr = datasets.load_broad(name)
     est = sensors.broad_acc_mag_attitude(tr)

@@ -11,8 +11,9 @@ from functools import lru_cache
 
 import numpy as np
 
-from .. import normality, sensors
-from . import core
+from thesis_lib.estimators import normality
+from thesis_lib.sensors import attitude as sensors
+from thesis_lib.classroom import core
 
 __all__ = ["rest_angles", "shapiro_on_rest", "show_shapiro", "make_widget",
            "check_rejection_fraction", "check_r_factor", "check_w_statistic", "ANGLES"]
@@ -25,7 +26,7 @@ def rest_angles() -> np.ndarray:
     """Roll, pitch, yaw (rad, (N, 3)) of every fresh-magnetometer row of the sunsided
     10-minute stationary recording, conditioned with ``sunsided_conditioning()`` (datasheet
     constants, axis signs, fitted hard-iron offset) — the samples of figures 27–31."""
-    from .. import datasets
+    from thesis_lib.data import datasets
 
     rec = datasets.load_sunsided("unmoved").to_recording()
     fresh = np.flatnonzero(rec.mag_new)
@@ -94,7 +95,7 @@ def make_widget():
 def check_rejection_fraction(answer, n: int = 50) -> core.CheckResult:
     """Exercise 1: the fraction of windows of ``n`` samples a 5 % Shapiro–Wilk test rejects
     when the noise is white and Gaussian (and what the real file gives)."""
-    from ..datasets import DatasetError
+    from thesis_lib.data.datasets import DatasetError
 
     try:
         ang = np.degrees(rest_angles())
@@ -132,7 +133,7 @@ def check_r_factor(answer) -> core.CheckResult:
 def check_w_statistic(answer) -> core.CheckResult:
     """Exercise 3: a function ``(x, a_half) -> W`` implementing Eq 3.13, with the thesis's
     coefficients ``a_half`` (a_1 ≥ a_2 ≥ …, Tables 9–10); checked against
-    :func:`thesis_lib.normality.w_statistic` on normal and exponential samples."""
+    :func:`thesis_lib.estimators.normality.w_statistic` on normal and exponential samples."""
     rng = np.random.default_rng(13)
     for n in (28, 37, 50):
         for draw in ("normal", "exponential"):

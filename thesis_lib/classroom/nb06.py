@@ -12,10 +12,10 @@ from functools import lru_cache
 
 import numpy as np
 
-from .. import kalman, tuning
-from ..studies import kalman_tuning
-from ..datasets import DatasetError
-from . import core
+from thesis_lib.estimators import kalman, tuning
+from thesis_lib.studies import kalman_tuning
+from thesis_lib.data.datasets import DatasetError
+from thesis_lib.classroom import core
 
 __all__ = ["SEGMENT", "LEAD_IN_S", "segment_inputs", "kalman_on_segment", "show_kalman",
            "make_widget", "check_large_q_rmse", "check_scaling", "check_kalman_step",

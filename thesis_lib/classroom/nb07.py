@@ -3,7 +3,7 @@
 The widget's sliders set the base attitude of the emulated prototype: the emulated GY-87
 feels it, the real firmware (simavr) filters it, the host reads it, solves the IK and sends
 the joints, and the decoded servo pulses are shown. :func:`drive_base` is the whole callback
-as a plain function of a :class:`~thesis_lib.prototype.Prototype` and the attitude, so a
+as a plain function of a :class:`~thesis_lib.devices.prototype.Prototype` and the attitude, so a
 test drives it headless.
 """
 from __future__ import annotations
@@ -14,12 +14,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .. import twin
-from . import core
+from thesis_lib.devices import twin
+from thesis_lib.classroom import core
 
 if TYPE_CHECKING:
-    from ..prototype import Prototype
-    from ..studies.hil import HILRun
+    from thesis_lib.devices.prototype import Prototype
+    from thesis_lib.studies.hil import HILRun
 
 __all__ = ["TARGET_DEG", "drive_base", "show_base", "make_widget", "check_r_quantum",
            "check_pulse_width", "check_lag_error", "pulse_width_reference"]
@@ -55,8 +55,8 @@ def drive_base(proto: "Prototype", roll_deg: float, pitch_deg: float, yaw_deg: f
         (yaw_e, elevation of the arm on the *true* base, forward kinematics) and ``error``
         (pointing error); ``iterations`` of the IK.
     """
-    from ..prototype import wait_device
-    from ..studies.table6_pointing import lib_base, pointing_error
+    from thesis_lib.devices.prototype import wait_device
+    from thesis_lib.studies.table6 import lib_base, pointing_error
 
     if proto.twin is None:
         raise ValueError("drive_base sets the attitude of the emulated prototype; on a real "
@@ -142,7 +142,7 @@ def pulse_width_reference(theta_deg: float) -> int:
                  "544 µs + position·(2400 − 544)/180.")
 def check_pulse_width(answer) -> core.CheckResult:
     """Exercise 3: a function ``theta_deg -> µs`` reproducing the firmware's pulse width,
-    checked through the harness's own decoding (:func:`thesis_lib.twin.joint_from_width`)."""
+    checked through the harness's own decoding (:func:`thesis_lib.devices.twin.joint_from_width`)."""
     for th in (-120.0, -90.0, -45.7, -0.4, 0.0, 0.9, 30.0, 44.99, 60.0, 90.0, 135.0):
         ok, w = core.call_student(answer, th)
         if not ok:

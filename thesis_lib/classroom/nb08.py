@@ -1,6 +1,6 @@
 """Notebook 08 (onboard vs host-in-the-loop): drawing, the widget and the exercises' checks.
 
-The computation is :mod:`thesis_lib.studies.onboard` (runs on the emulated prototype); this
+The computation is :mod:`thesis_lib.studies.onboard_pointing` (runs on the emulated prototype); this
 module only draws its results, reads them out for the widget (:func:`error_readout`, a plain
 function the tests call headless) and checks the two exercises.
 """
@@ -10,9 +10,9 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from .. import nbsetup
-from ..studies import onboard
-from . import core
+from thesis_lib import nbsetup
+from thesis_lib.studies import onboard_pointing
+from thesis_lib.classroom import core
 
 __all__ = ["FULL_RUN", "COLORS", "plot_motions", "plot_true_error", "summary_rows", "plot_budget",
            "error_readout", "show_error", "make_widget", "worst_case_first_pulse_ms",
@@ -27,7 +27,7 @@ FRAME_LEAD_MS = 6.0
 """An iteration starts this long before a servo frame (``FRAME_LEAD_US``, PROTOCOL.md), ms."""
 
 
-def plot_motions(motions: Sequence[onboard.Motion]):
+def plot_motions(motions: Sequence[onboard_pointing.Motion]):
     """Roll, pitch, yaw (degrees) of each base motion, one panel per motion."""
     import matplotlib.pyplot as plt
 
@@ -43,7 +43,7 @@ def plot_motions(motions: Sequence[onboard.Motion]):
     return fig
 
 
-def plot_true_error(runs: Mapping[tuple[str, str], onboard.ArchRun]):
+def plot_true_error(runs: Mapping[tuple[str, str], onboard_pointing.ArchRun]):
     """True pointing error (degrees) over time, both architectures, one panel per motion."""
     import matplotlib.pyplot as plt
 
@@ -61,7 +61,7 @@ def plot_true_error(runs: Mapping[tuple[str, str], onboard.ArchRun]):
     return fig
 
 
-def summary_rows(runs: Mapping[tuple[str, str], onboard.ArchRun]) -> list[dict]:
+def summary_rows(runs: Mapping[tuple[str, str], onboard_pointing.ArchRun]) -> list[dict]:
     """One row per run: error statistics (deg), host cycle (ms, device time) or onboard solves."""
     rows = []
     for (m, arch), r in runs.items():
@@ -95,7 +95,7 @@ def plot_budget(rows: Sequence[dict], budget_us: float = 5000.0):
     return fig
 
 
-def error_readout(runs: Mapping[tuple[str, str], onboard.ArchRun], motion: str,
+def error_readout(runs: Mapping[tuple[str, str], onboard_pointing.ArchRun], motion: str,
                   architecture: str, t_from: float = 0.0) -> core.Readout:
     """The numbers the widget shows: the true error's statistics of one run from ``t_from``."""
     r = runs[(motion, architecture)]
@@ -120,7 +120,7 @@ def show_error(runs, motion: str, architecture: str, t_from: float = 0.0) -> cor
     return out
 
 
-def make_widget(runs: Mapping[tuple[str, str], onboard.ArchRun]):
+def make_widget(runs: Mapping[tuple[str, str], onboard_pointing.ArchRun]):
     """``interact`` over the computed runs: motion, architecture, start of the window (s)."""
     import ipywidgets
 
@@ -146,9 +146,9 @@ def worst_case_first_pulse_ms() -> float:
 
 
 def sensor_phase_cycles(emulated_cycles: float, f_scl_hz: float,
-                        bits: int = onboard.I2C_BITS_PER_LOOP) -> float:
+                        bits: int = onboard_pointing.I2C_BITS_PER_LOOP) -> float:
     """The sensor phase on a real bus: simavr's 1 µs per bit replaced by 1 / f_SCL."""
-    return emulated_cycles - bits * 16.0 + onboard.i2c_real_cycles(bits, f_scl_hz)
+    return emulated_cycles - bits * 16.0 + onboard_pointing.i2c_real_cycles(bits, f_scl_hz)
 
 
 @core.check("the IK runs in the same iteration as the sensor read that sees the step; count how "
@@ -167,5 +167,5 @@ def check_sensor_phase_100khz(answer, emulated_cycles: float) -> core.CheckResul
     """Exercise 2: the sensor phase (cycles) of the same loop on the thesis's 100 kHz bus."""
     want = sensor_phase_cycles(emulated_cycles, 100_000.0)
     return core.check_number(answer, want, 0.01 * want, "sensor phase at 100 kHz",
-                             f"{emulated_cycles:.0f} emulated cycles − {onboard.I2C_BITS_PER_LOOP}"
+                             f"{emulated_cycles:.0f} emulated cycles − {onboard_pointing.I2C_BITS_PER_LOOP}"
                              " bits × 16 + the same bits × 160", " cycles")

@@ -11,9 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import satellite, sea
-from ..studies import sea_pointing
-from . import core
+from thesis_lib.core import satellite
+from thesis_lib.data import sea
+from thesis_lib.studies import sea_pointing
+from thesis_lib.classroom import core
 
 __all__ = ["full_run", "results_table", "PRECOMPUTED", "sea_motion_numbers", "sea_motion_view",
            "make_widget", "check_yaw_target", "check_beamwidth", "KIEL_AZ_DEG", "KIEL_DECL_DEG", "DISH2_D_M", "DISH2_F_HZ"]
@@ -100,7 +101,7 @@ def full_run() -> bool:
     """The notebook's full-run switch (``nbsetup.FULL_RUN``; ``THESIS_FULL_RUN=1``)."""
     import os
 
-    from .. import nbsetup
+    from thesis_lib import nbsetup
 
     if hasattr(nbsetup, "FULL_RUN"):
         return bool(nbsetup.FULL_RUN)
@@ -116,7 +117,7 @@ ship motion through the lockstep emulated prototype)."""
 def results_table(full: bool) -> tuple[list[dict], str]:
     """The full table: run now (``full``: ~15 min in lockstep, writes
     ``figures/sea_pointing.csv``) or read the precomputed ``data/sea_pointing.csv``."""
-    from ..paths import DATA
+    from thesis_lib.paths import DATA
 
     if full:
         rows = sea_pointing.study(strategies=sea_pointing.STRATEGIES)

@@ -11,11 +11,12 @@ import os
 
 import numpy as np
 
-from .. import kalman, sensors
-from ..datasets import YAW_NWU_TO_ENU
-from ..orientation import error_angles, estimate, onboard, quat
-from ..studies import estimators as study
-from . import core
+from thesis_lib.estimators import kalman
+from thesis_lib.sensors import attitude as sensors
+from thesis_lib.data.datasets import YAW_NWU_TO_ENU
+from thesis_lib.estimators.orientation import error_angles, estimate, qfilter, quat
+from thesis_lib.studies import estimators as study
+from thesis_lib.classroom import core
 
 __all__ = ["full_run", "gimbal_demo", "euler_rate_demo", "wrap_demo", "magnet_demo",
            "linear_acc_demo", "show_demo", "comparison_rows", "table_text", "show_comparison",
@@ -25,7 +26,7 @@ __all__ = ["full_run", "gimbal_demo", "euler_rate_demo", "wrap_demo", "magnet_de
 
 def full_run() -> bool:
     """``nbsetup.FULL_RUN`` (env ``THESIS_FULL_RUN=1``)."""
-    from .. import nbsetup
+    from thesis_lib import nbsetup
 
     flag = getattr(nbsetup, "FULL_RUN", None)
     if flag is None:
@@ -81,7 +82,7 @@ def euler_rate_demo(trial: str = "broad02", seconds: float = 3.0) -> dict:
         g = tr.gyr[sl]
         rpy = np.array([tr.roll[s], tr.pitch[s], tr.yaw[s]]) + np.cumsum(g * dt, axis=0)
         q_e = quat.from_zyx(rpy[:, 0], rpy[:, 1], rpy[:, 2])
-        q_b = onboard.run(g, np.tile([0.0, 0.0, 1.0], (n, 1)), None, dt, acc_gate=0.0,
+        q_b = qfilter.run(g, np.tile([0.0, 0.0, 1.0], (n, 1)), None, dt, acc_gate=0.0,
                           rest_gyr=0.0)
         q_b = quat.multiply(tr.quat[s], q_b)
         err_e = error_angles(q_e, tr.quat[sl])["total"]
@@ -127,12 +128,12 @@ def magnet_demo(trial: str = "broad31") -> dict:
     yaw[ok] = sensors.heading_from_mag(tr.mag[ok], tr.roll[ok], tr.pitch[ok]) + YAW_NWU_TO_ENU
     q_meas = quat.from_zyx(tr.roll, tr.pitch, yaw)
     q_th = estimate("thesis", data.gyr, data.acc, data.mag, data.rate_hz)
-    q_on, _, flags = onboard.run(data.gyr, data.acc / 9.80665, data.mag, 1.0 / data.rate_hz,
+    q_on, _, flags = qfilter.run(data.gyr, data.acc / 9.80665, data.mag, 1.0 / data.rate_hz,
                                  return_all=True)
     h = {k: error_angles(v, tr.quat)["heading"] for k, v in
          (("Eq 3.11, true tilt", q_meas), ("thesis", q_th), ("onboard", q_on))}
     m = tr.movement & ok
-    return {"t": tr.t, "heading_err": h, "rejected": (flags & onboard.FLAG_MAG_REJECTED) > 0,
+    return {"t": tr.t, "heading_err": h, "rejected": (flags & qfilter.FLAG_MAG_REJECTED) > 0,
             "field_norm": np.linalg.norm(tr.mag, axis=1),
             "rms_deg": {k: float(_deg(np.sqrt(np.mean(v[m] ** 2)))) for k, v in h.items()}}
 

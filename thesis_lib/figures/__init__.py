@@ -15,14 +15,14 @@ notebooks' actual calls)::
     04  fig9(), fig10()             # fig10(sensing.vibratory_gyro(rate, accel))
     07  fig15(), fig16(), fig18(), fig20()
         fig19(studies.i2c_bus.capture_bus())        # the firmware's own I2C traffic
-        fig37(rows)                 # rows = studies.hil.table6_experiment(proto)
+        fig37(rows)                 # rows = studies.table6.table6_experiment(proto)
 """
-from ._common import save  # noqa: F401
-from .kinematics_figs import *  # noqa: F401,F403  (figs 3, 4, 5, 7, 14)
-from .ik_figs import *  # noqa: F401,F403  (figs 8, 22-26, 38)
-from .sensor_figs import *  # noqa: F401,F403  (figs 11, 27-31)
-from .kalman_figs import *  # noqa: F401,F403  (figs 12, 13, 32-36)
-from .prototype_figs import *  # noqa: F401,F403  (figs 17, 21)
-from .diagram_figs import *  # noqa: F401,F403  (figs 1, 2, 6, 9, 10)
-from .rendering_figs import *  # noqa: F401,F403  (figs 15, 16, 18, 20, 37: renderings for photos)
-from .bus_figs import *  # noqa: F401,F403  (fig 19: decoded I2C traffic)
+from thesis_lib.figures._common import save  # noqa: F401
+from thesis_lib.figures.kinematics_figs import *  # noqa: F401,F403  (figs 3, 4, 5, 7, 14)
+from thesis_lib.figures.ik_figs import *  # noqa: F401,F403  (figs 8, 22-26, 38)
+from thesis_lib.figures.sensor_figs import *  # noqa: F401,F403  (figs 11, 27-31)
+from thesis_lib.figures.kalman_figs import *  # noqa: F401,F403  (figs 12, 13, 32-36)
+from thesis_lib.figures.prototype_figs import *  # noqa: F401,F403  (figs 17, 21)
+from thesis_lib.figures.diagram_figs import *  # noqa: F401,F403  (figs 1, 2, 6, 9, 10)
+from thesis_lib.figures.rendering_figs import *  # noqa: F401,F403  (figs 15, 16, 18, 20, 37: renderings for photos)
+from thesis_lib.figures.bus_figs import *  # noqa: F401,F403  (fig 19: decoded I2C traffic)

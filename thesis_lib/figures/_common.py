@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..paths import figure_path
+from thesis_lib.paths import figure_path
 
 
 def save(fig, name: str, *, vector: bool = True) -> Path:

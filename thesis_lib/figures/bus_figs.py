@@ -3,15 +3,15 @@
 The thesis drew a generic I2C schematic. Here the network is the one the firmware talks to
 (the UNO as master on A4/A5, the MPU6050 at 0x68 and, through its bypass, the HMC5883L at
 0x1E) and the bytes are the firmware's own: a capture of the emulated bus
-(:func:`thesis_lib.studies.i2c_bus.capture_bus`), decoded by :mod:`thesis_lib.i2c`.
+(:func:`thesis_lib.studies.i2c_bus.capture_bus`), decoded by :mod:`thesis_lib.devices.i2c`.
 """
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
 from matplotlib.figure import Figure
 
-from .. import i2c
-from ._common import save
+from thesis_lib.devices import i2c
+from thesis_lib.figures._common import save
 
 __all__ = ["fig19"]
 

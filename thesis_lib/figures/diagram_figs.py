@@ -1,15 +1,15 @@
 """Figures 1, 2, 6, 9 and 10: the thesis's explanatory drawings, drawn from the model.
 
 * Figure 1 — the horizontal–topocentric frame, from the pointing geometry
-  (:mod:`thesis_lib.topocentric`, :func:`thesis_lib.kinematics.pointing_vector`).
+  (:mod:`thesis_lib.core.topocentric`, :func:`thesis_lib.arm.kinematics.pointing_vector`).
 * Figure 2 — the manipulator and its construction (base, joints, links, end-effector), the
   RRR arm of Table 1 drawn by forward kinematics.
 * Figure 6 — a Denavit–Hartenberg step, from an actual frame assignment
-  (:func:`thesis_lib.dh.assign`): the four intermediate frames are the partial products of
+  (:func:`thesis_lib.arm.dh.assign`): the four intermediate frames are the partial products of
   Eq 2.9.
 * Figure 9 — the accelerometer principle (proof mass on springs), from
-  :func:`thesis_lib.sensing.accelerometer_response`.
-* Figure 10 — the vibratory MEMS gyroscope, from :func:`thesis_lib.sensing.vibratory_gyro`.
+  :func:`thesis_lib.sensors.mems.accelerometer_response`.
+* Figure 10 — the vibratory MEMS gyroscope, from :func:`thesis_lib.sensors.mems.vibratory_gyro`.
 
 Each function takes the computed object (defaults: the library's computation with the
 documented parameters), draws, saves ``figures/figNN.png`` + ``.svg`` and returns the Figure.
@@ -23,11 +23,13 @@ import matplotlib.pyplot as plt
 from matplotlib.figure import Figure
 import numpy as np
 
-from .. import dh, sensing, topocentric
-from ..kinematics import Arm, pointing_vector
-from ..rotations import euler_zyx_to_matrix
-from ._common import save
-from .kinematics_figs import AXIS_COLORS, axes3d, draw_arm, draw_frame, equal_limits
+from thesis_lib.arm import dh
+from thesis_lib.sensors import mems as sensing
+from thesis_lib.core import topocentric
+from thesis_lib.arm.kinematics import Arm, pointing_vector
+from thesis_lib.core.rotations import euler_zyx_to_matrix
+from thesis_lib.figures._common import save
+from thesis_lib.figures.kinematics_figs import AXIS_COLORS, axes3d, draw_arm, draw_frame, equal_limits
 
 __all__ = ["fig1", "fig2", "fig6", "fig9", "fig10"]
 
@@ -47,7 +49,7 @@ def fig1(azimuth: float = math.radians(315.0), elevation: float = math.radians(5
     The station's horizon plane with north, west, south, east; the zenith; the direction to
     the satellite at ``azimuth`` (from north, clockwise towards east) and ``elevation``
     (rad). The direction is drawn as the arm's pointing vector with ZYX
-    ``(yaw, pitch) = (−A_z, −E_l)`` (:func:`thesis_lib.topocentric.pointing_from_look`), which
+    ``(yaw, pitch) = (−A_z, −E_l)`` (:func:`thesis_lib.core.topocentric.pointing_from_look`), which
     is the world frame of §4 (x north, y west, z up).
     """
     yaw, pitch = topocentric.pointing_from_look(azimuth, elevation)
@@ -153,7 +155,7 @@ def fig6(assignment: dh.DHAssignment | None = None, T0=None) -> Figure:
     """Figure 6 — a Denavit–Hartenberg step, drawn from an actual frame assignment.
 
     Frame {0} (its z0 is joint 0's axis) and the axis of joint 1 (a skew line,
-    :data:`DH_EXAMPLE`); :func:`thesis_lib.dh.assign` places x1 on their common normal and
+    :data:`DH_EXAMPLE`); :func:`thesis_lib.arm.dh.assign` places x1 on their common normal and
     reads θ, d, a, α. The panels show frame {0} after each factor of Eq 2.9 —
     Rz(θ), Tz(d), Tx(a), Rx(α) — the last one landing on frame {1}.
     """
@@ -198,7 +200,7 @@ def fig9(roll: float = math.radians(0.0), pitch: float = math.radians(30.0),
 
     (a) side view of a housing pitched by ``pitch`` at rest: the mass sags along each sensing
     axis by ``−m f/k`` (exaggerated), where ``f = Rᵀ[0, 0, g]`` is the specific force
-    (:func:`thesis_lib.sensing.accelerometer_response`); (b) the three axis readings (in g) as
+    (:func:`thesis_lib.sensors.mems.accelerometer_response`); (b) the three axis readings (in g) as
     the pitch sweeps −90…90°, the decomposition of gravity on the axes that §3.2 inverts.
     """
     R = euler_zyx_to_matrix(roll=roll, pitch=pitch, yaw=0.0)
@@ -267,7 +269,7 @@ def fig10(run: sensing.GyroRun | None = None) -> Figure:
     opposite directions along y (Coriolis ``−2Ω×v``), read as a differential capacitance;
     (b) the simulated sense displacements of both masses: a linear shock moves both the
     same way; (c) their difference, demodulated with the drive, recovers Ω and is blind to the
-    shock (:func:`thesis_lib.sensing.vibratory_gyro`).
+    shock (:func:`thesis_lib.sensors.mems.vibratory_gyro`).
     """
     run = default_gyro_run() if run is None else run
     fig = plt.figure(figsize=(13, 4.6))

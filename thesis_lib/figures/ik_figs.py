@@ -9,7 +9,7 @@
   effector yaw/pitch computed by forward kinematics (Figure 37 is a photo; this is the model).
 
 Each function takes precomputed results (so a notebook does not recompute) or computes
-them through :mod:`thesis_lib.ik` when given none, saves ``figures/figNN.png/.svg`` and
+them through :mod:`thesis_lib.arm.ik` when given none, saves ``figures/figNN.png/.svg`` and
 returns the Figure.
 """
 from __future__ import annotations
@@ -21,11 +21,11 @@ import matplotlib.pyplot as plt
 from matplotlib.figure import Figure
 import numpy as np
 
-from .. import ik
-from ..studies import case2, table6
-from ..kinematics import Arm, pointing_vector
-from ._common import save
-from .kinematics_figs import axes3d, draw_arm, equal_limits
+from thesis_lib.arm import ik
+from thesis_lib.studies import case2, table6
+from thesis_lib.arm.kinematics import Arm, pointing_vector
+from thesis_lib.figures._common import save
+from thesis_lib.figures.kinematics_figs import axes3d, draw_arm, equal_limits
 
 __all__ = ["fig8", "fig22", "fig23", "fig24", "fig25", "fig26", "fig38"]
 
@@ -44,7 +44,7 @@ def fig8(result: ik.IKResult | None = None, arm: Arm | None = None,
     ----------
     result : IKResult, optional
         A recorded solve (``record=True``) from ``theta_a``; computed with
-        :func:`thesis_lib.ik.solve_thesis` (``eta``, ``zeta``) when omitted.
+        :func:`thesis_lib.arm.ik.solve_thesis` (``eta``, ``zeta``) when omitted.
     eta, zeta : float
         The solve's learning rate and EQM threshold (title and the ζ circle).
     """

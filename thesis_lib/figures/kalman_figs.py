@@ -4,7 +4,7 @@ The thesis's figures 32–36 were screenshots of the prototype's output; the rec
 lost. They are regenerated on real data where it exists — BROAD trial 02 (myon IMU with
 optical truth, CC BY 4.0) for the motion, the sunsided MPU6050/HMC5883L rest recording (the
 GY-87's chips, EUPL-1.2) for noise and gyro bias — and on a seeded synthetic GY-87
-(``thesis_lib.synthetic``, labelled synthetic) for figure 33's disturbance.
+(``thesis_lib.data.synthetic``, labelled synthetic) for figure 33's disturbance.
 """
 from __future__ import annotations
 
@@ -12,9 +12,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..studies import kalman_tuning as T
-from ..tuning import AXES
-from ._common import save
+from thesis_lib.studies import kalman_tuning as T
+from thesis_lib.estimators.tuning import AXES
+from thesis_lib.figures._common import save
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -152,7 +152,7 @@ def fig33(case: T.CaseResult | None = None, disturbed: T.DisturbanceResult | Non
           disturbed_3x: T.DisturbanceResult | None = None) -> "Figure":
     """Figure 33: Q too small with gyro; real roll (BROAD) and the disturbance (synthetic).
 
-    Bottom: a seeded synthetic GY-87 (``thesis_lib.synthetic.figure33_motion``) with a knock at
+    Bottom: a seeded synthetic GY-87 (``thesis_lib.data.synthetic.figure33_motion``) with a knock at
     iteration 350, decoded with the correct gyro scale and with the sketch's 3.0× scale.
     """
     import matplotlib.pyplot as plt

@@ -1,8 +1,8 @@
 """Figures of §2.2–2.4 and §4.1: frames, the ZYX composition and the RRR kinematic chain.
 
 The thesis figures are drawings (no data); here they are rendered from the library's
-transforms, so every frame drawn is an actual :mod:`thesis_lib.rotations` /
-:mod:`thesis_lib.kinematics` result. World frame (§4): z up, x north, y west.
+transforms, so every frame drawn is an actual :mod:`thesis_lib.core.rotations` /
+:mod:`thesis_lib.arm.kinematics` result. World frame (§4): z up, x north, y west.
 
 Also public for other figure modules (not thesis figures, so not in ``__all__``):
 :func:`draw_frame`, :func:`draw_arm`, :func:`axes3d`, :func:`equal_limits`.
@@ -16,9 +16,9 @@ import matplotlib.pyplot as plt
 from matplotlib.figure import Figure
 import numpy as np
 
-from ..kinematics import Arm
-from ..rotations import euler_zyx_to_matrix, homogeneous, rot_x, rot_y, rot_z
-from ._common import save
+from thesis_lib.arm.kinematics import Arm
+from thesis_lib.core.rotations import euler_zyx_to_matrix, homogeneous, rot_x, rot_y, rot_z
+from thesis_lib.figures._common import save
 
 __all__ = ["fig3", "fig4", "fig5", "fig7", "fig14"]
 

@@ -14,9 +14,9 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from ..studies.hil import cycle_budget
-from ..twin import BYTE_S_SIM
-from ._common import save
+from thesis_lib.studies.hil import cycle_budget
+from thesis_lib.devices.twin import BYTE_S_SIM
+from thesis_lib.figures._common import save
 
 __all__ = ["fig17", "fig21"]
 

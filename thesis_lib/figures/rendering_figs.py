@@ -3,13 +3,13 @@
 The photos of the real hardware cannot be regenerated. Each figure here is a *rendering*
 drawn from the package's own models and says so in its title:
 
-* Figure 15 — the Arduino UNO and the pins the firmware uses (:mod:`thesis_lib.hardware`);
+* Figure 15 — the Arduino UNO and the pins the firmware uses (:mod:`thesis_lib.core.hardware`);
 * Figure 16 — the HS-422 servo and its pulse-to-angle law (the firmware's ``U`` mapping);
 * Figure 18 — the GY-87 and its axes, with the readings the sensor model gives at a tilt;
 * Figure 20 — the prototype rendered from the kinematic model (Table 1, Appendix B lengths);
 * Figure 37 — the experiment of §5.4 (the four Table 6 base poses) reproduced on the emulated
   prototype: the arm rendered at the joint angles decoded from the firmware's servo pulses
-  (rows of :func:`thesis_lib.studies.hil.table6_experiment`).
+  (rows of :func:`thesis_lib.studies.table6.table6_experiment`).
 """
 from __future__ import annotations
 
@@ -20,12 +20,12 @@ import matplotlib.pyplot as plt
 from matplotlib.figure import Figure
 import numpy as np
 
-from .. import hardware as hw
-from .. import sensing
-from ..kinematics import Arm
-from ..rotations import euler_zyx_to_matrix
-from ._common import save
-from .kinematics_figs import AXIS_COLORS, axes3d, draw_frame, equal_limits
+from thesis_lib.core import hardware as hw
+from thesis_lib.sensors import mems as sensing
+from thesis_lib.arm.kinematics import Arm
+from thesis_lib.core.rotations import euler_zyx_to_matrix
+from thesis_lib.figures._common import save
+from thesis_lib.figures.kinematics_figs import AXIS_COLORS, axes3d, draw_frame, equal_limits
 
 __all__ = ["fig15", "fig16", "fig18", "fig20", "fig37"]
 
@@ -37,7 +37,7 @@ def fig15(pin_use: Mapping[str, str] | None = None) -> Figure:
     """Figure 15 — the Arduino UNO (a rendering of the board and the pins the firmware uses).
 
     The board outline (68.6 × 53.4 mm), its digital, power and analog headers, the
-    ATmega328P, USB and power jack; the pins of :data:`thesis_lib.hardware.UNO_PIN_USE`
+    ATmega328P, USB and power jack; the pins of :data:`thesis_lib.core.hardware.UNO_PIN_USE`
     highlighted and named; Table 2 beside it.
     """
     use = dict(hw.UNO_PIN_USE if pin_use is None else pin_use)
@@ -102,7 +102,7 @@ def fig16(pulses_us: Sequence[float] = (544, 1008, 1472, 1936, 2400)) -> Figure:
     """Figure 16 — the HS-422 servo: a rendering of the servo with its horn at the positions
     of ``pulses_us``, and its pulse-to-angle law.
 
-    Right: the law the firmware implements (:func:`thesis_lib.hardware.servo_pulse_us`):
+    Right: the law the firmware implements (:func:`thesis_lib.core.hardware.servo_pulse_us`):
     joint θ → pulse ``544 + (90 − int θ)·1856/180`` µs → horn at ``90 − int θ`` (1° steps).
     """
     fig = plt.figure(figsize=(12, 4.8))
@@ -152,7 +152,7 @@ def fig18(roll: float = math.radians(20.0), pitch: float = math.radians(-15.0),
     body axes x, y (in the board plane) and z (normal) the firmware's equations use. Right:
     the board at ``(roll, pitch, yaw)`` in the world (x north, y west, z up) with what its
     axes measure there: the specific force ``Rᵀ[0, 0, g]``
-    (:func:`thesis_lib.sensing.accelerometer_response`) and the field ``Rᵀ m`` of a field
+    (:func:`thesis_lib.sensors.mems.accelerometer_response`) and the field ``Rᵀ m`` of a field
     with ``inclination`` (the emulated GY-87's, −36°: Juiz de Fora, pointing up and north).
     """
     W, H = hw.GY87_SIZE_MM
@@ -298,14 +298,14 @@ def fig37(rows: Sequence[Mapping], arm: Arm | None = None,
     One panel per Table 6 base pose: the prototype rendered on the true base at the joint
     angles decoded from the firmware's servo pulses, its pointing ray (x3, dashed) and the
     target direction (Pitch_e = 60°, Yaw_e = 0°, dotted). ``rows`` are the output of
-    :func:`thesis_lib.studies.hil.table6_experiment` (degrees).
+    :func:`thesis_lib.studies.table6.table6_experiment` (degrees).
     """
     if not rows:
         raise ValueError("fig37: rows is empty; pass table6_experiment(...) output")
     arm = arm or Arm()
     n = len(rows)
     fig = plt.figure(figsize=(4.2 * n, 4.8))
-    from ..kinematics import pointing_vector
+    from thesis_lib.arm.kinematics import pointing_vector
 
     yaw_d, elev_d = (math.radians(v) for v in target_deg)
     d = pointing_vector(yaw_d, -elev_d)

@@ -1,5 +1,5 @@
 """Figures of notebook 09 (the ship at sea). Each function only draws what it is given (computed
-by :mod:`thesis_lib.satellite`, :mod:`thesis_lib.sea`, :mod:`thesis_lib.studies.sea_pointing`)
+by :mod:`thesis_lib.core.satellite`, :mod:`thesis_lib.data.sea`, :mod:`thesis_lib.studies.sea_pointing`)
 and saves ``figures/<name>.png``."""
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from ._common import save
+from thesis_lib.figures._common import save
 
 __all__ = ["fig1_frames", "fig_look_angles_map", "fig_sea_spectrum", "fig_ship_motion",
            "fig_sea_pointing"]

@@ -2,10 +2,10 @@
 
 Figures 27-31 of the thesis show the author's own GY-87 at rest; those recordings are not
 available. They are regenerated here from the closest real data: the sunsided
-MPU6050 + HMC5883L stationary recording (the same chip pair, see ``thesis_lib.datasets``),
-conditioned with :func:`thesis_lib.datasets.sunsided_conditioning` (its LSB constants, its
+MPU6050 + HMC5883L stationary recording (the same chip pair, see ``thesis_lib.data.datasets``),
+conditioned with :func:`thesis_lib.data.datasets.sunsided_conditioning` (its LSB constants, its
 axis signs and a fitted hard-iron offset). Each figure function takes the samples as
-arguments (:func:`thesis_lib.sensors.stationary_samples`, :func:`thesis_lib.normality.noise_stats`),
+arguments (:func:`thesis_lib.sensors.attitude.stationary_samples`, :func:`thesis_lib.estimators.normality.noise_stats`),
 so synthetic or other recordings can be shown the same way.
 """
 from __future__ import annotations
@@ -15,9 +15,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..normality import noise_stats
-from ..sensors import stationary_samples
-from ._common import save
+from thesis_lib.estimators.normality import noise_stats
+from thesis_lib.sensors.attitude import stationary_samples
+from thesis_lib.figures._common import save
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -36,8 +36,8 @@ def fig11(roll: float = math.radians(25), pitch: float = math.radians(-20)):
     """
     import matplotlib.pyplot as plt
 
-    from ..angles import zyx_matrices
-    from ..synthetic import accel_from_tilt
+    from thesis_lib.core.angles import zyx_matrices
+    from thesis_lib.data.synthetic import accel_from_tilt
 
     r = zyx_matrices(roll=roll, pitch=pitch, yaw=0.0)
     a_body = accel_from_tilt(roll, pitch)

@@ -27,8 +27,8 @@ def conditioning_yaw_error(duration: float = 36.0, rate_hz: float = 10.0) -> dic
     """Heading error of a level sensor turned once through 360°, conditioned two ways.
 
     The counts are synthetic and noiseless, made through the sketch's constants
-    (:data:`thesis_lib.sensors.SKETCH`); they are then conditioned with the sketch's constants
-    (the error is the model's rounding) and with Table 5's (:data:`thesis_lib.sensors.TABLE5`).
+    (:data:`thesis_lib.sensors.attitude.SKETCH`); they are then conditioned with the sketch's constants
+    (the error is the model's rounding) and with Table 5's (:data:`thesis_lib.sensors.attitude.TABLE5`).
 
     Returns
     -------
@@ -36,8 +36,9 @@ def conditioning_yaw_error(duration: float = 36.0, rate_hz: float = 10.0) -> dic
         ``yaw_true`` (rad), ``err_sketch_deg`` and ``err_table5_deg`` (wrapped, degrees, per
         sample), ``max_sketch_deg`` and ``max_table5_deg`` (max absolute error).
     """
-    from .. import sensors, synthetic
-    from ..angles import wrap_angle
+    from thesis_lib.sensors import attitude as sensors
+    from thesis_lib.data import synthetic
+    from thesis_lib.core.angles import wrap_angle
 
     model = synthetic.SensorModel(gyro_bias=(0, 0, 0), gyro_bias_rw=0.0, mag_rate_hz=rate_hz)
     res = synthetic.generate(synthetic.steps([0.0], [[0, 0, 2 * np.pi]], ramp=duration),
@@ -58,17 +59,18 @@ def broad_errors(names: Sequence[str] | None = None) -> list[dict]:
     Parameters
     ----------
     names : sequence of str, optional
-        BROAD trials (default: all registered, :func:`thesis_lib.datasets.names`).
+        BROAD trials (default: all registered, :func:`thesis_lib.data.datasets.names`).
 
     Returns
     -------
     list of dict
         One row per trial and phase (``"rest"``: BROAD's ``movement`` flag off, ``"motion"``:
-        on): ``trial``, ``phase``, and :func:`thesis_lib.datasets.attitude_errors`'s ``n``,
+        on): ``trial``, ``phase``, and :func:`thesis_lib.data.datasets.attitude_errors`'s ``n``,
         ``roll_rms_deg``, ``pitch_rms_deg``, ``yaw_rms_deg`` (angles wrapped, rows without
         optical truth skipped).
     """
-    from .. import datasets, sensors
+    from thesis_lib.data import datasets
+    from thesis_lib.sensors import attitude as sensors
 
     rows = []
     for name in (datasets.names("broad") if names is None else names):
@@ -82,7 +84,7 @@ def broad_errors(names: Sequence[str] | None = None) -> list[dict]:
 
 def gimbal_fraction(name: str, limit: float = GIMBAL_LIMIT) -> float:
     """Fraction of a BROAD trial's motion phase (valid truth rows) with |pitch| > ``limit``."""
-    from .. import datasets
+    from thesis_lib.data import datasets
 
     tr = datasets.load_broad(name)
     move = tr.movement & tr.valid
@@ -90,8 +92,9 @@ def gimbal_fraction(name: str, limit: float = GIMBAL_LIMIT) -> float:
 
 
 def broad_errors_away_from_gimbal(name: str, limit: float = GIMBAL_LIMIT) -> dict:
-    """:func:`thesis_lib.datasets.attitude_errors` over a trial's motion with |pitch| ≤ limit."""
-    from .. import datasets, sensors
+    """:func:`thesis_lib.data.datasets.attitude_errors` over a trial's motion with |pitch| ≤ limit."""
+    from thesis_lib.data import datasets
+    from thesis_lib.sensors import attitude as sensors
 
     tr = datasets.load_broad(name)
     far = tr.movement & (np.abs(tr.pitch) <= limit)

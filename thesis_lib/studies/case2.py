@@ -13,10 +13,9 @@ from typing import Callable
 
 import numpy as np
 
-from ..angles import wrap_angle_scalar
-from ..ik import (CASE_I_GOAL, ETA, ZETA, IKResult, Target, clear_sympy_cache, solve_closed_form,
-                  solve_dls, solve_thesis, solve_thesis_sympy)
-from ..kinematics import Arm, Vec3, as_vec3
+from thesis_lib.core.angles import wrap_angle_scalar
+from thesis_lib.arm.ik import CASE_I_GOAL, ETA, ZETA, IKResult, Target, clear_sympy_cache, solve_closed_form, solve_dls, solve_thesis, solve_thesis_sympy
+from thesis_lib.arm.kinematics import Arm, Vec3, as_vec3
 
 __all__ = ["case2_base_trajectory", "Case2Run", "run_case2", "ETA_ZETA_STEPS", "eta_zeta_study"]
 

@@ -1,10 +1,10 @@
 """Orientation estimators on the BROAD trials: the comparison table and the onboard tuning.
 
-Every estimator of :mod:`thesis_lib.orientation` runs on every shipped BROAD trial at the
+Every estimator of :mod:`thesis_lib.estimators.orientation` runs on every shipped BROAD trial at the
 recording's 285.7 Hz and at the firmware's rate (every 6th sample: 47.6 Hz, the closest to the
 firmware's 50 Hz loop that BROAD's clock allows; a 50 Hz loop reads one instantaneous sample
 per iteration, so the samples are taken as they are, not averaged) and is scored with BROAD's
-metric (:func:`thesis_lib.orientation.broad_errors`).
+metric (:func:`thesis_lib.estimators.orientation.broad_errors`).
 
 The onboard estimator's parameters were tuned with :func:`tune_onboard` on
 :data:`TUNE_TRIALS` only; :data:`HELDOUT_TRIALS` are reported separately.
@@ -18,8 +18,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .. import datasets
-from ..orientation import ESTIMATORS, broad_errors, estimate, onboard
+from thesis_lib.data import datasets
+from thesis_lib.estimators.orientation import ESTIMATORS, broad_errors, estimate, qfilter
 
 __all__ = ["TUNE_TRIALS", "HELDOUT_TRIALS", "DECIMATIONS", "ESTIMATOR_NAMES", "TrialData",
            "trial_data", "score", "INITIAL_DESIGN", "comparison", "TuneResult", "tune_onboard", "TUNE_GRID",
@@ -183,7 +183,7 @@ def tune_onboard(trials: Sequence[str] = TUNE_TRIALS, decimations: Sequence[int]
     def objective(p: dict[str, float]) -> float:
         logs = []
         for c in cases:
-            q = onboard.run(c.gyr, c.acc / 9.80665, c.mag, 1.0 / c.rate_hz, **p)
+            q = qfilter.run(c.gyr, c.acc / 9.80665, c.mag, 1.0 / c.rate_hz, **p)
             tot = broad_errors(q, c.trial, decimate=c.decimate)["total"]
             logs.append(math.log(tot / vqf_total[(c.name, c.decimate)]))
         return 0.5 * sum(logs) / len(logs) + 0.5 * max(logs)

@@ -1,7 +1,7 @@
 """How often Appendix B's ``det(JᵀJ) == 0`` guard fires, and what the step is when it doesn't.
 
-The rounding study behind the ``guard`` option of :func:`thesis_lib.ik.solve_thesis` (see the
-:mod:`thesis_lib.ik` docstring; notebook 03).
+The rounding study behind the ``guard`` option of :func:`thesis_lib.arm.ik.solve_thesis` (see the
+:mod:`thesis_lib.arm.ik` docstring; notebook 03).
 """
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ from typing import Callable
 
 import numpy as np
 
-from ..ik import THESIS_DELTA
-from ..kinematics import Arm
+from thesis_lib.arm.ik import THESIS_DELTA
+from thesis_lib.arm.kinematics import Arm
 
 __all__ = ["guard_rounding_study"]
 

@@ -1,12 +1,12 @@
 """Host-in-the-loop experiments on the emulated prototype (§4.3, §5.4; notebook 07).
 
-The experiment of §5.4 (:func:`table6_experiment`), Appendix B's Case II closed through the
+Appendix B's Case II closed through the
 host (:func:`case2_experiment`, a :class:`HILRun`), the latency from a base step to the servo
 pulses (:func:`step_latency`), the servo sweep behind Figure 17 (:func:`servo_sweep`), a short
 host-in-the-loop run with the firmware's loop profile behind Figure 21 (:func:`pointing_cycles`)
 and where a cycle's time goes (:func:`cycle_budget`). Each starts or drives the emulated
-prototype through :class:`thesis_lib.prototype.Prototype`; the figures only draw the results.
-Times are *device* times (emulated seconds, :func:`thesis_lib.prototype.device_time`).
+prototype through :class:`thesis_lib.devices.prototype.Prototype`; the figures only draw the results.
+Times are *device* times (emulated seconds, :func:`thesis_lib.devices.prototype.device_time`).
 """
 from __future__ import annotations
 
@@ -19,78 +19,14 @@ from typing import Sequence
 
 import numpy as np
 
-from .. import ik
-from ..angles import wrap_angle_scalar
-from ..prototype import Prototype, PrototypeError, device_time, settle, wait_device
-from ..twin import read_servo_log
-from .case2 import case2_base_trajectory
-from .table6 import load_table6
+from thesis_lib.arm import ik
+from thesis_lib.core.angles import wrap_angle_scalar
+from thesis_lib.devices.prototype import Prototype, PrototypeError, device_time, settle, wait_device
+from thesis_lib.devices.twin import read_servo_log
+from thesis_lib.studies.case2 import case2_base_trajectory
 
-__all__ = ["table6_experiment", "HILRun", "case2_experiment", "step_latency", "servo_sweep",
+__all__ = ["HILRun", "case2_experiment", "step_latency", "servo_sweep",
            "pointing_cycles", "cycle_budget"]
-
-
-def table6_experiment(proto: Prototype, table: dict | None = None,
-                      target_deg: tuple[float, float] = (0.0, 60.0), solver: str = "thesis",
-                      min_settle_s: float = 6.0, **solver_kwargs) -> list[dict]:
-    """The experiment of §5.4 on the emulated prototype: each Table 6 base pose is set, the
-    firmware's filters settle, the host solves the IK and sends the angles, the servo pulses
-    are decoded, and the end-effector pointing is computed by forward kinematics.
-
-    Parameters
-    ----------
-    proto : Prototype
-        An emulated prototype (the base pose is set through ``proto.twin``).
-    table : dict, optional
-        :func:`thesis_lib.ik.load_table6` output (degrees); default the thesis's table.
-    target_deg : (yaw_e, pitch_e)
-        §5.4's target, degrees, pitch as an *elevation* (Table 6: Pitch_e = 60°, i.e.
-        β = −60° of Eq 2.7, the reading that fits Table 6 best in
-        :func:`thesis_lib.ik.table6_convention_search`).
-    min_settle_s : float
-        Device seconds to wait at least after each pose change before judging the filters
-        settled (their step response overshoots and settles in ~6 s).
-
-    Returns
-    -------
-    list of dict
-        One row per pose, degrees: the set base, the firmware's estimate, the joints decoded
-        from the servo pulses and Table 6's joints, the pointing (yaw_e, elevation) of both by
-        forward kinematics on the true base, and the pointing error of the emulated run.
-    """
-    if proto.twin is None:
-        raise PrototypeError("table6_experiment sets the base pose through the emulated "
-                             "prototype; on a real board tilt the base by hand and call point()")
-    tab = load_table6() if table is None else table
-    yaw_d, elev_d = (math.radians(v) for v in target_deg)
-    rows = []
-    for i in range(len(tab["pose"])):
-        base_deg = (float(tab["roll_b"][i]), float(tab["pitch_b"][i]), float(tab["yaw_b"][i]))
-        rpy = [math.radians(v) for v in base_deg]
-        proto.twin.set_attitude(*rpy)
-        wait_device(proto, min_settle_s)
-        att, took = settle(proto)
-        res = proto.point(yaw_d, -elev_d, solver=solver, **solver_kwargs)
-        wait_device(proto, 0.15)                       # > 5 servo frames
-        joints = proto.twin.joints_deg()
-        true_base = (rpy[0], rpy[1], rpy[2])
-        ye, pe = proto.arm.pointing(np.radians(joints), true_base)
-        th_t = [float(tab[f"theta{j}"][i]) for j in (1, 2, 3)]
-        yt, pt = proto.arm.pointing(np.radians(th_t), true_base)
-        err = math.degrees(math.hypot(wrap_angle_scalar(ye - yaw_d), -pe - elev_d))
-        rows.append({
-            "pose": int(tab["pose"][i]),
-            "roll_b": base_deg[0], "pitch_b": base_deg[1], "yaw_b": base_deg[2],
-            "roll_est": math.degrees(att.roll), "pitch_est": math.degrees(att.pitch),
-            "yaw_est": math.degrees(att.yaw), "settle_s": took + min_settle_s,
-            "ik_converged": bool(res.ik.converged), "ik_iterations": int(res.ik.iterations),
-            "theta1": joints[0], "theta2": joints[1], "theta3": joints[2],
-            "thesis_theta1": th_t[0], "thesis_theta2": th_t[1], "thesis_theta3": th_t[2],
-            "yaw_e": math.degrees(ye), "pitch_e": -math.degrees(pe),
-            "thesis_yaw_e": math.degrees(yt), "thesis_pitch_e": -math.degrees(pt),
-            "error_deg": err,
-        })
-    return rows
 
 
 @dataclass
@@ -263,7 +199,7 @@ def pointing_cycles(seconds: float = 3.0, target: Sequence[float] = ik.CASE_I_GO
     -------
     (run, profile)
         ``run.cycles`` as in :class:`HILRun` (``read``/``ik``/``send``/``total`` wall seconds,
-        ``dev_*`` emulated seconds) and the :class:`thesis_lib.twin.Profile`.
+        ``dev_*`` emulated seconds) and the :class:`thesis_lib.devices.twin.Profile`.
     """
     with Prototype.open(port="emulated", lockstep=True) as p:
         cyc = []

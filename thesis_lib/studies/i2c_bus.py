@@ -3,7 +3,7 @@
 :func:`capture_bus` boots the real firmware on the emulated prototype (lockstep, so the
 capture is the same on every machine) with the harness's bus trace on, performs the thesis's
 handshake (which makes the firmware initialise the GY-87), lets the 50 Hz loop run, and
-decodes the trace with :mod:`thesis_lib.i2c`. Optionally it also records the firmware's
+decodes the trace with :mod:`thesis_lib.devices.i2c`. Optionally it also records the firmware's
 raw-count stream (``S``): the counts it reports over serial are the bytes decoded on the bus.
 """
 from __future__ import annotations
@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
 
-from .. import i2c
+from thesis_lib.devices import i2c
 
 __all__ = ["BusCapture", "capture_bus"]
 
@@ -66,7 +66,7 @@ def capture_bus(seconds: float = 0.06, *, attitude: Sequence[float] = (0.2, -0.1
     seed : int
         Noise seed of the emulated sensors.
     """
-    from ..prototype import Prototype, wait_device
+    from thesis_lib.devices.prototype import Prototype, wait_device
 
     with tempfile.TemporaryDirectory(prefix="i2c_") as tmp:
         log = Path(tmp) / "i2c.log"

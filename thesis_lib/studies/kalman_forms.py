@@ -15,7 +15,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .. import kalman
+from thesis_lib.estimators import kalman
 
 __all__ = ["filterpy_agreement", "steady_state_gains", "inplace_effect", "knock_overshoot"]
 
@@ -76,8 +76,8 @@ def inplace_effect(rows: list[dict]) -> dict[float, dict[str, float]]:
 def knock_overshoot(dist, window: tuple[float, float] = (5.0, 16.0), case: str = "fig33"
                     ) -> float:
     """Largest |roll error| (deg) of ``case`` in ``window`` (s, before the knock) of a
-    :class:`thesis_lib.tuning.DisturbanceResult`."""
-    from ..tuning import angle_error
+    :class:`thesis_lib.estimators.tuning.DisturbanceResult`."""
+    from thesis_lib.estimators.tuning import angle_error
 
     sel = (dist.t > window[0]) & (dist.t < window[1])
     return float(np.degrees(np.max(np.abs(angle_error(dist.est[case][sel, 0],

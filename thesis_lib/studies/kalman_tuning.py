@@ -4,11 +4,11 @@
   trial with motion-capture truth and on the sunsided rest recording (§5.3.1);
 * :func:`disturbance_case` — figure 33's knock on seeded synthetic data;
 * :func:`bias_dynamics`, :func:`bias_settling_vs_dt` — figure 36, the bias state (§5.3.2);
-* :func:`evaluate` over a :func:`thesis_lib.tuning.grid_search` on :data:`GRID_Q_ANGLE` ×
+* :func:`evaluate` over a :func:`thesis_lib.estimators.tuning.grid_search` on :data:`GRID_Q_ANGLE` ×
   :data:`GRID_Q_GYRO` — the RMSE table of notebook 06 (trained on :data:`TRAIN_TRIALS`,
   reported on :data:`HELD_OUT_TRIALS` too).
 
-The tools they use (filter inputs, RMSE, grid search) are :mod:`thesis_lib.tuning`.
+The tools they use (filter inputs, RMSE, grid search) are :mod:`thesis_lib.estimators.tuning`.
 """
 from __future__ import annotations
 
@@ -17,11 +17,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .. import kalman as K
-from .. import sensors, synthetic
-from ..tuning import (WRAP_RPY, FilterInputs, GridResult, angle_error, batch_rmse, broad_inputs,
-                      euler_rate_input, recording_inputs, rest_inputs, rmse, run_filter,
-                      settling_time)
+from thesis_lib.estimators import kalman as K
+from thesis_lib.sensors import attitude as sensors
+from thesis_lib.data import synthetic
+from thesis_lib.estimators.tuning import WRAP_RPY, FilterInputs, GridResult, angle_error, batch_rmse, broad_inputs, euler_rate_input, recording_inputs, rest_inputs, rmse, run_filter, settling_time
 
 __all__ = [
     "TRAIN_TRIALS", "HELD_OUT_TRIALS", "THESIS_CASES", "FIG_TRIAL", "FIG_WINDOW", "CaseResult",
@@ -140,7 +139,7 @@ class DisturbanceResult:
 def disturbance_case(gyro_scale: str = "conditioning", *, seed: int = 2016,
                      cases: Sequence[str] = ("fig33", "fig35", "fig34"), tol_deg: float = 1.0,
                      duration: float = 30.0) -> DisturbanceResult:
-    """Roll with a knock at iteration 350 (``thesis_lib.synthetic.figure33_motion``, 20 Hz).
+    """Roll with a knock at iteration 350 (``thesis_lib.data.synthetic.figure33_motion``, 20 Hz).
 
     ``gyro_scale="mpu6050"`` makes the counts those of a real MPU6050 at ±250 °/s, so the
     sketch's ``G/2500`` decodes 3.0× the true rate, as on the prototype. ``recovery[c]`` is

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .. import normality
+from thesis_lib.estimators import normality
 
 __all__ = ["agreement_with_scipy", "coefficient_rounding", "table_method_effect",
            "royston_p_at_table11", "raw_magnetometer_tests"]

@@ -1,11 +1,11 @@
 """At sea, pointing at a satellite: how well the arm keeps a geostationary satellite in its beam.
 
 The end-to-end study of issue 12 (the thesis's motivation, Chapter 1): a ship off Rio de Janeiro
-(:data:`thesis_lib.satellite.RIO_OFFSHORE`) points a small dish at a geostationary satellite
+(:data:`thesis_lib.core.satellite.RIO_OFFSHORE`) points a small dish at a geostationary satellite
 (70° W by default) while it rolls, pitches and yaws on sea states 2–6
-(:mod:`thesis_lib.sea`). For each strategy the *actual* pointing of the arm (forward kinematics
+(:mod:`thesis_lib.data.sea`). For each strategy the *actual* pointing of the arm (forward kinematics
 of the servo positions on the *true* ship attitude) is compared with the satellite's direction
-(:func:`thesis_lib.satellite.arm_target`, Table 6 convention: yaw about z up from magnetic
+(:func:`thesis_lib.core.satellite.arm_target`, Table 6 convention: yaw about z up from magnetic
 north, elevation above the horizontal); the error is the angle between the two directions.
 
 Strategies
@@ -15,9 +15,9 @@ Strategies
   degrees as the firmware does. Computed from the same ship motion without the emulator (the
   firmware would only hold the pulses; a held servo does not move).
 * ``host`` — the thesis's architecture (§4.3): the emulated prototype (real firmware ELF on
-  simavr, emulated GY-87, :mod:`thesis_lib.twin`) plays the ship motion; the host reads the
+  simavr, emulated GY-87, :mod:`thesis_lib.devices.twin`) plays the ship motion; the host reads the
   filtered attitude with the thesis's ``R`` command, solves the thesis's IK
-  (:func:`thesis_lib.ik.solve_thesis`, charged ``ik_time_s`` of emulated time) and sends the
+  (:func:`thesis_lib.arm.ik.solve_thesis`, charged ``ik_time_s`` of emulated time) and sends the
   joints with the silent ``U`` over 9600 baud, as fast as the link allows.
 * ``onboard`` — protocol 2's ``T`` mode: the host sends the target once; the firmware solves the
   pointing in closed form on its own estimate every 50 Hz loop and drives the servos at 1 µs
@@ -44,7 +44,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import angles, satellite, sea
+from thesis_lib.core import angles, satellite
+from thesis_lib.data import sea
 
 __all__ = ["SAT_LON_DEG", "HEADING_DEG", "WAVES_FROM_DEG", "DISH_D_M", "FREQ_HZ",
            "beamwidth_deg", "HALF_BEAM_DEG", "SeaRun", "pointing_error_deg", "run_none",
@@ -158,7 +159,7 @@ def _truth_run(strategy: str, proto, scn, t0: float, duration_s: float, target,
 
 
 def _open(seed: int, target: satellite.ArmTarget):
-    from ..prototype import Prototype
+    from thesis_lib.devices.prototype import Prototype
 
     return Prototype.open(port="emulated", lockstep=True, seed=seed, ack=False,
                           target=(target.yaw_e, target.elevation))
@@ -173,7 +174,7 @@ def run_host(motion: sea.ShipMotion, target: satellite.ArmTarget, duration_s: fl
     (the sketch's Kalman filters settling from boot) are excluded from the statistics. The
     joints are the HS-422 models' positions (the twin's truth log, every 10 ms).
     """
-    from ..prototype import device_time, wait_device
+    from thesis_lib.devices.prototype import device_time, wait_device
 
     wall0 = time.perf_counter()
     scn = _scenario(motion, duration_s + 1.0)
@@ -196,7 +197,7 @@ def run_onboard(motion: sea.ShipMotion, target: satellite.ArmTarget, duration_s:
                 seed: int = 2016, settle_s: float = 20.0) -> SeaRun:
     """Onboard pointing (protocol 2 ``T``): the firmware solves the IK on its own estimate every
     50 Hz loop and drives the servos at 1 µs; the host only sets the target once."""
-    from ..prototype import wait_device
+    from thesis_lib.devices.prototype import wait_device
 
     wall0 = time.perf_counter()
     scn = _scenario(motion, duration_s + 1.0)
@@ -258,7 +259,7 @@ def study(sea_states=(2, 3, 4, 5, 6), strategies=STRATEGIES, duration_s: float =
 
 def write_csv(rows: list[dict], path=None) -> Path:
     """Write the table as ``figures/sea_pointing.csv`` (columns :data:`CSV_COLUMNS`)."""
-    from ..paths import figure_path
+    from thesis_lib.paths import figure_path
 
     path = figure_path("sea_pointing", "csv") if path is None else Path(path)
     with open(path, "w", newline="") as fh:
@@ -272,7 +273,7 @@ def write_csv(rows: list[dict], path=None) -> Path:
 
 def read_csv(path=None) -> list[dict]:
     """Read a table written by :func:`write_csv` (numbers as floats, sea_state as int)."""
-    from ..paths import figure_path
+    from thesis_lib.paths import figure_path
 
     path = figure_path("sea_pointing", "csv") if path is None else Path(path)
     with open(path, newline="") as fh:

@@ -5,7 +5,7 @@ emulated prototype; any study that publishes a table next to its figure uses it 
 """
 from __future__ import annotations
 
-from ..paths import figure_path
+from thesis_lib.paths import figure_path
 
 __all__ = ["write_rows"]
 

@@ -1,6 +1,6 @@
 // arm.js - the RRR pointing arm for drawing and for the page's host mode: a port of
-// thesis_lib.kinematics (DH model of Table 1, Appendix B link lengths, Eq 2.6, 2.9, 2.10, 4.1)
-// and of thesis_lib.ik.solve_closed_form (the pointing solved exactly, split theta2 = theta3).
+// thesis_lib.arm.kinematics (DH model of Table 1, Appendix B link lengths, Eq 2.6, 2.9, 2.10, 4.1)
+// and of thesis_lib.arm.ik.solve_closed_form (the pointing solved exactly, split theta2 = theta3).
 // Radians inside. Base attitude in the order (roll, pitch, yaw), as the project's public API.
 // tests/test_webwidget.py checks this port against the Python library on random vectors.
 
@@ -64,7 +64,7 @@ function split(t23) {
 
 /**
  * Joint angles (rad) pointing the arm at target (yaw_d, pitch_d) on a base (roll, pitch, yaw):
- * thesis_lib.ik.solve_closed_form with the +-90 deg limits; theta0 prefers the nearest solution.
+ * thesis_lib.arm.ik.solve_closed_form with the +-90 deg limits; theta0 prefers the nearest solution.
  * Returns null when no solution lies inside the limits.
  */
 export function solveClosedForm(target, base = [0, 0, 0], theta0 = null) {

@@ -10,8 +10,8 @@ as the simavr harness's scenario files), with a label, a source line and a ``syn
             yaw, then pitch, then roll swing by ±0.5 rad; the thesis gives steps k, not times:
             played here at 0.2 s per step.
 * broad02   a 20 s segment of BROAD trial 02's optical ground truth (Laidig et al. 2021,
-            CC BY 4.0, ``thesis_lib.datasets.load_broad``), at 50 Hz, yaw relative to its start.
-* sea       sea state 4 from ``thesis_lib.sea`` (issue 12), seeded, 60 s at 20 Hz, yaw
+            CC BY 4.0, ``thesis_lib.data.datasets.load_broad``), at 50 Hz, yaw relative to its start.
+* sea       sea state 4 from ``thesis_lib.data.sea`` (issue 12), seeded, 60 s at 20 Hz, yaw
             relative to its start; left out (the JSON says so under ``_skipped``) while that
             module is not in the library.
 """
@@ -47,7 +47,7 @@ def case2() -> dict:
 
 
 def broad02(seconds: float = 20.0) -> dict:
-    from thesis_lib import datasets
+    from thesis_lib.data import datasets
     tr = datasets.load_broad("broad02")
     ok = tr.valid & tr.movement
     i0 = int(np.argmax(ok))
@@ -64,17 +64,17 @@ def broad02(seconds: float = 20.0) -> dict:
     return {"label": f"BROAD trial 02, {seconds:.0f} s of optical ground truth (50 Hz)",
             "synthetic": False,
             "source": "BROAD (Laidig, Caruso, Cereatti, Seel 2021), CC BY 4.0, "
-                      f"{tr.name}, via thesis_lib.datasets.load_broad", "rows": rows}
+                      f"{tr.name}, via thesis_lib.data.datasets.load_broad", "rows": rows}
 
 
 def sea(code: int = 4, seconds: float = 60.0) -> dict:
-    from thesis_lib import sea as sea_mod  # issue 12's sea-state motions
+    from thesis_lib.data import sea as sea_mod  # issue 12's sea-state motions
     motion = sea_mod.for_sea_state(code, seed=1)
     t, roll, pitch, yaw = motion.scenario(seconds, dt_s=0.05)
     yaw = np.asarray(yaw) - yaw[0]
     rows = [[0.0, float(roll[0]), float(pitch[0]), 0.0]] + _rows(np.asarray(t) + 1.0, roll, pitch, yaw)
-    return {"label": f"sea state {code}, {seconds:.0f} s (thesis_lib.sea, seeded)", "synthetic": True,
-            "source": f"synthetic, thesis_lib.sea.for_sea_state({code}, seed=1): {motion.describe()}",
+    return {"label": f"sea state {code}, {seconds:.0f} s (thesis_lib.data.sea, seeded)", "synthetic": True,
+            "source": f"synthetic, thesis_lib.data.sea.for_sea_state({code}, seed=1): {motion.describe()}",
             "rows": rows}
 
 

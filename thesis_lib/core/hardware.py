@@ -1,0 +1,91 @@
+"""The prototype's hardware as data (§4.2, Tables 2–4; Figures 15, 16, 18, 20).
+
+* Arduino UNO: the technical data of Table 2, the board's header layout, and which pin the
+  firmware uses for what (:data:`UNO_PIN_USE`; servo pins 9–11 = PB1–PB3 driven by the Timer1
+  ISR, I2C on A4/A5 = the TWI's SDA/SCL, the serial link on D0/D1 through the USB bridge).
+* HS-422 servo: Table 3 and the command law the firmware implements (PROTOCOL.md, ``U``):
+  joint θ → ``val = int θ`` clamped to [−90, 90] → servo position ``90 − val`` → pulse
+  ``544 + (90 − val)·1856/180`` µs (integer division, the Arduino ``Servo.write``
+  convention); and its inverse.
+* GY-87: the two chips the firmware talks to (Table 4) with their I2C addresses, and the
+  axes of the base frame their readings are taken in (the sketch uses the chips' axes as the
+  base frame: x, y in the board plane, z normal to it; the HMC5883L's registers come in X, Z,
+  Y order).
+
+Firmware: `servo_map.h`, `servo_timer1.cpp` (generated facts: `hw_facts.h`)
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = ["UNO_TABLE2", "UNO_SIZE_MM", "UNO_DIGITAL", "UNO_POWER", "UNO_ANALOG",
+           "UNO_PIN_USE", "HS422_TABLE3", "SERVO_MIN_US", "SERVO_MAX_US", "servo_pulse_us",
+           "servo_position_deg", "GY87_CHIPS", "GY87_SIZE_MM"]
+
+UNO_TABLE2: dict[str, str] = {
+    "Processor": "ATmega328P", "Input voltage": "7–12 V",
+    "Digital I/O pins": "14 (6 with PWM)", "PWM digital I/O pins": "6",
+    "DC current per I/O pin": "20 mA", "Flash memory": "32 KB", "SRAM": "2 KB",
+    "EEPROM": "1 KB", "Clock speed": "16 MHz"}
+"""Table 2 of the thesis (Arduino UNO technical data), translated."""
+UNO_SIZE_MM = (68.6, 53.4)
+"""Board outline, mm (Arduino UNO Rev3 reference design)."""
+UNO_DIGITAL = [f"D{i}" for i in range(14)]
+"""The digital header (D0…D13; PWM-capable: 3, 5, 6, 9, 10, 11)."""
+UNO_POWER = ["IOREF", "RESET", "3.3V", "5V", "GND", "GND", "Vin"]
+UNO_ANALOG = [f"A{i}" for i in range(6)]
+UNO_PWM = (3, 5, 6, 9, 10, 11)
+"""Digital pins with hardware PWM (marked ~ on the board)."""
+
+UNO_PIN_USE: dict[str, str] = {
+    "D0": "RX ← host (USB serial, 9600 8N1)",
+    "D1": "TX → host (USB serial, 9600 8N1)",
+    "D9": "servo 1 (θ1) pulse, PB1",
+    "D10": "servo 2 (θ2) pulse, PB2",
+    "D11": "servo 3 (θ3) pulse, PB3",
+    "A4": "SDA (I2C to the GY-87, 100 kHz)",
+    "A5": "SCL (I2C to the GY-87)",
+    "5V": "GY-87 VCC",
+    "GND": "GY-87 and servo ground",
+}
+"""What the firmware (``firmware/basecomp``) uses each pin for."""
+
+HS422_TABLE3: dict[str, str] = {
+    "Operating voltage": "4.8–6 V", "No-load speed": "0.21 s/60° (4.8 V), 0.16 s/60° (6 V)",
+    "Torque": "3.3 kg·cm (4.8 V), 4.1 kg·cm (6 V)",
+    "Current": "8 mA idle; 150 mA no load", "Travel": "180°, 1° resolution",
+    "Frame": "50 Hz PWM (20 ms)"}
+"""Table 3 of the thesis (HS-422 data) and §4.2.2's travel and resolution."""
+SERVO_MIN_US, SERVO_MAX_US = 544, 2400
+"""Pulse widths of servo positions 0° and 180° (Arduino ``Servo`` defaults)."""
+
+
+def servo_pulse_us(theta_deg) -> np.ndarray:
+    """Pulse width (µs, integer) the firmware sends for joint angles ``theta_deg``.
+
+    ``val = trunc(θ)`` clamped to [−90, 90]; ``544 + floor((90 − val)·1856/180)``.
+    """
+    val = np.clip(np.trunc(np.asarray(theta_deg, dtype=float)), -90, 90)
+    return SERVO_MIN_US + np.floor((90 - val) * (SERVO_MAX_US - SERVO_MIN_US) / 180)
+
+
+def servo_position_deg(width_us) -> np.ndarray:
+    """Servo horn position (0…180°) of a pulse width (the servo's own linear law)."""
+    w = np.asarray(width_us, dtype=float)
+    return (w - SERVO_MIN_US) * 180.0 / (SERVO_MAX_US - SERVO_MIN_US)
+
+
+GY87_SIZE_MM = (21.0, 16.0)
+"""Board outline of a GY-87 module, mm (approximate)."""
+GY87_CHIPS: dict[str, dict] = {
+    "MPU6050": {"address": 0x68, "what": "3-axis accelerometer ±2 g + 3-axis gyro ±250 °/s, "
+                "16-bit ADC", "pos_mm": (6.0, 8.0), "size_mm": (4.0, 4.0),
+                "order": ("x", "y", "z")},
+    "HMC5883L": {"address": 0x1E, "what": "3-axis magnetometer ±1.3 Ga (gain 1370 LSB/Ga), "
+                 "12-bit ADC", "pos_mm": (14.0, 8.0), "size_mm": (3.0, 3.0),
+                 "order": ("x", "z", "y")},
+}
+"""The GY-87's chips on the firmware's bus (Table 4); ``order`` = register order of the axes."""
+

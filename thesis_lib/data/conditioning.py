@@ -1,0 +1,350 @@
+"""GY-87 signal conditioning (Eq 5.1): raw counts -> values, the constants, and calibration.
+
+The thesis's Arduino sketch (Appendix C) turns the raw int16 counts of the MPU6050
+(accelerometer, gyroscope) and HMC5883L (magnetometer) into conditioned values with
+Eq 5.1, ``V_final = (V_adc - V_os) / gain``::
+
+    AcX = (AX - 200) / 16400    AcY = (AY - 200) / 16500    AcZ = (AZ + 800) / 16600
+    GyX = GX / 2500             GyY = GY / 2500             GyZ = GZ / 2500
+    MgX = (MX + 390) / 354      MgY = (MY - 302) / 365      MgZ = (MZ + 302) / 348
+
+A recording's header names the conditioning of its counts (:mod:`thesis_lib.data.recordings`), so
+this module sits at the bottom of the data layer; the attitude computed from conditioned
+values is :mod:`thesis_lib.sensors.attitude`. Calibration (how to get offset and gain): Table 5's
+two-position procedure (:func:`table5_derived`, :func:`calibration_from_extremes`,
+:func:`table5_rows`) and the magnetometer's hard-iron sphere fit (:func:`fit_hard_iron`).
+
+Which constants, and why
+------------------------
+Table 5 of the thesis (§5.2) disagrees with the sketch for the magnetometer: it lists
+MgX ``V_os = -371``, gain 297 and MgY ``V_os = 305``, gain 310 (the sketch: -390/354 and
++302/365) and has no MgZ row at all. Table 5 is not even self-consistent: its own
+``V_max``/``V_min`` columns give ``V_os = (V_max + V_min)/2`` and ``gain = (V_max - V_min)/2``,
+i.e. MgX -371/297 (agrees) but MgY ``(615+5)/2 = 310`` and ``(615-5)/2 = 305`` -- offset and gain
+are swapped in the printed MgY row. The accelerometer rows agree with the sketch to the
+printed precision (16.6k/-16.2k -> 200/16.4k etc.).
+
+:data:`SKETCH` (the default everywhere) uses the sketch's constants, because the sketch is the
+code that ran on the prototype: every measured result of the thesis (figures 32-36, Table 6)
+went through it, and it is the only source that conditions MgZ. :data:`TABLE5` holds the table's
+values (MgY taken from its own V_max/V_min, MgZ from the sketch) so the difference can be shown.
+
+Gyroscope units. ``G/2500`` is *not* a physical unit. ``mpu6050.initialize()`` of the I2Cdev
+library leaves the MPU6050 at +-250 deg/s, 131 LSB/(deg/s), so ``G/2500`` equals 0.0524 times
+the rate in deg/s; the true rate in rad/s is ``G/(131*180/pi) = G/7505.7``, so ``G/2500`` is
+3.00 times the true rate in rad/s. The sketch feeds it straight into Kalman filters
+whose angles come from ``atan2`` (radians) and whose ``DT`` is in seconds, i.e. it *treats*
+``G/2500`` as rad/s; the gyro rate it integrates is 3.0x too large (see
+:func:`sketch_gyro_scale_error`). The magnetometer gain is set to ``HMC5883L_GAIN_1370``
+(1370 LSB/gauss, +-0.88 Ga); the sketch's per-axis gains of ~350 counts are the local Earth
+field (~0.26 gauss) in counts, so ``Mg`` is a field normalised to about 1.
+
+Other devices
+-------------
+:class:`Conditioning` is a frozen dataclass holding per-axis offset, gain and sign for the
+three sensors plus the unit each conditioned value comes out in, so other constants can be
+passed, e.g. :data:`SUNSIDED` for the sunsided MPU6050/HMC5883L recordings (16384 LSB/g,
+131 LSB/(deg/s) -> rad/s, 1090 LSB/gauss -> gauss, and that data set's axis signs) and
+:data:`MPU6050_DATASHEET` for a GY-87 in physical units.
+
+Firmware: `attitude.cpp` (conditioning half), `config.h`
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "Conditioning", "SKETCH", "TABLE5", "TABLE5_PRINTED", "SUNSIDED", "MPU6050_DATASHEET",
+    "CONDITIONINGS", "get_conditioning", "condition", "condition_acc", "condition_gyr",
+    "condition_mag", "counts_from_values", "as_n3", "sketch_gyro_scale_error", "fit_hard_iron",
+    "table5_rows", "table5_derived", "calibration_from_extremes",
+]
+
+Vec3 = tuple[float, float, float]
+
+
+
+@dataclass(frozen=True)
+class Conditioning:
+    """Per-axis conditioning of raw counts, Eq 5.1: ``value = sign * (counts - offset) / gain``.
+
+    Parameters
+    ----------
+    name : str
+        Short identifier written into recordings (``conditioning: sketch``).
+    acc_offset, acc_gain, acc_sign : 3-tuples
+        Accelerometer ``V_os`` (counts), gain (counts per output unit) and axis sign (+-1).
+        The sign maps the device's axes onto the thesis's convention (specific force, +1 g on
+        the up axis at rest, right-handed x-y-z).
+    gyr_offset, gyr_gain, gyr_sign : 3-tuples
+        Gyroscope, same meaning.
+    mag_offset, mag_gain, mag_sign : 3-tuples
+        Magnetometer, same meaning.
+    acc_unit, gyr_unit, mag_unit : str
+        Unit of the conditioned value (documentation; written into recordings).
+    note : str
+        Where the constants come from.
+    """
+
+    name: str
+    acc_offset: Vec3 = (0.0, 0.0, 0.0)
+    acc_gain: Vec3 = (1.0, 1.0, 1.0)
+    acc_sign: Vec3 = (1.0, 1.0, 1.0)
+    gyr_offset: Vec3 = (0.0, 0.0, 0.0)
+    gyr_gain: Vec3 = (1.0, 1.0, 1.0)
+    gyr_sign: Vec3 = (1.0, 1.0, 1.0)
+    mag_offset: Vec3 = (0.0, 0.0, 0.0)
+    mag_gain: Vec3 = (1.0, 1.0, 1.0)
+    mag_sign: Vec3 = (1.0, 1.0, 1.0)
+    acc_unit: str = "g"
+    gyr_unit: str = "rad/s"
+    mag_unit: str = "1"
+    note: str = field(default="", compare=False)
+
+    def __post_init__(self) -> None:
+        for key in ("acc", "gyr", "mag"):
+            for part in ("offset", "gain", "sign"):
+                val = tuple(float(v) for v in getattr(self, f"{key}_{part}"))
+                if len(val) != 3 or not all(math.isfinite(v) for v in val):
+                    raise ValueError(f"Conditioning {self.name!r}: {key}_{part} must be three "
+                                     f"finite numbers, got {getattr(self, f'{key}_{part}')!r}")
+                if part == "gain" and any(v == 0 for v in val):
+                    raise ValueError(f"Conditioning {self.name!r}: {key}_gain has a zero")
+                if part == "sign" and any(v not in (-1.0, 1.0) for v in val):
+                    raise ValueError(f"Conditioning {self.name!r}: {key}_sign must be +-1")
+                object.__setattr__(self, f"{key}_{part}", val)
+
+    def arrays(self, sensor: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Return ``(offset, gain, sign)`` of ``sensor`` (``"acc"``, ``"gyr"``, ``"mag"``)."""
+        if sensor not in ("acc", "gyr", "mag"):
+            raise ValueError(f"sensor must be 'acc', 'gyr' or 'mag', got {sensor!r}")
+        return tuple(np.asarray(getattr(self, f"{sensor}_{p}"), dtype=float)
+                     for p in ("offset", "gain", "sign"))  # type: ignore[return-value]
+
+    def to_json(self) -> str:
+        """One-line JSON of every field (what a recording header stores)."""
+        return json.dumps(asdict(self), separators=(",", ":"), ensure_ascii=True)
+
+    @classmethod
+    def from_json(cls, text: str) -> "Conditioning":
+        """Inverse of :meth:`to_json`; raises ``ValueError`` naming the bad key."""
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"conditioning is neither a known name nor JSON: {exc}") from None
+        if not isinstance(data, dict):
+            raise ValueError("conditioning JSON must be an object")
+        known = set(cls.__dataclass_fields__)
+        unknown = set(data) - known
+        if unknown:
+            raise ValueError(f"conditioning JSON has unknown keys {sorted(unknown)}")
+        if "name" not in data:
+            raise ValueError("conditioning JSON lacks 'name'")
+        return cls(**{k: (tuple(v) if isinstance(v, list) else v) for k, v in data.items()})
+
+
+_DEG = math.pi / 180.0
+
+SKETCH = Conditioning(
+    name="sketch",
+    acc_offset=(200, 200, -800), acc_gain=(16400, 16500, 16600),
+    gyr_offset=(0, 0, 0), gyr_gain=(2500, 2500, 2500),
+    mag_offset=(-390, 302, -302), mag_gain=(354, 365, 348),
+    acc_unit="g", gyr_unit="rad/s as the sketch treats it (really 3.00 x rad/s at +-250 deg/s)",
+    mag_unit="local field = 1",
+    note="Appendix C sketch of the thesis (AcX=(AX-200)/16400 ... MgZ=(MZ+302)/348)",
+)
+"""The sketch's constants (Appendix C), the default of the package."""
+
+TABLE5_PRINTED = {
+    "AcX": {"Vmax": 16600, "Vmin": -16200, "Vos": 200, "gain": 16400},
+    "AcY": {"Vmax": 16700, "Vmin": -16300, "Vos": 200, "gain": 16500},
+    "AcZ": {"Vmax": 15800, "Vmin": -17400, "Vos": -800, "gain": 16600},
+    "MgX": {"Vmax": -74, "Vmin": -668, "Vos": -371, "gain": 297},
+    "MgY": {"Vmax": 615, "Vmin": 5, "Vos": 305, "gain": 310},
+}
+"""Table 5 as printed (AcY's V_min is printed "-16.3", read as -16.3k)."""
+
+TABLE5 = Conditioning(
+    name="table5",
+    acc_offset=(200, 200, -800), acc_gain=(16400, 16500, 16600),
+    gyr_offset=(0, 0, 0), gyr_gain=(2500, 2500, 2500),
+    mag_offset=(-371, 310, -302), mag_gain=(297, 305, 348),
+    acc_unit="g", gyr_unit="rad/s as the sketch treats it", mag_unit="local field = 1",
+    note="Table 5: MgX -371/297; MgY from its own Vmax/Vmin (310/305, the printed row swaps "
+         "them); MgZ (no row in Table 5) and the gyro from the sketch",
+)
+"""Table 5's constants (MgY offset/gain from its V_max/V_min columns, MgZ from the sketch)."""
+
+SUNSIDED = Conditioning(
+    name="sunsided",
+    acc_gain=(16384, 16384, 16384), acc_sign=(1, -1, -1),
+    gyr_gain=(131 / _DEG,) * 3, gyr_sign=(-1, 1, 1),
+    mag_gain=(1090, 1090, 1090), mag_sign=(-1, 1, 1),
+    acc_unit="g", gyr_unit="rad/s", mag_unit="gauss",
+    note="sunsided/sensor-fusion set 2 (MPU6050 +-2 g 16384 LSB/g, +-250 deg/s 131 LSB/(deg/s), "
+         "HMC5883L 1090 LSB/gauss), mapped to x forward, y left, z up with specific force. "
+         "acc sign (1,-1,-1): the files read -1 g on z with z up; gyr sign (-1,1,1): the gyro "
+         "x sign is flipped (both as the data README says; the x and y turns confirm them). "
+         "mag sign (-1,1,1): the raw field co-rotates with the raw accelerometer in the x and y "
+         "turns (so the same pattern up to a global sign) and must point down (northern "
+         "hemisphere). With these signs the z turn's heading runs opposite to the gyro z: the "
+         "data set is not sign-consistent in one axis (notebook 04). No offsets "
+         "(no calibration is given; see fit_hard_iron).",
+)
+"""Constants of the sunsided MPU6050/HMC5883L recordings (see ``thesis_lib.data.datasets``)."""
+
+MPU6050_DATASHEET = Conditioning(
+    name="mpu6050_datasheet",
+    acc_gain=(16384, 16384, 16384),
+    gyr_gain=(131 / _DEG,) * 3,
+    mag_gain=(1370, 1370, 1370),
+    acc_unit="g", gyr_unit="rad/s", mag_unit="gauss",
+    note="Datasheet sensitivities of a GY-87 as the sketch configures it: MPU6050 +-2 g, "
+         "+-250 deg/s; HMC5883L gain 1370 LSB/gauss; no offsets",
+)
+"""Physical units from the datasheets (no calibration offsets)."""
+
+CONDITIONINGS: dict[str, Conditioning] = {c.name: c for c in
+                                          (SKETCH, TABLE5, SUNSIDED, MPU6050_DATASHEET)}
+"""Named conditionings; a recording header may name one instead of spelling out the JSON."""
+
+
+def get_conditioning(spec: str | Conditioning) -> Conditioning:
+    """Return a :class:`Conditioning` from a name in :data:`CONDITIONINGS`, JSON, or itself."""
+    if isinstance(spec, Conditioning):
+        return spec
+    spec = spec.strip()
+    if spec in CONDITIONINGS:
+        return CONDITIONINGS[spec]
+    if spec.startswith("{"):
+        return Conditioning.from_json(spec)
+    raise ValueError(f"unknown conditioning {spec!r}; known: {sorted(CONDITIONINGS)} or JSON")
+
+
+def sketch_gyro_scale_error(lsb_per_dps: float = 131.0, divisor: float = 2500.0) -> float:
+    """Ratio of the sketch's gyro value ``G/divisor`` to the true rate in rad/s.
+
+    At +-250 deg/s (131 LSB/(deg/s)) the true rate is ``G / (131 * 180/pi) = G / 7505.7``
+    rad/s, so the ratio is ``7505.7 / 2500 = 3.002``.
+    """
+    return lsb_per_dps / _DEG / divisor
+
+
+def as_n3(x: Any, what: str) -> tuple[np.ndarray, bool]:
+    """``x`` as a float (N, 3) array and whether it was a single 3-vector; ``ValueError``
+    naming ``what`` on any other shape."""
+    arr = np.asarray(x, dtype=float)
+    single = arr.ndim == 1
+    if single:
+        arr = arr[None, :]
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise ValueError(f"{what} must be a 3-vector or an N x 3 array, got shape "
+                         f"{np.shape(x)}")
+    return arr, single
+
+
+def _apply(counts: Any, c: Conditioning, sensor: str) -> np.ndarray:
+    arr, single = as_n3(counts, f"{sensor} counts")
+    off, gain, sign = c.arrays(sensor)
+    out = sign * (arr - off) / gain
+    return out[0] if single else out
+
+
+def condition_acc(counts: Any, c: Conditioning = SKETCH) -> np.ndarray:
+    """Eq 5.1 on accelerometer counts (N x 3 or 3) -> ``c.acc_unit`` (g for the sketch)."""
+    return _apply(counts, c, "acc")
+
+
+def condition_gyr(counts: Any, c: Conditioning = SKETCH) -> np.ndarray:
+    """Eq 5.1 on gyroscope counts -> ``c.gyr_unit`` (the sketch: ``G/2500``, see module doc)."""
+    return _apply(counts, c, "gyr")
+
+
+def condition_mag(counts: Any, c: Conditioning = SKETCH) -> np.ndarray:
+    """Eq 5.1 on magnetometer counts -> ``c.mag_unit`` (the sketch: local field ~ 1)."""
+    return _apply(counts, c, "mag")
+
+
+def condition(acc: Any, gyr: Any, mag: Any, c: Conditioning = SKETCH
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Condition all three sensors; returns ``(acc, gyr, mag)`` in ``c``'s units."""
+    return condition_acc(acc, c), condition_gyr(gyr, c), condition_mag(mag, c)
+
+
+def counts_from_values(values: Any, c: Conditioning, sensor: str, *, quantise: bool = True
+                       ) -> np.ndarray:
+    """Invert Eq 5.1: ``counts = offset + sign * value * gain``, rounded and clipped to int16.
+
+    Used by :mod:`thesis_lib.data.synthetic` to produce raw counts through a conditioning.
+    """
+    arr, single = as_n3(values, f"{sensor} values")
+    off, gain, sign = c.arrays(sensor)
+    raw = off + sign * arr * gain
+    if quantise:
+        raw = np.clip(np.rint(raw), -32768, 32767).astype(np.int16)
+    return raw[0] if single else raw
+
+
+def fit_hard_iron(mag: Any) -> tuple[np.ndarray, float]:
+    """Least-squares sphere fit ``|m - c| = r`` to magnetometer samples (N x 3, any unit).
+
+    Solves the linear problem ``|m|^2 = 2 m.c + (r^2 - |c|^2)``; returns ``(c, r)``. The centre
+    ``c`` is the hard-iron offset, usable as ``Conditioning.mag_offset`` (counts).
+    """
+    m, _ = as_n3(mag, "mag")
+    if m.shape[0] < 4:
+        raise ValueError("fit_hard_iron needs at least 4 samples")
+    a = np.column_stack([2.0 * m, np.ones(m.shape[0])])
+    sol, *_ = np.linalg.lstsq(a, (m * m).sum(axis=1), rcond=None)
+    c = sol[:3]
+    return c, float(np.sqrt(sol[3] + c @ c))
+
+
+# --------------------------------------------------------------------------- Table 5
+
+def table5_rows() -> list[dict[str, Any]]:
+    """Table 5 as printed, the offset/gain its own V_max/V_min imply, and the sketch's values."""
+    sketch = {"AcX": (SKETCH.acc_offset[0], SKETCH.acc_gain[0]),
+              "AcY": (SKETCH.acc_offset[1], SKETCH.acc_gain[1]),
+              "AcZ": (SKETCH.acc_offset[2], SKETCH.acc_gain[2]),
+              "MgX": (SKETCH.mag_offset[0], SKETCH.mag_gain[0]),
+              "MgY": (SKETCH.mag_offset[1], SKETCH.mag_gain[1]),
+              "MgZ": (SKETCH.mag_offset[2], SKETCH.mag_gain[2])}
+    rows = []
+    for axis, (s_os, s_gain) in sketch.items():
+        p = TABLE5_PRINTED.get(axis)
+        row: dict[str, Any] = {"axis": axis}
+        if p is None:
+            row.update(Vmax=None, Vmin=None, Vos_printed=None, gain_printed=None,
+                       Vos_from_range=None, gain_from_range=None)
+        else:
+            vos, gain = table5_derived(p["Vmax"], p["Vmin"])
+            row.update(Vmax=p["Vmax"], Vmin=p["Vmin"], Vos_printed=p["Vos"],
+                       gain_printed=p["gain"], Vos_from_range=vos, gain_from_range=gain)
+        row.update(Vos_sketch=s_os, gain_sketch=s_gain)
+        rows.append(row)
+    return rows
+
+
+def table5_derived(vmax: float, vmin: float) -> tuple[float, float]:
+    """Offset and gain from a two-position calibration: ``((max+min)/2, (max-min)/2)``."""
+    return (vmax + vmin) / 2.0, (vmax - vmin) / 2.0
+
+
+def calibration_from_extremes(counts: Any, q: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
+    """Table 5's procedure on a recording that turns every axis through +-1 (g or field).
+
+    ``V_max``/``V_min`` per axis are taken as the ``100 - q`` and ``q`` percentiles (robust to
+    noise spikes; ``q = 0`` gives the raw extremes), then ``V_os = (V_max + V_min)/2`` and
+    ``gain = (V_max - V_min)/2``. Returns ``(V_os, gain)``, each of shape (3,).
+    """
+    c, _ = as_n3(counts, "counts")
+    vmax = np.percentile(c, 100 - q, axis=0)
+    vmin = np.percentile(c, q, axis=0)
+    return table5_derived(vmax, vmin)

@@ -1,0 +1,639 @@
+"""The emulated prototype's harness process: the firmware's real ELF on simavr with an emulated GY-87 (§4.3).
+
+The harness ``firmware/twin/build/twin`` (C, libsimavr) runs the firmware's ``.elf`` on an
+emulated ATmega328P at 16 MHz, answers its I2C bus as an MPU6050 + HMC5883L whose counts are
+the inverse of the thesis sketch's conditioning (Appendix C, Eq 5.1), bridges its UART to a
+pseudo-terminal (opening the port resets the MCU, as a UNO's DTR does) and decodes the three
+servo pulse trains (PB1/PB2/PB3 = D9/D10/D11) into joint angles. This module starts it,
+talks to its control channel and stops it.
+
+Usage::
+
+    from thesis_lib.devices.twin import Twin
+    with Twin(attitude=(0.1, 0.0, 0.5), servo_log="servo.log") as tw:
+        print(tw.port)                  # /dev/pts/N: any serial program can open it
+        tw.set_attitude(0.2, 0.0, 0.0)  # radians (roll, pitch, yaw)
+        ...
+
+or from a shell (the classroom mode, real time)::
+
+    python -m thesis_lib.twin --servo-log servo.log
+    # prints "serial port: /dev/pts/N"; type `set 10 0 20` to tilt the base (degrees)
+
+Sensor model (all in the harness, seeded, a function of emulated time only): specific force
+``R^T [0, 0, 1] g``, body rates from the ZYX Euler rates, a field of unit magnitude in the
+sketch's conditioned units with inclination −36° (Juiz de Fora, approximate), Gaussian noise
+(defaults 60, 4, 3 counts for accelerometer, gyroscope, magnetometer) drawn from a counter-based
+generator indexed by the 1 kHz sample number, and a constant seeded gyro bias. The gyro counts
+follow the sketch's ``G/2500`` (rad/s), *not* the MPU6050 datasheet (131 LSB per °/s at ±250 °/s,
+i.e. 7506 per rad/s): the emulation keeps the thesis's constants so that the firmware's own
+equations return the emulated attitude.
+
+Servo dynamics and the true pointing error: each servo is an HS-422 model
+(``firmware/twin/servo_model.h``) that follows its pulses with the datasheet's speed for the
+supply voltage (0.21 s/60° at 4.8 V, 0.16 s/60° at 6 V), an 8 µs deadband and a first-order
+lag (``servo_tau``, default 0.03 s, an assumption), so the harness knows the *actual* joint
+angles. Given a target (:meth:`Twin.set_target`, Table 6 convention: yaw_e about z up,
+elevation above the horizon) it reports the angle between the arm's actual pointing (forward
+kinematics of the actual joints on the *true* base attitude) and the target:
+:meth:`Twin.truth` now, :meth:`Twin.truth_series` over the run.
+
+Caveats of simavr 1.6 (state them with any timing): an I2C bit is timed as 1 µs (about 10× a
+100 kHz bus), a UART byte as 11 bit times (1.14 ms at 9600 baud, a real UART sends 10: 1.04 ms),
+and simavr reports an address ACK as status 0x28 (the firmware's TWI master accepts it).
+
+The wire protocol of the firmware itself is :mod:`thesis_lib.devices.protocol`, its driver
+:mod:`thesis_lib.devices.prototype`; the logs are read by :mod:`thesis_lib.devices.twin.logs`.
+
+Firmware: `firmware/twin/twin.c`, `gy87.c`, `servo_model.c`, `phase.h`
+"""
+from __future__ import annotations
+
+import collections
+import math
+import os
+import queue
+import shutil
+import subprocess
+import tempfile
+import threading
+import time
+from pathlib import Path
+from typing import Callable, Iterable, Sequence
+
+import numpy as np
+
+from thesis_lib.paths import FIRMWARE, ROOT
+
+from thesis_lib.devices.twin.logs import Profile, ServoEvent, TruthLog, read_truth_log
+
+__all__ = ["TWIN_BIN", "DEFAULT_ELF", "PHASES", "BYTE_S_SIM", "BYTE_S_REAL", "F_CPU", "TwinError",
+           "Twin", "build", "find_firmware", "joint_from_width", "hs422_speed_dps",
+           "SERVO_MIN_US", "SERVO_MAX_US", "SERVO_TAU_S", "SERVO_DEADBAND_US"]
+
+TWIN_BIN: Path = FIRMWARE / "twin" / "build" / "twin"
+"""The harness binary built by ``make -C firmware/twin``."""
+DEFAULT_ELF: Path = FIRMWARE / "build" / "basecomp.elf"
+"""The firmware built by ``make -C firmware`` (``firmware/PROTOCOL.md``)."""
+PHASES: dict[int, str] = {8: "setup", 1: "sensors", 2: "attitude", 3: "filters", 4: "serial",
+                          5: "ik", 0: "idle", 6: "onboard", 7: "onboard_angles"}
+"""GPIOR0 phase markers of the firmware (``firmware/PROTOCOL.md``)."""
+SERVO_MIN_US, SERVO_MAX_US = 544.0, 2400.0
+"""Pulse widths of servo positions 0° and 180° (Arduino ``Servo.write`` convention)."""
+F_CPU = 16_000_000
+SERVO_TAU_S = 0.03
+"""Default first-order lag of the emulated HS-422 (an assumption; the datasheet gives none)."""
+SERVO_DEADBAND_US = 8.0
+"""HS-422 datasheet deadband width, µs."""
+
+
+def hs422_speed_dps(supply_v: float) -> float:
+    """HS-422 operating speed (deg/s) at ``supply_v``: 60° in 0.21 s at 4.8 V, 0.16 s at 6.0 V
+    (datasheet), linear in between; the harness's rule (``servo_model.c``)."""
+    if not 4.8 <= supply_v <= 6.0:
+        raise ValueError(f"supply_v must be in 4.8..6.0 V (the HS-422's range), got {supply_v!r}")
+    return 60.0 / (0.21 + (supply_v - 4.8) * (0.16 - 0.21) / 1.2)
+
+
+BYTE_S_SIM = 11 / (16e6 / 104 / 16)
+"""Seconds per UART byte in simavr 1.6 (11 bit times at UBRR = 103: 1.144 ms)."""
+BYTE_S_REAL = 10 / 9600
+"""Seconds per byte of a real 8N1 UART at 9600 baud (1.042 ms)."""
+
+
+class TwinError(RuntimeError):
+    """The harness failed to start, refused a command, or died."""
+
+
+def joint_from_width(width_us, min_us: float = SERVO_MIN_US, max_us: float = SERVO_MAX_US):
+    """Joint angle (degrees) of a pulse width: servo position ``(w − 544)·180/1856``, joint
+    ``90 − position`` (the sketch's ``map(val, 90, −90, 0, 180)``)."""
+    w = np.asarray(width_us, dtype=float)
+    return 90.0 - (w - min_us) * 180.0 / (max_us - min_us)
+
+
+def build(quiet: bool = True) -> None:
+    """Build the firmware and the harness (``make -s -C firmware`` and ``firmware/twin``).
+
+    Raises
+    ------
+    TwinError
+        With make's output when a build fails.
+    """
+    for d in (FIRMWARE, FIRMWARE / "twin"):
+        r = subprocess.run(["make", "-s", "-C", str(d)], capture_output=True, text=True)
+        if r.returncode != 0:
+            raise TwinError(f"`make -s -C {d.relative_to(ROOT)}` failed:\n{r.stdout}{r.stderr}")
+        if not quiet and r.stdout.strip():
+            print(r.stdout.strip())
+
+
+def find_firmware(elf: str | os.PathLike | None = None) -> Path:
+    """The firmware ELF to run: ``elf`` if given, else ``firmware/build/basecomp.elf``."""
+    p = Path(elf) if elf is not None else DEFAULT_ELF
+    if not p.exists():
+        raise TwinError(f"firmware {p} not found; build it with `make -C firmware` "
+                        "(or pass elf=...)")
+    return p
+
+
+def _kv(text: str) -> dict[str, str]:
+    """``"ok time t=1.5 cycle=3"`` → ``{"t": "1.5", "cycle": "3"}``."""
+    out = {}
+    for tok in text.split():
+        if "=" in tok:
+            k, v = tok.split("=", 1)
+            out[k] = v
+    return out
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.6f}"
+
+
+class Twin:
+    """A running emulated prototype (the harness process and its serial pty).
+
+    Parameters
+    ----------
+    elf : path, optional
+        Firmware ELF (default ``firmware/build/basecomp.elf``).
+    attitude : (roll, pitch, yaw)
+        Initial base attitude, rad.
+    scenario : path or (t, roll, pitch, yaw) arrays, optional
+        Base trajectory played from the MCU reset (s, rad).
+    counts : path or Recording, optional
+        Raw counts replayed instead of the model (``t ax ay az gx gy gz mx my mz`` rows or a
+        :class:`thesis_lib.data.recordings.Recording`).
+    seed : int
+        Noise seed (the run is a function of the seed and of emulated time only).
+    noise : (acc, gyro, mag), optional
+        Noise sigma in counts.
+    gyro_bias : (x, y, z), optional
+        Gyro bias in counts (default drawn from the seed).
+    realtime : bool
+        Throttle emulated time to wall time (the classroom); else run free (~3–5× real time
+        measured here, see benchmarks/bench_twin.py).
+    lockstep : bool
+        Advance only in :meth:`run` (fully deterministic, serial included).
+    lockstep_wait_s : float
+        Wall seconds a lockstep :meth:`run` waits for the host's announced bytes before it is
+        refused (never run on a partial input).
+    servo_log, marker_log, uart_log : path, optional
+        Files for the decoded pulses, every GPIOR0 marker, every UART byte.
+    i2c_log : path, optional
+        File for every I2C bus message (``firmware/twin/i2c_trace.h``; decoded by
+        :func:`thesis_lib.devices.i2c.read_trace`).
+    faults : iterable of str
+        Faults active from the start (see :meth:`fault`).
+    boot_ms : float
+        Wall time the MCU stays in reset after a client opens the port.
+    reset_on_open : bool
+        Reset the MCU when a client opens the port (a UNO's DTR).
+    link : path, optional
+        Symlink to the pty (e.g. ``/tmp/ttyTWIN``) for programs that want a fixed name.
+    build_first : bool
+        Run :func:`build` when the harness binary is missing.
+    servo_supply : float
+        HS-422 supply voltage, 4.8–6.0 V: the servo models' speed (:func:`hs422_speed_dps`).
+    servo_tau : float
+        First-order lag of each servo model, s (:data:`SERVO_TAU_S`, an assumption).
+    servo_deadband_us : float
+        Deadband width, µs (:data:`SERVO_DEADBAND_US`, the datasheet's).
+    target : (yaw_e, elevation), optional
+        Pointing target of the true error from the start (rad; see :meth:`set_target`).
+    truth_log : path, optional
+        File for the truth series (default: a file in the twin's temporary directory);
+        :meth:`truth_series` reads it.
+    truth_dt : float
+        Emulated seconds between truth-log rows.
+    fast_idle : bool
+        Skip the firmware's idle busy-wait (``firmware/twin/fastidle.h``: the core sleeps
+        until the next interrupt or until just before the next 50 Hz tick; ~2.5× faster, the
+        firmware computes the same). ``False`` emulates every idle instruction.
+    """
+
+    def __init__(self, elf=None, *, attitude: Sequence[float] = (0.0, 0.0, 0.0),
+                 scenario=None, counts=None, seed: int = 1, noise=None, gyro_bias=None,
+                 realtime: bool = False, lockstep: bool = False,
+                 lockstep_wait_s: float = 60.0, servo_log=None,
+                 marker_log=None, uart_log=None, i2c_log=None, faults: Iterable[str] = (),
+                 boot_ms: float = 100.0, reset_on_open: bool = True, link=None,
+                 build_first: bool = True, on_event: Callable[[str], None] | None = None,
+                 start: bool = True, servo_supply: float = 4.8,
+                 servo_tau: float = SERVO_TAU_S, servo_deadband_us: float = SERVO_DEADBAND_US,
+                 target: Sequence[float] | None = None, truth_log=None,
+                 truth_dt: float = 0.01, fast_idle: bool = True):
+        if build_first and not TWIN_BIN.exists():
+            build()
+        if not TWIN_BIN.exists():
+            raise TwinError(f"harness {TWIN_BIN} not built; run `make -C firmware/twin`")
+        self.elf = find_firmware(elf)
+        self._tmp = Path(tempfile.mkdtemp(prefix="twin_"))
+        self.stderr_path = self._tmp / "harness.stderr"
+        a = [float(v) for v in attitude]
+        args = [str(TWIN_BIN), "--attitude", ",".join(f"{math.degrees(v):.6f}" for v in a),
+                "--seed", str(int(seed)), "--boot-ms", f"{boot_ms:g}"]
+        if scenario is not None:
+            args += ["--scenario", str(self._scenario_file(scenario))]
+        if counts is not None:
+            args += ["--counts", str(self._counts_file(counts))]
+        if noise is not None:
+            args += ["--noise", ",".join(f"{float(v):g}" for v in noise)]
+        if gyro_bias is not None:
+            args += ["--gyro-bias", ",".join(f"{float(v):g}" for v in gyro_bias)]
+        if realtime:
+            args.append("--realtime")
+        if lockstep:
+            args += ["--lockstep", "--lockstep-wait", f"{float(lockstep_wait_s):g}"]
+        for opt, p in (("--servo-log", servo_log), ("--marker-log", marker_log),
+                       ("--uart-log", uart_log), ("--i2c-log", i2c_log), ("--link", link)):
+            if p is not None:
+                args += [opt, str(p)]
+        faults = list(faults)
+        if faults:
+            args += ["--fault", ",".join(faults)]
+        if not reset_on_open:
+            args.append("--no-reset-on-open")
+        if not fast_idle:
+            args.append("--no-fast-idle")
+        hs422_speed_dps(servo_supply)            # validates the voltage
+        if not (servo_tau >= 0 and servo_deadband_us >= 0 and truth_dt > 0):
+            raise ValueError(f"Twin: need servo_tau >= 0, servo_deadband_us >= 0, truth_dt > 0; "
+                             f"got {servo_tau!r}, {servo_deadband_us!r}, {truth_dt!r}")
+        self.truth_log = Path(truth_log) if truth_log is not None else self._tmp / "truth.log"
+        args += ["--servo-supply", f"{servo_supply:g}", "--servo-tau", f"{servo_tau:g}",
+                 "--servo-deadband", f"{servo_deadband_us:g}", "--truth-log",
+                 str(self.truth_log), "--truth-dt", f"{truth_dt:g}"]
+        if target is not None:
+            ty, te = (math.degrees(float(v)) for v in target)
+            args += ["--target", f"{ty:.6f},{te:.6f}"]
+        self.servo_params = {"supply_v": float(servo_supply), "tau_s": float(servo_tau),
+                             "deadband_us": float(servo_deadband_us),
+                             "speed_dps": hs422_speed_dps(servo_supply)}
+        args.append(str(self.elf))
+        self.args = args
+        self.servo_log = Path(servo_log) if servo_log is not None else None
+        self.realtime, self.lockstep = realtime, lockstep
+        self.port: str | None = None
+        self.events: collections.deque[tuple[float, str]] = collections.deque(maxlen=100_000)
+        """Every harness event ``(time.monotonic(), text)``, the most recent 100 000."""
+        self.servo_events: collections.deque[ServoEvent] = collections.deque(maxlen=100_000)
+        """Servo width changes (> 4 µs), the most recent 100 000."""
+        self.resets: list[float] = []
+        self._on_event = on_event
+        self._replies: queue.Queue[str] = queue.Queue()
+        self._lock = threading.Lock()
+        self._cv = threading.Condition()
+        self._proc: subprocess.Popen | None = None
+        self._reader: threading.Thread | None = None
+        self._closed = False
+        if start:
+            self.start()
+
+    # ------------------------------------------------------------------ files
+    def _scenario_file(self, scenario) -> Path:
+        if isinstance(scenario, (str, os.PathLike)):
+            return Path(scenario)
+        t, r, p, y = (np.asarray(v, dtype=float).reshape(-1) for v in scenario)
+        path = self._tmp / f"scenario_{len(os.listdir(self._tmp))}.txt"
+        rows = np.column_stack([t, np.degrees(r), np.degrees(p), np.degrees(y)])
+        np.savetxt(path, rows, fmt="%.6f", header="t_s roll_deg pitch_deg yaw_deg")
+        return path
+
+    def _counts_file(self, counts) -> Path:
+        if isinstance(counts, (str, os.PathLike)):
+            return Path(counts)
+        rec = counts
+        t = (rec.t_us - rec.t_us[0]) / 1e6
+        rows = np.column_stack([t, rec.acc, rec.gyr, rec.mag])
+        path = self._tmp / f"counts_{len(os.listdir(self._tmp))}.txt"
+        np.savetxt(path, rows, fmt=["%.6f"] + ["%d"] * 9,
+                   header="t_s ax ay az gx gy gz mx my mz (raw counts, replayed)")
+        return path
+
+    # ------------------------------------------------------------------ process
+    def start(self) -> "Twin":
+        """Start the harness; returns when it has printed its serial port."""
+        if self._proc is not None:
+            return self
+        self._stderr = open(self.stderr_path, "w")
+        self._proc = subprocess.Popen(self.args, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                      stderr=self._stderr, text=True, bufsize=1)
+        self._reader = threading.Thread(target=self._read_loop, name="twin-reader", daemon=True)
+        self._reader.start()
+        deadline = time.monotonic() + self.WALL_TIMEOUT_S
+        with self._cv:
+            while self.port is None or not self._ready:
+                left = deadline - time.monotonic()
+                if left <= 0 or self._proc.poll() is not None:
+                    break
+                self._cv.wait(min(left, 0.1))
+        if self.port is None or not self._ready:
+            self.close()
+            raise TwinError(f"harness did not start: {self._stderr_tail()}")
+        return self
+
+    _ready = False
+
+    def _stderr_tail(self) -> str:
+        try:
+            return self.stderr_path.read_text()[-2000:].strip() or "(no output)"
+        except OSError:
+            return "(no stderr)"
+
+    def _read_loop(self) -> None:
+        assert self._proc is not None and self._proc.stdout is not None
+        try:
+            self._read_lines()
+        except (ValueError, OSError):       # stdout closed under us (close() timed out)
+            pass
+        with self._cv:
+            self._cv.notify_all()
+
+    def _read_lines(self) -> None:
+        for line in self._proc.stdout:
+            line = line.rstrip("\n")
+            if line.startswith("pty "):
+                with self._cv:
+                    self.port = line.split(" ", 1)[1]
+                    self._cv.notify_all()
+            elif line.startswith("ready"):
+                with self._cv:
+                    self._ready = True
+                    self._cv.notify_all()
+            elif line.startswith("event "):
+                now = time.monotonic()
+                body = line[6:]
+                kv = _kv(body)
+                with self._cv:
+                    self.events.append((now, body))
+                    if body.startswith("servo"):
+                        self.servo_events.append(ServoEvent(
+                            float(kv["t"]), int(kv["ch"]), float(kv["us"]),
+                            float(kv["joint_deg"]), now))
+                    elif body.startswith("reset"):
+                        self.resets.append(float(kv["t"]))
+                    self._cv.notify_all()
+                if self._on_event:
+                    self._on_event(body)
+            elif line.startswith(("ok", "err")):
+                self._replies.put(line)
+
+    @property
+    def alive(self) -> bool:
+        """The harness process is running."""
+        return self._proc is not None and self._proc.poll() is None
+
+    @property
+    def pid(self) -> int | None:
+        return self._proc.pid if self._proc is not None else None
+
+    WALL_TIMEOUT_S = 30.0
+    """Default wall seconds to wait for the harness (start, a command's reply, a reset): it
+    answers within milliseconds; the margin is for a heavily loaded machine."""
+
+    def command(self, line: str, timeout: float | None = None) -> dict[str, str]:
+        """Send one control command; return the reply's ``key=value`` fields.
+
+        Raises
+        ------
+        TwinError
+            On an ``err`` reply (its text), no reply within ``timeout``, or a dead harness.
+        """
+        if not self.alive:
+            raise TwinError(f"harness is not running: {self._stderr_tail()}")
+        timeout = self.WALL_TIMEOUT_S if timeout is None else timeout
+        with self._lock:
+            while not self._replies.empty():
+                self._replies.get_nowait()
+            try:
+                self._proc.stdin.write(line.strip() + "\n")
+                self._proc.stdin.flush()
+            except (BrokenPipeError, OSError) as exc:
+                raise TwinError(f"harness control channel closed ({exc})") from None
+            try:
+                reply = self._replies.get(timeout=timeout)
+            except queue.Empty:
+                raise TwinError(f"no reply to {line.strip()!r} within {timeout} s") from None
+        if reply.startswith("err"):
+            raise TwinError(f"harness refused {line.strip()!r}: {reply[4:]}")
+        out = _kv(reply)
+        out["_reply"] = reply
+        return out
+
+    # ------------------------------------------------------------------ base attitude
+    def set_attitude(self, roll: float, pitch: float, yaw: float,
+                     rates: Sequence[float] = (0.0, 0.0, 0.0)) -> float:
+        """Set the base attitude now (rad), optionally ramping at ``rates`` (rad/s).
+
+        Returns the emulated time (s) at which it took effect.
+        """
+        vals = [roll, pitch, yaw, *rates]
+        if len(vals) != 6 or not all(math.isfinite(float(v)) for v in vals):
+            raise ValueError(f"set_attitude: need finite roll, pitch, yaw and 3 rates, got {vals}")
+        r = self.command("set " + " ".join(_fmt(math.degrees(float(v))) for v in vals))
+        return float(r["t"])
+
+    def play(self, t, roll, pitch, yaw) -> float:
+        """Play a base trajectory (s, rad) from now; returns its emulated start time."""
+        r = self.command(f"scenario {self._scenario_file((t, roll, pitch, yaw))}")
+        return float(r["t"])
+
+    def replay(self, counts) -> float:
+        """Replay raw counts (a Recording or a counts file) from now."""
+        r = self.command(f"counts {self._counts_file(counts)}")
+        return float(r["t"])
+
+    def attitude(self) -> tuple[float, float, float, float]:
+        """``(t, roll, pitch, yaw)`` of the emulated base now (s, rad)."""
+        r = self.command("attitude")
+        return (float(r["t"]), math.radians(float(r["roll"])), math.radians(float(r["pitch"])),
+                math.radians(float(r["yaw"])))
+
+    def fault(self, name: str, on: bool = True) -> float:
+        """Switch a fault: ``noack-mpu``, ``noack-hmc``, ``freeze-mpu``, ``freeze-hmc``,
+        ``mag-overflow`` (also ``noack``, ``freeze`` for both chips). Returns its time."""
+        r = self.command(f"fault {name} {'on' if on else 'off'}")
+        return float(r["t"])
+
+    def clear_faults(self) -> None:
+        self.command("fault clear")
+
+    # ------------------------------------------------------------------ observation
+    def time(self) -> float:
+        """Emulated time now, s since the harness started."""
+        return float(self.command("time")["t"])
+
+    def servo(self) -> dict[str, float]:
+        """Decoded pulses of each servo: last width ``us1..3``, median of the last five
+        ``med1..3`` (rejects the few-µs jitter of the firmware's pulse ISR), ``period1..3``
+        (µs), ``pulses1..3``."""
+        return {k: float(v) for k, v in self.command("servo").items() if k != "_reply"}
+
+    def joints_deg(self) -> np.ndarray:
+        """Joint angles (degrees) decoded from the median of each servo's last five pulses."""
+        s = self.servo()
+        return joint_from_width([s["med1"], s["med2"], s["med3"]])
+
+    # ------------------------------------------------------------------ truth (servo models)
+    def set_target(self, yaw_e: float, elevation: float) -> float:
+        """The pointing target of the true error (rad; Table 6 convention: yaw_e about z up from
+        the reference heading, elevation above the horizon). Returns its emulated time."""
+        if not (math.isfinite(yaw_e) and math.isfinite(elevation)
+                and abs(elevation) <= math.pi / 2 + 1e-12):
+            raise ValueError(f"set_target: need finite yaw_e and |elevation| <= pi/2 (rad), "
+                             f"got {yaw_e!r}, {elevation!r}")
+        r = self.command(f"target {math.degrees(yaw_e):.6f} {math.degrees(elevation):.6f}")
+        return float(r["t"])
+
+    def clear_target(self) -> None:
+        self.command("target off")
+
+    def truth(self) -> dict[str, float]:
+        """Now: ``t``, commanded and actual joints ``cmd1..3``, ``act1..3``, the true base
+        ``roll pitch yaw``, the actual pointing ``yaw_e elev`` and ``error`` (all rad; NaN
+        where unknown)."""
+        r = self.command("truth")
+        out = {k: (float(v) if k == "t" else math.radians(float(v)))
+               for k, v in r.items() if k not in ("_reply", "err_deg")}
+        out["error"] = math.radians(float(r["err_deg"]))
+        return out
+
+    def truth_series(self) -> TruthLog:
+        """The whole run so far from the truth log (one row per ``truth_dt`` of emulated time):
+        commanded and actual joints, true base, actual pointing, true pointing error."""
+        self.command("time")                  # the harness flushes the log every 0.1 s / run
+        return read_truth_log(self.truth_log)
+
+    def true_error(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(t, error)``: the true pointing error (rad) over the run so far."""
+        tr = self.truth_series()
+        return tr.t, tr.error
+
+    def eeprom(self, addr: int, value: int | None = None) -> int:
+        """Read (or write, then read) one byte of the MCU's EEPROM, which survives resets."""
+        r = self.command(f"eeprom {int(addr)}" + ("" if value is None else f" {int(value)}"))
+        return int(r["value"])
+
+    def profile(self, reset: bool = False) -> Profile:
+        """Cycles per GPIOR0 phase (names from :data:`PHASES`) and per loop iteration."""
+        if reset:
+            self.command("profile reset")
+            return Profile(0, 0.0, 0, 0, {})
+        r = self.command("profile")
+        phases = {}
+        for k, v in r.items():
+            if k.startswith("phase"):
+                n, tot, lo, hi = (int(x) for x in v.split(","))
+                name = PHASES.get(int(k[5:]), f"marker{k[5:]}")
+                phases[name] = {"n": n, "total": tot, "mean": tot / n, "min": lo, "max": hi}
+        return Profile(int(r["loops"]), float(r["loop_mean"]), int(r["loop_min"]),
+                       int(r["loop_max"]), phases)
+
+    def stats(self) -> dict[str, float]:
+        return {k: float(v) for k, v in self.command("stats").items() if k != "_reply"}
+
+    def run(self, seconds: float, host_bytes: int | None = None, timeout: float = 120.0,
+            until_newline: bool = False) -> float:
+        """(lockstep) Advance ``seconds`` of emulated time; returns the time reached.
+
+        ``host_bytes``: the total number of bytes the host has written to the port so far;
+        the harness waits until all have arrived before it runs, so they reach the MCU at
+        the same cycle in every run. ``last_run`` keeps the reply (``tx``: bytes the harness
+        has written to the port in all, for the host to wait for in turn).
+        ``until_newline``: end the run early, right after the MCU has sent a ``\\n`` (a reply
+        line is then seen when it is complete, in one round trip instead of many short runs).
+        """
+        if not self.lockstep:
+            raise TwinError("run() needs Twin(lockstep=True)")
+        nb = int(host_bytes) if host_bytes is not None else (0 if until_newline else None)
+        cmd = (f"run {seconds:.9f}" + (f" {nb}" if nb is not None else "")
+               + (" nl" if until_newline else ""))
+        self.last_run = self.command(cmd, timeout=timeout)
+        return float(self.last_run["t"])
+
+    last_run: dict[str, str] = {}
+
+    def reset(self) -> None:
+        """Reset the MCU now (as the reset button)."""
+        n = len(self.resets)
+        if not self.alive:
+            raise TwinError("harness is not running")
+        self._proc.stdin.write("reset\n")
+        self._proc.stdin.flush()
+        self.wait_for(lambda: len(self.resets) > n, self.WALL_TIMEOUT_S, "reset")
+
+    def wait_for(self, predicate: Callable[[], bool], timeout: float, what: str = "event"):
+        """Block until ``predicate()`` (checked on every harness event) or ``timeout``."""
+        deadline = time.monotonic() + timeout
+        with self._cv:
+            while not predicate():
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    raise TwinError(f"timed out after {timeout} s waiting for {what}")
+                if not self.alive:
+                    raise TwinError(f"harness died waiting for {what}: {self._stderr_tail()}")
+                self._cv.wait(min(left, 0.1))
+
+    def wait_servo(self, channel: int, after_t: float, timeout: float = 30.0,
+                   predicate: Callable[[ServoEvent], bool] | None = None) -> ServoEvent:
+        """First servo event on ``channel`` with emulated ``t > after_t`` (and ``predicate``)."""
+        found: list[ServoEvent] = []
+
+        def check():
+            for ev in list(self.servo_events):
+                if ev.channel == channel and ev.t > after_t and (predicate is None or predicate(ev)):
+                    found.append(ev)
+                    return True
+            return False
+        self.wait_for(check, timeout, f"servo {channel} change after t={after_t:.3f}")
+        return found[0]
+
+    # ------------------------------------------------------------------ shutdown
+    def close(self, timeout: float = 5.0) -> None:
+        """Stop the harness (``quit``, then SIGTERM, then SIGKILL) and remove temp files."""
+        if self._closed:
+            return
+        self._closed = True
+        p = self._proc
+        if p is not None:
+            if p.poll() is None:
+                try:
+                    p.stdin.write("quit\n")
+                    p.stdin.flush()
+                except (BrokenPipeError, OSError, ValueError):
+                    pass
+                try:
+                    p.wait(timeout)
+                except subprocess.TimeoutExpired:
+                    p.terminate()
+                    try:
+                        p.wait(timeout)
+                    except subprocess.TimeoutExpired:
+                        p.kill()
+                        p.wait()
+            try:
+                p.stdin.close()
+            except (OSError, ValueError):
+                pass
+            if self._reader is not None:        # the process has exited: its stdout ends
+                self._reader.join(timeout)
+            try:
+                p.stdout.close()
+            except (OSError, ValueError):
+                pass
+            self._stderr.close()
+        shutil.rmtree(self._tmp, ignore_errors=True)
+
+    def __enter__(self) -> "Twin":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __del__(self):
+        try:
+            self.close(timeout=1.0)
+        except Exception:
+            pass

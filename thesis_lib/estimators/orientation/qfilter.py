@@ -1,0 +1,304 @@
+"""The package's own estimator, the one the firmware runs (``firmware/basecomp/qfilter.cpp``).
+
+A quaternion complementary filter designed for the ATmega328P in float32 at 50 Hz, from what
+goes wrong with the thesis's three Euler-angle Kalman filters (notebook 10):
+
+1. **Attitude as a unit quaternion** (sensor → ENU). Body rates are integrated as body rates,
+   ``q ← q ⊗ exp(ω Δt / 2)`` (the thesis adds ``gx, gy, gz`` to roll, pitch, yaw as if they were
+   Euler-angle rates), no gimbal lock at pitch ±90°, no wrap at ±180°.
+2. **Gyro bias in 3-D**, estimated at rest: after ``tau_rest`` s at rest (the gyro within
+   ``rest_gyr`` of its own 0.5 s low-pass, so that an unknown bias of several °/s, as the
+   MPU6050's, does not hide the rest; |ω − b| below 0.15 rad/s, so that a slow steady turn is
+   not taken for a bias; |a| within 0.05 g of 1 g) the bias follows the gyro (a
+   low-pass with time constant ``tau_rest``). (An integral feedback of the corrections, as Mahony's, was
+   tried: the tuning set its gain to 0, so it was removed to save flash.)
+3. **Accelerometer correction of tilt only**, about horizontal earth axes, time constant
+   ``tau_acc`` s, towards the specific force **low-passed in the earth frame** (``tau_lp`` s):
+   there linear accelerations average out, as the velocity of a hand-held or ship-borne base
+   stays bounded, while gravity does not (the thesis trusts every accelerometer sample with a
+   fixed Kalman gain). Samples with ``||a| − 1 g| > acc_gate`` (taps) stay out of the low-pass.
+   The stored low-pass is rotated with every correction, so it stays in the estimate's frame.
+4. **Magnetometer correction of heading only**, about the earth's vertical (the thesis's Eq 3.11
+   puts magnetometer errors into the yaw and, through the tilt compensation, takes tilt errors
+   into it), time constant ``tau_mag``, and skipped while the field's norm or dip differ from
+   a reference (relative ``mag_norm``, ``mag_dip`` in sin(dip)): disturbances. The reference
+   follows slow changes, and a field that stays different for ``t_newref`` s is adopted.
+
+Start-up: the first :data:`INIT_STEPS` steps correct tilt and heading with gain 1 and take
+every field as the magnetometer reference (they converge in a few steps from any start but
+upside down).
+
+One implementation: the C source is compiled into the firmware (parameters as compile-time
+constants) and into a host shared library (``make -C firmware qfilter-lib``) that
+:func:`run` calls through :mod:`ctypes`. :func:`reference` is a plain-numpy float64 rewrite of
+the same equations (a per-sample Python loop, slow) to check the C against.
+
+Units: gyro rad/s, accelerometer in **g** (specific force; gravity reads 1), magnetometer any
+unit, Δt in s.
+
+Firmware: `qfilter.cpp`, `qfilter_step.cpp`
+"""
+from __future__ import annotations
+
+import ctypes
+import math
+import re
+import subprocess
+from pathlib import Path
+
+import numpy as np
+
+from thesis_lib.paths import FIRMWARE
+from thesis_lib.estimators.orientation import quat
+
+__all__ = ["PARAM_NAMES", "DEFAULTS", "FLAG_ACC_USED", "FLAG_MAG_USED", "FLAG_REST",
+           "FLAG_MAG_REJECTED", "OnboardLibraryError", "library_path", "library", "run",
+           "reference", "MAKE_COMMAND"]
+
+SOURCE = FIRMWARE / "basecomp" / "qfilter.cpp"
+HEADER = FIRMWARE / "basecomp" / "qfilter.h"
+MAKE_COMMAND = "make -C firmware qfilter-lib"
+PARAM_NAMES = ("tau_lp", "tau_acc", "tau_mag", "acc_gate", "rest_gyr", "tau_rest", "mag_norm",
+               "mag_dip", "t_newref")
+FLAG_ACC_USED, FLAG_MAG_USED, FLAG_REST, FLAG_MAG_REJECTED = 0x01, 0x02, 0x04, 0x08
+INIT_STEPS = 20
+"""Start-up steps with full-gain corrections (``QF_INIT_STEPS``)."""
+REST_MAX_RATE = 0.15
+"""rad/s: above this |ω − b| is never rest, however steady (fixed in the C)."""
+REST_ACC_G = 0.05
+"""|a| within this of 1 g counts as rest (fixed in the C)."""
+
+
+def _read_defaults() -> dict[str, float]:
+    """The firmware's ``QF_DEFAULT_*`` constants, read from ``qfilter.h`` (one source)."""
+    text = HEADER.read_text()
+    out = {}
+    for name in PARAM_NAMES:
+        m = re.search(rf"#define QF_DEFAULT_{name.upper()}\s+([-+0-9.eE]+)f", text)
+        if not m:
+            raise RuntimeError(f"{HEADER}: no '#define QF_DEFAULT_{name.upper()} <float>f'")
+        out[name] = float(m.group(1))
+    return out
+
+
+DEFAULTS: dict[str, float] = _read_defaults()
+"""Default (tuned) parameters, as compiled into the firmware."""
+
+
+class OnboardLibraryError(RuntimeError):
+    """The host build of the C estimator is missing and could not be built."""
+
+
+class _Params(ctypes.Structure):
+    _fields_ = [(n, ctypes.c_float) for n in PARAM_NAMES]
+
+
+def library_path() -> Path:
+    """Where ``make -C firmware qfilter-lib`` writes the host library."""
+    return FIRMWARE / "build" / "host" / "libqfilter.so"
+
+
+_LIB: list = []
+
+
+def library(build: bool = True) -> ctypes.CDLL:
+    """The host shared library of ``qfilter.cpp``, built first if missing or out of date.
+
+    Raises
+    ------
+    OnboardLibraryError
+        If the library is absent (or older than its source) and ``make`` fails or is not
+        allowed (``build=False``); the message names the command to run.
+    """
+    path = library_path()
+    stale = (not path.exists()
+             or path.stat().st_mtime < max(SOURCE.stat().st_mtime, HEADER.stat().st_mtime))
+    if stale and _LIB:
+        _LIB.clear()
+    if _LIB:
+        return _LIB[0]
+    if stale:
+        err = "not allowed to build (build=False)"
+        if build:
+            try:
+                res = subprocess.run(["make", "-s", "-C", str(FIRMWARE), "qfilter-lib"],
+                                     capture_output=True, text=True, timeout=300)
+                err = (res.stderr or res.stdout).strip()[-800:] if res.returncode else ""
+            except (OSError, subprocess.TimeoutExpired) as exc:
+                err = str(exc)
+        if err or not path.exists():
+            raise OnboardLibraryError(
+                f"the onboard estimator's host library {path} is missing or older than "
+                f"{SOURCE.name}; build it with `{MAKE_COMMAND}` (needs g++). Build said: {err}")
+    lib = ctypes.CDLL(str(path))
+    dp = ctypes.POINTER(ctypes.c_double)
+    lib.qf_run.argtypes = [ctypes.POINTER(_Params), ctypes.c_int, dp, dp, dp, ctypes.c_double,
+                           dp, dp, dp, ctypes.POINTER(ctypes.c_uint8)]
+    lib.qf_run.restype = ctypes.c_int
+    lib.qf_sizeof_state.restype = ctypes.c_int
+    _LIB.append(lib)
+    return lib
+
+
+def _params(params: dict) -> dict[str, float]:
+    unknown = set(params) - set(PARAM_NAMES)
+    if unknown:
+        raise TypeError(f"onboard: unknown parameter(s) {sorted(unknown)}; known: {PARAM_NAMES}")
+    p = {**DEFAULTS, **{k: float(v) for k, v in params.items()}}
+    for k in ("tau_lp", "tau_acc", "tau_mag", "tau_rest", "t_newref"):
+        if not p[k] > 0:
+            raise ValueError(f"onboard: {k} must be > 0 s, got {p[k]!r}")
+    for k in ("acc_gate", "rest_gyr", "mag_norm", "mag_dip"):
+        if not (math.isfinite(p[k]) and p[k] >= 0):
+            raise ValueError(f"onboard: {k} must be finite and >= 0, got {p[k]!r}")
+    return p
+
+
+def _inputs(gyr, acc_g, mag, dt):
+    g = np.ascontiguousarray(gyr, dtype=float)
+    a = np.ascontiguousarray(acc_g, dtype=float)
+    if g.ndim != 2 or g.shape[1] != 3 or a.shape != g.shape:
+        raise ValueError(f"onboard: gyr and acc must both be (N, 3), got {g.shape} and {a.shape}")
+    m = None if mag is None else np.ascontiguousarray(mag, dtype=float)
+    if m is not None and m.shape != g.shape:
+        raise ValueError(f"onboard: mag must be (N, 3) like gyr, got {m.shape}")
+    d = np.asarray(dt, dtype=float)
+    if d.ndim == 0:
+        if not (np.isfinite(d) and d > 0):
+            raise ValueError(f"onboard: dt must be finite and > 0 s, got {float(d)!r}")
+        dts = None
+    else:
+        if d.shape != (g.shape[0],) or not np.all(np.isfinite(d) & (d >= 0)):
+            raise ValueError(f"onboard: dt must be a scalar or ({g.shape[0]},) finite values >= 0")
+        dts = np.ascontiguousarray(d)
+    return g, a, m, d, dts
+
+
+def run(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
+    """Run the C estimator (host build of the firmware's ``qfilter.cpp``) over a recording.
+
+    Parameters
+    ----------
+    gyr : array (N, 3)
+        rad/s.
+    acc_g : array (N, 3)
+        Specific force in g.
+    mag : array (N, 3) or None
+        Magnetometer (any unit); ``None``: no heading correction (6D).
+    dt : float or array (N,)
+        Step(s) in s.
+    return_all : bool
+        Also return the gyro bias (N, 3) and the per-step flags (N,) (``FLAG_*``).
+    **params
+        Any of :data:`PARAM_NAMES` (default :data:`DEFAULTS`).
+
+    Returns
+    -------
+    q : ndarray (N, 4)
+        ``[w, x, y, z]`` sensor → ENU (magnetic north), float32 arithmetic as on the AVR.
+    """
+    p = _params(params)
+    g, a, m, d, dts = _inputs(gyr, acc_g, mag, dt)
+    lib = library()
+    n = g.shape[0]
+    q = np.empty((n, 4))
+    bias = np.empty((n, 3)) if return_all else None
+    flags = np.empty(n, np.uint8) if return_all else None
+    dp = ctypes.POINTER(ctypes.c_double)
+
+    def ptr(x):
+        return None if x is None else x.ctypes.data_as(dp)
+
+    rc = lib.qf_run(ctypes.byref(_Params(**p)), n, ptr(g), ptr(a), ptr(m),
+                    float(d) if dts is None else 0.0, ptr(dts), ptr(q), ptr(bias),
+                    None if flags is None else flags.ctypes.data_as(ctypes.POINTER(ctypes.c_uint8)))
+    if rc != 0:
+        raise RuntimeError(f"qf_run returned {rc}")
+    return (q, bias, flags) if return_all else q
+
+
+# --------------------------------------------------------------------------- numpy reference
+
+_Z = np.array([0.0, 0.0, 1.0])
+
+
+def _small_rotation(e: np.ndarray) -> np.ndarray:
+    """The rotation by the rotation vector ``e`` (exact exponential)."""
+    ang = float(np.linalg.norm(e))
+    if ang == 0.0:
+        return np.array([1.0, 0.0, 0.0, 0.0])
+    return quat.from_axis_angle(e / ang, ang)
+
+
+def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
+    """Plain-numpy float64 rewrite of the estimator (a Python loop: ~0.3 ms per sample).
+
+    Same equations as the C (module docstring), written with :mod:`.quat`'s helpers and exact
+    exponentials where the C uses series and first-order rotations. Arguments and result as for
+    :func:`run`.
+    """
+    p = _params(params)
+    g, a, m, d, dts = _inputs(gyr, acc_g, mag, dt)
+    n = g.shape[0]
+    out = np.empty((n, 4))
+    bias_out = np.empty((n, 3))
+    flags_out = np.zeros(n, np.uint8)
+    q = np.array([1.0, 0.0, 0.0, 0.0])
+    b = np.zeros(3)
+    lp = _Z.copy()                  # low-passed earth-frame specific force (g)
+    g_lp = np.zeros(3)              # gyro low-passed over 0.5 s
+    ref_norm = ref_dip = 0.0        # magnetometer reference
+    t_rest = t_rej = 0.0
+    steps = 0
+    for k in range(n):
+        step = float(d) if dts is None else float(dts[k])
+        an = float(np.linalg.norm(a[k]))
+        fl = 0
+        if an > 0:
+            starting = steps < INIT_STEPS
+            steps += 1
+
+            def gain(tau):
+                return 1.0 if starting else min(step / tau, 1.0)
+
+            q = quat.multiply(q, _small_rotation((g[k] - b) * step))
+            dev = an - 1.0
+            g_lp = g_lp + gain(0.5) * (g[k] - g_lp)
+            steady = (float(np.linalg.norm(g[k] - g_lp)) < p["rest_gyr"]
+                      and float(np.linalg.norm(g[k] - b)) < REST_MAX_RATE)
+            t_rest = t_rest + step if (steady and abs(dev) < REST_ACC_G) else 0.0
+            if t_rest >= p["tau_rest"]:
+                b = b + min(step / p["tau_rest"], 1.0) * (g[k] - b)
+                fl |= FLAG_REST
+            if abs(dev) < p["acc_gate"]:
+                lp = lp + gain(p["tau_lp"]) * (quat.rotate(q, a[k]) - lp)
+                fl |= FLAG_ACC_USED
+            e = gain(p["tau_acc"]) * np.cross(lp, _Z) / np.linalg.norm(lp)
+            if m is not None:
+                me = quat.rotate(q, m[k])
+                norm = float(np.linalg.norm(m[k]))
+                if norm > 0 and math.hypot(me[0], me[1]) > 0.1 * norm:
+                    dip = me[2] / norm
+                    if starting or not ref_norm > 0:
+                        ref_norm, ref_dip = norm, dip
+                    if (abs(norm - ref_norm) < p["mag_norm"] * ref_norm
+                            and abs(dip - ref_dip) < p["mag_dip"]):
+                        e[2] = -gain(p["tau_mag"]) * math.atan2(-me[0], me[1])
+                        kr = step / p["t_newref"]
+                        ref_norm += kr * (norm - ref_norm)
+                        ref_dip += kr * (dip - ref_dip)
+                        t_rej = 0.0
+                        fl |= FLAG_MAG_USED
+                    else:
+                        t_rej += step
+                        fl |= FLAG_MAG_REJECTED
+                        if t_rej >= p["t_newref"]:
+                            ref_norm, ref_dip, t_rej = norm, dip, 0.0
+            r = _small_rotation(e)
+            q = quat.multiply(r, q)
+            q = q / np.linalg.norm(q)
+            lp = quat.rotate(r, lp)
+        out[k] = q
+        bias_out[k] = b
+        flags_out[k] = fl
+    return (out, bias_out, flags_out) if return_all else out

@@ -1,0 +1,233 @@
+"""A BROAD trial replayed through the emulated prototype: the onboard estimator on the AVR.
+
+The trial is converted to the GY-87 counts the firmware would have read (the firmware's
+conditioning, :data:`thesis_lib.sensors.attitude.SKETCH`, inverted, then clipped to the ranges the
+firmware configures) and replayed, sample and hold at BROAD's 285.7 Hz, by the simavr harness
+(``firmware/twin``) to the real ELF, whose 50 Hz loop reads it. With ``O1`` selected the host
+polls ``F`` (the onboard estimate of that iteration's read, µs since the MCU reset, which is
+also the replay clock) and the estimates are scored against BROAD's truth at the rows read. The
+same counts, read at the same instants, go through the host build of the same C code
+(:func:`thesis_lib.estimators.orientation.qfilter.run`) for the Python figure next to it.
+
+Counts (firmware conditioning inverted):
+
+* accelerometer: ``AX = 16400·ax + 200``, ``AY = 16500·ay + 200``, ``AZ = 16600·az − 800`` with
+  ``a`` in g (BROAD's m/s² / 9.80665), int16: about ±1.98 g, the MPU6050's ±2 g range the
+  firmware configures;
+* gyroscope: ``G = 2500·ω`` (the sketch's divisor, which the emulated prototype also uses),
+  int16: ±13.1 rad/s (751 °/s). A real MPU6050 at the configured ±250 °/s (7506 LSB per rad/s)
+  would clip at 4.36 rad/s: :func:`broad_counts` reports how much of the trial exceeds that;
+* magnetometer: BROAD's field divided by its mean norm over the first second (the sketch's
+  conditioning expects a unit field), then ``MX = 354·bx − 390``, ``MY = 365·by + 302``,
+  ``MZ = 348·bz − 302``, clipped to the HMC5883L's 12-bit output range −2048…2047 at the gain
+  the firmware configures (1370 LSB/Ga; beyond it the chip reports −4096, an overflow fault).
+"""
+from __future__ import annotations
+
+import math
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from thesis_lib.data import datasets
+from thesis_lib.sensors import attitude as sensors
+from thesis_lib.estimators.orientation import metrics, qfilter, quat
+
+__all__ = ["MAG_RANGE", "REAL_GYRO_LIMIT", "broad_counts", "ReplayResult", "replay",
+           "write_counts"]
+
+MAG_RANGE = (-2048, 2047)
+"""HMC5883L output range (counts); the firmware treats −4096 as an overflow fault."""
+REAL_GYRO_LIMIT = math.radians(250.0)
+"""rad/s at which a real MPU6050 at the firmware's ±250 °/s setting saturates."""
+STANDARD_GRAVITY = 9.80665
+
+
+def broad_counts(trial: datasets.BroadTrial | str) -> dict:
+    """The trial as GY-87 counts (module docstring): ``{"t", "counts" (N, 9) int16,
+    "clipped" (fraction of samples clipped per sensor), "over_real_gyro_range"}``."""
+    tr = datasets.load_broad(trial) if isinstance(trial, str) else trial
+    c = sensors.SKETCH
+    first = tr.t < tr.t[0] + 1.0
+    field_norm = float(np.linalg.norm(tr.mag[first], axis=1).mean())
+    vals = {"acc": tr.acc / STANDARD_GRAVITY, "gyr": tr.gyr, "mag": tr.mag / field_norm}
+    counts, clipped = [], {}
+    for sensor in ("acc", "gyr", "mag"):
+        raw = sensors.counts_from_values(vals[sensor], c, sensor, quantise=False)
+        lo, hi = MAG_RANGE if sensor == "mag" else (-32768, 32767)
+        r = np.rint(raw)
+        clipped[sensor] = float(np.mean(((r < lo) | (r > hi)).any(axis=1)))
+        counts.append(np.clip(r, lo, hi).astype(np.int16))
+    return {"t": tr.t - tr.t[0], "counts": np.hstack(counts), "clipped": clipped,
+            "over_real_gyro_range": float(np.mean(np.abs(tr.gyr).max(axis=1) > REAL_GYRO_LIMIT)),
+            "field_norm_uT": field_norm}
+
+
+def write_counts(path: str | Path, t: np.ndarray, counts: np.ndarray) -> Path:
+    """Write a harness counts file (``t ax ay az gx gy gz mx my mz`` rows)."""
+    path = Path(path)
+    np.savetxt(path, np.column_stack([t, counts]), fmt=["%.6f"] + ["%d"] * 9,
+               header="t_s ax ay az gx gy gz mx my mz (BROAD as GY-87 counts, replayed)")
+    return path
+
+
+@dataclass
+class ReplayResult:
+    """Outcome of :func:`replay` (errors in degrees, BROAD's metric over the movement rows
+    that the polled reads fall on)."""
+
+    trial: str
+    seconds: float
+    t_read: np.ndarray                 # read instants of the polled estimates (s since reset)
+    rows: np.ndarray                   # BROAD rows they read
+    q_device: np.ndarray               # onboard estimate reported by F (ENU)
+    q_python: np.ndarray               # host build on the same counts at the same reads
+    device: dict = field(default_factory=dict)
+    python: dict = field(default_factory=dict)
+    device_vs_python_deg: float = float("nan")   # RMS angle between the two estimates
+    python_shift_1ms_deg: float = float("nan")   # the host's own change with reads 1 ms later
+    overruns: int = -1
+    profile: dict = field(default_factory=dict)   # cycles per loop of each GPIOR0 phase
+    clipped: dict = field(default_factory=dict)
+    wall_s: float = 0.0
+
+
+def _parse_f(line: str):
+    parts = line.split()
+    if len(parts) != 6 or parts[0] != "F":
+        return None
+    try:
+        return int(parts[1]), float(parts[2]), float(parts[3]), float(parts[4]), int(parts[5])
+    except ValueError:
+        return None
+
+
+def replay(trial: str = "02_undisturbed_slow_rotation_B", seconds: float | None = None, *,
+           read_hz: float = 5.0, hmc_hz: float = 15.0, select: int = 1) -> ReplayResult:
+    """Replay ``trial`` (its first ``seconds``, default all) through the emulated prototype
+    with the onboard estimator selected (``O1``), polling ``F`` at ``read_hz``.
+
+    Needs the firmware and the harness (``make firmware``). Takes about 0.3 s of wall time per
+    emulated second here.
+    """
+    from thesis_lib.devices.twin import Twin
+
+    t_wall = time.perf_counter()
+    tr = datasets.load_broad(trial)
+    bc = broad_counts(tr)
+    t_rows, counts = bc["t"], bc["counts"]
+    if seconds is not None:
+        keep = t_rows <= seconds
+        t_rows, counts = t_rows[keep], counts[keep]
+    total = float(t_rows[-1])
+    got = []
+    with tempfile.TemporaryDirectory(prefix="broad_replay_") as tmp:
+        path = write_counts(Path(tmp) / "counts.txt", t_rows, counts)
+        with Twin(counts=path, lockstep=True) as tw:
+            link = _Link(tw)
+            link.step(b"", 0.2)                    # "a"
+            link.step(b"a", 0.3)                   # banner
+            lines = link.step(b"O%d\nFQ" % select, 0.1)
+            f0 = next(p for p in map(_parse_f, lines) if p)
+            # O1 is executed in the serial phase of the iteration whose read F reports: the
+            # onboard estimator starts afresh in the next iteration
+            first_read = f0[0] * 1e-6 + 0.02
+            tw.profile(reset=True)
+            dt_poll = 1.0 / read_hz
+            t = f0[0] * 1e-6
+            while t < total - dt_poll:
+                got += [p for p in map(_parse_f, link.step(b"F", dt_poll)) if p]
+                t += dt_poll
+            prof = tw.profile()
+            lines = link.step(b"Q", 0.1)
+            overruns = int(next(ln for ln in lines if ln.startswith("Q ")).split()[4])
+            reset_t = tw.resets[-1] if tw.resets else 0.0
+            link.close()
+    got = np.array(sorted({g[0]: g for g in got}.values()), dtype=float)
+    t_read = got[:, 0] * 1e-6
+    rpy = got[:, 1:4].copy()
+    rpy[:, 2] += math.pi / 2               # NWU yaw (as R/F report it) -> ENU
+    q_dev = quat.from_zyx(rpy[:, 0], rpy[:, 1], rpy[:, 2])
+
+    # the same counts, read at the loop's instants, through the host build of the same code
+    n_loop = int(round((t_read[-1] - first_read) / 0.02)) + 1
+    t_loop = first_read + 0.02 * np.arange(n_loop)
+
+    def host(shift: float):
+        row_mpu = np.searchsorted(t_rows, t_loop + shift, side="right") - 1
+        t_hmc = np.floor((t_loop + shift + reset_t) * hmc_hz) / hmc_hz - reset_t
+        row_hmc = np.clip(np.searchsorted(t_rows, t_hmc, side="right") - 1, 0, None)
+        acc, gyr, _ = sensors.condition(counts[row_mpu, 0:3], counts[row_mpu, 3:6],
+                                        np.ones((1, 3)), sensors.SKETCH)
+        mag = sensors.condition_mag(counts[row_hmc, 6:9], sensors.SKETCH)
+        return qfilter.run(gyr, acc, mag, 0.02), row_mpu
+
+    q_loop, row_mpu = host(0.0)
+    k = np.clip(np.rint((t_read - first_read) / 0.02).astype(int), 0, n_loop - 1)
+    q_py = q_loop[k]
+    rows = row_mpu[k]
+    # how much the host result itself moves when every read is 1 ms later (the sensitivity
+    # of the filter to which samples it reads, against which device vs host is to be judged)
+    shifted = host(1e-3)[0][k]
+    sens = np.degrees(quat.angle(quat.multiply(shifted, quat.conjugate(q_py))))
+    truth = tr.quat[rows]
+    mask = tr.movement[rows] & np.isfinite(truth).all(axis=1)
+
+    def errs(q):
+        if not mask.any():  # no movement row read (a replay shorter than the first rest)
+            return {"total": math.nan, "heading": math.nan, "inclination": math.nan, "n": 0}
+        e = metrics.error_angles(q, truth)
+        return {name: metrics.rmse_deg(v, mask) for name, v in e.items()} | {"n": int(mask.sum())}
+
+    diff = np.degrees(quat.angle(quat.multiply(q_dev, quat.conjugate(q_py))))
+    per_loop = {name: v["total"] / max(v["n"], 1) for name, v in prof.phases.items()}
+    return ReplayResult(trial=tr.name, seconds=total, t_read=t_read, rows=rows, q_device=q_dev,
+                        q_python=q_py, device=errs(q_dev), python=errs(q_py),
+                        device_vs_python_deg=float(np.sqrt(np.mean(diff ** 2))),
+                        python_shift_1ms_deg=float(np.sqrt(np.mean(sens ** 2))),
+                        overruns=overruns,
+                        profile={"per_phase_mean": per_loop,
+                                 "onboard_max": prof.phases.get("onboard", {}).get("max"),
+                                 "loop_mean": prof.loop_mean},
+                        clipped=bc["clipped"] | {"over_real_gyro_range": bc["over_real_gyro_range"]},
+                        wall_s=time.perf_counter() - t_wall)
+
+
+class _Link:
+    """The host end of the emulated UNO's serial port in lockstep: send, advance, collect the
+    complete lines the harness wrote (waits until every byte it reports sent has arrived)."""
+
+    def __init__(self, tw) -> None:
+        import serial
+
+        self.tw = tw
+        self.port = serial.Serial(tw.port, 9600, timeout=0)
+        time.sleep(0.3)  # the harness holds the MCU in reset for boot_ms after the open
+        self.sent = self.received = 0
+        self.buf = b""
+
+    def step(self, data: bytes, secs: float) -> list[str]:
+        if data:
+            self.port.write(data)
+            self.port.flush()
+            self.sent += len(data)
+        self.tw.run(secs, host_bytes=self.sent)
+        need = int(self.tw.last_run.get("tx", 0))
+        deadline = time.monotonic() + 10.0
+        while self.received < need and time.monotonic() < deadline:
+            chunk = self.port.read(4096)
+            if chunk:
+                self.received += len(chunk)
+                self.buf += chunk
+            else:
+                time.sleep(0.001)
+        cut = self.buf.rfind(b"\n") + 1
+        lines = self.buf[:cut].decode("latin-1").split("\r\n")[:-1] if cut else []
+        self.buf = self.buf[cut:]
+        return lines
+
+    def close(self) -> None:
+        self.port.close()
