@@ -237,7 +237,7 @@ def test_onboard_heading_survives_a_disturbed_field() -> None:
 
 
 def test_onboard_library_error_names_the_make_command(monkeypatch, tmp_path) -> None:
-    monkeypatch.setattr(onboard, "library_path", lambda: tmp_path / "absent" / "libqfilter.so")
+    monkeypatch.setattr(qfilter, "library_path", lambda: tmp_path / "absent" / "libqfilter.so")
     saved = list(qfilter._LIB)
     qfilter._LIB.clear()
     try:

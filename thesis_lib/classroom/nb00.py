@@ -151,12 +151,12 @@ SYMBOLS: tuple[tuple[str, str, str, str], ...] = (
     ("P", "error covariance (Eq 3.26)", "C: XP_00 … XP_11", "kalman.AngleKalman: property P"),
     ("K", "Kalman gain (Eq 3.29)", "C: K_0, K_1", "kalman.AngleKalman: attribute K"),
     ("θ̇_b", "gyro bias state", "C: x_bias, y_bias, z_bias", "kalman.AngleKalman: attribute bias"),
-    ("θ̇", "gyro rate (rad/s after conditioning)", "C: GyX = GX / 2500", "sensors.condition_gyr"),
+    ("θ̇", "gyro rate (rad/s after conditioning)", "C: GyX = GX / 2500", "sensors.attitude.condition_gyr"),
     ("Δt", "loop period", "C: DT = (millis() - tempo) / 1000", "kalman.dt_from_timestamps"),
     ("A_x, A_y, A_z", "conditioned accelerometer (g)", "C: AcX = (AX - 200) / 16400 …",
-     "sensors.condition_acc"),
+     "sensors.attitude.condition_acc"),
     ("M_x, M_y, M_z", "conditioned magnetometer", "C: MgX = (MX + 390) / 354 …",
-     "sensors.condition_mag"),
+     "sensors.attitude.condition_mag"),
 )
 """Thesis symbol → meaning → Appendix B / C names → this package's names."""
 
@@ -174,7 +174,7 @@ EQUATION_SUPPLEMENT: dict[str, tuple[str, ...]] = {
     "2.19": ("ik.solve_thesis", "studies.guard_rounding.guard_rounding_study"),
     "2.20": ("ik.solve_thesis",),
     "2.21": ("kinematics.Arm.euler",),
-    "3.2": ("sensors.accel_from_tilt",),
+    "3.2": ("sensors.attitude.accel_from_tilt",),
     "3.3": ("rotations.euler_zyx_to_matrix",),
     "3.14": ("kalman.AngleKalman", "kalman.make_filterpy"),
     "3.15": ("kalman.AngleKalman", "kalman.make_filterpy"),
@@ -252,7 +252,7 @@ def equation_index(include_figures: bool = False) -> dict[str, list[str]]:
     """Equation number → library functions, from the docstrings (+ :data:`EQUATION_SUPPLEMENT`).
 
     A function is listed under every equation its docstring cites (``Eq 2.6``, ``Eq 3.6–3.7``).
-    Names are ``module.function`` relative to ``thesis_lib`` (``rotations.euler_zyx_to_matrix``).
+    Names are ``module.function`` relative to ``thesis_lib`` (``core.rotations.euler_zyx_to_matrix``).
     ``figures`` and ``classroom`` are left out unless ``include_figures``.
     """
     import thesis_lib
@@ -260,7 +260,7 @@ def equation_index(include_figures: bool = False) -> dict[str, list[str]]:
     index: dict[str, set[str]] = {}
     for info in pkgutil.walk_packages(thesis_lib.__path__, "thesis_lib."):
         short = info.name.removeprefix("thesis_lib.")
-        if short.startswith("classroom") or short == "nbsetup" or (
+        if short.startswith("classroom") or short == "nbsetup" or short.endswith("__main__") or (
                 short.startswith("figures") and not include_figures):
             continue
         mod = importlib.import_module(info.name)
