@@ -352,3 +352,13 @@ def test_checker_catches_planted_violations(tmp_path, change, expect):
     src = _plant(tmp_path, {**CLEAN, **change})
     found = problems(src, "fake", PLANTED_LAYERS)
     assert any(expect in p for p in found), found
+
+
+@pytest.mark.parametrize("short", ["twin", "sea"])
+def test_python_m_short_name_runs_the_real_module(short):
+    """``python -m thesis_lib.<short>`` runs the real module's command line (its --help)."""
+    import subprocess
+    r = subprocess.run([sys.executable, "-m", f"thesis_lib.{short}", "--help"],
+                       capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.startswith("usage:"), r.stdout[:200]

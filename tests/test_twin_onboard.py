@@ -267,7 +267,7 @@ def _check_rest_truth(cmd_deg, act_deg, err_deg: float) -> None:
 
 @pytest.mark.slow
 def test_cli_reports_the_true_error(tmp_path) -> None:
-    """``python -m thesis_lib.devices.twin --target 0,60 --truth-log``: with the servos at 0° after the
+    """``python -m thesis_lib.twin --target 0,60 --truth-log``: with the servos at 0° after the
     handshake the arm's x axis is horizontal at heading 0 on a level base, so the true error
     to a target at elevation 60° is 60° (geometry) to within the servos' pulse jitter and
     deadband, in the log, in ``truth`` and on exit (:func:`_check_rest_truth`)."""

@@ -6,7 +6,7 @@
 * Source: the executed notebooks (default ``build/notebooks``, written by ``make reproduce``),
   in file-name order, after a start page (``00_*`` when present, else a landing page written
   here), plus a *Figures* page (``figures/INDEX.md`` and every ``figures/figNN.png``) and, when
-  ``web/dist/prototype.html`` exists (issue 14), the prototype in the browser.
+  ``web/dist/prototype.html`` exists, the prototype in the browser.
 * Toolchain: jupyter-book 1.0.4.post1 (Sphinx 7.4, sphinx-book-theme, myst-nb; pinned in
   environment.txt) with ``execute_notebooks: off`` — nothing is executed here.
 * Offline: MathJax 2.7 is copied from Debian's ``libjs-mathjax`` (SVG output: no web fonts)

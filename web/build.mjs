@@ -1,6 +1,6 @@
 // build.mjs - bundles the browser prototype with esbuild (pinned in package-lock.json):
 //   dist/prototype.html  one self-contained page (works from file://, makes no request)
-//   dist/widget.js       the anywidget ES module (thesis_lib/webwidget.py)
+//   dist/widget.js       the anywidget ES module (thesis_lib/classroom/webwidget.py)
 // The firmware HEX (../firmware/build/basecomp.hex) and build/scenarios.json (made by
 // tools/make_scenarios.py) are inlined. The Web Worker is bundled first and inlined as text.
 import * as esbuild from 'esbuild';

@@ -1,6 +1,6 @@
 // The "onboard" orientation estimator: a quaternion complementary filter for the ATmega328P,
 // float32, one call per loop iteration (thesis_lib.estimators.orientation "onboard"; design in
-// notebooks/10_estimators.ipynb and thesis_lib/orientation/onboard.py).
+// notebooks/10_estimators.ipynb and thesis_lib/estimators/orientation/qfilter.py).
 //
 // What it fixes in the thesis's three Euler-angle Kalman filters (notebook 10):
 //  * attitude is a unit quaternion q = [w, x, y, z], sensor -> earth (ENU, magnetic north),

@@ -6,10 +6,12 @@
 
 #include <stdint.h>
 
-#define JOINT_MIN (-90)
-#define JOINT_MAX 90
-#define SERVO_MIN_US 544
-#define SERVO_MAX_US 2400
+#include "hw_facts.h"  // the servo law's one definition (firmware/hardware.json)
+
+#define JOINT_MIN (-HW_SERVO_JOINT_LIMIT_DEG)
+#define JOINT_MAX HW_SERVO_JOINT_LIMIT_DEG
+#define SERVO_MIN_US HW_SERVO_MIN_US
+#define SERVO_MAX_US HW_SERVO_MAX_US
 
 // Clamp an (already truncated) joint angle to [-90, 90]; *clamped = 1 when it was changed.
 int8_t joint_clamp(int32_t val, uint8_t* clamped);

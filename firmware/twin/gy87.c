@@ -22,8 +22,9 @@
 #include <simavr/sim_irq.h>
 #include <simavr/sim_io.h>
 #include "gy87.h"
+#include "hw_facts.h"	/* the GY-87 model's one definition (firmware/hardware.json) */
 
-#define MPU_RATE_HZ 1000.0	/* accelerometer output rate with the DLPF off */
+#define MPU_RATE_HZ HW_GY87_MPU_RATE_HZ	/* accelerometer output rate with the DLPF off */
 
 static const double HMC_GAIN[8] = {1370, 1090, 820, 660, 440, 390, 330, 230};
 static const double HMC_RATE[8] = {0.75, 1.5, 3, 7.5, 15, 30, 75, 75};
@@ -127,16 +128,16 @@ void gy87_counts(gy87_t *g, double t, int32_t out[9])
 		b[j] = R[0][j] * m[0] + R[1][j] * m[1] + R[2][j] * m[2];
 	int64_t k = (int64_t)floor(t * MPU_RATE_HZ);
 	uint64_t s = g->seed;
-	out[0] = clamp16(16400.0 * f[0] + 200.0 + g->sigma_acc * normal(s, 0, k));
-	out[1] = clamp16(16500.0 * f[1] + 200.0 + g->sigma_acc * normal(s, 1, k));
-	out[2] = clamp16(16600.0 * f[2] - 800.0 + g->sigma_acc * normal(s, 2, k));
+	out[0] = clamp16(HW_GY87_ACC_COUNTS_PER_G_X * f[0] + HW_GY87_ACC_OFFSET_COUNTS_X + g->sigma_acc * normal(s, 0, k));
+	out[1] = clamp16(HW_GY87_ACC_COUNTS_PER_G_Y * f[1] + HW_GY87_ACC_OFFSET_COUNTS_Y + g->sigma_acc * normal(s, 1, k));
+	out[2] = clamp16(HW_GY87_ACC_COUNTS_PER_G_Z * f[2] + HW_GY87_ACC_OFFSET_COUNTS_Z + g->sigma_acc * normal(s, 2, k));
 	for (int i = 0; i < 3; i++)
-		out[3 + i] = clamp16(2500.0 * w[i] + g->gyro_bias[i] + g->sigma_gyro * normal(s, 3 + i, k));
+		out[3 + i] = clamp16(HW_GY87_GYRO_COUNTS_PER_RAD_S * w[i] + g->gyro_bias[i] + g->sigma_gyro * normal(s, 3 + i, k));
 	/* the magnetometer has its own sample clock: index by its sample instant */
 	int64_t km = (int64_t)floor(t * 1000.0);
-	out[6] = clamp16(354.0 * b[0] - 390.0 + g->sigma_mag * normal(s, 6, km));
-	out[7] = clamp16(365.0 * b[1] + 302.0 + g->sigma_mag * normal(s, 7, km));
-	out[8] = clamp16(348.0 * b[2] - 302.0 + g->sigma_mag * normal(s, 8, km));
+	out[6] = clamp16(HW_GY87_MAG_COUNTS_PER_UNIT_X * b[0] + HW_GY87_MAG_OFFSET_COUNTS_X + g->sigma_mag * normal(s, 6, km));
+	out[7] = clamp16(HW_GY87_MAG_COUNTS_PER_UNIT_Y * b[1] + HW_GY87_MAG_OFFSET_COUNTS_Y + g->sigma_mag * normal(s, 7, km));
+	out[8] = clamp16(HW_GY87_MAG_COUNTS_PER_UNIT_Z * b[2] + HW_GY87_MAG_OFFSET_COUNTS_Z + g->sigma_mag * normal(s, 8, km));
 }
 
 /* ---------- register files */
@@ -352,13 +353,13 @@ void gy87_init(gy87_t *g, avr_t *avr, uint64_t seed)
 	memset(g, 0, sizeof *g);
 	g->avr = avr;
 	g->seed = seed;
-	g->sigma_acc = 60.0;		/* counts: ~0.0037 g */
-	g->sigma_gyro = 4.0;		/* counts: ~0.0016 rad/s */
-	g->sigma_mag = 3.0;		/* counts: ~0.008 of the field */
-	g->mag_incl = -36.0 * M_PI / 180.0;	/* Juiz de Fora, approximately: field points up */
+	g->sigma_acc = HW_GY87_NOISE_ACC_COUNTS;		/* counts: ~0.0037 g */
+	g->sigma_gyro = HW_GY87_NOISE_GYRO_COUNTS;		/* counts: ~0.0016 rad/s */
+	g->sigma_mag = HW_GY87_NOISE_MAG_COUNTS;		/* counts: ~0.008 of the field */
+	g->mag_incl = HW_GY87_FIELD_INCLINATION_DEG * M_PI / 180.0;	/* Juiz de Fora, approximately: field points up */
 	g->mag_norm = 1.0;
 	for (int i = 0; i < 3; i++)	/* seeded constant gyro bias, up to +-60 counts */
-		g->gyro_bias[i] = round(60.0 * (2.0 * ((mix64(seed ^ (0xB1A5ull + i)) >> 11)
+		g->gyro_bias[i] = round(HW_GY87_GYRO_BIAS_MAX_COUNTS * (2.0 * ((mix64(seed ^ (0xB1A5ull + i)) >> 11)
 					/ 9007199254740992.0) - 1.0));
 	g->twi_in = avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_INPUT);
 	avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_OUTPUT),

@@ -1,5 +1,6 @@
 /* servo_model.c - HS-422 servo dynamics (see servo_model.h) */
 #include "servo_model.h"
+#include "hw_facts.h"
 
 #include <math.h>
 
@@ -8,7 +9,7 @@ void servo_params_init(servo_params_t *p, double supply_v, double tau_s, double 
 {
 	/* datasheet: 0.21 s / 60 deg at 4.8 V, 0.16 s / 60 deg at 6.0 V; linear in between */
 	double v = supply_v < 4.8 ? 4.8 : supply_v > 6.0 ? 6.0 : supply_v;
-	double s_per_60 = 0.21 + (v - 4.8) * (0.16 - 0.21) / (6.0 - 4.8);
+	double s_per_60 = HW_SERVO_SPEED_S_PER_60DEG_AT_4V8 + (v - 4.8) * (HW_SERVO_SPEED_S_PER_60DEG_AT_6V0 - HW_SERVO_SPEED_S_PER_60DEG_AT_4V8) / (6.0 - 4.8);
 	p->rate_dps = 60.0 / s_per_60;
 	p->tau_s = tau_s > 0 ? tau_s : 0;
 	p->deadband_deg = deadband_us * 180.0 / (max_us - min_us);

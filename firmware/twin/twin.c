@@ -65,6 +65,7 @@
 #include <simavr/avr_ioport.h>
 
 #include "gy87.h"
+#include "hw_facts.h"
 #include "fastidle.h"
 #include "i2c_trace.h"
 #include "servo_model.h"
@@ -82,7 +83,7 @@ static volatile sig_atomic_t stop_flag;
 
 /* options */
 static int realtime, lockstep, reset_on_open = 1, run_before_open, quiet;
-static double duration = 0, boot_ms = 100, servo_min_us = 544, servo_max_us = 2400;
+static double duration = 0, boot_ms = 100, servo_min_us = HW_SERVO_MIN_US, servo_max_us = HW_SERVO_MAX_US;
 static double servo_event_us = 4.0;	/* report a servo change larger than this */
 static double rx_wait_s = 60.0;		/* lockstep: wall seconds to wait for the host's bytes */
 static int loop_marker = 1;
@@ -132,7 +133,7 @@ static servo_t servo[NSERVO];
 /* servo dynamics and the true pointing error (servo_model.h) */
 static servo_params_t servo_par;
 static servo_model_t servo_mod[NSERVO];
-static double servo_supply_v = 4.8, servo_tau_s = 0.03, servo_deadband_us = 8.0;
+static double servo_supply_v = 4.8, servo_tau_s = HW_SERVO_TAU_S, servo_deadband_us = HW_SERVO_DEADBAND_US;
 static int have_target;
 static double target_deg[2];		/* yaw_e, elevation */
 static const char *truth_log_path;

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from thesis_lib.core import hardware
 from thesis_lib.devices import twin
 from thesis_lib.classroom import core
 
@@ -134,8 +135,9 @@ def check_lag_error(answer, run: "HILRun", peak_rate_deg_s: float = 60.0) -> cor
 def pulse_width_reference(theta_deg: float) -> int:
     """The firmware's pulse width (µs) for a joint command: clamp to ±90°, ``int()``
     (toward zero), ``map(val, 90, -90, 0, 180)``, ``Servo.write`` (544 + pos·1856/180)."""
-    val = max(-90, min(90, int(theta_deg)))
-    return 544 + (90 - val) * (2400 - 544) // 180
+    lo, hi, lim = hardware.SERVO_MIN_US, hardware.SERVO_MAX_US, hardware.SERVO_JOINT_LIMIT_DEG
+    val = max(-lim, min(lim, int(theta_deg)))
+    return lo + (lim - val) * (hi - lo) // hardware.SERVO["position_range_deg"]
 
 
 @core.check(hint="Clamp to ±90°, truncate with int(), map 90…−90 to servo position 0…180, then "

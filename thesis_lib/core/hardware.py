@@ -12,17 +12,52 @@
   base frame: x, y in the board plane, z normal to it; the HMC5883L's registers come in X, Z,
   Y order).
 
-Firmware: `servo_map.h`, `servo_timer1.cpp` (generated facts: `hw_facts.h`)
+The servo law and the emulated GY-87 are read from ``firmware/hardware.json``, their one
+definition; ``tools/hardware_facts.py`` generates the firmware's ``hw_facts.h`` and the browser
+emulator's ``hw_facts.js`` from the same file (:data:`FACTS`).
+
+Firmware: `servo_map.h`, `servo_timer1.cpp`, `hw_facts.h` (generated)
 """
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
 
+from thesis_lib.paths import FIRMWARE
+
+HARDWARE_JSON = FIRMWARE / "hardware.json"
+"""The one definition of the hardware facts shared by Python, C and JavaScript."""
+
+
+def _load_facts() -> dict:
+    try:
+        data = json.loads(HARDWARE_JSON.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise RuntimeError(f"{HARDWARE_JSON} is missing: the hardware facts are defined there")
+    except json.JSONDecodeError as exc:
+        raise RuntimeError(f"{HARDWARE_JSON}:{exc.lineno}:{exc.colno}: {exc.msg}") from None
+    return {k: {kk: vv for kk, vv in v.items() if kk != "about"}
+            for k, v in data.items() if k != "about"}
+
+
+FACTS: dict[str, dict] = _load_facts()
+"""``firmware/hardware.json`` by section (``servo``, ``gy87``, ``gy87_measured``), without its
+``about`` texts."""
+SERVO: dict = FACTS["servo"]
+"""The HS-422 and its command law: pulse widths, joint limit, frame, deadband, speed, lag."""
+GY87: dict = FACTS["gy87"]
+"""The emulated GY-87 (``firmware/twin/gy87.c``, ``web/src/gy87.js``): counts per unit,
+offsets, field inclination, noise, gyro bias bound."""
+GY87_MEASURED: dict = FACTS["gy87_measured"]
+"""Noise and gyro bias of a real MPU6050 + HMC5883L at rest (sunsided data set 2)."""
+
 __all__ = ["UNO_TABLE2", "UNO_SIZE_MM", "UNO_DIGITAL", "UNO_POWER", "UNO_ANALOG",
            "UNO_PIN_USE", "HS422_TABLE3", "SERVO_MIN_US", "SERVO_MAX_US", "servo_pulse_us",
-           "servo_position_deg", "GY87_CHIPS", "GY87_SIZE_MM"]
+           "servo_position_deg", "joint_from_width", "hs422_speed_dps", "GY87_CHIPS",
+           "GY87_SIZE_MM", "FACTS", "SERVO", "GY87", "GY87_MEASURED", "HARDWARE_JSON",
+           "SERVO_JOINT_LIMIT_DEG", "SERVO_DEADBAND_US", "SERVO_TAU_S"]
 
 UNO_TABLE2: dict[str, str] = {
     "Processor": "ATmega328P", "Input voltage": "7–12 V",
@@ -58,8 +93,16 @@ HS422_TABLE3: dict[str, str] = {
     "Current": "8 mA idle; 150 mA no load", "Travel": "180°, 1° resolution",
     "Frame": "50 Hz PWM (20 ms)"}
 """Table 3 of the thesis (HS-422 data) and §4.2.2's travel and resolution."""
-SERVO_MIN_US, SERVO_MAX_US = 544, 2400
-"""Pulse widths of servo positions 0° and 180° (Arduino ``Servo`` defaults)."""
+SERVO_MIN_US: int = SERVO["min_us"]
+SERVO_MAX_US: int = SERVO["max_us"]
+"""Pulse widths of servo positions 0° and 180° (Arduino ``Servo`` defaults: 544, 2400 µs)."""
+SERVO_JOINT_LIMIT_DEG: int = SERVO["joint_limit_deg"]
+"""Joint angles are clamped to ±90° (the sketch's ``map(val, 90, −90, 0, 180)``)."""
+SERVO_DEADBAND_US: float = SERVO["deadband_us"]
+"""HS-422 datasheet deadband width, µs."""
+SERVO_TAU_S: float = SERVO["tau_s"]
+"""First-order lag of the emulated HS-422 (an assumption; the datasheet gives none)."""
+_RANGE = SERVO["position_range_deg"]
 
 
 def servo_pulse_us(theta_deg) -> np.ndarray:
@@ -67,14 +110,31 @@ def servo_pulse_us(theta_deg) -> np.ndarray:
 
     ``val = trunc(θ)`` clamped to [−90, 90]; ``544 + floor((90 − val)·1856/180)``.
     """
-    val = np.clip(np.trunc(np.asarray(theta_deg, dtype=float)), -90, 90)
-    return SERVO_MIN_US + np.floor((90 - val) * (SERVO_MAX_US - SERVO_MIN_US) / 180)
+    lim = SERVO_JOINT_LIMIT_DEG
+    val = np.clip(np.trunc(np.asarray(theta_deg, dtype=float)), -lim, lim)
+    return SERVO_MIN_US + np.floor((lim - val) * (SERVO_MAX_US - SERVO_MIN_US) / _RANGE)
 
 
 def servo_position_deg(width_us) -> np.ndarray:
     """Servo horn position (0…180°) of a pulse width (the servo's own linear law)."""
     w = np.asarray(width_us, dtype=float)
-    return (w - SERVO_MIN_US) * 180.0 / (SERVO_MAX_US - SERVO_MIN_US)
+    return (w - SERVO_MIN_US) * float(_RANGE) / (SERVO_MAX_US - SERVO_MIN_US)
+
+
+def joint_from_width(width_us, min_us: float = SERVO_MIN_US, max_us: float = SERVO_MAX_US):
+    """Joint angle (degrees) of a pulse width: servo position ``(w − 544)·180/1856``, joint
+    ``90 − position`` (the sketch's ``map(val, 90, −90, 0, 180)``)."""
+    w = np.asarray(width_us, dtype=float)
+    return SERVO_JOINT_LIMIT_DEG - (w - min_us) * float(_RANGE) / (max_us - min_us)
+
+
+def hs422_speed_dps(supply_v: float) -> float:
+    """HS-422 operating speed (deg/s) at ``supply_v``: 60° in 0.21 s at 4.8 V, 0.16 s at 6.0 V
+    (datasheet), linear in between; the harness's rule (``servo_model.c``)."""
+    if not 4.8 <= supply_v <= 6.0:
+        raise ValueError(f"supply_v must be in 4.8..6.0 V (the HS-422's range), got {supply_v!r}")
+    lo, hi = SERVO["speed_s_per_60deg_at_4v8"], SERVO["speed_s_per_60deg_at_6v0"]
+    return 60.0 / (lo + (supply_v - 4.8) * (hi - lo) / 1.2)
 
 
 GY87_SIZE_MM = (21.0, 16.0)

@@ -51,7 +51,7 @@ environment), as they are commonly reproduced (quoted, not re-derived here).
 
 Scenario files (:meth:`ShipMotion.write_scenario`) are what the emulated prototype plays
 (``firmware/twin``, ``--scenario``): rows ``t roll pitch yaw`` in s and degrees, linear
-interpolation between rows, ``#`` comments. ``python -m thesis_lib.data.sea --help``.
+interpolation between rows, ``#`` comments. ``python -m thesis_lib.sea --help``.
 
 Firmware: `firmware/twin/gy87.c` (plays the scenario)
 """
@@ -352,11 +352,11 @@ def for_sea_state(code: int, **kwargs) -> ShipMotion:
 
 # ---------------------------------------------------------------------------- CLI
 def main(argv: list[str] | None = None) -> int:
-    """``python -m thesis_lib.data.sea``: write a sea scenario for the emulated prototype."""
+    """``python -m thesis_lib.sea``: write a sea scenario for the emulated prototype."""
     ap = argparse.ArgumentParser(
-        prog="python -m thesis_lib.data.sea",
+        prog="python -m thesis_lib.sea",
         description="Write a synthetic (seeded) ship-motion scenario 't roll pitch yaw' "
-                    "(s, degrees) for the emulated prototype (python -m thesis_lib.devices.twin "
+                    "(s, degrees) for the emulated prototype (python -m thesis_lib.twin "
                     "--scenario FILE).")
     g = ap.add_mutually_exclusive_group()
     g.add_argument("--sea-state", type=int, choices=sorted(SEA_STATES),

@@ -17,7 +17,7 @@ The noise defaults come from the real stationary MPU6050/HMC5883L recording (sun
 ``thesis_lib.data.datasets``): accelerometer 51/51/82 counts at 16384 LSB/g, gyroscope ~15 counts at
 131 LSB/(deg/s), magnetometer ~1.6 counts, gyro bias +4.5/+0.05/+1.1 deg/s.
 
-Run ``python -m thesis_lib.data.synthetic`` to regenerate the synthetic recordings in ``data/``
+Run ``python -m thesis_lib.synthetic`` to regenerate the synthetic recordings in ``data/``
 (seeded; byte-identical on the pinned environment).
 
 Firmware: `firmware/twin/gy87.c` (the emulated sensor)
@@ -32,6 +32,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from thesis_lib.core.angles import zyx_matrices
+from thesis_lib.core.hardware import GY87, GY87_MEASURED as _REAL
 from thesis_lib.data.conditioning import SKETCH, Conditioning, counts_from_values
 from thesis_lib.data.recordings import FORMAT, Recording, write_recording
 
@@ -251,7 +252,8 @@ class SensorModel:
     Attributes
     ----------
     acc_noise : 3-tuple, g
-        White-noise std per axis (default: 51/51/82 counts at 16384 LSB/g, sunsided).
+        White-noise std per axis (default: 51/51/82 counts at 16384 LSB/g, sunsided; the
+        noise defaults are ``gy87_measured`` of ``firmware/hardware.json``).
     gyr_noise : 3-tuple, rad/s
         White-noise std (default 17/12/15 counts at 131 LSB/(deg/s)).
     mag_noise : 3-tuple, field units
@@ -261,20 +263,22 @@ class SensorModel:
     gyro_bias_rw : float, rad/s/sqrt(s)
         Random-walk intensity of the bias.
     inclination : float, rad
-        Geomagnetic inclination (positive = field pointing down). Default -38 deg: the order of
-        magnitude in south-east Brazil (the thesis's site, Juiz de Fora) -- illustrative.
+        Geomagnetic inclination (positive = field pointing down). Default: the emulated GY-87's
+        (``firmware/hardware.json``, −36°: Juiz de Fora, approximate) -- illustrative.
     mag_rate_hz : float
         HMC5883L output rate (15 Hz default of the chip, 75 Hz max).
     gyro_scale : {"conditioning", "mpu6050"}
         See the module docstring.
     """
 
-    acc_noise: tuple[float, float, float] = (51 / 16384, 51 / 16384, 82 / 16384)
-    gyr_noise: tuple[float, float, float] = tuple(c / 131 * _DEG for c in (17, 12, 15))
-    mag_noise: tuple[float, float, float] = (1.6 / 350,) * 3
-    gyro_bias: tuple[float, float, float] = (4.5 * _DEG, 0.05 * _DEG, 1.1 * _DEG)
+    acc_noise: tuple[float, float, float] = tuple(
+        c / _REAL["acc_counts_per_g"] for c in _REAL["noise_acc_counts"])
+    gyr_noise: tuple[float, float, float] = tuple(
+        c / _REAL["gyro_counts_per_dps"] * _DEG for c in _REAL["noise_gyro_counts"])
+    mag_noise: tuple[float, float, float] = (_REAL["noise_mag_counts_of_350"] / 350,) * 3
+    gyro_bias: tuple[float, float, float] = tuple(b * _DEG for b in _REAL["gyro_bias_dps"])
     gyro_bias_rw: float = 1e-4
-    inclination: float = -38 * _DEG
+    inclination: float = GY87["field_inclination_deg"] * _DEG
     mag_rate_hz: float = 75.0
     gyro_scale: str = "conditioning"
 
@@ -376,7 +380,7 @@ def generate(motion: Motion, duration: float, rate_hz: float = 20.0, *,
     gyr_meas = omega + bias + k * z_gyr * np.asarray(model.gyr_noise)
     mag_meas_m = mag_m + k * z_mag * np.asarray(model.mag_noise)
     if model.gyro_scale == "mpu6050":
-        gyr_c = Conditioning(name="_gyro_mpu6050", gyr_gain=(131 / _DEG,) * 3)
+        gyr_c = Conditioning(name="_gyro_mpu6050", gyr_gain=(_REAL["gyro_counts_per_dps"] / _DEG,) * 3)
         gyr_counts = counts_from_values(gyr_meas, gyr_c, "gyr")
     else:
         gyr_counts = counts_from_values(gyr_meas, conditioning, "gyr")

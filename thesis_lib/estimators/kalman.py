@@ -61,8 +61,8 @@ recursion over a whole recording, vectorised over axes and parameter sets;
 ``filterpy.kalman.KalmanFilter`` (textbook update only). Angle wrapping is
 :func:`thesis_lib.core.angles.wrap_angle` (re-exported here as ``kalman.wrap_angle``).
 
-Length: one concern (the thesis's filter) in the three forms that are tested against each
-other, scalar, batch and filterpy; it stays one module so the forms cannot drift apart.
+The three forms (scalar, batch, filterpy) are tested against each other and stay in one
+module so that they cannot drift apart.
 
 Firmware: `kalman.cpp`, `estimator.cpp`
 """

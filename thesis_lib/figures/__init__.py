@@ -7,7 +7,7 @@ one, the model is rendered instead and the docstring says so.
 
 The functions live in one submodule per concern and are re-exported here.
 
-Where the figures added for issue 10 are called (``figures/INDEX.md`` is generated from the
+Where the figures are called (``figures/INDEX.md`` is generated from the
 notebooks' actual calls)::
 
     01  fig1()                      # or fig1(azimuth, elevation) of a real satellite (rad)

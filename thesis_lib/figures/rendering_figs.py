@@ -144,7 +144,8 @@ def fig16(pulses_us: Sequence[float] = (544, 1008, 1472, 1936, 2400)) -> Figure:
 
 # ------------------------------------------------------------------------------ Figure 18
 def fig18(roll: float = math.radians(20.0), pitch: float = math.radians(-15.0),
-          yaw: float = math.radians(30.0), inclination: float = math.radians(-36.0)
+          yaw: float = math.radians(30.0),
+          inclination: float = math.radians(hw.GY87["field_inclination_deg"])
           ) -> Figure:
     """Figure 18 — the GY-87 IMU module: a rendering of the board, its chips and axes.
 

@@ -1,4 +1,4 @@
-"""Onboard pointing vs host-in-the-loop on the emulated prototype (issue 11, notebook 08).
+"""Onboard pointing vs host-in-the-loop on the emulated prototype (notebook 08).
 
 The thesis closes the pointing loop through the PC (§4.3, Figure 21): the UNO sends its
 filtered angles over the 9600-baud link, the PC solves the inverse kinematics and sends three

@@ -1,6 +1,6 @@
 """At sea, pointing at a satellite: how well the arm keeps a geostationary satellite in its beam.
 
-The end-to-end study of issue 12 (the thesis's motivation, Chapter 1): a ship off Rio de Janeiro
+The end-to-end study of the thesis's motivation (Chapter 1): a ship off Rio de Janeiro
 (:data:`thesis_lib.core.satellite.RIO_OFFSHORE`) points a small dish at a geostationary satellite
 (70° W by default) while it rolls, pitches and yaws on sea states 2–6
 (:mod:`thesis_lib.data.sea`). For each strategy the *actual* pointing of the arm (forward kinematics

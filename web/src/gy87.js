@@ -11,6 +11,8 @@
 //   G  = 2500 w                                                       (rad/s)
 //   MX = 354 bx - 390,  MY = 365 by + 302,  MZ = 348 bz - 302        (unit field, incl. -36 deg)
 
+import * as HW from './hw_facts.js';
+
 export const MPU_ADDR = 0x68;
 export const HMC_ADDR = 0x1e;
 
@@ -35,7 +37,12 @@ export const FAULTS = {
   'mag-overflow': FAULT_MAG_OVERFLOW,
 };
 
-const MPU_RATE_HZ = 1000.0;
+const MPU_RATE_HZ = HW.HW_GY87_MPU_RATE_HZ;
+// The GY-87 model's one definition (firmware/hardware.json, generated into hw_facts.js).
+const ACC_K = HW.HW_GY87_ACC_COUNTS_PER_G;
+const ACC_O = HW.HW_GY87_ACC_OFFSET_COUNTS;
+const MAG_K = HW.HW_GY87_MAG_COUNTS_PER_UNIT;
+const MAG_O = HW.HW_GY87_MAG_OFFSET_COUNTS;
 const HMC_GAIN = [1370, 1090, 820, 660, 440, 390, 330, 230];
 const HMC_RATE = [0.75, 1.5, 3, 7.5, 15, 30, 75, 75];
 const M64 = (1n << 64n) - 1n;
@@ -117,12 +124,12 @@ export class GY87 {
     this.rate = [0, 0, 0];
     this.rows = [];
     this.originCycle = 0;
-    this.sigmaAcc = 60.0;
-    this.sigmaGyro = 4.0;
-    this.sigmaMag = 3.0;
-    this.magIncl = (-36.0 * Math.PI) / 180.0;
+    this.sigmaAcc = HW.HW_GY87_NOISE_ACC_COUNTS;
+    this.sigmaGyro = HW.HW_GY87_NOISE_GYRO_COUNTS;
+    this.sigmaMag = HW.HW_GY87_NOISE_MAG_COUNTS;
+    this.magIncl = (HW.HW_GY87_FIELD_INCLINATION_DEG * Math.PI) / 180.0;
     this.magNorm = 1.0;
-    this.gyroBias = [0, 1, 2].map((i) => lround(60.0 * (2.0 * (Number(mix64(this.seed ^ BigInt(0xb1a5 + i)) >> 11n)
+    this.gyroBias = [0, 1, 2].map((i) => lround(HW.HW_GY87_GYRO_BIAS_MAX_COUNTS * (2.0 * (Number(mix64(this.seed ^ BigInt(0xb1a5 + i)) >> 11n)
       / 9007199254740992.0) - 1.0)));
     this.faults = 0;
     this.mpu = new Uint8Array(128);
@@ -236,16 +243,16 @@ export class GY87 {
     for (let j = 0; j < 3; j++) b[j] = R[0][j] * m[0] + R[1][j] * m[1] + R[2][j] * m[2];
     const k = Math.floor(t * MPU_RATE_HZ);
     const s = this.seed;
-    out[0] = clamp16(16400.0 * f[0] + 200.0 + this.sigmaAcc * normal(s, 0, k));
-    out[1] = clamp16(16500.0 * f[1] + 200.0 + this.sigmaAcc * normal(s, 1, k));
-    out[2] = clamp16(16600.0 * f[2] - 800.0 + this.sigmaAcc * normal(s, 2, k));
+    out[0] = clamp16(ACC_K[0] * f[0] + ACC_O[0] + this.sigmaAcc * normal(s, 0, k));
+    out[1] = clamp16(ACC_K[1] * f[1] + ACC_O[1] + this.sigmaAcc * normal(s, 1, k));
+    out[2] = clamp16(ACC_K[2] * f[2] + ACC_O[2] + this.sigmaAcc * normal(s, 2, k));
     for (let i = 0; i < 3; i++) {
-      out[3 + i] = clamp16(2500.0 * w[i] + this.gyroBias[i] + this.sigmaGyro * normal(s, 3 + i, k));
+      out[3 + i] = clamp16(HW.HW_GY87_GYRO_COUNTS_PER_RAD_S * w[i] + this.gyroBias[i] + this.sigmaGyro * normal(s, 3 + i, k));
     }
     const km = Math.floor(t * 1000.0);
-    out[6] = clamp16(354.0 * b[0] - 390.0 + this.sigmaMag * normal(s, 6, km));
-    out[7] = clamp16(365.0 * b[1] + 302.0 + this.sigmaMag * normal(s, 7, km));
-    out[8] = clamp16(348.0 * b[2] - 302.0 + this.sigmaMag * normal(s, 8, km));
+    out[6] = clamp16(MAG_K[0] * b[0] + MAG_O[0] + this.sigmaMag * normal(s, 6, km));
+    out[7] = clamp16(MAG_K[1] * b[1] + MAG_O[1] + this.sigmaMag * normal(s, 7, km));
+    out[8] = clamp16(MAG_K[2] * b[2] + MAG_O[2] + this.sigmaMag * normal(s, 8, km));
     return out;
   }
 

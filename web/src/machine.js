@@ -15,10 +15,11 @@
 // (TWBR/prescaler bus clock, 10 bits per 8N1 character).
 import { CPU, avrInstruction, AVRIOPort, portBConfig, portCConfig, portDConfig } from 'avr8js';
 import { GY87 } from './gy87.js';
+import { HW_SERVO_MIN_US, HW_SERVO_MAX_US, HW_SERVO_POSITION_RANGE_DEG, HW_SERVO_JOINT_LIMIT_DEG } from './hw_facts.js';
 
 export const F_CPU = 16e6;
-export const SERVO_MIN_US = 544;
-export const SERVO_MAX_US = 2400;
+export const SERVO_MIN_US = HW_SERVO_MIN_US; // the servo law's one definition: firmware/hardware.json
+export const SERVO_MAX_US = HW_SERVO_MAX_US;
 const GPIOR0 = 0x3e;
 const SREG = 0x5f;
 
@@ -732,7 +733,7 @@ export class Machine {
 
   /** Joint angles (degrees) of the last pulses: 90 - servo position (the sketch's map). */
   joints() {
-    return this.servo.map((s) => 90 - ((s.width - SERVO_MIN_US) * 180) / (SERVO_MAX_US - SERVO_MIN_US));
+    return this.servo.map((s) => HW_SERVO_JOINT_LIMIT_DEG - ((s.width - SERVO_MIN_US) * HW_SERVO_POSITION_RANGE_DEG) / (SERVO_MAX_US - SERVO_MIN_US));
   }
 
   /** Run until the absolute cycle count reaches `until` (at an instruction boundary). */

@@ -1,4 +1,4 @@
-// widget.js - the anywidget front end (thesis_lib/webwidget.py): the same live prototype in a
+// widget.js - the anywidget front end (thesis_lib/classroom/webwidget.py): the same live prototype in a
 // notebook cell. Python -> JS: {type:'send', text}, {type:'attitude', att}, {type:'fault', name, on};
 // JS -> Python: {type:'line', line} for every line the firmware prints.
 import { mount } from './ui.js';

@@ -63,6 +63,8 @@ from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
+from thesis_lib.core.hardware import (SERVO_DEADBAND_US, SERVO_MAX_US, SERVO_MIN_US, SERVO_TAU_S,
+                                      hs422_speed_dps, joint_from_width)
 from thesis_lib.paths import FIRMWARE, ROOT
 
 from thesis_lib.devices.twin.logs import Profile, ServoEvent, TruthLog, read_truth_log
@@ -78,21 +80,7 @@ DEFAULT_ELF: Path = FIRMWARE / "build" / "basecomp.elf"
 PHASES: dict[int, str] = {8: "setup", 1: "sensors", 2: "attitude", 3: "filters", 4: "serial",
                           5: "ik", 0: "idle", 6: "onboard", 7: "onboard_angles"}
 """GPIOR0 phase markers of the firmware (``firmware/PROTOCOL.md``)."""
-SERVO_MIN_US, SERVO_MAX_US = 544.0, 2400.0
-"""Pulse widths of servo positions 0° and 180° (Arduino ``Servo.write`` convention)."""
 F_CPU = 16_000_000
-SERVO_TAU_S = 0.03
-"""Default first-order lag of the emulated HS-422 (an assumption; the datasheet gives none)."""
-SERVO_DEADBAND_US = 8.0
-"""HS-422 datasheet deadband width, µs."""
-
-
-def hs422_speed_dps(supply_v: float) -> float:
-    """HS-422 operating speed (deg/s) at ``supply_v``: 60° in 0.21 s at 4.8 V, 0.16 s at 6.0 V
-    (datasheet), linear in between; the harness's rule (``servo_model.c``)."""
-    if not 4.8 <= supply_v <= 6.0:
-        raise ValueError(f"supply_v must be in 4.8..6.0 V (the HS-422's range), got {supply_v!r}")
-    return 60.0 / (0.21 + (supply_v - 4.8) * (0.16 - 0.21) / 1.2)
 
 
 BYTE_S_SIM = 11 / (16e6 / 104 / 16)
@@ -103,13 +91,6 @@ BYTE_S_REAL = 10 / 9600
 
 class TwinError(RuntimeError):
     """The harness failed to start, refused a command, or died."""
-
-
-def joint_from_width(width_us, min_us: float = SERVO_MIN_US, max_us: float = SERVO_MAX_US):
-    """Joint angle (degrees) of a pulse width: servo position ``(w − 544)·180/1856``, joint
-    ``90 − position`` (the sketch's ``map(val, 90, −90, 0, 180)``)."""
-    w = np.asarray(width_us, dtype=float)
-    return 90.0 - (w - min_us) * 180.0 / (max_us - min_us)
 
 
 def build(quiet: bool = True) -> None:
