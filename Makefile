@@ -9,7 +9,7 @@ NOTEBOOKS := $(sort $(wildcard notebooks/[0-9]*.ipynb))
 export MPLBACKEND := Agg
 export PYTHONHASHSEED := 0
 
-.PHONY: setup sysdeps firmware web reproduce book test test-fast bench strip student clean
+.PHONY: setup sysdeps firmware upload web reproduce book test test-fast bench strip student clean
 
 setup: $(STAMP) sysdeps
 
@@ -30,6 +30,16 @@ firmware: sysdeps
 	$(MAKE) -s -C firmware
 	$(MAKE) -s -C firmware qfilter-lib
 	$(MAKE) -s -C firmware/twin
+
+# Flash the firmware onto a real UNO through its bootloader (avrdude): PORT=/dev/ttyACM0 names
+# the port (a pty of the emulated UNO with optiboot too), without it the one attached ATmega328P
+# board is found; VARIANT=nano-old for a Nano with the old 57600-baud bootloader
+# (thesis_lib/devices/upload.py says what went wrong: no board, several, an UNO R4, dialout).
+PORT ?=
+VARIANT ?= uno
+upload: setup
+	$(MAKE) -s -C firmware
+	$(PY) -m thesis_lib.devices.upload $(if $(PORT),--port "$(PORT)") --variant "$(VARIANT)"
 
 # The prototype in the browser (web/): the pinned npm toolchain (npm ci from package-lock.json,
 # no browser download), the scenarios from the library, the bundle web/dist/prototype.html (+ the

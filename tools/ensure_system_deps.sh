@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
-# Install the Debian packages the firmware build, its host tests, the emulated prototype and the
+# Install the Debian packages the firmware build, its host tests, the emulated prototype, flashing and the
 # book (Chromium for its browser test, MathJax for offline equations) need,
 # only when something is missing (so `make setup` stays quick on a machine that has them).
 set -euo pipefail
 # nodejs/npm build and test the browser prototype (web/); chromium is its and the book's test browser
+# avrdude flashes a real board (`make upload`) and the emulated UNO's optiboot in the tests
 PKGS=(make g++ gcc-avr avr-libc binutils-avr arduino-core-avr simavr libsimavr-dev clang libclang-rt-14-dev
-      chromium libjs-mathjax)
+      chromium libjs-mathjax avrdude)
 missing=()
 for p in "${PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
