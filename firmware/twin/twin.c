@@ -68,6 +68,7 @@
 #include "fastidle.h"
 #include "i2c_trace.h"
 #include "servo_model.h"
+#include "boot.h"
 #include <simavr/avr_eeprom.h>
 
 #define F_CPU_HZ 16000000u
@@ -91,6 +92,15 @@ static int fast_idle = 1;		/* skip the idle busy-wait (fastidle.h); --no-fast-id
 static const char *link_path, *servo_log_path, *marker_log_path, *uart_log_path;
 static const char *i2c_log_path;	/* --i2c-log: every TWI message (i2c_trace.c) */
 static FILE *servo_log, *marker_log, *uart_log;
+static const char *boot_hex;		/* --bootloader: optiboot in the flash (boot.h) */
+static int flash_empty;			/* --flash-empty: erased application flash */
+static elf_firmware_t fw;		/* the ELF given (its flash image: fast idle's check) */
+static int have_elf, fast_idle_wanted;
+
+/* stack high-water mark: the lowest SP since the application started (SPL/SPH) */
+#define SPL_ADDR 0x5D
+#define SPH_ADDR 0x5E
+static uint16_t sp_min = 0xFFFF;
 
 /* pty */
 static int master = -1;
@@ -369,6 +379,8 @@ static void do_reset(const char *why)
 		for (int i = 0; i < 3; i++) gy.att[i] = a[i];
 	}
 	avr_reset(avr);
+	if (strcmp(why, "power-on")) boot_external_reset(avr);	/* DTR / reset button: EXTRF */
+	sp_min = 0xFFFF;
 	gy87_reset(&gy);
 	gy.origin_cycle = avr->cycle;
 	uart_xon = 1;
@@ -385,6 +397,37 @@ static void do_reset(const char *why)
 	rt_ref_cycle = avr->cycle;
 	if (servo_log) { fprintf(servo_log, "# reset at t=%.6f (%s)\n", emu_now(), why); fflush(servo_log); }
 	say("event reset t=%.6f cycle=%llu why=%s", emu_now(), (unsigned long long)avr->cycle, why);
+}
+
+/* ------------------------------------------------------------------ bootloader */
+/* fast idle needs the ELF's symbols: only while the flash holds exactly that ELF's image */
+static int flash_is_elf(void)
+{
+	if (!have_elf || !fw.flash || fw.flashbase + fw.flashsize > avr->flashend + 1) return 0;
+	return !memcmp(avr->flash + fw.flashbase, fw.flash, fw.flashsize);
+}
+
+/* boot_step() said the application starts (1) or would start with erased flash (2) */
+static void app_start(int how)
+{
+	for (int i = 0; i < NSERVO; i++) {
+		servo[i].high = 0;
+		servo[i].rise = servo[i].last_rise = 0;
+		servo[i].reported_us = 0;
+		servo[i].pulses = 0;
+	}
+	cur_marker = -1;
+	have_loop_start = 0;
+	sp_min = 0xFFFF;
+	if (how == 2) {			/* nothing to run: hold until the next reset */
+		held = 1;
+		hold_until_wall = -1;
+		say("event noapp t=%.6f (application flash erased: waiting for a reset)", emu_now());
+		return;
+	}
+	fast_idle = fast_idle_wanted && flash_is_elf();
+	say("event appstart t=%.6f cycle=%llu elf=%d", emu_now(), (unsigned long long)avr->cycle,
+	    flash_is_elf());
 }
 
 /* ------------------------------------------------------------------ commands */
@@ -520,12 +563,21 @@ static void command(char *line)
 		run_expect_rx = rx;
 		rx_wait_deadline = wall_now() + rx_wait_s;
 		run_seq++;
+	} else if (!strcmp(c, "stack")) {
+		if (argc == 2 && !strcmp(argv[1], "reset")) { sp_min = 0xFFFF; say("ok stack reset"); return; }
+		say("ok stack t=%.6f sp_min=%u ramend=%u", emu_now(), (unsigned)sp_min, (unsigned)avr->ramend);
+	} else if (!strcmp(c, "boot")) {
+		say("ok boot active=%d base=%u spilled=%u dtr_resets=%llu wdt_fixes=%llu app_starts=%llu "
+		    "app_empty=%d flash_is_elf=%d fast_idle=%d", boot_active, boot_base, boot_spilled,
+		    (unsigned long long)boot_dtr_resets, (unsigned long long)boot_wdt_fixes,
+		    (unsigned long long)boot_app_starts, boot_active ? boot_app_empty(avr) : 0,
+		    flash_is_elf(), fast_idle);
 	} else if (!strcmp(c, "reset")) {
 		reset_pending = 1;
 	} else if (!strcmp(c, "quit")) {
 		stop_flag = 1;
 	} else {
-		say("err unknown command '%s' (set, scenario, counts, fault, attitude, time, servo, target, truth, eeprom, profile, stats, run, reset, quit)", c);
+		say("err unknown command '%s' (set, scenario, counts, fault, attitude, time, servo, target, truth, eeprom, profile, stats, stack, boot, run, reset, quit)", c);
 	}
 }
 
@@ -639,7 +691,10 @@ static void usage(void)
 		"  --no-reset-on-open   do not reset the MCU when a client opens the port\n"
 		"  --run-before-open    run from power-up, before any client opens the port\n"
 		"  --quiet              no servo events on the control output\n"
-		"  --no-fast-idle       emulate the idle busy-wait instruction by instruction\n");
+		"  --no-fast-idle       emulate the idle busy-wait instruction by instruction\n"
+		"  --bootloader HEX     start in this bootloader (optiboot_atmega328.hex, boot.h); the\n"
+		"                       ELF is then optional (the application it flashes by default)\n"
+		"  --flash-empty        with --bootloader: erased application flash (flash it with avrdude)\n");
 }
 
 static int parse3(const char *s, double v[3])
@@ -698,24 +753,35 @@ int main(int argc, char **argv)
 		else if (!strcmp(a, "--run-before-open")) run_before_open = 1;
 		else if (!strcmp(a, "--quiet")) quiet = 1;
 		else if (!strcmp(a, "--no-fast-idle")) fast_idle = 0;
+		else if (!strcmp(a, "--bootloader")) { NEEDV(); boot_hex = v; }
+		else if (!strcmp(a, "--flash-empty")) flash_empty = 1;
 		else if (!strcmp(a, "-h") || !strcmp(a, "--help")) { usage(); return 0; }
 		else if (a[0] == '-') { fprintf(stderr, "twin: unknown option %s\n", a); usage(); return 2; }
 		else elf = a;
 	}
-	if (!elf) { usage(); return 2; }
-	if (access(elf, R_OK)) { fprintf(stderr, "twin: cannot read firmware '%s'\n", elf); return 2; }
+	if (!elf && !boot_hex) { usage(); return 2; }
+	if (flash_empty && !boot_hex) { fprintf(stderr, "twin: --flash-empty needs --bootloader HEX\n"); return 2; }
+	if (elf && access(elf, R_OK)) { fprintf(stderr, "twin: cannot read firmware '%s'\n", elf); return 2; }
+	if (boot_hex && access(boot_hex, R_OK)) { fprintf(stderr, "twin: cannot read bootloader '%s' (Debian package arduino-core-avr)\n", boot_hex); return 2; }
 
-	elf_firmware_t fw;
 	memset(&fw, 0, sizeof fw);
-	if (elf_read_firmware(elf, &fw)) { fprintf(stderr, "twin: '%s' is not a readable AVR ELF\n", elf); return 2; }
+	if (elf && elf_read_firmware(elf, &fw)) { fprintf(stderr, "twin: '%s' is not a readable AVR ELF\n", elf); return 2; }
+	have_elf = elf != NULL;
+	if (!elf) elf = "(none: bootloader only)";
 	avr = avr_make_mcu_by_name("atmega328p");
 	if (!avr) { fprintf(stderr, "twin: simavr has no atmega328p\n"); return 2; }
 	avr_init(avr);
-	avr_load_firmware(avr, &fw);
+	if (have_elf) avr_load_firmware(avr, &fw);
 	avr->frequency = F_CPU_HZ;
 	avr->sleep = sleep_noop;
 	avr->log = 0;
-	if (fast_idle && !fastidle_init(avr, &fw)) {
+	if (boot_hex) {
+		char berr[512];
+		if (boot_load(avr, boot_hex, !flash_empty, berr, sizeof berr)) { fprintf(stderr, "twin: %s\n", berr); return 2; }
+	}
+	fast_idle_wanted = fast_idle;
+	if (fast_idle && !have_elf) fast_idle = 0;
+	else if (fast_idle && !fastidle_init(avr, &fw)) {
 		fprintf(stderr, "twin: no g_next_tick_us/timer0_overflow_count in %s: idle not skipped\n", elf);
 		fast_idle = 0;
 	}
@@ -795,6 +861,10 @@ int main(int argc, char **argv)
 	if (link_path) say("link %s", link_path);
 	say("ready mode=%s seed=%llu", lockstep ? "lockstep" : realtime ? "realtime" : "free",
 	    (unsigned long long)seed);
+	if (boot_active)
+		say("event bootloader base=0x%04x spilled=%u app=%s", boot_base, boot_spilled,
+		    boot_app_empty(avr) ? "erased" : "kept");
+	if (boot_active) fast_idle = fast_idle_wanted && flash_is_elf();
 
 	if (run_before_open) { held = 0; do_reset("power-on"); }
 	run_until_cycle = lockstep ? avr->cycle : UINT64_MAX;
@@ -844,6 +914,12 @@ int main(int argc, char **argv)
 		int state;
 		do {
 			state = avr_run(avr);
+			uint16_t sp = (uint16_t)(avr->data[SPL_ADDR] | avr->data[SPH_ADDR] << 8);
+			if (sp < sp_min) sp_min = sp;
+			if (boot_active) {
+				int b = boot_step(avr);
+				if (b) { app_start(b); if (held) break; }
+			}
 			if (fast_idle && cur_marker == IDLE_MARKER) fastidle_step(avr, limit);
 		} while (avr->cycle < limit && avr->cycle < run_until_cycle && state != cpu_Done &&
 			 state != cpu_Crashed);
