@@ -217,3 +217,43 @@ def test_cli_lists_and_reports_errors(capsys, monkeypatch):
     monkeypatch.setattr(ports, "list_ports", lambda: [])
     assert upload.main([]) == 1
     assert "no Arduino UNO" in capsys.readouterr().err
+
+
+# ---------------------------------------------------------------- Prototype.open() finds it
+def test_prototype_open_without_a_port_finds_the_board(monkeypatch):
+    from test_prototype import FAST, FakeDevice
+
+    from thesis_lib.devices.prototype import Prototype
+
+    d = FakeDevice()
+    monkeypatch.setattr(ports, "list_ports", lambda: [BT, entry(d.port, 0x2341, 0x0043)])
+    with Prototype.open(**FAST) as p:
+        assert p.port == d.port and p.identity["name"] == "basecomp"
+    monkeypatch.setattr(ports, "list_ports", lambda: [BT, R4_WIFI])
+    with pytest.raises(WrongBoardError, match="UNO R4"):
+        Prototype.open(**FAST)
+    monkeypatch.setattr(ports, "list_ports", lambda: [UNO_R3, CH340])
+    with pytest.raises(SeveralBoardsError):
+        Prototype.open(**FAST)
+
+
+def test_prototype_cli_lists_the_ports(monkeypatch, capsys):
+    from thesis_lib.devices import prototype
+
+    monkeypatch.setattr(ports, "list_ports", lambda: [CH340])
+    assert prototype.main(["--list"]) == 0
+    assert "/dev/ttyUSB0  1A86:7523" in capsys.readouterr().out
+    monkeypatch.setattr(ports, "list_ports", lambda: [])
+    assert prototype.main([]) == 1
+    assert "no Arduino UNO" in capsys.readouterr().err
+
+
+def test_python_m_thesis_lib_prototype_runs_the_module():
+    import sys
+
+    from thesis_lib.paths import ROOT
+
+    r = subprocess.run([sys.executable, "-m", "thesis_lib.prototype", "--help"], cwd=ROOT,
+                       capture_output=True, text=True, timeout=60,
+                       env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert r.returncode == 0 and "--list" in r.stdout, r.stderr

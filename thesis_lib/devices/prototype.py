@@ -4,6 +4,8 @@ One class, :class:`Prototype`, and one call that differs only in the port (as
 ``MakeHardwareStation(hardware=False)`` in Tedrake's *manipulation*)::
 
     from thesis_lib.devices.prototype import Prototype
+    with Prototype.open() as proto:          # the one attached UNO (found by its USB IDs)
+        ...
     with Prototype.open(port="/dev/ttyACM0") as proto:        # the real UNO + GY-87
         ...
     with Prototype.open(port="emulated", attitude=(0.1, 0, 0)) as proto:   # simavr twin
@@ -25,7 +27,15 @@ precision with fault flags), ``I`` (identity), ``Q`` (status), ``S`` (raw-count 
 :mod:`thesis_lib.data.recordings` row syntax), ``V`` (acknowledged ``U``) and, in version 2, ``T``
 (onboard pointing) and ``P`` (its status).
 
-Errors are specific: :class:`NoDeviceError` (the port cannot be opened),
+Without a port the board is found with ``serial.tools.list_ports``
+(:func:`thesis_lib.devices.ports.find_board`: an UNO R3 or an ATmega328P clone by its USB
+IDs; none, several or an UNO R4 are errors that list what is attached); ``python -m
+thesis_lib.prototype --list`` shows what it sees, ``python -m thesis_lib.prototype [--port P]``
+opens the board and prints its identity and status.
+
+Errors are specific: :class:`NoDeviceError` (the port cannot be opened; its subclasses in
+:mod:`thesis_lib.devices.ports` say no board, several boards, the wrong board, or permission
+denied with the ``dialout`` fix),
 :class:`NoReplyError` (nothing, or not the expected line, within the timeout),
 :class:`WrongFirmwareError` (something answers, but not basecomp protocol 1 or 2),
 :class:`GarbledReplyError` (bytes that are not a line of the protocol), :class:`DeviceError`
@@ -37,9 +47,11 @@ Firmware: `protocol.cpp`, `servo_map.cpp`, `servo_timer1.cpp`, `pointing.cpp`
 """
 from __future__ import annotations
 
+import argparse
 import math
 import os
 import re
+import sys
 import time
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
@@ -51,15 +63,16 @@ from thesis_lib.arm.kinematics import Arm
 from thesis_lib.devices.protocol import BANNER, FLAGS, POINT_FLAGS, PROTOCOL_VERSION, SUPPORTED_PROTOCOLS, Attitude, DeviceError, GarbledReplyError, JointAck, NoDeviceError, NoReplyError, OnboardStatus, PrototypeError, Status, WrongFirmwareError, flag_names
 from thesis_lib.data.recordings import COLUMNS, Recording, parse_row, write_recording
 from thesis_lib.devices.twin import Twin, TwinError
+from thesis_lib.devices.ports import check_port, describe, find_board, is_permission_error, permission_error
 
 __all__ = ["Prototype", "PrototypeError", "NoDeviceError", "NoReplyError",
            "WrongFirmwareError", "GarbledReplyError", "DeviceError", "Attitude", "Status",
            "JointAck", "PointResult", "FLAGS", "flag_names", "PROTOCOL_VERSION", "EMULATED",
            "SUPPORTED_PROTOCOLS", "POINT_FLAGS", "OnboardStatus",
-           "device_time", "wait_device", "settle"]
+           "device_time", "wait_device", "settle", "main"]
 
 EMULATED = "emulated"
-"""The port name that starts the emulated prototype (``port=None`` too)."""
+"""The port name that starts the emulated prototype (``port=None`` finds the real board)."""
 
 _ROW_RE = re.compile(r"^-?[0-9]+(,-?[0-9]+){9,10}$")
 """A stream row: ``t_us`` and nine counts, optionally the firmware's ``mag_new`` (11th)."""
@@ -99,8 +112,9 @@ class Prototype:
     Parameters
     ----------
     port : str or None
-        Serial port of a real board (``/dev/ttyACM0``, ``COM3``), or ``"emulated"``/``None``
-        to start the emulated prototype (:class:`thesis_lib.devices.twin.Twin`).
+        Serial port of a real board (``/dev/ttyACM0``, ``COM3``, a pty), ``None`` to find the
+        one attached UNO (:func:`thesis_lib.devices.ports.find_board`), or ``"emulated"`` to
+        start the emulated prototype (:class:`thesis_lib.devices.twin.Twin`).
     baudrate : int
         9600 (the thesis).
     timeout : float, optional
@@ -121,7 +135,7 @@ class Prototype:
         ``scenario``, ``seed``, ``realtime``, ``servo_log``, ``faults`` ...).
     """
 
-    def __init__(self, port: str | None = EMULATED, *, baudrate: int = 9600,
+    def __init__(self, port: str | None = None, *, baudrate: int = 9600,
                  timeout: float | None = None, boot_timeout: float | None = None,
                  handshake: bool = True,
                  ack: bool = True, arm: Arm | None = None, **twin_options):
@@ -142,7 +156,7 @@ class Prototype:
         self._theta = np.zeros(3)
         self.last_sent_deg: tuple[float, float, float] | None = None
         self.closed = False
-        self.emulated = port is None or port == EMULATED
+        self.emulated = port == EMULATED
         self._lockstep = False
         self._t_emu = 0.0
         self._tx = self._rx = 0
@@ -157,10 +171,16 @@ class Prototype:
                 self.twin = Twin(**twin_options)
                 port = self.twin.port
                 self._lockstep = self.twin.lockstep
+            elif port is None:
+                port = find_board()
+            else:
+                port = check_port(port)
             self.port = port
             try:
                 self._ser = serial.Serial(port, baudrate, timeout=0.02, write_timeout=self.timeout)
             except (serial.SerialException, OSError, ValueError) as exc:
+                if is_permission_error(exc):
+                    raise permission_error(port, str(exc)) from None
                 raise NoDeviceError(f"cannot open serial port {port!r}: {exc}") from None
             if self._lockstep:       # the reset on open happens at a stopped cycle
                 self.twin.wait_for(lambda: len(self.twin.resets) > 0, 60.0, "reset on open")
@@ -173,8 +193,9 @@ class Prototype:
             raise
 
     @classmethod
-    def open(cls, port: str | None = EMULATED, **kwargs) -> "Prototype":
-        """Open (and hand-shake with) the prototype on ``port``; ``"emulated"`` starts the twin."""
+    def open(cls, port: str | None = None, **kwargs) -> "Prototype":
+        """Open (and hand-shake with) the prototype on ``port``: ``None`` finds the one attached
+        UNO by its USB IDs, ``"emulated"`` starts the twin."""
         return cls(port, **kwargs)
 
     # ------------------------------------------------------------------ line I/O
@@ -683,3 +704,39 @@ def settle(proto: Prototype, tol_deg: float = 0.3, window_s: float = 1.5,
         wait_device(proto, period_s)
 
 
+# ============================================================================ command line
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m thesis_lib.prototype`` (console script ``thesis-prototype``): list the
+    serial ports (``--list``), or open the board (found, or ``--port``) and print its identity,
+    status and attitude."""
+    ap = argparse.ArgumentParser(
+        prog="python -m thesis_lib.prototype",
+        description="Find the prototype's Arduino UNO and talk to it: identity (I), status (Q), "
+                    "attitude (F).")
+    ap.add_argument("--list", action="store_true",
+                    help="list the serial ports and what each is, then exit")
+    ap.add_argument("--port", default=None,
+                    help="serial port (default: the one attached UNO); 'emulated' for the twin")
+    a = ap.parse_args(argv)
+    if a.list:
+        print(describe())
+        return 0
+    try:
+        with Prototype.open(port=a.port) as p:
+            st = p.status()
+            att = p.read_attitude()
+            print(f"{p.port}: {p.identity['line']}")
+            print(f"sensors: " + ", ".join(f"{k} {'ok' if v else 'FAILED'}"
+                                           for k, v in p.sensors_ok.items()))
+            print(f"status: flags {st.flags} {st.faults or ''} loops {st.loops} "
+                  f"overruns {st.overruns}")
+            print("attitude (deg): roll {:.2f} pitch {:.2f} yaw {:.2f}".format(
+                *np.degrees([att.roll, att.pitch, att.yaw])))
+    except PrototypeError as exc:
+        print(f"prototype: {exc}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -36,7 +36,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--target", help="YAW_E,ELEVATION (degrees): report the true pointing error")
     ap.add_argument("--truth-log", help="file for the true-error series (actual joints, true "
                     "base, pointing, error every 10 ms)")
+    ap.add_argument("--bootloader", action="store_true",
+                    help="start in Debian's optiboot, as a real UNO: opening the port resets "
+                         "into the bootloader, so `make upload PORT=<port>` flashes it")
+    ap.add_argument("--flash-empty", action="store_true",
+                    help="with --bootloader: the application flash starts erased")
     a = ap.parse_args(argv)
+    if a.flash_empty and not a.bootloader:
+        ap.error("--flash-empty needs --bootloader")
     target = None
     if a.target is not None:
         try:
@@ -61,7 +68,8 @@ def main(argv: list[str] | None = None) -> int:
         tw = Twin(a.firmware, attitude=att, scenario=a.scenario, seed=a.seed,
                   realtime=not a.fast, servo_log=a.servo_log, link=a.link, faults=a.fault,
                   on_event=show, servo_supply=a.servo_supply, servo_tau=a.servo_tau,
-                  target=target, truth_log=a.truth_log)
+                  target=target, truth_log=a.truth_log, bootloader=a.bootloader,
+                  flash_empty=a.flash_empty)
     except (TwinError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
@@ -69,6 +77,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"serial port: {tw.port}" + (f" (also {a.link})" if a.link else ""), flush=True)
         if a.servo_log:
             print(f"servo log: {a.servo_log}", flush=True)
+        if a.bootloader:
+            print(f"optiboot in flash ({'application erased' if a.flash_empty else 'application kept'}"
+                  f"): flash it with `make upload PORT={tw.port}`", flush=True)
         print("9600 baud 8N1; opening the port resets the MCU. Commands: set R P Y | fault NAME "
               "on|off | servo | truth | target YAW ELEV | profile | stats | quit", flush=True)
         t_end = time.monotonic() + a.duration if a.duration else None

@@ -67,14 +67,21 @@ from thesis_lib.paths import FIRMWARE, ROOT
 
 from thesis_lib.devices.twin.logs import Profile, ServoEvent, TruthLog, read_truth_log
 
-__all__ = ["TWIN_BIN", "DEFAULT_ELF", "PHASES", "BYTE_S_SIM", "BYTE_S_REAL", "F_CPU", "TwinError",
-           "Twin", "build", "find_firmware", "joint_from_width", "hs422_speed_dps",
+__all__ = ["TWIN_BIN", "DEFAULT_ELF", "OPTIBOOT_HEX", "RAM_START", "STACK_MIN_FREE", "PHASES", "BYTE_S_SIM", "BYTE_S_REAL", "F_CPU", "TwinError",
+           "Twin", "build", "find_firmware", "static_data_end", "joint_from_width", "hs422_speed_dps",
            "SERVO_MIN_US", "SERVO_MAX_US", "SERVO_TAU_S", "SERVO_DEADBAND_US"]
 
 TWIN_BIN: Path = FIRMWARE / "twin" / "build" / "twin"
 """The harness binary built by ``make -C firmware/twin``."""
 DEFAULT_ELF: Path = FIRMWARE / "build" / "basecomp.elf"
 """The firmware built by ``make -C firmware`` (``firmware/PROTOCOL.md``)."""
+OPTIBOOT_HEX: Path = Path("/usr/share/arduino/hardware/arduino/avr/bootloaders/optiboot/"
+                          "optiboot_atmega328.hex")
+"""Debian's optiboot for the ATmega328P (package arduino-core-avr): the UNO's bootloader."""
+RAM_START = 0x100
+"""First SRAM address of the ATmega328P (data space; the stack grows down from 0x8FF)."""
+STACK_MIN_FREE = 256
+"""Bytes that must stay free between the static data and the stack's lowest point."""
 PHASES: dict[int, str] = {8: "setup", 1: "sensors", 2: "attitude", 3: "filters", 4: "serial",
                           5: "ik", 0: "idle", 6: "onboard", 7: "onboard_angles"}
 """GPIOR0 phase markers of the firmware (``firmware/PROTOCOL.md``)."""
@@ -126,6 +133,17 @@ def build(quiet: bool = True) -> None:
             raise TwinError(f"`make -s -C {d.relative_to(ROOT)}` failed:\n{r.stdout}{r.stderr}")
         if not quiet and r.stdout.strip():
             print(r.stdout.strip())
+
+
+def static_data_end(elf: str | os.PathLike) -> int:
+    """``__heap_start`` of an AVR ELF (first byte after .data + .bss), from its symbol table
+    (``avr-nm``)."""
+    r = subprocess.run(["avr-nm", str(elf)], capture_output=True, text=True)
+    for line in r.stdout.splitlines():
+        parts = line.split()
+        if len(parts) == 3 and parts[2] == "__heap_start":
+            return int(parts[0], 16) & 0xFFFF
+    raise TwinError(f"no __heap_start symbol in {elf} (avr-nm: {r.stderr.strip() or 'absent'})")
 
 
 def find_firmware(elf: str | os.PathLike | None = None) -> Path:
@@ -207,6 +225,13 @@ class Twin:
         :meth:`truth_series` reads it.
     truth_dt : float
         Emulated seconds between truth-log rows.
+    bootloader : bool or path
+        Start in a bootloader (``True``: :data:`OPTIBOOT_HEX`), as a real UNO: opening the
+        port resets into it for about a second (``make upload PORT=<tw.port>`` flashes the
+        board there; ``firmware/twin/boot.h``), then the application runs.
+    flash_empty : bool
+        With ``bootloader``: the application flash starts erased (the ELF still gives the
+        symbols; fast idle turns on only while the flash holds exactly that ELF's image).
     fast_idle : bool
         Skip the firmware's idle busy-wait (``firmware/twin/fastidle.h``: the core sleeps
         until the next interrupt or until just before the next 50 Hz tick; ~2.5× faster, the
@@ -223,7 +248,8 @@ class Twin:
                  start: bool = True, servo_supply: float = 4.8,
                  servo_tau: float = SERVO_TAU_S, servo_deadband_us: float = SERVO_DEADBAND_US,
                  target: Sequence[float] | None = None, truth_log=None,
-                 truth_dt: float = 0.01, fast_idle: bool = True):
+                 truth_dt: float = 0.01, fast_idle: bool = True, bootloader=False,
+                 flash_empty: bool = False):
         if build_first and not TWIN_BIN.exists():
             build()
         if not TWIN_BIN.exists():
@@ -257,6 +283,17 @@ class Twin:
             args.append("--no-reset-on-open")
         if not fast_idle:
             args.append("--no-fast-idle")
+        if bootloader:
+            hexfile = OPTIBOOT_HEX if bootloader is True else Path(bootloader)
+            if not hexfile.exists():
+                raise TwinError(f"bootloader {hexfile} not found (Debian package "
+                                "arduino-core-avr: `make sysdeps`)")
+            args += ["--bootloader", str(hexfile)]
+            if flash_empty:
+                args.append("--flash-empty")
+        elif flash_empty:
+            raise ValueError("Twin: flash_empty=True needs bootloader=True")
+        self.bootloader = bool(bootloader)
         hs422_speed_dps(servo_supply)            # validates the voltage
         if not (servo_tau >= 0 and servo_deadband_us >= 0 and truth_dt > 0):
             raise ValueError(f"Twin: need servo_tau >= 0, servo_deadband_us >= 0, truth_dt > 0; "
@@ -530,6 +567,33 @@ class Twin:
                 phases[name] = {"n": n, "total": tot, "mean": tot / n, "min": lo, "max": hi}
         return Profile(int(r["loops"]), float(r["loop_mean"]), int(r["loop_min"]),
                        int(r["loop_max"]), phases)
+
+    def stack(self, reset: bool = False) -> dict[str, int]:
+        """Stack high-water mark since the application started (or since ``reset``):
+        ``sp_min`` (the lowest SP, data address), ``used`` (bytes of stack below RAMEND at
+        that point), ``free`` (bytes between the ELF's static data end ``__heap_start`` and
+        the lowest SP) and ``heap_start``."""
+        if reset:
+            self.command("stack reset")
+            return {}
+        r = self.command("stack")
+        sp, ramend = int(r["sp_min"]), int(r["ramend"])
+        heap = static_data_end(self.elf)
+        if sp > ramend:
+            raise TwinError("stack: the application has not run yet (no SP recorded)")
+        return {"sp_min": sp, "ramend": ramend, "used": ramend - sp, "heap_start": heap,
+                "free": sp + 1 - heap}
+
+    def boot(self) -> dict[str, int]:
+        """The bootloader's counters (``firmware/twin/boot.h``): ``active``, ``base``,
+        ``dtr_resets``, ``wdt_fixes``, ``app_starts``, ``app_empty``, ``flash_is_elf``
+        (the flash holds exactly the ELF's image), ``fast_idle``."""
+        return {k: int(v) for k, v in self.command("boot").items() if k != "_reply"}
+
+    def wait_app_start(self, after: int = 0, timeout: float = WALL_TIMEOUT_S) -> None:
+        """(bootloader) Wait until the application has started more than ``after`` times."""
+        self.wait_for(lambda: sum(1 for _, e in list(self.events) if e.startswith("appstart"))
+                      > after, timeout, "the application to start")
 
     def stats(self) -> dict[str, float]:
         return {k: float(v) for k, v in self.command("stats").items() if k != "_reply"}
