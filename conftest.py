@@ -3,6 +3,12 @@
 A plain ``pytest`` runs the fast tests; ``pytest --slow`` (what ``make test`` runs) adds the
 tests marked ``slow``. Slow tests are *deselected*, never skipped, so a CI run reports no skips.
 
+Tests marked ``hardware`` are the acceptance suite of a real board (``tests/test_hardware.py``):
+``pytest -m hardware --port /dev/ttyACM0`` runs them on the board on that port; without
+``--port`` they run (with ``--slow``, as in ``make test``) on the emulated UNO, flashed through
+its optiboot bootloader with ``make upload`` first. Nothing needs real hardware unless
+``--port`` names it.
+
 Tests marked ``thesis_text`` compare the package with the thesis text itself
 (``../shared/seed/``, not redistributed with the repository). Where it is absent (a fresh
 clone) they are deselected too, and the run ends with one line saying so.
@@ -26,6 +32,9 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 def pytest_addoption(parser: pytest.Parser) -> None:
     parser.addoption("--slow", action="store_true", default=False,
                      help="also run tests marked slow (end-to-end)")
+    parser.addoption("--port", default=None,
+                     help="serial port of a real board for the tests marked hardware "
+                          "(default: the emulated UNO, flashed through optiboot)")
 
 
 _THESIS_TEXT_DESELECTED: list[str] = []
@@ -37,11 +46,14 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     from thesis_lib.paths import THESIS_TEXT
 
     slow = config.getoption("--slow")
+    port = config.getoption("--port")
     have_text = THESIS_TEXT.is_file()
     keep, drop = [], []
     for item in items:
         if item.get_closest_marker("thesis_text") and not have_text:
             _THESIS_TEXT_DESELECTED.append(item.nodeid)
+            drop.append(item)
+        elif item.get_closest_marker("hardware") and not (slow or port):
             drop.append(item)
         elif item.get_closest_marker("slow") and not slow:
             drop.append(item)

@@ -136,14 +136,15 @@ def build(quiet: bool = True) -> None:
 
 
 def static_data_end(elf: str | os.PathLike) -> int:
-    """``__heap_start`` of an AVR ELF (first byte after .data + .bss), from its symbol table
-    (``avr-nm``)."""
+    """First SRAM address after the static data (.data + .bss) of an AVR ELF: its
+    ``__bss_end`` symbol (avr-libc's linker script; ``_end`` is the same address), from its
+    symbol table (``avr-nm``)."""
     r = subprocess.run(["avr-nm", str(elf)], capture_output=True, text=True)
     for line in r.stdout.splitlines():
         parts = line.split()
-        if len(parts) == 3 and parts[2] == "__heap_start":
+        if len(parts) == 3 and parts[2] in ("__bss_end", "_end"):
             return int(parts[0], 16) & 0xFFFF
-    raise TwinError(f"no __heap_start symbol in {elf} (avr-nm: {r.stderr.strip() or 'absent'})")
+    raise TwinError(f"no __bss_end symbol in {elf} (avr-nm: {r.stderr.strip() or 'absent'})")
 
 
 def find_firmware(elf: str | os.PathLike | None = None) -> Path:
@@ -571,8 +572,8 @@ class Twin:
     def stack(self, reset: bool = False) -> dict[str, int]:
         """Stack high-water mark since the application started (or since ``reset``):
         ``sp_min`` (the lowest SP, data address), ``used`` (bytes of stack below RAMEND at
-        that point), ``free`` (bytes between the ELF's static data end ``__heap_start`` and
-        the lowest SP) and ``heap_start``."""
+        that point), ``free`` (bytes between the end of the ELF's static data, ``heap_start``
+        = ``__bss_end``, and the lowest SP; the firmware does not allocate from the heap)."""
         if reset:
             self.command("stack reset")
             return {}
