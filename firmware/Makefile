@@ -10,13 +10,17 @@ ARDUINO   ?= /usr/share/arduino/hardware/arduino/avr
 CORE_DIR  := $(ARDUINO)/cores/arduino
 VARIANT   := $(ARDUINO)/variants/standard
 BUILD     := build
-# 28 KB (28672 B) of the UNO's 32 256 B (32 KB minus the optiboot bootloader): the target of
-# issues 11 and 13. With both (onboard pointing + onboard estimator) the sketch needed 29.7 KB
-# over the Arduino Wire library; the own small TWI master (basecomp/i2c_regs.cpp) brought it
-# back to 27.6 KB, with the usual flags (no -mrelax, no -mcall-prologues).
-FLASH_MAX := 28672
-# 1.2 KB of static SRAM (.data + .bss): leaves ~800 B of the 2 KB for the stack
-SRAM_MAX  := 1228
+# The UNO's limit: 32 256 B of the 32 KB flash, the top 512 B (0x7E00-0x7FFF) being the optiboot
+# bootloader `make upload` flashes through (issue 22; tests/test_budget.py checks it against the
+# bootloader image). Issues 11 and 13 aimed at 28 KB: with both (onboard pointing + onboard
+# estimator) the sketch needed 29.7 KB over the Arduino Wire library; the own small TWI master
+# (basecomp/i2c_regs.cpp) brought it back to 27.6 KB, with the usual flags (no -mrelax, no
+# -mcall-prologues).
+FLASH_MAX := 32256
+# 1.5 KB of static SRAM (.data + .bss) of the 2 KB: the stack needs the rest; the emulated
+# prototype measures its high-water mark (Twin.stack(): >= 256 B stay free in every mode,
+# tests/test_budget.py)
+SRAM_MAX  := 1536
 
 CC   := avr-gcc
 CXX  := avr-g++
