@@ -257,3 +257,9 @@ def test_python_m_thesis_lib_prototype_runs_the_module():
                        capture_output=True, text=True, timeout=60,
                        env={**os.environ, "PYTHONPATH": str(ROOT)})
     assert r.returncode == 0 and "--list" in r.stdout, r.stderr
+
+
+def test_sync_attempts_reach_the_command_line():
+    cmd = upload.avrdude_command("/dev/ttyACM0", "x.hex", attempts=3)
+    assert cmd[cmd.index("-x") + 1] == "attempts=3" and cmd[-1] == "flash:w:x.hex:i"
+    assert "-x" not in upload.avrdude_command("/dev/ttyACM0", "x.hex")

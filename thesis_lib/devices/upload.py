@@ -63,12 +63,14 @@ class UploadResult:
 
 
 def avrdude_command(port: str, hexfile: str | Path = DEFAULT_HEX, variant: str = "uno",
-                    avrdude: str = "avrdude") -> list[str]:
-    """The avrdude command line that flashes ``hexfile`` through the bootloader on ``port``."""
+                    avrdude: str = "avrdude", attempts: int | None = None) -> list[str]:
+    """The avrdude command line that flashes ``hexfile`` through the bootloader on ``port``
+    (``attempts``: STK500 sync attempts, ``-x attempts=N``; avrdude's default is 10)."""
     if variant not in VARIANTS:
         raise ValueError(f"unknown VARIANT {variant!r}: one of {', '.join(VARIANTS)}")
+    extra = [] if attempts is None else ["-x", f"attempts={int(attempts)}"]
     return [avrdude, "-c", "arduino", "-p", "m328p", "-P", str(port), "-b",
-            str(VARIANTS[variant]), "-U", f"flash:w:{hexfile}:i"]
+            str(VARIANTS[variant]), *extra, "-U", f"flash:w:{hexfile}:i"]
 
 
 def hex_extent(path: str | Path) -> int:
@@ -125,7 +127,7 @@ _HINTS = (
 def upload(port: str | None = None, hexfile: str | Path = DEFAULT_HEX, *, variant: str = "uno",
            avrdude: str = "avrdude", ports: Iterable | None = None,
            run: Callable[..., subprocess.CompletedProcess] = subprocess.run,
-           timeout: float = 120.0) -> UploadResult:
+           timeout: float = 120.0, attempts: int | None = None) -> UploadResult:
     """Flash ``hexfile`` onto the board on ``port`` (default: the one attached board).
 
     Parameters
@@ -140,6 +142,8 @@ def upload(port: str | None = None, hexfile: str | Path = DEFAULT_HEX, *, varian
         ``serial.tools.list_ports`` entries to choose from (default: the attached ones).
     run : callable
         Runs the avrdude command (``subprocess.run``'s signature).
+    attempts : int, optional
+        STK500 sync attempts before avrdude gives up (default avrdude's 10).
 
     Raises
     ------
@@ -160,7 +164,7 @@ def upload(port: str | None = None, hexfile: str | Path = DEFAULT_HEX, *, varian
     if exe is None:
         raise UploadError(f"{avrdude!r} not found: install it with `make sysdeps` "
                           "(tools/ensure_system_deps.sh; Debian package avrdude)")
-    cmd = avrdude_command(port, hexfile, variant, exe)
+    cmd = avrdude_command(port, hexfile, variant, exe, attempts)
     try:
         r = run(cmd, capture_output=True, text=True, timeout=timeout)
     except subprocess.TimeoutExpired:
