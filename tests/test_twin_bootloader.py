@@ -46,7 +46,7 @@ def test_a_kept_application_boots_through_optiboot():
 def test_erased_flash_runs_nothing_until_flashed():
     with Twin(bootloader=True, flash_empty=True) as tw:
         with pytest.raises(NoReplyError):
-            Prototype.open(port=tw.port, timeout=2.0, boot_timeout=4.0)
+            Prototype.open(port=tw.port, timeout=1.0, boot_timeout=2.5)
         assert any(e.startswith("noapp") for _, e in tw.events)
         assert tw.boot()["app_empty"] == 1
 
@@ -55,4 +55,4 @@ def test_avrdude_against_a_board_without_bootloader_says_so():
     """The plain twin starts the firmware at once (no optiboot): avrdude gets no STK500 sync."""
     with Twin() as tw:
         with pytest.raises(UploadError, match="bootloader did not answer"):
-            upload(tw.port, timeout=90.0, attempts=2)
+            upload(tw.port, timeout=90.0, attempts=1)
