@@ -47,7 +47,8 @@ def test_erased_flash_runs_nothing_until_flashed():
     with Twin(bootloader=True, flash_empty=True) as tw:
         with pytest.raises(NoReplyError):
             Prototype.open(port=tw.port, timeout=1.0, boot_timeout=2.5)
-        assert any(e.startswith("noapp") for _, e in tw.events)
+        tw.wait_for(lambda: any(e.startswith("noapp") for _, e in list(tw.events)), 30.0,
+                    "optiboot to give up on the erased application")
         assert tw.boot()["app_empty"] == 1
 
 
