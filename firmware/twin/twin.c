@@ -34,7 +34,10 @@
  *                          "err run: only ..." if they do not within --lockstep-wait s);
  *                          with "nl", end the run early right after the MCU sends a '\n'
  *                          (the host sees a reply line when it is complete, in one round trip)
- *   reset                  reset the MCU now
+ *   stack [reset]          lowest SP since the application started (the stack's high-water
+ *                          mark; SP is read after every instruction)
+ *   boot                   the bootloader's state and counters (--bootloader, boot.h)
+ *   reset                  reset the MCU now (an external reset: with --bootloader, into it)
  *   quit
  *
  * Options: see usage() below.

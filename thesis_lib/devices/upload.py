@@ -159,7 +159,7 @@ def upload(port: str | None = None, hexfile: str | Path = DEFAULT_HEX, *, varian
     if top > APP_FLASH_MAX:
         raise UploadError(f"{hexfile} writes up to byte {top}, beyond the {APP_FLASH_MAX} B of "
                           "flash below the bootloader: it would overwrite optiboot")
-    port = find_board(ports) if port is None else check_port(port, ports)
+    port = check_port(find_board(ports) if port is None else port, ports)
     exe = shutil.which(avrdude) if run is subprocess.run else avrdude
     if exe is None:
         raise UploadError(f"{avrdude!r} not found: install it with `make sysdeps` "

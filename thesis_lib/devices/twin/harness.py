@@ -38,6 +38,13 @@ elevation above the horizon) it reports the angle between the arm's actual point
 kinematics of the actual joints on the *true* base attitude) and the target:
 :meth:`Twin.truth` now, :meth:`Twin.truth_series` over the run.
 
+The real bootloader (``bootloader=True``, ``firmware/twin/boot.h``): Debian's optiboot at
+0x7E00 and the application below it kept or erased (``flash_empty``); opening the port resets
+into optiboot (EXTRF, as a UNO's DTR), which answers avrdude's STK500 for about a second, so
+``make upload PORT=<tw.port>`` flashes the emulated board as a real one
+(:mod:`thesis_lib.devices.upload`). :meth:`Twin.stack` is the stack's high-water mark (the
+lowest SP since the application started).
+
 Caveats of simavr 1.6 (state them with any timing): an I2C bit is timed as 1 µs (about 10× a
 100 kHz bus), a UART byte as 11 bit times (1.14 ms at 9600 baud, a real UART sends 10: 1.04 ms),
 and simavr reports an address ACK as status 0x28 (the firmware's TWI master accepts it).
@@ -45,7 +52,7 @@ and simavr reports an address ACK as status 0x28 (the firmware's TWI master acce
 The wire protocol of the firmware itself is :mod:`thesis_lib.devices.protocol`, its driver
 :mod:`thesis_lib.devices.prototype`; the logs are read by :mod:`thesis_lib.devices.twin.logs`.
 
-Firmware: `firmware/twin/twin.c`, `gy87.c`, `servo_model.c`, `phase.h`
+Firmware: `firmware/twin/twin.c`, `gy87.c`, `servo_model.c`, `boot.c`, `phase.h`
 """
 from __future__ import annotations
 
