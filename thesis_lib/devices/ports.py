@@ -181,13 +181,15 @@ def permission_error(port: str, detail: str = "") -> PortPermissionError:
     return PortPermissionError(f"permission denied opening {port!r}{extra}; {DIALOUT_HINT}")
 
 
-def check_port(port: str, ports: Iterable | None = None, *, access=os.access) -> str:
+def check_port(port: str, ports: Iterable | None = None, *, access=os.access,
+               must_exist: bool = True) -> str:
     """Check a port given by name before it is opened; returns it.
 
     A port that :func:`boards` knows as an UNO R4 raises :class:`WrongBoardError`; a device
     file without read/write permission raises :class:`PortPermissionError` (with the
-    ``dialout`` fix); a missing one :class:`BoardNotFoundError`. Other ports (a pty, a board
-    with an unknown bridge) pass: the bootloader or the handshake tells next.
+    ``dialout`` fix); a missing one :class:`BoardNotFoundError` (unless ``must_exist`` is
+    false: a port just listed by the system). Other ports (a pty, a board with an unknown
+    bridge) pass: the bootloader or the handshake tells next.
     """
     for b in boards(ports if ports is not None else _safe_list()):
         if b.kind == "not-avr" and _same(b.device, port):
@@ -195,6 +197,8 @@ def check_port(port: str, ports: Iterable | None = None, *, access=os.access) ->
                                   "ATmega328P board (UNO R3 or a compatible clone)")
     if port.startswith("/dev/") or os.path.isabs(port):
         if not os.path.exists(port):
+            if not must_exist:
+                return port
             raise BoardNotFoundError(f"serial port {port!r} does not exist (unplugged? "
                                      "`python -m thesis_lib.prototype --list` shows the ports)")
         if not access(port, os.R_OK | os.W_OK):

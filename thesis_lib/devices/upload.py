@@ -159,7 +159,10 @@ def upload(port: str | None = None, hexfile: str | Path = DEFAULT_HEX, *, varian
     if top > APP_FLASH_MAX:
         raise UploadError(f"{hexfile} writes up to byte {top}, beyond the {APP_FLASH_MAX} B of "
                           "flash below the bootloader: it would overwrite optiboot")
-    port = check_port(find_board(ports) if port is None else port, ports)
+    if port is None:
+        port = check_port(find_board(ports), ports, must_exist=False)
+    else:
+        port = check_port(port, ports)
     exe = shutil.which(avrdude) if run is subprocess.run else avrdude
     if exe is None:
         raise UploadError(f"{avrdude!r} not found: install it with `make sysdeps` "
