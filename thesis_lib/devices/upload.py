@@ -124,10 +124,31 @@ _HINTS = (
 )
 
 
+def _run_echoing(cmd: list[str], timeout: float, **_) -> subprocess.CompletedProcess:
+    """``subprocess.run`` that also copies the output to stderr as it comes (progress bars)."""
+    import time
+
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    out, end = bytearray(), time.monotonic() + timeout
+    while True:
+        chunk = p.stdout.read1(256) if hasattr(p.stdout, "read1") else p.stdout.read(1)
+        if not chunk:
+            break
+        out += chunk
+        sys.stderr.write(chunk.decode("utf-8", "replace"))
+        sys.stderr.flush()
+        if time.monotonic() > end:
+            p.kill()
+            raise subprocess.TimeoutExpired(cmd, timeout)
+    rc = p.wait()
+    return subprocess.CompletedProcess(cmd, rc, "", out.decode("utf-8", "replace"))
+
+
 def upload(port: str | None = None, hexfile: str | Path = DEFAULT_HEX, *, variant: str = "uno",
            avrdude: str = "avrdude", ports: Iterable | None = None,
            run: Callable[..., subprocess.CompletedProcess] = subprocess.run,
-           timeout: float = 120.0, attempts: int | None = None) -> UploadResult:
+           timeout: float = 120.0, attempts: int | None = None,
+           echo: bool = False) -> UploadResult:
     """Flash ``hexfile`` onto the board on ``port`` (default: the one attached board).
 
     Parameters
@@ -144,6 +165,8 @@ def upload(port: str | None = None, hexfile: str | Path = DEFAULT_HEX, *, varian
         Runs the avrdude command (``subprocess.run``'s signature).
     attempts : int, optional
         STK500 sync attempts before avrdude gives up (default avrdude's 10).
+    echo : bool
+        Also show avrdude's output (its progress bars) on stderr while it runs.
 
     Raises
     ------
@@ -168,6 +191,8 @@ def upload(port: str | None = None, hexfile: str | Path = DEFAULT_HEX, *, varian
         raise UploadError(f"{avrdude!r} not found: install it with `make sysdeps` "
                           "(tools/ensure_system_deps.sh; Debian package avrdude)")
     cmd = avrdude_command(port, hexfile, variant, exe, attempts)
+    if echo and run is subprocess.run:
+        run = _run_echoing
     try:
         r = run(cmd, capture_output=True, text=True, timeout=timeout)
     except subprocess.TimeoutExpired:
@@ -205,7 +230,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(describe())
         return 0
     try:
-        res = upload(a.port or None, a.hex, variant=a.variant)
+        res = upload(a.port or None, a.hex, variant=a.variant, echo=True)
     except (NoDeviceError, ValueError) as exc:
         print(f"upload: {exc}", file=sys.stderr)
         return 1
