@@ -4,8 +4,12 @@ CC ?= cc
 CFLAGS ?= -O2 -g -std=gnu11 -Wall -Wextra -Wno-unused-parameter
 LDLIBS = -lsimavr -lutil -lm
 BUILD = build
-SRC = twin.c gy87.c i2c_trace.c servo_model.c fastidle.c boot.c
-HDR = gy87.h i2c_trace.h servo_model.h fastidle.h boot.h
+SRC = twin.c gy87.c i2c_trace.c servo_model.c fastidle.c
+HDR = gy87.h i2c_trace.h servo_model.h fastidle.h
+
+# the emulated UNO's real bootloader (boot.h)
+SRC += boot.c
+HDR += boot.h
 
 all: $(BUILD)/twin
 
