@@ -10,7 +10,6 @@ from __future__ import annotations
 import math
 import re
 import subprocess
-from pathlib import Path
 
 import pytest
 
@@ -42,7 +41,13 @@ def test_static_sram_budget_leaves_the_stack_its_share():
     assert (RAMEND + 1 - RAM_START) - sram_max >= 2 * STACK_MIN_FREE
 
 
-def test_the_firmware_does_not_use_the_heap():
+@pytest.fixture(scope="module")
+def built() -> None:
+    subprocess.run(["make", "-s", "-C", str(FIRMWARE)], capture_output=True, check=True,
+                   timeout=300)
+
+
+def test_the_firmware_does_not_use_the_heap(built):
     """free = lowest SP - end of .bss holds only without malloc: no allocator in the ELF."""
     syms = subprocess.run(["avr-nm", str(DEFAULT_ELF)], capture_output=True, text=True,
                           check=True).stdout
