@@ -141,3 +141,21 @@ def test_slow_servo_sweep_round_trip_in_V1_mode(board, proto):
     if tw is not None:          # the budget on the flashed board (tests/test_budget.py: modes)
         st = tw.stack()
         assert st["free"] >= STACK_MIN_FREE, st
+
+
+def test_raw_counts_stream_at_10_hz(board, proto, tmp_path):
+    """S10 rows for 1 s: about 10 rows 100 ms apart on the device clock, the accelerometer
+    near 1 g at rest (the sketch's conditioning, AZ ~ 16600 counts per g), written as a
+    recording the library reads back."""
+    from thesis_lib.data.recordings import load_recording
+
+    rec = proto.record(1.0, hz=10, path=tmp_path / "board.csv")
+    dt = np.diff(rec.t_us) / 1e3
+    assert rec.t_us.shape[0] >= 9
+    np.testing.assert_allclose(np.median(dt), 100.0, atol=2.0)
+    assert np.all(dt > 0)
+    g = np.linalg.norm(rec.acc, axis=1)
+    assert np.all((g > 0.5 * 16400) & (g < 1.5 * 16600)), g
+    back = load_recording(tmp_path / "board.csv")
+    np.testing.assert_array_equal(back.t_us, rec.t_us)
+
