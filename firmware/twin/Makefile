@@ -8,6 +8,10 @@ BUILD = build
 SRC = twin.c gy87.c i2c_trace.c servo_model.c fastidle.c
 HDR = gy87.h i2c_trace.h servo_model.h fastidle.h ../basecomp/hw_facts.h
 
+# the emulated UNO's real bootloader (boot.h)
+SRC += boot.c
+HDR += boot.h
+
 all: $(BUILD)/twin
 
 $(BUILD)/twin: $(SRC) $(HDR) Makefile
