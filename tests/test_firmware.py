@@ -395,10 +395,20 @@ def test_stream_rows_parse_as_gy87_csv(host: Path) -> None:
 # --------------------------------------------------------------------------- protocol model
 
 TEL = {"t": "12345678", "roll": 0.25, "pitch": -1.5, "yaw": 3.0,
-       "loops": 42, "overruns": 1, "dt_us": 20000, "dropped": 3}
+       "loops": 42, "overruns": 1, "dt_us": 20000, "dropped": 3, "rx_lost": 7}
 NUM_RE = re.compile(r"[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)")
 ERR_NAMES = {1: "unknown", 2: "number", 3: "count", 4: "range", 5: "timeout", 6: "length",
-             7: "fault"}
+             7: "fault", 8: "checksum", 9: "overrun"}
+GAP = None
+"""In a ``_proto`` segment: received bytes were lost here (the UART driver's gap, v3)."""
+
+
+def nmea_sum(text: str) -> str:
+    """Two upper-case hex digits: the XOR of the characters (PROTOCOL.md "Framing")."""
+    x = 0
+    for ch in text:
+        x ^= ord(ch)
+    return f"{x:02X}"
 
 
 class ProtocolModel:
@@ -412,7 +422,11 @@ class ProtocolModel:
         self.state, self.buf, self.letter, self.last, self.unknown_run = "idle", "", "", 0, False
         self.out = bytearray()
 
+    summed = False  # the line being answered carried a valid checksum (v3)
+
     def _say(self, s: str) -> None:
+        if self.summed:
+            s += "*" + nmea_sum(s)
         self.out += (s + "\r\n").encode("latin-1")
 
     def _err(self, letter: str, code: int) -> None:
@@ -423,6 +437,12 @@ class ProtocolModel:
             if self.state == "line":
                 self._err(self.letter, 5)
             self.state, self.buf = "idle", ""
+
+    def lost(self, ms: int) -> None:
+        """Received bytes were lost before the next byte: the line is discarded (v3)."""
+        if self.state != "skip":
+            self._err(self.letter if self.state == "line" else "?", 9)
+        self.state, self.buf, self.last, self.unknown_run = "skip", "", ms, False
 
     def feed(self, b: int, ms: int) -> None:
         ch = chr(b)
@@ -466,17 +486,30 @@ class ProtocolModel:
             self._say(f"F {TEL['t']} " + " ".join(_arduino_float(TEL[k], 6)
                                                   for k in ("roll", "pitch", "yaw")) + f" {self.flags}")
         elif ch == "I":
-            self._say("I basecomp 1.1.0 proto=2 loop_hz=50 baud=9600")
+            self._say("I basecomp 1.2.0 proto=3 loop_hz=50 baud=9600")
         elif ch == "P":  # no loop runs in the host build: no solve, no pointing flags
             th = " ".join(_arduino_float(float(v), 2) for v in self.ob_theta)
             self._say(f"P {self.onboard} {_cdeg(self.target[0])} {_cdeg(self.target[1])} 0 {th} 0")
         else:
             self._say(f"Q {self.flags} {self.latched | self.flags} {TEL['loops']} {TEL['overruns']} "
-                      f"{TEL['dt_us']} {TEL['dropped']} {self.clamps}")
+                      f"{TEL['dt_us']} {TEL['dropped']} {self.clamps} {TEL['rx_lost']} 0 0 0")
             self.latched = 0
 
     def _line(self) -> None:
-        tokens = [t for t in re.split(r"[ \t,]+", self.buf) if t]
+        self.summed = False
+        body = self.buf
+        if "*" in body:  # v3: "*hh" = XOR of the letter and the bytes before the '*'
+            body, _, hh = body.partition("*")
+            if not re.fullmatch(r"[0-9A-Fa-f]{2}", hh) or int(hh, 16) != int(nmea_sum(self.letter + body), 16):
+                return self._err(self.letter, 8)
+            self.summed = True
+        try:
+            self._checked_line(body)
+        finally:
+            self.summed = False
+
+    def _checked_line(self, body: str) -> None:
+        tokens = [t for t in re.split(r"[ \t,]+", body) if t]
         if any(len(t) > 10 or not NUM_RE.fullmatch(t) for t in tokens):
             return self._err(self.letter, 2)
         if len(tokens) != {"U": 3, "T": 2}.get(self.letter, 1):
@@ -526,14 +559,22 @@ def _cdeg(c: int) -> str:
 
 def _proto(segments: list[tuple[int, bytes]], flags: int = 0) -> tuple[str, str]:
     """Run (time_ms, bytes) segments through the host build and the model."""
-    text = "".join(f"{ms} {data.hex()}\n" for ms, data in segments)
+    def pieces(data):
+        return [data] if isinstance(data, bytes) else list(data)
+
+    text = "".join(f"{ms} " + "".join("~" if p is GAP else p.hex() for p in pieces(data)) + "\n"
+                   for ms, data in segments)
     got = _run("proto", str(flags), data=text)
     m = ProtocolModel(flags)
     for ms, data in segments:
         m.poll(ms)
-        for b in data:
-            m.poll(ms)
-            m.feed(b, ms)
+        for p in pieces(data):
+            if p is GAP:
+                m.lost(ms)
+                continue
+            for b in p:
+                m.poll(ms)
+                m.feed(b, ms)
     return got, m.out.decode("latin-1") + m.state_line()
 
 
@@ -558,9 +599,18 @@ PROTOCOL_EXAMPLES = [
     (b"xyz\n", "E 1 x unknown\r\n"),
     (b"\x00", "E 1 ? unknown\r\n"),
     (b"a a\r\n", ""),
-    (b"I", "I basecomp 1.1.0 proto=2 loop_hz=50 baud=9600\r\n"),
+    (b"I", "I basecomp 1.2.0 proto=3 loop_hz=50 baud=9600\r\n"),
     (b"F", "F 12345678 0.250000 -1.500000 3.000000 0\r\n"),
-    (b"QQ", "Q 0 0 42 1 20000 3 0\r\nQ 0 0 42 1 20000 3 0\r\n"),
+    (b"QQ", "Q 0 0 42 1 20000 3 0 7 0 0 0\r\nQ 0 0 42 1 20000 3 0 7 0 0 0\r\n"),
+    # v3 framing: a checksummed line (either case of hex), its reply checksummed; E 8 on a
+    # wrong or malformed checksum; bare lines answered bare
+    (b"V1*67\n", "V 1*47\r\n"),
+    (b"V1\nU45 -45 30*7B\n", "V 1\r\nU 45 -45 30 0*4B\r\n"),
+    (b"V1\nU45 -45 30*7b\r\n", "V 1\r\nU 45 -45 30 0*4B\r\n"),
+    (b"V1\nU45 -45 31*7B\n", "V 1\r\nE 8 U checksum\r\n"),
+    (b"V1\nU45 -45 30*7\n", "V 1\r\nE 8 U checksum\r\n"),
+    (b"V1\nU45 -45 30*7B0\n", "V 1\r\nE 8 U checksum\r\n"),
+    (b"U45 -45*58\n", "E 3 U count*60\r\n"),
 ]
 
 
@@ -582,6 +632,25 @@ def test_protocol_half_received_command_changes_nothing(host: Path) -> None:
     assert got == model and "U 1 2 3 0" in got
 
 
+def test_protocol_lost_bytes_discard_the_line(host: Path) -> None:
+    """v3: bytes lost inside a line (the UART driver's gap) discard it whole with E 9; the
+    splices of issue 18 (``U 5 -45 30`` from ``U45 -45 30`` that lost its ``4``) never run."""
+    segs = [(0, (b"V1\nU", GAP, b"5 -45 30\nU45 -4", GAP, b"5 30\n", b"U1 2 3\n"))]
+    got, model = _proto(segs)
+    assert got == model
+    assert got == ("V 1\r\nE 9 U overrun\r\nE 9 U overrun\r\nU 1 2 3 0\r\n"
+                   "#STATE 1 0 1 2 3 0\n")
+    # a lost EOL splices two lines: one error, neither executes; the next line is clean
+    got, model = _proto([(0, (b"V1\nU45 -45 30", GAP, b"U45 -45 30\nU7 8 9\n"))])
+    assert got == model and got.count("E 9 U overrun") == 1 and "U 45" not in got
+    # between lines: "?", and the rest up to the EOL is skipped (it may be a line's tail)
+    got, model = _proto([(0, (b"V1\n", GAP, b"5 -45 30\nR"))])
+    assert got == model and got.startswith("V 1\r\nE 9 ? overrun\r\n0.25 -1.50 3.00\r\n")
+    # one damaged line gives one error however many gaps it has; a skip ends after 1 s
+    got, model = _proto([(0, (b"U1", GAP, b"2", GAP, b" 3")), (1100, b"V1\n")])
+    assert got == model and got.startswith("E 9 U overrun\r\nV 1\r\n")
+
+
 def test_protocol_fault_flags(host: Path) -> None:
     got, model = _proto([(0, b"RFQ")], flags=0x08 | 0x80)  # HMC_NACK and OVERRUN
     assert got == model
@@ -596,8 +665,12 @@ _PIECES = st.one_of(
     st.from_regex(rb"\AU[ ,]?[+-]?[0-9]{0,4}(\.[0-9]{0,5})?([ ,\t]{1,2}[+-]?[0-9]{1,4}(\.[0-9]{0,3})?){0,3}[\r\n]?\Z"),
     st.from_regex(rb"\A[SV][+-]?[0-9.]{0,4}[\r\n]?\Z"),
     st.binary(max_size=6),
+    st.just(GAP).map(lambda g: (g,)),
+    st.from_regex(rb"\A[UV][0-9 ,.-]{1,12}\Z").map(lambda b: b + b"*" + nmea_sum(b.decode()).encode() + b"\n"),
 )
-_SEGMENTS = st.lists(st.tuples(st.integers(0, 1500), st.lists(_PIECES, max_size=6).map(b"".join)),
+_SEGMENTS = st.lists(st.tuples(st.integers(0, 1500),
+                               st.lists(_PIECES, max_size=6).map(
+                                   lambda ps: tuple(q for p in ps for q in (p if isinstance(p, tuple) else (p,))))),
                      max_size=8)
 
 
@@ -653,6 +726,12 @@ PLANTED_BUGS = {
     # an exponent accepted inside a number
     "exponent": ("protocol.cpp", "} else if (c == '.' && !point) {",
                  "} else if ((c == '.' && !point) || c == 'e') {", b"U1e1 0 0\n"),
+    # v3: a line that lost bytes is not discarded (the splice of issue 18 executes)
+    "overrun": ("protocol.cpp", "state_ = ST_SKIP;  // the rest", "state_ = was;  // the rest",
+                b"V1\nU45 -4\xfe5 30\n"),
+    # v3: the checksum's value is not compared (only its syntax)
+    "checksum": ("protocol.cpp", "if (hi < 0 || lo < 0 || x != (uint8_t)(hi * 16 + lo)) {",
+                 "if (hi < 0 || lo < 0) {", b"U1 2 3*00\n"),
 }
 
 

@@ -23,6 +23,11 @@
 #include "servo_map.h"
 #include "phase.h"
 #include "servo_timer1.h"
+#include "uart0.h"
+
+// The own UART driver (uart0.h) under the core's name: it counts the received bytes it had to
+// drop and marks where, so that a line that lost a byte is discarded (PROTOCOL.md "Framing").
+#define Serial g_uart0
 
 // make -C firmware builds with a 128-byte transmit buffer (Makefile DEFS); an IDE build has the
 // core's 64 B: add -DSERIAL_TX_BUFFER_SIZE=128 to the build flags, e.g.
@@ -176,14 +181,16 @@ void setup() {
 }
 
 // Phase 1: read both sensors and work out the fault flags.
-static uint8_t read_sensors(uint32_t now_ms) {
-  uint8_t flags = 0;
+static uint16_t read_sensors(uint32_t now_ms) {
+  uint16_t flags = 0;
   if (!mpu6050_read(g_raw)) {
     flags |= FLAG_MPU_NACK;
     g_mpu_needs_init = 1;
   } else if (frozen_update(&g_fz_mpu, g_raw)) {
     flags |= FLAG_MPU_FROZEN;  // e.g. a chip reset to sleep by a brown-out: re-initialise
     g_mpu_needs_init = 1;
+  } else if (mpu_saturated(g_raw)) {
+    flags |= FLAG_SATURATED;  // a word at full scale or no gravity: not a trustworthy reading
   }
   if (!hmc5883l_read(g_raw + MX)) {
     flags |= FLAG_HMC_NACK;
@@ -204,7 +211,7 @@ static uint8_t read_sensors(uint32_t now_ms) {
     if (!g_mpu_needs_init) g_hmc_needs_init = 1;
   }
   if (g_hmc_needs_init && now_ms - g_hmc_try_ms >= 1000) init_hmc(now_ms);
-  return (uint8_t)(flags | g_mpu_id_flag | g_hmc_id_flag);
+  return (uint16_t)(flags | g_mpu_id_flag | g_hmc_id_flag);
 }
 
 // Phase 4 helper: one stream row (PROTOCOL.md "S"), dropped rather than blocking the loop.
@@ -235,8 +242,8 @@ void loop() {
   PHASE(PHASE_SENSORS);
   const uint32_t now_ms = millis();
   const uint32_t t_sample = micros();
-  const uint8_t flags = read_sensors(now_ms);
-  g_tel.flags = (uint8_t)(flags | g_overrun);
+  const uint16_t flags = read_sensors(now_ms);
+  g_tel.flags = (uint16_t)(flags | g_overrun);
   g_tel.latched |= g_tel.flags;
 
   clock_update(&g_clock, t_sample);
@@ -271,8 +278,11 @@ void loop() {
   Command cmd;
   if (g_parser.poll(now_ms, &cmd)) send_reply(&cmd);
   while (Serial.available() > 0) {
-    if (g_parser.feed((uint8_t)Serial.read(), now_ms, &cmd)) send_reply(&cmd);
+    const uint8_t b = (uint8_t)Serial.read();
+    if (Serial.gap() && g_parser.lost(now_ms, &cmd)) send_reply(&cmd);  // the line lost bytes: E 9
+    if (g_parser.feed(b, now_ms, &cmd)) send_reply(&cmd);
   }
+  g_tel.rx_lost = Serial.lost();
   if (g_proto.stream_hz == 0) {
     g_stream_count = 0;
   } else if (++g_stream_count >= LOOP_HZ / g_proto.stream_hz) {

@@ -4,8 +4,8 @@
 
 #include <stdint.h>
 
-#define BASECOMP_VERSION "1.1.0"
-#define BASECOMP_PROTO 2
+#define BASECOMP_VERSION "1.2.0"
+#define BASECOMP_PROTO 3
 
 // Main loop: fixed 50 Hz (PROTOCOL.md "Main loop").
 #define LOOP_HZ 50
@@ -34,11 +34,14 @@ static const uint32_t LOOP_PERIOD_US = 1000000UL / LOOP_HZ;
 #define CMD_TIMEOUT_MS 1000UL  // a command with arguments must reach its EOL within this silence
 #define LINE_MAX 40            // longest accepted command line, letter included, EOL excluded
 #define NUM_MAX 10             // longest number token
-#define REPLY_MAX 96           // every reply / stream row fits in this buffer (NUL included)
+#define REPLY_MAX 128          // every reply / stream row fits in this buffer (NUL included;
+                               // the longest, Q v3 with every counter at 2^32-1: 115 B)
 
 // Sensor health (PROTOCOL.md "Flags").
 #define FROZEN_READS 50        // identical consecutive reads that mean "frozen" (1 s at 50 Hz)
 #define HMC_OVERFLOW_COUNT (-4096)
+// (v3) SATURATED below this accelerometer norm: 0.2 g at the +-2 g range's 16384 LSB/g
+#define ACC_NORM_MIN_COUNTS 3277L
 
 // Phase markers written to GPIOR0 (PROTOCOL.md "Main loop, timing and phase markers").
 #define PHASE_IDLE 0
@@ -60,7 +63,8 @@ static const uint32_t LOOP_PERIOD_US = 1000000UL / LOOP_HZ;
 #define FLAG_HMC_OVERFLOW 0x20
 #define FLAG_HMC_ID 0x40
 #define FLAG_OVERRUN 0x80
-#define FLAGS_MPU_FAULT (FLAG_MPU_NACK | FLAG_MPU_FROZEN | FLAG_MPU_ID)
+#define FLAG_SATURATED 0x100   // (v3) an MPU6050 word at full scale, or |acc| < 0.2 g
+#define FLAGS_MPU_FAULT (FLAG_MPU_NACK | FLAG_MPU_FROZEN | FLAG_MPU_ID | FLAG_SATURATED)
 #define FLAGS_HMC_FAULT (FLAG_HMC_NACK | FLAG_HMC_FROZEN | FLAG_HMC_OVERFLOW | FLAG_HMC_ID)
 #define FLAGS_SENSOR_FAULT (FLAGS_MPU_FAULT | FLAGS_HMC_FAULT)
 

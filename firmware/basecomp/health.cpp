@@ -29,3 +29,12 @@ uint8_t hmc_overflow(const int16_t* m) {
              ? 1
              : 0;
 }
+
+uint8_t mpu_saturated(const int16_t* w) {
+  uint32_t norm2 = 0;
+  for (uint8_t i = 0; i < 6; i++) {
+    if (w[i] == -32768 || w[i] == 32767) return 1;
+    if (i < 3) norm2 += (uint32_t)((int32_t)w[i] * w[i]);  // <= 3 * 32767^2 < 2^32
+  }
+  return norm2 < (uint32_t)(ACC_NORM_MIN_COUNTS * ACC_NORM_MIN_COUNTS) ? 1 : 0;
+}

@@ -17,5 +17,8 @@ void frozen_init(FrozenDetector* d, uint8_t n_words);
 uint8_t frozen_update(FrozenDetector* d, const int16_t* words);
 // 1 when any of the three magnetometer words is the overflow value -4096.
 uint8_t hmc_overflow(const int16_t* mag3);
+// (v3) 1 when an MPU6050 reading (ax ay az gx gy gz) is saturated or impossible: a word at
+// full scale (-32768 or 32767), or an accelerometer norm below 0.2 g (PROTOCOL.md "SATURATED").
+uint8_t mpu_saturated(const int16_t* w6);
 
 #endif

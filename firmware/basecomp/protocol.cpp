@@ -24,6 +24,18 @@ static void set_error(Command* out, char letter, uint8_t err) {
   out->letter = letter;
   out->err = err;
   out->n = 0;
+  out->sum = 0;
+}
+
+bool Parser::lost(uint32_t now_ms, Command* out) {
+  const uint8_t was = state_;
+  unknown_run_ = 0;
+  last_ms_ = now_ms;  // the skip ends at an EOL or after CMD_TIMEOUT_MS of silence
+  state_ = ST_SKIP;  // the rest of the line (or of a line whose start was lost) is skipped
+  len_ = 0;
+  if (was == ST_SKIP) return false;  // that line's error was already reported
+  set_error(out, was == ST_LINE ? letter_ : '?', ERR_OVERRUN);
+  return true;
 }
 
 bool Parser::poll(uint32_t now_ms, Command* out) {
@@ -81,6 +93,7 @@ bool Parser::feed(uint8_t b, uint32_t now_ms, Command* out) {
       out->letter = (char)b;
       out->err = ERR_NONE;
       out->n = 0;
+      out->sum = 0;
       return true;
     case 'U':
     case 'S':
@@ -141,17 +154,42 @@ static bool parse_number(const char* s, uint8_t len, Number* out) {
   return true;
 }
 
+static int8_t hex_digit(char c) {
+  if (c >= '0' && c <= '9') return (int8_t)(c - '0');
+  if (c >= 'A' && c <= 'F') return (int8_t)(c - 'A' + 10);
+  if (c >= 'a' && c <= 'f') return (int8_t)(c - 'a' + 10);
+  return -1;
+}
+
 void Parser::finish_line(Command* out) {
   const uint8_t need = letter_ == 'U' ? 3 : letter_ == 'T' ? 2 : 1;
+  // (v3) an optional NMEA-style checksum: '*' and two hex digits, last before the EOL, equal
+  // to the XOR of the letter and every byte before the '*'
+  uint8_t len = len_, sum = 0;
+  for (uint8_t k = 0; k < len_; k++) {
+    if (buf_[k] != '*') continue;
+    const int8_t hi = k + 3 == len_ ? hex_digit(buf_[k + 1]) : -1;
+    const int8_t lo = k + 3 == len_ ? hex_digit(buf_[k + 2]) : -1;
+    uint8_t x = (uint8_t)letter_;
+    for (uint8_t m = 0; m < k; m++) x ^= (uint8_t)buf_[m];
+    if (hi < 0 || lo < 0 || x != (uint8_t)(hi * 16 + lo)) {
+      set_error(out, letter_, ERR_CHECKSUM);
+      return;
+    }
+    len = k;
+    sum = 1;
+    break;
+  }
   uint8_t n = 0, i = 0, bad_count = 0;
-  while (i < len_) {
-    while (i < len_ && is_sep(buf_[i])) i++;
-    if (i >= len_) break;
+  while (i < len) {
+    while (i < len && is_sep(buf_[i])) i++;
+    if (i >= len) break;
     uint8_t start = i;
-    while (i < len_ && !is_sep(buf_[i])) i++;
+    while (i < len && !is_sep(buf_[i])) i++;
     Number num;
     if (!parse_number(buf_ + start, (uint8_t)(i - start), &num)) {
       set_error(out, letter_, ERR_NUMBER);
+      out->sum = sum;
       return;
     }
     if (n < 3) {
@@ -163,11 +201,13 @@ void Parser::finish_line(Command* out) {
   }
   if (bad_count || n != need) {
     set_error(out, letter_, ERR_COUNT);
+    out->sum = sum;
     return;
   }
   out->n = n;
   out->letter = letter_;
   out->err = ERR_NONE;
+  out->sum = sum;
   if (letter_ == 'U') {
     out->type = CMD_U;
     return;
@@ -180,6 +220,7 @@ void Parser::finish_line(Command* out) {
       return;
     }
     set_error(out, letter_, ERR_RANGE);
+    out->sum = sum;
     return;
   }
   const Number v = out->num[0];
@@ -196,6 +237,7 @@ void Parser::finish_line(Command* out) {
     }
   }
   set_error(out, letter_, ERR_RANGE);
+  out->sum = sum;
 }
 
 // ------------------------------------------------------------------------------------------
@@ -238,6 +280,8 @@ static const char* err_name(uint8_t e) {
     case ERR_RANGE: return "range";
     case ERR_TIMEOUT: return "timeout";
     case ERR_LENGTH: return "length";
+    case ERR_CHECKSUM: return "checksum";
+    case ERR_OVERRUN: return "overrun";
     default: return "fault";
   }
 }
@@ -252,7 +296,25 @@ static uint8_t fmt_error(char* out, char letter, uint8_t err) {
   return (uint8_t)(n + fmt_str(out + n, "\r\n"));
 }
 
+static uint8_t execute(const Command* c, ProtoState* s, Telemetry* t, char* out);
+
+static char hex_char(uint8_t v) { return (char)(v < 10 ? '0' + v : 'A' + v - 10); }
+
 uint8_t proto_execute(const Command* c, ProtoState* s, Telemetry* t, char* out) {
+  uint8_t n = execute(c, s, t, out);
+  if (c->sum && n >= 2) {  // (v3) a checksummed line's reply: "...*hh\r\n", XOR up to the '*'
+    uint8_t x = 0;
+    n = (uint8_t)(n - 2);
+    for (uint8_t i = 0; i < n; i++) x ^= (uint8_t)out[i];
+    out[n++] = '*';
+    out[n++] = hex_char(x >> 4);
+    out[n++] = hex_char(x & 15);
+    n = (uint8_t)(n + fmt_str(out + n, "\r\n"));
+  }
+  return n;
+}
+
+static uint8_t execute(const Command* c, ProtoState* s, Telemetry* t, char* out) {
   uint8_t n = 0;
   out[0] = 0;
   switch (c->type) {
@@ -280,10 +342,11 @@ uint8_t proto_execute(const Command* c, ProtoState* s, Telemetry* t, char* out) 
       return fmt_str(out, "I basecomp " BASECOMP_VERSION " proto=" STR(BASECOMP_PROTO)
                       " loop_hz=" STR(LOOP_HZ) " baud=" STR(SERIAL_BAUD) "\r\n");
     case CMD_Q: {
-      const uint32_t v[7] = {t->flags, (uint32_t)(t->latched | t->flags), t->loops, t->overruns,
-                             t->dt_us, t->dropped, s->clamps};
+      const uint32_t v[11] = {t->flags, (uint32_t)(t->latched | t->flags), t->loops, t->overruns,
+                              t->dt_us, t->dropped, s->clamps, t->rx_lost, t->i2c_timeouts,
+                              t->i2c_nacks, t->bus_clears};
       out[n++] = 'Q';
-      for (uint8_t i = 0; i < 7; i++) {
+      for (uint8_t i = 0; i < 11; i++) {
         out[n++] = ' ';
         n += fmt_u32(out + n, v[i]);
       }

@@ -34,7 +34,9 @@ enum ErrCode {
   ERR_RANGE = 4,
   ERR_TIMEOUT = 5,
   ERR_LENGTH = 6,
-  ERR_FAULT = 7
+  ERR_FAULT = 7,
+  ERR_CHECKSUM = 8,  // (v3) a line's *hh does not match its bytes, or is malformed
+  ERR_OVERRUN = 9    // (v3) received bytes were lost inside the line: discarded whole
 };
 
 // A decimal number token: sign, integer part (saturated at NUM_SATURATE), fraction != 0.
@@ -50,6 +52,7 @@ struct Command {
   char letter;     // command letter (or the offending byte for ERR_UNKNOWN, '?' if unprintable)
   uint8_t err;     // ErrCode when type == CMD_ERR
   uint8_t n;       // numbers parsed
+  uint8_t sum;     // (v3) the line carried a valid *hh checksum: its reply carries one too
   Number num[3];
 };
 
@@ -62,6 +65,10 @@ class Parser {
   bool poll(uint32_t now_ms, Command* out);
   // Feed one received byte; returns true when a command (or an error) is complete in *out.
   bool feed(uint8_t b, uint32_t now_ms, Command* out);
+  // (v3) Call before feed() of a byte that received bytes were lost just before: the line
+  // being received is discarded (E 9 <cmd> overrun, once per line; '?' between lines) and the
+  // rest up to the next EOL is skipped. Returns true when *out holds that error.
+  bool lost(uint32_t now_ms, Command* out);
   // For tests: 1 while a command is partly received.
   uint8_t busy() const { return state_ != ST_IDLE; }
   uint8_t length() const { return len_; }
@@ -81,9 +88,11 @@ class Parser {
 struct Telemetry {
   uint32_t t_sec, t_usec;  // Clock64 time of the read the angles come from
   float roll, pitch, yaw;
-  uint8_t flags;    // live fault flags (FLAG_*)
-  uint8_t latched;  // flags seen since the previous Q (Q clears it)
+  uint16_t flags;    // live fault flags (FLAG_*)
+  uint16_t latched;  // flags seen since the previous Q (Q clears it)
   uint32_t loops, overruns, dt_us, dropped;
+  // (v3) received bytes dropped (uart0.h), I2C bus counters (0 until the bus driver fills them)
+  uint32_t rx_lost, i2c_timeouts, i2c_nacks, bus_clears;
 };
 
 // Protocol state changed by commands.

@@ -2,7 +2,8 @@
 // clang++ -fsanitize=fuzzer,address,undefined by `make -C firmware host`.
 //
 // Input: a byte stream; byte 0xFF followed by one byte d advances the clock by d * 8 ms
-// (so timeouts are exercised), every other byte is received on the serial line.
+// (so timeouts are exercised), byte 0xFE means "received bytes were lost here" (the UART
+// driver's gap, uart0.h), every other byte is received on the serial line.
 //
 // Besides "no crash, no UB", every step is checked against a reference written here from
 // PROTOCOL.md, independently of protocol.cpp: the fuzzer keeps its own copy of the bytes of the
@@ -21,6 +22,11 @@
 //     onboard mode; a U leaves onboard mode; P, like R F I Q, changes nothing;
 //   - a timeout error comes exactly when a line has seen more than 1000 ms of silence;
 //   - a length error exactly at the 40th character after the letter;
+//   - (v3) a line with a '*' executes only when the '*' is followed by exactly two hex digits
+//     and the EOL, equal to the XOR of the letter and the bytes before the '*' (else E 8), and
+//     its reply then ends in the reply's own valid "*hh"; other replies carry no '*';
+//   - (v3) bytes lost inside a line discard it with one E 9 (or '?' between lines) and the
+//     rest up to the EOL (or 1000 ms of silence) is skipped: a spliced line never executes;
 //   - a reply fits its buffer, is one whole line ("\r\n" at the end, no other CR/LF) and is
 //     printable ASCII; errors and read commands change no state.
 #include <cmath>
@@ -72,10 +78,30 @@ static bool ref_number(const char* tok, size_t len, double* value) {
   return end == buf + len;
 }
 
-enum RefVerdict { REF_OK, REF_NUMBER, REF_COUNT };
+enum RefVerdict { REF_OK, REF_NUMBER, REF_COUNT, REF_CHECKSUM };
 
-// Tokenise a line (the bytes after the letter, EOL excluded) at spaces, tabs and commas.
-static RefVerdict ref_line(const uint8_t* line, size_t len, int need, double vals[3]) {
+static int ref_hex(uint8_t c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+// Tokenise a line (the bytes after the letter, EOL excluded) at spaces, tabs and commas; an
+// optional "*hh" (NMEA-style XOR of the letter and the bytes before the '*') ends it.
+static RefVerdict ref_line(char letter, const uint8_t* line, size_t len, int need,
+                           double vals[3], bool* summed) {
+  *summed = false;
+  const uint8_t* star = (const uint8_t*)std::memchr(line, '*', len);
+  if (star) {
+    const size_t k = (size_t)(star - line);
+    if (k + 3 != len || ref_hex(line[k + 1]) < 0 || ref_hex(line[k + 2]) < 0) return REF_CHECKSUM;
+    unsigned x = (uint8_t)letter;
+    for (size_t m = 0; m < k; m++) x ^= line[m];
+    if (x != (unsigned)(ref_hex(line[k + 1]) * 16 + ref_hex(line[k + 2]))) return REF_CHECKSUM;
+    len = k;
+    *summed = true;
+  }
   int n = 0;
   bool bad_number = false;
   size_t i = 0;
@@ -100,7 +126,22 @@ static int32_t ref_joint(double x) {
   return t < -90.0 ? -90 : t > 90.0 ? 90 : (int32_t)t;
 }
 
+// A reply's "*hh" (v3): present and right exactly when the command line carried a valid one.
+static void check_reply_sum(const char* r, uint8_t n, bool want) {
+  if (!want || n == 0) {  // ('*' can appear as the byte named by "E 1 * unknown")
+    CHECK(n < 5 || r[n - 5] != '*');
+    return;
+  }
+  const char* star = r + n - 5;
+  CHECK(*star == '*' && std::memchr(r, '*', (size_t)(n - 5)) == nullptr);
+  unsigned x = 0;
+  for (const char* q = r; q < star; q++) x ^= (uint8_t)*q;
+  CHECK((unsigned)(ref_hex((uint8_t)star[1]) * 16 + ref_hex((uint8_t)star[2])) == x);
+  CHECK(!(star[1] >= 'a' && star[1] <= 'f') && !(star[2] >= 'a' && star[2] <= 'f'));
+}
+
 struct RefLine {
+  bool skip = false;  // the parser must be skipping up to an EOL (after E 6 or E 9)
   bool open = false;  // a U/S/V line is being received (from its letter to its EOL)
   char letter = 0;
   uint8_t bytes[64];
@@ -132,6 +173,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       const bool fired = p.poll(now, &c);
       // a line with arguments times out exactly after more than 1000 ms of silence
       CHECK(fired == (ref.open && now - ref.last_ms > CMD_TIMEOUT_MS));
+      if (ref.skip && now - ref.last_ms > CMD_TIMEOUT_MS) ref.skip = false;  // silence ends it
       if (fired) {
         CHECK(c.type == CMD_ERR && c.err == ERR_TIMEOUT && c.letter == ref.letter);
         ref.open = false;
@@ -141,13 +183,33 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       }
       continue;
     }
+    if (data[i] == 0xFE) {  // received bytes were lost before the next byte
+      const bool fired = p.lost(now, &c);
+      CHECK(fired == !ref.skip);  // one E 9 per damaged line
+      if (fired) {
+        CHECK(c.type == CMD_ERR && c.err == ERR_OVERRUN && c.letter == (ref.open ? ref.letter : '?'));
+        const ProtoState before = s;
+        const uint8_t n = proto_execute(&c, &s, &t, reply);
+        check_reply(reply, n);
+        check_reply_sum(reply, n, false);
+        CHECK(std::memcmp(&before, &s, sizeof s) == 0);
+      }
+      ref.open = false;
+      ref.skip = true;
+      ref.last_ms = now;
+      CHECK(p.busy());
+      continue;
+    }
     const uint8_t b = data[i];
     const bool was_busy = p.busy();
     const bool got = p.feed(b, now, &c);
     const bool eol = b == '\r' || b == '\n';
     if (!got) {
       CHECK(p.length() < LINE_MAX);
-      if (!was_busy && p.busy()) {  // a command with arguments starts at its letter
+      if (ref.skip) {  // skipped: up to an EOL
+        CHECK(p.busy() == !eol);
+        if (eol) ref.skip = false;
+      } else if (!was_busy && p.busy()) {  // a command with arguments starts at its letter
         CHECK(b == 'U' || b == 'S' || b == 'V' || b == 'T' || b == 'O');
         ref.open = true;
         ref.letter = (char)b;
@@ -159,26 +221,31 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         ref.bytes[ref.len++] = b;
         CHECK(ref.len < LINE_MAX);        // the 40th character must have been refused
       }
-      if (ref.open) ref.last_ms = now;
+      if (ref.open || ref.skip) ref.last_ms = now;
       continue;
     }
 
     // A command (or an error) is complete: compare with the reference.
     double vals[3] = {0, 0, 0};
+    bool summed = false;
+    CHECK(!ref.skip);  // nothing completes while a line is skipped
     if (c.type == CMD_U || c.type == CMD_S || c.type == CMD_V || c.type == CMD_T ||
         c.type == CMD_O ||
         (c.type == CMD_ERR && (c.err == ERR_NUMBER || c.err == ERR_COUNT ||
-                               c.err == ERR_RANGE))) {
+                               c.err == ERR_RANGE || c.err == ERR_CHECKSUM))) {
       CHECK(ref.open && eol && c.letter == ref.letter);
-      const RefVerdict v =
-          ref_line(ref.bytes, ref.len, ref.letter == 'U' ? 3 : ref.letter == 'T' ? 2 : 1, vals);
-      if (c.type == CMD_ERR && c.err == ERR_NUMBER) CHECK(v == REF_NUMBER);
+      const RefVerdict v = ref_line(ref.letter, ref.bytes, ref.len,
+                                    ref.letter == 'U' ? 3 : ref.letter == 'T' ? 2 : 1, vals,
+                                    &summed);
+      if (c.type == CMD_ERR && c.err == ERR_CHECKSUM) CHECK(v == REF_CHECKSUM);
+      else if (c.type == CMD_ERR && c.err == ERR_NUMBER) CHECK(v == REF_NUMBER);
       else if (c.type == CMD_ERR && c.err == ERR_COUNT) CHECK(v == REF_COUNT);
       else CHECK(v == REF_OK);  // executed, or S/V with a well-formed value out of range
       ref.open = false;
     } else if (c.type == CMD_ERR && c.err == ERR_LENGTH) {
       CHECK(ref.open && !eol && ref.len == LINE_MAX - 1);  // letter + 39 fit, the 40th not
       ref.open = false;
+      ref.skip = true;
     } else {  // R F I Q P and unknown bytes come only between lines
       CHECK(!ref.open && !was_busy);
       CHECK(c.type != CMD_ERR || c.err == ERR_UNKNOWN);
@@ -199,6 +266,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     std::memset(reply, 0x55, sizeof reply);
     const uint8_t n = proto_execute(&c, &s, &t, reply);
     check_reply(reply, n);
+    check_reply_sum(reply, n, summed && !(c.type == CMD_ERR && c.err == ERR_CHECKSUM));
     CHECK(reply[REPLY_MAX] == 0x55);  // nothing written past the buffer
     if (c.type == CMD_U) {
       for (int k = 0; k < 3; k++) {

@@ -11,6 +11,7 @@
 //   hostcheck clock               stdin micros() readings         -> unwrapped t_us
 //   hostcheck row                 stdin "sec usec ax..mz mag_new" -> stream row bytes
 //   hostcheck proto <flags>       stdin "<t_ms> [hex bytes]"      -> reply bytes, then "#STATE ..."
+//                                 ("~" among the bytes: received bytes were lost there)
 //   hostcheck health <n_words>    stdin n_words ints per line     -> "frozen overflow" per read
 //   hostcheck ik                  stdin "yaw_d pitch_d roll pitch yaw has_t0 t0_1 t0_2 t0_3
 //                                 lo1 hi1 lo2 hi2 lo3 hi3" (floats, C99 hex or decimal)
@@ -193,6 +194,7 @@ static int run_proto(int flags) {
   t.overruns = 1;
   t.dt_us = 20000;
   t.dropped = 3;
+  t.rx_lost = 7;
   char reply[REPLY_MAX];
   Command c;
   char line[4096];
@@ -206,6 +208,10 @@ static int run_proto(int flags) {
     if (p.poll((uint32_t)ms, &c)) handle(c);
     for (char* q = rest; *q && *q != '\n'; q++) {
       if (*q == ' ') continue;
+      if (*q == '~') {  // the next byte follows lost ones (uart0.h gap())
+        if (p.lost((uint32_t)ms, &c)) handle(c);
+        continue;
+      }
       const int hi = hexval(q[0]), lo = q[1] ? hexval(q[1]) : -1;
       if (hi < 0 || lo < 0) return 3;
       q++;

@@ -1,0 +1,108 @@
+#include "uart0.h"
+
+#include <avr/interrupt.h>
+#include <avr/io.h>
+#include <avr/pgmspace.h>
+#include <util/atomic.h>
+
+#ifndef SERIAL_TX_BUFFER_SIZE
+#define SERIAL_TX_BUFFER_SIZE 64
+#endif
+#define RX_SIZE 64  // as the Arduino core: 63 bytes waiting to be read
+#define TX_SIZE SERIAL_TX_BUFFER_SIZE
+#if (RX_SIZE & (RX_SIZE - 1)) || (TX_SIZE & (TX_SIZE - 1)) || TX_SIZE > 256
+#error "uart0: buffer sizes must be powers of two <= 256"
+#endif
+
+Uart0 g_uart0;
+
+static volatile uint8_t rx_buf[RX_SIZE];
+static volatile uint8_t rx_gap[RX_SIZE / 8];  // bit i: bytes were lost just before rx_buf[i]
+static volatile uint8_t rx_head, rx_tail, rx_pending_gap;
+static volatile uint32_t rx_lost;
+static volatile uint8_t tx_buf[TX_SIZE];
+static volatile uint8_t tx_head, tx_tail;
+
+ISR(USART_RX_vect) {
+  const uint8_t st = UCSR0A;  // the error bits belong to the byte in UDR0: read them first
+  const uint8_t b = UDR0;
+  if (st & _BV(DOR0)) {  // the UART lost at least one byte before this one
+    rx_lost++;
+    rx_pending_gap = 1;
+  }
+  const uint8_t next = (uint8_t)((rx_head + 1) & (RX_SIZE - 1));
+  if ((st & _BV(FE0)) || next == rx_tail) {  // a garbled byte, or no room: dropped, counted
+    rx_lost++;
+    rx_pending_gap = 1;
+    return;
+  }
+  const uint8_t bit = (uint8_t)(1u << (rx_head & 7));
+  if (rx_pending_gap) rx_gap[rx_head >> 3] |= bit;
+  else rx_gap[rx_head >> 3] &= (uint8_t)~bit;
+  rx_pending_gap = 0;
+  rx_buf[rx_head] = b;
+  rx_head = next;
+}
+
+ISR(USART_UDRE_vect) {
+  UDR0 = tx_buf[tx_tail];
+  tx_tail = (uint8_t)((tx_tail + 1) & (TX_SIZE - 1));
+  if (tx_head == tx_tail) UCSR0B &= (uint8_t)~_BV(UDRIE0);
+}
+
+void Uart0::begin(uint32_t baud) {
+  // as the Arduino core: double speed, UBRR rounded (9600 baud at 16 MHz: UBRR 207, 0.2 % fast)
+  const uint16_t ubrr = (uint16_t)((F_CPU / 4 / baud - 1) / 2);
+  UCSR0A = _BV(U2X0);
+  UBRR0H = (uint8_t)(ubrr >> 8);
+  UBRR0L = (uint8_t)ubrr;
+  UCSR0C = _BV(UCSZ01) | _BV(UCSZ00);  // 8N1
+  UCSR0B = _BV(RXEN0) | _BV(TXEN0) | _BV(RXCIE0);
+}
+
+int Uart0::available() { return (uint8_t)(rx_head - rx_tail) & (RX_SIZE - 1); }
+
+int Uart0::read() {
+  const uint8_t t = rx_tail;
+  if (rx_head == t) return -1;
+  const uint8_t b = rx_buf[t];
+  gap_ = (rx_gap[t >> 3] >> (t & 7)) & 1u;
+  rx_tail = (uint8_t)((t + 1) & (RX_SIZE - 1));
+  return b;
+}
+
+int Uart0::availableForWrite() { return (uint8_t)(tx_tail - tx_head - 1) & (TX_SIZE - 1); }
+
+void Uart0::write(uint8_t b) {
+  const uint8_t next = (uint8_t)((tx_head + 1) & (TX_SIZE - 1));
+  while (next == tx_tail) {  // full: wait for the UDRE interrupt to make room
+  }
+  tx_buf[tx_head] = b;
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+    tx_head = next;
+    UCSR0B |= _BV(UDRIE0);
+  }
+}
+
+void Uart0::write(const uint8_t* p, uint8_t n) {
+  while (n--) write(*p++);
+}
+
+void Uart0::println(char c) {
+  write((uint8_t)c);
+  write('\r');
+  write('\n');
+}
+
+void Uart0::println(const __FlashStringHelper* s) {
+  const char* p = (const char*)s;
+  for (uint8_t c; (c = pgm_read_byte(p)) != 0; p++) write(c);
+  write('\r');
+  write('\n');
+}
+
+uint32_t Uart0::lost() {
+  uint32_t n;
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { n = rx_lost; }
+  return n;
+}
