@@ -813,7 +813,7 @@ def test_elf_on_emulated_prototype() -> None:
         assert f[0] == "F" and f[5] == "0"
         assert abs(float(f[2]) - 0.1) < 0.03 and abs(float(f[3]) + 0.2) < 0.03
         assert abs(math.remainder(float(f[4]) - 3.0, 2 * math.pi)) < 0.05
-        assert step(b"I", 0.1).startswith("I basecomp 1.1.0 proto=2")
+        assert step(b"I", 0.1).startswith("I basecomp 1.2.0 proto=3")
 
         # (fault, its flag, flags it may bring along: a saturated -4096 is also frozen)
         for name, bit, also in [("noack-hmc", 8, 0), ("freeze-hmc", 16, 0), ("mag-overflow", 32, 16),

@@ -103,8 +103,14 @@ static double hold_until_wall = -1;
 /* uart */
 static avr_irq_t *uart_in;
 static int uart_xon = 1;
-static uint8_t rxbuf[4096];
-static int rx_head, rx_len;
+/* host bytes waiting for the UART: a ring that grows (doubling) up to RXBUF_MAX, so a host
+ * that writes far ahead never blocks the harness; beyond it a byte is counted undelivered
+ * (rx_undelivered, in "stats" and "run" replies) and never waited for */
+#define RXBUF_MIN 4096
+#define RXBUF_MAX (4u << 20)
+static uint8_t *rxbuf;
+static size_t rx_cap, rx_head, rx_len;
+static uint64_t rx_undelivered;
 static uint64_t uart_tx_bytes, uart_rx_bytes, uart_dropped;
 
 /* lockstep / realtime */
@@ -204,11 +210,28 @@ static void uart_xoff_hook(struct avr_irq_t *irq, uint32_t value, void *param)
 	if (value) uart_xon = 0;
 }
 
+/* keep one byte from the host: grow the ring if it is full (up to RXBUF_MAX) */
+static void rx_push(uint8_t b)
+{
+	if (rx_len == rx_cap) {
+		size_t cap = rx_cap ? 2 * rx_cap : RXBUF_MIN;
+		uint8_t *nb = cap <= RXBUF_MAX ? malloc(cap) : NULL;
+		if (!nb) { rx_undelivered++; return; }
+		for (size_t i = 0; i < rx_len; i++) nb[i] = rxbuf[(rx_head + i) % rx_cap];
+		free(rxbuf);
+		rxbuf = nb;
+		rx_cap = cap;
+		rx_head = 0;
+	}
+	rxbuf[(rx_head + rx_len) % rx_cap] = b;
+	rx_len++;
+}
+
 static void feed_uart(void)
 {
 	while (rx_len > 0 && uart_xon && !held) {
 		uint8_t b = rxbuf[rx_head];
-		rx_head = (rx_head + 1) % (int)sizeof rxbuf;
+		rx_head = (rx_head + 1) % rx_cap;
 		rx_len--;
 		uart_rx_bytes++;
 		if (uart_log) fprintf(uart_log, "%.6f < %02x\n", emu_now(), b);
@@ -501,10 +524,10 @@ static void command(char *line)
 	} else if (!strcmp(c, "stats")) {
 		/* TWBR (0xB8) and the TWPS bits of TWSR (0xB9): the I2C clock the firmware set
 		 * (simavr times the bus independently of it; see README "Caveats") */
-		say("ok stats t=%.6f i2c_reads=%llu uart_tx=%llu uart_rx=%llu uart_dropped=%llu faults=%d "
+		say("ok stats t=%.6f i2c_reads=%llu uart_tx=%llu uart_rx=%llu uart_dropped=%llu rx_undelivered=%llu faults=%d "
 		    "twbr=%u twps=%u fast_idle=%d idle_sleeps=%llu", emu_now(), (unsigned long long)gy.reads,
 		    (unsigned long long)uart_tx_bytes, (unsigned long long)uart_rx_bytes,
-		    (unsigned long long)uart_dropped, gy.faults, avr->data[0xB8], avr->data[0xB9] & 3u,
+		    (unsigned long long)uart_dropped, (unsigned long long)rx_undelivered, gy.faults, avr->data[0xB8], avr->data[0xB9] & 3u,
 		    fast_idle, (unsigned long long)fastidle_sleeps);
 	} else if (!strcmp(c, "run")) {
 		char *end = NULL, *end2 = NULL;
@@ -583,10 +606,9 @@ static void io_poll(int timeout_ms)
 	if (client_open && (pf[1].revents & POLLIN)) {
 		uint8_t tmp[512];
 		ssize_t n = read(master, tmp, sizeof tmp);
-		for (ssize_t i = 0; i < n && rx_len < (int)sizeof rxbuf; i++) {
-			rxbuf[(rx_head + rx_len) % (int)sizeof rxbuf] = tmp[i];
-			rx_len++;
-			pty_rx_total++;
+		for (ssize_t i = 0; i < n; i++) {
+			rx_push(tmp[i]);
+			pty_rx_total++;	/* counted even if undelivered: a run never waits for it */
 		}
 	}
 	if (held && hold_until_wall >= 0 && wall_now() >= hold_until_wall) {
@@ -829,9 +851,9 @@ int main(int argc, char **argv)
 					if (servo_log) fflush(servo_log);
 					i2c_trace_flush();
 					if (truth_log) fflush(truth_log);
-					say("ok run t=%.6f cycle=%llu tx=%llu rx=%llu", emu_now(),
+					say("ok run t=%.6f cycle=%llu tx=%llu rx=%llu undelivered=%llu", emu_now(),
 					    (unsigned long long)avr->cycle, (unsigned long long)pty_tx_total,
-					    (unsigned long long)pty_rx_total);
+					    (unsigned long long)pty_rx_total, (unsigned long long)rx_undelivered);
 					run_done_seq = run_seq;
 					run_until_nl = 0;
 				}

@@ -1,27 +1,39 @@
-"""The wire protocol of the firmware (``firmware/PROTOCOL.md``, versions 1 and 2) as Python types.
+"""The wire protocol of the firmware (``firmware/PROTOCOL.md``, versions 1 to 3) as pure Python.
 
 The replies of ``firmware/basecomp/protocol.cpp`` parsed into values — :class:`Attitude` (the
 ``F`` and ``R`` replies), :class:`Status` (``Q``), :class:`JointAck` (the ``U``
-acknowledgement), the fault flags (:data:`FLAGS`) — and the errors a driver raises. The driver
-that speaks it is :class:`thesis_lib.devices.prototype.Prototype` (which re-exports these names).
+acknowledgement), the fault flags (:data:`FLAGS`) —, the v3 framing (:func:`checksum`,
+:func:`frame`, :func:`unframe`), the acknowledgement the firmware must give to a ``U`` line
+(:func:`expected_ack`), and the errors a driver raises. Every function here is pure (text in,
+values out; no port), so it is tested without a device; the driver that speaks it over serial is
+:class:`thesis_lib.devices.prototype.Prototype` (which re-exports these names).
 
 Firmware: `protocol.cpp`, `format.cpp`, `health.cpp`
 """
 from __future__ import annotations
 
+import math
+import re
 from dataclasses import dataclass
+from decimal import Decimal, InvalidOperation
 
-__all__ = ["PROTOCOL_VERSION", "SUPPORTED_PROTOCOLS", "FLAGS", "POINT_FLAGS", "OnboardStatus",
-           "BANNER", "flag_names", "PrototypeError",
+__all__ = ["PROTOCOL_VERSION", "SUPPORTED_PROTOCOLS", "CHECKSUM_PROTOCOL", "FLAGS", "POINT_FLAGS",
+           "OnboardStatus", "BANNER", "flag_names", "PrototypeError",
            "NoDeviceError", "NoReplyError", "WrongFirmwareError", "GarbledReplyError",
-           "DeviceError", "Attitude", "Status", "JointAck"]
+           "DeviceError", "AckMismatchError", "Attitude", "Status", "JointAck",
+           "checksum", "frame", "unframe", "expected_ack", "is_row", "parse_error",
+           "parse_attitude", "parse_thesis_read", "parse_identity", "parse_status",
+           "parse_joint_ack", "parse_target", "parse_onboard_status", "parse_echo"]
 
-PROTOCOL_VERSION = 2
-"""The newest protocol the driver speaks; version 2 adds the onboard pointing mode (T, P)."""
-SUPPORTED_PROTOCOLS = (1, 2)
+PROTOCOL_VERSION = 3
+"""The newest protocol the driver speaks; version 2 adds the onboard pointing mode (T, P),
+version 3 the framing (``*hh`` checksums, lost bytes discard a line) and the longer ``Q``."""
+SUPPORTED_PROTOCOLS = (1, 2, 3)
 """Protocols the driver accepts (a board with protocol 1 firmware has no onboard mode)."""
+CHECKSUM_PROTOCOL = 3
+"""From this protocol on the driver sends every command line with a ``*hh`` checksum."""
 FLAGS = {1: "MPU_NACK", 2: "MPU_FROZEN", 4: "MPU_ID", 8: "HMC_NACK", 16: "HMC_FROZEN",
-         32: "HMC_OVERFLOW", 64: "HMC_ID", 128: "OVERRUN"}
+         32: "HMC_OVERFLOW", 64: "HMC_ID", 128: "OVERRUN", 256: "SATURATED"}
 """Fault flag bits of the ``F`` and ``Q`` replies (``firmware/PROTOCOL.md``)."""
 POINT_FLAGS = {1: "UNREACHABLE", 2: "HOLD", 4: "EEPROM_BAD", 8: "RESTORED", 16: "EEPROM_BUSY"}
 """Onboard pointing flag bits of the ``P`` reply (protocol 2, ``firmware/PROTOCOL.md``)."""
@@ -55,6 +67,11 @@ class DeviceError(PrototypeError):
     def __init__(self, code: int, cmd: str, name: str, sent: str):
         self.code, self.cmd, self.name, self.sent = code, cmd, name, sent
         super().__init__(f"firmware error E {code} {cmd} {name} in reply to {sent!r}")
+
+
+class AckMismatchError(PrototypeError):
+    """(v3 driver) An acknowledgement does not match the command that was sent: the link
+    changed a command or a reply, so the servos may not be where the host thinks."""
 
 
 def flag_names(flags: int) -> list[str]:
@@ -98,6 +115,14 @@ class Status:
     dt_us: int
     dropped: int
     clamps: int
+    rx_lost: int | None = None
+    """(v3) Received bytes the firmware had to drop since boot (None: protocol 1 or 2)."""
+    i2c_timeouts: int | None = None
+    """(v3) I2C bus steps that timed out (0 until the firmware's bus driver counts them)."""
+    i2c_nacks: int | None = None
+    """(v3) I2C transfers not acknowledged (0 until the firmware's bus driver counts them)."""
+    bus_clears: int | None = None
+    """(v3) I2C bus clears (0 until the firmware's bus driver counts them)."""
 
     @property
     def faults(self) -> list[str]:
@@ -142,3 +167,156 @@ class OnboardStatus:
     def flag_names(self) -> list[str]:
         """Names of the pointing flags set, e.g. ``["HOLD"]``."""
         return [n for b, n in POINT_FLAGS.items() if self.flags & b]
+
+
+# ============================================================================ framing (v3)
+_SUM_RE = re.compile(r"^(.*)\*([0-9A-Fa-f]{2})$")
+
+
+def checksum(text: str) -> str:
+    """The NMEA-style checksum of ``text``: XOR of its bytes as two upper-case hex digits.
+
+    For a command line ``text`` is the line from its letter up to (without) the ``*``; for a
+    reply, the reply up to the ``*`` (``firmware/PROTOCOL.md`` "Framing").
+    """
+    x = 0
+    for b in text.encode("ascii"):
+        x ^= b
+    return f"{x:02X}"
+
+
+def frame(line: str, with_checksum: bool) -> bytes:
+    """The bytes that send the command ``line`` (letter and arguments, no EOL): ``line*hh\n``
+    with a checksum, ``line\n`` without."""
+    if any(c in line for c in "*\r\n"):
+        raise ValueError(f"frame: a command line has no '*', CR or LF: {line!r}")
+    return ((line + "*" + checksum(line)) if with_checksum else line).encode("ascii") + b"\n"
+
+
+def unframe(line: str) -> tuple[str, bool]:
+    """Split a reply line into its text and whether it carried a checksum.
+
+    Raises
+    ------
+    GarbledReplyError
+        The line ends in ``*hh`` that does not match its text (a reply damaged on the link).
+    """
+    m = _SUM_RE.match(line)
+    if m is None:
+        return line, False
+    body, hh = m.group(1), m.group(2)
+    if checksum(body) != hh.upper():
+        raise GarbledReplyError(f"reply {line!r} fails its checksum (expected *{checksum(body)})")
+    return body, True
+
+
+def expected_ack(line: str) -> JointAck:
+    """The acknowledgement the firmware gives in ``V1`` mode to the ``U`` command ``line``
+    (e.g. ``"U10 -20.9 300"``, with or without ``*hh``): each number's integer part, exactly
+    from its decimal digits (truncation toward zero), clamped to [−90, 90]; bit i of the mask
+    set when joint i+1 was clamped (``firmware/PROTOCOL.md`` "U")."""
+    body = line.split("*", 1)[0].strip()
+    if not body.startswith("U"):
+        raise ValueError(f"expected_ack: not a U command: {line!r}")
+    tokens = [t for t in re.split(r"[ \t,]+", body[1:]) if t]
+    if len(tokens) != 3:
+        raise ValueError(f"expected_ack: a U needs three numbers, got {line!r}")
+    applied, mask = [], 0
+    for i, t in enumerate(tokens):
+        try:
+            v = int(Decimal(t))            # toward zero, exact
+        except (InvalidOperation, ValueError):
+            raise ValueError(f"expected_ack: {t!r} in {line!r} is not a number") from None
+        c = max(-90, min(90, v))
+        mask |= (c != v) << i
+        applied.append(c)
+    return JointAck((applied[0], applied[1], applied[2]), mask)
+
+
+# ============================================================================ reply parsers
+# Each takes one reply line (without CR LF and without its checksum: see unframe) and returns
+# the value, or None when the line is not that reply.
+_NUM = r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)"
+_ROW_RE = re.compile(r"^-?[0-9]+(,-?[0-9]+){9,10}$")
+_F_RE = re.compile(rf"^F ([0-9]+) ({_NUM}) ({_NUM}) ({_NUM}) ([0-9]+)$")
+_R_RE = re.compile(rf"^({_NUM}) ({_NUM}) ({_NUM})$")
+_I_RE = re.compile(r"^I (\S+) (\S+) proto=([0-9]+)(.*)$")
+_Q_RE = re.compile(r"^Q((?: [0-9]+){7}|(?: [0-9]+){11})$")
+_U_RE = re.compile(r"^U (-?[0-9]+) (-?[0-9]+) (-?[0-9]+) ([0-7])$")
+_T_RE = re.compile(rf"^T ({_NUM}) ({_NUM})$")
+_P_RE = re.compile(rf"^P ([01]) ({_NUM}) ({_NUM}) ([0-9]+) ({_NUM}) ({_NUM}) ({_NUM}) ([0-9]+)$")
+_E_RE = re.compile(r"^E ([0-9]+) (\S) (\S+)$")
+
+
+def is_row(line: str) -> bool:
+    """A stream row (``S``): ``t_us`` and nine counts, optionally ``mag_new`` (11th)."""
+    return bool(_ROW_RE.match(line))
+
+
+def parse_error(line: str) -> tuple[int, str, str] | None:
+    """``E <code> <cmd> <name>`` → (code, cmd, name)."""
+    m = _E_RE.match(line)
+    return (int(m.group(1)), m.group(2), m.group(3)) if m else None
+
+
+def parse_attitude(line: str, host_time: float) -> Attitude | None:
+    """The ``F`` reply."""
+    m = _F_RE.match(line)
+    if m is None:
+        return None
+    return Attitude(float(m.group(2)), float(m.group(3)), float(m.group(4)), int(m.group(1)),
+                    int(m.group(5)), host_time)
+
+
+def parse_thesis_read(line: str, host_time: float) -> Attitude | None:
+    """The thesis's ``R`` reply (three radians with 2 decimals)."""
+    m = _R_RE.match(line)
+    if m is None:
+        return None
+    return Attitude(float(m.group(1)), float(m.group(2)), float(m.group(3)), None, 0, host_time)
+
+
+def parse_identity(line: str) -> dict[str, str] | None:
+    """The ``I`` reply → ``{"name", "version", "proto", "line"}``."""
+    m = _I_RE.match(line)
+    if m is None:
+        return None
+    return {"name": m.group(1), "version": m.group(2), "proto": m.group(3), "line": m.group(0)}
+
+
+def parse_status(line: str) -> Status | None:
+    """The ``Q`` reply: seven fields (protocols 1, 2) or eleven (v3)."""
+    m = _Q_RE.match(line)
+    return Status(*(int(v) for v in m.group(1).split())) if m else None
+
+
+def parse_joint_ack(line: str) -> JointAck | None:
+    """The ``U`` acknowledgement (``V1`` mode)."""
+    m = _U_RE.match(line)
+    if m is None:
+        return None
+    return JointAck((int(m.group(1)), int(m.group(2)), int(m.group(3))), int(m.group(4)))
+
+
+def parse_target(line: str) -> tuple[float, float] | None:
+    """The ``T`` reply → the accepted (yaw_e, elevation), rad."""
+    m = _T_RE.match(line)
+    return (math.radians(float(m.group(1))), math.radians(float(m.group(2)))) if m else None
+
+
+def parse_onboard_status(line: str, host_time: float) -> OnboardStatus | None:
+    """The ``P`` reply (protocol 2)."""
+    m = _P_RE.match(line)
+    if m is None:
+        return None
+    g = m.groups()
+    return OnboardStatus(g[0] == "1", (math.radians(float(g[1])), math.radians(float(g[2]))),
+                         int(g[3]), tuple(math.radians(float(v)) for v in g[4:7]), int(g[7]),
+                         host_time)
+
+
+def parse_echo(letter: str, value: int):
+    """A parser for the one-value replies ``V``, ``S``, ``O``: accepts exactly
+    ``"<letter> <value>"`` (what the firmware answers to a command it executed)."""
+    want = f"{letter} {value}"
+    return lambda line: value if line == want else None

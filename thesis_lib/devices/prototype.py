@@ -39,7 +39,6 @@ from __future__ import annotations
 
 import math
 import os
-import re
 import time
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
@@ -48,31 +47,20 @@ import numpy as np
 
 from thesis_lib.arm import ik
 from thesis_lib.arm.kinematics import Arm
-from thesis_lib.devices.protocol import BANNER, FLAGS, POINT_FLAGS, PROTOCOL_VERSION, SUPPORTED_PROTOCOLS, Attitude, DeviceError, GarbledReplyError, JointAck, NoDeviceError, NoReplyError, OnboardStatus, PrototypeError, Status, WrongFirmwareError, flag_names
+from thesis_lib.devices import protocol as wire
+from thesis_lib.devices.protocol import BANNER, CHECKSUM_PROTOCOL, FLAGS, POINT_FLAGS, PROTOCOL_VERSION, SUPPORTED_PROTOCOLS, AckMismatchError, Attitude, DeviceError, GarbledReplyError, JointAck, NoDeviceError, NoReplyError, OnboardStatus, PrototypeError, Status, WrongFirmwareError, flag_names
 from thesis_lib.data.recordings import COLUMNS, Recording, parse_row, write_recording
 from thesis_lib.devices.twin import Twin, TwinError
 
 __all__ = ["Prototype", "PrototypeError", "NoDeviceError", "NoReplyError",
-           "WrongFirmwareError", "GarbledReplyError", "DeviceError", "Attitude", "Status",
+           "WrongFirmwareError", "GarbledReplyError", "DeviceError", "AckMismatchError",
+           "Attitude", "Status",
            "JointAck", "PointResult", "FLAGS", "flag_names", "PROTOCOL_VERSION", "EMULATED",
            "SUPPORTED_PROTOCOLS", "POINT_FLAGS", "OnboardStatus",
            "device_time", "wait_device", "settle"]
 
 EMULATED = "emulated"
 """The port name that starts the emulated prototype (``port=None`` too)."""
-
-_ROW_RE = re.compile(r"^-?[0-9]+(,-?[0-9]+){9,10}$")
-"""A stream row: ``t_us`` and nine counts, optionally the firmware's ``mag_new`` (11th)."""
-_NUM = r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)"
-_F_RE = re.compile(rf"^F ([0-9]+) ({_NUM}) ({_NUM}) ({_NUM}) ([0-9]+)$")
-_R_RE = re.compile(rf"^({_NUM}) ({_NUM}) ({_NUM})$")
-_I_RE = re.compile(r"^I (\S+) (\S+) proto=([0-9]+)(.*)$")
-_Q_RE = re.compile(r"^Q" + r" ([0-9]+)" * 7 + "$")
-_U_RE = re.compile(r"^U (-?[0-9]+) (-?[0-9]+) (-?[0-9]+) ([0-7])$")
-_T_RE = re.compile(rf"^T ({_NUM}) ({_NUM})$")
-_P_RE = re.compile(rf"^P ([01]) ({_NUM}) ({_NUM}) ([0-9]+) ({_NUM}) ({_NUM}) ({_NUM}) ([0-9]+)$")
-_E_RE = re.compile(r"^E ([0-9]+) (\S) (\S+)$")
-
 
 @dataclass
 class PointResult:
@@ -138,6 +126,7 @@ class Prototype:
         self._buf = bytearray()
         self._ser = None
         self._ack = False
+        self._sum = False            # v3 firmware: every command line carries *hh
         self._streaming = 0
         self._theta = np.zeros(3)
         self.last_sent_deg: tuple[float, float, float] | None = None
@@ -252,12 +241,21 @@ class Prototype:
                                             f"(starts {bad!r})")
 
     def _is_row(self, line: str) -> bool:
-        return bool(_ROW_RE.match(line))
+        return wire.is_row(line)
 
-    def _expect(self, sent: str, pattern: re.Pattern, timeout: float | None = None
-                ) -> re.Match:
-        """Read lines until one matches ``pattern``; stream rows are kept, ``E`` lines raise."""
+    def _send_line(self, line: str) -> str:
+        """Send a command line (letter and arguments, no EOL), with its ``*hh`` checksum on a
+        protocol 3 board; returns what was sent (without the EOL), for messages."""
+        data = wire.frame(line, self._sum)
+        self._write(data)
+        return data.decode("ascii").rstrip("\n")
+
+    def _expect(self, sent: str, parse: Callable[[str], object], timeout: float | None = None):
+        """Read lines until ``parse`` accepts one (its value is returned); stream rows are
+        kept, ``E`` lines raise. A reply's ``*hh`` is checked (and required when ``sent``
+        carried one, except on the errors the firmware gives to lines it could not trust)."""
         deadline = self._clock() + (self.timeout if timeout is None else timeout)
+        summed = "*" in sent
         while True:
             line = self._readline(deadline)
             if line is None:
@@ -266,12 +264,19 @@ class Prototype:
             if self._is_row(line):
                 self._rows.append(line)
                 continue
-            m = pattern.match(line)
-            if m:
-                return m
-            e = _E_RE.match(line)
-            if e:
-                raise DeviceError(int(e.group(1)), e.group(2), e.group(3), sent)
+            try:
+                body, had_sum = wire.unframe(line)
+            except GarbledReplyError as exc:
+                raise GarbledReplyError(f"reply to {sent!r} from {self.port!r}: {exc}") from None
+            e = wire.parse_error(body)
+            if e is not None:
+                raise DeviceError(*e, sent)
+            value = parse(body)
+            if value is not None:
+                if summed and not had_sum:
+                    raise GarbledReplyError(f"reply {line!r} to {sent!r} from {self.port!r} "
+                                            "lacks the checksum a checksummed command gets")
+                return value
             raise GarbledReplyError(f"unexpected reply to {sent!r} from {self.port!r}: {line!r}")
 
     def drain(self, seconds: float = 0.05) -> list[str]:
@@ -324,7 +329,7 @@ class Prototype:
         # identity: also covers a board that did not reset on open (no boot line)
         self._write(b"I")
         try:
-            m = self._expect("I", _I_RE)
+            ident = self._expect("I", wire.parse_identity)
         except NoReplyError:
             what = (f"saw {seen[:3]!r}" if seen else "nothing") if not got_a else "a boot line"
             raise (NoReplyError if not (got_a or seen) else WrongFirmwareError)(
@@ -334,47 +339,50 @@ class Prototype:
             raise WrongFirmwareError(f"{self.port!r} is not basecomp protocol "
                                      f"{' or '.join(map(str, SUPPORTED_PROTOCOLS))}: {exc}"
                                      ) from None
-        name, version, proto = m.group(1), m.group(2), int(m.group(3))
+        name, version, proto = ident["name"], ident["version"], int(ident["proto"])
         if name != "basecomp" or proto not in SUPPORTED_PROTOCOLS:
             raise WrongFirmwareError(f"{self.port!r} runs {name} {version} protocol {proto}; "
                                      f"this driver speaks basecomp protocols "
                                      f"{', '.join(map(str, SUPPORTED_PROTOCOLS))}")
-        self.identity = {"name": name, "version": version, "proto": str(proto),
-                         "line": m.group(0)}
+        self.identity = ident
+        self._sum = proto >= CHECKSUM_PROTOCOL
         return self.identity
 
     def set_ack(self, on: bool) -> None:
         """``V1``: acknowledge every ``U`` (default); ``V0``: the thesis's silent ``U``."""
-        self._write(b"V1\n" if on else b"V0\n")
-        self._expect("V", re.compile(r"^V ([01])$"))
+        sent = self._send_line(f"V{int(bool(on))}")
+        self._expect(sent, wire.parse_echo("V", int(bool(on))))
         self._ack = bool(on)
 
     # ------------------------------------------------------------------ commands
     def read_attitude(self) -> Attitude:
         """Filtered attitude at full precision with its fault flags (``F``)."""
         self._write(b"F")
-        m = self._expect("F", _F_RE)
-        return Attitude(float(m.group(2)), float(m.group(3)), float(m.group(4)),
-                        int(m.group(1)), int(m.group(5)), time.monotonic())
+        return self._expect("F", lambda line: wire.parse_attitude(line, time.monotonic()))
 
     def read_thesis(self) -> Attitude:
         """The thesis's read command ``R`` (2 decimals). Raises DeviceError(7) on a fault."""
         self._write(b"R")
-        m = self._expect("R", _R_RE)
-        return Attitude(float(m.group(1)), float(m.group(2)), float(m.group(3)), None, 0,
-                        time.monotonic())
+        return self._expect("R", lambda line: wire.parse_thesis_read(line, time.monotonic()))
 
     def status(self) -> Status:
         """Fault flags, latched flags, loop counters (``Q``)."""
         self._write(b"Q")
-        m = self._expect("Q", _Q_RE)
-        return Status(*(int(g) for g in m.groups()))
+        return self._expect("Q", wire.parse_status)
 
     def send_joints(self, theta: Sequence[float], *, degrees: bool = False) -> JointAck | None:
         """Send joint angles θ1..θ3 (rad, or degrees with ``degrees=True``) with ``U``.
 
         The firmware truncates to whole degrees and clamps to ±90° (the thesis's sketch);
-        with acknowledgements on, the applied values and the clamp mask come back.
+        with acknowledgements on, the applied values and the clamp mask come back, and they
+        are compared with what the firmware must answer to the line sent
+        (:func:`thesis_lib.devices.protocol.expected_ack`).
+
+        Raises
+        ------
+        AckMismatchError
+            The acknowledgement names other joints than the ones sent (the link changed the
+            command or the reply): the servos may be elsewhere.
         """
         th = [float(v) for v in theta]
         if len(th) != 3 or not all(math.isfinite(v) for v in th):
@@ -383,14 +391,19 @@ class Prototype:
         # PROTOCOL.md: at most 10 characters per number; 2 decimals as the thesis's MATLAB
         deg = [max(-9999.0, min(9999.0, d)) for d in deg]
         text = [f"{d:.2f}" for d in deg]
-        line = "U" + " ".join(text) + "\n"
-        self._write(line.encode("ascii"))
+        line = "U" + " ".join(text)
+        sent = self._send_line(line)
         self._theta = np.radians(deg)
         self.last_sent_deg = tuple(float(t) for t in text)
         if not self._ack:
             return None
-        m = self._expect(line.strip(), _U_RE)
-        return JointAck((int(m.group(1)), int(m.group(2)), int(m.group(3))), int(m.group(4)))
+        ack = self._expect(sent, wire.parse_joint_ack)
+        want = wire.expected_ack(line)
+        if ack != want:
+            raise AckMismatchError(f"{self.port!r} acknowledged {sent!r} with joints "
+                                   f"{ack.applied_deg} mask {ack.clamped}; that line gives "
+                                   f"{want.applied_deg} mask {want.clamped}")
+        return ack
 
     def point(self, yaw: float, pitch: float, *, solver: str | Callable = "thesis",
               theta0: Sequence[float] | None = None, read: str = "F",
@@ -489,9 +502,12 @@ class Prototype:
         y = math.degrees(math.remainder(yaw_e, 2 * math.pi))
         e = math.degrees(elevation)
         line = f"T{y:.2f} {max(-9999.0, min(9999.0, e)):.2f}"
-        self._write((line + "\n").encode("ascii"))
-        m = self._expect(line, _T_RE)
-        accepted = (math.radians(float(m.group(1))), math.radians(float(m.group(2))))
+        sent = self._send_line(line)
+        accepted = self._expect(sent, wire.parse_target)
+        want = [math.radians(float(v)) for v in line[1:].split()]
+        if any(abs(a - w) > math.radians(0.006) for a, w in zip(accepted, want)):
+            raise AckMismatchError(f"{self.port!r} accepted {sent!r} as target "
+                                   f"{[round(math.degrees(a), 2) for a in accepted]} deg")
         if self.twin is not None:                # the emulated prototype tracks the true error
             self.twin.set_target(*accepted)
         return accepted
@@ -500,11 +516,7 @@ class Prototype:
         """Mode, target, pointing flags, last onboard joints and solve count (``P``)."""
         self._need_protocol(2, "onboard_status")
         self._write(b"P")
-        m = self._expect("P", _P_RE)
-        g = m.groups()
-        return OnboardStatus(g[0] == "1", (math.radians(float(g[1])), math.radians(float(g[2]))),
-                             int(g[3]), tuple(math.radians(float(v)) for v in g[4:7]), int(g[7]),
-                             time.monotonic())
+        return self._expect("P", lambda line: wire.parse_onboard_status(line, time.monotonic()))
 
     def leave_onboard(self, theta: Sequence[float] | None = None, *,
                       degrees: bool = False) -> JointAck | None:
@@ -527,8 +539,8 @@ class Prototype:
         """Start (``hz`` in 1, 2, 5, 10) or stop (0) raw-count streaming (``S``)."""
         if hz not in (0, 1, 2, 5, 10):
             raise ValueError(f"stream: rate must be 0, 1, 2, 5 or 10 rows/s, got {hz!r}")
-        self._write(f"S{hz}\n".encode())
-        self._expect(f"S{hz}", re.compile(rf"^S {hz}$"))
+        sent = self._send_line(f"S{hz}")
+        self._expect(sent, wire.parse_echo("S", hz))
         self._streaming = hz
 
     def rows(self) -> list[str]:
