@@ -195,7 +195,7 @@ def settle(p: Prototype, seconds: float = 3.0):
 
 @pytest.mark.slow
 def test_readings_track_the_emulated_attitude(proto):
-    assert proto.identity["proto"] == "2" and proto.sensors_ok == {"mpu6050": True,
+    assert proto.identity["proto"] == "3" and proto.sensors_ok == {"mpu6050": True,
                                                                    "hmc5883l": True}
     for deg in ((10.0, -5.0, 30.0), (-25.0, 15.0, -120.0)):
         att = np.radians(deg)
