@@ -58,6 +58,7 @@ Firmware: `firmware/twin/gy87.c` (plays the scenario)
 from __future__ import annotations
 
 import argparse
+import warnings
 import math
 import sys
 from dataclasses import dataclass, field
@@ -164,6 +165,11 @@ def _sinc_abs(x):
     return out
 
 
+ROLL_LINEAR_MAX_DEG = 30.0
+"""Largest significant roll amplitude (2σ) :class:`ShipMotion` accepts: its roll is a linear
+(small-angle) model, sin φ ≈ φ within 5 % up to 30°."""
+
+
 @dataclass
 class ShipMotion:
     """Seeded wave elevation and ship attitude (roll, pitch, yaw) at sea.
@@ -205,6 +211,19 @@ class ShipMotion:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise ValueError(f"ShipMotion: {name} must be a finite number > 0, got {v!r}")
+        for name in ("heading_to_waves_deg", "heading_deg", "speed_m_s", "gamma"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float, np.floating, np.integer)) and math.isfinite(v)):
+                raise ValueError(f"ShipMotion: {name} must be a finite number, got {v!r}")
+        if self.speed_m_s < 0 or self.gamma < 1:
+            raise ValueError(f"ShipMotion: need speed_m_s >= 0 and gamma >= 1 (JONSWAP), got "
+                             f"{self.speed_m_s!r}, {self.gamma!r}")
+        hs_max = max(s.hs_range_m[1] for s in SEA_STATES.values())
+        if self.hs_m > hs_max:
+            warnings.warn(f"ShipMotion: hs_m={self.hs_m:g} m is beyond the sea-state table "
+                          f"(WMO codes {min(SEA_STATES)}-{max(SEA_STATES)}, Hs <= {hs_max:g} m): "
+                          "the vessel defaults and periods were not chosen for such a sea",
+                          UserWarning, stacklevel=3)
         if self.n_components < 10:
             raise ValueError(f"ShipMotion: n_components must be >= 10, got {self.n_components}")
         rng = np.random.default_rng(self.seed)
@@ -241,6 +260,14 @@ class ShipMotion:
         a = np.abs(hn)
         self.amp_noise = a * math.radians(v.yaw_noise_deg) / math.sqrt(np.sum(a ** 2) / 2.0)
         self.phase_noise = self.phase_noise + np.angle(hn)
+        # the roll model is linear (righting moment GM sin(phi) ~ GM phi, within 5 % up to
+        # ROLL_LINEAR_MAX_DEG): refuse a sea whose significant roll amplitude (2 sigma) exceeds it
+        roll_sig = math.degrees(2.0 * math.sqrt(np.sum((self.roll_exc * np.abs(self.h_roll)) ** 2) / 2.0))
+        if not roll_sig <= ROLL_LINEAR_MAX_DEG:
+            raise ValueError(f"ShipMotion: hs_m={self.hs_m:g} m, tp_s={self.tp_s:g} s, waves from "
+                             f"{self.heading_to_waves_deg:g} deg give a significant roll amplitude "
+                             f"of {roll_sig:.0f} deg, beyond the linear roll model's range "
+                             f"({ROLL_LINEAR_MAX_DEG:g} deg: sin(phi) ~ phi within 5 %)")
 
     # ------------------------------------------------------------------ evaluation
     @staticmethod

@@ -58,6 +58,7 @@ import subprocess
 import tempfile
 import threading
 import time
+import weakref
 from pathlib import Path
 from typing import Callable, Iterable, Sequence
 
@@ -134,6 +135,18 @@ def find_firmware(elf: str | os.PathLike | None = None) -> Path:
     if not p.exists():
         raise TwinError(f"firmware {p} not found; build it with `make -C firmware` "
                         "(or pass elf=...)")
+    try:
+        with open(p, "rb") as fh:
+            head = fh.read(20)
+    except OSError as exc:
+        raise TwinError(f"firmware {p} cannot be read: {exc}") from None
+    # an ELF (magic), 32-bit little-endian, e_machine 83 = EM_AVR (what simavr can run)
+    if len(head) < 20 or head[:4] != b"\x7fELF":
+        raise TwinError(f"firmware {p} is not an ELF file (starts {head[:8]!r}); the emulated "
+                        "prototype runs the AVR ELF that `make -C firmware` builds, not a HEX")
+    if head[4] != 1 or head[5] != 1 or int.from_bytes(head[18:20], "little") != 83:
+        raise TwinError(f"firmware {p} is an ELF for another machine (e_machine "
+                        f"{int.from_bytes(head[18:20], 'little')}, not 83 = AVR)")
     return p
 
 
@@ -149,6 +162,53 @@ def _kv(text: str) -> dict[str, str]:
 
 def _fmt(x: float) -> str:
     return f"{x:.6f}"
+
+
+class _Resources:
+    """What a :class:`Twin` must release (harness process, its reader thread, the stderr file,
+    the temporary folder), kept apart from the Twin so that its finalizer does not keep the
+    Twin alive (:func:`weakref.finalize`)."""
+
+    def __init__(self, tmp: Path):
+        self.tmp = tmp
+        self.proc: subprocess.Popen | None = None
+        self.reader: threading.Thread | None = None
+        self.stderr = None
+        self.timeout = 5.0
+
+
+def _release(res: _Resources) -> None:
+    """Stop the harness (``quit``, then SIGTERM, then SIGKILL), close its pipes, remove the
+    temporary folder. Runs once: from :meth:`Twin.close`, when the Twin is collected, or at
+    interpreter exit (before daemon threads are frozen). Writes go straight to the file
+    descriptor, and a pipe whose reader thread is still inside a read is left to the OS, so
+    that no buffered-I/O lock is ever waited for at shutdown."""
+    p, timeout = res.proc, res.timeout
+    if p is not None:
+        if p.poll() is None:
+            try:
+                os.write(p.stdin.fileno(), b"quit\n")
+            except (OSError, ValueError):
+                pass
+            try:
+                p.wait(timeout)
+            except subprocess.TimeoutExpired:
+                p.terminate()
+                try:
+                    p.wait(timeout)
+                except subprocess.TimeoutExpired:
+                    p.kill()
+                    p.wait()
+        if res.reader is not None:            # the process has exited: its stdout ends
+            res.reader.join(timeout)
+        for f in (p.stdin, p.stdout if res.reader is None or not res.reader.is_alive() else None,
+                  res.stderr):
+            try:
+                if f is not None:
+                    f.close()
+            except (OSError, ValueError):
+                pass
+    shutil.rmtree(res.tmp, ignore_errors=True)
 
 
 class Twin:
@@ -230,8 +290,15 @@ class Twin:
             raise TwinError(f"harness {TWIN_BIN} not built; run `make -C firmware/twin`")
         self.elf = find_firmware(elf)
         self._tmp = Path(tempfile.mkdtemp(prefix="twin_"))
+        self._res = _Resources(self._tmp)
+        # the harness and the folder go with the Twin: on close(), on collection, at exit
+        self._finalizer = weakref.finalize(self, _release, self._res)
         self.stderr_path = self._tmp / "harness.stderr"
         a = [float(v) for v in attitude]
+        if len(a) != 3 or not all(math.isfinite(v) for v in a):
+            self._finalizer()
+            raise ValueError(f"Twin: attitude must be three finite angles (roll, pitch, yaw; rad), "
+                             f"got {tuple(attitude)!r}")
         args = [str(TWIN_BIN), "--attitude", ",".join(f"{math.degrees(v):.6f}" for v in a),
                 "--seed", str(int(seed)), "--boot-ms", f"{boot_ms:g}"]
         if scenario is not None:
@@ -296,6 +363,14 @@ class Twin:
         if isinstance(scenario, (str, os.PathLike)):
             return Path(scenario)
         t, r, p, y = (np.asarray(v, dtype=float).reshape(-1) for v in scenario)
+        for name, col in (("t", t), ("roll", r), ("pitch", p), ("yaw", y)):
+            bad = np.flatnonzero(~np.isfinite(col))
+            if col.shape != t.shape:
+                raise ValueError(f"scenario: {name} has {col.size} rows, t has {t.size}")
+            if bad.size:
+                raise ValueError(f"scenario: {name} is not finite at row {bad[0]} "
+                                 f"(t={t[bad[0]]!r}, {name}={col[bad[0]]!r}); "
+                                 f"{bad.size} such row(s)")
         path = self._tmp / f"scenario_{len(os.listdir(self._tmp))}.txt"
         rows = np.column_stack([t, np.degrees(r), np.degrees(p), np.degrees(y)])
         np.savetxt(path, rows, fmt="%.6f", header="t_s roll_deg pitch_deg yaw_deg")
@@ -317,10 +392,12 @@ class Twin:
         """Start the harness; returns when it has printed its serial port."""
         if self._proc is not None:
             return self
-        self._stderr = open(self.stderr_path, "w")
-        self._proc = subprocess.Popen(self.args, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                      stderr=self._stderr, text=True, bufsize=1)
-        self._reader = threading.Thread(target=self._read_loop, name="twin-reader", daemon=True)
+        self._stderr = self._res.stderr = open(self.stderr_path, "w")
+        self._proc = self._res.proc = subprocess.Popen(
+            self.args, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self._stderr,
+            text=True, bufsize=1)
+        self._reader = self._res.reader = threading.Thread(target=self._read_loop,
+                                                           name="twin-reader", daemon=True)
         self._reader.start()
         deadline = time.monotonic() + self.WALL_TIMEOUT_S
         with self._cv:
@@ -330,8 +407,9 @@ class Twin:
                     break
                 self._cv.wait(min(left, 0.1))
         if self.port is None or not self._ready:
+            why = self._stderr_tail()           # before close() removes the file
             self.close()
-            raise TwinError(f"harness did not start: {self._stderr_tail()}")
+            raise TwinError(f"harness did not start: {why}")
         return self
 
     _ready = False
@@ -592,39 +670,13 @@ class Twin:
 
     # ------------------------------------------------------------------ shutdown
     def close(self, timeout: float = 5.0) -> None:
-        """Stop the harness (``quit``, then SIGTERM, then SIGKILL) and remove temp files."""
+        """Stop the harness (``quit``, then SIGTERM, then SIGKILL) and remove temp files.
+        Idempotent; also done when the Twin is collected and at interpreter exit."""
         if self._closed:
             return
         self._closed = True
-        p = self._proc
-        if p is not None:
-            if p.poll() is None:
-                try:
-                    p.stdin.write("quit\n")
-                    p.stdin.flush()
-                except (BrokenPipeError, OSError, ValueError):
-                    pass
-                try:
-                    p.wait(timeout)
-                except subprocess.TimeoutExpired:
-                    p.terminate()
-                    try:
-                        p.wait(timeout)
-                    except subprocess.TimeoutExpired:
-                        p.kill()
-                        p.wait()
-            try:
-                p.stdin.close()
-            except (OSError, ValueError):
-                pass
-            if self._reader is not None:        # the process has exited: its stdout ends
-                self._reader.join(timeout)
-            try:
-                p.stdout.close()
-            except (OSError, ValueError):
-                pass
-            self._stderr.close()
-        shutil.rmtree(self._tmp, ignore_errors=True)
+        self._res.timeout = timeout
+        self._finalizer()
 
     def __enter__(self) -> "Twin":
         return self
@@ -632,8 +684,4 @@ class Twin:
     def __exit__(self, *exc) -> None:
         self.close()
 
-    def __del__(self):
-        try:
-            self.close(timeout=1.0)
-        except Exception:
-            pass
+

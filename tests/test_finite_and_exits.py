@@ -1,0 +1,112 @@
+"""Issue 18, "finite in, physical in" and "clean exits": NaN/inf and unphysical inputs are
+refused naming the field or row, a non-ELF firmware is refused at once, the harness's own
+message survives into the error, and a script that exits without ``close()`` (or dies of an
+exception) leaves no harness process and no ``/tmp/twin_*`` folder and exits normally.
+
+References: the inputs are the issue's (``attitude=(nan, 0, 0)``, ``ShipMotion(hs_m=50)``,
+``heading_deg=nan``); the exit status and the process table are the operating system's.
+"""
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+import textwrap
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from proc_util import pid_alive
+from thesis_lib.data import sea
+from thesis_lib.devices.twin import Twin, TwinError
+from thesis_lib.paths import ROOT
+
+
+def test_twin_refuses_a_non_finite_attitude():
+    with pytest.raises(ValueError, match="attitude must be three finite"):
+        Twin(attitude=(math.nan, 0.0, 0.0), start=False)
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf])
+def test_twin_refuses_a_non_finite_scenario_row(bad):
+    t = np.arange(5) * 0.1
+    roll = np.zeros(5)
+    roll[3] = bad
+    with pytest.raises(ValueError, match=r"roll is not finite at row 3"):
+        Twin(scenario=(t, roll, np.zeros(5), np.zeros(5)), start=False)
+
+
+def test_a_scenario_file_with_nan_is_refused_by_the_harness(tmp_path):
+    f = tmp_path / "s.txt"
+    f.write_text("0 0 0 0\n1 nan 0 0\n")
+    with pytest.raises(TwinError, match=r"s.txt:2: field 2 is not a finite number"):
+        Twin(scenario=f)
+
+
+def test_the_harness_message_survives_a_non_monotonic_scenario(tmp_path):
+    f = tmp_path / "s.txt"
+    f.write_text("0 0 0 0\n1 0 0 0\n1 0 0 0\n")
+    with pytest.raises(TwinError, match=r"time 1 does not increase"):
+        Twin(scenario=f)
+
+
+def test_a_non_elf_firmware_is_refused_at_once(tmp_path):
+    hexfile = tmp_path / "basecomp.hex"
+    hexfile.write_text(":100000000C9434000C945C000C945C000C945C00B4\n")
+    with pytest.raises(TwinError, match="not an ELF"):
+        Twin(elf=hexfile, start=False)
+    elf = Path(sys.executable).resolve()                    # an ELF for this host, not AVR
+    if elf.read_bytes()[:4] == b"\x7fELF":
+        with pytest.raises(TwinError, match="another machine"):
+            Twin(elf=elf, start=False)
+
+
+@pytest.mark.parametrize("field", ["heading_deg", "heading_to_waves_deg", "speed_m_s", "gamma"])
+def test_ship_motion_refuses_non_finite_fields(field):
+    with pytest.raises(ValueError, match=field):
+        sea.ShipMotion(hs_m=1.0, tp_s=8.0, **{field: math.nan})
+
+
+def test_ship_motion_refuses_roll_beyond_its_linear_range():
+    with pytest.raises(ValueError, match=r"significant roll amplitude of \d+ deg, beyond the linear"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            sea.ShipMotion(hs_m=50.0, tp_s=10.0)
+    # the roll it refuses is what the model would give (independently: 2 sigma of a record)
+    m = sea.ShipMotion(hs_m=3.25, tp_s=9.7, heading_to_waves_deg=90.0, seed=4)
+    sig = 2.0 * np.degrees(np.std(m.attitude(np.arange(0.0, 3600.0, 0.2))[:, 0]))
+    assert sig < sea.ROLL_LINEAR_MAX_DEG
+
+
+def test_ship_motion_warns_beyond_the_sea_state_table():
+    with pytest.warns(UserWarning, match=r"beyond the sea-state table"):
+        sea.ShipMotion(hs_m=7.0, tp_s=14.0, heading_to_waves_deg=0.0)
+
+
+_SCRIPT = textwrap.dedent("""
+    import sys
+    from thesis_lib.devices.prototype import Prototype
+    p = Prototype.open("emulated", lockstep=True, seed=2)
+    p.read_attitude()
+    print(p.twin.pid, p.twin._tmp, flush=True)
+    if sys.argv[1] == "raise":
+        raise RuntimeError("uncaught on purpose")
+""")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("how", ["exit", "raise"])
+def test_a_script_that_never_closes_exits_cleanly(tmp_path, how):
+    script = tmp_path / "s.py"
+    script.write_text(_SCRIPT)
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    r = subprocess.run([sys.executable, str(script), how], capture_output=True, text=True,
+                       timeout=120, env=env)
+    assert r.returncode == (0 if how == "exit" else 1), r.stderr[-2000:]
+    assert "Fatal Python error" not in r.stderr
+    pid, tmp = r.stdout.split()
+    assert not pid_alive(int(pid)), "harness left running"
+    assert not Path(tmp).exists(), f"{tmp} left behind"
