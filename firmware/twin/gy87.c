@@ -386,7 +386,8 @@ int gy87_load_table(gy87_t *g, const char *path, int source, char *err, int errl
 			if (*p == '\n' || *p == '\r' || *p == 0) break;
 			v[k] = strtod(p, &end);
 			if (end == p || !isfinite(v[k])) {	/* nan, inf: refused, not played */
-				snprintf(err, errlen, "%s:%d: field %d is not a finite number", path, line, k + 1);
+				snprintf(err, errlen, "%s:%d: field %d is not a %snumber", path, line, k + 1,
+					 end == p ? "" : "finite ");
 				fclose(f); free(rows); return -1;
 			}
 			p = end; k++;
