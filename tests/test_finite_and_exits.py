@@ -110,3 +110,28 @@ def test_a_script_that_never_closes_exits_cleanly(tmp_path, how):
     pid, tmp = r.stdout.split()
     assert not pid_alive(int(pid)), "harness left running"
     assert not Path(tmp).exists(), f"{tmp} left behind"
+
+
+@pytest.mark.slow
+def test_firmware_flags_a_saturated_gyro_and_holds(tmp_path):
+    """The issue's NaN attitude reached the firmware as gyro counts stuck at -32768 with no
+    fault flag; now such a reading (any MPU6050 word at full scale, or no gravity) sets
+    SATURATED (bit 8): the filters hold and R answers E 7 (PROTOCOL.md "Flags")."""
+    from thesis_lib.devices.prototype import DeviceError, Prototype
+    rng = np.random.default_rng(3)                       # synthetic counts, seeded
+    t = np.arange(0.0, 6.0, 0.005)
+    rows = np.column_stack([t, rng.integers(-60, 60, (t.size, 2)),
+                            16384 + rng.integers(-60, 60, t.size),
+                            rng.integers(-4, 4, (t.size, 3)), 300 + rng.integers(-3, 3, (t.size, 3))])
+    rows[t >= 3.0, 6] = -32768                            # gyro z at full scale from t = 3 s
+    f = tmp_path / "counts.txt"
+    np.savetxt(f, rows, fmt=["%.3f"] + ["%d"] * 9)
+    with Prototype.open("emulated", lockstep=True, counts=f) as p:
+        p.wait_device(1.0)
+        assert p.status().flags & 256 == 0
+        p.read_thesis()
+        p.wait_device(3.0)
+        st = p.status()
+        assert "SATURATED" in st.faults and st.latched & 256
+        with pytest.raises(DeviceError, match="E 7 R fault"):
+            p.read_thesis()
