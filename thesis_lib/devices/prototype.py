@@ -71,9 +71,12 @@ class PointResult:
     ik: object
     """The :class:`thesis_lib.arm.ik.IKResult`."""
     sent_deg: tuple[float, float, float] | None
-    """The angles as sent on the wire (2 decimals, degrees); None if the IK gave non-finite
-    angles (then nothing was sent)."""
+    """The angles as sent on the wire (2 decimals, degrees); None if nothing was sent (see
+    ``unsent``)."""
     ack: JointAck | None
+    unsent: str | None = None
+    """Why nothing was sent (the servos kept their angles): non-finite joints, an IK that did
+    not converge, or a pointing error above the bound; None when the joints were sent."""
     timing: dict[str, float] = field(default_factory=dict)
     """Wall seconds: ``read`` (F round trip), ``ik``, ``send`` (U round trip), ``total``."""
     device_timing: dict[str, float] = field(default_factory=dict)
@@ -408,6 +411,7 @@ class Prototype:
     def point(self, yaw: float, pitch: float, *, solver: str | Callable = "thesis",
               theta0: Sequence[float] | None = None, read: str = "F",
               round_to_degree: bool = False, ik_time_s: float = 0.0,
+              allow_unconverged: bool = False, max_error: float = math.radians(2.0),
               **solver_kwargs) -> PointResult:
         """One host-in-the-loop cycle (§4.3): read the base, solve the IK, send the joints.
 
@@ -435,7 +439,19 @@ class Prototype:
             emulation stands still while the host computes, so by default the IK costs no
             device time; a fixed charge models a host of a given speed (e.g. the thesis's
             MATLAB) and keeps the run a function of the seed. Ignored otherwise.
+        allow_unconverged : bool
+            Send the solver's joints even when it did not converge (``IKResult.converged``
+            False: bound reached, diverged, outside the joint limits) or when their pointing
+            error exceeds ``max_error``. Default False: such joints are not sent, the servos
+            keep their angles and the result's ``unsent`` says why (an unconverged Appendix B
+            iteration can end at θ1 = 10⁴ rad, which the firmware clamps to ±90°).
+        max_error : float
+            Bound on the pointing error ‖x_d − x_e‖ of the joints to send, rad, by forward
+            kinematics on the base just read (default 2°: above √(2ζ) = 1.8° of the thesis's
+            stopping rule).
         """
+        if not (isinstance(max_error, (int, float)) and math.isfinite(max_error) and max_error > 0):
+            raise ValueError(f"point: max_error must be a finite angle > 0 (rad), got {max_error!r}")
         solvers = {"thesis": ik.solve_thesis, "dls": ik.solve_dls,
                    "closed_form": ik.solve_closed_form}
         f = solvers[solver] if isinstance(solver, str) else solver
@@ -457,16 +473,27 @@ class Prototype:
         th = np.asarray(res.theta, dtype=float)
         if round_to_degree:
             th = np.radians(np.round(np.degrees(th)))
-        if np.all(np.isfinite(th)):
+        why = None
+        if not np.all(np.isfinite(th)):   # a diverged IK: nothing sensible to send
+            why = f"the solver gave non-finite joints {th.tolist()}"
+        elif not allow_unconverged:
+            ey, ep = ik.pointing_error(self.arm, th, (yaw, pitch), att.base)
+            err = math.hypot(ey, ep)
+            if not res.converged:
+                why = f"the IK did not converge ({res.reason})"
+            elif not err <= max_error:
+                why = (f"pointing error {math.degrees(err):.3g} deg > max_error "
+                       f"{math.degrees(max_error):.3g} deg")
+        if why is None:
             ack = self.send_joints(th)
             sent = self.last_sent_deg
-        else:                        # a diverged IK: nothing sensible to send, keep the servos
+        else:                             # keep the servos where they are
             ack, sent = None, None
         t3 = time.perf_counter()
         d3 = self._t_emu
         dev = ({"read": d1 - d0, "ik": d2 - d1, "send": d3 - d2, "total": d3 - d0}
                if self._lockstep else {})
-        return PointResult(att, (yaw, pitch), res, sent, ack,
+        return PointResult(att, (yaw, pitch), res, sent, ack, why,
                            {"read": t1 - t0, "ik": t2 - t1, "send": t3 - t2, "total": t3 - t0},
                            dev)
 

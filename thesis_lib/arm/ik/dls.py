@@ -64,6 +64,14 @@ def solve_dls(arm: Arm, target: Target, base: Vec3 = (0.0, 0.0, 0.0),
         ``converged`` is False and ``reason`` says which.
     """
     yd, pd = as_target(target, "solve_dls")
+    # options: a NaN tol made every comparison false and the loop report converged=True
+    if isinstance(tol, bool) or not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
+        raise ValueError(f"solve_dls: tol must be a finite number > 0 (rad), got {tol!r}")
+    if isinstance(max_iter, bool) or not (isinstance(max_iter, (int, float)) and math.isfinite(
+            max_iter)) or int(max_iter) != max_iter or max_iter < 0:
+        raise ValueError(f"solve_dls: max_iter must be a non-negative integer, got {max_iter!r}")
+    if isinstance(lam, bool) or not (isinstance(lam, (int, float)) and math.isfinite(lam) and lam >= 0):
+        raise ValueError(f"solve_dls: lam must be a finite number >= 0, got {lam!r}")
     R = base_rotation(base)
     (lo1, hi1), (lo2, hi2), (lo3, hi3) = resolve_limits(arm, limits)
     t1, t2, t3 = as_vec3(theta0, "theta0")

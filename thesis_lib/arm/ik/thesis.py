@@ -174,8 +174,11 @@ def appendix_b_loop(point: Callable[[Sequence[float]], tuple[float, float]],
         raise ValueError(f"{who}: eta must be a positive number, got {eta!r}")
     if not (zeta > 0 and math.isfinite(zeta)):
         raise ValueError(f"{who}: zeta must be a positive number, got {zeta!r}")
-    if int(max_iter) != max_iter or max_iter < 0:
+    if isinstance(max_iter, bool) or not math.isfinite(max_iter) or int(max_iter) != max_iter \
+            or max_iter < 0:
         raise ValueError(f"{who}: max_iter must be a non-negative integer, got {max_iter!r}")
+    if not (delta >= 0 and math.isfinite(delta)):
+        raise ValueError(f"{who}: delta must be a finite number >= 0, got {delta!r}")
     if guard not in ("exact", "always", "pinv"):
         raise ValueError(f"{who}: guard must be 'exact', 'always' or 'pinv', got {guard!r}")
 
