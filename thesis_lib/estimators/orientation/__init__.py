@@ -44,6 +44,10 @@ ESTIMATORS: dict[str, Callable[..., np.ndarray]] = {
 }
 """Name → ``f(gyr, acc, mag, rate_hz, **params)``."""
 
+RATE_RANGE_HZ = (1.0, 100_000.0)
+"""Sampling rates :func:`estimate` accepts: an IMU between 1 Hz and 100 kHz (a rate outside is
+a unit mistake, e.g. a period given for a rate; 1e-9 Hz made the filters return NaN)."""
+
 
 def estimate(name: str, gyr, acc, mag, rate_hz: float, **params) -> np.ndarray:
     """Orientation of every sample by estimator ``name``.
@@ -69,12 +73,18 @@ def estimate(name: str, gyr, acc, mag, rate_hz: float, **params) -> np.ndarray:
     KeyError
         Unknown ``name``.
     ValueError
-        Shapes that are not (N, 3) alike, non-finite samples, or a rate that is not > 0.
+        Shapes that are not (N, 3) alike, non-finite samples, an accelerometer or
+        magnetometer row of zero norm (no direction: the filters divide by it), or a rate
+        outside :data:`RATE_RANGE_HZ`.
+    TypeError
+        A parameter the estimator does not have (named, with the known ones).
     """
     if name not in ESTIMATORS:
         raise KeyError(f"unknown estimator {name!r}; choose one of {sorted(ESTIMATORS)}")
-    if not (np.isfinite(rate_hz) and rate_hz > 0):
-        raise ValueError(f"rate_hz must be finite and > 0, got {rate_hz!r}")
+    lo, hi = RATE_RANGE_HZ
+    if isinstance(rate_hz, bool) or not (np.isfinite(rate_hz) and lo <= rate_hz <= hi):
+        raise ValueError(f"estimate({name!r}): rate_hz must be a finite rate in [{lo:g}, {hi:g}] "
+                         f"Hz, got {rate_hz!r}")
     arrays = {"gyr": gyr, "acc": acc} if mag is None else {"gyr": gyr, "acc": acc, "mag": mag}
     shape = None
     for key, v in arrays.items():
@@ -85,6 +95,14 @@ def estimate(name: str, gyr, acc, mag, rate_hz: float, **params) -> np.ndarray:
         if bad.any():
             raise ValueError(f"estimate({name!r}): {key} row {int(np.flatnonzero(bad)[0])} is "
                              "not finite; remove or interpolate such rows first")
+        if key != "gyr":
+            zero = ~(np.linalg.norm(a, axis=1) > 0)
+            if zero.any():
+                raise ValueError(
+                    f"estimate({name!r}): {key} row {int(np.flatnonzero(zero)[0])} has zero norm "
+                    f"({int(zero.sum())} such row(s)): no direction to correct with (a sensor "
+                    f"that had not delivered yet?); drop those rows"
+                    + ("" if key == "acc" else " or pass mag=None"))
         shape = a.shape
     q = ESTIMATORS[name](np.asarray(gyr, float), np.asarray(acc, float),
                          None if mag is None else np.asarray(mag, float), float(rate_hz), **params)

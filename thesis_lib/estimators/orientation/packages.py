@@ -23,7 +23,8 @@ import numpy as np
 
 from thesis_lib.estimators.orientation import quat
 
-__all__ = ["vqf", "madgwick", "mahony", "fusion", "NWU_TO_ENU", "STANDARD_GRAVITY"]
+__all__ = ["vqf", "madgwick", "mahony", "fusion", "NWU_TO_ENU", "STANDARD_GRAVITY",
+           "MADGWICK_PARAMS", "MAHONY_PARAMS"]
 
 NWU_TO_ENU = quat.from_axis_angle(np.array([0.0, 0.0, 1.0]), math.pi / 2)
 """Rotation of +90° about the vertical: a quaternion relative to NWU, pre-multiplied by this,
@@ -51,10 +52,25 @@ def vqf(gyr, acc, mag, rate_hz: float, **params) -> np.ndarray:
     return f.updateBatch(_c(gyr), _c(acc), _c(mag))["quat9D"]
 
 
+MADGWICK_PARAMS = ("gain", "gain_imu", "gain_marg", "beta", "q0")
+"""The parameters ``ahrs`` 0.4.0's ``Madgwick`` reads (its ``kwargs.get`` calls; ``frequency``
+and ``Dt`` come from ``rate_hz``). It ignores any other name silently, so they are checked here."""
+MAHONY_PARAMS = ("k_P", "k_I", "kp", "ki", "q0", "b0")
+"""The parameters ``ahrs`` 0.4.0's ``Mahony`` reads (``frequency``, ``Dt`` from ``rate_hz``)."""
+
+
+def _known(who: str, params: dict, known: tuple[str, ...]) -> None:
+    unknown = set(params) - set(known)
+    if unknown:
+        raise TypeError(f"{who}: unknown parameter(s) {sorted(unknown)}; known: {list(known)} "
+                        "(the rate is rate_hz)")
+
+
 def madgwick(gyr, acc, mag, rate_hz: float, **params) -> np.ndarray:
     """Madgwick's gradient-descent filter (``ahrs.filters.Madgwick``, default gain)."""
     from ahrs.filters import Madgwick
 
+    _known("madgwick", params, MADGWICK_PARAMS)
     kw = {"frequency": float(rate_hz), **params}
     q = Madgwick(gyr=_c(gyr), acc=_c(acc), mag=None if mag is None else _c(mag), **kw).Q
     return quat.multiply(NWU_TO_ENU, q)
@@ -64,6 +80,7 @@ def mahony(gyr, acc, mag, rate_hz: float, **params) -> np.ndarray:
     """Mahony's explicit complementary filter (``ahrs.filters.Mahony``, default gains)."""
     from ahrs.filters import Mahony
 
+    _known("mahony", params, MAHONY_PARAMS)
     kw = {"frequency": float(rate_hz), **params}
     q = Mahony(gyr=_c(gyr), acc=_c(acc), mag=None if mag is None else _c(mag), **kw).Q
     return quat.normalize(np.asarray(q, dtype=float))
