@@ -124,6 +124,16 @@ def test_out_of_int16(tmp_path):
     assert "int16" in str(e)
 
 
+@pytest.mark.parametrize("col", [1, 5])
+def test_absurdly_long_number_names_file_line_column(tmp_path, col):
+    """Issue 18: a 5000-digit count gave Python's bare int-limit error, without a place."""
+    fields = "20000,1,2,3,4,5,6,7,8,9,1".split(",")
+    fields[col - 1] = "9" * 5000
+    p, e = _error(tmp_path, HEADER + GOOD + ",".join(fields) + "\n")
+    _assert_where(e, p, N_HEADER + 3, col)
+    assert "5000 digits" in str(e) and len(str(e)) < 400
+
+
 def test_mag_new_not_flag(tmp_path):
     p, e = _error(tmp_path, HEADER + "0,1,2,3,4,5,6,7,8,9,2\n")
     _assert_where(e, p, N_HEADER + 1, 11)

@@ -332,6 +332,10 @@ def parse_row(line: str, lineno: int, source: str = "<stream>", prev_t_us: int |
                                      "integers")
             raise RecordingError(source, lineno, k, f"'{name}' is not a decimal integer: "
                                  f"{text!r}")
+        digits = text.strip().lstrip("+-").lstrip("0")
+        if len(digits) > 20:        # beyond int64 (t_us) and far beyond int16: never parsed
+            raise RecordingError(source, lineno, k, f"'{name}' has {len(digits)} digits, too "
+                                 f"long for any count (starts {text.strip()[:12]!r}...)")
         v = int(text)
         if name == "t_us":
             if v < 0 or v >= 2 ** 63:
