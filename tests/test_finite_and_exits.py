@@ -135,3 +135,32 @@ def test_firmware_flags_a_saturated_gyro_and_holds(tmp_path):
         assert "SATURATED" in st.faults and st.latched & 256
         with pytest.raises(DeviceError, match="E 7 R fault"):
             p.read_thesis()
+
+
+@pytest.mark.slow
+def test_a_killed_owner_leaves_no_folder_behind(tmp_path):
+    """SIGKILL leaves no time for a finalizer: the harness follows its parent (PDEATHSIG)
+    and the next Twin removes the dead owner's folder."""
+    import signal
+    import time
+    script = tmp_path / "k.py"
+    script.write_text(textwrap.dedent("""
+        import time
+        from thesis_lib.devices.twin import Twin
+        t = Twin(lockstep=True)
+        print(t.pid, t._tmp, flush=True)
+        time.sleep(60)
+    """))
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    p = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True, env=env)
+    pid, tmp = p.stdout.readline().split()
+    p.send_signal(signal.SIGKILL)
+    p.wait(10)
+    end = time.monotonic() + 10
+    while pid_alive(int(pid)) and time.monotonic() < end:
+        time.sleep(0.05)
+    assert not pid_alive(int(pid)), "harness survived its parent"
+    assert Path(tmp).exists()                              # nothing could remove it yet
+    with Twin(start=False):
+        pass
+    assert not Path(tmp).exists()

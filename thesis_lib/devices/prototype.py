@@ -39,6 +39,7 @@ from __future__ import annotations
 
 import math
 import os
+import sys
 import time
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
@@ -679,6 +680,10 @@ class Prototype:
         self.close()
 
     def __del__(self):
+        # at interpreter shutdown the twin's own finalizer (run at exit) has already stopped
+        # the harness; nothing here may wait on buffered I/O then
+        if sys.is_finalizing():
+            return
         try:
             self.close()
         except Exception:

@@ -164,6 +164,31 @@ def _fmt(x: float) -> str:
     return f"{x:.6f}"
 
 
+def _sweep_stale_folders() -> list[Path]:
+    """Remove ``twin_*`` temporary folders whose owning Python process is gone (killed before
+    its finalizer could run, e.g. SIGKILL of a notebook kernel); returns those removed. A
+    folder is recognised by its ``owner.pid`` file (written by :class:`Twin`); others are left
+    alone."""
+    removed = []
+    for d in Path(tempfile.gettempdir()).glob("twin_*"):
+        try:
+            pid = int((d / "owner.pid").read_text().split()[0])
+        except (OSError, ValueError, IndexError):
+            continue
+        if pid == os.getpid():
+            continue
+        try:
+            os.kill(pid, 0)
+            continue                                   # still running: its folder
+        except ProcessLookupError:
+            pass
+        except PermissionError:
+            continue                                   # someone else's live process
+        shutil.rmtree(d, ignore_errors=True)
+        removed.append(d)
+    return removed
+
+
 class _Resources:
     """What a :class:`Twin` must release (harness process, its reader thread, the stderr file,
     the temporary folder), kept apart from the Twin so that its finalizer does not keep the
@@ -289,7 +314,9 @@ class Twin:
         if not TWIN_BIN.exists():
             raise TwinError(f"harness {TWIN_BIN} not built; run `make -C firmware/twin`")
         self.elf = find_firmware(elf)
+        _sweep_stale_folders()
         self._tmp = Path(tempfile.mkdtemp(prefix="twin_"))
+        (self._tmp / "owner.pid").write_text(f"{os.getpid()}\n")
         self._res = _Resources(self._tmp)
         # the harness and the folder go with the Twin: on close(), on collection, at exit
         self._finalizer = weakref.finalize(self, _release, self._res)
