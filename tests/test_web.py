@@ -6,7 +6,9 @@ a prerequisite of ``make test``) are marked slow.
   ``thesis_lib.arm.kinematics`` / ``thesis_lib.arm.ik.solve_closed_form`` on random vectors.
 * ``test_emulators_agree`` (slow): ``node --test web/test/{units,equivalence}.test.mjs`` — the same
   firmware, scenario, host bytes and five GY-87 faults on simavr (lockstep) and on avr8js; serial
-  bytes and their emulated times identical, servo pulses within 10 µs, over 12 emulated seconds.
+  bytes and their emulated times identical, servo pulses within 10 µs, over 12 emulated seconds;
+  and ``burst.test.mjs``: 500 commands at once on avr8js never execute a command nobody sent
+  (issue 18; the simavr side is ``tests/test_framing.py``).
 * ``test_page_in_chromium`` (slow): headless Debian chromium opens ``prototype.html`` from
   file:// — from the built book when ``make book`` has made one, else from ``web/dist`` — and
   the banner appears in ``#serial-log``; no request leaves the machine; no console error; after
@@ -80,9 +82,10 @@ def test_js_arm_matches_the_library():
 @pytest.mark.slow
 def test_emulators_agree():
     _need_web()
-    r = _node(["--test", "--test-reporter=tap", "test/units.test.mjs", "test/equivalence.test.mjs"], 600)
+    r = _node(["--test", "--test-reporter=tap", "test/units.test.mjs", "test/equivalence.test.mjs",
+               "test/burst.test.mjs"], 600)
     assert r.returncode == 0, f"node --test failed:\n{r.stdout[-4000:]}\n{r.stderr[-2000:]}"
-    assert "# pass 5" in r.stdout and "# fail 0" in r.stdout, r.stdout[-2000:]
+    assert "# pass 6" in r.stdout and "# fail 0" in r.stdout, r.stdout[-2000:]
 
 
 def _page():

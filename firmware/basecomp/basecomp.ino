@@ -58,6 +58,7 @@ static uint8_t g_stream_count;
 static uint8_t g_row_mag_valid;   // a row has been sent (g_row_mag holds its words)
 static uint8_t g_mag_read_since_row;  // a good magnetometer read since the previous row
 static uint32_t g_next_tick_us;
+static uint32_t g_rx_ms;  // loop time of the last received byte
 static uint32_t g_grid_us;  // a recent start of a servo frame minus FRAME_LEAD_US (micros())
 static uint8_t g_bus_onboard = 0xFF;     // mode the I2C clock is set for (0xFF: not yet)
 static uint8_t g_ee_img[EE_RECORD_LEN];  // record being written to EEPROM, one byte per loop
@@ -277,6 +278,8 @@ void loop() {
   PHASE(PHASE_SERIAL);
   Command cmd;
   if (g_parser.poll(now_ms, &cmd)) send_reply(&cmd);
+  if (Serial.available() > 0) g_rx_ms = now_ms;
+  else if (now_ms - g_rx_ms > CMD_TIMEOUT_MS) Serial.forget_gap();  // a loss then silence
   while (Serial.available() > 0) {
     const uint8_t b = (uint8_t)Serial.read();
     if (Serial.gap() && g_parser.lost(now_ms, &cmd)) send_reply(&cmd);  // the line lost bytes: E 9

@@ -106,3 +106,5 @@ uint32_t Uart0::lost() {
   ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { n = rx_lost; }
   return n;
 }
+
+void Uart0::forget_gap() { rx_pending_gap = 0; }  // one byte: atomic

@@ -25,6 +25,9 @@ class Uart0 {
   void println(char c);
   void println(const __FlashStringHelper* s);
   uint32_t lost();  // received bytes dropped since boot
+  // Forget a loss not yet attached to a byte (call after CMD_TIMEOUT_MS of silence: the line
+  // that lost bytes has timed out by then, the next byte starts afresh)
+  void forget_gap();
 
  private:
   uint8_t gap_;
