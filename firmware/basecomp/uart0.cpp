@@ -17,7 +17,7 @@
 Uart0 g_uart0;
 
 static volatile uint8_t rx_buf[RX_SIZE];
-static volatile uint8_t rx_gap[RX_SIZE / 8];  // bit i: bytes were lost just before rx_buf[i]
+static volatile uint8_t rx_gap[RX_SIZE];  // 1: bytes were lost just before rx_buf[i]
 static volatile uint8_t rx_head, rx_tail, rx_pending_gap;
 static volatile uint32_t rx_lost;
 static volatile uint8_t tx_buf[TX_SIZE];
@@ -26,21 +26,18 @@ static volatile uint8_t tx_head, tx_tail;
 ISR(USART_RX_vect) {
   const uint8_t st = UCSR0A;  // the error bits belong to the byte in UDR0: read them first
   const uint8_t b = UDR0;
-  if (st & _BV(DOR0)) {  // the UART lost at least one byte before this one
-    rx_lost++;
-    rx_pending_gap = 1;
-  }
-  const uint8_t next = (uint8_t)((rx_head + 1) & (RX_SIZE - 1));
-  if ((st & _BV(FE0)) || next == rx_tail) {  // a garbled byte, or no room: dropped, counted
-    rx_lost++;
+  const uint8_t h = rx_head;
+  const uint8_t next = (uint8_t)((h + 1) & (RX_SIZE - 1));
+  const uint8_t dor = (st & _BV(DOR0)) ? 1 : 0;  // the UART lost a byte before this one
+  const uint8_t drop = ((st & _BV(FE0)) || next == rx_tail) ? 1 : 0;  // garbled, or no room
+  if (dor | drop) rx_lost += (uint8_t)(dor + drop);
+  if (drop) {
     rx_pending_gap = 1;
     return;
   }
-  const uint8_t bit = (uint8_t)(1u << (rx_head & 7));
-  if (rx_pending_gap) rx_gap[rx_head >> 3] |= bit;
-  else rx_gap[rx_head >> 3] &= (uint8_t)~bit;
+  rx_gap[h] = (uint8_t)(rx_pending_gap | dor);
   rx_pending_gap = 0;
-  rx_buf[rx_head] = b;
+  rx_buf[h] = b;
   rx_head = next;
 }
 
@@ -66,7 +63,7 @@ int Uart0::read() {
   const uint8_t t = rx_tail;
   if (rx_head == t) return -1;
   const uint8_t b = rx_buf[t];
-  gap_ = (rx_gap[t >> 3] >> (t & 7)) & 1u;
+  gap_ = rx_gap[t];
   rx_tail = (uint8_t)((t + 1) & (RX_SIZE - 1));
   return b;
 }
