@@ -31,7 +31,9 @@
  *   run S [N] [nl]         (--lockstep) advance S emulated seconds, reply when done with the
  *                          pty byte counts (tx = sent to the host); first wait until N host
  *                          bytes have arrived (so that they land at the same cycle every time;
- *                          "err run: only ..." if they do not within --lockstep-wait s);
+ *                          "err run: only ..." if they do not within --lockstep-wait s; the
+ *                          host bytes wait in a ring that grows to 4 MiB, bytes beyond it are
+ *                          counted as arrived and reported as undelivered=, never waited for);
  *                          with "nl", end the run early right after the MCU sends a '\n'
  *                          (the host sees a reply line when it is complete, in one round trip)
  *   reset                  reset the MCU now

@@ -19,15 +19,18 @@ Python here) asks for the filtered angles over the 9600-baud link, solves the in
 firmware the loop can close on the board instead (:meth:`Prototype.point_onboard`: the UNO
 solves the closed-form IK every 20 ms loop; :meth:`Prototype.leave_onboard` returns to host mode).
 
-The wire protocol is ``firmware/PROTOCOL.md`` (versions 1 and 2): boot line ``a``, handshake
+The wire protocol is ``firmware/PROTOCOL.md`` (versions 1 to 3): boot line ``a``, handshake
 byte ``a``, the thesis's ``R`` (2 decimals) and ``U`` commands, and the extensions ``F`` (full
 precision with fault flags), ``I`` (identity), ``Q`` (status), ``S`` (raw-count streaming in the
 :mod:`thesis_lib.data.recordings` row syntax), ``V`` (acknowledged ``U``) and, in version 2, ``T``
-(onboard pointing) and ``P`` (its status).
+(onboard pointing) and ``P`` (its status). To a protocol 3 board every command line goes with
+its ``*hh`` checksum, every reply's checksum is checked and every acknowledgement is compared
+with the command sent (:class:`AckMismatchError`); the parsers are the pure functions of
+:mod:`thesis_lib.devices.protocol`, this module keeps the serial and lockstep handling.
 
 Errors are specific: :class:`NoDeviceError` (the port cannot be opened),
 :class:`NoReplyError` (nothing, or not the expected line, within the timeout),
-:class:`WrongFirmwareError` (something answers, but not basecomp protocol 1 or 2),
+:class:`WrongFirmwareError` (something answers, but not basecomp protocol 1, 2 or 3),
 :class:`GarbledReplyError` (bytes that are not a line of the protocol), :class:`DeviceError`
 (the firmware's ``E <code> <cmd> <name>`` reply); they and the reply types are defined in
 :mod:`thesis_lib.devices.protocol`. The experiments that drive this class are
@@ -193,6 +196,11 @@ class Prototype:
                                         until_newline=until_line)
         except TwinError as exc:
             raise NoReplyError(f"lockstep emulation: {exc}") from None
+        lost = int(self.twin.last_run.get("undelivered", 0))
+        if lost:
+            raise PrototypeError(f"lockstep emulation: the harness could not keep {lost} host "
+                                 f"bytes (more than 4 MiB written ahead of the UART); they "
+                                 f"never reach the firmware")
         want = int(self.twin.last_run.get("tx", 0))
         end = time.monotonic() + self.LOCKSTEP_WALL_S
         while self._rx < want:

@@ -646,7 +646,9 @@ class Twin:
         ``host_bytes``: the total number of bytes the host has written to the port so far;
         the harness waits until all have arrived before it runs, so they reach the MCU at
         the same cycle in every run. ``last_run`` keeps the reply (``tx``: bytes the harness
-        has written to the port in all, for the host to wait for in turn).
+        has written to the port in all, for the host to wait for in turn; ``undelivered``:
+        host bytes the harness could not keep, beyond its 4 MiB buffer — counted as arrived,
+        so a run never waits for them, and reported so the caller can raise).
         ``until_newline``: end the run early, right after the MCU has sent a ``\\n`` (a reply
         line is then seen when it is complete, in one round trip instead of many short runs).
         """
