@@ -164,3 +164,12 @@ def test_a_killed_owner_leaves_no_folder_behind(tmp_path):
     with Twin(start=False):
         pass
     assert not Path(tmp).exists()
+
+
+def test_prototype_refuses_a_nan_attitude_and_leaves_nothing():
+    from thesis_lib.devices.prototype import Prototype
+    import tempfile
+    before = set(Path(tempfile.gettempdir()).glob("twin_*"))
+    with pytest.raises(ValueError, match="finite"):
+        Prototype.open("emulated", attitude=(math.nan, 0.0, 0.0))
+    assert set(Path(tempfile.gettempdir()).glob("twin_*")) <= before

@@ -158,3 +158,26 @@ def test_burst_never_executes_a_command_nobody_sent(tmp_path, checksummed):
         j = rows[rows[:, 1] == ch, 4]
         off = np.min(np.abs(j[:, None] - np.array(ok)[None, :]), axis=1)
         assert j.size > 100 and off.max() < 1.5, (ch, j[off >= 1.5][:5])
+
+
+@pytest.mark.slow
+def test_harness_takes_far_more_than_its_old_4k_buffer():
+    """The lockstep harness used to drop what did not fit its 4096-byte buffer without
+    counting it, and a run waiting for those bytes never came back. 20 kB written at once:
+    the run waits for all of them, gets them, and reports nothing undelivered."""
+    import os
+
+    from thesis_lib.devices.twin import Twin
+    with Twin(lockstep=True) as tw:
+        fd = os.open(tw.port, os.O_RDWR | os.O_NOCTTY)
+        try:
+            tw.wait_for(lambda: len(tw.resets) > 0, 60.0, "reset on open")
+            data = b"xyz\n" * 5000
+            n = 0
+            while n < len(data):
+                n += os.write(fd, data[n:])
+            t = tw.run(0.5, host_bytes=len(data))
+            assert t > 0 and int(tw.last_run["rx"]) == len(data)
+            assert int(tw.last_run["undelivered"]) == 0
+        finally:
+            os.close(fd)
