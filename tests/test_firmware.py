@@ -479,7 +479,7 @@ class ProtocolModel:
 
     def _simple(self, ch: str) -> None:
         if ch == "R":
-            if self.flags & 0x7F:
+            if self.flags & 0x17F:  # the sensor faults, SATURATED (v3) included
                 return self._err("R", 7)
             self._say(" ".join(_arduino_float(TEL[k], 2) for k in ("roll", "pitch", "yaw")))
         elif ch == "F":
@@ -676,7 +676,7 @@ _SEGMENTS = st.lists(st.tuples(st.integers(0, 1500),
 
 @settings(max_examples=100, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
-@given(segments=_SEGMENTS, flags=st.sampled_from([0, 0x02, 0x80]))
+@given(segments=_SEGMENTS, flags=st.sampled_from([0, 0x02, 0x80, 0x100]))
 def test_protocol_matches_model_on_random_streams(host: Path, segments, flags) -> None:
     t, segs = 0, []
     for gap, data in segments:

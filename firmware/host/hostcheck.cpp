@@ -189,7 +189,7 @@ static int run_proto(int flags) {
   t.roll = 0.25f;
   t.pitch = -1.5f;
   t.yaw = 3.0f;
-  t.flags = (uint8_t)flags;
+  t.flags = (uint16_t)flags;
   t.loops = 42;
   t.overruns = 1;
   t.dt_us = 20000;
