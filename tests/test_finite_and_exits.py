@@ -173,3 +173,10 @@ def test_prototype_refuses_a_nan_attitude_and_leaves_nothing():
     with pytest.raises(ValueError, match="finite"):
         Prototype.open("emulated", attitude=(math.nan, 0.0, 0.0))
     assert set(Path(tempfile.gettempdir()).glob("twin_*")) <= before
+
+
+@pytest.mark.parametrize("kw", [{"noise": (60, math.nan, 3)}, {"gyro_bias": (0, math.inf, 0)},
+                                {"target": (0.0, math.nan)}])
+def test_twin_refuses_non_finite_options(kw):
+    with pytest.raises(ValueError, match=next(iter(kw))):
+        Twin(start=False, **kw)

@@ -326,6 +326,14 @@ class Twin:
             self._finalizer()
             raise ValueError(f"Twin: attitude must be three finite angles (roll, pitch, yaw; rad), "
                              f"got {tuple(attitude)!r}")
+        for opt, vals in (("noise", noise), ("gyro_bias", gyro_bias), ("target", target)):
+            if vals is None:
+                continue
+            v = np.asarray(vals, dtype=float).reshape(-1)
+            if v.size != (2 if opt == "target" else 3) or not np.all(np.isfinite(v)):
+                self._finalizer()
+                raise ValueError(f"Twin: {opt} must be {2 if opt == 'target' else 3} finite "
+                                 f"numbers, got {vals!r}")
         args = [str(TWIN_BIN), "--attitude", ",".join(f"{math.degrees(v):.6f}" for v in a),
                 "--seed", str(int(seed)), "--boot-ms", f"{boot_ms:g}"]
         if scenario is not None:
