@@ -49,9 +49,47 @@ periods used for codes 2–6 are the means and most probable modal periods of th
 North Atlantic table of Bales, Lee & Voelker (1981, DTNSRDC/SPD-0919-01, the NATO STANAG 4194
 environment), as they are commonly reproduced (quoted, not re-derived here).
 
+Translations (six degrees of freedom, :meth:`ShipMotion.position`). The same wave components
+move the ship's *motion centre* (the point the roll and pitch turn about). Each component's
+response amplitude operator (RAO, displacement per metre of wave amplitude) is stated here;
+they are the textbook shapes for a vessel small against the waves (e.g. Journée & Massie,
+*Offshore Hydromechanics*, 2001, ch. 6: heave and surge RAOs tend to 1 in long waves and fall
+off where the waves are short against the hull), not a particular hull::
+
+    heave  z = Σ a · F_L F_B · |H_z| cos(ω_e t + ε + ∠H_z)
+    surge  x = Σ a · (−cos μ) F_L · g_h · sin(ω_e t + ε)
+    sway   y = Σ a · (+sin μ) F_B · g_h · sin(ω_e t + ε)
+
+with ``F_L = F(k L cos μ / 2)``, ``F_B = F(k B sin μ / 2)`` as above, ``H_z`` a damped
+second-order response (heave natural period 4.0 s, ζ = 0.3: a 30 m × 8 m × 3 m hull with
+block coefficient 0.5, waterplane coefficient 0.75 and a heave added mass equal to its mass,
+``T = 2π √((m + a₃₃)/(ρ g A_wp))`` ≈ 4.0 s; heave is strongly damped, ζ ≈ 0.2–0.4) and
+``g_h = 1``: horizontally the hull follows the surface water particles' orbit (displacement
+``a sin(ω t + ε)`` along the direction the waves travel, deep water), averaged over its length
+and beam. Surge and sway are along the ship's mean heading (x forward, y to port) and
+:meth:`~ShipMotion.position` returns them turned into the world frame (x north, y west, z up).
+The parameters are :class:`Translation`.
+
+What an accelerometer reads (:meth:`ShipMotion.specific_force`): at a point ``r`` (body frame,
+m) from the motion centre, the rigid-body relation
+
+    f = Rᵀ (a_c − g) + α × r + ω × (ω × r),   g = (0, 0, −9.80665) m/s²
+
+with ``a_c`` the motion centre's acceleration (world frame), ``R`` the ZYX body → world matrix,
+``ω`` the body-frame rate (:meth:`~ShipMotion.angular_rate`) and ``α`` its derivative. Every
+term is evaluated analytically: each component's response is a sinusoid, so its first and
+second derivatives are sums too (no differencing). At rest ``f = (0, 0, +g)``.
+
+The datasheet test motion (:meth:`ShipMotion.envelope`, :class:`SinusoidalMotion`): roll,
+pitch, yaw, heave, surge and sway as single sinusoids, the "ship motion" specification of
+stabilised marine antenna datasheets.
+
 Scenario files (:meth:`ShipMotion.write_scenario`) are what the emulated prototype plays
 (``firmware/twin``, ``--scenario``): rows ``t roll pitch yaw`` in s and degrees, linear
-interpolation between rows, ``#`` comments. ``python -m thesis_lib.data.sea --help``.
+interpolation between rows, ``#`` comments; with a lever arm (``lever_arm_m=``, CLI
+``--lever-arm X,Y,Z``) six more columns ``fx fy fz`` (the specific force at the sensor, body
+frame, m/s²) and ``wx wy wz`` (body rates, rad/s), which the emulated GY-87 then plays instead
+of "at rest". ``python -m thesis_lib.data.sea --help``.
 
 Firmware: `firmware/twin/gy87.c` (plays the scenario)
 """
@@ -66,7 +104,8 @@ from pathlib import Path
 import numpy as np
 
 __all__ = ["G", "jonswap", "SeaState", "SEA_STATES", "Vessel", "imo_roll_period",
-           "second_order", "ShipMotion", "for_sea_state", "main"]
+           "second_order", "ShipMotion", "for_sea_state", "main", "Translation",
+           "SinusoidalMotion", "ENVELOPE", "rigid_body_specific_force", "SCENARIO_COLUMNS_6DOF"]
 
 G = 9.80665
 """Standard gravity, m/s²."""
@@ -149,6 +188,126 @@ class Vessel:
                 if self.roll_period_s is None else float(self.roll_period_s))
 
 
+@dataclass(frozen=True)
+class Translation:
+    """Heave, surge and sway response of the motion centre (sources in the module docstring)."""
+
+    heave_period_s: float = 4.0
+    """Heave natural period (30 m × 8 m × 3 m hull, added mass = mass)."""
+    heave_damping: float = 0.3
+    horizontal_gain: float = 1.0
+    """Surge and sway per metre of the surface particles' orbital displacement (1: follow it)."""
+
+
+SCENARIO_COLUMNS_6DOF = ("t_s", "roll_deg", "pitch_deg", "yaw_deg", "fx_m_s2", "fy_m_s2",
+                         "fz_m_s2", "wx_rad_s", "wy_rad_s", "wz_rad_s")
+"""Columns of a six-degree-of-freedom scenario file (the first four are the old format)."""
+
+
+def _zyx(att: np.ndarray) -> np.ndarray:
+    """(N, 3, 3) ``Rz(yaw) Ry(pitch) Rx(roll)`` (body → world) of (N, 3) roll, pitch, yaw."""
+    cr, sr = np.cos(att[:, 0]), np.sin(att[:, 0])
+    cp, sp = np.cos(att[:, 1]), np.sin(att[:, 1])
+    cy, sy = np.cos(att[:, 2]), np.sin(att[:, 2])
+    return np.stack([
+        np.stack([cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], axis=-1),
+        np.stack([sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], axis=-1),
+        np.stack([-sp, cp * sr, cp * cr], axis=-1)], axis=1)
+
+
+def _body_rates(att, d, dd):
+    """Body rate ω and its derivative α (N, 3) from ZYX angles and their first and second time
+    derivatives: ``ω = (φ̇ − ψ̇ sθ, θ̇ cφ + ψ̇ cθ sφ, −θ̇ sφ + ψ̇ cθ cφ)``, differentiated."""
+    ph, th = att[:, 0], att[:, 1]
+    dph, dth, dps = d[:, 0], d[:, 1], d[:, 2]
+    ddph, ddth, ddps = dd[:, 0], dd[:, 1], dd[:, 2]
+    cf, sf, ct, st = np.cos(ph), np.sin(ph), np.cos(th), np.sin(th)
+    w = np.column_stack([dph - dps * st, dth * cf + dps * ct * sf, -dth * sf + dps * ct * cf])
+    a = np.column_stack([
+        ddph - ddps * st - dps * dth * ct,
+        ddth * cf - dth * dph * sf + ddps * ct * sf - dps * dth * st * sf + dps * dph * ct * cf,
+        -ddth * sf - dth * dph * cf + ddps * ct * cf - dps * dth * st * cf - dps * dph * ct * sf])
+    return w, a
+
+
+def rigid_body_specific_force(R: np.ndarray, acc_world: np.ndarray, omega: np.ndarray,
+                              alpha: np.ndarray, lever_arm_m=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """``f = Rᵀ (a_c − g) + α × r + ω × (ω × r)`` (N, 3) m/s², body frame, with ``g`` =
+    (0, 0, −G): what an accelerometer at ``lever_arm_m`` (body frame, m, from the motion
+    centre) reads; ``R`` (N, 3, 3) body → world, ``acc_world`` the motion centre's
+    acceleration, ``omega``/``alpha`` the body rate and its derivative."""
+    r = np.asarray(lever_arm_m, dtype=float).reshape(3)
+    if not np.all(np.isfinite(r)):
+        raise ValueError(f"specific_force: lever_arm_m must be 3 finite numbers, got {lever_arm_m!r}")
+    ag = np.asarray(acc_world, dtype=float) - np.array([0.0, 0.0, -G])
+    f = np.einsum("nji,nj->ni", R, ag)
+    rr = np.broadcast_to(r, omega.shape)
+    return f + np.cross(alpha, rr) + np.cross(omega, np.cross(omega, rr))
+
+
+class _RigidBody:
+    """Six-degree-of-freedom evaluation shared by :class:`ShipMotion` and
+    :class:`SinusoidalMotion`; a subclass provides ``_kinematics(t)`` →
+    ``(att, datt, ddatt, pos, acc)``, each (N, 3): ZYX angles (rad) and their first and second
+    time derivatives, the motion centre's world position (m) and acceleration (m/s²)."""
+
+    def _kinematics(self, t: np.ndarray):      # pragma: no cover - provided by subclasses
+        raise NotImplementedError
+
+    def position(self, t) -> np.ndarray:
+        """(N, 3) m: the motion centre's surge, sway and heave turned into the world frame
+        (x north, y west, z up) at times ``t`` (s)."""
+        return self._kinematics(self._times(t))[3]
+
+    def acceleration(self, t) -> np.ndarray:
+        """(N, 3) m/s²: the motion centre's acceleration, world frame (analytic)."""
+        return self._kinematics(self._times(t))[4]
+
+    def angular_rate(self, t) -> np.ndarray:
+        """(N, 3) rad/s: the body-frame angular velocity (from the ZYX angles and their
+        analytic derivatives)."""
+        att, d, dd, _, _ = self._kinematics(self._times(t))
+        return _body_rates(att, d, dd)[0]
+
+    def specific_force(self, t, lever_arm_m=(0.0, 0.0, 0.0)) -> np.ndarray:
+        """(N, 3) m/s², body frame: what an accelerometer fixed at ``lever_arm_m`` (x forward,
+        y to port, z up, m, from the motion centre) reads; ``(0, 0, +g)`` at rest
+        (:func:`rigid_body_specific_force`, every term analytic)."""
+        return self.imu(t, lever_arm_m)[0]
+
+    def imu(self, t, lever_arm_m=(0.0, 0.0, 0.0)):
+        """``(specific_force, angular_rate)`` (N, 3) each, in one evaluation."""
+        att, d, dd, _, acc = self._kinematics(self._times(t))
+        w, a = _body_rates(att, d, dd)
+        return rigid_body_specific_force(_zyx(att), acc, w, a, lever_arm_m), w
+
+    def scenario6(self, duration_s: float, dt_s: float = 0.01, t0_s: float = 0.0,
+                  lever_arm_m=(0.0, 0.0, 0.0)):
+        """``(t, roll, pitch, yaw, f, w)``: :meth:`scenario` plus the specific force (N, 3)
+        m/s² at ``lever_arm_m`` and the body rates (N, 3) rad/s."""
+        t, r, p, y = self.scenario(duration_s, dt_s, t0_s)
+        f, w = self.imu(t + t0_s, lever_arm_m)
+        return t, r, p, y, f, w
+
+    def _write_rows(self, path, header: str, duration_s, dt_s, t0_s, lever_arm_m) -> Path:
+        path = Path(path)
+        if lever_arm_m is None:
+            t, r, p, y = self.scenario(duration_s, dt_s, t0_s)
+            rows = np.column_stack([t, np.degrees(r), np.degrees(p), np.degrees(y)])
+            np.savetxt(path, rows, fmt=["%.3f", "%.5f", "%.5f", "%.5f"], header=header)
+            return path
+        t, r, p, y, f, w = self.scenario6(duration_s, dt_s, t0_s, lever_arm_m)
+        la = tuple(float(v) for v in np.asarray(lever_arm_m, dtype=float).reshape(3))
+        header = (header.rsplit("\n", 1)[0] + f"\nlever_arm_m={la[0]:g},{la[1]:g},{la[2]:g} "
+                  "(sensor from the motion centre, body frame x forward, y port, z up)\n"
+                  + " ".join(SCENARIO_COLUMNS_6DOF) + " (yaw counter-clockwise from magnetic "
+                  "north; f = specific force at the sensor, body frame; w = body rates)")
+        rows = np.column_stack([t, np.degrees(r), np.degrees(p), np.degrees(y), f, w])
+        np.savetxt(path, rows, fmt=["%.3f"] + ["%.5f"] * 3 + ["%.5f"] * 3 + ["%.6f"] * 3,
+                   header=header)
+        return path
+
+
 def second_order(omega, period_s: float, damping: float):
     """Complex response ``ωn² / (ωn² − ω² + 2 i ζ ωn ω)`` of a damped oscillator (rad/s)."""
     wn = 2.0 * math.pi / period_s
@@ -165,7 +324,7 @@ def _sinc_abs(x):
 
 
 @dataclass
-class ShipMotion:
+class ShipMotion(_RigidBody):
     """Seeded wave elevation and ship attitude (roll, pitch, yaw) at sea.
 
     Parameters
@@ -188,6 +347,8 @@ class ShipMotion:
         Natural periods and damping.
     n_components : int
         Wave components of the synthesis.
+    translation : Translation
+        Heave, surge and sway response of the motion centre (:meth:`position`).
     """
 
     hs_m: float
@@ -199,6 +360,8 @@ class ShipMotion:
     gamma: float = 3.3
     vessel: Vessel = field(default_factory=Vessel)
     n_components: int = 400
+    translation: Translation = field(default_factory=Translation)
+    """Heave, surge and sway response (six degrees of freedom: :meth:`position`)."""
 
     def __post_init__(self):
         for name in ("hs_m", "tp_s"):
@@ -284,6 +447,62 @@ class ShipMotion:
         yaw = np.mod(yaw + math.pi, 2.0 * math.pi) - math.pi
         return np.column_stack([roll, pitch, yaw])
 
+    # ------------------------------------------------------------------ six degrees of freedom
+    def _columns(self):
+        """Per-component coefficients ``(A cos p, A sin p)`` (n, K) of the K sinusoids
+        ``Σ A sin(ω_e t + ε + p)`` that make roll, pitch, wave yaw, surge, sway, heave."""
+        v, tr = self.vessel, self.translation
+        mu = math.radians(self.heading_to_waves_deg)
+        k = self.k
+        f_l = _sinc_abs(k * v.length_m * math.cos(mu) / 2.0)
+        f_b = _sinc_abs(k * v.beam_m * math.sin(mu) / 2.0)
+        h_z = second_order(np.abs(self.omega_e), tr.heave_period_s, tr.heave_damping)
+        amps = [self.roll_exc * np.abs(self.h_roll), self.pitch_exc * np.abs(self.h_pitch),
+                self.yaw_exc * np.abs(self.h_yaw),
+                self.amp * (-math.cos(mu)) * f_l * tr.horizontal_gain,
+                self.amp * math.sin(mu) * f_b * tr.horizontal_gain,
+                self.amp * f_l * f_b * np.abs(h_z)]
+        shifts = [np.angle(self.h_roll), np.angle(self.h_pitch), np.angle(self.h_yaw),
+                  np.zeros_like(k), np.zeros_like(k), np.angle(h_z) + math.pi / 2.0]
+        A = np.column_stack(amps)
+        P = np.column_stack(shifts)
+        return A, P
+
+    def _kinematics(self, t: np.ndarray):
+        """ZYX angles, their two derivatives, the motion centre's world position and
+        acceleration at ``t``: all analytic sums of the same components."""
+        A, P = self._columns()
+        w = self.omega_e[:, None]
+        # q = Σ A sin(θ+p); q' = Σ A w cos(θ+p); q'' = -Σ A w² sin(θ+p), θ = ω_e t + ε
+        wc = np.hstack([A * np.cos(P), A * w * -np.sin(P), -A * w ** 2 * np.cos(P)])
+        ws = np.hstack([A * np.sin(P), A * w * np.cos(P), -A * w ** 2 * np.sin(P)])
+        out = np.empty((t.size, wc.shape[1]))
+        for i in range(0, t.size, 2048):
+            th = np.outer(t[i:i + 2048], self.omega_e) + self.phase
+            out[i:i + 2048] = np.sin(th) @ wc + np.cos(th) @ ws
+        q, dq, ddq = out[:, 0:6], out[:, 6:12], out[:, 12:18]
+        # the autopilot's broadband residual (its own frequencies)
+        wn = 2.0 * math.pi * self.f_noise
+        yn = self._sum(t, wn, self.amp_noise, self.phase_noise, np.cos)
+        dyn = -self._sum(t, wn, self.amp_noise * wn, self.phase_noise, np.sin)
+        ddyn = -self._sum(t, wn, self.amp_noise * wn ** 2, self.phase_noise, np.cos)
+        psi0 = -math.radians(self.heading_deg)
+        yaw = np.mod(psi0 + q[:, 2] + yn + math.pi, 2.0 * math.pi) - math.pi
+        att = np.column_stack([q[:, 0], q[:, 1], yaw])
+        datt = np.column_stack([dq[:, 0], dq[:, 1], dq[:, 2] + dyn])
+        ddatt = np.column_stack([ddq[:, 0], ddq[:, 1], ddq[:, 2] + ddyn])
+        c, s = math.cos(psi0), math.sin(psi0)
+        rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        pos = q[:, 3:6] @ rot.T
+        acc = ddq[:, 3:6] @ rot.T
+        return att, datt, ddatt, pos, acc
+
+    @classmethod
+    def envelope(cls, **kwargs) -> "SinusoidalMotion":
+        """The sinusoidal test motion of stabilised marine antenna datasheets
+        (:class:`SinusoidalMotion`; keyword arguments override its defaults)."""
+        return SinusoidalMotion(**kwargs)
+
     # ------------------------------------------------------------------ formulas (checks)
     def spectrum(self, f) -> np.ndarray:
         """The JONSWAP spectrum of this sea, m²/Hz."""
@@ -330,16 +549,125 @@ class ShipMotion:
         return t, att[:, 0], att[:, 1], np.unwrap(att[:, 2])
 
     def write_scenario(self, path, duration_s: float, dt_s: float = 0.01,
-                       t0_s: float = 0.0) -> Path:
-        """Write a scenario file for the emulated prototype (``t roll pitch yaw``, s, °)."""
-        t, r, p, y = self.scenario(duration_s, dt_s, t0_s)
-        path = Path(path)
+                       t0_s: float = 0.0, lever_arm_m=None) -> Path:
+        """Write a scenario file for the emulated prototype (``t roll pitch yaw``, s, °); with
+        ``lever_arm_m`` (sensor from the motion centre, body frame, m) also the specific force
+        there and the body rates (:data:`SCENARIO_COLUMNS_6DOF`)."""
         header = ("synthetic: yes (thesis_lib.data.sea, seeded random-phase JONSWAP synthesis)\n"
                   f"{self.describe()} t0_s={t0_s:g}\n"
                   "t_s roll_deg pitch_deg yaw_deg (yaw counter-clockwise from magnetic north)")
-        rows = np.column_stack([t, np.degrees(r), np.degrees(p), np.degrees(y)])
-        np.savetxt(path, rows, fmt=["%.3f", "%.5f", "%.5f", "%.5f"], header=header)
-        return path
+        return self._write_rows(path, header, duration_s, dt_s, t0_s, lever_arm_m)
+
+
+@dataclass
+class SinusoidalMotion(_RigidBody):
+    """The sinusoidal "ship motion" test of a stabilised marine antenna datasheet.
+
+    Each degree of freedom is one sinusoid ``A sin(2π t / T)`` (all in phase at t = 0, the
+    worst case of their sum): roll ±25° at 8 s, pitch ±15° at 6 s, yaw ±8° at 15 s, and
+    heave, surge and sway with peak accelerations 0.5 g, 0.2 g and 0.2 g. Figures of this kind
+    are what typical stabilised marine VSAT/TVRO antenna datasheets give as their "ship motion"
+    specification (roll, pitch and yaw amplitude and period, linear accelerations in g); the
+    defaults here are **illustrative**, not one product's. Datasheets rarely give periods for
+    the linear accelerations: the heave (6 s) and surge/sway (8 s) periods are assumptions
+    (displacement amplitude ``a / (2π/T)²``: 4.5 m of heave, 3.2 m of surge and sway).
+    Surge and sway are along the mean heading (x forward, y port) as in :class:`ShipMotion`.
+    """
+
+    roll_deg: float = 25.0
+    roll_period_s: float = 8.0
+    pitch_deg: float = 15.0
+    pitch_period_s: float = 6.0
+    yaw_deg: float = 8.0
+    yaw_period_s: float = 15.0
+    heave_g: float = 0.5
+    heave_period_s: float = 6.0
+    surge_g: float = 0.2
+    surge_period_s: float = 8.0
+    sway_g: float = 0.2
+    sway_period_s: float = 8.0
+    heading_deg: float = 0.0
+    """Mean compass heading, ° clockwise from magnetic north (yaw = −heading + the sinusoid)."""
+
+    hs_m = float("nan")
+    tp_s = float("nan")
+
+    def __post_init__(self):
+        for name, v in vars(self).items():
+            if not (isinstance(v, (int, float)) and math.isfinite(v)):
+                raise ValueError(f"SinusoidalMotion: {name} must be a finite number, got {v!r}")
+            if name.endswith("_period_s") and v <= 0:
+                raise ValueError(f"SinusoidalMotion: {name} must be > 0, got {v!r}")
+
+    _times = staticmethod(ShipMotion._times)
+
+    def _terms(self):
+        """(amplitude, ω) of roll, pitch, yaw (rad) and surge, sway, heave (m)."""
+        out = []
+        for a, T in ((math.radians(self.roll_deg), self.roll_period_s),
+                     (math.radians(self.pitch_deg), self.pitch_period_s),
+                     (math.radians(self.yaw_deg), self.yaw_period_s)):
+            out.append((a, 2.0 * math.pi / T))
+        for g, T in ((self.surge_g, self.surge_period_s), (self.sway_g, self.sway_period_s),
+                     (self.heave_g, self.heave_period_s)):
+            w = 2.0 * math.pi / T
+            out.append((g * G / w ** 2, w))
+        return out
+
+    def amplitudes(self) -> dict:
+        """Roll, pitch, yaw amplitudes (rad) and the peak linear accelerations (m/s²)."""
+        t = self._terms()
+        return {"roll": t[0][0], "pitch": t[1][0], "yaw": t[2][0],
+                "surge": t[3][0] * t[3][1] ** 2, "sway": t[4][0] * t[4][1] ** 2,
+                "heave": t[5][0] * t[5][1] ** 2}
+
+    def _kinematics(self, t: np.ndarray):
+        q = np.empty((t.size, 6))
+        dq, ddq = np.empty_like(q), np.empty_like(q)
+        for j, (a, w) in enumerate(self._terms()):
+            q[:, j] = a * np.sin(w * t)
+            dq[:, j] = a * w * np.cos(w * t)
+            ddq[:, j] = -a * w ** 2 * np.sin(w * t)
+        psi0 = -math.radians(self.heading_deg)
+        att = q[:, :3].copy()
+        att[:, 2] = np.mod(att[:, 2] + psi0 + math.pi, 2.0 * math.pi) - math.pi
+        c, s = math.cos(psi0), math.sin(psi0)
+        rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        return att, dq[:, :3], ddq[:, :3], q[:, 3:] @ rot.T, ddq[:, 3:] @ rot.T
+
+    def attitude(self, t) -> np.ndarray:
+        """(N, 3) roll, pitch, yaw, rad (yaw counter-clockwise from magnetic north)."""
+        return self._kinematics(self._times(t))[0]
+
+    def describe(self) -> str:
+        return (f"envelope roll={self.roll_deg:g}deg/{self.roll_period_s:g}s "
+                f"pitch={self.pitch_deg:g}deg/{self.pitch_period_s:g}s "
+                f"yaw={self.yaw_deg:g}deg/{self.yaw_period_s:g}s "
+                f"heave={self.heave_g:g}g/{self.heave_period_s:g}s "
+                f"surge={self.surge_g:g}g/{self.surge_period_s:g}s "
+                f"sway={self.sway_g:g}g/{self.sway_period_s:g}s heading_deg={self.heading_deg:g}")
+
+    def scenario(self, duration_s: float, dt_s: float = 0.01, t0_s: float = 0.0):
+        """``(t, roll, pitch, yaw)`` arrays (s, rad), yaw unwrapped (as
+        :meth:`ShipMotion.scenario`)."""
+        if not (duration_s > 0 and dt_s > 0):
+            raise ValueError(f"scenario: duration_s and dt_s must be > 0, got {duration_s}, "
+                             f"{dt_s}")
+        t = np.arange(0.0, duration_s + dt_s / 2, dt_s)
+        att = self.attitude(t + t0_s)
+        return t, att[:, 0], att[:, 1], np.unwrap(att[:, 2])
+
+    def write_scenario(self, path, duration_s: float, dt_s: float = 0.01, t0_s: float = 0.0,
+                       lever_arm_m=None) -> Path:
+        """Write a scenario file (as :meth:`ShipMotion.write_scenario`)."""
+        header = ("synthetic: yes (thesis_lib.data.sea.SinusoidalMotion, the datasheet test "
+                  f"motion)\n{self.describe()} t0_s={t0_s:g}\n"
+                  "t_s roll_deg pitch_deg yaw_deg (yaw counter-clockwise from magnetic north)")
+        return self._write_rows(path, header, duration_s, dt_s, t0_s, lever_arm_m)
+
+
+ENVELOPE = SinusoidalMotion()
+"""The datasheet-style test motion with its defaults (illustrative)."""
 
 
 def for_sea_state(code: int, **kwargs) -> ShipMotion:
