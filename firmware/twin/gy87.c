@@ -24,6 +24,7 @@
 #include "gy87.h"
 
 #define MPU_RATE_HZ 1000.0	/* accelerometer output rate with the DLPF off */
+#define G_M_S2 9.80665		/* standard gravity: a scenario's m/s^2 -> g */
 
 static const double HMC_GAIN[8] = {1370, 1090, 820, 660, 440, 390, 330, 230};
 static const double HMC_RATE[8] = {0.75, 1.5, 3, 7.5, 15, 30, 75, 75};
@@ -82,6 +83,31 @@ void gy87_attitude(gy87_t *g, double t, double att[3], double rate[3])
 	}
 }
 
+/* ---------- a six-degree-of-freedom scenario: the specific force and body rates it carries.
+ * Rows of 10 columns (t roll pitch yaw fx fy fz wx wy wz; f in m/s^2 and w in rad/s, body
+ * frame, thesis_lib.data.sea) give what the accelerometer and the gyroscope feel, linearly
+ * interpolated; before the first and after the last row the base is held (at rest, as the
+ * attitude). Returns 1 when f (in g) and w (rad/s) were filled, 0 for a 4-column scenario or
+ * any other source (then the caller's "at rest" model applies). */
+static int scenario_imu(gy87_t *g, double t, double f[3], double w[3])
+{
+	if (g->source != SRC_SCENARIO || !g->scn_6dof || g->nrows < 2) return 0;
+	traj_row_t *r = g->rows;
+	int n = g->nrows;
+	if (t <= r[0].t || t >= r[n - 1].t) return 0;
+	int lo = 0, hi = n - 1;
+	while (hi - lo > 1) {
+		int mid = (lo + hi) / 2;
+		if (r[mid].t <= t) lo = mid; else hi = mid;
+	}
+	double u = (t - r[lo].t) / (r[hi].t - r[lo].t);
+	for (int i = 0; i < 3; i++) {
+		f[i] = (r[lo].v[3 + i] + u * (r[hi].v[3 + i] - r[lo].v[3 + i])) / G_M_S2;
+		w[i] = r[lo].v[6 + i] + u * (r[hi].v[6 + i] - r[lo].v[6 + i]);
+	}
+	return 1;
+}
+
 static int32_t clamp16(double v)
 {
 	long r = lround(v);
@@ -120,6 +146,7 @@ void gy87_counts(gy87_t *g, double t, int32_t out[9])
 		d[1] * cr + d[2] * cp * sr,
 		-d[1] * sr + d[2] * cp * cr,
 	};
+	scenario_imu(g, tr, f, w);	/* a 6-DOF scenario: what the ship's motion makes them feel */
 	/* field: magnetic north along x, inclination mag_incl below the horizon */
 	double m[3] = {g->mag_norm * cos(g->mag_incl), 0.0, -g->mag_norm * sin(g->mag_incl)};
 	double b[3];
@@ -391,10 +418,13 @@ int gy87_load_table(gy87_t *g, const char *path, int source, char *err, int errl
 			}
 			p = end; k++;
 		}
+		if (source == SRC_SCENARIO && n == 0 && (k == 4 || k == 10))
+			want = k;	/* the first row fixes the format: 4 or 10 (6-DOF) columns */
 		if (k != want) {
 			snprintf(err, errlen, "%s:%d: expected %d columns (%s), found %d", path, line, want,
 				 source == SRC_COUNTS ? "t ax ay az gx gy gz mx my mz"
-				 : "t roll pitch yaw (s, degrees)", k);
+				 : want == 10 ? "t roll pitch yaw (s, degrees) fx fy fz (m/s^2) wx wy wz (rad/s)"
+				 : "t roll pitch yaw (s, degrees), or 10 with fx fy fz wx wy wz", k);
 			fclose(f); free(rows); return -1;
 		}
 		if (n > 0 && v[0] <= rows[n - 1].t) {
@@ -403,8 +433,8 @@ int gy87_load_table(gy87_t *g, const char *path, int source, char *err, int errl
 		}
 		if (n == cap) { cap *= 2; rows = realloc(rows, cap * sizeof *rows); }
 		rows[n].t = v[0];
-		for (int i = 1; i < want; i++)
-			rows[n].v[i - 1] = source == SRC_COUNTS ? v[i] : v[i] * M_PI / 180.0;
+		for (int i = 1; i < want; i++)	/* scenario: degrees -> rad; f, w as given */
+			rows[n].v[i - 1] = source == SRC_COUNTS || i > 3 ? v[i] : v[i] * M_PI / 180.0;
 		n++;
 	}
 	fclose(f);
@@ -413,5 +443,6 @@ int gy87_load_table(gy87_t *g, const char *path, int source, char *err, int errl
 	g->rows = rows;
 	g->nrows = n;
 	g->source = source;
+	g->scn_6dof = source == SRC_SCENARIO && want == 10;
 	return 0;
 }

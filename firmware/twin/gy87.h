@@ -32,7 +32,8 @@ enum {
 
 typedef struct {
 	double t;			/* s, relative to the last MCU reset */
-	double v[9];			/* scenario: roll, pitch, yaw (rad); counts: 9 raw counts */
+	double v[9];			/* scenario: roll, pitch, yaw (rad) [, f (m/s^2), w (rad/s)];
+					   counts: 9 raw counts */
 } traj_row_t;
 
 typedef struct gy87_t {
@@ -45,6 +46,7 @@ typedef struct gy87_t {
 	traj_row_t *rows;
 	int nrows;
 	int counts_cols;		/* 9 for a counts file */
+	int scn_6dof;			/* scenario rows carry fx fy fz (m/s^2) wx wy wz (rad/s) */
 	uint64_t origin_cycle;		/* time origin of the source: last reset, load or set */
 	/* model parameters */
 	uint64_t seed;

@@ -13,7 +13,9 @@
  *
  * Commands (angles in degrees, rates in deg/s, times in s)
  *   set R P Y [dR dP dY]   live base attitude (roll, pitch, yaw), optionally ramping
- *   scenario FILE          play "t roll pitch yaw" rows from now (linear interpolation)
+ *   scenario FILE          play "t roll pitch yaw" rows from now (linear interpolation); rows
+ *                          of 10 columns add "fx fy fz" (m/s^2) "wx wy wz" (rad/s), body frame:
+ *                          the accelerometer and gyroscope read those (six degrees of freedom)
  *   counts FILE            replay raw counts "t ax ay az gx gy gz mx my mz" from now
  *   fault NAME on|off      noack-mpu, noack-hmc, freeze-mpu, freeze-hmc, mag-overflow
  *   fault clear
@@ -611,7 +613,8 @@ static void usage(void)
 	fprintf(stderr,
 		"usage: twin [options] firmware.elf\n"
 		"  --link PATH          symlink to the serial pty\n"
-		"  --scenario FILE      base attitude 't roll pitch yaw' rows (s, degrees)\n"
+		"  --scenario FILE      base attitude 't roll pitch yaw' rows (s, degrees) [+ 'fx fy fz'\n"
+		"                       m/s^2 'wx wy wz' rad/s, body frame: the sensors feel those]\n"
 		"  --counts FILE        raw counts 't ax ay az gx gy gz mx my mz' rows\n"
 		"  --attitude R,P,Y     initial live attitude (degrees, default 0,0,0)\n"
 		"  --seed N             noise seed (default 1)\n"

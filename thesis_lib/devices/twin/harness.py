@@ -160,8 +160,9 @@ class Twin:
         Firmware ELF (default ``firmware/build/basecomp.elf``).
     attitude : (roll, pitch, yaw)
         Initial base attitude, rad.
-    scenario : path or (t, roll, pitch, yaw) arrays, optional
-        Base trajectory played from the MCU reset (s, rad).
+    scenario : path or (t, roll, pitch, yaw[, specific_force, body_rate]) arrays, optional
+        Base trajectory played from the MCU reset (s, rad; with six degrees of freedom also
+        the specific force, m/s², and the body rates, rad/s, the sensors feel).
     counts : path or Recording, optional
         Raw counts replayed instead of the model (``t ax ay az gx gy gz mx my mz`` rows or a
         :class:`thesis_lib.data.recordings.Recording`).
@@ -295,10 +296,23 @@ class Twin:
     def _scenario_file(self, scenario) -> Path:
         if isinstance(scenario, (str, os.PathLike)):
             return Path(scenario)
-        t, r, p, y = (np.asarray(v, dtype=float).reshape(-1) for v in scenario)
+        scenario = list(scenario)
+        if len(scenario) not in (4, 6):
+            raise ValueError(f"scenario: expected (t, roll, pitch, yaw) or (t, roll, pitch, yaw, "
+                             f"specific_force, body_rate), got {len(scenario)} items")
+        t, r, p, y = (np.asarray(v, dtype=float).reshape(-1) for v in scenario[:4])
         path = self._tmp / f"scenario_{len(os.listdir(self._tmp))}.txt"
-        rows = np.column_stack([t, np.degrees(r), np.degrees(p), np.degrees(y)])
-        np.savetxt(path, rows, fmt="%.6f", header="t_s roll_deg pitch_deg yaw_deg")
+        cols = [t, np.degrees(r), np.degrees(p), np.degrees(y)]
+        header = "t_s roll_deg pitch_deg yaw_deg"
+        if len(scenario) == 6:           # six degrees of freedom: what the sensors feel
+            f, w = (np.asarray(v, dtype=float).reshape(-1, 3) for v in scenario[4:])
+            if len(f) != len(t) or len(w) != len(t):
+                raise ValueError(f"scenario: specific_force and body_rate need {len(t)} rows "
+                                 f"(one per time), got {len(f)} and {len(w)}")
+            cols += [f, w]
+            header += " fx_m_s2 fy_m_s2 fz_m_s2 wx_rad_s wy_rad_s wz_rad_s"
+        rows = np.column_stack(cols)
+        np.savetxt(path, rows, fmt="%.6f", header=header)
         return path
 
     def _counts_file(self, counts) -> Path:
@@ -435,9 +449,19 @@ class Twin:
         r = self.command("set " + " ".join(_fmt(math.degrees(float(v))) for v in vals))
         return float(r["t"])
 
-    def play(self, t, roll, pitch, yaw) -> float:
-        """Play a base trajectory (s, rad) from now; returns its emulated start time."""
-        r = self.command(f"scenario {self._scenario_file((t, roll, pitch, yaw))}")
+    def play(self, t, roll, pitch, yaw, specific_force=None, body_rate=None) -> float:
+        """Play a base trajectory (s, rad) from now; returns its emulated start time.
+
+        With ``specific_force`` (N, 3) m/s² and ``body_rate`` (N, 3) rad/s (body frame, e.g.
+        :meth:`thesis_lib.data.sea.ShipMotion.scenario6`) the emulated accelerometer and
+        gyroscope read those instead of a body at rest on the interpolated attitude.
+        """
+        scn = (t, roll, pitch, yaw)
+        if (specific_force is None) != (body_rate is None):
+            raise ValueError("play: give both specific_force and body_rate, or neither")
+        if specific_force is not None:
+            scn = scn + (specific_force, body_rate)
+        r = self.command(f"scenario {self._scenario_file(scn)}")
         return float(r["t"])
 
     def replay(self, counts) -> float:
