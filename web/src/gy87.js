@@ -36,6 +36,7 @@ export const FAULTS = {
 };
 
 const MPU_RATE_HZ = 1000.0;
+const G_M_S2 = 9.80665; // standard gravity: a scenario's m/s^2 -> g (gy87.c)
 const HMC_GAIN = [1370, 1090, 820, 660, 440, 390, 330, 230];
 const HMC_RATE = [0.75, 1.5, 3, 7.5, 15, 30, 75, 75];
 const M64 = (1n << 64n) - 1n;
@@ -79,7 +80,7 @@ function put16(a, i, v) {
  * tab, comma. Errors name the line and field.
  */
 export function parseTable(text, source, name = 'table') {
-  const want = source === SRC_COUNTS ? 10 : 4;
+  let want = source === SRC_COUNTS ? 10 : 4;
   const rows = [];
   const lines = text.split('\n');
   for (let ln = 0; ln < lines.length; ln++) {
@@ -89,14 +90,18 @@ export function parseTable(text, source, name = 'table') {
     const v = toks.map(Number);
     const bad = v.findIndex((x) => !Number.isFinite(x));
     if (bad >= 0) throw new Error(`${name}:${ln + 1}: field ${bad + 1} is not a number`);
+    // a scenario's first row fixes its format: 4 columns, or 10 (six degrees of freedom)
+    if (source === SRC_SCENARIO && !rows.length && (v.length === 4 || v.length === 10)) want = v.length;
     if (v.length !== want) {
       throw new Error(`${name}:${ln + 1}: expected ${want} columns (${source === SRC_COUNTS
-        ? 't ax ay az gx gy gz mx my mz' : 't roll pitch yaw (s, degrees)'}), found ${v.length}`);
+        ? 't ax ay az gx gy gz mx my mz' : want === 10
+          ? 't roll pitch yaw (s, degrees) fx fy fz (m/s^2) wx wy wz (rad/s)'
+          : 't roll pitch yaw (s, degrees), or 10 with fx fy fz wx wy wz'}), found ${v.length}`);
     }
     if (rows.length && v[0] <= rows[rows.length - 1].t) {
       throw new Error(`${name}:${ln + 1}: time ${v[0]} does not increase`);
     }
-    rows.push({ t: v[0], v: v.slice(1).map((x) => (source === SRC_COUNTS ? x : (x * Math.PI) / 180.0)) });
+    rows.push({ t: v[0], v: v.slice(1).map((x, i) => (source === SRC_COUNTS || i > 2 ? x : (x * Math.PI) / 180.0)) });
   }
   if (!rows.length) throw new Error(`${name}: no data rows`);
   return rows;
@@ -203,6 +208,29 @@ export class GY87 {
     return { att, rate };
   }
 
+  /**
+   * A six-degree-of-freedom scenario (rows v = [roll, pitch, yaw, fx, fy, fz (m/s^2), wx, wy,
+   * wz (rad/s)], body frame, thesis_lib.data.sea): fill f (g) and w (rad/s) by linear
+   * interpolation, as the harness's scenario_imu (gy87.c); outside the rows the base is held
+   * at rest. Returns whether it did.
+   */
+  scenarioImu(t, f, w) {
+    const r = this.rows, n = r.length;
+    if (this.source !== SRC_SCENARIO || n < 2 || r[0].v.length < 9) return false;
+    if (t <= r[0].t || t >= r[n - 1].t) return false;
+    let lo = 0, hi = n - 1;
+    while (hi - lo > 1) {
+      const mid = (lo + hi) >> 1;
+      if (r[mid].t <= t) lo = mid; else hi = mid;
+    }
+    const u = (t - r[lo].t) / (r[hi].t - r[lo].t);
+    for (let i = 0; i < 3; i++) {
+      f[i] = (r[lo].v[3 + i] + u * (r[hi].v[3 + i] - r[lo].v[3 + i])) / G_M_S2;
+      w[i] = r[lo].v[6 + i] + u * (r[hi].v[6 + i] - r[lo].v[6 + i]);
+    }
+    return true;
+  }
+
   /** The attitude now (rad), for drawing the base. */
   attitudeNow() {
     return this.attitude((this.nowCycles() - this.originCycle) / this.frequency).att;
@@ -231,6 +259,7 @@ export class GY87 {
     ];
     const f = [R[2][0], R[2][1], R[2][2]];
     const w = [d[0] - d[2] * sp, d[1] * cr + d[2] * cp * sr, -d[1] * sr + d[2] * cp * cr];
+    this.scenarioImu(tr, f, w); // a 6-DOF scenario: what the ship's motion makes them feel
     const m = [this.magNorm * Math.cos(this.magIncl), 0.0, -this.magNorm * Math.sin(this.magIncl)];
     const b = [0, 0, 0];
     for (let j = 0; j < 3; j++) b[j] = R[0][j] * m[0] + R[1][j] * m[1] + R[2][j] * m[2];

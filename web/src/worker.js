@@ -4,7 +4,7 @@
 // ratio of emulated to wall time ("0.8x real time").
 //
 // Messages in:  {type:'start', seed, timing}   {type:'send', text}   {type:'reset'}
-//               {type:'attitude', att:[roll,pitch,yaw] rad, rate?}   {type:'scenario', rows}
+//               {type:'attitude', att:[roll,pitch,yaw] rad, rate?}   {type:'scenario', rows} (rows [t, roll, pitch, yaw] rad, or + fx fy fz m/s², wx wy wz rad/s)
 //               {type:'fault', name, on}   {type:'pause', on}   {type:'speed', factor}
 // Messages out: {type:'serial', text}   {type:'state', t, ratio, joints, widths, att, pulses}
 import { Machine, F_CPU } from './machine.js';
@@ -78,7 +78,7 @@ self.onmessage = (ev) => {
       m.gy.setLive(msg.att, msg.rate || [0, 0, 0]);
     } else if (msg.type === 'scenario') {
       m.gy.setScenario(typeof msg.rows === 'string' ? parseTable(msg.rows, SRC_SCENARIO, 'scenario')
-        : msg.rows.map((r) => ({ t: r[0], v: [r[1], r[2], r[3]] })));
+        : msg.rows.map((r) => ({ t: r[0], v: r.slice(1) }))); // [roll pitch yaw (rad)] or + f (m/s^2), w (rad/s)
     } else if (msg.type === 'fault') {
       if (!(msg.name in FAULTS)) throw new Error(`worker: unknown fault '${msg.name}'`);
       if (msg.on) m.gy.faults |= FAULTS[msg.name]; else m.gy.faults &= ~FAULTS[msg.name];

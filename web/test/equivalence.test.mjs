@@ -79,3 +79,47 @@ test('simavr harness and JS machine: same serial bytes and servo pulses over 12 
   const widths = new Set(tw.pulses.map((p) => Math.round(p[2])));
   assert.ok(widths.size >= 4, 'the U commands moved the servos');
 });
+
+// Six degrees of freedom (issue 19): a scenario of 10 columns (t roll pitch yaw in s and degrees,
+// fx fy fz in m/s^2, wx wy wz in rad/s) is what the accelerometer and gyroscope feel; both
+// emulators must stream the same raw counts from it, and those counts must follow the scenario's
+// specific force, not a body at rest.
+function scenario6() {
+  const rows = [];
+  const g = 9.80665;
+  for (let k = 0; k <= 300; k++) {
+    const t = k * 0.02, w = 2 * Math.PI / 2.0;
+    const roll = 10 * Math.sin(w * t), droll = (10 * Math.PI / 180) * w * Math.cos(w * t);
+    const r = roll * Math.PI / 180;
+    // a sensor 15 m up a mast: centripetal and tangential terms on top of gravity
+    const fy = g * Math.sin(r) - 15 * (-(10 * Math.PI / 180) * w * w * Math.sin(w * t));
+    const fz = g * Math.cos(r) - 15 * droll * droll;
+    rows.push([Number(t.toFixed(2)), Number(roll.toFixed(5)), 0, 0, 0, Number(fy.toFixed(5)), Number(fz.toFixed(5)), Number(droll.toFixed(6)), 0, 0]);
+  }
+  return rows;
+}
+
+test('six-degree-of-freedom scenario: same streamed counts on both emulators, following its specific force', { timeout: 120000 }, async () => {
+  for (const f of [TWIN, ELF, HEX]) assert.ok(existsSync(f), `${f} missing: run 'make firmware' first`);
+  const scn = scenario6();
+  const sched = [{ run: 0.3 }, { send: 'a' }, { run: 0.3 }, { send: 'S10\n' }, { run: 4.0 }, { send: 'S0\n' }, { run: 0.1 }];
+  const tw = await runTwin(sched, { scenario: scn, seed: 3 });
+  const js = runJs(sched, { scenario: scn, seed: 3 });
+  const text = (x) => Buffer.from(x.serial.map((p) => p[1])).toString('latin1');
+  const a = text(tw);
+  assert.equal(text(js), a, 'serial bytes differ');
+  const rows = [...a.matchAll(/^(\d+)((?:,-?\d+){9}),[01]\r$/gm)].map((m) => [Number(m[1]), ...m[2].slice(1).split(',').map(Number)]);
+  assert.ok(rows.length >= 30, `only ${rows.length} stream rows`);
+  let worstAz = 0, worstRest = 0;
+  for (const [tUs, , , az] of rows) {
+    const t = tUs * 1e-6;
+    const k = Math.min(scn.length - 2, Math.floor(t / 0.02)), u = (t - scn[k][0]) / (scn[k + 1][0] - scn[k][0]);
+    const fz = scn[k][6] + u * (scn[k + 1][6] - scn[k][6]);
+    const roll = (scn[k][1] + u * (scn[k + 1][1] - scn[k][1])) * Math.PI / 180;
+    worstAz = Math.max(worstAz, Math.abs(az - (16600 * fz / 9.80665 - 800)));
+    worstRest = Math.max(worstRest, Math.abs(az - (16600 * Math.cos(roll) - 800)));
+  }
+  // noise sigma 60 counts (the thesis default) and a few ms between the read and t_us
+  assert.ok(worstAz < 400, `az is ${worstAz} counts from the scenario's specific force`);
+  assert.ok(worstRest > 1000, `az is only ${worstRest} counts from a body at rest: the scenario's f was not played`);
+});

@@ -22,6 +22,10 @@ test('scenario and counts tables: bad rows are named by line and field', () => {
   const r = parseTable('# c\n0, 90 0 -180\n', SRC_SCENARIO);
   assert.deepEqual(r[0].v.map((x) => +x.toFixed(12)), [+(Math.PI / 2).toFixed(12), 0, +(-Math.PI).toFixed(12)]);
   assert.equal(parseTable('0 1 2 3 4 5 6 7 8 9\n', SRC_COUNTS)[0].v[8], 9);
+  // six degrees of freedom: 10 columns, f and w kept as given (m/s^2, rad/s), angles in rad
+  const six = parseTable('0 90 0 0 1 2 9.8 0.1 0.2 0.3\n1 0 0 0 0 0 9.8 0 0 0\n', SRC_SCENARIO);
+  assert.deepEqual(six[0].v.slice(3), [1, 2, 9.8, 0.1, 0.2, 0.3]);
+  assert.throws(() => parseTable('0 0 0 0 0 0 9.8 0 0 0\n1 0 0 0\n', SRC_SCENARIO, 'f.txt'), /f\.txt:2: expected 10 columns .*fx fy fz/);
 });
 
 test('Intel HEX: data, checksum and errors by line', () => {
