@@ -108,6 +108,110 @@ static int scenario_imu(gy87_t *g, double t, double f[3], double w[3])
 	return 1;
 }
 
+/* ---------- the datasheet sensor model (--sensor-model datasheet; gy87.h, README.md)
+ * MPU-6000/MPU-6050 Product Specification rev. 3.4 (section 6.1, 6.2): gyro rate noise density
+ * 0.005 deg/s/sqrt(Hz), accelerometer noise density 400 ug/sqrt(Hz), both white; the RMS per
+ * sample is density * sqrt(bandwidth of the DLPF set in CONFIG 0x1A: the datasheet's own
+ * "0.05 deg/s RMS at 100 Hz"); accelerometer zero-g initial tolerance +-50 mg (X, Y), +-80 mg
+ * (Z). HMC5883L datasheet: noise floor 2 mG (one sample; the averaging of CRA bits 6:5 divides
+ * it by sqrt(n)). Assumptions (labelled, not datasheet figures): a gyro bias random walk of
+ * GYRO_RW deg/s/sqrt(s) on top of the seeded constant bias; a steel hull's hard iron (a seeded
+ * body-frame offset of HULL_HARD of the earth's field) and soft iron (I + a seeded symmetric
+ * matrix of entries within +-HULL_SOFT). --calibrated leaves the noise and the bias walk but no
+ * accelerometer offsets and no hull iron (what a calibration record would remove). */
+#define GYRO_ND_DPS 0.005		/* deg/s/sqrt(Hz) */
+#define ACC_ND_G 400e-6			/* g/sqrt(Hz) */
+#define HMC_NOISE_G 0.002		/* G, one sample */
+#define FIELD_UNIT_G (354.0 / 1370.0)	/* the model's field unit in gauss (354 counts at 1370/G) */
+#define GYRO_RW 0.001			/* deg/s/sqrt(s): the bias random walk (assumption) */
+#define HULL_HARD 0.2			/* hard-iron offset, fraction of the earth's field */
+#define HULL_SOFT 0.05			/* soft-iron matrix entries, +- */
+
+static double uniform_pm(uint64_t seed, uint64_t channel)	/* [-1, 1), from the seed */
+{
+	return 2.0 * ((mix64(seed ^ mix64(channel)) >> 11) / 9007199254740992.0) - 1.0;
+}
+
+void gy87_datasheet_init(gy87_t *g, int calibrated)
+{
+	g->sensor_model = SENSOR_DATASHEET;
+	static const double acc_tol_g[3] = {0.050, 0.050, 0.080};
+	double h[3], n = 0;
+	for (int i = 0; i < 3; i++) {
+		g->acc_offset_g[i] = calibrated ? 0.0 : acc_tol_g[i] * uniform_pm(g->seed, 0xACC0 + i);
+		h[i] = uniform_pm(g->seed, 0x4A6D + i);
+		n += h[i] * h[i];
+	}
+	n = sqrt(n) > 1e-9 ? sqrt(n) : 1.0;
+	for (int i = 0; i < 3; i++) {
+		g->hard_iron[i] = calibrated ? 0.0 : HULL_HARD * g->mag_norm * h[i] / n;
+		for (int j = 0; j < 3; j++) g->soft_iron[i][j] = i == j;
+	}
+	if (!calibrated)
+		for (int i = 0; i < 3; i++)
+			for (int j = i; j < 3; j++) {
+				double e = HULL_SOFT * uniform_pm(g->seed, 0x5F10 + 3 * i + j);
+				g->soft_iron[i][j] += e;
+				if (j != i) g->soft_iron[j][i] += e;
+			}
+	free(g->rw);
+	g->rw = NULL;
+	g->rw_n = g->rw_cap = 0;
+}
+
+/* the bias random walk at time t: a step every second (knots, kept in a growing table so any
+ * time can be asked again), linear between them; a function of the seed and of time only */
+static double walk_knot(gy87_t *g, int64_t k, int i)
+{
+	while (g->rw_n <= k) {
+		if (g->rw_n == g->rw_cap) {
+			g->rw_cap = g->rw_cap ? 2 * g->rw_cap : 1024;
+			g->rw = realloc(g->rw, (size_t)g->rw_cap * 3 * sizeof *g->rw);
+		}
+		int64_t n = g->rw_n;
+		for (int j = 0; j < 3; j++)
+			g->rw[3 * n + j] = n == 0 ? 0.0 : g->rw[3 * (n - 1) + j]
+				+ GYRO_RW * M_PI / 180.0 * normal(g->seed ^ 0x7A1Cull, 12 + j, n);
+		g->rw_n++;
+	}
+	return g->rw[3 * k + i];
+}
+
+static void gyro_walk(gy87_t *g, double t, double out[3])
+{
+	if (!(t > 0)) t = 0;
+	int64_t k = (int64_t)floor(t);
+	double u = t - (double)k;
+	for (int i = 0; i < 3; i++) {
+		double a = walk_knot(g, k, i), b = walk_knot(g, k + 1, i);
+		out[i] = a + u * (b - a);
+	}
+}
+
+/* apply the datasheet model to the noise-free f (g), w (rad/s), b (field units) at time t and
+ * give the white-noise sigmas in counts (accel, gyro, mag) */
+static void datasheet_sensor(gy87_t *g, double t, double f[3], double w[3], double b[3],
+			     double sig[3])
+{
+	static const double acc_bw[8] = {260, 184, 94, 44, 21, 10, 5, 260};
+	static const double gyro_bw[8] = {256, 188, 98, 42, 20, 10, 5, 256};
+	int dlpf = g->mpu[0x1A] & 7;
+	double walk[3], bb[3];
+	gyro_walk(g, t, walk);
+	for (int i = 0; i < 3; i++) {
+		f[i] += g->acc_offset_g[i];
+		w[i] += walk[i];
+	}
+	for (int i = 0; i < 3; i++)
+		bb[i] = g->soft_iron[i][0] * b[0] + g->soft_iron[i][1] * b[1] + g->soft_iron[i][2] * b[2]
+			+ g->hard_iron[i];
+	for (int i = 0; i < 3; i++) b[i] = bb[i];
+	int navg = 1 << ((g->hmc[0] >> 5) & 3);
+	sig[0] = 16500.0 * ACC_ND_G * sqrt(acc_bw[dlpf]);
+	sig[1] = 2500.0 * GYRO_ND_DPS * M_PI / 180.0 * sqrt(gyro_bw[dlpf]);
+	sig[2] = 355.0 * HMC_NOISE_G / FIELD_UNIT_G / sqrt((double)navg);
+}
+
 static int32_t clamp16(double v)
 {
 	long r = lround(v);
@@ -152,18 +256,21 @@ void gy87_counts(gy87_t *g, double t, int32_t out[9])
 	double b[3];
 	for (int j = 0; j < 3; j++)
 		b[j] = R[0][j] * m[0] + R[1][j] * m[1] + R[2][j] * m[2];
+	double sig[3] = {g->sigma_acc, g->sigma_gyro, g->sigma_mag};
+	if (g->sensor_model == SENSOR_DATASHEET)
+		datasheet_sensor(g, t, f, w, b, sig);
 	int64_t k = (int64_t)floor(t * MPU_RATE_HZ);
 	uint64_t s = g->seed;
-	out[0] = clamp16(16400.0 * f[0] + 200.0 + g->sigma_acc * normal(s, 0, k));
-	out[1] = clamp16(16500.0 * f[1] + 200.0 + g->sigma_acc * normal(s, 1, k));
-	out[2] = clamp16(16600.0 * f[2] - 800.0 + g->sigma_acc * normal(s, 2, k));
+	out[0] = clamp16(16400.0 * f[0] + 200.0 + sig[0] * normal(s, 0, k));
+	out[1] = clamp16(16500.0 * f[1] + 200.0 + sig[0] * normal(s, 1, k));
+	out[2] = clamp16(16600.0 * f[2] - 800.0 + sig[0] * normal(s, 2, k));
 	for (int i = 0; i < 3; i++)
-		out[3 + i] = clamp16(2500.0 * w[i] + g->gyro_bias[i] + g->sigma_gyro * normal(s, 3 + i, k));
+		out[3 + i] = clamp16(2500.0 * w[i] + g->gyro_bias[i] + sig[1] * normal(s, 3 + i, k));
 	/* the magnetometer has its own sample clock: index by its sample instant */
 	int64_t km = (int64_t)floor(t * 1000.0);
-	out[6] = clamp16(354.0 * b[0] - 390.0 + g->sigma_mag * normal(s, 6, km));
-	out[7] = clamp16(365.0 * b[1] + 302.0 + g->sigma_mag * normal(s, 7, km));
-	out[8] = clamp16(348.0 * b[2] - 302.0 + g->sigma_mag * normal(s, 8, km));
+	out[6] = clamp16(354.0 * b[0] - 390.0 + sig[2] * normal(s, 6, km));
+	out[7] = clamp16(365.0 * b[1] + 302.0 + sig[2] * normal(s, 7, km));
+	out[8] = clamp16(348.0 * b[2] - 302.0 + sig[2] * normal(s, 8, km));
 }
 
 /* ---------- register files */

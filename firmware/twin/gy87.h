@@ -21,6 +21,9 @@
 /* where the attitude comes from */
 enum { SRC_LIVE = 0, SRC_SCENARIO, SRC_COUNTS };
 
+/* sensor models: the thesis default (sigmas in counts, --noise) or the datasheets' */
+enum { SENSOR_THESIS = 0, SENSOR_DATASHEET };
+
 /* fault flags (bit mask) */
 enum {
 	FAULT_NOACK_MPU = 1 << 0,	/* MPU6050 does not acknowledge its address */
@@ -55,6 +58,13 @@ typedef struct gy87_t {
 	double mag_incl;		/* rad, field inclination (negative: points up, south) */
 	double mag_norm;		/* field magnitude in the sketch's conditioned units */
 	int faults;
+	/* the datasheet sensor model (gy87_datasheet_init; SENSOR_THESIS: none of it) */
+	int sensor_model;
+	double acc_offset_g[3];		/* accelerometer zero-g offsets, g */
+	double hard_iron[3];		/* hull hard iron, field units, body frame */
+	double soft_iron[3][3];		/* hull soft iron, b' = S b + h */
+	double *rw;			/* gyro bias random walk at knots 0, 1, 2 ... s (rad/s, x3) */
+	int64_t rw_n, rw_cap;
 	/* MPU6050 */
 	uint8_t mpu[128];
 	uint8_t mpu_ptr;
@@ -79,5 +89,8 @@ void gy87_attitude(gy87_t *g, double t, double att[3], double rate[3]);
  * emulated time t (s since the harness started; the source's origin is subtracted) */
 void gy87_counts(gy87_t *g, double t, int32_t out[9]);
 int gy87_load_table(gy87_t *g, const char *path, int source, char *err, int errlen);
+/* select the datasheet sensor model (noise densities, gyro bias walk and, unless calibrated,
+ * seeded accelerometer offsets and hull iron); after gy87_init and any --inclination */
+void gy87_datasheet_init(gy87_t *g, int calibrated);
 
 #endif

@@ -621,6 +621,9 @@ static void usage(void)
 		"  --noise A,G,M        noise sigma in counts: accel, gyro, mag (default 60,4,3)\n"
 		"  --gyro-bias X,Y,Z    gyro bias in counts (default: drawn from the seed)\n"
 		"  --inclination DEG    magnetic field inclination (default -36)\n"
+		"  --sensor-model M     thesis (default: --noise sigmas) or datasheet: MPU6050/HMC5883L\n"
+		"                       noise densities, gyro bias walk, seeded accel offsets, hull iron\n"
+		"  --calibrated         (datasheet) no accel offsets and no hull iron\n"
 		"  --fault LIST         comma list: noack-mpu,noack-hmc,freeze-mpu,freeze-hmc,mag-overflow\n"
 		"  --realtime           throttle emulated time to wall-clock time\n"
 		"  --lockstep           advance only on 'run SECONDS' commands\n"
@@ -664,7 +667,7 @@ int main(int argc, char **argv)
 
 	const char *elf = NULL, *scenario = NULL, *counts = NULL, *faults = NULL;
 	double att0[3] = {0, 0, 0}, noise[3] = {60, 4, 3}, bias[3];
-	int have_bias = 0, have_noise = 0;
+	int have_bias = 0, have_noise = 0, sensor_model = SENSOR_THESIS, calibrated = 0;
 	double incl = -36.0;
 	uint64_t seed = 1;
 	for (int i = 1; i < argc; i++) {
@@ -679,6 +682,8 @@ int main(int argc, char **argv)
 		else if (!strcmp(a, "--noise")) { NEEDV(); if (parse3(v, noise)) { fprintf(stderr, "twin: --noise wants A,G,M\n"); return 2; } have_noise = 1; }
 		else if (!strcmp(a, "--gyro-bias")) { NEEDV(); if (parse3(v, bias)) { fprintf(stderr, "twin: --gyro-bias wants X,Y,Z\n"); return 2; } have_bias = 1; }
 		else if (!strcmp(a, "--inclination")) { NEEDV(); incl = atof(v); }
+		else if (!strcmp(a, "--sensor-model")) { NEEDV(); if (!strcmp(v, "datasheet")) sensor_model = SENSOR_DATASHEET; else if (!strcmp(v, "thesis")) sensor_model = SENSOR_THESIS; else { fprintf(stderr, "twin: --sensor-model wants thesis or datasheet, got '%s'\n", v); return 2; } }
+		else if (!strcmp(a, "--calibrated")) calibrated = 1;
 		else if (!strcmp(a, "--fault")) { NEEDV(); faults = v; }
 		else if (!strcmp(a, "--realtime")) realtime = 1;
 		else if (!strcmp(a, "--lockstep")) lockstep = 1;
@@ -742,6 +747,10 @@ int main(int argc, char **argv)
 	if (have_noise) { gy.sigma_acc = noise[0]; gy.sigma_gyro = noise[1]; gy.sigma_mag = noise[2]; }
 	if (have_bias) for (int i = 0; i < 3; i++) gy.gyro_bias[i] = bias[i];
 	gy.mag_incl = incl * M_PI / 180.0;
+	if (sensor_model == SENSOR_DATASHEET) {
+		if (have_noise) { fprintf(stderr, "twin: --noise is for --sensor-model thesis (the datasheet model has its own)\n"); return 2; }
+		gy87_datasheet_init(&gy, calibrated);
+	} else if (calibrated) { fprintf(stderr, "twin: --calibrated needs --sensor-model datasheet\n"); return 2; }
 	for (int i = 0; i < 3; i++) gy.att[i] = att0[i] * M_PI / 180.0;
 	char err[512];
 	if (scenario && gy87_load_table(&gy, scenario, SRC_SCENARIO, err, sizeof err)) { fprintf(stderr, "twin: %s\n", err); return 2; }

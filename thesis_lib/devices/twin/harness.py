@@ -208,6 +208,15 @@ class Twin:
         :meth:`truth_series` reads it.
     truth_dt : float
         Emulated seconds between truth-log rows.
+    sensor_model : {"thesis", "datasheet"}
+        ``"thesis"`` (default): white noise of ``noise`` counts and a seeded constant gyro bias.
+        ``"datasheet"``: the MPU6050's noise densities (gyro 0.005 °/s/√Hz, accelerometer
+        400 µg/√Hz over the DLPF bandwidth), a gyro bias random walk, seeded accelerometer
+        zero-g offsets within the datasheet's tolerance, the HMC5883L's 2 mG noise and a steel
+        hull's seeded hard and soft iron (``firmware/twin/gy87.c``, ``datasheet_sensor``).
+    calibrated : bool
+        With ``"datasheet"``: no accelerometer offsets and no hull iron (what a calibration
+        removes); the noise and the bias walk stay.
     fast_idle : bool
         Skip the firmware's idle busy-wait (``firmware/twin/fastidle.h``: the core sleeps
         until the next interrupt or until just before the next 50 Hz tick; ~2.5× faster, the
@@ -224,7 +233,8 @@ class Twin:
                  start: bool = True, servo_supply: float = 4.8,
                  servo_tau: float = SERVO_TAU_S, servo_deadband_us: float = SERVO_DEADBAND_US,
                  target: Sequence[float] | None = None, truth_log=None,
-                 truth_dt: float = 0.01, fast_idle: bool = True):
+                 truth_dt: float = 0.01, fast_idle: bool = True,
+                 sensor_model: str = "thesis", calibrated: bool = False):
         if build_first and not TWIN_BIN.exists():
             build()
         if not TWIN_BIN.exists():
@@ -241,6 +251,16 @@ class Twin:
             args += ["--counts", str(self._counts_file(counts))]
         if noise is not None:
             args += ["--noise", ",".join(f"{float(v):g}" for v in noise)]
+        if sensor_model not in ("thesis", "datasheet"):
+            raise ValueError(f"Twin: sensor_model must be 'thesis' or 'datasheet', got "
+                             f"{sensor_model!r}")
+        if sensor_model == "datasheet":
+            if noise is not None:
+                raise ValueError("Twin: noise= is for sensor_model='thesis' (the datasheet "
+                                 "model has its own)")
+            args += ["--sensor-model", "datasheet"] + (["--calibrated"] if calibrated else [])
+        elif calibrated:
+            raise ValueError("Twin: calibrated=True needs sensor_model='datasheet'")
         if gyro_bias is not None:
             args += ["--gyro-bias", ",".join(f"{float(v):g}" for v in gyro_bias)]
         if realtime:
