@@ -68,14 +68,51 @@ def test_unreachable_heading_is_refused():
 
 def test_csv_round_trip(tmp_path):
     rows = [{"strategy": "none", "sea_state": 3, "hs_m": 0.88, "tp_s": 7.5, "rms_deg": 1.23456,
-             "p95_deg": 2.5, "in_beam": 0.5}]
-    p = sp.write_csv(rows, tmp_path / "t.csv")
-    assert p.read_text().splitlines()[0] == "strategy,sea_state,hs_m,tp_s,rms_deg,p95_deg,in_beam"
+             "p95_deg": 2.5, "in_beam": 0.5, "mount_height_m": 5.0, "estimator": "-",
+             "heading": "-"},
+            {"strategy": "onboard", "sea_state": "envelope", "hs_m": float("nan"),
+             "tp_s": float("nan"), "rms_deg": 0.5, "p95_deg": 1.0, "in_beam": 0.97,
+             "mount_height_m": 15.0, "estimator": "onboard", "heading": "magnetometer"}]
+    p = sp.write_csv(rows, tmp_path / "t.csv", comments=["synthetic: yes"])
+    text = p.read_text().splitlines()
+    assert text[0] == "# synthetic: yes"
+    assert text[1] == ("strategy,sea_state,hs_m,tp_s,mount_height_m,estimator,heading,rms_deg,"
+                       "p95_deg,in_beam")
     back = sp.read_csv(p)
     assert back[0]["sea_state"] == 3 and back[0]["rms_deg"] == pytest.approx(1.235)
+    assert back[1]["sea_state"] == "envelope" and math.isnan(back[1]["hs_m"])
+    assert back[1]["mount_height_m"] == 15.0 and back[1]["estimator"] == "onboard"
+    # issue 12's table (seven columns) still reads, as the thesis estimator without lever arm
+    old = tmp_path / "v1.csv"
+    old.write_text("strategy,sea_state,hs_m,tp_s,rms_deg,p95_deg,in_beam\nhost,5,3.25,9.7,2.5,"
+                   "4.0,0.29\n")
+    v1 = sp.read_csv(old)[0]
+    assert v1["estimator"] == "thesis" and math.isnan(v1["mount_height_m"])
     (tmp_path / "bad.csv").write_text("strategy,x\nnone,1\n")
     with pytest.raises(ValueError, match="header"):
         sp.read_csv(tmp_path / "bad.csv")
+
+
+def test_study_grid_and_parallel_rows_match_serial():
+    """The table's rows: every case × height for ``none`` (computed once per case: no sensor
+    is involved, so every height has the same numbers), and the same rows from 2 processes as
+    from 1 (runs are functions of their arguments)."""
+    kw = {"strategies": ("none",), "duration_s": 20.0, "settle_s": 0.0,
+          "heights": (0.0, 15.0)}
+    serial = sp.study((2, "envelope"), jobs=1, **kw)
+    assert [(r["sea_state"], r["mount_height_m"]) for r in serial] == [
+        (2, 0.0), (2, 15.0), ("envelope", 0.0), ("envelope", 15.0)]
+    assert serial[0]["rms_deg"] == serial[1]["rms_deg"]
+    env = sp.run_none(sea.ShipMotion.envelope(heading_deg=sp.HEADING_DEG), sp.ship_target(), 20.0)
+    assert serial[2]["rms_deg"] == pytest.approx(sp.summarize(env)["rms_deg"])
+    par = sp.study((2, "envelope"), jobs=2, **kw)
+    def strip(rows):             # NaN (the envelope's Hs, Tp) compares as None
+        return [{k: (None if isinstance(v, float) and math.isnan(v) else v)
+                 for k, v in r.items() if k != "wall_s"} for r in rows]
+
+    assert strip(par) == strip(serial)
+    with pytest.raises(ValueError, match="estimator"):
+        sp.study((2,), ("host",), estimators=("best",))
 
 
 @pytest.mark.slow
@@ -99,3 +136,19 @@ def test_end_to_end_host_and_onboard():
         late = run.t >= 10.0
         assert np.all(np.isfinite(run.error_deg[late]))
         assert np.allclose(run.error_deg, run.info["harness_error_deg"], atol=1e-3)
+
+
+@pytest.mark.slow
+def test_six_dof_run_on_a_mast_through_the_emulator():
+    """Six degrees of freedom, the sensor 15 m up, the onboard estimator (O1), datasheet
+    sensors: the run completes, its error is the harness's own, and the base the error is
+    computed on is the played motion's attitude."""
+    tgt = sp.ship_target()
+    m = sp.motion_for("envelope")
+    run = sp.run_onboard(m, tgt, 12.0, settle_s=4.0, mount_height_m=15.0, estimator="onboard")
+    assert np.allclose(run.error_deg, run.info["harness_error_deg"], atol=1e-3)
+    # the true base is the motion's attitude at the run's times (rows every 20 ms, linear)
+    assert np.allclose(run.base, m.attitude(run.t), atol=1e-4)
+    assert np.max(np.abs(run.base[:, 0])) > np.radians(20)        # the envelope's 25° roll
+    row = sp.summarize(run)
+    assert 0.0 <= row["in_beam"] <= 1.0 and np.isfinite(row["rms_deg"])

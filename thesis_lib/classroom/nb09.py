@@ -16,7 +16,8 @@ from thesis_lib.data import sea
 from thesis_lib.studies import sea_pointing
 from thesis_lib.classroom import core
 
-__all__ = ["full_run", "results_table", "PRECOMPUTED", "sea_motion_numbers", "sea_motion_view",
+__all__ = ["full_run", "results_table", "PRECOMPUTED", "lever_arm_table", "lever_arm_numbers",
+           "PRECOMPUTED_6DOF", "sea_motion_numbers", "sea_motion_view",
            "make_widget", "check_yaw_target", "check_beamwidth", "KIEL_AZ_DEG", "KIEL_DECL_DEG", "DISH2_D_M", "DISH2_F_HZ"]
 
 KIEL_AZ_DEG = 168.887
@@ -114,12 +115,54 @@ PRECOMPUTED = "sea_pointing.csv"
 ship motion through the lockstep emulated prototype)."""
 
 
+REST_CASES = (2, 3, 4, 5, 6)
+"""Issue 12's table: sea states 2–6, the sensors at rest on the attitude (no lever arm)."""
+
+
 def results_table(full: bool) -> tuple[list[dict], str]:
-    """The full table: run now (``full``: ~15 min in lockstep, writes
-    ``figures/sea_pointing.csv``) or read the precomputed ``data/sea_pointing.csv``."""
+    """Issue 12's table (the sensors feel gravity only): run now (``full``: ~15 min in
+    lockstep, writes ``figures/sea_pointing_rest.csv``) or read the precomputed
+    ``data/sea_pointing.csv``."""
+    from thesis_lib.paths import DATA, figure_path
+
+    if full:
+        rows = sea_pointing.study(REST_CASES, sea_pointing.STRATEGIES, heights=(None,),
+                                  estimators=("thesis",))
+        return rows, str(sea_pointing.write_csv(rows, figure_path("sea_pointing_rest", "csv")))
+    return sea_pointing.read_csv(DATA / PRECOMPUTED), f"data/{PRECOMPUTED} (precomputed)"
+
+
+PRECOMPUTED_6DOF = "sea_pointing_6dof.csv"
+"""``data/sea_pointing_6dof.csv``: the six-degree-of-freedom table as committed (its ``#`` lines
+say which rows and how long: a *partial* table when the full one was too long to make)."""
+FULL_6DOF_DURATION_S = 300.0
+"""Seconds per run of the full six-degree-of-freedom table (48 emulated runs, 2 processes)."""
+
+
+def lever_arm_table(full: bool) -> tuple[list[dict], str]:
+    """The lever-arm table (sea states 2, 4, 6 and the envelope × mount heights 0, 5, 15 m ×
+    strategies × estimators): run now (``full``: writes ``figures/sea_pointing.csv``) or read
+    ``data/sea_pointing_6dof.csv``."""
     from thesis_lib.paths import DATA
 
     if full:
-        rows = sea_pointing.study(strategies=sea_pointing.STRATEGIES)
+        rows = sea_pointing.study(duration_s=FULL_6DOF_DURATION_S, jobs=2)
         return rows, str(sea_pointing.write_csv(rows))
-    return sea_pointing.read_csv(DATA / PRECOMPUTED), f"data/{PRECOMPUTED} (precomputed)"
+    return (sea_pointing.read_csv(DATA / PRECOMPUTED_6DOF),
+            f"data/{PRECOMPUTED_6DOF} (precomputed)")
+
+
+def lever_arm_numbers(sea_state=6, heights=(0.0, 5.0, 15.0), seconds: float = 120.0,
+                      seed: int = 2016) -> dict:
+    """What an accelerometer on a mast "sees" as roll: ``atan2(f_y, f_z)`` of the specific force
+    at ``(0, 0, h)`` (:meth:`thesis_lib.data.sea.ShipMotion.specific_force`) against the true
+    roll, and the RMS of the difference per height (degrees)."""
+    m = sea_pointing.motion_for(sea_state, seed)
+    t = np.arange(0.0, seconds, 0.05)
+    roll = m.attitude(t)[:, 0]
+    tilt, rms = {}, {}
+    for h in heights:
+        f = m.specific_force(t, lever_arm_m=(0.0, 0.0, h))
+        tilt[h] = np.arctan2(f[:, 1], f[:, 2])
+        rms[h] = float(np.degrees(np.sqrt(np.mean((tilt[h] - roll) ** 2))))
+    return {"t": t, "roll": roll, "tilt": tilt, "rms_deg": rms, "motion": m}

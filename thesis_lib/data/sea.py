@@ -700,8 +700,20 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--speed", type=float, default=0.0, help="ship speed, m/s")
     ap.add_argument("--duration", type=float, default=600.0, help="seconds (default 600)")
     ap.add_argument("--dt", type=float, default=0.01, help="row spacing, s (default 0.01)")
+    ap.add_argument("--lever-arm", metavar="X,Y,Z",
+                    help="sensor position from the motion centre, m, body frame (x forward, "
+                         "y port, z up): write six degrees of freedom (t roll pitch yaw fx fy "
+                         "fz wx wy wz)")
     ap.add_argument("-o", "--output", required=True, help="scenario file to write")
     a = ap.parse_args(argv)
+    lever = None
+    if a.lever_arm is not None:
+        try:
+            lever = tuple(float(v) for v in a.lever_arm.split(","))
+        except ValueError:
+            lever = ()
+        if len(lever) != 3:
+            ap.error(f"--lever-arm wants X,Y,Z in metres, got {a.lever_arm!r}")
     if a.hs is not None and a.tp is None:
         ap.error("--hs needs --tp")
     if a.hs is None and a.tp is not None:
@@ -714,7 +726,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         m = ShipMotion(hs_m=hs, tp_s=tp, seed=a.seed, heading_to_waves_deg=a.waves_from,
                        heading_deg=a.heading, speed_m_s=a.speed, gamma=a.gamma)
-        path = m.write_scenario(a.output, a.duration, a.dt)
+        path = m.write_scenario(a.output, a.duration, a.dt, lever_arm_m=lever)
     except (ValueError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -10,7 +10,7 @@ import numpy as np
 from thesis_lib.figures._common import save
 
 __all__ = ["fig1_frames", "fig_look_angles_map", "fig_sea_spectrum", "fig_ship_motion",
-           "fig_sea_pointing"]
+           "fig_sea_pointing", "fig_lever_arm", "fig_sea_pointing_6dof"]
 
 
 def fig1_frames(azimuth_deg: float, elevation_deg: float, declination_deg: float,
@@ -139,5 +139,53 @@ def fig_sea_pointing(rows: list[dict], half_beam_deg: float, name: str = "sea_po
            title=f"satellite within ±{half_beam_deg:.2f}°")
     a1.legend(fontsize=7)
     a2.legend(fontsize=8)
+    save(fig, name, vector=False)
+    return fig
+
+
+def fig_lever_arm(t, roll_true_rad, tilt_roll_rad: dict, rms_deg: dict, title: str = "",
+                  name: str = "fig_sea_lever_arm"):
+    """Why an accelerometer lies at sea: the roll an accelerometer "sees" (the tilt of the
+    specific force, ``atan2(f_y, f_z)``) against the true roll, for sensors at several heights
+    above the motion centre (``tilt_roll_rad``: {height_m: array}), and the RMS of the
+    difference per height (``rms_deg``)."""
+    import matplotlib.pyplot as plt
+
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 3.8), gridspec_kw={"width_ratios": [3, 1]})
+    a1.plot(t, np.degrees(roll_true_rad), "k", lw=2, label="true roll")
+    for h, tilt in tilt_roll_rad.items():
+        a1.plot(t, np.degrees(tilt), lw=0.9, label=f"accelerometer tilt, sensor {h:g} m up")
+    a1.set(xlabel="t (s)", ylabel="roll (°)", title=title or "what the accelerometer says")
+    a1.legend(fontsize=7, loc="upper right")
+    hs = list(rms_deg)
+    a2.bar([f"{h:g} m" for h in hs], [rms_deg[h] for h in hs], color="tab:red")
+    a2.set(xlabel="sensor height above the motion centre", ylabel="RMS tilt error (°)",
+           title="gravity is not where it seems")
+    save(fig, name, vector=False)
+    return fig
+
+
+def fig_sea_pointing_6dof(rows: list[dict], half_beam_deg: float,
+                          name: str = "sea_pointing_6dof"):
+    """Time in the beam against the sensor's mount height, one line per sea case, strategy and
+    estimator (rows of :func:`thesis_lib.studies.sea_pointing.study`)."""
+    import matplotlib.pyplot as plt
+
+    cases = list(dict.fromkeys(r["sea_state"] for r in rows))
+    fig, axes = plt.subplots(1, len(cases), figsize=(3.2 * len(cases), 3.6), sharey=True,
+                             squeeze=False)
+    for ax, case in zip(axes[0], cases):
+        sel = [r for r in rows if r["sea_state"] == case]
+        for key in dict.fromkeys((r["strategy"], r["estimator"]) for r in sel):
+            rr = sorted((r for r in sel if (r["strategy"], r["estimator"]) == key),
+                        key=lambda r: r["mount_height_m"])
+            lab = key[0] if key[1] == "-" else f"{key[0]}, {key[1]} estimator"
+            ax.plot([r["mount_height_m"] for r in rr], [100 * r["in_beam"] for r in rr], "o-",
+                    label=lab)
+        ax.axhline(95, color="k", lw=0.8, ls=":")
+        ax.set(xlabel="mount height (m)", title=f"sea state {case}" if case != "envelope"
+               else "datasheet envelope", ylim=(0, 102))
+    axes[0][0].set_ylabel(f"time within ±{half_beam_deg:.2f}° (%)")
+    axes[0][-1].legend(fontsize=7)
     save(fig, name, vector=False)
     return fig

@@ -29,6 +29,25 @@ its truth log, and the base is the true attitude played; lockstep emulation, so 
 function of the seed. The twin computes the same error itself (``truth`` log, in C); the
 tests compare the two.
 
+Motion as it is (issue 19). With ``mount_height_m`` set, a run plays the ship motion in six
+degrees of freedom (:meth:`thesis_lib.data.sea.ShipMotion.scenario6`): the GY-87 sits that high
+above the ship's motion centre (lever arm ``(0, 0, h)``, body frame), so its accelerometer
+reads ``f = Rᵀ(a_c − g) + α × r + ω × (ω × r)`` — the heave, surge and sway accelerations and
+the roll's tangential and centripetal terms — not gravity alone, and its gyroscope the body
+rates; the sensors are the datasheet model (``Twin(sensor_model="datasheet",
+calibrated=True)``: MPU6050 and HMC5883L noise densities, gyro bias walk; accelerometer
+offsets and hull iron taken as calibrated away). ``estimator`` selects what the firmware's
+``R``/``F`` and its onboard pointing use: ``"thesis"`` (the three Kalman filters, ``O0``) or
+``"onboard"`` (the quaternion filter, ``O1``). The heading is the magnetometer's: the
+gyrocompass heading (NMEA ``HDT``, ``H1`` of protocol 3's plan) is not in the firmware yet, so
+the table has no ``gyrocompass`` rows. Without ``mount_height_m`` a run is issue 12's (the
+attitude only, the sensors at rest on it, the thesis's noise model).
+
+The table (:func:`study`, :data:`CSV_COLUMNS`): sea states 2, 4, 6 and ``"envelope"`` (the
+datasheet test motion, :class:`thesis_lib.data.sea.SinusoidalMotion`), mount heights 0, 5 and
+15 m, strategies none / host / onboard, estimators thesis / onboard; independent runs go to
+``jobs`` worker processes.
+
 The dish: ``θ3dB ≈ 70 λ/D`` degrees (the usual rule for a parabolic antenna with a typical
 illumination taper, e.g. Maral & Bousquet, *Satellite Communications Systems*, §2.2.5); a
 0.6 m dish at 12 GHz (Ku-band downlink) has θ3dB ≈ 2.9°; the satellite counts as "in the beam"
@@ -41,6 +60,7 @@ import math
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Sequence
 
 import numpy as np
 
@@ -50,7 +70,8 @@ from thesis_lib.data import sea
 __all__ = ["SAT_LON_DEG", "HEADING_DEG", "WAVES_FROM_DEG", "DISH_D_M", "FREQ_HZ",
            "beamwidth_deg", "HALF_BEAM_DEG", "SeaRun", "pointing_error_deg", "run_none",
            "run_host", "run_onboard", "summarize", "study", "write_csv", "read_csv",
-           "CSV_COLUMNS", "STRATEGIES", "ship_target"]
+           "CSV_COLUMNS", "STRATEGIES", "ship_target", "ESTIMATORS", "HEADINGS", "SEA_CASES",
+           "MOUNT_HEIGHTS_M", "motion_for", "run_row", "CSV_COLUMNS_V1"]
 
 SAT_LON_DEG = -70.0
 """Satellite longitude (70° W; a Ku-band slot over South America)."""
@@ -61,8 +82,20 @@ WAVES_FROM_DEG = 60.0
 DISH_D_M = 0.6
 FREQ_HZ = 12e9
 C_M_S = 299_792_458.0
-CSV_COLUMNS = ("strategy", "sea_state", "hs_m", "tp_s", "rms_deg", "p95_deg", "in_beam")
+CSV_COLUMNS = ("strategy", "sea_state", "hs_m", "tp_s", "mount_height_m", "estimator",
+               "heading", "rms_deg", "p95_deg", "in_beam")
+CSV_COLUMNS_V1 = ("strategy", "sea_state", "hs_m", "tp_s", "rms_deg", "p95_deg", "in_beam")
+"""Issue 12's table (no lever arm, the thesis's estimator, magnetometer heading): still read."""
 STRATEGIES = ("none", "host", "onboard")
+ESTIMATORS = ("thesis", "onboard")
+"""``O0`` (the thesis's Kalman filters) and ``O1`` (the onboard quaternion filter)."""
+HEADINGS = ("magnetometer",)
+"""Heading sources in the table; ``"gyrocompass"`` (NMEA HDT) waits for the firmware's ``H1``."""
+SEA_CASES = (2, 4, 6, "envelope")
+"""Rows of the table: WMO sea states and the datasheet test motion."""
+MOUNT_HEIGHTS_M = (0.0, 5.0, 15.0)
+"""Heights of the GY-87 above the ship's motion centre (SAILOR 900-class installation manuals
+limit it by the roll period: 12 m at 4 s ... 48 m at 8 s)."""
 
 
 def beamwidth_deg(diameter_m: float = DISH_D_M, freq_hz: float = FREQ_HZ) -> float:
@@ -114,13 +147,16 @@ class SeaRun:
     info: dict = field(default_factory=dict)
 
 
-def _scenario(motion: sea.ShipMotion, duration_s: float, dt_s: float = 0.02):
-    return motion.scenario(duration_s, dt_s)
+def _scenario(motion: sea.ShipMotion, duration_s: float, dt_s: float = 0.02,
+              mount_height_m: float | None = None):
+    if mount_height_m is None:
+        return motion.scenario(duration_s, dt_s)
+    return motion.scenario6(duration_s, dt_s, lever_arm_m=(0.0, 0.0, float(mount_height_m)))
 
 
 def _base_at(scn, t: np.ndarray) -> np.ndarray:
     """True base at times t (linear interpolation between the scenario rows, as the twin)."""
-    ts, r, p, y = scn
+    ts, r, p, y = scn[:4]
     return np.column_stack([np.interp(t, ts, r), np.interp(t, ts, p), np.interp(t, ts, y)])
 
 
@@ -158,28 +194,48 @@ def _truth_run(strategy: str, proto, scn, t0: float, duration_s: float, target,
                   settle_s, time.perf_counter() - wall0, info)
 
 
-def _open(seed: int, target: satellite.ArmTarget):
+def _open(seed: int, target: satellite.ArmTarget, mount_height_m: float | None = None,
+          estimator: str = "thesis"):
     from thesis_lib.devices.prototype import Prototype
 
-    return Prototype.open(port="emulated", lockstep=True, seed=seed, ack=False,
-                          target=(target.yaw_e, target.elevation))
+    if estimator not in ESTIMATORS:
+        raise ValueError(f"estimator must be one of {ESTIMATORS}, got {estimator!r}")
+    sensors = {} if mount_height_m is None else {"sensor_model": "datasheet", "calibrated": True}
+    proto = Prototype.open(port="emulated", lockstep=True, seed=seed, ack=False,
+                           target=(target.yaw_e, target.elevation), **sensors)
+    if estimator == "onboard":
+        _select_estimator(proto, 1)
+    return proto
+
+
+def _select_estimator(proto, which: int) -> None:
+    """``O<which>`` (PROTOCOL.md "O — orientation estimator"): the reply is ``O <which>``."""
+    import re
+
+    proto._write(b"O%d\n" % which)
+    m = proto._expect(f"O{which}", re.compile(r"^O ([01])$"))
+    if int(m.group(1)) != which:
+        raise RuntimeError(f"O{which}: the firmware answered {m.group(0)!r}")
 
 
 def run_host(motion: sea.ShipMotion, target: satellite.ArmTarget, duration_s: float, *,
              seed: int = 2016, settle_s: float = 20.0, solver: str = "thesis",
-             read: str = "R", ik_time_s: float = 0.001) -> SeaRun:
+             read: str = "R", ik_time_s: float = 0.001, mount_height_m: float | None = None,
+             estimator: str = "thesis") -> SeaRun:
     """The thesis's host-in-the-loop architecture on the emulated prototype (lockstep).
 
     The emulated ship motion starts at the first host cycle; the first ``settle_s`` seconds
     (the sketch's Kalman filters settling from boot) are excluded from the statistics. The
     joints are the HS-422 models' positions (the twin's truth log, every 10 ms).
+    ``mount_height_m``: six degrees of freedom, the sensor that high above the motion centre
+    (module docstring); ``estimator``: ``"thesis"`` or ``"onboard"`` (``O1``).
     """
     from thesis_lib.devices.prototype import device_time, wait_device
 
     wall0 = time.perf_counter()
-    scn = _scenario(motion, duration_s + 1.0)
+    scn = _scenario(motion, duration_s + 1.0, mount_height_m=mount_height_m)
     cycles = 0
-    with _open(seed, target) as proto:
+    with _open(seed, target, mount_height_m, estimator) as proto:
         wait_device(proto, 0.5)
         t0 = proto.twin.play(*scn)
         t_end = t0 + duration_s
@@ -194,14 +250,16 @@ def run_host(motion: sea.ShipMotion, target: satellite.ArmTarget, duration_s: fl
 
 
 def run_onboard(motion: sea.ShipMotion, target: satellite.ArmTarget, duration_s: float, *,
-                seed: int = 2016, settle_s: float = 20.0) -> SeaRun:
+                seed: int = 2016, settle_s: float = 20.0, mount_height_m: float | None = None,
+                estimator: str = "thesis") -> SeaRun:
     """Onboard pointing (protocol 2 ``T``): the firmware solves the IK on its own estimate every
-    50 Hz loop and drives the servos at 1 µs; the host only sets the target once."""
+    50 Hz loop and drives the servos at 1 µs; the host only sets the target once.
+    ``mount_height_m`` and ``estimator`` as :func:`run_host`."""
     from thesis_lib.devices.prototype import wait_device
 
     wall0 = time.perf_counter()
-    scn = _scenario(motion, duration_s + 1.0)
-    with _open(seed, target) as proto:
+    scn = _scenario(motion, duration_s + 1.0, mount_height_m=mount_height_m)
+    with _open(seed, target, mount_height_m, estimator) as proto:
         wait_device(proto, 0.5)
         accepted = proto.point_onboard(target.yaw_e, target.elevation)
         proto.twin.set_target(target.yaw_e, target.elevation)   # truth: the satellite itself
@@ -231,61 +289,141 @@ def summarize(run: SeaRun, half_beam_deg: float = HALF_BEAM_DEG) -> dict:
 _RUNNERS = {"none": run_none, "host": run_host, "onboard": run_onboard}
 
 
-def study(sea_states=(2, 3, 4, 5, 6), strategies=STRATEGIES, duration_s: float = 600.0,
-          seed: int = 2016, settle_s: float = 20.0, progress=None) -> list[dict]:
-    """The table: one row per strategy and sea state (columns :data:`CSV_COLUMNS` plus
-    ``wall_s``). The ship motion of a sea state is the same for every strategy (seeded)."""
+def motion_for(case, seed: int = 2016):
+    """The ship motion of a table row: a WMO sea state (seeded ``seed + code``, the study's
+    heading and wave direction) or ``"envelope"`` (the datasheet test motion)."""
+    if case == "envelope":
+        return sea.ShipMotion.envelope(heading_deg=HEADING_DEG)
+    code = int(case)
+    return sea.for_sea_state(code, seed=seed + code, heading_deg=HEADING_DEG,
+                             heading_to_waves_deg=WAVES_FROM_DEG)
+
+
+def run_row(case, strategy: str, mount_height_m: float | None = None,
+            estimator: str = "thesis", duration_s: float = 600.0, seed: int = 2016,
+            settle_s: float = 20.0) -> dict:
+    """One row of the table (a function of its arguments only: runs in any process)."""
+    if strategy not in _RUNNERS:
+        raise ValueError(f"study: unknown strategy {strategy!r} (use {STRATEGIES})")
+    motion = motion_for(case, seed)
     target = ship_target()
-    rows = []
-    for code in sea_states:
-        motion = sea.for_sea_state(code, seed=seed + code, heading_deg=HEADING_DEG,
-                                   heading_to_waves_deg=WAVES_FROM_DEG)
-        for strat in strategies:
-            if strat not in _RUNNERS:
-                raise ValueError(f"study: unknown strategy {strat!r} (use {STRATEGIES})")
-            fn = _RUNNERS[strat]
-            kw = {"settle_s": settle_s} if strat == "none" else {"settle_s": settle_s,
-                                                                  "seed": seed}
-            run = fn(motion, target, duration_s + (settle_s if strat == "none" else 0.0), **kw)
-            s = summarize(run)
-            row = {"strategy": strat, "sea_state": code, "hs_m": motion.hs_m,
-                   "tp_s": motion.tp_s, "rms_deg": s["rms_deg"], "p95_deg": s["p95_deg"],
-                   "in_beam": s["in_beam"], "wall_s": run.wall_s}
-            rows.append(row)
+    if strategy == "none":
+        run = run_none(motion, target, duration_s + settle_s, settle_s=settle_s)
+        est = heading = "-"
+    else:
+        run = _RUNNERS[strategy](motion, target, duration_s, settle_s=settle_s, seed=seed,
+                                 mount_height_m=mount_height_m, estimator=estimator)
+        est, heading = estimator, "magnetometer"
+    st = summarize(run)
+    return {"strategy": strategy, "sea_state": case if case == "envelope" else int(case),
+            "hs_m": float(motion.hs_m), "tp_s": float(motion.tp_s),
+            "mount_height_m": float("nan") if mount_height_m is None else float(mount_height_m),
+            "estimator": est, "heading": heading, "rms_deg": st["rms_deg"],
+            "p95_deg": st["p95_deg"], "in_beam": st["in_beam"], "wall_s": run.wall_s}
+
+
+def _run_task(task: dict) -> dict:
+    return run_row(**task)
+
+
+def study(sea_states=SEA_CASES, strategies=STRATEGIES, duration_s: float = 600.0,
+          seed: int = 2016, settle_s: float = 20.0, progress=None, *,
+          heights=MOUNT_HEIGHTS_M, estimators=ESTIMATORS, jobs: int = 2) -> list[dict]:
+    """The table: one row per sea case, strategy, mount height and estimator (columns
+    :data:`CSV_COLUMNS` plus ``wall_s``); ``none`` does not use the sensors, so it is run once
+    per sea case and listed at every height (estimator and heading ``-``). The ship motion of a
+    case is the same for every row (seeded). Independent runs go to ``jobs`` processes
+    (lockstep emulation: the rows do not depend on ``jobs`` or on the order)."""
+    for st in strategies:
+        if st not in _RUNNERS:
+            raise ValueError(f"study: unknown strategy {st!r} (use {STRATEGIES})")
+    for e in estimators:
+        if e not in ESTIMATORS:
+            raise ValueError(f"study: unknown estimator {e!r} (use {ESTIMATORS})")
+    common = {"duration_s": duration_s, "seed": seed, "settle_s": settle_s}
+    tasks = []
+    for case in sea_states:
+        for st in strategies:
+            if st == "none":
+                tasks.append({"case": case, "strategy": st, **common})
+                continue
+            for h in heights:
+                for e in estimators:
+                    tasks.append({"case": case, "strategy": st, "mount_height_m": h,
+                                  "estimator": e, **common})
+    results: list[dict | None] = [None] * len(tasks)
+    if jobs > 1 and len(tasks) > 1:
+        import concurrent.futures as cf
+        import multiprocessing as mp
+
+        with cf.ProcessPoolExecutor(max_workers=jobs, mp_context=mp.get_context("spawn")) as ex:
+            futs = {ex.submit(_run_task, t): i for i, t in enumerate(tasks)}
+            for fut in cf.as_completed(futs):
+                results[futs[fut]] = row = fut.result()
+                if progress is not None:
+                    progress(row)
+    else:
+        for i, t in enumerate(tasks):
+            results[i] = row = _run_task(t)
             if progress is not None:
                 progress(row)
+    rows = []
+    for t, r in zip(tasks, results):
+        if t["strategy"] == "none":
+            rows += [{**r, "mount_height_m": float("nan") if h is None else float(h)}
+                     for h in heights]
+        else:
+            rows.append(r)
     return rows
 
 
-def write_csv(rows: list[dict], path=None) -> Path:
-    """Write the table as ``figures/sea_pointing.csv`` (columns :data:`CSV_COLUMNS`)."""
+def write_csv(rows: list[dict], path=None, comments: Sequence[str] = ()) -> Path:
+    """Write the table as ``figures/sea_pointing.csv`` (columns :data:`CSV_COLUMNS`; ``#``
+    comment lines first)."""
     from thesis_lib.paths import figure_path
 
     path = figure_path("sea_pointing", "csv") if path is None else Path(path)
     with open(path, "w", newline="") as fh:
+        for c in comments:
+            fh.write(f"# {c}\n")
         w = csv.writer(fh)
         w.writerow(CSV_COLUMNS)
         for r in rows:
             w.writerow([r["strategy"], r["sea_state"], f"{r['hs_m']:g}", f"{r['tp_s']:g}",
+                        f"{r.get('mount_height_m', float('nan')):g}",
+                        r.get("estimator", "thesis"), r.get("heading", "magnetometer"),
                         f"{r['rms_deg']:.3f}", f"{r['p95_deg']:.3f}", f"{r['in_beam']:.4f}"])
     return path
 
 
 def read_csv(path=None) -> list[dict]:
-    """Read a table written by :func:`write_csv` (numbers as floats, sea_state as int)."""
+    """Read a table written by :func:`write_csv` (numbers as floats, a sea state code as int,
+    ``"envelope"`` as is); issue 12's table (:data:`CSV_COLUMNS_V1`) reads with
+    ``mount_height_m`` NaN, the thesis's estimator and the magnetometer heading."""
     from thesis_lib.paths import figure_path
 
     path = figure_path("sea_pointing", "csv") if path is None else Path(path)
     with open(path, newline="") as fh:
         rd = csv.DictReader(ln for ln in fh if not ln.startswith("#"))
-        if tuple(rd.fieldnames or ()) != CSV_COLUMNS:
+        cols = tuple(rd.fieldnames or ())
+        if cols not in (CSV_COLUMNS, CSV_COLUMNS_V1):
             raise ValueError(f"{path}: header must be {','.join(CSV_COLUMNS)}, got "
                              f"{rd.fieldnames}")
         out = []
         for lineno, r in enumerate(rd, 2):     # line numbers count data lines only
             try:
-                out.append({"strategy": r["strategy"], "sea_state": int(r["sea_state"]),
-                            **{k: float(r[k]) for k in CSV_COLUMNS[2:]}})
+                ss = r["sea_state"]
+                row = {"strategy": r["strategy"],
+                       "sea_state": ss if ss == "envelope" else int(ss),
+                       **{k: float(r[k]) for k in ("hs_m", "tp_s", "rms_deg", "p95_deg",
+                                                   "in_beam")}}
+                if cols == CSV_COLUMNS:
+                    row.update(mount_height_m=float(r["mount_height_m"]),
+                               estimator=r["estimator"], heading=r["heading"])
+                else:
+                    row.update(mount_height_m=float("nan"), estimator="thesis",
+                               heading="magnetometer")
+                out.append(row)
             except (TypeError, ValueError):
                 raise ValueError(f"{path}:{lineno}: not a number in {r}") from None
     return out
@@ -298,28 +436,49 @@ def main(argv: list[str] | None = None) -> int:
 
     ap = argparse.ArgumentParser(prog="python -m thesis_lib.studies.sea_pointing",
                                  description="Pointing at a geostationary satellite from a ship "
-                                             "off Rio de Janeiro, sea states 2-6 (lockstep "
+                                             "off Rio de Janeiro: sea states and the datasheet "
+                                             "envelope, mount heights, estimators (lockstep "
                                              "emulation; writes figures/sea_pointing.csv).")
     ap.add_argument("--duration", type=float, default=600.0, help="seconds per run (600)")
-    ap.add_argument("--sea-states", default="2,3,4,5,6")
+    ap.add_argument("--sea-states", default=",".join(map(str, SEA_CASES)),
+                    help="comma list of WMO codes and/or 'envelope' (default 2,4,6,envelope)")
     ap.add_argument("--strategies", default=",".join(STRATEGIES))
+    ap.add_argument("--heights", default=",".join(f"{h:g}" for h in MOUNT_HEIGHTS_M),
+                    help="mount heights above the motion centre, m (default 0,5,15)")
+    ap.add_argument("--estimators", default=",".join(ESTIMATORS))
+    ap.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
     ap.add_argument("--seed", type=int, default=2016)
     ap.add_argument("--out", help="CSV path (default figures/sea_pointing.csv)")
     a = ap.parse_args(argv)
     try:
-        codes = [int(c) for c in a.sea_states.split(",")]
+        cases = [c if c == "envelope" else int(c) for c in a.sea_states.split(",")]
         strats = a.strategies.split(",")
+        heights = [float(h) for h in a.heights.split(",")]
+        ests = a.estimators.split(",")
         t0 = time.perf_counter()
-        rows = study(codes, strats, a.duration, a.seed,
-                     progress=lambda r: print(f"{r['strategy']:8s} sea state {r['sea_state']}: "
-                                              f"RMS {r['rms_deg']:.2f}°, 95 % {r['p95_deg']:.2f}°, "
-                                              f"in beam {100 * r['in_beam']:.1f} % "
+        rows = study(cases, strats, a.duration, a.seed, heights=heights, estimators=ests,
+                     jobs=a.jobs,
+                     progress=lambda r: print(f"{r['strategy']:8s} {str(r['sea_state']):8s} "
+                                              f"h {r['mount_height_m']:4g} m {r['estimator']:7s}"
+                                              f": RMS {r['rms_deg']:.2f}°, 95 % "
+                                              f"{r['p95_deg']:.2f}°, in beam "
+                                              f"{100 * r['in_beam']:.1f} % "
                                               f"({r['wall_s']:.1f} s wall)", flush=True))
-        path = write_csv(rows, a.out)
+        wall = time.perf_counter() - t0
+        path = write_csv(rows, a.out, comments=[
+            "synthetic: yes -- the sea-pointing table (issues 12, 19), seeded ship motion "
+            "through the lockstep emulated prototype, six degrees of freedom",
+            f"made by: python -m thesis_lib.studies.sea_pointing {' '.join(argv or sys.argv[1:])}"
+            f" ({a.duration:g} s per run, seed {a.seed}; {wall:.0f} s wall, {a.jobs} jobs)",
+            "sensor at mount_height_m above the motion centre (lever arm 0,0,h), datasheet "
+            "sensor model (calibrated); heading magnetometer (no gyrocompass HDT in the "
+            "firmware yet); none: no sensors (same at every height)",
+            f"in_beam = share of time within half the 3 dB beamwidth of a 0.6 m dish at 12 GHz "
+            f"({HALF_BEAM_DEG:.3f} deg)"])
     except (ValueError, NotImplementedError, OSError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    print(f"wrote {path} ({time.perf_counter() - t0:.0f} s wall)")
+    print(f"wrote {path} ({wall:.0f} s wall)")
     return 0
 
 
