@@ -6,6 +6,10 @@ seed, not of the machine's load, but their wall time is): "onboard" sets the tar
 (``T``) and plays 600 s of sea state 5 (one ``run``); "host" closes the thesis's
 host-in-the-loop (R + IK + silent U) for 600 s; the idle-skip row compares 60 s of host mode
 with and without ``fastidle``. Both include the twin's HS-422 models and truth log.
+
+The lever-arm rows (issue 19): onboard pointing on sea state 6 with the GY-87 15 m above the
+ship's motion centre (six degrees of freedom, datasheet sensors), with each estimator; the
+target is the 0.6 m Ku-band dish in its beam ≥ 95 % of the time (``LEVER_ARM_TARGET``).
 """
 from __future__ import annotations
 
@@ -20,6 +24,9 @@ from thesis_lib.studies import sea_pointing
 
 N = 1_000_000
 N_LOOP = 10_000
+LEVER_ARM_TARGET = 0.95
+"""Share of time in the beam wanted on sea state 6 with a 15 m mast (onboard pointing)."""
+LEVER_ARM_DURATION_S = 300.0
 
 
 def _look_angle_rows() -> list[dict]:
@@ -75,4 +82,13 @@ def run() -> list[dict]:
                      "unit": "x real time", "target": ">= 5 (<= 120 s wall)",
                      "pass": 600.0 / w >= 5,
                      "note": f"{w:.1f} s wall, sea state 5, RMS {s['rms_deg']:.2f} deg{extra}"})
+    for est in sea_pointing.ESTIMATORS:
+        r = sea_pointing.run_row(6, "onboard", 15.0, est, duration_s=LEVER_ARM_DURATION_S)
+        rows.append({"metric": f"in beam, sea state 6, 15 m mast, onboard pointing, {est} "
+                               "estimator", "value": 100 * r["in_beam"], "unit": "%",
+                     "target": f">= {100 * LEVER_ARM_TARGET:.0f} %",
+                     "pass": r["in_beam"] >= LEVER_ARM_TARGET,
+                     "note": f"{LEVER_ARM_DURATION_S:.0f} s after 20 s settling, RMS "
+                             f"{r['rms_deg']:.2f} deg, 6 DOF, datasheet sensors; "
+                             f"{r['wall_s']:.0f} s wall"})
     return rows

@@ -92,3 +92,16 @@ def test_conclusions_match_the_precomputed_table():
                                                         10.0))["rms_deg"]
     assert _number(r"alone costs ([0-9.]+)° for this") == round(lost, 2)
     assert lost > sea_pointing.HALF_BEAM_DEG
+
+
+def test_lever_arm_section_claims():
+    """Section 7's words about the accelerometer's tilt on sea state 6 (computed by
+    nb09.lever_arm_numbers, itself checked against finite differences in test_sea_6dof)."""
+    md = _markdown()
+    assert "Even at the motion centre the sway and heave accelerations tilt the apparent" in md
+    la = nb09.lever_arm_numbers(6, heights=(0.0, 5.0, 15.0), seconds=120.0)
+    roll_rms = math.degrees(float(la["roll"].std()))
+    assert 1.0 < la["rms_deg"][0.0] < 5.0                 # "a few degrees"
+    assert la["rms_deg"][15.0] > roll_rms                  # "larger than the roll it should measure"
+    assert la["rms_deg"][0.0] < la["rms_deg"][5.0] < la["rms_deg"][15.0]
+    assert _number(r"full performance up to ([0-9]+) m at a 4 s roll period") == 12

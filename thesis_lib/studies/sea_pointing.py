@@ -446,6 +446,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--heights", default=",".join(f"{h:g}" for h in MOUNT_HEIGHTS_M),
                     help="mount heights above the motion centre, m (default 0,5,15)")
     ap.add_argument("--estimators", default=",".join(ESTIMATORS))
+    ap.add_argument("--at-rest", action="store_true",
+                    help="issue 12's table: the sensors at rest on the attitude (no lever arm, "
+                         "thesis noise model, thesis estimator); ignores --heights/--estimators")
     ap.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
     ap.add_argument("--seed", type=int, default=2016)
     ap.add_argument("--out", help="CSV path (default figures/sea_pointing.csv)")
@@ -453,8 +456,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         cases = [c if c == "envelope" else int(c) for c in a.sea_states.split(",")]
         strats = a.strategies.split(",")
-        heights = [float(h) for h in a.heights.split(",")]
-        ests = a.estimators.split(",")
+        heights = [None] if a.at_rest else [float(h) for h in a.heights.split(",")]
+        ests = ["thesis"] if a.at_rest else a.estimators.split(",")
         t0 = time.perf_counter()
         rows = study(cases, strats, a.duration, a.seed, heights=heights, estimators=ests,
                      jobs=a.jobs,
@@ -470,9 +473,11 @@ def main(argv: list[str] | None = None) -> int:
             "through the lockstep emulated prototype, six degrees of freedom",
             f"made by: python -m thesis_lib.studies.sea_pointing {' '.join(argv or sys.argv[1:])}"
             f" ({a.duration:g} s per run, seed {a.seed}; {wall:.0f} s wall, {a.jobs} jobs)",
-            "sensor at mount_height_m above the motion centre (lever arm 0,0,h), datasheet "
-            "sensor model (calibrated); heading magnetometer (no gyrocompass HDT in the "
-            "firmware yet); none: no sensors (same at every height)",
+            ("sensors at rest on the attitude (issue 12: no lever arm, thesis noise model)"
+             if a.at_rest else
+             "sensor at mount_height_m above the motion centre (lever arm 0,0,h), datasheet "
+             "sensor model (calibrated); heading magnetometer (no gyrocompass HDT in the "
+             "firmware yet); none: no sensors (same at every height)"),
             f"in_beam = share of time within half the 3 dB beamwidth of a 0.6 m dish at 12 GHz "
             f"({HALF_BEAM_DEG:.3f} deg)"])
     except (ValueError, NotImplementedError, OSError) as exc:
