@@ -105,3 +105,31 @@ def test_lever_arm_section_claims():
     assert la["rms_deg"][15.0] > roll_rms                  # "larger than the roll it should measure"
     assert la["rms_deg"][0.0] < la["rms_deg"][5.0] < la["rms_deg"][15.0]
     assert _number(r"full performance up to ([0-9]+) m at a 4 s roll period") == 12
+
+
+def test_lever_arm_conclusions_match_the_precomputed_table():
+    """Section 8 quotes data/sea_pointing_6dof.csv (the table section 7 shows by default)."""
+    from thesis_lib.paths import DATA
+
+    path = DATA / nb09.PRECOMPUTED_6DOF
+    rows = {(r["strategy"], r["sea_state"], r["mount_height_m"], r["estimator"]): r
+            for r in sea_pointing.read_csv(path)}
+    pct = lambda c, h, e="thesis": 100 * rows[("onboard", c, h, e)]["in_beam"]   # noqa: E731
+    md = _markdown()
+    partial = path.read_text().startswith("# PARTIAL")
+    assert ("The committed table is **partial**" in md) == partial
+    m = re.search(r"sea\s+state 6 keeps the 0.6 m dish in the beam ([0-9]+) % of the time with "
+                  r"the sensor at the motion\s+centre, ([0-9]+) % at 5 m and ([0-9]+) % at 15 m "
+                  r"\(([0-9.]+)° RMS\)", md)
+    assert m, "section 8 no longer quotes sea state 6"
+    assert [int(m.group(i)) for i in (1, 2, 3)] == [round(pct(6, h)) for h in (0.0, 5.0, 15.0)]
+    assert float(m.group(4)) == round(rows[("onboard", 6, 15.0, "thesis")]["rms_deg"], 2)
+    assert _number(r"in the beam\s+([0-9]+) % of the time at 0 m") == round(pct(2, 0.0))
+    assert _number(r"of the time at 0 m and ([0-9]+) % at 15 m") == round(pct(2, 15.0))
+    env = [100 * r["in_beam"] for k, r in rows.items() if k[1] == "envelope"]
+    assert _number(r"\(at most ([0-9]+) % in the beam\)") == round(max(env))
+    sea_ob = [rows[("onboard", c, h, "onboard")] for c in (4, 6) for h in (0.0, 5.0, 15.0)]
+    assert _number(r"at every height \(([0-9]+) % in the beam") == round(
+        100 * max(r["in_beam"] for r in sea_ob))
+    assert _number(r"on sea states 4 and 6, about ([0-9]+)° RMS") == round(
+        min(r["rms_deg"] for r in sea_ob))

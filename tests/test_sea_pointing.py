@@ -152,3 +152,20 @@ def test_six_dof_run_on_a_mast_through_the_emulator():
     assert np.max(np.abs(run.base[:, 0])) > np.radians(20)        # the envelope's 25° roll
     row = sp.summarize(run)
     assert 0.0 <= row["in_beam"] <= 1.0 and np.isfinite(row["rms_deg"])
+
+
+@pytest.mark.slow
+def test_onboard_estimator_drifts_with_a_gyro_bias_on_a_moving_ship():
+    """Notebook 09 §8's diagnosis of the O1 rows: on sea state 4 the onboard quaternion filter
+    keeps the dish in the beam with a bias-free gyroscope, and loses it with a constant bias of
+    40 counts (0.9 °/s) — it learns the bias only at rest, and a ship is never at rest."""
+    tgt = sp.ship_target()
+    m = sp.motion_for(4)
+    clean = sp.summarize(sp.run_onboard(m, tgt, 40.0, settle_s=10.0, estimator="onboard",
+                                        gyro_bias=(0, 0, 0)))
+    biased = sp.run_onboard(m, tgt, 40.0, settle_s=10.0, estimator="onboard",
+                            gyro_bias=(40, -40, 40))
+    assert clean["in_beam"] >= 0.95
+    late = biased.error_deg[biased.t >= 30.0]
+    early = biased.error_deg[(biased.t >= 10.0) & (biased.t < 20.0)]
+    assert sp.summarize(biased)["in_beam"] < 0.2 and np.mean(late) > np.mean(early) + 3.0

@@ -195,12 +195,14 @@ def _truth_run(strategy: str, proto, scn, t0: float, duration_s: float, target,
 
 
 def _open(seed: int, target: satellite.ArmTarget, mount_height_m: float | None = None,
-          estimator: str = "thesis"):
+          estimator: str = "thesis", gyro_bias=None):
     from thesis_lib.devices.prototype import Prototype
 
     if estimator not in ESTIMATORS:
         raise ValueError(f"estimator must be one of {ESTIMATORS}, got {estimator!r}")
     sensors = {} if mount_height_m is None else {"sensor_model": "datasheet", "calibrated": True}
+    if gyro_bias is not None:
+        sensors["gyro_bias"] = tuple(gyro_bias)
     proto = Prototype.open(port="emulated", lockstep=True, seed=seed, ack=False,
                            target=(target.yaw_e, target.elevation), **sensors)
     if estimator == "onboard":
@@ -251,15 +253,16 @@ def run_host(motion: sea.ShipMotion, target: satellite.ArmTarget, duration_s: fl
 
 def run_onboard(motion: sea.ShipMotion, target: satellite.ArmTarget, duration_s: float, *,
                 seed: int = 2016, settle_s: float = 20.0, mount_height_m: float | None = None,
-                estimator: str = "thesis") -> SeaRun:
+                estimator: str = "thesis", gyro_bias=None) -> SeaRun:
     """Onboard pointing (protocol 2 ``T``): the firmware solves the IK on its own estimate every
     50 Hz loop and drives the servos at 1 µs; the host only sets the target once.
-    ``mount_height_m`` and ``estimator`` as :func:`run_host`."""
+    ``mount_height_m`` and ``estimator`` as :func:`run_host`; ``gyro_bias`` (counts) overrides
+    the twin's seeded constant gyro bias."""
     from thesis_lib.devices.prototype import wait_device
 
     wall0 = time.perf_counter()
     scn = _scenario(motion, duration_s + 1.0, mount_height_m=mount_height_m)
-    with _open(seed, target, mount_height_m, estimator) as proto:
+    with _open(seed, target, mount_height_m, estimator, gyro_bias) as proto:
         wait_device(proto, 0.5)
         accepted = proto.point_onboard(target.yaw_e, target.elevation)
         proto.twin.set_target(target.yaw_e, target.elevation)   # truth: the satellite itself
