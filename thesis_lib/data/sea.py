@@ -500,7 +500,10 @@ class ShipMotion(_RigidBody):
     @classmethod
     def envelope(cls, **kwargs) -> "SinusoidalMotion":
         """The sinusoidal test motion of stabilised marine antenna datasheets
-        (:class:`SinusoidalMotion`; keyword arguments override its defaults)."""
+        (:class:`SinusoidalMotion`; keyword arguments override its defaults): roll 25°/8 s,
+        pitch 15°/6 s, yaw 8°/15 s, heave 0.5 g, surge 0.2 g, sway 0.2 g — figures of the kind
+        typical stabilised marine VSAT/TVRO antenna datasheets give as their "ship motion"
+        specification; illustrative, not one product's."""
         return SinusoidalMotion(**kwargs)
 
     # ------------------------------------------------------------------ formulas (checks)

@@ -21,7 +21,14 @@ def main(argv: list[str] | None = None) -> int:
                     "'truth' (actual joints, true pointing error), 'target YAW ELEV', 'quit'.")
     ap.add_argument("--firmware", help="firmware ELF (default firmware/build/basecomp.elf)")
     ap.add_argument("--servo-log", help="file for the decoded servo angles")
-    ap.add_argument("--scenario", help="base trajectory file: rows 't roll pitch yaw' (s, deg)")
+    ap.add_argument("--scenario", help="base trajectory file: rows 't roll pitch yaw' (s, deg), "
+                    "or 10 columns adding 'fx fy fz' (m/s^2) 'wx wy wz' (rad/s): six degrees "
+                    "of freedom (python -m thesis_lib.data.sea --lever-arm)")
+    ap.add_argument("--sensor-model", choices=("thesis", "datasheet"), default="thesis",
+                    help="thesis (default) or datasheet: MPU6050/HMC5883L noise densities, gyro "
+                         "bias walk, accelerometer offsets, hull iron")
+    ap.add_argument("--calibrated", action="store_true",
+                    help="with --sensor-model datasheet: no accelerometer offsets, no hull iron")
     ap.add_argument("--attitude", default="0,0,0", help="initial ROLL,PITCH,YAW in degrees")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--fast", action="store_true", help="run as fast as possible (not real time)")
@@ -61,7 +68,8 @@ def main(argv: list[str] | None = None) -> int:
         tw = Twin(a.firmware, attitude=att, scenario=a.scenario, seed=a.seed,
                   realtime=not a.fast, servo_log=a.servo_log, link=a.link, faults=a.fault,
                   on_event=show, servo_supply=a.servo_supply, servo_tau=a.servo_tau,
-                  target=target, truth_log=a.truth_log)
+                  target=target, truth_log=a.truth_log, sensor_model=a.sensor_model,
+                  calibrated=a.calibrated)
     except (TwinError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
