@@ -252,8 +252,9 @@ class Twin:
         Firmware ELF (default ``firmware/build/basecomp.elf``).
     attitude : (roll, pitch, yaw)
         Initial base attitude, rad.
-    scenario : path or (t, roll, pitch, yaw) arrays, optional
-        Base trajectory played from the MCU reset (s, rad).
+    scenario : path or (t, roll, pitch, yaw[, specific_force, body_rate]) arrays, optional
+        Base trajectory played from the MCU reset (s, rad; with six degrees of freedom also
+        the specific force, m/s², and the body rates, rad/s, the sensors feel).
     counts : path or Recording, optional
         Raw counts replayed instead of the model (``t ax ay az gx gy gz mx my mz`` rows or a
         :class:`thesis_lib.data.recordings.Recording`).
@@ -306,6 +307,15 @@ class Twin:
     flash_empty : bool
         With ``bootloader``: the application flash starts erased (the ELF still gives the
         symbols; fast idle turns on only while the flash holds exactly that ELF's image).
+    sensor_model : {"thesis", "datasheet"}
+        ``"thesis"`` (default): white noise of ``noise`` counts and a seeded constant gyro bias.
+        ``"datasheet"``: the MPU6050's noise densities (gyro 0.005 °/s/√Hz, accelerometer
+        400 µg/√Hz over the DLPF bandwidth), a gyro bias random walk, seeded accelerometer
+        zero-g offsets within the datasheet's tolerance, the HMC5883L's 2 mG noise and a steel
+        hull's seeded hard and soft iron (``firmware/twin/gy87.c``, ``datasheet_sensor``).
+    calibrated : bool
+        With ``"datasheet"``: no accelerometer offsets and no hull iron (what a calibration
+        removes); the noise and the bias walk stay.
     fast_idle : bool
         Skip the firmware's idle busy-wait (``firmware/twin/fastidle.h``: the core sleeps
         until the next interrupt or until just before the next 50 Hz tick; ~2.5× faster, the
@@ -323,7 +333,8 @@ class Twin:
                  servo_tau: float = SERVO_TAU_S, servo_deadband_us: float = SERVO_DEADBAND_US,
                  target: Sequence[float] | None = None, truth_log=None,
                  truth_dt: float = 0.01, fast_idle: bool = True, bootloader=False,
-                 flash_empty: bool = False):
+                 flash_empty: bool = False, sensor_model: str = "thesis",
+                 calibrated: bool = False):
         if build_first and not TWIN_BIN.exists():
             build()
         if not TWIN_BIN.exists():
@@ -357,6 +368,16 @@ class Twin:
             args += ["--counts", str(self._counts_file(counts))]
         if noise is not None:
             args += ["--noise", ",".join(f"{float(v):g}" for v in noise)]
+        if sensor_model not in ("thesis", "datasheet"):
+            raise ValueError(f"Twin: sensor_model must be 'thesis' or 'datasheet', got "
+                             f"{sensor_model!r}")
+        if sensor_model == "datasheet":
+            if noise is not None:
+                raise ValueError("Twin: noise= is for sensor_model='thesis' (the datasheet "
+                                 "model has its own)")
+            args += ["--sensor-model", "datasheet"] + (["--calibrated"] if calibrated else [])
+        elif calibrated:
+            raise ValueError("Twin: calibrated=True needs sensor_model='datasheet'")
         if gyro_bias is not None:
             args += ["--gyro-bias", ",".join(f"{float(v):g}" for v in gyro_bias)]
         if realtime:
@@ -423,7 +444,11 @@ class Twin:
     def _scenario_file(self, scenario) -> Path:
         if isinstance(scenario, (str, os.PathLike)):
             return Path(scenario)
-        t, r, p, y = (np.asarray(v, dtype=float).reshape(-1) for v in scenario)
+        scenario = list(scenario)
+        if len(scenario) not in (4, 6):
+            raise ValueError(f"scenario: expected (t, roll, pitch, yaw) or (t, roll, pitch, yaw, "
+                             f"specific_force, body_rate), got {len(scenario)} items")
+        t, r, p, y = (np.asarray(v, dtype=float).reshape(-1) for v in scenario[:4])
         for name, col in (("t", t), ("roll", r), ("pitch", p), ("yaw", y)):
             bad = np.flatnonzero(~np.isfinite(col))
             if col.shape != t.shape:
@@ -433,8 +458,22 @@ class Twin:
                                  f"(t={t[bad[0]]!r}, {name}={col[bad[0]]!r}); "
                                  f"{bad.size} such row(s)")
         path = self._tmp / f"scenario_{len(os.listdir(self._tmp))}.txt"
-        rows = np.column_stack([t, np.degrees(r), np.degrees(p), np.degrees(y)])
-        np.savetxt(path, rows, fmt="%.6f", header="t_s roll_deg pitch_deg yaw_deg")
+        cols = [t, np.degrees(r), np.degrees(p), np.degrees(y)]
+        header = "t_s roll_deg pitch_deg yaw_deg"
+        if len(scenario) == 6:           # six degrees of freedom: what the sensors feel
+            f, w = (np.asarray(v, dtype=float).reshape(-1, 3) for v in scenario[4:])
+            if len(f) != len(t) or len(w) != len(t):
+                raise ValueError(f"scenario: specific_force and body_rate need {len(t)} rows "
+                                 f"(one per time), got {len(f)} and {len(w)}")
+            for name, arr in (("specific_force", f), ("body_rate", w)):
+                bad = np.flatnonzero(~np.isfinite(arr).all(axis=1))
+                if bad.size:
+                    raise ValueError(f"scenario: {name} is not finite at row {bad[0]} "
+                                     f"(t={t[bad[0]]!r}); {bad.size} such row(s)")
+            cols += [f, w]
+            header += " fx_m_s2 fy_m_s2 fz_m_s2 wx_rad_s wy_rad_s wz_rad_s"
+        rows = np.column_stack(cols)
+        np.savetxt(path, rows, fmt="%.6f", header=header)
         return path
 
     def _counts_file(self, counts) -> Path:
@@ -574,9 +613,19 @@ class Twin:
         r = self.command("set " + " ".join(_fmt(math.degrees(float(v))) for v in vals))
         return float(r["t"])
 
-    def play(self, t, roll, pitch, yaw) -> float:
-        """Play a base trajectory (s, rad) from now; returns its emulated start time."""
-        r = self.command(f"scenario {self._scenario_file((t, roll, pitch, yaw))}")
+    def play(self, t, roll, pitch, yaw, specific_force=None, body_rate=None) -> float:
+        """Play a base trajectory (s, rad) from now; returns its emulated start time.
+
+        With ``specific_force`` (N, 3) m/s² and ``body_rate`` (N, 3) rad/s (body frame, e.g.
+        :meth:`thesis_lib.data.sea.ShipMotion.scenario6`) the emulated accelerometer and
+        gyroscope read those instead of a body at rest on the interpolated attitude.
+        """
+        scn = (t, roll, pitch, yaw)
+        if (specific_force is None) != (body_rate is None):
+            raise ValueError("play: give both specific_force and body_rate, or neither")
+        if specific_force is not None:
+            scn = scn + (specific_force, body_rate)
+        r = self.command(f"scenario {self._scenario_file(scn)}")
         return float(r["t"])
 
     def replay(self, counts) -> float:
