@@ -10,13 +10,15 @@ ARDUINO   ?= /usr/share/arduino/hardware/arduino/avr
 CORE_DIR  := $(ARDUINO)/cores/arduino
 VARIANT   := $(ARDUINO)/variants/standard
 BUILD     := build
-# 28 KB (28672 B) of the UNO's 32 256 B (32 KB minus the optiboot bootloader): the target of
+# The UNO's 32 256 B (32 KB minus the 512 B optiboot bootloader), issue 22 (protocol 3: either
+# magnetometer, bus clear, calibration). Before: 28 KB (28672 B), the target of
 # issues 11 and 13. With both (onboard pointing + onboard estimator) the sketch needed 29.7 KB
 # over the Arduino Wire library; the own small TWI master (basecomp/i2c_regs.cpp) brought it
 # back to 27.6 KB, with the usual flags (no -mrelax, no -mcall-prologues).
-FLASH_MAX := 28672
-# 1.2 KB of static SRAM (.data + .bss): leaves ~800 B of the 2 KB for the stack
-SRAM_MAX  := 1228
+FLASH_MAX := 32256
+# 1.5 KB of static SRAM (.data + .bss): leaves 512 B of the 2 KB for the stack (issue 22;
+# before: 1228 B)
+SRAM_MAX  := 1536
 
 CC   := avr-gcc
 CXX  := avr-g++
@@ -89,7 +91,8 @@ $(BUILD)/core $(BUILD)/sketch $(BUILD)/host:
 	mkdir -p $@
 
 # ---- host side: the pure modules with the host compiler ----------------------------------
-PURE     := attitude kalman estimator protocol format servo_map health ik_closed pointing qfilter qfilter_step
+PURE     := attitude kalman estimator protocol format servo_map health ik_closed pointing qfilter qfilter_step \
+            magnetometer qmc5883l
 PURE_SRC := $(patsubst %,$(SKETCH)/%.cpp,$(PURE))
 HOSTCXX  ?= g++
 HOSTFLAGS := -std=c++17 -O2 -g -Wall -Wextra -Werror -ffp-contract=off -I$(SKETCH)

@@ -466,7 +466,7 @@ class ProtocolModel:
             self._say(f"F {TEL['t']} " + " ".join(_arduino_float(TEL[k], 6)
                                                   for k in ("roll", "pitch", "yaw")) + f" {self.flags}")
         elif ch == "I":
-            self._say("I basecomp 1.1.0 proto=2 loop_hz=50 baud=9600")
+            self._say("I basecomp 1.2.0 proto=3 loop_hz=50 baud=9600 mag=hmc5883l")
         elif ch == "P":  # no loop runs in the host build: no solve, no pointing flags
             th = " ".join(_arduino_float(float(v), 2) for v in self.ob_theta)
             self._say(f"P {self.onboard} {_cdeg(self.target[0])} {_cdeg(self.target[1])} 0 {th} 0")
@@ -558,7 +558,7 @@ PROTOCOL_EXAMPLES = [
     (b"xyz\n", "E 1 x unknown\r\n"),
     (b"\x00", "E 1 ? unknown\r\n"),
     (b"a a\r\n", ""),
-    (b"I", "I basecomp 1.1.0 proto=2 loop_hz=50 baud=9600\r\n"),
+    (b"I", "I basecomp 1.2.0 proto=3 loop_hz=50 baud=9600 mag=hmc5883l\r\n"),
     (b"F", "F 12345678 0.250000 -1.500000 3.000000 0\r\n"),
     (b"QQ", "Q 0 0 42 1 20000 3 0\r\nQ 0 0 42 1 20000 3 0\r\n"),
 ]
@@ -734,7 +734,7 @@ def test_elf_on_emulated_prototype() -> None:
         assert f[0] == "F" and f[5] == "0"
         assert abs(float(f[2]) - 0.1) < 0.03 and abs(float(f[3]) + 0.2) < 0.03
         assert abs(math.remainder(float(f[4]) - 3.0, 2 * math.pi)) < 0.05
-        assert step(b"I", 0.1).startswith("I basecomp 1.1.0 proto=2")
+        assert step(b"I", 0.1).startswith("I basecomp 1.2.0 proto=3")
 
         # (fault, its flag, flags it may bring along: a saturated -4096 is also frozen)
         for name, bit, also in [("noack-hmc", 8, 0), ("freeze-hmc", 16, 0), ("mag-overflow", 32, 16),

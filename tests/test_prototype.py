@@ -130,8 +130,8 @@ def test_other_firmware_is_wrong_firmware(fake):
     d = fake(boot=b"hello from another sketch\r\n", replies={b"I": b""})
     with pytest.raises(WrongFirmwareError, match="another sketch"):
         Prototype.open(port=d.port, **FAST)
-    d2 = fake(replies={b"I": b"I basecomp 3.0.0 proto=3\r\n"})   # a protocol newer than the driver's
-    with pytest.raises(WrongFirmwareError, match="protocol 3"):
+    d2 = fake(replies={b"I": b"I basecomp 4.0.0 proto=4\r\n"})   # a protocol newer than the driver's
+    with pytest.raises(WrongFirmwareError, match="protocol 4"):
         Prototype.open(port=d2.port, **FAST)
 
 
@@ -195,7 +195,7 @@ def settle(p: Prototype, seconds: float = 3.0):
 
 @pytest.mark.slow
 def test_readings_track_the_emulated_attitude(proto):
-    assert proto.identity["proto"] == "2" and proto.sensors_ok == {"mpu6050": True,
+    assert proto.identity["proto"] == "3" and proto.sensors_ok == {"mpu6050": True,
                                                                    "hmc5883l": True}
     for deg in ((10.0, -5.0, 30.0), (-25.0, 15.0, -120.0)):
         att = np.radians(deg)

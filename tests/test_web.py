@@ -19,6 +19,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import re
 import shutil
 import subprocess
 
@@ -119,7 +120,8 @@ def test_page_in_chromium(tmp_path):
     assert out["errors"] == [], out["errors"]
     assert shot.exists() and shot.stat().st_size > 10_000
     # onboard pointing (protocol 2, T) when the firmware has it; else the thesis's host loop
-    onboard = b"proto=2" in (ROOT / "firmware" / "build" / "basecomp.elf").read_bytes()
+    onboard = re.search(rb"proto=([0-9]+)", (ROOT / "firmware" / "build" / "basecomp.elf").read_bytes())
+    onboard = onboard is not None and int(onboard.group(1)) >= 2
     assert out["mode"] == ("onboard" if onboard else "host"), out["mode"]
     # the step scenario moved the base (20° roll), the fault switch made the MPU6050 silent (Q)
     np.testing.assert_allclose(out["scenario_att"], (math.radians(20), 0, 0), atol=1e-9)

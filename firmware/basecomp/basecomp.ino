@@ -14,7 +14,7 @@
 #include "config.h"
 #include "estimator.h"
 #include "health.h"
-#include "hmc5883l.h"
+#include "magnetometer.h"
 #include "i2c_regs.h"
 #include "mpu6050.h"
 #include "qfilter_step.h"
@@ -118,7 +118,7 @@ static void init_mpu(uint32_t now_ms) {
 
 static void init_hmc(uint32_t now_ms) {
   g_hmc_try_ms = now_ms;
-  const uint8_t f = hmc5883l_init();
+  const uint8_t f = mag_init(&g_tel.mag_chip);  // the HMC5883L, or a clone's QMC5883L
   g_hmc_id_flag = f & FLAG_HMC_ID;
   g_hmc_needs_init = f != 0;
 }
@@ -162,8 +162,12 @@ void setup() {
   Serial.println(g_mpu_needs_init ? F("MPU6050 connection failed")
                                   : F("MPU6050 connection successful"));
   init_hmc(now_ms);
-  Serial.println(g_hmc_needs_init ? F("HMC5883l connection failed")
-                                  : F("HMC5883l connection successful"));
+  if (g_tel.mag_chip == MAG_QMC5883L)  // a clone: name its chip (PROTOCOL.md "Boot")
+    Serial.println(g_hmc_needs_init ? F("QMC5883L connection failed")
+                                    : F("QMC5883L connection successful"));
+  else
+    Serial.println(g_hmc_needs_init ? F("HMC5883l connection failed")
+                                    : F("HMC5883l connection successful"));
 
   estimator_init(&g_est);
   qf_init(&g_qf);
@@ -185,7 +189,7 @@ static uint8_t read_sensors(uint32_t now_ms) {
     flags |= FLAG_MPU_FROZEN;  // e.g. a chip reset to sleep by a brown-out: re-initialise
     g_mpu_needs_init = 1;
   }
-  if (!hmc5883l_read(g_raw + MX)) {
+  if (!mag_read(g_tel.mag_chip, g_raw + MX)) {
     flags |= FLAG_HMC_NACK;
     g_hmc_needs_init = 1;
     for (uint8_t i = 0; i < 3; i++) g_raw[MX + i] = g_good_mag[i];  // repeat the last good one

@@ -4,8 +4,8 @@
 
 #include <stdint.h>
 
-#define BASECOMP_VERSION "1.1.0"
-#define BASECOMP_PROTO 2
+#define BASECOMP_VERSION "1.2.0"
+#define BASECOMP_PROTO 3
 
 // Main loop: fixed 50 Hz (PROTOCOL.md "Main loop").
 #define LOOP_HZ 50

@@ -2,6 +2,7 @@
 
 #include "format.h"
 
+#include "magnetometer.h"
 #include "servo_map.h"
 
 // The I reply is built from config.h, so it cannot drift from the build's constants.
@@ -277,8 +278,10 @@ uint8_t proto_execute(const Command* c, ProtoState* s, Telemetry* t, char* out) 
       n += fmt_u32(out + n, t->flags);
       return (uint8_t)(n + fmt_str(out + n, "\r\n"));
     case CMD_I:
-      return fmt_str(out, "I basecomp " BASECOMP_VERSION " proto=" STR(BASECOMP_PROTO)
-                      " loop_hz=" STR(LOOP_HZ) " baud=" STR(SERIAL_BAUD) "\r\n");
+      n = fmt_str(out, "I basecomp " BASECOMP_VERSION " proto=" STR(BASECOMP_PROTO)
+                  " loop_hz=" STR(LOOP_HZ) " baud=" STR(SERIAL_BAUD) " mag=");
+      n += fmt_str(out + n, mag_name(t->mag_chip));
+      return (uint8_t)(n + fmt_str(out + n, "\r\n"));
     case CMD_Q: {
       const uint32_t v[7] = {t->flags, (uint32_t)(t->latched | t->flags), t->loops, t->overruns,
                              t->dt_us, t->dropped, s->clamps};

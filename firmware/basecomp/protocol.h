@@ -84,6 +84,7 @@ struct Telemetry {
   uint8_t flags;    // live fault flags (FLAG_*)
   uint8_t latched;  // flags seen since the previous Q (Q clears it)
   uint32_t loops, overruns, dt_us, dropped;
+  uint8_t mag_chip;  // MagChip (magnetometer.h) found at initialisation: I's mag= field
 };
 
 // Protocol state changed by commands.

@@ -32,6 +32,7 @@
 #include "kalman.h"
 #include "qfilter_step.h"
 #include "pointing.h"
+#include "magnetometer.h"
 #include "protocol.h"
 #include "servo_map.h"
 
@@ -193,6 +194,7 @@ static int run_proto(int flags) {
   t.overruns = 1;
   t.dt_us = 20000;
   t.dropped = 3;
+  t.mag_chip = MAG_HMC5883L;
   char reply[REPLY_MAX];
   Command c;
   char line[4096];

@@ -11,6 +11,11 @@
  *   HMC5883L: CRA (rate bits 4:2), CRB (gain bits 7:5), mode (0 continuous, 1 single, then idle),
  *   data registers 3-8 in X, Z, Y order, status 9, identification 10-12 = "H43"; a value out
  *   of the 12-bit range reads -4096.
+ *   QMC5883L (a clone's magnetometer, instead of the HMC5883L): data X, Y, Z little-endian at
+ *   0x00-0x05, status 0x06 (bit 0 DRDY, cleared by a data read; bit 1 overflow), control 1 at
+ *   0x09 (MODE 00 standby / 01 continuous, ODR 10/50/100/200 Hz, RNG +-2 G = 12000 LSB/G or
+ *   +-8 G = 3000 LSB/G), control 2 at 0x0A (bit 7 soft reset, bit 6 pointer roll-over 0x00-0x06),
+ *   SET/RESET period 0x0B, chip id 0x0D = 0xFF; powers up in standby (data 0).
  * The register pointer survives a repeated start. Data are sampled when a read transaction
  * starts, from a deterministic, seeded noise model indexed by emulated time.
  */
@@ -27,6 +32,8 @@
 
 static const double HMC_GAIN[8] = {1370, 1090, 820, 660, 440, 390, 330, 230};
 static const double HMC_RATE[8] = {0.75, 1.5, 3, 7.5, 15, 30, 75, 75};
+static const double QMC_RATE[4] = {10, 50, 100, 200};
+static const double QMC_LSB[4] = {12000, 3000, 3000, 3000};	/* RNG 00: 2 G, 01: 8 G (1x: reserved) */
 
 /* ---------- deterministic noise: counter-based, so it depends on time, not on call order */
 static uint64_t mix64(uint64_t x)
@@ -160,6 +167,11 @@ void gy87_reset(gy87_t *g)
 	g->hmc[10] = 'H'; g->hmc[11] = '4'; g->hmc[12] = '3';
 	g->hmc_ptr = 0;
 	g->hmc_sample = -1;
+	memset(g->qmc, 0, sizeof g->qmc);
+	g->qmc[0x0D] = 0xFF;		/* chip id */
+	g->qmc_ptr = 0;
+	g->qmc_sample = -1;
+	g->qmc_have_frozen = 0;
 	g->mpu_have_frozen = g->hmc_have_frozen = 0;
 	g->selected = 0;
 }
@@ -228,6 +240,64 @@ static void hmc_write_reg(gy87_t *g, uint8_t reg, uint8_t v, double t)
 	}
 }
 
+/* ---------- QMC5883L */
+/* write the QMC5883L data registers from the counts (HMC5883L units at gain 1370) */
+static void qmc_latch(gy87_t *g, double t)
+{
+	if (g->faults & FAULT_FREEZE_HMC) {
+		if (g->qmc_have_frozen) return;
+		g->qmc_have_frozen = 1;
+	} else
+		g->qmc_have_frozen = 0;
+	int32_t c[9];
+	gy87_counts(g, t, c);
+	double k = QMC_LSB[(g->qmc[0x09] >> 4) & 3] / 1370.0;
+	int ovl = (g->faults & FAULT_MAG_OVERFLOW) != 0;
+	for (int i = 0; i < 3; i++) {
+		long v = lround(c[6 + i] * k);
+		if (v > 32767 || v < -32768) { ovl = 1; v = v > 0 ? 32767 : -32768; }
+		g->qmc[2 * i] = (uint8_t)(v & 0xFF);		/* little-endian */
+		g->qmc[2 * i + 1] = (uint8_t)((v >> 8) & 0xFF);
+	}
+	g->qmc[0x06] = (uint8_t)((g->qmc[0x06] & 0x01 ? 0x04 : 0) | 0x01 | (ovl ? 0x02 : 0));
+}
+
+static void qmc_update(gy87_t *g, double t)
+{
+	if ((g->qmc[0x09] & 3) != 1) return;		/* standby: data hold */
+	double rate = QMC_RATE[(g->qmc[0x09] >> 2) & 3];
+	int64_t k = (int64_t)floor(t * rate);
+	if (k != g->qmc_sample) {
+		g->qmc_sample = k;
+		qmc_latch(g, k / rate);
+	}
+}
+
+static uint8_t qmc_read_next(gy87_t *g)
+{
+	uint8_t p = g->qmc_ptr, v = p < 14 ? g->qmc[p] : 0;
+	if (p <= 0x05) g->qmc[0x06] &= (uint8_t)~0x05;	/* a data read clears DRDY and DOR */
+	if ((g->qmc[0x0A] & 0x40) && p == 0x06) g->qmc_ptr = 0;	/* roll-over */
+	else g->qmc_ptr = (uint8_t)((p + 1) % 14);
+	return v;
+}
+
+static void qmc_write_reg(gy87_t *g, uint8_t reg, uint8_t v, double t)
+{
+	if (reg == 0x0A && (v & 0x80)) {		/* soft reset */
+		memset(g->qmc, 0, sizeof g->qmc);
+		g->qmc[0x0D] = 0xFF;
+		g->qmc_sample = -1;
+		return;
+	}
+	if (reg < 0x09 || reg > 0x0B) return;		/* read-only */
+	g->qmc[reg] = v;
+	if (reg == 0x09) {
+		g->qmc_sample = -1;
+		qmc_update(g, t);
+	}
+}
+
 static int mpu_asleep(gy87_t *g) { return (g->mpu[0x6B] & 0x40) != 0; }
 static int mpu_bypass(gy87_t *g) { return (g->mpu[0x37] & 0x02) && !(g->mpu[0x6A] & 0x20); }
 
@@ -259,7 +329,8 @@ static void mpu_update(gy87_t *g, double t)
 			if (!(ctrl & 0x80) || !(addr & 0x80) || len == 0) continue;
 			uint8_t buf[16];
 			for (int i = 0; i < len; i++) buf[i] = 0;
-			if ((addr & 0x7F) == HMC_ADDR && !(g->faults & FAULT_NOACK_HMC)) {
+			if ((addr & 0x7F) == HMC_ADDR && g->mag_chip == MAG_HMC5883L &&
+			    !(g->faults & FAULT_NOACK_HMC)) {
 				uint8_t save = g->hmc_ptr;
 				g->hmc_ptr = reg;
 				for (int i = 0; i < len; i++) buf[i] = hmc_read_next(g);
@@ -317,7 +388,14 @@ static void twi_hook(struct avr_irq_t *irq, uint32_t value, void *param)
 			g->mpu_first_write = !rd;
 			if (rd) { mpu_update(g, t); g->reads++; }
 			ack(g, addr);
-		} else if (a7 == HMC_ADDR && mpu_bypass(g) && !(g->faults & FAULT_NOACK_HMC)) {
+		} else if (a7 == QMC_ADDR && g->mag_chip == MAG_QMC5883L && mpu_bypass(g) &&
+			   !(g->faults & FAULT_NOACK_HMC)) {
+			g->selected = 3;
+			g->qmc_first_write = !rd;
+			if (rd) { qmc_update(g, t); g->reads++; }
+			ack(g, addr);
+		} else if (a7 == HMC_ADDR && g->mag_chip == MAG_HMC5883L && mpu_bypass(g) &&
+			   !(g->faults & FAULT_NOACK_HMC)) {
 			g->selected = 2;
 			g->hmc_first_write = !rd;
 			if (rd) { hmc_update(g, t); g->reads++; }
@@ -331,6 +409,9 @@ static void twi_hook(struct avr_irq_t *irq, uint32_t value, void *param)
 		if (g->selected == 1) {
 			if (g->mpu_first_write) { g->mpu_ptr = data & 0x7F; g->mpu_first_write = 0; }
 			else { mpu_write_reg(g, g->mpu_ptr, data); g->mpu_ptr = (g->mpu_ptr + 1) & 0x7F; }
+		} else if (g->selected == 3) {
+			if (g->qmc_first_write) { g->qmc_ptr = data % 14; g->qmc_first_write = 0; }
+			else { qmc_write_reg(g, g->qmc_ptr, data, t); g->qmc_ptr = (uint8_t)((g->qmc_ptr + 1) % 14); }
 		} else {
 			if (g->hmc_first_write) { g->hmc_ptr = data; g->hmc_first_write = 0; }
 			else { hmc_write_reg(g, g->hmc_ptr, data, t); if (++g->hmc_ptr > 12) g->hmc_ptr = 0; }
@@ -341,7 +422,9 @@ static void twi_hook(struct avr_irq_t *irq, uint32_t value, void *param)
 		if (g->selected == 1) {
 			v = g->mpu[g->mpu_ptr];
 			g->mpu_ptr = (g->mpu_ptr + 1) & 0x7F;
-		} else
+		} else if (g->selected == 3)
+			v = qmc_read_next(g);
+		else
 			v = hmc_read_next(g);
 		avr_raise_irq(g->twi_in, avr_twi_irq_msg(TWI_COND_READ, addr, v));
 	}

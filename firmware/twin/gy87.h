@@ -17,6 +17,10 @@
 
 #define MPU_ADDR 0x68
 #define HMC_ADDR 0x1E
+#define QMC_ADDR 0x0D
+
+/* which magnetometer the board carries (the thesis's HMC5883L or a clone's QMC5883L) */
+enum { MAG_HMC5883L = 0, MAG_QMC5883L };
 
 /* where the attitude comes from */
 enum { SRC_LIVE = 0, SRC_SCENARIO, SRC_COUNTS };
@@ -61,11 +65,18 @@ typedef struct gy87_t {
 	uint8_t hmc[13];
 	uint8_t hmc_ptr;
 	int hmc_sel, hmc_first_write;
+	/* QMC5883L (when mag_chip == MAG_QMC5883L): registers 0x00-0x0D */
+	int mag_chip;
+	uint8_t qmc[14];
+	uint8_t qmc_ptr;
+	int qmc_first_write;
+	int64_t qmc_sample;
+	int qmc_have_frozen;
 	int16_t hmc_latched[3];		/* X, Y, Z counts of the current measurement */
 	int64_t hmc_sample;		/* index of the last continuous-mode sample */
 	uint8_t mpu_frozen[14], hmc_frozen[6];
 	int mpu_have_frozen, hmc_have_frozen;
-	int selected;			/* 0 none, 1 mpu, 2 hmc */
+	int selected;			/* 0 none, 1 mpu, 2 hmc, 3 qmc */
 	uint64_t reads;			/* number of I2C read transactions served */
 } gy87_t;
 

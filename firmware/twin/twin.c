@@ -618,6 +618,7 @@ static void usage(void)
 		"  --noise A,G,M        noise sigma in counts: accel, gyro, mag (default 60,4,3)\n"
 		"  --gyro-bias X,Y,Z    gyro bias in counts (default: drawn from the seed)\n"
 		"  --inclination DEG    magnetic field inclination (default -36)\n"
+		"  --magnetometer CHIP  hmc5883l (the thesis's, default) or qmc5883l (a GY-87 clone's)\n"
 		"  --fault LIST         comma list: noack-mpu,noack-hmc,freeze-mpu,freeze-hmc,mag-overflow\n"
 		"  --realtime           throttle emulated time to wall-clock time\n"
 		"  --lockstep           advance only on 'run SECONDS' commands\n"
@@ -660,6 +661,7 @@ int main(int argc, char **argv)
 	signal(SIGPIPE, SIG_IGN);
 
 	const char *elf = NULL, *scenario = NULL, *counts = NULL, *faults = NULL;
+	int mag_chip = MAG_HMC5883L;
 	double att0[3] = {0, 0, 0}, noise[3] = {60, 4, 3}, bias[3];
 	int have_bias = 0, have_noise = 0;
 	double incl = -36.0;
@@ -676,6 +678,7 @@ int main(int argc, char **argv)
 		else if (!strcmp(a, "--noise")) { NEEDV(); if (parse3(v, noise)) { fprintf(stderr, "twin: --noise wants A,G,M\n"); return 2; } have_noise = 1; }
 		else if (!strcmp(a, "--gyro-bias")) { NEEDV(); if (parse3(v, bias)) { fprintf(stderr, "twin: --gyro-bias wants X,Y,Z\n"); return 2; } have_bias = 1; }
 		else if (!strcmp(a, "--inclination")) { NEEDV(); incl = atof(v); }
+		else if (!strcmp(a, "--magnetometer")) { NEEDV(); if (!strcmp(v, "hmc5883l")) mag_chip = MAG_HMC5883L; else if (!strcmp(v, "qmc5883l")) mag_chip = MAG_QMC5883L; else { fprintf(stderr, "twin: --magnetometer wants hmc5883l or qmc5883l, got '%s'\n", v); return 2; } }
 		else if (!strcmp(a, "--fault")) { NEEDV(); faults = v; }
 		else if (!strcmp(a, "--realtime")) realtime = 1;
 		else if (!strcmp(a, "--lockstep")) lockstep = 1;
@@ -739,6 +742,7 @@ int main(int argc, char **argv)
 	if (have_noise) { gy.sigma_acc = noise[0]; gy.sigma_gyro = noise[1]; gy.sigma_mag = noise[2]; }
 	if (have_bias) for (int i = 0; i < 3; i++) gy.gyro_bias[i] = bias[i];
 	gy.mag_incl = incl * M_PI / 180.0;
+	gy.mag_chip = mag_chip;
 	for (int i = 0; i < 3; i++) gy.att[i] = att0[i] * M_PI / 180.0;
 	char err[512];
 	if (scenario && gy87_load_table(&gy, scenario, SRC_SCENARIO, err, sizeof err)) { fprintf(stderr, "twin: %s\n", err); return 2; }

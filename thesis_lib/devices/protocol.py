@@ -16,9 +16,10 @@ __all__ = ["PROTOCOL_VERSION", "SUPPORTED_PROTOCOLS", "FLAGS", "POINT_FLAGS", "O
            "NoDeviceError", "NoReplyError", "WrongFirmwareError", "GarbledReplyError",
            "DeviceError", "Attitude", "Status", "JointAck"]
 
-PROTOCOL_VERSION = 2
-"""The newest protocol the driver speaks; version 2 adds the onboard pointing mode (T, P)."""
-SUPPORTED_PROTOCOLS = (1, 2)
+PROTOCOL_VERSION = 3
+"""The newest protocol the driver speaks; version 2 adds the onboard pointing mode (T, P),
+version 3 the magnetometer in ``I`` (``mag=``), the bus counters in ``Q`` and ``K``."""
+SUPPORTED_PROTOCOLS = (1, 2, 3)
 """Protocols the driver accepts (a board with protocol 1 firmware has no onboard mode)."""
 FLAGS = {1: "MPU_NACK", 2: "MPU_FROZEN", 4: "MPU_ID", 8: "HMC_NACK", 16: "HMC_FROZEN",
          32: "HMC_OVERFLOW", 64: "HMC_ID", 128: "OVERRUN"}

@@ -316,6 +316,8 @@ class Prototype:
             if self.banner[0] != BANNER[0]:
                 raise WrongFirmwareError(f"handshake: expected {BANNER[0]!r}, got "
                                          f"{self.banner[0]!r}")
+            # the third line names the magnetometer fitted: the thesis's HMC5883L, or a
+            # clone's QMC5883L (protocol 3); its health is under "hmc5883l" for both
             for name, line in (("mpu6050", self.banner[1]), ("hmc5883l", self.banner[2])):
                 ok = line.endswith("connection successful")
                 if not ok and not line.endswith("connection failed"):
@@ -341,7 +343,22 @@ class Prototype:
                                      f"{', '.join(map(str, SUPPORTED_PROTOCOLS))}")
         self.identity = {"name": name, "version": version, "proto": str(proto),
                          "line": m.group(0)}
+        for field_ in m.group(4).split():       # protocol 3: mag=<chip> and later key=value
+            key, eq, value = field_.partition("=")
+            if eq and key not in self.identity:
+                self.identity[key] = value
         return self.identity
+
+    @property
+    def magnetometer(self) -> str:
+        """The magnetometer the firmware found: ``"hmc5883l"``, ``"qmc5883l"`` or ``"none"``.
+
+        From ``I``'s ``mag=`` field (protocol 3); older firmware drives only the HMC5883L, so
+        its banner's third line says whether it answered.
+        """
+        if "mag" in self.identity:
+            return self.identity["mag"]
+        return "hmc5883l" if self.sensors_ok.get("hmc5883l") else "none"
 
     def set_ack(self, on: bool) -> None:
         """``V1``: acknowledge every ``U`` (default); ``V0``: the thesis's silent ``U``."""

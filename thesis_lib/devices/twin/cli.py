@@ -36,6 +36,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--target", help="YAW_E,ELEVATION (degrees): report the true pointing error")
     ap.add_argument("--truth-log", help="file for the true-error series (actual joints, true "
                     "base, pointing, error every 10 ms)")
+    ap.add_argument("--magnetometer", choices=("hmc5883l", "qmc5883l"), default="hmc5883l",
+                    help="the GY-87's magnetometer: the thesis's HMC5883L or a clone's QMC5883L")
     a = ap.parse_args(argv)
     target = None
     if a.target is not None:
@@ -61,7 +63,7 @@ def main(argv: list[str] | None = None) -> int:
         tw = Twin(a.firmware, attitude=att, scenario=a.scenario, seed=a.seed,
                   realtime=not a.fast, servo_log=a.servo_log, link=a.link, faults=a.fault,
                   on_event=show, servo_supply=a.servo_supply, servo_tau=a.servo_tau,
-                  target=target, truth_log=a.truth_log)
+                  target=target, truth_log=a.truth_log, magnetometer=a.magnetometer)
     except (TwinError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

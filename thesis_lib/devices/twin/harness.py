@@ -151,6 +151,10 @@ def _fmt(x: float) -> str:
     return f"{x:.6f}"
 
 
+MAGNETOMETERS = ("hmc5883l", "qmc5883l")
+"""The magnetometers an emulated GY-87 can carry (``Twin(magnetometer=...)``)."""
+
+
 class Twin:
     """A running emulated prototype (the harness process and its serial pty).
 
@@ -207,6 +211,9 @@ class Twin:
         :meth:`truth_series` reads it.
     truth_dt : float
         Emulated seconds between truth-log rows.
+    magnetometer : {"hmc5883l", "qmc5883l"}
+        The board's magnetometer: the thesis's HMC5883L (0x1E) or the QMC5883L (0x0D) that
+        most GY-87 clones carry (same field model, same faults; ``firmware/twin/gy87.c``).
     fast_idle : bool
         Skip the firmware's idle busy-wait (``firmware/twin/fastidle.h``: the core sleeps
         until the next interrupt or until just before the next 50 Hz tick; ~2.5× faster, the
@@ -223,7 +230,8 @@ class Twin:
                  start: bool = True, servo_supply: float = 4.8,
                  servo_tau: float = SERVO_TAU_S, servo_deadband_us: float = SERVO_DEADBAND_US,
                  target: Sequence[float] | None = None, truth_log=None,
-                 truth_dt: float = 0.01, fast_idle: bool = True):
+                 truth_dt: float = 0.01, fast_idle: bool = True,
+                 magnetometer: str = "hmc5883l"):
         if build_first and not TWIN_BIN.exists():
             build()
         if not TWIN_BIN.exists():
@@ -250,6 +258,12 @@ class Twin:
                        ("--uart-log", uart_log), ("--i2c-log", i2c_log), ("--link", link)):
             if p is not None:
                 args += [opt, str(p)]
+        if magnetometer not in MAGNETOMETERS:
+            raise ValueError(f"Twin: magnetometer must be one of {MAGNETOMETERS}, "
+                             f"got {magnetometer!r}")
+        self.magnetometer = magnetometer
+        if magnetometer != "hmc5883l":
+            args += ["--magnetometer", magnetometer]
         faults = list(faults)
         if faults:
             args += ["--fault", ",".join(faults)]

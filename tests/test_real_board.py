@@ -1,0 +1,71 @@
+"""A real board on the desk (issue 22): either magnetometer of a GY-87, the I2C bus clear, and
+the calibration kept on the board — exercised on the emulated prototype running the real
+firmware (``firmware/twin``, lockstep: results depend on the seed and emulated time only).
+
+References: the attitude the emulated board is set to (independent of the firmware), the
+QMC5883L and HMC5883L register maps of their datasheets (modelled in ``firmware/twin/gy87.c``),
+the fault flags of ``firmware/PROTOCOL.md``.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from thesis_lib.devices import twin as twin_mod
+from thesis_lib.devices.prototype import DeviceError, Prototype, settle, wait_device
+
+
+def _angle_err_deg(got, want) -> np.ndarray:
+    return np.degrees(np.abs((np.asarray(got) - np.asarray(want) + np.pi) % (2 * np.pi) - np.pi))
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _built():
+    twin_mod.build()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("chip,line", [("hmc5883l", "HMC5883l connection successful"),
+                                       ("qmc5883l", "QMC5883L connection successful")])
+def test_boots_and_reads_a_heading_with_either_magnetometer(chip, line):
+    att = (math.radians(8.0), math.radians(-12.0), math.radians(-140.0))
+    with Prototype.open(port="emulated", lockstep=True, seed=5, attitude=att,
+                        magnetometer=chip) as p:
+        assert p.banner[2] == line               # the thesis's line with an HMC5883L
+        assert p.magnetometer == chip and p.identity["proto"] == "3"
+        a, _ = settle(p)
+        assert a.flags == 0
+        err = _angle_err_deg([a.roll, a.pitch, a.yaw], att)
+        assert np.all(err < [1.0, 1.0, 1.5]), (chip, err)
+        # a second heading: the yaw follows (the rescaled QMC counts carry the same field)
+        p.twin.set_attitude(att[0], att[1], math.radians(60.0))
+        wait_device(p, 6.0)
+        a = p.read_attitude()
+        assert _angle_err_deg(a.yaw, math.radians(60.0)) < 1.5, (chip, a)
+
+
+@pytest.mark.slow
+def test_qmc5883l_faults_raise_the_magnetometer_flags():
+    with Prototype.open(port="emulated", lockstep=True, seed=2, magnetometer="qmc5883l") as p:
+        wait_device(p, 1.0)
+        assert p.status().flags == 0
+        for name, bit in (("noack-hmc", 8), ("freeze-hmc", 16), ("mag-overflow", 32)):
+            p.status()                            # clear the latched history
+            p.twin.fault(name, True)
+            wait_device(p, 1.3)                   # frozen needs 50 identical reads
+            q = p.status()
+            assert q.flags & bit and not q.flags & 0x07, (name, q)
+            with pytest.raises(DeviceError):
+                p.read_thesis()                   # E 7 R fault
+            p.twin.fault(name, False)
+            wait_device(p, 1.5)                   # re-initialised within a second
+            assert p.status().flags & 0x7F == 0, name
+
+
+@pytest.mark.slow
+def test_no_magnetometer_reports_none():
+    with Prototype.open(port="emulated", lockstep=True, seed=2, faults=["noack-hmc"]) as p:
+        assert p.banner[2] == "HMC5883l connection failed"
+        assert p.magnetometer == "none"
