@@ -395,7 +395,8 @@ def test_stream_rows_parse_as_gy87_csv(host: Path) -> None:
 # --------------------------------------------------------------------------- protocol model
 
 TEL = {"t": "12345678", "roll": 0.25, "pitch": -1.5, "yaw": 3.0,
-       "loops": 42, "overruns": 1, "dt_us": 20000, "dropped": 3}
+       "loops": 42, "overruns": 1, "dt_us": 20000, "dropped": 3,
+       "rx_lost": 4, "i2c_timeouts": 5, "i2c_nacks": 6, "bus_clears": 7}
 NUM_RE = re.compile(r"[+-]?([0-9]+(\.[0-9]*)?|\.[0-9]+)")
 ERR_NAMES = {1: "unknown", 2: "number", 3: "count", 4: "range", 5: "timeout", 6: "length",
              7: "fault"}
@@ -472,7 +473,8 @@ class ProtocolModel:
             self._say(f"P {self.onboard} {_cdeg(self.target[0])} {_cdeg(self.target[1])} 0 {th} 0")
         else:
             self._say(f"Q {self.flags} {self.latched | self.flags} {TEL['loops']} {TEL['overruns']} "
-                      f"{TEL['dt_us']} {TEL['dropped']} {self.clamps}")
+                      f"{TEL['dt_us']} {TEL['dropped']} {self.clamps} {TEL['rx_lost']} "
+                      f"{TEL['i2c_timeouts']} {TEL['i2c_nacks']} {TEL['bus_clears']}")
             self.latched = 0
 
     def _line(self) -> None:
@@ -560,7 +562,7 @@ PROTOCOL_EXAMPLES = [
     (b"a a\r\n", ""),
     (b"I", "I basecomp 1.2.0 proto=3 loop_hz=50 baud=9600 mag=hmc5883l\r\n"),
     (b"F", "F 12345678 0.250000 -1.500000 3.000000 0\r\n"),
-    (b"QQ", "Q 0 0 42 1 20000 3 0\r\nQ 0 0 42 1 20000 3 0\r\n"),
+    (b"QQ", "Q 0 0 42 1 20000 3 0 4 5 6 7\r\nQ 0 0 42 1 20000 3 0 4 5 6 7\r\n"),
 ]
 
 

@@ -69,3 +69,34 @@ def test_no_magnetometer_reports_none():
     with Prototype.open(port="emulated", lockstep=True, seed=2, faults=["noack-hmc"]) as p:
         assert p.banner[2] == "HMC5883l connection failed"
         assert p.magnetometer == "none"
+
+
+@pytest.mark.slow
+def test_bus_clear_frees_a_stuck_sda_at_boot_and_while_running():
+    # the MPU6050 holds SDA low from power-on (a read cut off by a reset): the start-up bus
+    # clear clocks it out; without it the first transaction would fail and the banner say so
+    with Prototype.open(port="emulated", lockstep=True, seed=2, faults=["sda-stuck"]) as p:
+        assert p.banner[1:] == ["MPU6050 connection successful", "HMC5883l connection successful"]
+        q = p.status()
+        assert q.bus_clears == 1 and q.flags == 0 and q.i2c_nacks == 0, q
+        # 5 pulses until the emulated slave let go, then the STOP's rising SCL edge
+        assert p.twin.stats()["scl_pulses"] == 6
+        # while running: one failed read (a NACK, not a timeout), one clear, and on
+        p.twin.fault("sda-stuck", True)
+        wait_device(p, 0.5)
+        q = p.status()
+        assert (q.i2c_nacks, q.bus_clears, q.i2c_timeouts) == (1, 2, 0), q
+        assert q.flags == 0 and q.latched & 1, q         # MPU_NACK once, latched
+        # a bus no clear can free: BUS_STUCK (2048), the sensors flagged, the servos held
+        p.twin.fault("sda-stuck-hard", True)
+        wait_device(p, 0.5)
+        q = p.status()
+        assert q.flags & 2048 and q.flags & 1 and "BUS_STUCK" in q.faults, q
+        with pytest.raises(DeviceError):
+            p.read_thesis()
+        p.twin.fault("sda-stuck-hard", False)
+        wait_device(p, 1.5)
+        q = p.status()
+        assert q.flags == 0 and q.latched & 2048, q
+        a = p.read_attitude()
+        assert a.flags == 0

@@ -240,7 +240,11 @@ void loop() {
   const uint32_t now_ms = millis();
   const uint32_t t_sample = micros();
   const uint8_t flags = read_sensors(now_ms);
-  g_tel.flags = (uint8_t)(flags | g_overrun);
+  const I2cCounters* bus = i2c_counters();  // Q's i2c_timeouts, i2c_nacks, bus_clears
+  g_tel.i2c_timeouts = bus->timeouts;
+  g_tel.i2c_nacks = bus->nacks;
+  g_tel.bus_clears = bus->clears;
+  g_tel.flags = (uint16_t)(flags | g_overrun | (bus->stuck ? FLAG_BUS_STUCK : 0));
   g_tel.latched |= g_tel.flags;
 
   clock_update(&g_clock, t_sample);

@@ -60,6 +60,9 @@ static const uint32_t LOOP_PERIOD_US = 1000000UL / LOOP_HZ;
 #define FLAG_HMC_OVERFLOW 0x20
 #define FLAG_HMC_ID 0x40
 #define FLAG_OVERRUN 0x80
+// protocol 3: flags are 16 bits (PROTOCOL.md "Version 3")
+#define FLAG_CAL_DEFAULT 0x0200  // bit 9: no valid calibration record, the thesis's values used
+#define FLAG_BUS_STUCK 0x0800    // bit 11: SDA held low and the bus clear did not free it
 #define FLAGS_MPU_FAULT (FLAG_MPU_NACK | FLAG_MPU_FROZEN | FLAG_MPU_ID)
 #define FLAGS_HMC_FAULT (FLAG_HMC_NACK | FLAG_HMC_FROZEN | FLAG_HMC_OVERFLOW | FLAG_HMC_ID)
 #define FLAGS_SENSOR_FAULT (FLAGS_MPU_FAULT | FLAGS_HMC_FAULT)

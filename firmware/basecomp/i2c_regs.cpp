@@ -23,6 +23,55 @@ enum : uint8_t {
 };
 
 static volatile uint8_t g_twi_done;
+static I2cCounters g_cnt;
+static uint8_t g_timed_out;  // a step of the current transaction timed out
+
+const I2cCounters* i2c_counters(void) { return &g_cnt; }
+
+// A quarter of a 100 kHz SCL period, for the bit-banged bus clear.
+static void half_bit(void) { delayMicroseconds(5); }
+
+static uint8_t sda_high(void) { return (PINC & _BV(PINC4)) ? 1 : 0; }
+
+// Open-drain lines by hand: "low" drives the pin to 0, "release" makes it an input with the
+// pull-up (the GY-87's resistors pull it up too).
+static void scl_low(void) { PORTC &= (uint8_t)~_BV(PORTC5); DDRC |= _BV(DDC5); }
+static void scl_release(void) { DDRC &= (uint8_t)~_BV(DDC5); PORTC |= _BV(PORTC5); }
+static void sda_low(void) { PORTC &= (uint8_t)~_BV(PORTC4); DDRC |= _BV(DDC4); }
+static void sda_release(void) { DDRC &= (uint8_t)~_BV(DDC4); PORTC |= _BV(PORTC4); }
+
+uint8_t i2c_bus_clear(void) {
+  const uint8_t twcr = TWCR;
+  TWCR = 0;  // TWI off: PC4/PC5 are plain port pins
+  sda_release();
+  scl_release();
+  half_bit();
+  if (sda_high()) {
+    g_cnt.stuck = 0;
+    TWCR = twcr & _BV(TWEN);
+    return 1;
+  }
+  g_cnt.clears++;
+  for (uint8_t i = 0; i < 9 && !sda_high(); i++) {  // a slave mid-byte: clock its bits out
+    scl_low();
+    half_bit();
+    scl_release();
+    half_bit();
+  }
+  const uint8_t freed = sda_high();
+  if (freed) {  // STOP: SDA rises while SCL is high
+    scl_low();
+    sda_low();
+    half_bit();
+    scl_release();
+    half_bit();
+    sda_release();
+    half_bit();
+  }
+  g_cnt.stuck = freed ? 0 : 1;
+  TWCR = _BV(TWEN);
+  return freed;
+}
 
 ISR(TWI_vect) {
   TWCR = _BV(TWEN);
@@ -43,6 +92,7 @@ static uint8_t twi_step(uint8_t ctl) {
   while (!g_twi_done) {
     if (micros() - t0 > I2C_TIMEOUT_US) {
       twi_reset();
+      g_timed_out = 1;
       return 0;
     }
   }
@@ -57,6 +107,7 @@ static void twi_stop(void) {
   while (TWCR & _BV(TWSTO)) {
     if (micros() - t0 > I2C_TIMEOUT_US) {
       twi_reset();
+      g_timed_out = 1;
       return;
     }
   }
@@ -84,15 +135,31 @@ void i2c_set_clock(uint32_t hz) {
 
 void i2c_begin(uint32_t hz) {
   PORTC |= _BV(PORTC4) | _BV(PORTC5);  // internal pull-ups on SDA (A4) and SCL (A5)
+  i2c_bus_clear();                     // a slave left mid-byte by a reset holds SDA low
   TWSR = 0;                            // prescaler 1
   i2c_set_clock(hz);
   TWCR = _BV(TWEN);
 }
 
+// After a transaction: count a timeout or a NACK; a timeout, or a failure with SDA still low
+// once the STOP is sent (a slave holding the bus), gets a bus clear.
+static bool finish(bool ok) {
+  if (g_timed_out) {
+    g_cnt.timeouts++;
+    g_timed_out = 0;
+    i2c_bus_clear();
+  } else if (!ok) {
+    g_cnt.nacks++;
+    if (!sda_high()) i2c_bus_clear();
+  }
+  if (ok) g_cnt.stuck = 0;  // a transaction went through: the bus is free
+  return ok;
+}
+
 bool i2c_write_reg(uint8_t addr, uint8_t reg, uint8_t value) {
   const bool ok = twi_address((uint8_t)(addr << 1)) && twi_send(reg) && twi_send(value);
   twi_stop();
-  return ok;
+  return finish(ok);
 }
 
 bool i2c_read_regs(uint8_t addr, uint8_t reg, uint8_t* buf, uint8_t n) {
@@ -104,5 +171,5 @@ bool i2c_read_regs(uint8_t addr, uint8_t reg, uint8_t* buf, uint8_t n) {
     buf[i] = TWDR;
   }
   twi_stop();
-  return ok;
+  return finish(ok);
 }

@@ -283,10 +283,11 @@ uint8_t proto_execute(const Command* c, ProtoState* s, Telemetry* t, char* out) 
       n += fmt_str(out + n, mag_name(t->mag_chip));
       return (uint8_t)(n + fmt_str(out + n, "\r\n"));
     case CMD_Q: {
-      const uint32_t v[7] = {t->flags, (uint32_t)(t->latched | t->flags), t->loops, t->overruns,
-                             t->dt_us, t->dropped, s->clamps};
+      const uint32_t v[11] = {t->flags, (uint32_t)(t->latched | t->flags), t->loops, t->overruns,
+                              t->dt_us, t->dropped, s->clamps, t->rx_lost, t->i2c_timeouts,
+                              t->i2c_nacks, t->bus_clears};
       out[n++] = 'Q';
-      for (uint8_t i = 0; i < 7; i++) {
+      for (uint8_t i = 0; i < 11; i++) {
         out[n++] = ' ';
         n += fmt_u32(out + n, v[i]);
       }

@@ -81,9 +81,11 @@ class Parser {
 struct Telemetry {
   uint32_t t_sec, t_usec;  // Clock64 time of the read the angles come from
   float roll, pitch, yaw;
-  uint8_t flags;    // live fault flags (FLAG_*)
-  uint8_t latched;  // flags seen since the previous Q (Q clears it)
+  uint16_t flags;    // live fault flags (FLAG_*; 16 bits since protocol 3)
+  uint16_t latched;  // flags seen since the previous Q (Q clears it)
   uint32_t loops, overruns, dt_us, dropped;
+  uint32_t rx_lost;  // protocol 3, Q field 8: received bytes lost (issue 18's framing)
+  uint32_t i2c_timeouts, i2c_nacks, bus_clears;  // protocol 3, Q fields 9-11 (i2c_counters())
   uint8_t mag_chip;  // MagChip (magnetometer.h) found at initialisation: I's mag= field
 };
 

@@ -189,12 +189,16 @@ static int run_proto(int flags) {
   t.roll = 0.25f;
   t.pitch = -1.5f;
   t.yaw = 3.0f;
-  t.flags = (uint8_t)flags;
+  t.flags = (uint16_t)flags;
   t.loops = 42;
   t.overruns = 1;
   t.dt_us = 20000;
   t.dropped = 3;
   t.mag_chip = MAG_HMC5883L;
+  t.rx_lost = 4;
+  t.i2c_timeouts = 5;
+  t.i2c_nacks = 6;
+  t.bus_clears = 7;
   char reply[REPLY_MAX];
   Command c;
   char line[4096];

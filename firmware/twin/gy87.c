@@ -23,6 +23,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <simavr/avr_ioport.h>
 #include <simavr/avr_twi.h>
 #include <simavr/sim_irq.h>
 #include <simavr/sim_io.h>
@@ -51,6 +52,8 @@ static double normal(uint64_t seed, uint64_t channel, int64_t index)
 	double u2 = (mix64(h) >> 11) / 9007199254740992.0;
 	return sqrt(-2.0 * log(u1)) * cos(2.0 * M_PI * u2);
 }
+
+static void sda_force(gy87_t *g);
 
 static double now_s(gy87_t *g)
 {
@@ -174,6 +177,7 @@ void gy87_reset(gy87_t *g)
 	g->qmc_have_frozen = 0;
 	g->mpu_have_frozen = g->hmc_have_frozen = 0;
 	g->selected = 0;
+	if (g->avr) sda_force(g);	/* the sensors keep power over an MCU reset: so does SDA */
 }
 
 /* write the HMC5883L data registers from counts at the thesis's gain (1370 LSB/G) */
@@ -361,6 +365,55 @@ static void mpu_write_reg(gy87_t *g, uint8_t reg, uint8_t v)
 	g->mpu[reg] = v;
 }
 
+/* ---------- SDA and SCL as port pins (the MCU's bus clear, PROTOCOL.md "Sensors") */
+#define PINC_ADDR 0x26
+#define SDA_BIT 0x10
+
+static int sda_stuck(gy87_t *g) { return (g->faults & (FAULT_SDA_STUCK | FAULT_SDA_STUCK_HARD)) != 0; }
+
+/* the wired-AND line: low while the slave holds it; the pull-ups raise it otherwise */
+static void sda_force(gy87_t *g)
+{
+	if (sda_stuck(g)) g->avr->data[PINC_ADDR] &= (uint8_t)~SDA_BIT;
+	else g->avr->data[PINC_ADDR] |= SDA_BIT;
+}
+
+/* after simavr's own pin update, one cycle later: the slave's drive wins over a pull-up */
+static avr_cycle_count_t sda_timer(struct avr_t *avr, avr_cycle_count_t when, void *param)
+{
+	(void)avr; (void)when;
+	gy87_t *g = param;
+	if (sda_stuck(g)) sda_force(g);
+	return 0;
+}
+
+static void sda_hook(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+	(void)irq; (void)value;
+	gy87_t *g = param;
+	if (sda_stuck(g)) avr_cycle_timer_register(g->avr, 1, sda_timer, g);
+}
+
+static void scl_hook(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+	(void)irq;
+	gy87_t *g = param;
+	if (value & 1) return;
+	g->scl_pulses++;
+	if (!sda_stuck(g)) return;
+	if ((g->faults & FAULT_SDA_STUCK) && !(g->faults & FAULT_SDA_STUCK_HARD) &&
+	    ++g->sda_clocks >= SDA_STUCK_CLOCKS) {
+		g->faults &= ~FAULT_SDA_STUCK;	/* clocked out: the slave lets go */
+		g->avr->data[PINC_ADDR] |= SDA_BIT;
+	}
+}
+
+void gy87_faults_changed(gy87_t *g)
+{
+	g->sda_clocks = 0;
+	sda_force(g);
+}
+
 /* ---------- the bus */
 static void ack(gy87_t *g, uint8_t addr)
 {
@@ -381,6 +434,7 @@ static void twi_hook(struct avr_irq_t *irq, uint32_t value, void *param)
 	}
 	if (msg & TWI_COND_START) {
 		g->selected = 0;
+		if (sda_stuck(g)) return;		/* SDA held low: nobody can be addressed */
 		uint8_t a7 = addr >> 1;
 		int rd = addr & 1;
 		if (a7 == MPU_ADDR && !(g->faults & FAULT_NOACK_MPU)) {
@@ -446,6 +500,10 @@ void gy87_init(gy87_t *g, avr_t *avr, uint64_t seed)
 	g->twi_in = avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_INPUT);
 	avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_OUTPUT),
 				twi_hook, g);
+	g->sda_pin = avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('C'), IOPORT_IRQ_PIN4);
+	g->scl_pin = avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('C'), IOPORT_IRQ_PIN5);
+	avr_irq_register_notify(g->sda_pin, sda_hook, g);
+	avr_irq_register_notify(g->scl_pin, scl_hook, g);
 	gy87_reset(g);
 }
 

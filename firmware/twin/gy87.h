@@ -32,6 +32,10 @@ enum {
 	FAULT_FREEZE_MPU = 1 << 2,	/* MPU6050 data registers stop updating */
 	FAULT_FREEZE_HMC = 1 << 3,	/* HMC5883L data registers stop updating */
 	FAULT_MAG_OVERFLOW = 1 << 4,	/* HMC5883L data registers read -4096 */
+	/* the MPU6050 holds SDA low (a read cut off mid-byte): nothing on the bus answers; it lets
+	 * go after SDA_STUCK_CLOCKS SCL pulses of a bus clear (the fault then clears itself) */
+	FAULT_SDA_STUCK = 1 << 5,
+	FAULT_SDA_STUCK_HARD = 1 << 6,	/* the same, but no number of SCL pulses frees it */
 };
 
 typedef struct {
@@ -78,6 +82,10 @@ typedef struct gy87_t {
 	int mpu_have_frozen, hmc_have_frozen;
 	int selected;			/* 0 none, 1 mpu, 2 hmc, 3 qmc */
 	uint64_t reads;			/* number of I2C read transactions served */
+	/* SDA/SCL as port pins (PC4/PC5), for the bus clear with the TWI disabled */
+	avr_irq_t *sda_pin, *scl_pin;
+	int sda_clocks;			/* SCL pulses seen since SDA got stuck */
+	uint64_t scl_pulses;		/* SCL falling edges driven by the MCU as a port pin */
 } gy87_t;
 
 void gy87_init(gy87_t *g, avr_t *avr, uint64_t seed);
@@ -87,6 +95,9 @@ void gy87_attitude(gy87_t *g, double t, double att[3], double rate[3]);
 /* raw counts (ax, ay, az, gx, gy, gz, mx, my, mz) at the thesis's ranges, at absolute
  * emulated time t (s since the harness started; the source's origin is subtracted) */
 void gy87_counts(gy87_t *g, double t, int32_t out[9]);
+/* call after changing g->faults: drives the SDA pin for the stuck-SDA faults */
+void gy87_faults_changed(gy87_t *g);
+#define SDA_STUCK_CLOCKS 5
 int gy87_load_table(gy87_t *g, const char *path, int source, char *err, int errlen);
 
 #endif

@@ -15,7 +15,8 @@
  *   set R P Y [dR dP dY]   live base attitude (roll, pitch, yaw), optionally ramping
  *   scenario FILE          play "t roll pitch yaw" rows from now (linear interpolation)
  *   counts FILE            replay raw counts "t ax ay az gx gy gz mx my mz" from now
- *   fault NAME on|off      noack-mpu, noack-hmc, freeze-mpu, freeze-hmc, mag-overflow
+ *   fault NAME on|off      noack-mpu, noack-hmc, freeze-mpu, freeze-hmc, mag-overflow,
+ *                          sda-stuck, sda-stuck-hard
  *   fault clear
  *   attitude               the emulated attitude now
  *   time                   emulated time, cycles, wall time
@@ -397,6 +398,8 @@ static int parse_fault(const char *name)
 	if (!strcmp(name, "freeze-hmc")) return FAULT_FREEZE_HMC;
 	if (!strcmp(name, "freeze")) return FAULT_FREEZE_MPU | FAULT_FREEZE_HMC;
 	if (!strcmp(name, "mag-overflow")) return FAULT_MAG_OVERFLOW;
+	if (!strcmp(name, "sda-stuck")) return FAULT_SDA_STUCK;
+	if (!strcmp(name, "sda-stuck-hard")) return FAULT_SDA_STUCK_HARD;
 	return 0;
 }
 
@@ -432,13 +435,14 @@ static void command(char *line)
 		gy.origin_cycle = avr->cycle;
 		say("ok %s rows=%d t=%.6f", c, gy.nrows, emu_now());
 	} else if (!strcmp(c, "fault")) {
-		if (argc == 2 && !strcmp(argv[1], "clear")) { gy.faults = 0; say("ok fault mask=0"); return; }
+		if (argc == 2 && !strcmp(argv[1], "clear")) { gy.faults = 0; gy87_faults_changed(&gy); say("ok fault mask=0"); return; }
 		int f = argc == 3 ? parse_fault(argv[1]) : 0;
 		if (!f || (strcmp(argv[2], "on") && strcmp(argv[2], "off"))) {
-			say("err fault: expected 'fault noack-mpu|noack-hmc|noack|freeze-mpu|freeze-hmc|freeze|mag-overflow on|off' or 'fault clear'");
+			say("err fault: expected 'fault noack-mpu|noack-hmc|noack|freeze-mpu|freeze-hmc|freeze|mag-overflow|sda-stuck|sda-stuck-hard on|off' or 'fault clear'");
 			return;
 		}
 		if (!strcmp(argv[2], "on")) gy.faults |= f; else gy.faults &= ~f;
+		gy87_faults_changed(&gy);
 		say("ok fault mask=%d t=%.6f", gy.faults, emu_now());
 	} else if (!strcmp(c, "attitude")) {
 		double a[3], d[3];
@@ -502,10 +506,10 @@ static void command(char *line)
 		/* TWBR (0xB8) and the TWPS bits of TWSR (0xB9): the I2C clock the firmware set
 		 * (simavr times the bus independently of it; see README "Caveats") */
 		say("ok stats t=%.6f i2c_reads=%llu uart_tx=%llu uart_rx=%llu uart_dropped=%llu faults=%d "
-		    "twbr=%u twps=%u fast_idle=%d idle_sleeps=%llu", emu_now(), (unsigned long long)gy.reads,
+		    "twbr=%u twps=%u fast_idle=%d idle_sleeps=%llu scl_pulses=%llu", emu_now(), (unsigned long long)gy.reads,
 		    (unsigned long long)uart_tx_bytes, (unsigned long long)uart_rx_bytes,
 		    (unsigned long long)uart_dropped, gy.faults, avr->data[0xB8], avr->data[0xB9] & 3u,
-		    fast_idle, (unsigned long long)fastidle_sleeps);
+		    fast_idle, (unsigned long long)fastidle_sleeps, (unsigned long long)gy.scl_pulses);
 	} else if (!strcmp(c, "run")) {
 		char *end = NULL, *end2 = NULL;
 		double s = argc >= 2 ? strtod(argv[1], &end) : -1;
@@ -619,7 +623,8 @@ static void usage(void)
 		"  --gyro-bias X,Y,Z    gyro bias in counts (default: drawn from the seed)\n"
 		"  --inclination DEG    magnetic field inclination (default -36)\n"
 		"  --magnetometer CHIP  hmc5883l (the thesis's, default) or qmc5883l (a GY-87 clone's)\n"
-		"  --fault LIST         comma list: noack-mpu,noack-hmc,freeze-mpu,freeze-hmc,mag-overflow\n"
+		"  --fault LIST         comma list: noack-mpu,noack-hmc,freeze-mpu,freeze-hmc,mag-overflow,\n"
+		"                       sda-stuck (freed by a bus clear), sda-stuck-hard (never freed)\n"
 		"  --realtime           throttle emulated time to wall-clock time\n"
 		"  --lockstep           advance only on 'run SECONDS' commands\n"
 		"  --lockstep-wait S    wall seconds a run waits for the host's bytes (default 60)\n"
@@ -754,6 +759,7 @@ int main(int argc, char **argv)
 			if (!f) { fprintf(stderr, "twin: unknown fault '%s'\n", t); return 2; }
 			gy.faults |= f;
 		}
+		gy87_faults_changed(&gy);
 		free(dup_);
 	}
 	if (servo_log_path && !(servo_log = fopen(servo_log_path, "w"))) { fprintf(stderr, "twin: cannot write %s\n", servo_log_path); return 2; }

@@ -22,7 +22,8 @@ version 3 the magnetometer in ``I`` (``mag=``), the bus counters in ``Q`` and ``
 SUPPORTED_PROTOCOLS = (1, 2, 3)
 """Protocols the driver accepts (a board with protocol 1 firmware has no onboard mode)."""
 FLAGS = {1: "MPU_NACK", 2: "MPU_FROZEN", 4: "MPU_ID", 8: "HMC_NACK", 16: "HMC_FROZEN",
-         32: "HMC_OVERFLOW", 64: "HMC_ID", 128: "OVERRUN"}
+         32: "HMC_OVERFLOW", 64: "HMC_ID", 128: "OVERRUN",
+         512: "CAL_DEFAULT", 2048: "BUS_STUCK"}
 """Fault flag bits of the ``F`` and ``Q`` replies (``firmware/PROTOCOL.md``)."""
 POINT_FLAGS = {1: "UNREACHABLE", 2: "HOLD", 4: "EEPROM_BAD", 8: "RESTORED", 16: "EEPROM_BUSY"}
 """Onboard pointing flag bits of the ``P`` reply (protocol 2, ``firmware/PROTOCOL.md``)."""
@@ -99,6 +100,14 @@ class Status:
     dt_us: int
     dropped: int
     clamps: int
+    rx_lost: int | None = None
+    """Protocol 3: received bytes the firmware lost (issue 18's framing); None before."""
+    i2c_timeouts: int | None = None
+    """Protocol 3: I2C bus steps that timed out (25 ms) since boot; None before."""
+    i2c_nacks: int | None = None
+    """Protocol 3: I2C transactions not acknowledged (no timeout) since boot; None before."""
+    bus_clears: int | None = None
+    """Protocol 3: I2C bus clears that found SDA held low since boot; None before."""
 
     @property
     def faults(self) -> list[str]:

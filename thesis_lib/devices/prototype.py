@@ -67,7 +67,8 @@ _NUM = r"[-+]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)"
 _F_RE = re.compile(rf"^F ([0-9]+) ({_NUM}) ({_NUM}) ({_NUM}) ([0-9]+)$")
 _R_RE = re.compile(rf"^({_NUM}) ({_NUM}) ({_NUM})$")
 _I_RE = re.compile(r"^I (\S+) (\S+) proto=([0-9]+)(.*)$")
-_Q_RE = re.compile(r"^Q" + r" ([0-9]+)" * 7 + "$")
+_Q_RE = re.compile(r"^Q" + r" ([0-9]+)" * 7 + r"(?:" + r" ([0-9]+)" * 4 + r")?$")
+"""``Q``: seven fields (protocols 1, 2) or eleven (protocol 3: rx_lost and the I2C counters)."""
 _U_RE = re.compile(r"^U (-?[0-9]+) (-?[0-9]+) (-?[0-9]+) ([0-7])$")
 _T_RE = re.compile(rf"^T ({_NUM}) ({_NUM})$")
 _P_RE = re.compile(rf"^P ([01]) ({_NUM}) ({_NUM}) ([0-9]+) ({_NUM}) ({_NUM}) ({_NUM}) ([0-9]+)$")
@@ -385,7 +386,7 @@ class Prototype:
         """Fault flags, latched flags, loop counters (``Q``)."""
         self._write(b"Q")
         m = self._expect("Q", _Q_RE)
-        return Status(*(int(g) for g in m.groups()))
+        return Status(*(int(g) if g is not None else None for g in m.groups()))
 
     def send_joints(self, theta: Sequence[float], *, degrees: bool = False) -> JointAck | None:
         """Send joint angles θ1..θ3 (rad, or degrees with ``degrees=True``) with ``U``.

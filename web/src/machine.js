@@ -650,6 +650,10 @@ export class Machine {
     this.timers = [new Timer(this, TIMER0), new Timer(this, TIMER1)]; // timer2: unused by the firmware
     this.portB = new AVRIOPort(cpu, portBConfig);
     this.portC = new AVRIOPort(cpu, portCConfig);
+    // SDA (PC4) and SCL (PC5) idle high (the GY-87's pull-ups): the firmware's bus clear
+    // (protocol 3) reads them as port pins at start-up and finds the bus free
+    this.portC.setPin(4, true);
+    this.portC.setPin(5, true);
     this.portD = new AVRIOPort(cpu, portDConfig);
     this.usart = new Usart(this, this.timing === 'simavr' ? 1 : 0);
     this.usart.onByte = (b, c) => { if (this.onSerial) this.onSerial(b, c); };

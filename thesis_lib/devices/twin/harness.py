@@ -467,7 +467,10 @@ class Twin:
 
     def fault(self, name: str, on: bool = True) -> float:
         """Switch a fault: ``noack-mpu``, ``noack-hmc``, ``freeze-mpu``, ``freeze-hmc``,
-        ``mag-overflow`` (also ``noack``, ``freeze`` for both chips). Returns its time."""
+        ``mag-overflow`` (also ``noack``, ``freeze`` for both chips; the magnetometer faults
+        act on whichever chip is fitted), ``sda-stuck`` (the MPU6050 holds SDA low until a bus
+        clear clocks it out: 5 SCL pulses, then the fault clears itself) and
+        ``sda-stuck-hard`` (never freed). Returns its time."""
         r = self.command(f"fault {name} {'on' if on else 'off'}")
         return float(r["t"])
 
