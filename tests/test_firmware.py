@@ -32,7 +32,7 @@ from thesis_lib.paths import FIRMWARE
 BUILD = FIRMWARE / "build"
 HOSTCHECK = BUILD / "host" / "hostcheck"
 FUZZER = BUILD / "host" / "fuzz_protocol"
-FLASH_MAX, SRAM_MAX = 28 * 1024, 1228  # firmware/Makefile's budget (issues 11 and 13)
+FLASH_MAX, SRAM_MAX = 32256, 1536  # firmware/Makefile's budget (issue 22: the UNO's flash minus optiboot)
 F32 = np.float32
 
 
