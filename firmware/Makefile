@@ -92,7 +92,7 @@ $(BUILD)/core $(BUILD)/sketch $(BUILD)/host:
 
 # ---- host side: the pure modules with the host compiler ----------------------------------
 PURE     := attitude kalman estimator protocol format servo_map health ik_closed pointing qfilter qfilter_step \
-            magnetometer qmc5883l
+            magnetometer qmc5883l calib
 PURE_SRC := $(patsubst %,$(SKETCH)/%.cpp,$(PURE))
 HOSTCXX  ?= g++
 HOSTFLAGS := -std=c++17 -O2 -g -Wall -Wextra -Werror -ffp-contract=off -I$(SKETCH)

@@ -14,6 +14,14 @@ enum { AX = 0, AY, AZ, GX, GY, GZ, MX, MY, MZ, N_CHANNELS };
 // MgX=(MX+390)/354 MgY=(MY-302)/365 MgZ=(MZ+302)/348.
 void attitude_condition(const int16_t raw[N_CHANNELS], float out[N_CHANNELS]);
 
+struct Calibration;
+// The same with a board's calibration (calib.h, protocol 3):
+//   Ac_i = acc_scale_i (A_i - acc_off_i) / (16400, 16500, 16600)_i,  Gy_i = (G_i - gyro_bias_i) / 2500,
+//   Mg = soft * d,  d_i = (M_i - mag_off_i) / (354, 365, 348)_i.
+// With the thesis's values (calib_thesis) it gives attitude_condition's numbers bit for bit.
+void attitude_condition_cal(const int16_t raw[N_CHANNELS], const Calibration* cal,
+                            float out[N_CHANNELS]);
+
 // Eq 3.7 roll = atan2(AcY, AcZ); Eq 3.6 pitch = atan2(-AcX, sqrt(AcZ^2 + AcY^2)) (rad).
 void attitude_tilt(const float cond[N_CHANNELS], float* roll, float* pitch);
 

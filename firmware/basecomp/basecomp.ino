@@ -11,6 +11,7 @@
 #include <avr/eeprom.h>
 
 #include "attitude.h"
+#include "calib.h"
 #include "config.h"
 #include "estimator.h"
 #include "health.h"
@@ -57,6 +58,8 @@ static uint32_t g_grid_us;  // a recent start of a servo frame minus FRAME_LEAD_
 static uint8_t g_bus_onboard = 0xFF;     // mode the I2C clock is set for (0xFF: not yet)
 static uint8_t g_ee_img[EE_RECORD_LEN];  // record being written to EEPROM, one byte per loop
 static uint8_t g_ee_next = EE_RECORD_LEN;  // next byte of g_ee_img to write (LEN: idle)
+static uint8_t g_cal_img[CAL_RECORD_LEN];     // calibration record being written (K8)
+static uint8_t g_cal_next = CAL_RECORD_LEN;   // next byte of g_cal_img to write (LEN: idle)
 
 static void send_reply(const Command* cmd) {
   const uint8_t n = proto_execute(cmd, &g_proto, &g_tel, g_reply);
@@ -72,6 +75,11 @@ static void send_reply(const Command* cmd) {
     g_ee_next = 0;
     g_proto.store_pending = 0;
   }
+  if (g_proto.cal_store_pending) {  // K8: a snapshot of the calibration in use, CRC last
+    calib_encode(&g_proto.cal, g_cal_img);
+    g_cal_next = 0;
+    g_proto.cal_store_pending = 0;
+  }
 }
 
 // Write the next byte of a pending EEPROM record when the EEPROM is free (a byte takes 3.4 ms
@@ -81,6 +89,9 @@ static void eeprom_service(void) {
   if (g_ee_next < EE_RECORD_LEN && eeprom_is_ready()) {
     eeprom_update_byte((uint8_t*)(EE_RECORD_ADDR + g_ee_next), g_ee_img[g_ee_next]);
     if (++g_ee_next == EE_RECORD_LEN) g_proto.ob.pflags &= (uint8_t)~PF_EEPROM_BAD;
+  } else if (g_cal_next < CAL_RECORD_LEN && eeprom_is_ready()) {  // the calibration record
+    eeprom_update_byte((uint8_t*)(CAL_RECORD_ADDR + g_cal_next), g_cal_img[g_cal_next]);
+    g_cal_next++;
   }
   if (g_ee_next < EE_RECORD_LEN) g_proto.ob.pflags |= PF_EEPROM_BUSY;
   else g_proto.ob.pflags &= (uint8_t)~PF_EEPROM_BUSY;
@@ -96,6 +107,11 @@ static void bus_speed_update(void) {
 
 // Boot: restore the onboard target kept in EEPROM (PROTOCOL.md "Onboard target in EEPROM").
 static void eeprom_restore(void) {
+  {  // the calibration record (protocol 3): empty or corrupt -> the thesis's values, CAL_DEFAULT
+    uint8_t crec[CAL_RECORD_LEN];
+    eeprom_read_block(crec, (const void*)CAL_RECORD_ADDR, CAL_RECORD_LEN);
+    if (calib_decode(crec, &g_proto.cal) == 1) g_proto.cal_default = 0;
+  }
   uint8_t rec[EE_RECORD_LEN], mode = 0;
   int16_t y = 0, e = 0;
   eeprom_read_block(rec, (const void*)EE_RECORD_ADDR, EE_RECORD_LEN);
@@ -170,6 +186,7 @@ void setup() {
                                     : F("HMC5883l connection successful"));
 
   estimator_init(&g_est);
+  g_est.cal = &g_proto.cal;  // the conditioning uses the board's calibration (K, EEPROM)
   qf_init(&g_qf);
   g_parser.reset();
   // the first iteration starts on the grid: wait for it here (still the setup phase)
@@ -244,7 +261,8 @@ void loop() {
   g_tel.i2c_timeouts = bus->timeouts;
   g_tel.i2c_nacks = bus->nacks;
   g_tel.bus_clears = bus->clears;
-  g_tel.flags = (uint16_t)(flags | g_overrun | (bus->stuck ? FLAG_BUS_STUCK : 0));
+  g_tel.flags = (uint16_t)(flags | g_overrun | (bus->stuck ? FLAG_BUS_STUCK : 0) |
+                          (g_proto.cal_default ? FLAG_CAL_DEFAULT : 0));
   g_tel.latched |= g_tel.flags;
 
   clock_update(&g_clock, t_sample);

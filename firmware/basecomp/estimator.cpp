@@ -1,9 +1,11 @@
 #include "estimator.h"
 
+#include "calib.h"
 #include "config.h"
 #include "phase.h"
 
 void estimator_init(Estimator* e) {
+  e->cal = 0;
   // roll = atan2(AcY, AcZ) and yaw = atan2(...) live on the circle (a base turned past +-180
   // deg would give the thesis's filter a 2 pi innovation); pitch is in [-pi/2, pi/2]
   kalman_init(&e->kf_roll, true);
@@ -28,7 +30,8 @@ void estimator_update(Estimator* e, const int16_t raw[N_CHANNELS], uint32_t t_us
 void estimator_update_c(Estimator* e, const int16_t raw[N_CHANNELS], uint32_t t_us,
                         uint8_t mag_ok, float c[N_CHANNELS]) {
   PHASE(PHASE_ATTITUDE);
-  attitude_condition(raw, c);
+  if (e->cal) attitude_condition_cal(raw, e->cal, c);
+  else attitude_condition(raw, c);
   attitude_tilt(c, &e->z_roll, &e->z_pitch);
   if (mag_ok) e->z_yaw = attitude_yaw(c, e->z_roll, e->z_pitch);
 

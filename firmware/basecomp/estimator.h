@@ -10,7 +10,10 @@
 #include "attitude.h"
 #include "kalman.h"
 
+struct Calibration;
+
 struct Estimator {
+  const Calibration* cal;  // the conditioning's calibration (calib.h); 0 (estimator_init): Eq 5.1
   Kalman kf_roll, kf_pitch, kf_yaw;
   uint32_t last_rp_us, last_yaw_us;
   uint8_t have_rp, have_yaw;

@@ -88,6 +88,7 @@ bool Parser::feed(uint8_t b, uint32_t now_ms, Command* out) {
     case 'V':
     case 'O':
     case 'T':
+    case 'K':
       unknown_run_ = 0;
       state_ = ST_LINE;
       letter_ = (char)b;
@@ -105,18 +106,25 @@ bool Parser::feed(uint8_t b, uint32_t now_ms, Command* out) {
 // Parse one number token of length len: [+-]? (digits [. digits*] | . digits+), <= NUM_MAX chars.
 static bool parse_number(const char* s, uint8_t len, Number* out) {
   if (len == 0 || len > NUM_MAX) return false;
+  out->fdig = 0;
   uint8_t i = 0;
   bool neg = false;
   if (s[0] == '+' || s[0] == '-') {
     neg = s[0] == '-';
     i = 1;
   }
-  int32_t ip = 0;
+  int32_t ip = 0, mant = 0;
   uint8_t digits = 0, frac_nonzero = 0, point = 0, fdigits = 0, frac2 = 0, round_up = 0;
   for (; i < len; i++) {
     const char c = s[i];
     if (c >= '0' && c <= '9') {
       digits++;
+      if (mant < 100000000L) {
+        mant = mant * 10 + (c - '0');
+        if (point) out->fdig++;
+      } else if (!point) {
+        mant = 999999999L;  // > 9 integer digits: saturated (K rejects it as out of range)
+      }
       if (point) {
         if (c != '0') frac_nonzero = 1;
         // hundredths: the first two fraction digits, rounded half away from zero by the third
@@ -134,6 +142,7 @@ static bool parse_number(const char* s, uint8_t len, Number* out) {
     }
   }
   if (digits == 0) return false;
+  out->mant = neg ? -mant : mant;
   if (fdigits == 1) frac2 = (uint8_t)(frac2 * 10);
   const int32_t centi = ip * 100 + frac2 + round_up;  // ip <= 1e6: fits
   out->ip = neg ? -ip : ip;
@@ -143,7 +152,8 @@ static bool parse_number(const char* s, uint8_t len, Number* out) {
 }
 
 void Parser::finish_line(Command* out) {
-  const uint8_t need = letter_ == 'U' ? 3 : letter_ == 'T' ? 2 : 1;
+  // K takes 1 (read, store, restore) or 4 numbers (write a field)
+  const uint8_t need = letter_ == 'U' ? 3 : letter_ == 'T' ? 2 : letter_ == 'K' ? 4 : 1;
   uint8_t n = 0, i = 0, bad_count = 0;
   while (i < len_) {
     while (i < len_ && is_sep(buf_[i])) i++;
@@ -155,14 +165,14 @@ void Parser::finish_line(Command* out) {
       set_error(out, letter_, ERR_NUMBER);
       return;
     }
-    if (n < 3) {
+    if (n < 4) {
       out->num[n] = num;
     } else {
       bad_count = 1;
     }
     if (n < 255) n++;
   }
-  if (bad_count || n != need) {
+  if (bad_count || (n != need && !(letter_ == 'K' && n == 1))) {
     set_error(out, letter_, ERR_COUNT);
     return;
   }
@@ -185,6 +195,12 @@ void Parser::finish_line(Command* out) {
   }
   const Number v = out->num[0];
   const bool integral = !v.frac_nonzero;
+  if (letter_ == 'K') {  // field 0..7 (8 store, 9 restore: alone); values within the field's limit
+    if (integral && v.ip >= 0 && v.ip <= (n == 1 ? 9 : 7)) {
+      out->type = CMD_K;
+      return;
+    }
+  } else
   if (letter_ == 'S') {
     if (integral && (v.ip == 0 || v.ip == 1 || v.ip == 2 || v.ip == 5 || v.ip == 10)) {
       out->type = CMD_S;
@@ -212,6 +228,48 @@ void proto_state_init(ProtoState* s) {
   s->estimator = 0;
   pointing_init(&s->ob);
   s->store_pending = 0;
+  calib_thesis(&s->cal);
+  s->cal_default = 1;
+  s->cal_store_pending = 0;
+}
+
+static uint8_t fmt_error(char* out, char letter, uint8_t err);
+
+static float number_value(const Number* v) {
+  float p = 1.0f;
+  for (uint8_t i = 0; i < v->fdig; i++) p *= 10.0f;
+  return (float)v->mant / p;
+}
+
+// K (protocol 3): "K <field> <a> <b> <c>" for a read or a write, "K 8" (store), "K 9" (restore).
+static uint8_t exec_k(const Command* c, ProtoState* s, char* out) {
+  const uint8_t field = (uint8_t)c->num[0].ip;
+  if (c->n == 4) {
+    float v[3];
+    const float lim = calib_field_limit(field);
+    for (uint8_t i = 0; i < 3; i++) {
+      v[i] = number_value(&c->num[i + 1]);
+      if (!(v[i] <= lim && v[i] >= -lim)) return fmt_error(out, 'K', ERR_RANGE);
+    }
+    float* f = calib_field(&s->cal, field);
+    for (uint8_t i = 0; i < 3; i++) f[i] = v[i];
+    s->cal_default = 0;
+  } else if (field == 8) {
+    s->cal_store_pending = 1;
+  } else if (field == 9) {
+    calib_thesis(&s->cal);
+    s->cal_default = 1;
+  }
+  uint8_t n = fmt_str(out, "K ");
+  out[n++] = (char)('0' + field);
+  if (field < 8) {
+    const float* f = calib_field(&s->cal, field);
+    for (uint8_t i = 0; i < 3; i++) {
+      out[n++] = ' ';
+      n += fmt_float(out + n, f[i], calib_field_digits(field));
+    }
+  }
+  return (uint8_t)(n + fmt_str(out + n, "\r\n"));
 }
 
 // A value in hundredths as a decimal with 2 digits: -1234 -> "-12.34".
@@ -366,6 +424,8 @@ uint8_t proto_execute(const Command* c, ProtoState* s, Telemetry* t, char* out) 
       n += fmt_u32(out + n, s->ob.solves);
       return (uint8_t)(n + fmt_str(out + n, "\r\n"));
     }
+    case CMD_K:
+      return exec_k(c, s, out);
     case CMD_ERR:
       return fmt_error(out, c->letter, c->err);
     default:

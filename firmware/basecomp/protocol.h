@@ -7,6 +7,7 @@
 
 #include <stdint.h>
 
+#include "calib.h"
 #include "config.h"
 #include "format.h"  // Clock64 and the formatters, used with the replies
 #include "pointing.h"
@@ -23,6 +24,7 @@ enum CmdType {
   CMD_O,  // orientation estimator selection (0 thesis Kalman filters, 1 onboard)
   CMD_T,  // onboard pointing target (protocol 2)
   CMD_P,  // onboard pointing status (protocol 2)
+  CMD_K,  // calibration: read / write a field, store, restore the thesis's (protocol 3)
   CMD_ERR
 };
 
@@ -43,6 +45,8 @@ struct Number {
   int32_t ip;  // signed integer part: exact truncation toward zero of the decimal value
   uint8_t frac_nonzero;
   int32_t centi;  // the value in hundredths, rounded half away from zero (exact, from the digits)
+  int32_t mant;   // all the digits as an integer, signed (saturated at 999 999 999)
+  uint8_t fdig;   // fraction digits: the value is mant / 10^fdig (K's floats)
 };
 
 struct Command {
@@ -50,7 +54,7 @@ struct Command {
   char letter;     // command letter (or the offending byte for ERR_UNKNOWN, '?' if unprintable)
   uint8_t err;     // ErrCode when type == CMD_ERR
   uint8_t n;       // numbers parsed
-  Number num[3];
+  Number num[4];
 };
 
 class Parser {
@@ -99,6 +103,9 @@ struct ProtoState {
   uint8_t estimator;  // O: 0 = the thesis's Kalman filters (default), 1 = onboard quaternion filter
   Pointing ob;         // onboard pointing (T / P, protocol 2)
   uint8_t store_pending;  // set by T and by a U that ends onboard mode: the caller writes EEPROM
+  Calibration cal;        // protocol 3: the calibration in use (K; the EEPROM record at boot)
+  uint8_t cal_default;    // 1: cal holds the compiled-in thesis values (flag CAL_DEFAULT)
+  uint8_t cal_store_pending;  // set by K8: the caller writes the calibration record
 };
 
 void proto_state_init(ProtoState* s);

@@ -3,6 +3,10 @@
 //
 //   hostcheck kalman <wrap 0|1>   stdin "z rate dt" per line      -> angle
 //   hostcheck attitude            stdin 9 raw counts per line     -> 9 conditioned, roll pitch yaw
+//   hostcheck attitude_cal        stdin: 25 calibration floats (calib.h order), then 9 raw counts
+//                                 per line -> 9 conditioned (attitude_condition_cal), roll pitch yaw
+//   hostcheck calrec              stdin "enc <25 floats>" -> 104 hex bytes;
+//                                 "dec <104 hex bytes>" -> "status <25 floats>"; "crc <hex bytes>"
 //   hostcheck estimator           stdin "t_us ax..mz mag_ok"      -> roll pitch yaw z_roll z_pitch z_yaw dt
 //   hostcheck qfilter             stdin "t_us ax..mz mag_ok"      -> roll pitch yaw(NWU) qw qx qy qz
 //                                 (the loop's order: thesis estimator, then onboard with its dt)
@@ -26,6 +30,7 @@
 #include <cstring>
 
 #include "attitude.h"
+#include "calib.h"
 #include "estimator.h"
 #include "health.h"
 #include "ik_closed.h"
@@ -68,6 +73,83 @@ static int run_attitude() {
     const float yaw = attitude_yaw(c, roll, pitch);
     for (int i = 0; i < 9; i++) std::printf("%.9g ", (double)c[i]);
     std::printf("%.9g %.9g %.9g\n", (double)roll, (double)pitch, (double)yaw);
+  }
+  return 0;
+}
+
+static int hexval(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
+}
+
+static bool read_cal(const char* line, Calibration* cal) {
+  float* f = cal->acc_off;  // the struct is 25 packed floats in record order (calib.cpp)
+  const char* p = line;
+  for (int i = 0; i < CAL_N_FLOATS; i++) {
+    char* end = nullptr;
+    f[i] = std::strtof(p, &end);
+    if (end == p) return false;
+    p = end;
+  }
+  return true;
+}
+
+static int run_attitude_cal() {
+  char line[2048];
+  Calibration cal;
+  if (!std::fgets(line, sizeof line, stdin) || !read_cal(line, &cal)) return 3;
+  int v[9];
+  while (std::fgets(line, sizeof line, stdin)) {
+    if (std::sscanf(line, "%d %d %d %d %d %d %d %d %d", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5],
+                    &v[6], &v[7], &v[8]) != 9)
+      return 3;
+    int16_t raw[9];
+    for (int i = 0; i < 9; i++) raw[i] = (int16_t)v[i];
+    float c[9], roll, pitch;
+    attitude_condition_cal(raw, &cal, c);
+    attitude_tilt(c, &roll, &pitch);
+    const float yaw = attitude_yaw(c, roll, pitch);
+    for (int i = 0; i < 9; i++) std::printf("%.9g ", (double)c[i]);
+    std::printf("%.9g %.9g %.9g\n", (double)roll, (double)pitch, (double)yaw);
+  }
+  return 0;
+}
+
+static int run_calrec() {
+  char line[2048];
+  while (std::fgets(line, sizeof line, stdin)) {
+    uint8_t rec[CAL_RECORD_LEN];
+    if (!std::strncmp(line, "enc ", 4)) {
+      Calibration cal;
+      if (!read_cal(line + 4, &cal)) return 3;
+      calib_encode(&cal, rec);
+      for (int i = 0; i < CAL_RECORD_LEN; i++) std::printf("%02x", rec[i]);
+      std::printf("\n");
+    } else if (!std::strncmp(line, "dec ", 4) || !std::strncmp(line, "crc ", 4)) {
+      int n = 0;
+      uint8_t buf[256];
+      for (const char* q = line + 4; q[0] && q[1] && n < 256; q += 2) {
+        const int hi = hexval(q[0]), lo = hexval(q[1]);
+        if (hi < 0 || lo < 0) break;
+        buf[n++] = (uint8_t)(hi * 16 + lo);
+      }
+      if (line[0] == 'c') {
+        std::printf("%04x\n", crc16_ccitt_false(buf, (uint8_t)n));
+        continue;
+      }
+      if (n != CAL_RECORD_LEN) return 3;
+      Calibration cal;
+      calib_thesis(&cal);
+      const uint8_t st = calib_decode(buf, &cal);
+      std::printf("%u", st);
+      const float* f = cal.acc_off;
+      for (int i = 0; i < CAL_N_FLOATS; i++) std::printf(" %.9g", (double)f[i]);
+      std::printf("\n");
+    } else {
+      return 3;
+    }
   }
   return 0;
 }
@@ -171,12 +253,6 @@ static int run_row() {
   return 0;
 }
 
-static int hexval(char c) {
-  if (c >= '0' && c <= '9') return c - '0';
-  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
-  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
-  return -1;
-}
 
 static int run_proto(int flags) {
   Parser p;
@@ -332,6 +408,8 @@ int main(int argc, char** argv) {
   const int arg = argc > 2 ? std::atoi(argv[2]) : 0;
   if (!std::strcmp(m, "kalman")) return run_kalman(arg);
   if (!std::strcmp(m, "attitude")) return run_attitude();
+  if (!std::strcmp(m, "attitude_cal")) return run_attitude_cal();
+  if (!std::strcmp(m, "calrec")) return run_calrec();
   if (!std::strcmp(m, "estimator")) return run_estimator();
   if (!std::strcmp(m, "qfilter")) return run_qfilter();
   if (!std::strcmp(m, "servo")) return run_servo();

@@ -137,16 +137,17 @@ void gy87_counts(gy87_t *g, double t, int32_t out[9])
 		b[j] = R[0][j] * m[0] + R[1][j] * m[1] + R[2][j] * m[2];
 	int64_t k = (int64_t)floor(t * MPU_RATE_HZ);
 	uint64_t s = g->seed;
-	out[0] = clamp16(16400.0 * f[0] + 200.0 + g->sigma_acc * normal(s, 0, k));
-	out[1] = clamp16(16500.0 * f[1] + 200.0 + g->sigma_acc * normal(s, 1, k));
-	out[2] = clamp16(16600.0 * f[2] - 800.0 + g->sigma_acc * normal(s, 2, k));
+	for (int i = 0; i < 3; i++)
+		out[i] = clamp16(g->acc_gain[i] * f[i] + g->acc_off[i] + g->sigma_acc * normal(s, i, k));
 	for (int i = 0; i < 3; i++)
 		out[3 + i] = clamp16(2500.0 * w[i] + g->gyro_bias[i] + g->sigma_gyro * normal(s, 3 + i, k));
 	/* the magnetometer has its own sample clock: index by its sample instant */
 	int64_t km = (int64_t)floor(t * 1000.0);
-	out[6] = clamp16(354.0 * b[0] - 390.0 + g->sigma_mag * normal(s, 6, km));
-	out[7] = clamp16(365.0 * b[1] + 302.0 + g->sigma_mag * normal(s, 7, km));
-	out[8] = clamp16(348.0 * b[2] - 302.0 + g->sigma_mag * normal(s, 8, km));
+	for (int i = 0; i < 3; i++) {
+		const double *row = g->mag_soft + 3 * i;
+		double bs = row[0] * b[0] + row[1] * b[1] + row[2] * b[2];
+		out[6 + i] = clamp16(g->mag_gain[i] * bs + g->mag_off[i] + g->sigma_mag * normal(s, 6 + i, km));
+	}
 }
 
 /* ---------- register files */
@@ -494,6 +495,15 @@ void gy87_init(gy87_t *g, avr_t *avr, uint64_t seed)
 	g->sigma_mag = 3.0;		/* counts: ~0.008 of the field */
 	g->mag_incl = -36.0 * M_PI / 180.0;	/* Juiz de Fora, approximately: field points up */
 	g->mag_norm = 1.0;
+	{	/* the thesis's sensors: the inverse of the sketch's conditioning (gy87.h) */
+		static const double ag[3] = {16400, 16500, 16600}, ao[3] = {200, 200, -800};
+		static const double mg[3] = {354, 365, 348}, mo[3] = {-390, 302, -302};
+		for (int i = 0; i < 3; i++) {
+			g->acc_gain[i] = ag[i]; g->acc_off[i] = ao[i];
+			g->mag_gain[i] = mg[i]; g->mag_off[i] = mo[i];
+			for (int j = 0; j < 3; j++) g->mag_soft[3 * i + j] = i == j;
+		}
+	}
 	for (int i = 0; i < 3; i++)	/* seeded constant gyro bias, up to +-60 counts */
 		g->gyro_bias[i] = round(60.0 * (2.0 * ((mix64(seed ^ (0xB1A5ull + i)) >> 11)
 					/ 9007199254740992.0) - 1.0));

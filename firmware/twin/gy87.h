@@ -7,7 +7,10 @@
  *   AcX = (AX - 200)/16400, AcY = (AY - 200)/16500, AcZ = (AZ + 800)/16600   [g]
  *   GyX = GX/2500                                                           [rad/s]
  *   MgX = (MX + 390)/354, MgY = (MY - 302)/365, MgZ = (MZ + 302)/348        [field units]
- * so that the firmware's own equations return the emulated attitude.
+ * so that the firmware's own equations return the emulated attitude. Other sensors (an ideal
+ * one, a clone with other offsets and hard iron) have other gains and offsets (acc_gain,
+ * acc_off, mag_gain, mag_off, mag_soft below; twin --acc-offset ...): counts = gain * value +
+ * offset per axis, the field first multiplied by mag_soft (soft iron).
  */
 #ifndef TWIN_GY87_H
 #define TWIN_GY87_H
@@ -60,6 +63,9 @@ typedef struct gy87_t {
 	double gyro_bias[3];		/* counts */
 	double mag_incl;		/* rad, field inclination (negative: points up, south) */
 	double mag_norm;		/* field magnitude in the sketch's conditioned units */
+	double acc_gain[3], acc_off[3];	/* counts per g, counts (thesis: 16400 16500 16600; 200 200 -800) */
+	double mag_gain[3], mag_off[3];	/* counts per field unit, counts (354 365 348; -390 302 -302) */
+	double mag_soft[9];		/* row-major soft-iron matrix on the body field (identity) */
 	int faults;
 	/* MPU6050 */
 	uint8_t mpu[128];

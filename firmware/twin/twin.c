@@ -622,6 +622,11 @@ static void usage(void)
 		"  --noise A,G,M        noise sigma in counts: accel, gyro, mag (default 60,4,3)\n"
 		"  --gyro-bias X,Y,Z    gyro bias in counts (default: drawn from the seed)\n"
 		"  --inclination DEG    magnetic field inclination (default -36)\n"
+		"  --acc-offset X,Y,Z   accelerometer offsets, counts (default 200,200,-800: the thesis's)\n"
+		"  --acc-gain X,Y,Z     accelerometer gains, counts per g (default 16400,16500,16600)\n"
+		"  --mag-offset X,Y,Z   magnetometer offsets incl. hard iron, counts (default -390,302,-302)\n"
+		"  --mag-gain X,Y,Z     magnetometer gains, counts per field unit (default 354,365,348)\n"
+		"  --mag-soft A,..,I    soft-iron matrix on the body field, 9 values row-major (identity)\n"
 		"  --magnetometer CHIP  hmc5883l (the thesis's, default) or qmc5883l (a GY-87 clone's)\n"
 		"  --fault LIST         comma list: noack-mpu,noack-hmc,freeze-mpu,freeze-hmc,mag-overflow,\n"
 		"                       sda-stuck (freed by a bus clear), sda-stuck-hard (never freed)\n"
@@ -667,6 +672,8 @@ int main(int argc, char **argv)
 
 	const char *elf = NULL, *scenario = NULL, *counts = NULL, *faults = NULL;
 	int mag_chip = MAG_HMC5883L;
+	double sens_acc_off[3], sens_acc_gain[3], sens_mag_off[3], sens_mag_gain[3], sens_soft[9];
+	int sens_set = 0;
 	double att0[3] = {0, 0, 0}, noise[3] = {60, 4, 3}, bias[3];
 	int have_bias = 0, have_noise = 0;
 	double incl = -36.0;
@@ -683,6 +690,17 @@ int main(int argc, char **argv)
 		else if (!strcmp(a, "--noise")) { NEEDV(); if (parse3(v, noise)) { fprintf(stderr, "twin: --noise wants A,G,M\n"); return 2; } have_noise = 1; }
 		else if (!strcmp(a, "--gyro-bias")) { NEEDV(); if (parse3(v, bias)) { fprintf(stderr, "twin: --gyro-bias wants X,Y,Z\n"); return 2; } have_bias = 1; }
 		else if (!strcmp(a, "--inclination")) { NEEDV(); incl = atof(v); }
+		else if (!strcmp(a, "--acc-offset") || !strcmp(a, "--acc-gain") || !strcmp(a, "--mag-offset") || !strcmp(a, "--mag-gain")) {
+			NEEDV();
+			double *dst = !strcmp(a, "--acc-offset") ? sens_acc_off : !strcmp(a, "--acc-gain") ? sens_acc_gain : !strcmp(a, "--mag-offset") ? sens_mag_off : sens_mag_gain;
+			if (parse3(v, dst)) { fprintf(stderr, "twin: %s wants X,Y,Z\n", a); return 2; }
+			sens_set |= !strcmp(a, "--acc-offset") ? 1 : !strcmp(a, "--acc-gain") ? 2 : !strcmp(a, "--mag-offset") ? 4 : 8;
+		}
+		else if (!strcmp(a, "--mag-soft")) {
+			NEEDV();
+			if (sscanf(v, "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &sens_soft[0], &sens_soft[1], &sens_soft[2], &sens_soft[3], &sens_soft[4], &sens_soft[5], &sens_soft[6], &sens_soft[7], &sens_soft[8]) != 9) { fprintf(stderr, "twin: --mag-soft wants 9 comma-separated values\n"); return 2; }
+			sens_set |= 16;
+		}
 		else if (!strcmp(a, "--magnetometer")) { NEEDV(); if (!strcmp(v, "hmc5883l")) mag_chip = MAG_HMC5883L; else if (!strcmp(v, "qmc5883l")) mag_chip = MAG_QMC5883L; else { fprintf(stderr, "twin: --magnetometer wants hmc5883l or qmc5883l, got '%s'\n", v); return 2; } }
 		else if (!strcmp(a, "--fault")) { NEEDV(); faults = v; }
 		else if (!strcmp(a, "--realtime")) realtime = 1;
@@ -748,6 +766,13 @@ int main(int argc, char **argv)
 	if (have_bias) for (int i = 0; i < 3; i++) gy.gyro_bias[i] = bias[i];
 	gy.mag_incl = incl * M_PI / 180.0;
 	gy.mag_chip = mag_chip;
+	for (int i = 0; i < 3; i++) {
+		if (sens_set & 1) gy.acc_off[i] = sens_acc_off[i];
+		if (sens_set & 2) gy.acc_gain[i] = sens_acc_gain[i];
+		if (sens_set & 4) gy.mag_off[i] = sens_mag_off[i];
+		if (sens_set & 8) gy.mag_gain[i] = sens_mag_gain[i];
+	}
+	if (sens_set & 16) for (int i = 0; i < 9; i++) gy.mag_soft[i] = sens_soft[i];
 	for (int i = 0; i < 3; i++) gy.att[i] = att0[i] * M_PI / 180.0;
 	char err[512];
 	if (scenario && gy87_load_table(&gy, scenario, SRC_SCENARIO, err, sizeof err)) { fprintf(stderr, "twin: %s\n", err); return 2; }
