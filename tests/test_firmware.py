@@ -410,6 +410,8 @@ class ProtocolModel:
         self.verbose, self.stream, self.joint, self.clamps = 0, 0, [0, 0, 0], 0
         # protocol 2: onboard mode (T), its target in hundredths of a degree, its joints (deg)
         self.onboard, self.target, self.ob_theta = 0, [0, 0], [0.0, 0.0, 0.0]
+        # protocol 3: the calibration fields of K (PROTOCOL.md "Calibration"), thesis values
+        self.cal = {f: list(v) for f, v in K_THESIS.items()}
         self.state, self.buf, self.letter, self.last, self.unknown_run = "idle", "", "", 0, False
         self.out = bytearray()
 
@@ -451,7 +453,7 @@ class ProtocolModel:
         elif ch in "RFIQP":
             self.unknown_run = False
             self._simple(ch)
-        elif ch in "USVTO":
+        elif ch in "USVTOK":
             self.unknown_run = False
             self.state, self.letter, self.buf, self.last = "line", ch, "", ms
         elif not self.unknown_run:
@@ -481,6 +483,8 @@ class ProtocolModel:
         tokens = [t for t in re.split(r"[ \t,]+", self.buf) if t]
         if any(len(t) > 10 or not NUM_RE.fullmatch(t) for t in tokens):
             return self._err(self.letter, 2)
+        if self.letter == "K":
+            return self._k(tokens)
         if len(tokens) != {"U": 3, "T": 2}.get(self.letter, 1):
             return self._err(self.letter, 3)
         vals = [Decimal(t) for t in tokens]
@@ -513,12 +517,57 @@ class ProtocolModel:
         # O (estimator selection) changes only what R and F report, fixed here (TEL)
         self._say(f"{self.letter} {int(vals[0])}")
 
+    def _k(self, tokens: list[str]) -> None:
+        if len(tokens) not in (1, 4):
+            return self._err("K", 3)
+        f = Decimal(tokens[0])
+        if f != int(f) or not 0 <= f <= (9 if len(tokens) == 1 else 7):
+            return self._err("K", 4)
+        f = int(f)
+        if len(tokens) == 4:
+            vals = [_k_value(t) for t in tokens[1:]]
+            lim = 32768.0 if f in (0, 2, 3) else 100.0
+            if any(abs(v) > lim for v in vals):
+                return self._err("K", 4)
+            self.cal[f] = vals
+        elif f == 9:
+            self.cal = {k: list(v) for k, v in K_THESIS.items()}
+        if f >= 8:
+            return self._say(f"K {f}")
+        d = 2 if f in (0, 2, 3) else 3 if f == 7 else 6
+        self._say(f"K {f} " + " ".join(_arduino_float(v, d) for v in self.cal[f]))
+
     def state_line(self) -> str:
         j = self.joint
         out = f"#STATE {self.verbose} {self.stream} {j[0]} {j[1]} {j[2]} {self.clamps}\n"
         if self.onboard or any(self.target):
             out += f"#ONBOARD {self.onboard} {self.target[0]} {self.target[1]}\n"
         return out
+
+
+K_THESIS = {0: [200.0, 200.0, -800.0], 1: [1.0, 1.0, 1.0], 2: [0.0, 0.0, 0.0],
+            3: [-390.0, 302.0, -302.0], 4: [1.0, 0.0, 0.0], 5: [0.0, 1.0, 0.0],
+            6: [0.0, 0.0, 1.0], 7: [0.0, 0.0, 0.0]}
+"""The thesis's calibration as K fields (the sketch's Eq 5.1 constants, identity soft iron)."""
+
+
+def _k_value(tok: str) -> float:
+    """A K number as the AVR holds it: its first 9 digits as an integer over 10^fraction digits,
+    in float32 (PROTOCOL.md "K")."""
+    neg = tok.startswith("-")
+    mant, fdig, point = 0, 0, False
+    for ch in tok.lstrip("+-"):
+        if ch == ".":
+            point = True
+        elif mant < 100_000_000:
+            mant = mant * 10 + int(ch)
+            fdig += point
+        elif not point:
+            mant = 999_999_999
+    p = F32(1.0)
+    for _ in range(fdig):
+        p = F32(p * F32(10.0))
+    return float(F32(F32(-mant if neg else mant) / p))
 
 
 def _cdeg(c: int) -> str:
@@ -563,6 +612,11 @@ PROTOCOL_EXAMPLES = [
     (b"I", "I basecomp 1.2.0 proto=3 loop_hz=50 baud=9600 mag=hmc5883l\r\n"),
     (b"F", "F 12345678 0.250000 -1.500000 3.000000 0\r\n"),
     (b"QQ", "Q 0 0 42 1 20000 3 0 4 5 6 7\r\nQ 0 0 42 1 20000 3 0 4 5 6 7\r\n"),
+    # protocol 3: calibration fields (K), the thesis's values until written
+    (b"K3\n", "K 3 -390.00 302.00 -302.00\r\n"),
+    (b"K4 0.5 -0.25 1.125\nK4\n", "K 4 0.500000 -0.250000 1.125000\r\nK 4 0.500000 -0.250000 1.125000\r\n"),
+    (b"K0 -12.345 0 9\nK9\nK0\n", "K 0 -12.35 0.00 9.00\r\nK 9\r\nK 0 200.00 200.00 -800.00\r\n"),
+    (b"K0 40000 0 0\nK10\nK1 2\nK\nK8\n", "E 4 K range\r\nE 4 K range\r\nE 3 K count\r\nE 3 K count\r\nK 8\r\n"),
 ]
 
 
@@ -805,3 +859,64 @@ def test_elf_on_emulated_prototype() -> None:
         assert rows[-1][10] == 1 and rows[-1][7:10] != (0, 0, 0)
         replies = [ln for ln in step(b"S0\nR", 0.2).split("\r\n") if ln and "," not in ln]
         assert replies[0] == "S 0" and re.fullmatch(r"[-0-9. ]+", replies[1]), replies
+
+
+# --------------------------------------------------------------------------- calibration (v3)
+def _cal_line(cal) -> str:
+    from thesis_lib.devices.calibrate import _floats
+    return " ".join(f"{v:.9g}" for v in _floats(cal)) + "\n"
+
+
+def test_calibrated_conditioning_matches_thesis_lib_bit_for_bit(host: Path) -> None:
+    """attitude_condition_cal (C++) and conditioning.condition_calibrated (Python, float32):
+    the same numbers; with the thesis's values both are the sketch's Eq 5.1 (SKETCH)."""
+    from thesis_lib.data.conditioning import THESIS_BOARD, BoardCalibration, condition_calibrated
+    rng = np.random.default_rng(22)
+    raw = np.column_stack([rng.integers(-20000, 20000, (400, 6)),
+                           rng.integers(-2048, 2048, (400, 3))]).astype(int)
+    text = "".join(" ".join(map(str, r)) + "\n" for r in raw)
+    # the thesis's values: Eq 5.1 with the sketch's constants (an independent formula)
+    out = _table(_run("attitude_cal", data=_cal_line(THESIS_BOARD) + text))
+    acc, gyr, mag = sensors.condition(raw[:, 0:3], raw[:, 3:6], raw[:, 6:9], sensors.SKETCH)
+    np.testing.assert_allclose(out[:, 0:9], np.column_stack([acc, gyr, mag]), rtol=2e-7, atol=1e-9)
+    assert np.array_equal(out[:, 0:9].astype(F32), _table(_run("attitude", data=text))[:, 0:9]
+                          .astype(F32)), "the thesis's calibration must be Eq 5.1 bit for bit"
+    cal = BoardCalibration(acc_offset=(-310.5, 455.25, 170.0), acc_scale=(1.01, 0.985, 1.002),
+                           gyro_bias=(12.1, -45.0, -41.2), mag_offset=(140.4, -260.2, 415.1),
+                           soft_iron=(1.1, 0.07, -0.05, 0.07, 0.9, 0.03, -0.05, 0.03, 1.04))
+    out = _table(_run("attitude_cal", data=_cal_line(cal) + text))
+    want = condition_calibrated(raw, cal)
+    assert np.array_equal(out[:, 0:9].astype(F32), want), "C++ and Python mirror differ"
+    # and the mirror is the documented formula (float64 reference)
+    m = (raw[:, 6:9] - np.array(cal.mag_offset)) / np.array([354.0, 365.0, 348.0])
+    np.testing.assert_allclose(want[:, 6:9], m @ cal.soft_matrix.T, rtol=1e-5, atol=1e-6)
+    a = np.array(cal.acc_scale) * (raw[:, 0:3] - np.array(cal.acc_offset)) / [16400, 16500, 16600]
+    np.testing.assert_allclose(want[:, 0:3], a, rtol=1e-5, atol=1e-7)
+
+
+def test_calibration_record_codec_matches_the_firmware(host: Path) -> None:
+    from thesis_lib.data.conditioning import BoardCalibration
+    from thesis_lib.devices.calibrate import crc16_ccitt_false, decode_record, encode_record
+    # CRC-16/CCITT-FALSE check value of the catalogue of parametrised CRCs
+    assert crc16_ccitt_false(b"123456789") == 0x29B1
+    assert _run("calrec", data="crc " + b"123456789".hex() + "\n").strip() == "29b1"
+    cal = BoardCalibration(acc_offset=(1.5, -2.25, 3.0), mag_offset=(140.4, -260.2, 415.1),
+                           soft_iron=(1.1, 0.07, -0.05, 0.07, 0.9, 0.03, -0.05, 0.03, 1.04),
+                           lever_arm=(0.1, -0.2, 1.5), heading_source=1)
+    rec = encode_record(cal)
+    assert len(rec) == 104 and _run("calrec", data="enc " + _cal_line(cal)).strip() == rec.hex()
+    st_, *vals = _run("calrec", data=f"dec {rec.hex()}\n").split()
+    assert st_ == "1" and np.array_equal(np.float32([float(v) for v in vals]), np.float32(
+        [*cal.acc_offset, *cal.acc_scale, *cal.gyro_bias, *cal.mag_offset, *cal.soft_iron,
+         *cal.lever_arm, cal.heading_source]))
+    back = decode_record(rec)
+    assert np.allclose(back.soft_iron, cal.soft_iron, rtol=1e-7) and back.heading_source == 1
+    # never written -> 0; any flipped bit -> 2 (corrupt) in the firmware, an error in Python
+    assert _run("calrec", data="dec " + "ff" * 104 + "\n").split()[0] == "0"
+    assert decode_record(b"\xff" * 104) is None
+    for i in (0, 1, 50, 103):
+        bad = bytearray(rec)
+        bad[i] ^= 0x10
+        assert _run("calrec", data=f"dec {bytes(bad).hex()}\n").split()[0] == "2", i
+        with pytest.raises(ValueError, match="calibration record"):
+            decode_record(bytes(bad))

@@ -57,7 +57,7 @@ SHORT_NAMES: dict[str, str] = {
     "tuning": "estimators.tuning", "orientation": "estimators.orientation",
     "kinematics": "arm.kinematics", "dh": "arm.dh", "ik": "arm.ik",
     "protocol": "devices.protocol", "prototype": "devices.prototype", "twin": "devices.twin",
-    "i2c": "devices.i2c",
+    "i2c": "devices.i2c", "calibrate": "devices.calibrate",
     "webwidget": "classroom.webwidget",
 }
 

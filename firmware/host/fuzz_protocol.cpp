@@ -75,7 +75,10 @@ static bool ref_number(const char* tok, size_t len, double* value) {
 enum RefVerdict { REF_OK, REF_NUMBER, REF_COUNT };
 
 // Tokenise a line (the bytes after the letter, EOL excluded) at spaces, tabs and commas.
-static RefVerdict ref_line(const uint8_t* line, size_t len, int need, double vals[3]) {
+// need < 0: K, which takes 1 or 4 numbers
+static int g_ref_n;  // tokens of the last ref_line
+
+static RefVerdict ref_line(const uint8_t* line, size_t len, int need, double vals[4]) {
   int n = 0;
   bool bad_number = false;
   size_t i = 0;
@@ -88,10 +91,12 @@ static RefVerdict ref_line(const uint8_t* line, size_t len, int need, double val
     while (i < len && line[i] != ' ' && line[i] != '\t' && line[i] != ',') i++;
     double v = 0;
     if (!ref_number((const char*)line + start, i - start, &v)) bad_number = true;
-    if (n < 3) vals[n] = v;
+    if (n < 4) vals[n] = v;
     n++;
   }
+  g_ref_n = n;
   if (bad_number) return REF_NUMBER;  // PROTOCOL.md: a bad number is reported before the count
+  if (need < 0) return (n == 1 || n == 4) ? REF_OK : REF_COUNT;
   return n == need ? REF_OK : REF_COUNT;
 }
 
@@ -148,7 +153,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (!got) {
       CHECK(p.length() < LINE_MAX);
       if (!was_busy && p.busy()) {  // a command with arguments starts at its letter
-        CHECK(b == 'U' || b == 'S' || b == 'V' || b == 'T' || b == 'O');
+        CHECK(b == 'U' || b == 'S' || b == 'V' || b == 'T' || b == 'O' || b == 'K');
         ref.open = true;
         ref.letter = (char)b;
         ref.len = 0;
@@ -164,14 +169,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     }
 
     // A command (or an error) is complete: compare with the reference.
-    double vals[3] = {0, 0, 0};
+    double vals[4] = {0, 0, 0, 0};
     if (c.type == CMD_U || c.type == CMD_S || c.type == CMD_V || c.type == CMD_T ||
-        c.type == CMD_O ||
+        c.type == CMD_O || c.type == CMD_K ||
         (c.type == CMD_ERR && (c.err == ERR_NUMBER || c.err == ERR_COUNT ||
                                c.err == ERR_RANGE))) {
       CHECK(ref.open && eol && c.letter == ref.letter);
       const RefVerdict v =
-          ref_line(ref.bytes, ref.len, ref.letter == 'U' ? 3 : ref.letter == 'T' ? 2 : 1, vals);
+          ref_line(ref.bytes, ref.len,
+                   ref.letter == 'U' ? 3 : ref.letter == 'T' ? 2 : ref.letter == 'K' ? -1 : 1, vals);
       if (c.type == CMD_ERR && c.err == ERR_NUMBER) CHECK(v == REF_NUMBER);
       else if (c.type == CMD_ERR && c.err == ERR_COUNT) CHECK(v == REF_COUNT);
       else CHECK(v == REF_OK);  // executed, or S/V with a well-formed value out of range
@@ -188,6 +194,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       if (ref.letter == 'S') {
         CHECK(!(integral && (vals[0] == 0 || vals[0] == 1 || vals[0] == 2 || vals[0] == 5 ||
                              vals[0] == 10)));
+      } else if (ref.letter == 'K') {  // the field: 0..9 alone, 0..7 with three values
+        CHECK(!(integral && vals[0] >= 0 && vals[0] <= (g_ref_n == 4 ? 7 : 9)));
       } else if (ref.letter == 'T') {  // out of range after rounding to 0.01 (margin: rounding)
         CHECK(std::fabs(vals[0]) > 180.004999 || std::fabs(vals[1]) > 90.004999);
       } else {
@@ -233,6 +241,32 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       CHECK(s.verbose == vals[0] && s.verbose <= 1);
     } else if (c.type == CMD_O) {
       CHECK(s.estimator == vals[0] && s.estimator <= 1);
+    } else if (c.type == CMD_K) {
+      const int field = (int)vals[0];
+      CHECK(field >= 0 && field <= 9 && (c.n == 1 || field <= 7));
+      if (c.n == 4) {
+        const double lim = (field == 0 || field == 2 || field == 3) ? 32768.0 : 100.0;
+        const bool in_range = std::fabs(vals[1]) <= lim && std::fabs(vals[2]) <= lim &&
+                              std::fabs(vals[3]) <= lim;
+        if (!in_range) {  // E 4 K range: nothing changed
+          CHECK(std::strncmp(reply, "E 4 K range", 11) == 0);
+          CHECK(std::memcmp(&before, &s, sizeof s) == 0);
+        } else {
+          const float* f = calib_field(&s.cal, (uint8_t)field);
+          for (int k = 0; k < 3; k++)
+            CHECK(std::fabs(f[k] - vals[k + 1]) <= 1e-6 * std::fabs(vals[k + 1]) + 1e-9);
+          CHECK(s.cal_default == 0 && reply[0] == 'K');
+        }
+      } else if (field == 8) {
+        CHECK(s.cal_store_pending == 1);
+        s.cal_store_pending = 0;
+      } else if (field == 9) {
+        Calibration th;
+        calib_thesis(&th);
+        CHECK(std::memcmp(&th, &s.cal, sizeof th) == 0 && s.cal_default == 1);
+      } else {
+        CHECK(std::memcmp(&before, &s, sizeof s) == 0);  // a read
+      }
     } else {
       // errors and read-only commands change nothing
       CHECK(std::memcmp(&before, &s, sizeof s) == 0);

@@ -70,6 +70,7 @@
 #include "i2c_trace.h"
 #include "servo_model.h"
 #include <simavr/avr_eeprom.h>
+#include <ctype.h>
 
 #define F_CPU_HZ 16000000u
 #define POLL_CYCLES 4096u		/* 256 us of emulated time between I/O polls */
@@ -627,6 +628,7 @@ static void usage(void)
 		"  --mag-offset X,Y,Z   magnetometer offsets incl. hard iron, counts (default -390,302,-302)\n"
 		"  --mag-gain X,Y,Z     magnetometer gains, counts per field unit (default 354,365,348)\n"
 		"  --mag-soft A,..,I    soft-iron matrix on the body field, 9 values row-major (identity)\n"
+		"  --eeprom-init A:HEX  EEPROM bytes at power-on from address A (e.g. 0x20:ca01...; repeatable)\n"
 		"  --magnetometer CHIP  hmc5883l (the thesis's, default) or qmc5883l (a GY-87 clone's)\n"
 		"  --fault LIST         comma list: noack-mpu,noack-hmc,freeze-mpu,freeze-hmc,mag-overflow,\n"
 		"                       sda-stuck (freed by a bus clear), sda-stuck-hard (never freed)\n"
@@ -674,6 +676,9 @@ int main(int argc, char **argv)
 	int mag_chip = MAG_HMC5883L;
 	double sens_acc_off[3], sens_acc_gain[3], sens_mag_off[3], sens_mag_gain[3], sens_soft[9];
 	int sens_set = 0;
+	long ee_init_addr[8];
+	const char *ee_init_hex[8];
+	int n_ee_init = 0;
 	double att0[3] = {0, 0, 0}, noise[3] = {60, 4, 3}, bias[3];
 	int have_bias = 0, have_noise = 0;
 	double incl = -36.0;
@@ -700,6 +705,20 @@ int main(int argc, char **argv)
 			NEEDV();
 			if (sscanf(v, "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &sens_soft[0], &sens_soft[1], &sens_soft[2], &sens_soft[3], &sens_soft[4], &sens_soft[5], &sens_soft[6], &sens_soft[7], &sens_soft[8]) != 9) { fprintf(stderr, "twin: --mag-soft wants 9 comma-separated values\n"); return 2; }
 			sens_set |= 16;
+		}
+		else if (!strcmp(a, "--eeprom-init")) {
+			NEEDV();
+			char *colon = NULL;
+			long at = strtol(v, &colon, 0);
+			size_t nhex = colon && *colon == ':' ? strlen(colon + 1) : 1;
+			if (!colon || *colon != ':' || at < 0 || nhex % 2 || at + (long)(nhex / 2) > 1024 || n_ee_init >= 8) {
+				fprintf(stderr, "twin: --eeprom-init wants ADDR:HEXBYTES inside the 1024-byte EEPROM (at most 8 times)\n");
+				return 2;
+			}
+			for (size_t k = 0; k < nhex; k++)
+				if (!isxdigit((unsigned char)colon[1 + k])) { fprintf(stderr, "twin: --eeprom-init: '%c' is not a hex digit\n", colon[1 + k]); return 2; }
+			ee_init_addr[n_ee_init] = at;
+			ee_init_hex[n_ee_init++] = colon + 1;
 		}
 		else if (!strcmp(a, "--magnetometer")) { NEEDV(); if (!strcmp(v, "hmc5883l")) mag_chip = MAG_HMC5883L; else if (!strcmp(v, "qmc5883l")) mag_chip = MAG_QMC5883L; else { fprintf(stderr, "twin: --magnetometer wants hmc5883l or qmc5883l, got '%s'\n", v); return 2; } }
 		else if (!strcmp(a, "--fault")) { NEEDV(); faults = v; }
@@ -766,6 +785,15 @@ int main(int argc, char **argv)
 	if (have_bias) for (int i = 0; i < 3; i++) gy.gyro_bias[i] = bias[i];
 	gy.mag_incl = incl * M_PI / 180.0;
 	gy.mag_chip = mag_chip;
+	for (int k = 0; k < n_ee_init; k++) {	/* the EEPROM as the board was left (it survives resets) */
+		size_t nb = strlen(ee_init_hex[k]) / 2;
+		for (size_t j = 0; j < nb; j++) {
+			char two[3] = {ee_init_hex[k][2 * j], ee_init_hex[k][2 * j + 1], 0};
+			uint8_t b = (uint8_t)strtol(two, NULL, 16);
+			avr_eeprom_desc_t ee = {.ee = &b, .offset = (uint16_t)(ee_init_addr[k] + j), .size = 1};
+			avr_ioctl(avr, AVR_IOCTL_EEPROM_SET, &ee);
+		}
+	}
 	for (int i = 0; i < 3; i++) {
 		if (sens_set & 1) gy.acc_off[i] = sens_acc_off[i];
 		if (sens_set & 2) gy.acc_gain[i] = sens_acc_gain[i];

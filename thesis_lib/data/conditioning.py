@@ -12,7 +12,11 @@ A recording's header names the conditioning of its counts (:mod:`thesis_lib.data
 this module sits at the bottom of the data layer; the attitude computed from conditioned
 values is :mod:`thesis_lib.sensors.attitude`. Calibration (how to get offset and gain): Table 5's
 two-position procedure (:func:`table5_derived`, :func:`calibration_from_extremes`,
-:func:`table5_rows`) and the magnetometer's hard-iron sphere fit (:func:`fit_hard_iron`).
+:func:`table5_rows`), the magnetometer's hard-iron sphere fit (:func:`fit_hard_iron`) and,
+for a board's own calibration kept in its EEPROM (protocol 3, ``K``), the firmware's calibrated
+conditioning (:class:`BoardCalibration`, :func:`condition_calibrated`), the ellipsoid fit of
+hard and soft iron (:func:`fit_ellipsoid`, :func:`direction_coverage`) and the level-and-still
+fit of gyro bias and accelerometer offsets (:func:`level_calibration`).
 
 Which constants, and why
 ------------------------
@@ -63,6 +67,9 @@ __all__ = [
     "CONDITIONINGS", "get_conditioning", "condition", "condition_acc", "condition_gyr",
     "condition_mag", "counts_from_values", "as_n3", "sketch_gyro_scale_error", "fit_hard_iron",
     "table5_rows", "table5_derived", "calibration_from_extremes",
+    "BoardCalibration", "THESIS_BOARD", "SKETCH_ACC_GAIN", "SKETCH_MAG_GAIN", "SKETCH_GYR_DIV",
+    "condition_calibrated", "EllipsoidFit", "fit_ellipsoid", "CAPS", "direction_coverage",
+    "level_calibration", "CalibrationError",
 ]
 
 Vec3 = tuple[float, float, float]
@@ -348,3 +355,240 @@ def calibration_from_extremes(counts: Any, q: float = 0.5) -> tuple[np.ndarray, 
     vmax = np.percentile(c, 100 - q, axis=0)
     vmin = np.percentile(c, q, axis=0)
     return table5_derived(vmax, vmin)
+
+
+# --------------------------------------------------------------------------- board calibration
+SKETCH_ACC_GAIN = (16400.0, 16500.0, 16600.0)
+"""The sketch's accelerometer gains (counts per g), Eq 5.1: the calibrated conditioning keeps
+them and multiplies by a unitless scale."""
+SKETCH_MAG_GAIN = (354.0, 365.0, 348.0)
+"""The sketch's magnetometer gains (counts per field unit, the field normalised to about 1)."""
+SKETCH_GYR_DIV = 2500.0
+"""The sketch's gyro divisor (see :func:`sketch_gyro_scale_error`)."""
+
+
+class CalibrationError(ValueError):
+    """A calibration record that cannot give a calibration (too few directions, a moving board)."""
+
+
+@dataclass(frozen=True)
+class BoardCalibration:
+    """A board's calibration as the firmware keeps it (``firmware/basecomp/calib.h``, protocol 3).
+
+    The firmware's conditioning (``attitude_condition_cal``, mirrored by
+    :func:`condition_calibrated`)::
+
+        Ac_i = acc_scale_i * ((A_i - acc_offset_i) / SKETCH_ACC_GAIN_i)       [g]
+        Gy_i = (G_i - gyro_bias_i) / 2500                                      [sketch units]
+        d_i  = (M_i - mag_offset_i) / SKETCH_MAG_GAIN_i,   Mg = soft_iron @ d [field ~ 1]
+
+    The defaults are the thesis's (the sketch's Eq 5.1 constants): with them the result is the
+    sketch's conditioning bit for bit. Offsets, bias and hard iron in counts; scales and the
+    soft-iron matrix (row-major, 9 values) unitless; the lever arm in m (body frame, issue 19);
+    heading source 0 magnetometer, 1 gyrocompass (issue 19).
+    """
+
+    acc_offset: Vec3 = (200.0, 200.0, -800.0)
+    acc_scale: Vec3 = (1.0, 1.0, 1.0)
+    gyro_bias: Vec3 = (0.0, 0.0, 0.0)
+    mag_offset: Vec3 = (-390.0, 302.0, -302.0)
+    soft_iron: tuple[float, ...] = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0)
+    lever_arm: Vec3 = (0.0, 0.0, 0.0)
+    heading_source: int = 0
+
+    def __post_init__(self) -> None:
+        for name, n in (("acc_offset", 3), ("acc_scale", 3), ("gyro_bias", 3),
+                        ("mag_offset", 3), ("soft_iron", 9), ("lever_arm", 3)):
+            v = tuple(float(x) for x in np.asarray(getattr(self, name), dtype=float).reshape(-1))
+            if len(v) != n or not all(math.isfinite(x) for x in v):
+                raise ValueError(f"BoardCalibration.{name}: need {n} finite numbers, got "
+                                 f"{getattr(self, name)!r}")
+            object.__setattr__(self, name, v)
+        if self.heading_source not in (0, 1):
+            raise ValueError(f"BoardCalibration.heading_source: 0 or 1, got "
+                             f"{self.heading_source!r}")
+
+    @property
+    def soft_matrix(self) -> np.ndarray:
+        """The soft-iron matrix as a 3 x 3 array."""
+        return np.array(self.soft_iron).reshape(3, 3)
+
+    def replace(self, **changes: Any) -> "BoardCalibration":
+        """A copy with some fields changed."""
+        d = asdict(self)
+        d.update(changes)
+        return BoardCalibration(**d)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The fields as JSON-ready lists and numbers."""
+        return {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items()}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any], where: str = "calibration") -> "BoardCalibration":
+        """Read the fields of :meth:`to_dict` (other keys of a calibration file are ignored:
+        ``format``, ``board``, ``quality``, ``notes``); ``where`` names the source in errors."""
+        known = set(cls.__dataclass_fields__)
+        extra = sorted(set(d) - known - {"format", "board", "quality", "notes"})
+        if extra:
+            raise ValueError(f"{where}: unknown calibration field(s) {extra}")
+        try:
+            return cls(**{k: d[k] for k in known if k in d})
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"{where}: {exc}") from None
+
+
+THESIS_BOARD = BoardCalibration()
+"""The thesis's calibration (the firmware's compiled-in values, flag ``CAL_DEFAULT``)."""
+
+
+def condition_calibrated(raw: Any, cal: BoardCalibration = THESIS_BOARD) -> np.ndarray:
+    """The firmware's calibrated conditioning of raw counts, in float32 as the AVR computes it.
+
+    Parameters
+    ----------
+    raw : array (N, 9) or (9,)
+        ``ax ay az gx gy gz mx my mz`` counts.
+    cal : BoardCalibration
+
+    Returns
+    -------
+    ndarray, float32, the same shape: ``AcX AcY AcZ GyX GyY GyZ MgX MgY MgZ`` — the same
+    float32 operations in the same order as ``attitude_condition_cal``
+    (``firmware/basecomp/attitude.cpp``), so the numbers agree bit for bit.
+    """
+    f = np.float32
+    r = np.asarray(raw, dtype=f)
+    single = r.ndim == 1
+    r = np.atleast_2d(r)
+    if r.shape[1] != 9:
+        raise ValueError(f"condition_calibrated: raw needs 9 columns, got shape {r.shape}")
+    out = np.empty_like(r)
+    ag, mg = np.array(SKETCH_ACC_GAIN, f), np.array(SKETCH_MAG_GAIN, f)
+    off, sc = np.array(cal.acc_offset, f), np.array(cal.acc_scale, f)
+    out[:, 0:3] = sc * ((r[:, 0:3] - off) / ag)
+    out[:, 3:6] = (r[:, 3:6] - np.array(cal.gyro_bias, f)) / f(SKETCH_GYR_DIV)
+    d = (r[:, 6:9] - np.array(cal.mag_offset, f)) / mg
+    s = cal.soft_matrix.astype(f)
+    for i in range(3):
+        out[:, 6 + i] = s[i, 0] * d[:, 0] + s[i, 1] * d[:, 1] + s[i, 2] * d[:, 2]
+    return out[0] if single else out
+
+
+@dataclass(frozen=True)
+class EllipsoidFit:
+    """A magnetometer ellipsoid fit: ``|W (m - center)| = 1`` for the samples ``m``."""
+
+    center: np.ndarray
+    """Hard-iron offset, in the samples' unit (counts)."""
+    W: np.ndarray
+    """Symmetric positive-definite 3 x 3 correction (soft iron and scale), per sample unit."""
+    residual_rms: float
+    """RMS of ``|W (m - c)| - 1`` over the samples (the fit's quality, unitless)."""
+    norm_spread: float
+    """(max - min) / mean of the corrected norm ``|W (m - c)|`` (unitless)."""
+    n: int
+    """Number of samples."""
+
+    def corrected(self, mag: Any) -> np.ndarray:
+        """``W (m - center)`` for samples ``m`` (N x 3)."""
+        return (np.asarray(mag, dtype=float) - self.center) @ self.W.T
+
+
+def fit_ellipsoid(mag: Any) -> EllipsoidFit:
+    """Least-squares ellipsoid fit of magnetometer samples (hard and soft iron).
+
+    Fits the quadric ``x^T M x + 2 g.x = 1`` (nine unknowns, linear least squares) in coordinates
+    centred and scaled by the samples' mean and spread (for conditioning), then
+    ``center = -M^-1 g`` and ``W = sqrtm(M / (1 + center^T M center))``, the symmetric root (a
+    rotation of the sensor axes cannot be seen in the field's norm: W leaves them as they are).
+
+    Raises
+    ------
+    CalibrationError
+        Fewer than 10 samples, or samples that do not lie on an ellipsoid (M not positive
+        definite: too few directions, e.g. only turned about one axis).
+    """
+    m, _ = as_n3(mag, "mag")
+    m = np.asarray(m, dtype=float)
+    if m.shape[0] < 10:
+        raise CalibrationError(f"fit_ellipsoid needs at least 10 samples, got {m.shape[0]}")
+    mu = m.mean(axis=0)
+    s = float(np.sqrt(((m - mu) ** 2).sum(axis=1).mean()))
+    if not s > 0:
+        raise CalibrationError("fit_ellipsoid: all samples are the same (the board did not move)")
+    x = (m - mu) / s
+    D = np.column_stack([x[:, 0] ** 2, x[:, 1] ** 2, x[:, 2] ** 2, 2 * x[:, 0] * x[:, 1],
+                         2 * x[:, 0] * x[:, 2], 2 * x[:, 1] * x[:, 2], 2 * x[:, 0],
+                         2 * x[:, 1], 2 * x[:, 2]])
+    v, *_ = np.linalg.lstsq(D, np.ones(len(x)), rcond=None)
+    M = np.array([[v[0], v[3], v[4]], [v[3], v[1], v[5]], [v[4], v[5], v[2]]])
+    g = v[6:9]
+    try:
+        c = -np.linalg.solve(M, g)
+    except np.linalg.LinAlgError:
+        raise CalibrationError("fit_ellipsoid: the samples do not determine an ellipsoid "
+                               "(turn the board through more directions)") from None
+    k = 1.0 + c @ M @ c
+    w, V = np.linalg.eigh(M / k)
+    if not (k > 0 and np.all(w > 0)):
+        raise CalibrationError("fit_ellipsoid: the samples do not lie on an ellipsoid (turn the "
+                               "board through every heading and tilt, slowly)")
+    W = (V * np.sqrt(w)) @ V.T / s
+    center = mu + s * c
+    norms = np.linalg.norm((m - center) @ W.T, axis=1)
+    return EllipsoidFit(center, W, float(np.sqrt(np.mean((norms - 1.0) ** 2))),
+                        float((norms.max() - norms.min()) / norms.mean()), int(m.shape[0]))
+
+
+CAPS = ("+x", "-x", "+y", "-y", "+z", "-z")
+"""The six direction caps of :func:`direction_coverage` (board axis and sign)."""
+
+
+def direction_coverage(directions: Any, min_fraction: float = 0.02
+                       ) -> tuple[dict[str, float], list[str]]:
+    """Which of the six directions (board axes ±x, ±y, ±z) a set of field directions covers.
+
+    Each direction (N x 3, any length) counts for the axis and sign of its largest component.
+    Returns the fraction in each cap and the caps holding less than ``min_fraction`` of the
+    samples (the ones a calibration record is missing).
+    """
+    u, _ = as_n3(directions, "directions")
+    u = np.asarray(u, dtype=float)
+    k = np.argmax(np.abs(u), axis=1)
+    idx = 2 * k + (u[np.arange(len(u)), k] < 0)
+    frac = {cap: float(np.mean(idx == i)) for i, cap in enumerate(CAPS)}
+    return frac, [cap for cap in CAPS if frac[cap] < min_fraction]
+
+
+def level_calibration(acc: Any, gyr: Any, cal: BoardCalibration = THESIS_BOARD, *,
+                      max_acc_std: float = 150.0, max_gyr_std: float = 40.0
+                      ) -> BoardCalibration:
+    """Gyro bias and accelerometer offsets from counts of a board lying level and still.
+
+    The gyro bias is the mean gyro count; the accelerometer offsets make the level board read
+    (0, 0, 1) g with the scales of ``cal`` kept (one position cannot give a scale):
+    ``off_x = mean(A_x)``, ``off_y = mean(A_y)``, ``off_z = mean(A_z) - 16600 / scale_z``.
+
+    Raises
+    ------
+    CalibrationError
+        The board moved (a count's standard deviation above ``max_acc_std`` / ``max_gyr_std``),
+        or it is not right side up (z reads less than half of 1 g).
+    """
+    a, _ = as_n3(acc, "acc")
+    g, _ = as_n3(gyr, "gyr")
+    a, g = np.asarray(a, float), np.asarray(g, float)
+    if a.shape[0] < 5:
+        raise CalibrationError(f"level calibration needs at least 5 samples, got {a.shape[0]}")
+    sa, sg = a.std(axis=0), g.std(axis=0)
+    if np.any(sa > max_acc_std) or np.any(sg > max_gyr_std):
+        raise CalibrationError(f"the board moved during the level calibration (count standard "
+                               f"deviations acc {np.round(sa, 1).tolist()}, gyro "
+                               f"{np.round(sg, 1).tolist()}; limits {max_acc_std:g}, "
+                               f"{max_gyr_std:g}): keep it still")
+    ma, mg = a.mean(axis=0), g.mean(axis=0)
+    if ma[2] < 0.5 * SKETCH_ACC_GAIN[2]:
+        raise CalibrationError(f"the board is not lying level, right side up (z reads "
+                               f"{ma[2]:.0f} counts, 1 g is about 16 400)")
+    off = (float(ma[0]), float(ma[1]), float(ma[2] - SKETCH_ACC_GAIN[2] / cal.acc_scale[2]))
+    return cal.replace(acc_offset=off, gyro_bias=tuple(float(v) for v in mg))

@@ -49,6 +49,7 @@ import numpy as np
 from thesis_lib.arm import ik
 from thesis_lib.arm.kinematics import Arm
 from thesis_lib.devices.protocol import BANNER, FLAGS, POINT_FLAGS, PROTOCOL_VERSION, SUPPORTED_PROTOCOLS, Attitude, DeviceError, GarbledReplyError, JointAck, NoDeviceError, NoReplyError, OnboardStatus, PrototypeError, Status, WrongFirmwareError, flag_names
+from thesis_lib.data.conditioning import BoardCalibration
 from thesis_lib.data.recordings import COLUMNS, Recording, parse_row, write_recording
 from thesis_lib.devices.twin import Twin, TwinError
 
@@ -73,6 +74,19 @@ _U_RE = re.compile(r"^U (-?[0-9]+) (-?[0-9]+) (-?[0-9]+) ([0-7])$")
 _T_RE = re.compile(rf"^T ({_NUM}) ({_NUM})$")
 _P_RE = re.compile(rf"^P ([01]) ({_NUM}) ({_NUM}) ([0-9]+) ({_NUM}) ({_NUM}) ({_NUM}) ([0-9]+)$")
 _E_RE = re.compile(r"^E ([0-9]+) (\S) (\S+)$")
+_K_RE = re.compile(rf"^K ([0-7]) ({_NUM}) ({_NUM}) ({_NUM})$")
+
+
+def _num10(v: float) -> str:
+    """``v`` as a protocol number (at most 10 characters, no exponent), as many decimals as fit."""
+    v = float(v)
+    if not math.isfinite(v) or abs(v) >= 1e6:
+        raise ValueError(f"calibration value {v!r} cannot be sent (|v| < 1e6, finite)")
+    for d in range(8, -1, -1):
+        s = f"{v:.{d}f}"
+        if len(s) <= 10:
+            return s
+    raise ValueError(f"calibration value {v!r} does not fit 10 characters")
 
 
 @dataclass
@@ -539,6 +553,75 @@ class Prototype:
         if have < version:
             raise PrototypeError(f"{what} needs basecomp protocol {version}; {self.port!r} runs "
                                  f"{self.identity.get('line', '(no handshake)')!r}")
+
+    # ------------------------------------------------------------------ calibration (v3)
+    def read_calibration(self) -> BoardCalibration:
+        """The calibration the firmware uses now (``K0`` … ``K7``, protocol 3).
+
+        The heading source has no ``K`` field: it is returned as 0 (magnetometer).
+        """
+        self._need_protocol(3, "read_calibration")
+        vals: dict[int, tuple[float, float, float]] = {}
+        for f in range(8):
+            self._write(f"K{f}\n".encode())
+            m = self._expect("K", _K_RE)
+            if int(m.group(1)) != f:
+                raise GarbledReplyError(f"K{f}: the reply names field {m.group(1)}")
+            vals[f] = (float(m.group(2)), float(m.group(3)), float(m.group(4)))
+        return BoardCalibration(acc_offset=vals[0], acc_scale=vals[1], gyro_bias=vals[2],
+                                mag_offset=vals[3], soft_iron=vals[4] + vals[5] + vals[6],
+                                lever_arm=vals[7])
+
+    def write_calibration(self, cal: BoardCalibration, *, store: bool = True) -> None:
+        """Send a calibration to the firmware (``K<field> a b c``; it is used at once) and, with
+        ``store``, keep it in the board's EEPROM (``K8``; the record takes ~2.1 s to write, one
+        byte per 20 ms loop: this waits for it). Each value is sent with as many decimals as fit
+        the protocol's 10-character numbers, and the firmware's reply is checked."""
+        self._need_protocol(3, "write_calibration")
+        s = cal.soft_iron
+        fields = [cal.acc_offset, cal.acc_scale, cal.gyro_bias, cal.mag_offset, s[0:3], s[3:6],
+                  s[6:9], cal.lever_arm]
+        for f, vals in enumerate(fields):
+            line = f"K{f} " + " ".join(_num10(v) for v in vals)
+            self._write(line.encode() + b"\n")
+            m = self._expect("K", _K_RE)
+            got = (float(m.group(2)), float(m.group(3)), float(m.group(4)))
+            tol = 10.0 ** -(2 if f in (0, 2, 3) else 3 if f == 7 else 6)
+            if int(m.group(1)) != f or any(abs(a - b) > 1.01 * tol / 2 + 1e-6 * abs(b)
+                                           for a, b in zip(got, vals)):
+                raise GarbledReplyError(f"{line!r}: the firmware answered {m.group(0)!r}")
+        if store:
+            self._write(b"K8\n")
+            self._expect("K", re.compile(r"^K 8$"))
+            self.wait_device(2.5)
+
+    def restore_thesis_calibration(self, *, store: bool = True) -> None:
+        """Go back to the thesis's compiled-in calibration (``K9``; with ``store`` also kept in
+        the EEPROM, ``K8``). The flag ``CAL_DEFAULT`` is set until another calibration is sent."""
+        self._need_protocol(3, "restore_thesis_calibration")
+        self._write(b"K9\n")
+        self._expect("K", re.compile(r"^K 9$"))
+        if store:
+            self._write(b"K8\n")
+            self._expect("K", re.compile(r"^K 8$"))
+            self.wait_device(2.5)
+
+    def calibrate_level(self, seconds: float = 4.0, json_path: str | os.PathLike | None = None,
+                        *, store: bool = True):
+        """Calibrate the gyro bias and accelerometer offsets with the board level and still
+        (:func:`thesis_lib.devices.calibrate.calibrate_level`)."""
+        from thesis_lib.devices import calibrate
+        return calibrate.calibrate_level(self, seconds, json_path, store=store)
+
+    def calibrate_magnetometer(self, seconds: float = 60.0,
+                               json_path: str | os.PathLike | None = None, *,
+                               store: bool = True, tumble: bool | None = None):
+        """Calibrate the magnetometer's hard and soft iron while the board is turned through
+        every heading and tilt (:func:`thesis_lib.devices.calibrate.calibrate_magnetometer`;
+        the emulated board tumbles by itself)."""
+        from thesis_lib.devices import calibrate
+        return calibrate.calibrate_magnetometer(self, seconds, json_path, store=store,
+                                                tumble=tumble)
 
     # ------------------------------------------------------------------ recording
     def stream(self, hz: int) -> None:

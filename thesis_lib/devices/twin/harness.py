@@ -63,13 +63,17 @@ from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
+from thesis_lib.data.conditioning import THESIS_BOARD, BoardCalibration
+from thesis_lib.devices.calibrate import RECORD_ADDR, encode_record
+
 from thesis_lib.paths import FIRMWARE, ROOT
 
 from thesis_lib.devices.twin.logs import Profile, ServoEvent, TruthLog, read_truth_log
 
 __all__ = ["TWIN_BIN", "DEFAULT_ELF", "PHASES", "BYTE_S_SIM", "BYTE_S_REAL", "F_CPU", "TwinError",
            "Twin", "build", "find_firmware", "joint_from_width", "hs422_speed_dps",
-           "SERVO_MIN_US", "SERVO_MAX_US", "SERVO_TAU_S", "SERVO_DEADBAND_US"]
+           "SERVO_MIN_US", "SERVO_MAX_US", "SERVO_TAU_S", "SERVO_DEADBAND_US",
+           "MAGNETOMETERS", "SENSOR_PROFILES"]
 
 TWIN_BIN: Path = FIRMWARE / "twin" / "build" / "twin"
 """The harness binary built by ``make -C firmware/twin``."""
@@ -154,6 +158,23 @@ def _fmt(x: float) -> str:
 MAGNETOMETERS = ("hmc5883l", "qmc5883l")
 """The magnetometers an emulated GY-87 can carry (``Twin(magnetometer=...)``)."""
 
+SENSOR_PROFILES: dict[str, dict[str, tuple[float, ...]]] = {
+    "thesis": {},
+    "ideal": {"acc_offset": (0.0, 0.0, 0.0), "acc_gain": (16384.0, 16384.0, 16384.0),
+              "mag_offset": (0.0, 0.0, 0.0), "mag_gain": (350.0, 350.0, 350.0)},
+    "clone": {"acc_offset": (-310.0, 455.0, 620.0), "acc_gain": (16280.0, 16610.0, 16150.0),
+              "mag_offset": (140.0, -260.0, 415.0), "mag_gain": (318.0, 402.0, 335.0),
+              "mag_soft": (1.0, 0.06, -0.04, 0.06, 0.95, 0.03, -0.04, 0.03, 1.04)},
+}
+"""Sensor models of the emulated GY-87 (``Twin(sensors=...)``; counts = gain · value + offset
+per axis, the body field first multiplied by ``mag_soft``). ``thesis``: the inverse of the
+sketch's conditioning (so the thesis's constants are right for it; the default). ``ideal``: the
+MPU6050's datasheet sensitivity (16 384 LSB/g), no offsets, an isotropic magnetometer (350
+counts per field unit, about 0.26 G at gain 1370). ``clone``: made-up values of another board
+(other offsets, a strong hard iron, unequal gains and a symmetric soft iron) — synthetic, for
+exercising the calibration. The gyro keeps the sketch's 2500 counts per rad/s in all of them
+(see ``thesis_lib.data.conditioning.sketch_gyro_scale_error``)."""
+
 
 class Twin:
     """A running emulated prototype (the harness process and its serial pty).
@@ -214,6 +235,17 @@ class Twin:
     magnetometer : {"hmc5883l", "qmc5883l"}
         The board's magnetometer: the thesis's HMC5883L (0x1E) or the QMC5883L (0x0D) that
         most GY-87 clones carry (same field model, same faults; ``firmware/twin/gy87.c``).
+    sensors : str or dict
+        The emulated sensors' offsets and gains: a name of :data:`SENSOR_PROFILES`
+        (``"thesis"``, ``"ideal"``, ``"clone"``) or a dict with any of ``acc_offset``,
+        ``acc_gain``, ``mag_offset``, ``mag_gain`` (3 numbers each, counts and counts per unit)
+        and ``mag_soft`` (9 numbers, row-major).
+    calibration : "auto", "thesis", None or BoardCalibration
+        The calibration record in the board's EEPROM at power-on (``firmware/PROTOCOL.md``
+        "Calibration"): ``"thesis"`` the thesis's values (the emulated thesis board counts as
+        calibrated with them), ``None`` a blank EEPROM (flag ``CAL_DEFAULT``), or a
+        :class:`thesis_lib.data.conditioning.BoardCalibration`. ``"auto"`` (default):
+        ``"thesis"`` with the thesis's sensors, ``None`` with others (an uncalibrated board).
     fast_idle : bool
         Skip the firmware's idle busy-wait (``firmware/twin/fastidle.h``: the core sleeps
         until the next interrupt or until just before the next 50 Hz tick; ~2.5× faster, the
@@ -231,7 +263,8 @@ class Twin:
                  servo_tau: float = SERVO_TAU_S, servo_deadband_us: float = SERVO_DEADBAND_US,
                  target: Sequence[float] | None = None, truth_log=None,
                  truth_dt: float = 0.01, fast_idle: bool = True,
-                 magnetometer: str = "hmc5883l"):
+                 magnetometer: str = "hmc5883l", sensors: str | dict = "thesis",
+                 calibration="auto"):
         if build_first and not TWIN_BIN.exists():
             build()
         if not TWIN_BIN.exists():
@@ -264,6 +297,29 @@ class Twin:
         self.magnetometer = magnetometer
         if magnetometer != "hmc5883l":
             args += ["--magnetometer", magnetometer]
+        prof = SENSOR_PROFILES.get(sensors) if isinstance(sensors, str) else dict(sensors)
+        if prof is None:
+            raise ValueError(f"Twin: sensors must be one of {sorted(SENSOR_PROFILES)} or a dict, "
+                             f"got {sensors!r}")
+        for key, vals in prof.items():
+            n = 9 if key == "mag_soft" else 3
+            if key not in ("acc_offset", "acc_gain", "mag_offset", "mag_gain", "mag_soft"):
+                raise ValueError(f"Twin: unknown sensors key {key!r}")
+            v = [float(x) for x in vals]
+            if len(v) != n or not all(math.isfinite(x) for x in v):
+                raise ValueError(f"Twin: sensors[{key!r}] needs {n} finite numbers, got {vals!r}")
+            args += ["--" + key.replace("_", "-"), ",".join(f"{x:.9g}" for x in v)]
+        self.sensors = sensors
+        if isinstance(calibration, str) and calibration == "auto":
+            calibration = "thesis" if sensors == "thesis" else None
+        if calibration is not None:
+            if isinstance(calibration, str) and calibration == "thesis":
+                calibration = THESIS_BOARD
+            if not isinstance(calibration, BoardCalibration):
+                raise ValueError(f"Twin: calibration must be 'auto', 'thesis', None or a "
+                                 f"BoardCalibration, got {calibration!r}")
+            args += ["--eeprom-init", f"{RECORD_ADDR:#x}:{encode_record(calibration).hex()}"]
+        self.calibration = calibration
         faults = list(faults)
         if faults:
             args += ["--fault", ",".join(faults)]
