@@ -705,7 +705,7 @@ PLANTED_BUGS = {
     "timeout": ("protocol.cpp", "<= CMD_TIMEOUT_MS) return false;",
                 "<= 3 * CMD_TIMEOUT_MS) return false;", b"U1 2\xff\x80 3\n"),
     # a U with two numbers executed (the third joint from a stale value)
-    "count": ("protocol.cpp", "bad_count || n != need", "bad_count || n > need", b"U1 2\n"),
+    "count": ("protocol.cpp", "bad_count || (n != need", "bad_count || (n > need", b"U1 2\n"),
     # an exponent accepted inside a number
     "exponent": ("protocol.cpp", "} else if (c == '.' && !point) {",
                  "} else if ((c == '.' && !point) || c == 'e') {", b"U1e1 0 0\n"),
@@ -729,7 +729,8 @@ def test_fuzz_target_finds_a_planted_bug(tmp_path: Path, bug: str) -> None:
     subprocess.run(["clang++-14", "-std=c++17", "-O1", "-fsanitize=fuzzer", "-ffp-contract=off",
                     f"-I{src}", str(FIRMWARE / "host" / "fuzz_protocol.cpp"),
                     *(str(src / f) for f in ("protocol.cpp", "format.cpp", "servo_map.cpp",
-                                             "pointing.cpp", "ik_closed.cpp")),
+                                             "pointing.cpp", "ik_closed.cpp", "magnetometer.cpp",
+                                             "calib.cpp")),
                     "-o", str(exe)],
                    check=True, capture_output=True, timeout=180)
     seed = tmp_path / "seed"
@@ -863,8 +864,8 @@ def test_elf_on_emulated_prototype() -> None:
 
 # --------------------------------------------------------------------------- calibration (v3)
 def _cal_line(cal) -> str:
-    from thesis_lib.devices.calibrate import _floats
-    return " ".join(f"{v:.9g}" for v in _floats(cal)) + "\n"
+    from thesis_lib.devices.calibrate import record_floats
+    return " ".join(f"{v:.9g}" for v in record_floats(cal)) + "\n"
 
 
 def test_calibrated_conditioning_matches_thesis_lib_bit_for_bit(host: Path) -> None:

@@ -100,3 +100,48 @@ def test_bus_clear_frees_a_stuck_sda_at_boot_and_while_running():
         assert q.flags == 0 and q.latched & 2048, q
         a = p.read_attitude()
         assert a.flags == 0
+
+
+# ----------------------------------------------------------------------------- calibration
+@pytest.mark.slow
+@pytest.mark.parametrize("chip,sensors", [("hmc5883l", "ideal"), ("qmc5883l", "clone")])
+def test_calibrated_board_reads_heading_within_3_and_tilt_within_1_degree(chip, sensors, tmp_path):
+    """Done-when of issue 22: an emulated board whose sensors are not the thesis's (so the
+    thesis's constants are wrong for it), after `calibrate level` and `calibrate magnetometer`,
+    answers R with the heading within 3° at any heading, roll and pitch within 1°. Reference:
+    the attitude the emulated board is set to."""
+    from thesis_lib.devices.calibrate import load_calibration
+    with Prototype.open(port="emulated", lockstep=True, seed=7, magnetometer=chip,
+                        sensors=sensors) as p:
+        assert p.status().flags & 512                 # CAL_DEFAULT: the EEPROM is blank
+        # before: the thesis's constants on these sensors point the heading far off
+        p.twin.set_attitude(0.0, 0.0, math.radians(100.0))
+        a, _ = settle(p, max_s=30)
+        before = _angle_err_deg(a.yaw, math.radians(100.0))
+        p.twin.set_attitude(0.0, 0.0, 0.0)
+        wait_device(p, 1.0)
+        path = tmp_path / "cal.json"
+        lev = p.calibrate_level(3.0, path)
+        mag = p.calibrate_magnetometer(25.0, path)
+        assert mag.norm_spread < 0.15 < mag.norm_spread_before, mag
+        assert p.status().flags & 512 == 0            # a calibration is in use
+        saved = load_calibration(path)
+        # the JSON holds what the board uses (K replies: counts to 2 decimals)
+        assert np.allclose(saved.gyro_bias, lev.calibration.gyro_bias, atol=0.006)
+        assert np.allclose(saved.mag_offset, mag.calibration.mag_offset)
+        worst = np.zeros(3)
+        for deg in ((0, 0, -135), (12, -8, 45), (-15, 10, 170), (6, 14, -80)):
+            att = np.radians(deg)
+            p.twin.set_attitude(*att)
+            settle(p, max_s=30)
+            r = p.read_thesis()                        # the thesis's R: 2 decimals of a radian
+            worst = np.maximum(worst, _angle_err_deg([r.roll, r.pitch, r.yaw], att))
+        assert worst[0] < 1.0 and worst[1] < 1.0 and worst[2] < 3.0, (chip, sensors, worst)
+        assert before > 3.0, before                   # the calibration is what made it right
+        # kept on the board (K8 wrote the EEPROM): after a reset the record is read back
+        p.twin.reset()
+        p.handshake()
+        assert p.status().flags & 512 == 0
+        got = p.read_calibration()
+        assert np.allclose(got.soft_iron, saved.soft_iron, atol=1e-6)
+        assert np.allclose(got.acc_offset, saved.acc_offset, atol=0.006)

@@ -50,6 +50,7 @@ from thesis_lib.arm import ik
 from thesis_lib.arm.kinematics import Arm
 from thesis_lib.devices.protocol import BANNER, FLAGS, POINT_FLAGS, PROTOCOL_VERSION, SUPPORTED_PROTOCOLS, Attitude, DeviceError, GarbledReplyError, JointAck, NoDeviceError, NoReplyError, OnboardStatus, PrototypeError, Status, WrongFirmwareError, flag_names
 from thesis_lib.data.conditioning import BoardCalibration
+from thesis_lib.devices import calibrate as calibration
 from thesis_lib.data.recordings import COLUMNS, Recording, parse_row, write_recording
 from thesis_lib.devices.twin import Twin, TwinError
 
@@ -610,8 +611,7 @@ class Prototype:
                         *, store: bool = True):
         """Calibrate the gyro bias and accelerometer offsets with the board level and still
         (:func:`thesis_lib.devices.calibrate.calibrate_level`)."""
-        from thesis_lib.devices import calibrate
-        return calibrate.calibrate_level(self, seconds, json_path, store=store)
+        return calibration.calibrate_level(self, seconds, json_path, store=store)
 
     def calibrate_magnetometer(self, seconds: float = 60.0,
                                json_path: str | os.PathLike | None = None, *,
@@ -619,9 +619,8 @@ class Prototype:
         """Calibrate the magnetometer's hard and soft iron while the board is turned through
         every heading and tilt (:func:`thesis_lib.devices.calibrate.calibrate_magnetometer`;
         the emulated board tumbles by itself)."""
-        from thesis_lib.devices import calibrate
-        return calibrate.calibrate_magnetometer(self, seconds, json_path, store=store,
-                                                tumble=tumble)
+        return calibration.calibrate_magnetometer(self, seconds, json_path, store=store,
+                                                  tumble=tumble)
 
     # ------------------------------------------------------------------ recording
     def stream(self, hz: int) -> None:

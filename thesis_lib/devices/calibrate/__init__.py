@@ -13,7 +13,7 @@ fits the part it calibrates (the math: :func:`thesis_lib.data.conditioning.level
 :func:`~thesis_lib.data.conditioning.fit_ellipsoid`), sends the result to the firmware and
 stores it in the EEPROM record (``K8``; the board then uses it from every boot on, flag
 ``CAL_DEFAULT`` clear), and writes the whole calibration to a JSON file that notebooks load
-with :func:`load_calibration`.
+with :func:`load_calibration`. The command line is :mod:`thesis_lib.devices.calibrate.cli`.
 
 The magnetometer procedure refuses a record that does not cover enough directions (each of the
 board's ±x, ±y, ±z axes must see the field along it for a part of the time) and says which are
@@ -24,12 +24,10 @@ Firmware: `calib.cpp`, `attitude.cpp`, `protocol.cpp`
 """
 from __future__ import annotations
 
-import argparse
 import json
 import math
 import os
 import struct
-import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -43,7 +41,7 @@ from thesis_lib.data.conditioning import (CAPS, SKETCH_MAG_GAIN, BoardCalibratio
 __all__ = ["RECORD_ADDR", "RECORD_LEN", "crc16_ccitt_false", "encode_record", "decode_record",
            "LevelResult", "MagnetometerResult", "calibrate_level", "calibrate_magnetometer",
            "tumble_scenario", "save_calibration", "load_calibration", "CalibrationError",
-           "CAP_HINTS", "JSON_FORMAT", "main"]
+           "CAP_HINTS", "JSON_FORMAT"]
 
 JSON_FORMAT = "basecomp-calibration 1"
 """The ``format`` of a calibration JSON file."""
@@ -121,14 +119,14 @@ def crc16_ccitt_false(data: bytes) -> int:
     return crc
 
 
-def _floats(cal: BoardCalibration) -> list[float]:
+def record_floats(cal: BoardCalibration) -> list[float]:
     return [*cal.acc_offset, *cal.acc_scale, *cal.gyro_bias, *cal.mag_offset, *cal.soft_iron,
             *cal.lever_arm, float(cal.heading_source)]
 
 
 def encode_record(cal: BoardCalibration) -> bytes:
     """The EEPROM record the firmware's ``K8`` writes for ``cal`` (``calib_encode``)."""
-    body = bytes([0xCA, 1]) + struct.pack("<25f", *_floats(cal))
+    body = bytes([0xCA, 1]) + struct.pack("<25f", *record_floats(cal))
     return body + struct.pack("<H", crc16_ccitt_false(body))
 
 
@@ -232,16 +230,16 @@ def calibrate_level(proto, seconds: float = 4.0, json_path: str | os.PathLike | 
 def tumble_scenario(seconds: float, dt: float = 0.1) -> tuple[np.ndarray, ...]:
     """A slow tumbling motion for the magnetometer calibration (t in s; roll, pitch, yaw in rad).
 
-    Yaw turns once around every 20 s, roll swings ±170° with a 13 s period and pitch ±80°
-    with a 17 s period: in a minute the field is seen along every board axis, both ways. Rates
-    stay below ~90 °/s, slow enough for 10 Hz rows of a 15 Hz magnetometer.
+    Yaw turns once around every 7 s, roll swings ±170° with an 11 s period and pitch ±80°
+    with a 13 s period (incommensurate): from about 20 s on, the field of an inclination of
+    −36° is seen along each board axis, both ways, for at least 10 % of the time. Rates stay
+    below 100 °/s. Yaw is continuous (not wrapped: the twin interpolates each angle linearly).
     """
     t = np.arange(0.0, float(seconds) + dt, dt)
-    roll = np.radians(170.0) * np.sin(2 * np.pi * t / 13.0)
-    pitch = np.radians(80.0) * np.sin(2 * np.pi * t / 17.0 + 0.7)
-    yaw = np.angle(np.exp(1j * 2 * np.pi * t / 20.0))
-    # the twin interpolates each angle linearly: keep yaw continuous (unwrapped)
-    return t, roll, pitch, np.unwrap(yaw)
+    roll = np.radians(170.0) * np.sin(2 * np.pi * t / 11.0)
+    pitch = np.radians(80.0) * np.sin(2 * np.pi * t / 13.0 + 0.7)
+    yaw = 2 * np.pi * t / 7.0
+    return t, roll, pitch, yaw
 
 
 def calibrate_magnetometer(proto, seconds: float = 60.0,
@@ -308,46 +306,3 @@ def calibrate_magnetometer(proto, seconds: float = 60.0,
         "corrected_norm_spread": res.norm_spread, "norm_spread_before": res.norm_spread_before,
         "coverage": cov, "chip": getattr(proto, "magnetometer", "?")}})
     return res
-
-
-# --------------------------------------------------------------------------- command line
-def main(argv: list[str] | None = None) -> int:
-    """``python -m thesis_lib.calibrate {level,magnetometer} --port P [--seconds S]``."""
-    ap = argparse.ArgumentParser(prog="python -m thesis_lib.calibrate", description=__doc__.split(
-        "\n\n")[0])
-    sub = ap.add_subparsers(dest="what", required=True)
-    for name, default_s, helptext in (
-            ("level", 4.0, "board level and still: gyro bias and accelerometer offsets"),
-            ("magnetometer", 60.0, "turn the board through every heading and tilt: hard and "
-                                   "soft iron")):
-        p = sub.add_parser(name, help=helptext)
-        p.add_argument("--port", default=os.environ.get("THESIS_PORT", "emulated"),
-                       help="serial port of the board (default $THESIS_PORT, else the emulated "
-                            "board)")
-        p.add_argument("--seconds", type=float, default=default_s,
-                       help=f"recording length (default {default_s:g} s)")
-        p.add_argument("--json", default="calibration.json",
-                       help="JSON file for the result (default calibration.json)")
-        p.add_argument("--no-store", action="store_true",
-                       help="use the result now but do not keep it in the board's EEPROM")
-    a = ap.parse_args(argv)
-    from thesis_lib.devices.prototype import Prototype, PrototypeError
-    try:
-        with Prototype.open(port=a.port) as proto:
-            if a.what == "level":
-                print("keep the board level and still ...", flush=True)
-                res = calibrate_level(proto, a.seconds, a.json, store=not a.no_store)
-            else:
-                print(f"turn the board slowly through every heading and tilt for {a.seconds:g} s "
-                      f"...", flush=True)
-                res = calibrate_magnetometer(proto, a.seconds, a.json, store=not a.no_store)
-    except (CalibrationError, PrototypeError, ValueError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    print(res)
-    print(f"written to the board{'' if a.no_store else ' (EEPROM)'} and to {res.json_path}")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
