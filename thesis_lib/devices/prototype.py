@@ -51,6 +51,7 @@ from thesis_lib.arm.kinematics import Arm
 from thesis_lib.devices.protocol import BANNER, FLAGS, POINT_FLAGS, PROTOCOL_VERSION, SUPPORTED_PROTOCOLS, Attitude, DeviceError, GarbledReplyError, JointAck, NoDeviceError, NoReplyError, OnboardStatus, PrototypeError, Status, WrongFirmwareError, flag_names
 from thesis_lib.data.conditioning import BoardCalibration
 from thesis_lib.devices import calibrate as calibration
+from thesis_lib.devices import selftest
 from thesis_lib.data.recordings import COLUMNS, Recording, parse_row, write_recording
 from thesis_lib.devices.twin import Twin, TwinError
 
@@ -375,6 +376,16 @@ class Prototype:
         if "mag" in self.identity:
             return self.identity["mag"]
         return "hmc5883l" if self.sensors_ok.get("hmc5883l") else "none"
+
+    @property
+    def acknowledging(self) -> bool:
+        """``U`` commands are acknowledged (``V1``)."""
+        return self._ack
+
+    def self_test(self, *, sweep_deg: float = 20.0, sweep_s: float = 3.0):
+        """Bring-up check: sensors present and alive, loop rate, a slow servo sweep (all joints
+        ±``sweep_deg``, then 0), fault flags (:func:`thesis_lib.devices.selftest.self_test`)."""
+        return selftest.self_test(self, sweep_deg=sweep_deg, sweep_s=sweep_s)
 
     def set_ack(self, on: bool) -> None:
         """``V1``: acknowledge every ``U`` (default); ``V0``: the thesis's silent ``U``."""
