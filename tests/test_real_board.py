@@ -145,3 +145,30 @@ def test_calibrated_board_reads_heading_within_3_and_tilt_within_1_degree(chip, 
         got = p.read_calibration()
         assert np.allclose(got.soft_iron, saved.soft_iron, atol=1e-6)
         assert np.allclose(got.acc_offset, saved.acc_offset, atol=0.006)
+
+
+@pytest.mark.slow
+def test_magnetometer_calibration_refuses_a_flat_turn_and_changes_nothing():
+    from thesis_lib.devices.calibrate import CalibrationError, calibrate_magnetometer
+    with Prototype.open(port="emulated", lockstep=True, seed=3) as p:
+        before = p.read_calibration()
+        t = np.arange(0.0, 12.0, 0.1)
+        p.twin.play(t, 0 * t, 0 * t, 2 * np.pi * t / 6.0)   # level, turned round: no tilt
+        with pytest.raises(CalibrationError, match=r"missing \+z .*-z .*turn the board over"):
+            calibrate_magnetometer(p, 8.0, tumble=False)
+        assert p.read_calibration() == before and p.status().flags == 0
+
+
+@pytest.mark.slow
+def test_calibrate_command_line_on_the_emulated_board(tmp_path, capsys):
+    from thesis_lib.devices.calibrate import load_calibration
+    from thesis_lib.devices.calibrate.cli import main
+    path = tmp_path / "cal.json"
+    assert main(["level", "--port", "emulated", "--seconds", "2", "--json", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "gyro bias" in out and str(path) in out
+    cal = load_calibration(path)
+    assert cal.mag_offset == (-390.0, 302.0, -302.0)        # the level calibration only
+    assert abs(cal.acc_offset[0] - 200.0) < 40.0           # the thesis board's own offset
+    assert main(["level", "--port", "/dev/no-such-port", "--json", str(path)]) == 2
+    assert "cannot open serial port" in capsys.readouterr().err

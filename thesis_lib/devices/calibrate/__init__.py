@@ -282,14 +282,26 @@ def calibrate_magnetometer(proto, seconds: float = 60.0,
             proto.twin.set_attitude(*t0)
     fresh = rec.mag_new.astype(bool) & np.all(rec.mag != -4096, axis=1)
     mag = rec.mag[fresh].astype(float)
+    if len(mag) < 10:
+        raise CalibrationError(f"only {len(mag)} fresh magnetometer samples in {seconds:g} s: "
+                               f"is the magnetometer working (Q flags, self_test())?")
+
+    def refuse_if_missing(directions: np.ndarray) -> dict[str, float]:
+        cov, missing = direction_coverage(directions, min_fraction)
+        if missing:
+            raise CalibrationError(
+                "the record does not cover enough directions: missing "
+                + "; ".join(f"{c} ({100 * cov[c]:.0f}% of the samples): {CAP_HINTS[c]}"
+                            for c in missing)
+                + f". Turn the board slowly through every heading and tilt for {seconds:g} s "
+                  f"again.")
+        return cov
+
+    # first around the axis-by-axis centre (Table 5's (max + min) / 2: defined even for a
+    # record an ellipsoid cannot be fitted to, e.g. a flat turn), then around the fitted one
+    refuse_if_missing(mag - (mag.max(axis=0) + mag.min(axis=0)) / 2.0)
     fit = fit_ellipsoid(mag)
-    cov, missing = direction_coverage(fit.corrected(mag), min_fraction)
-    if missing:
-        raise CalibrationError(
-            "the record does not cover enough directions: missing "
-            + "; ".join(f"{c} ({100 * cov[c]:.0f}% of the samples): {CAP_HINTS[c]}"
-                        for c in missing)
-            + f". Turn the board slowly through every heading and tilt for {seconds:g} s again.")
+    cov = refuse_if_missing(fit.corrected(mag))
     soft = fit.W @ np.diag(SKETCH_MAG_GAIN)
     cal = before.replace(mag_offset=tuple(float(v) for v in fit.center),
                          soft_iron=tuple(float(v) for v in soft.reshape(-1)))
