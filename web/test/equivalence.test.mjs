@@ -48,7 +48,7 @@ const fmt = (c) => (c / 16e6).toFixed(6);
 test('simavr harness and JS machine: same serial bytes and servo pulses over 12 s, faults included', { timeout: 300000 }, async () => {
   for (const f of [TWIN, ELF, HEX]) assert.ok(existsSync(f), `${f} missing: run 'make firmware' first`);
   const opts = { scenario: scenario(), seed: 7 };
-  const onboard = readFileSync(HEX, 'utf8').length > 0 && /proto=2/.test(readFileSync(ELF, 'latin1'));
+  const onboard = readFileSync(HEX, 'utf8').length > 0 && /proto=[2-9]/.test(readFileSync(ELF, 'latin1'));
   const sched = schedule(onboard);
   const tw = await runTwin(sched, opts);
   const js = runJs(sched, opts);
