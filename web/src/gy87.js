@@ -13,6 +13,11 @@
 
 export const MPU_ADDR = 0x68;
 export const HMC_ADDR = 0x1e;
+export const QMC_ADDR = 0x0d;
+/** The magnetometers a GY-87 can carry (the harness's --magnetometer). */
+export const MAGNETOMETERS = ['hmc5883l', 'qmc5883l'];
+const QMC_RATE = [10, 50, 100, 200];
+const QMC_LSB = [12000, 3000, 3000, 3000];
 
 export const SRC_LIVE = 0;
 export const SRC_SCENARIO = 1;
@@ -108,7 +113,10 @@ export class GY87 {
    * @param {number} frequency CPU clock (Hz)
    * @param {number|bigint} seed noise seed (the harness's --seed, default 1)
    */
-  constructor(nowCycles, frequency = 16e6, seed = 1) {
+  constructor(nowCycles, frequency = 16e6, seed = 1, magnetometer = 'hmc5883l') {
+    if (!MAGNETOMETERS.includes(magnetometer)) throw new Error(`GY87: magnetometer ${magnetometer}?`);
+    this.magChip = magnetometer;
+    this.qmc = new Uint8Array(14);
     this.nowCycles = nowCycles;
     this.frequency = frequency;
     this.seed = BigInt.asUintN(64, BigInt(seed));
@@ -145,6 +153,12 @@ export class GY87 {
     this.hmc[10] = 0x48; this.hmc[11] = 0x34; this.hmc[12] = 0x33; // "H43"
     this.hmcPtr = 0;
     this.hmcSample = -1;
+    this.qmc.fill(0);
+    this.qmc[0x0d] = 0xff; // chip id
+    this.qmcPtr = 0;
+    this.qmcSample = -1;
+    this.qmcHaveFrozen = false;
+    this.qmcFirstWrite = false;
     this.mpuHaveFrozen = false;
     this.hmcHaveFrozen = false;
     this.selected = 0;
@@ -305,6 +319,57 @@ export class GY87 {
     }
   }
 
+  // ---------- QMC5883L (a clone's magnetometer; the harness's gy87.c)
+  qmcLatch(t) {
+    if (this.faults & FAULT_FREEZE_HMC) {
+      if (this.qmcHaveFrozen) return;
+      this.qmcHaveFrozen = true;
+    } else this.qmcHaveFrozen = false;
+    const c = this.counts(t);
+    const k = QMC_LSB[(this.qmc[0x09] >> 4) & 3] / 1370.0;
+    let ovl = (this.faults & FAULT_MAG_OVERFLOW) !== 0;
+    for (let i = 0; i < 3; i++) {
+      let v = lround(c[6 + i] * k);
+      if (v > 32767 || v < -32768) { ovl = true; v = v > 0 ? 32767 : -32768; }
+      this.qmc[2 * i] = v & 0xff; // little-endian
+      this.qmc[2 * i + 1] = (v >> 8) & 0xff;
+    }
+    this.qmc[0x06] = ((this.qmc[0x06] & 0x01) ? 0x04 : 0) | 0x01 | (ovl ? 0x02 : 0);
+  }
+
+  qmcUpdate(t) {
+    if ((this.qmc[0x09] & 3) !== 1) return;
+    const rate = QMC_RATE[(this.qmc[0x09] >> 2) & 3];
+    const k = Math.floor(t * rate);
+    if (k !== this.qmcSample) {
+      this.qmcSample = k;
+      this.qmcLatch(k / rate);
+    }
+  }
+
+  qmcReadNext() {
+    const p = this.qmcPtr, v = p < 14 ? this.qmc[p] : 0;
+    if (p <= 0x05) this.qmc[0x06] &= ~0x05;
+    if ((this.qmc[0x0a] & 0x40) && p === 0x06) this.qmcPtr = 0;
+    else this.qmcPtr = (p + 1) % 14;
+    return v;
+  }
+
+  qmcWriteReg(reg, v, t) {
+    if (reg === 0x0a && (v & 0x80)) {
+      this.qmc.fill(0);
+      this.qmc[0x0d] = 0xff;
+      this.qmcSample = -1;
+      return;
+    }
+    if (reg < 0x09 || reg > 0x0b) return;
+    this.qmc[reg] = v;
+    if (reg === 0x09) {
+      this.qmcSample = -1;
+      this.qmcUpdate(t);
+    }
+  }
+
   // ---------- MPU6050
   mpuAsleep() { return (this.mpu[0x6b] & 0x40) !== 0; }
 
@@ -329,7 +394,8 @@ export class GY87 {
         const len = ctrl & 0x0f;
         if (!(ctrl & 0x80) || !(addr & 0x80) || len === 0) continue;
         const buf = new Array(len).fill(0);
-        if ((addr & 0x7f) === HMC_ADDR && !(this.faults & FAULT_NOACK_HMC)) {
+        if ((addr & 0x7f) === HMC_ADDR && this.magChip === 'hmc5883l' &&
+            !(this.faults & FAULT_NOACK_HMC)) {
           const save = this.hmcPtr;
           this.hmcPtr = reg;
           for (let i = 0; i < len; i++) buf[i] = this.hmcReadNext();
@@ -371,7 +437,15 @@ export class GY87 {
       if (read) { this.mpuUpdate(t); this.reads++; }
       return true;
     }
-    if (a7 === HMC_ADDR && this.mpuBypass() && !(this.faults & FAULT_NOACK_HMC)) {
+    if (a7 === QMC_ADDR && this.magChip === 'qmc5883l' && this.mpuBypass() &&
+        !(this.faults & FAULT_NOACK_HMC)) {
+      this.selected = 3;
+      this.qmcFirstWrite = !read;
+      if (read) { this.qmcUpdate(t); this.reads++; }
+      return true;
+    }
+    if (a7 === HMC_ADDR && this.magChip === 'hmc5883l' && this.mpuBypass() &&
+        !(this.faults & FAULT_NOACK_HMC)) {
       this.selected = 2;
       this.hmcFirstWrite = !read;
       if (read) { this.hmcUpdate(t); this.reads++; }
@@ -387,6 +461,9 @@ export class GY87 {
     if (this.selected === 1) {
       if (this.mpuFirstWrite) { this.mpuPtr = data & 0x7f; this.mpuFirstWrite = false; }
       else { this.mpuWriteReg(this.mpuPtr, data); this.mpuPtr = (this.mpuPtr + 1) & 0x7f; }
+    } else if (this.selected === 3) {
+      if (this.qmcFirstWrite) { this.qmcPtr = data % 14; this.qmcFirstWrite = false; }
+      else { this.qmcWriteReg(this.qmcPtr, data, t); this.qmcPtr = (this.qmcPtr + 1) % 14; }
     } else if (this.hmcFirstWrite) { this.hmcPtr = data; this.hmcFirstWrite = false; }
     else { this.hmcWriteReg(this.hmcPtr, data, t); if (++this.hmcPtr > 12) this.hmcPtr = 0; }
     return true;
@@ -400,6 +477,7 @@ export class GY87 {
       return v;
     }
     if (this.selected === 2) return this.hmcReadNext();
+    if (this.selected === 3) return this.qmcReadNext();
     return null;
   }
 }

@@ -632,7 +632,7 @@ export class Machine {
     this.timing = opts.timing || 'simavr';
     this.flash = parseHex(hexText);
     this.cycleBase = 0; // cycles of earlier runs (before a reset): time never goes back
-    this.gy = new GY87(() => this.now(), F_CPU, opts.seed ?? 1);
+    this.gy = new GY87(() => this.now(), F_CPU, opts.seed ?? 1, opts.magnetometer ?? 'hmc5883l');
     this.onSerial = opts.onSerial || null;
     this.onServo = opts.onServo || null;
     this.onMarker = opts.onMarker || null;

@@ -79,3 +79,26 @@ test('simavr harness and JS machine: same serial bytes and servo pulses over 12 
   const widths = new Set(tw.pulses.map((p) => Math.round(p[2])));
   assert.ok(widths.size >= 4, 'the U commands moved the servos');
 });
+
+// A GY-87 clone (QMC5883L at 0x0D instead of the HMC5883L): the same bytes on both emulators,
+// the magnetometer faults included (they act on whichever chip is fitted).
+test('simavr harness and JS machine agree with a QMC5883L', { timeout: 300000 }, async () => {
+  const rows = [[0, 0, 0, 0], [1.0, 0, 0, 30], [2.0, 10, -5, 120], [6.0, 10, -5, 120]];
+  const s = [{ run: 0.3 }, { send: 'a' }, { run: 0.3 }, { send: 'I' }, { run: 0.2 }, { send: 'S10\n' },
+    { run: 1.0 }, { send: 'S0\n' }, { run: 0.3 }];
+  for (const [name, dur] of [['freeze-hmc', 1.3], ['mag-overflow', 0.5], ['noack-hmc', 0.5]]) {
+    s.push({ fault: name, on: true }, { run: dur }, { send: 'Q' }, { run: 0.2 });
+    s.push({ fault: name, on: false }, { run: 1.2 }, { send: 'F' }, { run: 0.2 });
+  }
+  const opts = { scenario: rows, seed: 5, magnetometer: 'qmc5883l' };
+  const tw = await runTwin(s, opts);
+  const js = runJs(s, opts);
+  const text = (x) => Buffer.from(x.serial.map((p) => p[1])).toString('latin1');
+  const a = text(tw);
+  assert.match(a, /QMC5883L connection successful/);
+  assert.match(a, /mag=qmc5883l/);
+  const flags = [...a.matchAll(/^Q \d+ (\d+) /gm)].reduce((o, m) => o | Number(m[1]), 0);
+  assert.equal(flags & 0x38, 0x38, `latched flags seen: ${flags} (want HMC_NACK, HMC_FROZEN, HMC_OVERFLOW)`);
+  assert.equal(text(js), a, 'serial bytes differ');
+  assert.equal(js.cycles, tw.cycles);
+});

@@ -27,11 +27,12 @@ export function scenarioText(rows) {
 }
 
 /** Run the schedule on the JS machine. */
-export function runJs(schedule, { scenario, seed = 1, hex = readFileSync(HEX, 'utf8') } = {}) {
+export function runJs(schedule, { scenario, seed = 1, magnetometer = 'hmc5883l', hex = readFileSync(HEX, 'utf8') } = {}) {
   const serial = [];
   const pulses = [];
   const m = new Machine(hex, {
     seed,
+    magnetometer,
     timing: 'simavr',
     onSerial: (b, c) => serial.push([c, b]),
     onServo: (ch, w, t) => pulses.push([t, ch, w]),
@@ -59,7 +60,7 @@ function lineReader(stream, onLine) {
 }
 
 /** Run the schedule on the simavr harness in lockstep. */
-export async function runTwin(schedule, { scenario, seed = 1, twin = TWIN, elf = ELF, timeoutMs = 120000 } = {}) {
+export async function runTwin(schedule, { scenario, seed = 1, magnetometer = 'hmc5883l', twin = TWIN, elf = ELF, timeoutMs = 120000 } = {}) {
   const dir = mkdtempSync(join(tmpdir(), 'web-equiv-'));
   const ulog = join(dir, 'uart.log'), slog = join(dir, 'servo.log');
   const args = ['--lockstep', '--quiet', '--boot-ms', '0', '--seed', String(seed), '--uart-log', ulog, '--servo-log', slog];
@@ -67,6 +68,7 @@ export async function runTwin(schedule, { scenario, seed = 1, twin = TWIN, elf =
   // run it instruction by instruction, as plain simavr
   const help = spawnSync(twin, ['--help'], { encoding: 'utf8' });
   if (`${help.stdout}${help.stderr}`.includes('--no-fast-idle')) args.push('--no-fast-idle');
+  if (magnetometer !== 'hmc5883l') args.push('--magnetometer', magnetometer);
   if (scenario) {
     writeFileSync(join(dir, 'scenario.txt'), scenarioText(scenario));
     args.push('--scenario', join(dir, 'scenario.txt'));
