@@ -689,8 +689,9 @@ class Prototype:
             "format": "gy87-csv 1",
             "source": f"{self.identity.get('name', '?')} {self.identity.get('version', '?')} "
                       f"via thesis_lib.devices.prototype on {'the emulated prototype' if self.emulated else self.port}",
-            "device": ("emulated GY-87 (thesis_lib.devices.twin sensor model, simavr)" if self.emulated
-                       else "GY-87 (MPU6050 + HMC5883L)"),
+            "device": (f"emulated GY-87 with a {self.magnetometer.upper()} (thesis_lib.devices.twin "
+                       f"sensor model, simavr)" if self.emulated
+                       else f"GY-87 (MPU6050 + {self.magnetometer.upper()})"),
             "synthetic": "yes" if self.emulated else "no",
             "sample_rate_hz": str(hz),
             "conditioning": "sketch",
