@@ -302,14 +302,15 @@ def test_fuzz_target_finds_a_planted_t_bug(tmp_path: Path) -> None:
     shutil.copytree(FIRMWARE / "basecomp", src)
     f = src / "protocol.cpp"
     text = f.read_text()
-    original = "letter_ == 'T' ? 2 : 1"
+    original = "letter_ == 'T' ? 2 :"
     assert text.count(original) == 1
-    f.write_text(text.replace(original, "letter_ == 'T' ? 1 : 1"))
+    f.write_text(text.replace(original, "letter_ == 'T' ? 1 :"))
     exe = tmp_path / "fuzz_bad"
     subprocess.run(["clang++-14", "-std=c++17", "-O1", "-fsanitize=fuzzer", "-ffp-contract=off",
                     f"-I{src}", str(FIRMWARE / "host" / "fuzz_protocol.cpp"),
                     *(str(src / n) for n in ("protocol.cpp", "format.cpp", "servo_map.cpp",
-                                             "pointing.cpp", "ik_closed.cpp")),
+                                             "pointing.cpp", "ik_closed.cpp", "magnetometer.cpp",
+                                             "calib.cpp")),
                     "-o", str(exe)], check=True, capture_output=True, timeout=180)
     seed = tmp_path / "seed"
     seed.mkdir()
