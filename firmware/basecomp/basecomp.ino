@@ -11,10 +11,11 @@
 #include <avr/eeprom.h>
 
 #include "attitude.h"
+#include "calib.h"
 #include "config.h"
 #include "estimator.h"
 #include "health.h"
-#include "hmc5883l.h"
+#include "magnetometer.h"
 #include "i2c_regs.h"
 #include "mpu6050.h"
 #include "qfilter_step.h"
@@ -63,6 +64,8 @@ static uint32_t g_grid_us;  // a recent start of a servo frame minus FRAME_LEAD_
 static uint8_t g_bus_onboard = 0xFF;     // mode the I2C clock is set for (0xFF: not yet)
 static uint8_t g_ee_img[EE_RECORD_LEN];  // record being written to EEPROM, one byte per loop
 static uint8_t g_ee_next = EE_RECORD_LEN;  // next byte of g_ee_img to write (LEN: idle)
+static uint8_t g_cal_img[CAL_RECORD_LEN];     // calibration record being written (K8)
+static uint8_t g_cal_next = CAL_RECORD_LEN;   // next byte of g_cal_img to write (LEN: idle)
 
 static void send_reply(const Command* cmd) {
   const uint8_t n = proto_execute(cmd, &g_proto, &g_tel, g_reply);
@@ -78,6 +81,11 @@ static void send_reply(const Command* cmd) {
     g_ee_next = 0;
     g_proto.store_pending = 0;
   }
+  if (g_proto.cal_store_pending) {  // K8: a snapshot of the calibration in use, CRC last
+    calib_encode(&g_proto.cal, g_cal_img);
+    g_cal_next = 0;
+    g_proto.cal_store_pending = 0;
+  }
 }
 
 // Write the next byte of a pending EEPROM record when the EEPROM is free (a byte takes 3.4 ms
@@ -87,6 +95,9 @@ static void eeprom_service(void) {
   if (g_ee_next < EE_RECORD_LEN && eeprom_is_ready()) {
     eeprom_update_byte((uint8_t*)(EE_RECORD_ADDR + g_ee_next), g_ee_img[g_ee_next]);
     if (++g_ee_next == EE_RECORD_LEN) g_proto.ob.pflags &= (uint8_t)~PF_EEPROM_BAD;
+  } else if (g_cal_next < CAL_RECORD_LEN && eeprom_is_ready()) {  // the calibration record
+    eeprom_update_byte((uint8_t*)(CAL_RECORD_ADDR + g_cal_next), g_cal_img[g_cal_next]);
+    g_cal_next++;
   }
   if (g_ee_next < EE_RECORD_LEN) g_proto.ob.pflags |= PF_EEPROM_BUSY;
   else g_proto.ob.pflags &= (uint8_t)~PF_EEPROM_BUSY;
@@ -102,6 +113,11 @@ static void bus_speed_update(void) {
 
 // Boot: restore the onboard target kept in EEPROM (PROTOCOL.md "Onboard target in EEPROM").
 static void eeprom_restore(void) {
+  {  // the calibration record (protocol 3): empty or corrupt -> the thesis's values, CAL_DEFAULT
+    uint8_t crec[CAL_RECORD_LEN];
+    eeprom_read_block(crec, (const void*)CAL_RECORD_ADDR, CAL_RECORD_LEN);
+    if (calib_decode(crec, &g_proto.cal) == 1) g_proto.cal_default = 0;
+  }
   uint8_t rec[EE_RECORD_LEN], mode = 0;
   int16_t y = 0, e = 0;
   eeprom_read_block(rec, (const void*)EE_RECORD_ADDR, EE_RECORD_LEN);
@@ -124,7 +140,7 @@ static void init_mpu(uint32_t now_ms) {
 
 static void init_hmc(uint32_t now_ms) {
   g_hmc_try_ms = now_ms;
-  const uint8_t f = hmc5883l_init();
+  const uint8_t f = mag_init(&g_tel.mag_chip);  // the HMC5883L, or a clone's QMC5883L
   g_hmc_id_flag = f & FLAG_HMC_ID;
   g_hmc_needs_init = f != 0;
 }
@@ -168,10 +184,15 @@ void setup() {
   Serial.println(g_mpu_needs_init ? F("MPU6050 connection failed")
                                   : F("MPU6050 connection successful"));
   init_hmc(now_ms);
-  Serial.println(g_hmc_needs_init ? F("HMC5883l connection failed")
-                                  : F("HMC5883l connection successful"));
+  if (g_tel.mag_chip == MAG_QMC5883L)  // a clone: name its chip (PROTOCOL.md "Boot")
+    Serial.println(g_hmc_needs_init ? F("QMC5883L connection failed")
+                                    : F("QMC5883L connection successful"));
+  else
+    Serial.println(g_hmc_needs_init ? F("HMC5883l connection failed")
+                                    : F("HMC5883l connection successful"));
 
   estimator_init(&g_est);
+  g_est.cal = &g_proto.cal;  // the conditioning uses the board's calibration (K, EEPROM)
   qf_init(&g_qf);
   g_parser.reset();
   // the first iteration starts on the grid: wait for it here (still the setup phase)
@@ -193,7 +214,7 @@ static uint16_t read_sensors(uint32_t now_ms) {
   } else if (mpu_saturated(g_raw)) {
     flags |= FLAG_SATURATED;  // a word at full scale or no gravity: not a trustworthy reading
   }
-  if (!hmc5883l_read(g_raw + MX)) {
+  if (!mag_read(g_tel.mag_chip, g_raw + MX)) {
     flags |= FLAG_HMC_NACK;
     g_hmc_needs_init = 1;
     for (uint8_t i = 0; i < 3; i++) g_raw[MX + i] = g_good_mag[i];  // repeat the last good one
@@ -244,7 +265,12 @@ void loop() {
   const uint32_t now_ms = millis();
   const uint32_t t_sample = micros();
   const uint16_t flags = read_sensors(now_ms);
-  g_tel.flags = (uint16_t)(flags | g_overrun);
+  const I2cCounters* bus = i2c_counters();  // Q's i2c_timeouts, i2c_nacks, bus_clears
+  g_tel.i2c_timeouts = bus->timeouts;
+  g_tel.i2c_nacks = bus->nacks;
+  g_tel.bus_clears = bus->clears;
+  g_tel.flags = (uint16_t)(flags | g_overrun | (bus->stuck ? FLAG_BUS_STUCK : 0) |
+                          (g_proto.cal_default ? FLAG_CAL_DEFAULT : 0));
   g_tel.latched |= g_tel.flags;
 
   clock_update(&g_clock, t_sample);

@@ -7,6 +7,7 @@
 
 #include <stdint.h>
 
+#include "calib.h"
 #include "config.h"
 #include "format.h"  // Clock64 and the formatters, used with the replies
 #include "pointing.h"
@@ -23,6 +24,7 @@ enum CmdType {
   CMD_O,  // orientation estimator selection (0 thesis Kalman filters, 1 onboard)
   CMD_T,  // onboard pointing target (protocol 2)
   CMD_P,  // onboard pointing status (protocol 2)
+  CMD_K,  // calibration: read / write a field, store, restore the thesis's (protocol 3)
   CMD_ERR
 };
 
@@ -45,6 +47,8 @@ struct Number {
   int32_t ip;  // signed integer part: exact truncation toward zero of the decimal value
   uint8_t frac_nonzero;
   int32_t centi;  // the value in hundredths, rounded half away from zero (exact, from the digits)
+  int32_t mant;   // all the digits as an integer, signed (saturated at 999 999 999)
+  uint8_t fdig;   // fraction digits: the value is mant / 10^fdig (K's floats)
 };
 
 struct Command {
@@ -53,7 +57,7 @@ struct Command {
   uint8_t err;     // ErrCode when type == CMD_ERR
   uint8_t n;       // numbers parsed
   uint8_t sum;     // (v3) the line carried a valid *hh checksum: its reply carries one too
-  Number num[3];
+  Number num[4];
 };
 
 class Parser {
@@ -88,11 +92,12 @@ class Parser {
 struct Telemetry {
   uint32_t t_sec, t_usec;  // Clock64 time of the read the angles come from
   float roll, pitch, yaw;
-  uint16_t flags;    // live fault flags (FLAG_*)
+  uint16_t flags;    // live fault flags (FLAG_*; 16 bits since protocol 3)
   uint16_t latched;  // flags seen since the previous Q (Q clears it)
   uint32_t loops, overruns, dt_us, dropped;
-  // (v3) received bytes dropped (uart0.h), I2C bus counters (0 until the bus driver fills them)
-  uint32_t rx_lost, i2c_timeouts, i2c_nacks, bus_clears;
+  uint32_t rx_lost;  // protocol 3, Q field 8: received bytes lost (issue 18's framing)
+  uint32_t i2c_timeouts, i2c_nacks, bus_clears;  // protocol 3, Q fields 9-11 (i2c_counters())
+  uint8_t mag_chip;  // MagChip (magnetometer.h) found at initialisation: I's mag= field
 };
 
 // Protocol state changed by commands.
@@ -105,6 +110,9 @@ struct ProtoState {
   uint8_t estimator;  // O: 0 = the thesis's Kalman filters (default), 1 = onboard quaternion filter
   Pointing ob;         // onboard pointing (T / P, protocol 2)
   uint8_t store_pending;  // set by T and by a U that ends onboard mode: the caller writes EEPROM
+  Calibration cal;        // protocol 3: the calibration in use (K; the EEPROM record at boot)
+  uint8_t cal_default;    // 1: cal holds the compiled-in thesis values (flag CAL_DEFAULT)
+  uint8_t cal_store_pending;  // set by K8: the caller writes the calibration record
 };
 
 void proto_state_init(ProtoState* s);

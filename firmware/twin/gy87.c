@@ -11,6 +11,11 @@
  *   HMC5883L: CRA (rate bits 4:2), CRB (gain bits 7:5), mode (0 continuous, 1 single, then idle),
  *   data registers 3-8 in X, Z, Y order, status 9, identification 10-12 = "H43"; a value out
  *   of the 12-bit range reads -4096.
+ *   QMC5883L (a clone's magnetometer, instead of the HMC5883L): data X, Y, Z little-endian at
+ *   0x00-0x05, status 0x06 (bit 0 DRDY, cleared by a data read; bit 1 overflow), control 1 at
+ *   0x09 (MODE 00 standby / 01 continuous, ODR 10/50/100/200 Hz, RNG +-2 G = 12000 LSB/G or
+ *   +-8 G = 3000 LSB/G), control 2 at 0x0A (bit 7 soft reset, bit 6 pointer roll-over 0x00-0x06),
+ *   SET/RESET period 0x0B, chip id 0x0D = 0xFF; powers up in standby (data 0).
  * The register pointer survives a repeated start. Data are sampled when a read transaction
  * starts, from a deterministic, seeded noise model indexed by emulated time.
  */
@@ -18,6 +23,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <simavr/avr_ioport.h>
 #include <simavr/avr_twi.h>
 #include <simavr/sim_irq.h>
 #include <simavr/sim_io.h>
@@ -29,6 +35,8 @@
 
 static const double HMC_GAIN[8] = {1370, 1090, 820, 660, 440, 390, 330, 230};
 static const double HMC_RATE[8] = {0.75, 1.5, 3, 7.5, 15, 30, 75, 75};
+static const double QMC_RATE[4] = {10, 50, 100, 200};
+static const double QMC_LSB[4] = {12000, 3000, 3000, 3000};	/* RNG 00: 2 G, 01: 8 G (1x: reserved) */
 
 /* ---------- deterministic noise: counter-based, so it depends on time, not on call order */
 static uint64_t mix64(uint64_t x)
@@ -46,6 +54,8 @@ static double normal(uint64_t seed, uint64_t channel, int64_t index)
 	double u2 = (mix64(h) >> 11) / 9007199254740992.0;
 	return sqrt(-2.0 * log(u1)) * cos(2.0 * M_PI * u2);
 }
+
+static void sda_force(gy87_t *g);
 
 static double now_s(gy87_t *g)
 {
@@ -262,16 +272,17 @@ void gy87_counts(gy87_t *g, double t, int32_t out[9])
 		datasheet_sensor(g, t, f, w, b, sig);
 	int64_t k = (int64_t)floor(t * MPU_RATE_HZ);
 	uint64_t s = g->seed;
-	out[0] = clamp16(HW_GY87_ACC_COUNTS_PER_G_X * f[0] + HW_GY87_ACC_OFFSET_COUNTS_X + sig[0] * normal(s, 0, k));
-	out[1] = clamp16(HW_GY87_ACC_COUNTS_PER_G_Y * f[1] + HW_GY87_ACC_OFFSET_COUNTS_Y + sig[0] * normal(s, 1, k));
-	out[2] = clamp16(HW_GY87_ACC_COUNTS_PER_G_Z * f[2] + HW_GY87_ACC_OFFSET_COUNTS_Z + sig[0] * normal(s, 2, k));
+	for (int i = 0; i < 3; i++)
+		out[i] = clamp16(g->acc_gain[i] * f[i] + g->acc_off[i] + sig[0] * normal(s, i, k));
 	for (int i = 0; i < 3; i++)
 		out[3 + i] = clamp16(HW_GY87_GYRO_COUNTS_PER_RAD_S * w[i] + g->gyro_bias[i] + sig[1] * normal(s, 3 + i, k));
 	/* the magnetometer has its own sample clock: index by its sample instant */
 	int64_t km = (int64_t)floor(t * 1000.0);
-	out[6] = clamp16(HW_GY87_MAG_COUNTS_PER_UNIT_X * b[0] + HW_GY87_MAG_OFFSET_COUNTS_X + sig[2] * normal(s, 6, km));
-	out[7] = clamp16(HW_GY87_MAG_COUNTS_PER_UNIT_Y * b[1] + HW_GY87_MAG_OFFSET_COUNTS_Y + sig[2] * normal(s, 7, km));
-	out[8] = clamp16(HW_GY87_MAG_COUNTS_PER_UNIT_Z * b[2] + HW_GY87_MAG_OFFSET_COUNTS_Z + sig[2] * normal(s, 8, km));
+	for (int i = 0; i < 3; i++) {
+		const double *row = g->mag_soft + 3 * i;
+		double bs = row[0] * b[0] + row[1] * b[1] + row[2] * b[2];
+		out[6 + i] = clamp16(g->mag_gain[i] * bs + g->mag_off[i] + sig[2] * normal(s, 6 + i, km));
+	}
 }
 
 /* ---------- register files */
@@ -295,8 +306,14 @@ void gy87_reset(gy87_t *g)
 	g->hmc[10] = 'H'; g->hmc[11] = '4'; g->hmc[12] = '3';
 	g->hmc_ptr = 0;
 	g->hmc_sample = -1;
+	memset(g->qmc, 0, sizeof g->qmc);
+	g->qmc[0x0D] = 0xFF;		/* chip id */
+	g->qmc_ptr = 0;
+	g->qmc_sample = -1;
+	g->qmc_have_frozen = 0;
 	g->mpu_have_frozen = g->hmc_have_frozen = 0;
 	g->selected = 0;
+	if (g->avr) sda_force(g);	/* the sensors keep power over an MCU reset: so does SDA */
 }
 
 /* write the HMC5883L data registers from counts at the thesis's gain (1370 LSB/G) */
@@ -363,6 +380,64 @@ static void hmc_write_reg(gy87_t *g, uint8_t reg, uint8_t v, double t)
 	}
 }
 
+/* ---------- QMC5883L */
+/* write the QMC5883L data registers from the counts (HMC5883L units at gain 1370) */
+static void qmc_latch(gy87_t *g, double t)
+{
+	if (g->faults & FAULT_FREEZE_HMC) {
+		if (g->qmc_have_frozen) return;
+		g->qmc_have_frozen = 1;
+	} else
+		g->qmc_have_frozen = 0;
+	int32_t c[9];
+	gy87_counts(g, t, c);
+	double k = QMC_LSB[(g->qmc[0x09] >> 4) & 3] / 1370.0;
+	int ovl = (g->faults & FAULT_MAG_OVERFLOW) != 0;
+	for (int i = 0; i < 3; i++) {
+		long v = lround(c[6 + i] * k);
+		if (v > 32767 || v < -32768) { ovl = 1; v = v > 0 ? 32767 : -32768; }
+		g->qmc[2 * i] = (uint8_t)(v & 0xFF);		/* little-endian */
+		g->qmc[2 * i + 1] = (uint8_t)((v >> 8) & 0xFF);
+	}
+	g->qmc[0x06] = (uint8_t)((g->qmc[0x06] & 0x01 ? 0x04 : 0) | 0x01 | (ovl ? 0x02 : 0));
+}
+
+static void qmc_update(gy87_t *g, double t)
+{
+	if ((g->qmc[0x09] & 3) != 1) return;		/* standby: data hold */
+	double rate = QMC_RATE[(g->qmc[0x09] >> 2) & 3];
+	int64_t k = (int64_t)floor(t * rate);
+	if (k != g->qmc_sample) {
+		g->qmc_sample = k;
+		qmc_latch(g, k / rate);
+	}
+}
+
+static uint8_t qmc_read_next(gy87_t *g)
+{
+	uint8_t p = g->qmc_ptr, v = p < 14 ? g->qmc[p] : 0;
+	if (p <= 0x05) g->qmc[0x06] &= (uint8_t)~0x05;	/* a data read clears DRDY and DOR */
+	if ((g->qmc[0x0A] & 0x40) && p == 0x06) g->qmc_ptr = 0;	/* roll-over */
+	else g->qmc_ptr = (uint8_t)((p + 1) % 14);
+	return v;
+}
+
+static void qmc_write_reg(gy87_t *g, uint8_t reg, uint8_t v, double t)
+{
+	if (reg == 0x0A && (v & 0x80)) {		/* soft reset */
+		memset(g->qmc, 0, sizeof g->qmc);
+		g->qmc[0x0D] = 0xFF;
+		g->qmc_sample = -1;
+		return;
+	}
+	if (reg < 0x09 || reg > 0x0B) return;		/* read-only */
+	g->qmc[reg] = v;
+	if (reg == 0x09) {
+		g->qmc_sample = -1;
+		qmc_update(g, t);
+	}
+}
+
 static int mpu_asleep(gy87_t *g) { return (g->mpu[0x6B] & 0x40) != 0; }
 static int mpu_bypass(gy87_t *g) { return (g->mpu[0x37] & 0x02) && !(g->mpu[0x6A] & 0x20); }
 
@@ -394,7 +469,8 @@ static void mpu_update(gy87_t *g, double t)
 			if (!(ctrl & 0x80) || !(addr & 0x80) || len == 0) continue;
 			uint8_t buf[16];
 			for (int i = 0; i < len; i++) buf[i] = 0;
-			if ((addr & 0x7F) == HMC_ADDR && !(g->faults & FAULT_NOACK_HMC)) {
+			if ((addr & 0x7F) == HMC_ADDR && g->mag_chip == MAG_HMC5883L &&
+			    !(g->faults & FAULT_NOACK_HMC)) {
 				uint8_t save = g->hmc_ptr;
 				g->hmc_ptr = reg;
 				for (int i = 0; i < len; i++) buf[i] = hmc_read_next(g);
@@ -425,6 +501,55 @@ static void mpu_write_reg(gy87_t *g, uint8_t reg, uint8_t v)
 	g->mpu[reg] = v;
 }
 
+/* ---------- SDA and SCL as port pins (the MCU's bus clear, PROTOCOL.md "Sensors") */
+#define PINC_ADDR 0x26
+#define SDA_BIT 0x10
+
+static int sda_stuck(gy87_t *g) { return (g->faults & (FAULT_SDA_STUCK | FAULT_SDA_STUCK_HARD)) != 0; }
+
+/* the wired-AND line: low while the slave holds it; the pull-ups raise it otherwise */
+static void sda_force(gy87_t *g)
+{
+	if (sda_stuck(g)) g->avr->data[PINC_ADDR] &= (uint8_t)~SDA_BIT;
+	else g->avr->data[PINC_ADDR] |= SDA_BIT;
+}
+
+/* after simavr's own pin update, one cycle later: the slave's drive wins over a pull-up */
+static avr_cycle_count_t sda_timer(struct avr_t *avr, avr_cycle_count_t when, void *param)
+{
+	(void)avr; (void)when;
+	gy87_t *g = param;
+	if (sda_stuck(g)) sda_force(g);
+	return 0;
+}
+
+static void sda_hook(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+	(void)irq; (void)value;
+	gy87_t *g = param;
+	if (sda_stuck(g)) avr_cycle_timer_register(g->avr, 1, sda_timer, g);
+}
+
+static void scl_hook(struct avr_irq_t *irq, uint32_t value, void *param)
+{
+	(void)irq;
+	gy87_t *g = param;
+	if (value & 1) return;
+	g->scl_pulses++;
+	if (!sda_stuck(g)) return;
+	if ((g->faults & FAULT_SDA_STUCK) && !(g->faults & FAULT_SDA_STUCK_HARD) &&
+	    ++g->sda_clocks >= SDA_STUCK_CLOCKS) {
+		g->faults &= ~FAULT_SDA_STUCK;	/* clocked out: the slave lets go */
+		g->avr->data[PINC_ADDR] |= SDA_BIT;
+	}
+}
+
+void gy87_faults_changed(gy87_t *g)
+{
+	g->sda_clocks = 0;
+	sda_force(g);
+}
+
 /* ---------- the bus */
 static void ack(gy87_t *g, uint8_t addr)
 {
@@ -445,6 +570,7 @@ static void twi_hook(struct avr_irq_t *irq, uint32_t value, void *param)
 	}
 	if (msg & TWI_COND_START) {
 		g->selected = 0;
+		if (sda_stuck(g)) return;		/* SDA held low: nobody can be addressed */
 		uint8_t a7 = addr >> 1;
 		int rd = addr & 1;
 		if (a7 == MPU_ADDR && !(g->faults & FAULT_NOACK_MPU)) {
@@ -452,7 +578,14 @@ static void twi_hook(struct avr_irq_t *irq, uint32_t value, void *param)
 			g->mpu_first_write = !rd;
 			if (rd) { mpu_update(g, t); g->reads++; }
 			ack(g, addr);
-		} else if (a7 == HMC_ADDR && mpu_bypass(g) && !(g->faults & FAULT_NOACK_HMC)) {
+		} else if (a7 == QMC_ADDR && g->mag_chip == MAG_QMC5883L && mpu_bypass(g) &&
+			   !(g->faults & FAULT_NOACK_HMC)) {
+			g->selected = 3;
+			g->qmc_first_write = !rd;
+			if (rd) { qmc_update(g, t); g->reads++; }
+			ack(g, addr);
+		} else if (a7 == HMC_ADDR && g->mag_chip == MAG_HMC5883L && mpu_bypass(g) &&
+			   !(g->faults & FAULT_NOACK_HMC)) {
 			g->selected = 2;
 			g->hmc_first_write = !rd;
 			if (rd) { hmc_update(g, t); g->reads++; }
@@ -466,6 +599,9 @@ static void twi_hook(struct avr_irq_t *irq, uint32_t value, void *param)
 		if (g->selected == 1) {
 			if (g->mpu_first_write) { g->mpu_ptr = data & 0x7F; g->mpu_first_write = 0; }
 			else { mpu_write_reg(g, g->mpu_ptr, data); g->mpu_ptr = (g->mpu_ptr + 1) & 0x7F; }
+		} else if (g->selected == 3) {
+			if (g->qmc_first_write) { g->qmc_ptr = data % 14; g->qmc_first_write = 0; }
+			else { qmc_write_reg(g, g->qmc_ptr, data, t); g->qmc_ptr = (uint8_t)((g->qmc_ptr + 1) % 14); }
 		} else {
 			if (g->hmc_first_write) { g->hmc_ptr = data; g->hmc_first_write = 0; }
 			else { hmc_write_reg(g, g->hmc_ptr, data, t); if (++g->hmc_ptr > 12) g->hmc_ptr = 0; }
@@ -476,7 +612,9 @@ static void twi_hook(struct avr_irq_t *irq, uint32_t value, void *param)
 		if (g->selected == 1) {
 			v = g->mpu[g->mpu_ptr];
 			g->mpu_ptr = (g->mpu_ptr + 1) & 0x7F;
-		} else
+		} else if (g->selected == 3)
+			v = qmc_read_next(g);
+		else
 			v = hmc_read_next(g);
 		avr_raise_irq(g->twi_in, avr_twi_irq_msg(TWI_COND_READ, addr, v));
 	}
@@ -492,12 +630,26 @@ void gy87_init(gy87_t *g, avr_t *avr, uint64_t seed)
 	g->sigma_mag = HW_GY87_NOISE_MAG_COUNTS;		/* counts: ~0.008 of the field */
 	g->mag_incl = HW_GY87_FIELD_INCLINATION_DEG * M_PI / 180.0;	/* Juiz de Fora, approximately: field points up */
 	g->mag_norm = 1.0;
+	{	/* the thesis's sensors: the inverse of the sketch's conditioning (gy87.h) */
+		/* the thesis's board (firmware/hardware.json): the inverse of the sketch's conditioning */
+		static const double ag[3] = HW_GY87_ACC_COUNTS_PER_G, ao[3] = HW_GY87_ACC_OFFSET_COUNTS;
+		static const double mg[3] = HW_GY87_MAG_COUNTS_PER_UNIT, mo[3] = HW_GY87_MAG_OFFSET_COUNTS;
+		for (int i = 0; i < 3; i++) {
+			g->acc_gain[i] = ag[i]; g->acc_off[i] = ao[i];
+			g->mag_gain[i] = mg[i]; g->mag_off[i] = mo[i];
+			for (int j = 0; j < 3; j++) g->mag_soft[3 * i + j] = i == j;
+		}
+	}
 	for (int i = 0; i < 3; i++)	/* seeded constant gyro bias, up to +-60 counts */
 		g->gyro_bias[i] = round(HW_GY87_GYRO_BIAS_MAX_COUNTS * (2.0 * ((mix64(seed ^ (0xB1A5ull + i)) >> 11)
 					/ 9007199254740992.0) - 1.0));
 	g->twi_in = avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_INPUT);
 	avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_TWI_GETIRQ(0), TWI_IRQ_OUTPUT),
 				twi_hook, g);
+	g->sda_pin = avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('C'), IOPORT_IRQ_PIN4);
+	g->scl_pin = avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ('C'), IOPORT_IRQ_PIN5);
+	avr_irq_register_notify(g->sda_pin, sda_hook, g);
+	avr_irq_register_notify(g->scl_pin, scl_hook, g);
 	gy87_reset(g);
 }
 

@@ -17,7 +17,8 @@
  *                          of 10 columns add "fx fy fz" (m/s^2) "wx wy wz" (rad/s), body frame:
  *                          the accelerometer and gyroscope read those (six degrees of freedom)
  *   counts FILE            replay raw counts "t ax ay az gx gy gz mx my mz" from now
- *   fault NAME on|off      noack-mpu, noack-hmc, freeze-mpu, freeze-hmc, mag-overflow
+ *   fault NAME on|off      noack-mpu, noack-hmc, freeze-mpu, freeze-hmc, mag-overflow,
+ *                          sda-stuck, sda-stuck-hard
  *   fault clear
  *   attitude               the emulated attitude now
  *   time                   emulated time, cycles, wall time
@@ -78,6 +79,7 @@
 #include "servo_model.h"
 #include "boot.h"
 #include <simavr/avr_eeprom.h>
+#include <ctype.h>
 
 #define F_CPU_HZ 16000000u
 #define POLL_CYCLES 4096u		/* 256 us of emulated time between I/O polls */
@@ -471,6 +473,8 @@ static int parse_fault(const char *name)
 	if (!strcmp(name, "freeze-hmc")) return FAULT_FREEZE_HMC;
 	if (!strcmp(name, "freeze")) return FAULT_FREEZE_MPU | FAULT_FREEZE_HMC;
 	if (!strcmp(name, "mag-overflow")) return FAULT_MAG_OVERFLOW;
+	if (!strcmp(name, "sda-stuck")) return FAULT_SDA_STUCK;
+	if (!strcmp(name, "sda-stuck-hard")) return FAULT_SDA_STUCK_HARD;
 	return 0;
 }
 
@@ -506,13 +510,14 @@ static void command(char *line)
 		gy.origin_cycle = avr->cycle;
 		say("ok %s rows=%d t=%.6f", c, gy.nrows, emu_now());
 	} else if (!strcmp(c, "fault")) {
-		if (argc == 2 && !strcmp(argv[1], "clear")) { gy.faults = 0; say("ok fault mask=0"); return; }
+		if (argc == 2 && !strcmp(argv[1], "clear")) { gy.faults = 0; gy87_faults_changed(&gy); say("ok fault mask=0"); return; }
 		int f = argc == 3 ? parse_fault(argv[1]) : 0;
 		if (!f || (strcmp(argv[2], "on") && strcmp(argv[2], "off"))) {
-			say("err fault: expected 'fault noack-mpu|noack-hmc|noack|freeze-mpu|freeze-hmc|freeze|mag-overflow on|off' or 'fault clear'");
+			say("err fault: expected 'fault noack-mpu|noack-hmc|noack|freeze-mpu|freeze-hmc|freeze|mag-overflow|sda-stuck|sda-stuck-hard on|off' or 'fault clear'");
 			return;
 		}
 		if (!strcmp(argv[2], "on")) gy.faults |= f; else gy.faults &= ~f;
+		gy87_faults_changed(&gy);
 		say("ok fault mask=%d t=%.6f", gy.faults, emu_now());
 	} else if (!strcmp(c, "attitude")) {
 		double a[3], d[3];
@@ -576,10 +581,10 @@ static void command(char *line)
 		/* TWBR (0xB8) and the TWPS bits of TWSR (0xB9): the I2C clock the firmware set
 		 * (simavr times the bus independently of it; see README "Caveats") */
 		say("ok stats t=%.6f i2c_reads=%llu uart_tx=%llu uart_rx=%llu uart_dropped=%llu rx_undelivered=%llu faults=%d "
-		    "twbr=%u twps=%u fast_idle=%d idle_sleeps=%llu", emu_now(), (unsigned long long)gy.reads,
+		    "twbr=%u twps=%u fast_idle=%d idle_sleeps=%llu scl_pulses=%llu", emu_now(), (unsigned long long)gy.reads,
 		    (unsigned long long)uart_tx_bytes, (unsigned long long)uart_rx_bytes,
 		    (unsigned long long)uart_dropped, (unsigned long long)rx_undelivered, gy.faults, avr->data[0xB8], avr->data[0xB9] & 3u,
-		    fast_idle, (unsigned long long)fastidle_sleeps);
+		    fast_idle, (unsigned long long)fastidle_sleeps, (unsigned long long)gy.scl_pulses);
 	} else if (!strcmp(c, "run")) {
 		char *end = NULL, *end2 = NULL;
 		double s = argc >= 2 ? strtod(argv[1], &end) : -1;
@@ -704,7 +709,15 @@ static void usage(void)
 		"  --sensor-model M     thesis (default: --noise sigmas) or datasheet: MPU6050/HMC5883L\n"
 		"                       noise densities, gyro bias walk, seeded accel offsets, hull iron\n"
 		"  --calibrated         (datasheet) no accel offsets and no hull iron\n"
-		"  --fault LIST         comma list: noack-mpu,noack-hmc,freeze-mpu,freeze-hmc,mag-overflow\n"
+		"  --acc-offset X,Y,Z   accelerometer offsets, counts (default 200,200,-800: the thesis's)\n"
+		"  --acc-gain X,Y,Z     accelerometer gains, counts per g (default 16400,16500,16600)\n"
+		"  --mag-offset X,Y,Z   magnetometer offsets incl. hard iron, counts (default -390,302,-302)\n"
+		"  --mag-gain X,Y,Z     magnetometer gains, counts per field unit (default 354,365,348)\n"
+		"  --mag-soft A,..,I    soft-iron matrix on the body field, 9 values row-major (identity)\n"
+		"  --eeprom-init A:HEX  EEPROM bytes at power-on from address A (e.g. 0x20:ca01...; repeatable)\n"
+		"  --magnetometer CHIP  hmc5883l (the thesis's, default) or qmc5883l (a GY-87 clone's)\n"
+		"  --fault LIST         comma list: noack-mpu,noack-hmc,freeze-mpu,freeze-hmc,mag-overflow,\n"
+		"                       sda-stuck (freed by a bus clear), sda-stuck-hard (never freed)\n"
 		"  --realtime           throttle emulated time to wall-clock time\n"
 		"  --lockstep           advance only on 'run SECONDS' commands\n"
 		"  --lockstep-wait S    wall seconds a run waits for the host's bytes (default 60)\n"
@@ -749,6 +762,12 @@ int main(int argc, char **argv)
 	signal(SIGPIPE, SIG_IGN);
 
 	const char *elf = NULL, *scenario = NULL, *counts = NULL, *faults = NULL;
+	int mag_chip = MAG_HMC5883L;
+	double sens_acc_off[3], sens_acc_gain[3], sens_mag_off[3], sens_mag_gain[3], sens_soft[9];
+	int sens_set = 0;
+	long ee_init_addr[8];
+	const char *ee_init_hex[8];
+	int n_ee_init = 0;
 	double att0[3] = {0, 0, 0}, noise[3] = {60, 4, 3}, bias[3];
 	int have_bias = 0, have_noise = 0, sensor_model = SENSOR_THESIS, calibrated = 0;
 	double incl = -36.0;
@@ -767,6 +786,32 @@ int main(int argc, char **argv)
 		else if (!strcmp(a, "--inclination")) { NEEDV(); incl = atof(v); }
 		else if (!strcmp(a, "--sensor-model")) { NEEDV(); if (!strcmp(v, "datasheet")) sensor_model = SENSOR_DATASHEET; else if (!strcmp(v, "thesis")) sensor_model = SENSOR_THESIS; else { fprintf(stderr, "twin: --sensor-model wants thesis or datasheet, got '%s'\n", v); return 2; } }
 		else if (!strcmp(a, "--calibrated")) calibrated = 1;
+		else if (!strcmp(a, "--acc-offset") || !strcmp(a, "--acc-gain") || !strcmp(a, "--mag-offset") || !strcmp(a, "--mag-gain")) {
+			NEEDV();
+			double *dst = !strcmp(a, "--acc-offset") ? sens_acc_off : !strcmp(a, "--acc-gain") ? sens_acc_gain : !strcmp(a, "--mag-offset") ? sens_mag_off : sens_mag_gain;
+			if (parse3(v, dst)) { fprintf(stderr, "twin: %s wants X,Y,Z\n", a); return 2; }
+			sens_set |= !strcmp(a, "--acc-offset") ? 1 : !strcmp(a, "--acc-gain") ? 2 : !strcmp(a, "--mag-offset") ? 4 : 8;
+		}
+		else if (!strcmp(a, "--mag-soft")) {
+			NEEDV();
+			if (sscanf(v, "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &sens_soft[0], &sens_soft[1], &sens_soft[2], &sens_soft[3], &sens_soft[4], &sens_soft[5], &sens_soft[6], &sens_soft[7], &sens_soft[8]) != 9) { fprintf(stderr, "twin: --mag-soft wants 9 comma-separated values\n"); return 2; }
+			sens_set |= 16;
+		}
+		else if (!strcmp(a, "--eeprom-init")) {
+			NEEDV();
+			char *colon = NULL;
+			long at = strtol(v, &colon, 0);
+			size_t nhex = colon && *colon == ':' ? strlen(colon + 1) : 1;
+			if (!colon || *colon != ':' || at < 0 || nhex % 2 || at + (long)(nhex / 2) > 1024 || n_ee_init >= 8) {
+				fprintf(stderr, "twin: --eeprom-init wants ADDR:HEXBYTES inside the 1024-byte EEPROM (at most 8 times)\n");
+				return 2;
+			}
+			for (size_t k = 0; k < nhex; k++)
+				if (!isxdigit((unsigned char)colon[1 + k])) { fprintf(stderr, "twin: --eeprom-init: '%c' is not a hex digit\n", colon[1 + k]); return 2; }
+			ee_init_addr[n_ee_init] = at;
+			ee_init_hex[n_ee_init++] = colon + 1;
+		}
+		else if (!strcmp(a, "--magnetometer")) { NEEDV(); if (!strcmp(v, "hmc5883l")) mag_chip = MAG_HMC5883L; else if (!strcmp(v, "qmc5883l")) mag_chip = MAG_QMC5883L; else { fprintf(stderr, "twin: --magnetometer wants hmc5883l or qmc5883l, got '%s'\n", v); return 2; } }
 		else if (!strcmp(a, "--fault")) { NEEDV(); faults = v; }
 		else if (!strcmp(a, "--realtime")) realtime = 1;
 		else if (!strcmp(a, "--lockstep")) lockstep = 1;
@@ -841,6 +886,23 @@ int main(int argc, char **argv)
 	if (have_noise) { gy.sigma_acc = noise[0]; gy.sigma_gyro = noise[1]; gy.sigma_mag = noise[2]; }
 	if (have_bias) for (int i = 0; i < 3; i++) gy.gyro_bias[i] = bias[i];
 	gy.mag_incl = incl * M_PI / 180.0;
+	gy.mag_chip = mag_chip;
+	for (int k = 0; k < n_ee_init; k++) {	/* the EEPROM as the board was left (it survives resets) */
+		size_t nb = strlen(ee_init_hex[k]) / 2;
+		for (size_t j = 0; j < nb; j++) {
+			char two[3] = {ee_init_hex[k][2 * j], ee_init_hex[k][2 * j + 1], 0};
+			uint8_t b = (uint8_t)strtol(two, NULL, 16);
+			avr_eeprom_desc_t ee = {.ee = &b, .offset = (uint16_t)(ee_init_addr[k] + j), .size = 1};
+			avr_ioctl(avr, AVR_IOCTL_EEPROM_SET, &ee);
+		}
+	}
+	for (int i = 0; i < 3; i++) {
+		if (sens_set & 1) gy.acc_off[i] = sens_acc_off[i];
+		if (sens_set & 2) gy.acc_gain[i] = sens_acc_gain[i];
+		if (sens_set & 4) gy.mag_off[i] = sens_mag_off[i];
+		if (sens_set & 8) gy.mag_gain[i] = sens_mag_gain[i];
+	}
+	if (sens_set & 16) for (int i = 0; i < 9; i++) gy.mag_soft[i] = sens_soft[i];
 	if (sensor_model == SENSOR_DATASHEET) {
 		if (have_noise) { fprintf(stderr, "twin: --noise is for --sensor-model thesis (the datasheet model has its own)\n"); return 2; }
 		gy87_datasheet_init(&gy, calibrated);
@@ -856,6 +918,7 @@ int main(int argc, char **argv)
 			if (!f) { fprintf(stderr, "twin: unknown fault '%s'\n", t); return 2; }
 			gy.faults |= f;
 		}
+		gy87_faults_changed(&gy);
 		free(dup_);
 	}
 	if (servo_log_path && !(servo_log = fopen(servo_log_path, "w"))) { fprintf(stderr, "twin: cannot write %s\n", servo_log_path); return 2; }

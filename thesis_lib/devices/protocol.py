@@ -17,7 +17,7 @@ import re
 from dataclasses import dataclass
 from decimal import Decimal, InvalidOperation
 
-__all__ = ["PROTOCOL_VERSION", "SUPPORTED_PROTOCOLS", "CHECKSUM_PROTOCOL", "FLAGS", "POINT_FLAGS",
+__all__ = ["parse_calibration_field", "format_number", "PROTOCOL_VERSION", "SUPPORTED_PROTOCOLS", "CHECKSUM_PROTOCOL", "FLAGS", "POINT_FLAGS",
            "OnboardStatus", "BANNER", "flag_names", "PrototypeError",
            "NoDeviceError", "NoReplyError", "WrongFirmwareError", "GarbledReplyError",
            "DeviceError", "AckMismatchError", "Attitude", "Status", "JointAck",
@@ -27,13 +27,15 @@ __all__ = ["PROTOCOL_VERSION", "SUPPORTED_PROTOCOLS", "CHECKSUM_PROTOCOL", "FLAG
 
 PROTOCOL_VERSION = 3
 """The newest protocol the driver speaks; version 2 adds the onboard pointing mode (T, P),
-version 3 the framing (``*hh`` checksums, lost bytes discard a line) and the longer ``Q``."""
+version 3 the framing (``*hh`` checksums, lost bytes discard a line), the longer ``Q`` (the
+receive and I2C bus counters), the magnetometer in ``I`` (``mag=``) and the calibration ``K``."""
 SUPPORTED_PROTOCOLS = (1, 2, 3)
 """Protocols the driver accepts (a board with protocol 1 firmware has no onboard mode)."""
 CHECKSUM_PROTOCOL = 3
 """From this protocol on the driver sends every command line with a ``*hh`` checksum."""
 FLAGS = {1: "MPU_NACK", 2: "MPU_FROZEN", 4: "MPU_ID", 8: "HMC_NACK", 16: "HMC_FROZEN",
-         32: "HMC_OVERFLOW", 64: "HMC_ID", 128: "OVERRUN", 256: "SATURATED"}
+         32: "HMC_OVERFLOW", 64: "HMC_ID", 128: "OVERRUN", 256: "SATURATED",
+         512: "CAL_DEFAULT", 2048: "BUS_STUCK"}
 """Fault flag bits of the ``F`` and ``Q`` replies (``firmware/PROTOCOL.md``)."""
 POINT_FLAGS = {1: "UNREACHABLE", 2: "HOLD", 4: "EEPROM_BAD", 8: "RESTORED", 16: "EEPROM_BUSY"}
 """Onboard pointing flag bits of the ``P`` reply (protocol 2, ``firmware/PROTOCOL.md``)."""
@@ -116,13 +118,13 @@ class Status:
     dropped: int
     clamps: int
     rx_lost: int | None = None
-    """(v3) Received bytes the firmware had to drop since boot (None: protocol 1 or 2)."""
+    """Protocol 3: received bytes the firmware lost (issue 18's framing); None before."""
     i2c_timeouts: int | None = None
-    """(v3) I2C bus steps that timed out (0 until the firmware's bus driver counts them)."""
+    """Protocol 3: I2C bus steps that timed out (25 ms) since boot; None before."""
     i2c_nacks: int | None = None
-    """(v3) I2C transfers not acknowledged (0 until the firmware's bus driver counts them)."""
+    """Protocol 3: I2C transactions not acknowledged (no timeout) since boot; None before."""
     bus_clears: int | None = None
-    """(v3) I2C bus clears (0 until the firmware's bus driver counts them)."""
+    """Protocol 3: I2C bus clears that found SDA held low since boot; None before."""
 
     @property
     def faults(self) -> list[str]:
@@ -246,6 +248,7 @@ _U_RE = re.compile(r"^U (-?[0-9]+) (-?[0-9]+) (-?[0-9]+) ([0-7])$")
 _T_RE = re.compile(rf"^T ({_NUM}) ({_NUM})$")
 _P_RE = re.compile(rf"^P ([01]) ({_NUM}) ({_NUM}) ([0-9]+) ({_NUM}) ({_NUM}) ({_NUM}) ([0-9]+)$")
 _E_RE = re.compile(r"^E ([0-9]+) (\S) (\S+)$")
+_K_RE = re.compile(rf"^K ([0-7]) ({_NUM}) ({_NUM}) ({_NUM})$")
 
 
 def is_row(line: str) -> bool:
@@ -281,7 +284,38 @@ def parse_identity(line: str) -> dict[str, str] | None:
     m = _I_RE.match(line)
     if m is None:
         return None
-    return {"name": m.group(1), "version": m.group(2), "proto": m.group(3), "line": m.group(0)}
+    out = {"name": m.group(1), "version": m.group(2), "proto": m.group(3), "line": m.group(0)}
+    for field_ in m.group(4).split():           # protocol 3: mag=<chip> and later key=value
+        key, eq, value = field_.partition("=")
+        if eq and key not in out:
+            out[key] = value
+    return out
+
+
+def parse_calibration_field(line: str) -> tuple[int, tuple[float, float, float]] | None:
+    """The ``K<field>`` reply (protocol 3) → ``(field, (a, b, c))``."""
+    m = _K_RE.match(line)
+    if m is None:
+        return None
+    return int(m.group(1)), (float(m.group(2)), float(m.group(3)), float(m.group(4)))
+
+
+def format_number(v: float) -> str:
+    """``v`` as a protocol number (at most 10 characters, no exponent), as many decimals as fit.
+
+    Raises
+    ------
+    ValueError
+        When ``v`` is not finite or does not fit (|v| ≥ 1e6).
+    """
+    v = float(v)
+    if not math.isfinite(v) or abs(v) >= 1e6:
+        raise ValueError(f"calibration value {v!r} cannot be sent (|v| < 1e6, finite)")
+    for d in range(8, -1, -1):
+        s = f"{v:.{d}f}"
+        if len(s) <= 10:
+            return s
+    raise ValueError(f"calibration value {v!r} does not fit 10 characters")
 
 
 def parse_status(line: str) -> Status | None:

@@ -64,6 +64,9 @@ from thesis_lib.arm import ik
 from thesis_lib.arm.kinematics import Arm
 from thesis_lib.devices import protocol as wire
 from thesis_lib.devices.protocol import BANNER, CHECKSUM_PROTOCOL, FLAGS, POINT_FLAGS, PROTOCOL_VERSION, SUPPORTED_PROTOCOLS, AckMismatchError, Attitude, DeviceError, GarbledReplyError, JointAck, NoDeviceError, NoReplyError, OnboardStatus, PrototypeError, Status, WrongFirmwareError, flag_names
+from thesis_lib.data.conditioning import BoardCalibration
+from thesis_lib.devices import calibrate as calibration
+from thesis_lib.devices import selftest
 from thesis_lib.data.recordings import COLUMNS, Recording, parse_row, write_recording
 from thesis_lib.devices.twin import Twin, TwinError
 from thesis_lib.devices.ports import check_port, describe, find_board, is_permission_error, permission_error
@@ -353,6 +356,8 @@ class Prototype:
             if self.banner[0] != BANNER[0]:
                 raise WrongFirmwareError(f"handshake: expected {BANNER[0]!r}, got "
                                          f"{self.banner[0]!r}")
+            # the third line names the magnetometer fitted: the thesis's HMC5883L, or a
+            # clone's QMC5883L (protocol 3); its health is under "hmc5883l" for both
             for name, line in (("mpu6050", self.banner[1]), ("hmc5883l", self.banner[2])):
                 ok = line.endswith("connection successful")
                 if not ok and not line.endswith("connection failed"):
@@ -379,6 +384,27 @@ class Prototype:
         self.identity = ident
         self._sum = proto >= CHECKSUM_PROTOCOL
         return self.identity
+
+    @property
+    def magnetometer(self) -> str:
+        """The magnetometer the firmware found: ``"hmc5883l"``, ``"qmc5883l"`` or ``"none"``.
+
+        From ``I``'s ``mag=`` field (protocol 3); older firmware drives only the HMC5883L, so
+        its banner's third line says whether it answered.
+        """
+        if "mag" in self.identity:
+            return self.identity["mag"]
+        return "hmc5883l" if self.sensors_ok.get("hmc5883l") else "none"
+
+    @property
+    def acknowledging(self) -> bool:
+        """``U`` commands are acknowledged (``V1``)."""
+        return self._ack
+
+    def self_test(self, *, sweep_deg: float = 20.0, sweep_s: float = 3.0):
+        """Bring-up check: sensors present and alive, loop rate, a slow servo sweep (all joints
+        ±``sweep_deg``, then 0), fault flags (:func:`thesis_lib.devices.selftest.self_test`)."""
+        return selftest.self_test(self, sweep_deg=sweep_deg, sweep_s=sweep_s)
 
     def set_ack(self, on: bool) -> None:
         """``V1``: acknowledge every ``U`` (default); ``V0``: the thesis's silent ``U``."""
@@ -590,6 +616,68 @@ class Prototype:
             raise PrototypeError(f"{what} needs basecomp protocol {version}; {self.port!r} runs "
                                  f"{self.identity.get('line', '(no handshake)')!r}")
 
+    # ------------------------------------------------------------------ calibration (v3)
+    def read_calibration(self) -> BoardCalibration:
+        """The calibration the firmware uses now (``K0`` … ``K7``, protocol 3).
+
+        The heading source has no ``K`` field: it is returned as 0 (magnetometer).
+        """
+        self._need_protocol(3, "read_calibration")
+        vals: dict[int, tuple[float, float, float]] = {}
+        for f in range(8):
+            sent = self._send_line(f"K{f}")
+            got_f, vals[f] = self._expect(sent, wire.parse_calibration_field)
+            if got_f != f:
+                raise GarbledReplyError(f"K{f}: the reply names field {got_f}")
+        return BoardCalibration(acc_offset=vals[0], acc_scale=vals[1], gyro_bias=vals[2],
+                                mag_offset=vals[3], soft_iron=vals[4] + vals[5] + vals[6],
+                                lever_arm=vals[7])
+
+    def write_calibration(self, cal: BoardCalibration, *, store: bool = True) -> None:
+        """Send a calibration to the firmware (``K<field> a b c``; it is used at once) and, with
+        ``store``, keep it in the board's EEPROM (``K8``; the record takes ~2.1 s to write, one
+        byte per 20 ms loop: this waits for it). Each value is sent with as many decimals as fit
+        the protocol's 10-character numbers, and the firmware's reply is checked."""
+        self._need_protocol(3, "write_calibration")
+        s = cal.soft_iron
+        fields = [cal.acc_offset, cal.acc_scale, cal.gyro_bias, cal.mag_offset, s[0:3], s[3:6],
+                  s[6:9], cal.lever_arm]
+        for f, vals in enumerate(fields):
+            line = f"K{f} " + " ".join(wire.format_number(v) for v in vals)
+            sent = self._send_line(line)
+            got_f, got = self._expect(sent, wire.parse_calibration_field)
+            tol = 10.0 ** -(2 if f in (0, 2, 3) else 3 if f == 7 else 6)
+            if got_f != f or any(abs(a - b) > 1.01 * tol / 2 + 1e-6 * abs(b)
+                                 for a, b in zip(got, vals)):
+                raise GarbledReplyError(f"{line!r}: the firmware answered field {got_f} {got}")
+        if store:
+            self._expect(self._send_line("K8"), lambda body: body == "K 8" or None)
+            self.wait_device(2.5)
+
+    def restore_thesis_calibration(self, *, store: bool = True) -> None:
+        """Go back to the thesis's compiled-in calibration (``K9``; with ``store`` also kept in
+        the EEPROM, ``K8``). The flag ``CAL_DEFAULT`` is set until another calibration is sent."""
+        self._need_protocol(3, "restore_thesis_calibration")
+        self._expect(self._send_line("K9"), lambda body: body == "K 9" or None)
+        if store:
+            self._expect(self._send_line("K8"), lambda body: body == "K 8" or None)
+            self.wait_device(2.5)
+
+    def calibrate_level(self, seconds: float = 4.0, json_path: str | os.PathLike | None = None,
+                        *, store: bool = True):
+        """Calibrate the gyro bias and accelerometer offsets with the board level and still
+        (:func:`thesis_lib.devices.calibrate.calibrate_level`)."""
+        return calibration.calibrate_level(self, seconds, json_path, store=store)
+
+    def calibrate_magnetometer(self, seconds: float = 60.0,
+                               json_path: str | os.PathLike | None = None, *,
+                               store: bool = True, tumble: bool | None = None):
+        """Calibrate the magnetometer's hard and soft iron while the board is turned through
+        every heading and tilt (:func:`thesis_lib.devices.calibrate.calibrate_magnetometer`;
+        the emulated board tumbles by itself)."""
+        return calibration.calibrate_magnetometer(self, seconds, json_path, store=store,
+                                                  tumble=tumble)
+
     # ------------------------------------------------------------------ recording
     def stream(self, hz: int) -> None:
         """Start (``hz`` in 1, 2, 5, 10) or stop (0) raw-count streaming (``S``)."""
@@ -646,8 +734,9 @@ class Prototype:
             "format": "gy87-csv 1",
             "source": f"{self.identity.get('name', '?')} {self.identity.get('version', '?')} "
                       f"via thesis_lib.devices.prototype on {'the emulated prototype' if self.emulated else self.port}",
-            "device": ("emulated GY-87 (thesis_lib.devices.twin sensor model, simavr)" if self.emulated
-                       else "GY-87 (MPU6050 + HMC5883L)"),
+            "device": (f"emulated GY-87 with a {self.magnetometer.upper()} (thesis_lib.devices.twin "
+                       f"sensor model, simavr)" if self.emulated
+                       else f"GY-87 (MPU6050 + {self.magnetometer.upper()})"),
             "synthetic": "yes" if self.emulated else "no",
             "sample_rate_hz": str(hz),
             "conditioning": "sketch",

@@ -48,6 +48,8 @@ def main(argv: list[str] | None = None) -> int:
                          "into the bootloader, so `make upload PORT=<port>` flashes it")
     ap.add_argument("--flash-empty", action="store_true",
                     help="with --bootloader: the application flash starts erased")
+    ap.add_argument("--magnetometer", choices=("hmc5883l", "qmc5883l"), default="hmc5883l",
+                    help="the GY-87's magnetometer: the thesis's HMC5883L or a clone's QMC5883L")
     a = ap.parse_args(argv)
     if a.flash_empty and not a.bootloader:
         ap.error("--flash-empty needs --bootloader")
@@ -77,7 +79,7 @@ def main(argv: list[str] | None = None) -> int:
                   on_event=show, servo_supply=a.servo_supply, servo_tau=a.servo_tau,
                   target=target, truth_log=a.truth_log, bootloader=a.bootloader,
                   flash_empty=a.flash_empty, sensor_model=a.sensor_model,
-                  calibrated=a.calibrated)
+                  calibrated=a.calibrated, magnetometer=a.magnetometer)
     except (TwinError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
