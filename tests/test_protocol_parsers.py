@@ -1,7 +1,7 @@
 """The reply parsers of ``thesis_lib.devices.protocol`` (pure functions, no port) on the replies
 the firmware's own protocol code gives: ``firmware/basecomp/protocol.cpp`` built for the host
 (``hostcheck proto``, fixed telemetry: roll 0.25, pitch -1.5, yaw 3.0, t 12.345678 s,
-loops 42, overruns 1, dt 20000 us, dropped 3, rx_lost 7), checksummed and bare.
+loops 42, overruns 1, dt 20000 us, dropped 3, rx_lost 4, i2c 5, 6, 7), checksummed and bare.
 """
 from __future__ import annotations
 
@@ -31,7 +31,8 @@ def test_read_replies(host):  # noqa: F811
     ident = wire.parse_identity(i)
     assert ident["name"] == "basecomp" and int(ident["proto"]) == wire.PROTOCOL_VERSION
     st = wire.parse_status(q)
-    assert (st.loops, st.overruns, st.dt_us, st.dropped, st.rx_lost) == (42, 1, 20000, 3, 7)
+    assert (st.loops, st.overruns, st.dt_us, st.dropped, st.rx_lost) == (42, 1, 20000, 3, 4)
+    assert (st.i2c_timeouts, st.i2c_nacks, st.bus_clears) == (5, 6, 7)
     assert (st.i2c_timeouts, st.i2c_nacks, st.bus_clears) == (0, 0, 0)
     # the other parsers refuse these lines
     for parse in (wire.parse_status, wire.parse_joint_ack, wire.parse_target, wire.parse_error):

@@ -171,4 +171,5 @@ def test_calibrate_command_line_on_the_emulated_board(tmp_path, capsys):
     assert cal.mag_offset == (-390.0, 302.0, -302.0)        # the level calibration only
     assert abs(cal.acc_offset[0] - 200.0) < 40.0           # the thesis board's own offset
     assert main(["level", "--port", "/dev/no-such-port", "--json", str(path)]) == 2
-    assert "cannot open serial port" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "/dev/no-such-port" in err and "does not exist" in err

@@ -218,7 +218,7 @@ static void datasheet_sensor(gy87_t *g, double t, double f[3], double w[3], doub
 			+ g->hard_iron[i];
 	for (int i = 0; i < 3; i++) b[i] = bb[i];
 	int navg = 1 << ((g->hmc[0] >> 5) & 3);
-	sig[0] = 16500.0 * ACC_ND_G * sqrt(acc_bw[dlpf]);
+	sig[0] = HW_GY87_ACC_COUNTS_PER_G_Y * ACC_ND_G * sqrt(acc_bw[dlpf]);
 	sig[1] = HW_GY87_GYRO_COUNTS_PER_RAD_S * GYRO_ND_DPS * M_PI / 180.0 * sqrt(gyro_bw[dlpf]);
 	sig[2] = 355.0 * HMC_NOISE_G / FIELD_UNIT_G / sqrt((double)navg);
 }
