@@ -135,8 +135,11 @@ def test_servo_law_matches_the_harness_decoder_and_firmware():
     assert np.all(np.abs(back - want) < 180 / 1856 + 1e-9)
     assert hardware.servo_pulse_us(90) == 544 and hardware.servo_pulse_us(-90) == 2400
     src = (FIRMWARE / "basecomp" / "servo_map.h").read_text()
-    assert re.search(rf"#define SERVO_MIN_US {hardware.SERVO_MIN_US}\b", src)
-    assert re.search(rf"#define SERVO_MAX_US {hardware.SERVO_MAX_US}\b", src)
+    assert re.search(r"#define SERVO_MIN_US HW_SERVO_MIN_US\b", src)
+    assert re.search(r"#define SERVO_MAX_US HW_SERVO_MAX_US\b", src)
+    facts = (FIRMWARE / "basecomp" / "hw_facts.h").read_text()
+    assert re.search(rf"#define HW_SERVO_MIN_US {hardware.SERVO_MIN_US}\b", facts)
+    assert re.search(rf"#define HW_SERVO_MAX_US {hardware.SERVO_MAX_US}\b", facts)
 
 
 def test_pin_use_matches_the_firmware():
