@@ -33,7 +33,6 @@ def test_read_replies(host):  # noqa: F811
     st = wire.parse_status(q)
     assert (st.loops, st.overruns, st.dt_us, st.dropped, st.rx_lost) == (42, 1, 20000, 3, 4)
     assert (st.i2c_timeouts, st.i2c_nacks, st.bus_clears) == (5, 6, 7)
-    assert (st.i2c_timeouts, st.i2c_nacks, st.bus_clears) == (0, 0, 0)
     # the other parsers refuse these lines
     for parse in (wire.parse_status, wire.parse_joint_ack, wire.parse_target, wire.parse_error):
         assert parse(f) is None
