@@ -309,43 +309,98 @@ def make_widget():
 
 
 # ----------------------------------------------------------------------------- exercises
-@core.check(hint="EQM are the initials of three Portuguese words; look them up in the widget.")
+def _words(text: str) -> list[str]:
+    import unicodedata
+
+    plain = unicodedata.normalize("NFKD", str(text)).encode("ascii", "ignore").decode().lower()
+    return re.findall(r"[a-z]+", plain)
+
+
+@core.check("EQM are the initials of three Portuguese words; look each one up in the widget.",
+            "E is for 'erro'; the glossary translates the Q word and the M word too.",
+            "Eq 2.14 of the thesis defines the EQM: what is averaged there, and what is done "
+            "to each error before averaging?")
 def check_eqm(answer) -> core.CheckResult:
-    """Exercise 1: what does EQM stand for, in English?"""
-    text = str(answer).lower().replace("-", " ")
-    if "mean" in text and "squar" in text and "error" in text:
-        return core.right("EQM = erro quadrático médio = mean squared error (Eq 2.14)")
-    return core.not_yet(f"{answer!r}", "EQM = erro quadrático médio: erro = error, "
-                        "quadrático = squared, médio = mean")
+    """Exercise 1: what does EQM stand for, in English? Any equivalent form is right: the
+    words in any inflection ("mean square(d) error"), the abbreviation MSE, or the Portuguese."""
+    words = _words(answer)
+    joined = "".join(words)
+    english = {"mean": any(w in ("mean", "average", "averaged") for w in words),
+               "squared": any(w.startswith("squar") for w in words),
+               "error": any(w.startswith("error") for w in words)}
+    portuguese = {"erro", "quadratico", "medio"} <= set(words)
+    if joined == "mse" or all(english.values()) or portuguese:
+        return core.right(f"{answer!r}: EQM = erro quadrático médio = mean squared error "
+                          "(Eq 2.14)")
+    if joined == "eqm":
+        return core.not_yet(repr(answer), "that is the abbreviation itself; write what it "
+                                          "stands for")
+    missing = [k for k, ok in english.items() if not ok]
+    return core.not_yet(repr(answer), f"it has {3 - len(missing)} of the three words right; "
+                        f"{len(missing)} {'is' if len(missing) == 1 else 'are'} missing or "
+                        "another word")
 
 
-@core.check(hint="Find 'Eq 2.6' in the index below, and pass the function itself (no quotes).")
+@core.check("Find 'Eq 2.6' in the index below, and pass the function itself (no quotes, no "
+            "parentheses).",
+            "The index maps each equation to the library functions that implement it; import "
+            "the one of Eq 2.6 from the module it names.",
+            "Eq 2.6 builds one matrix from three angles (yaw, pitch, roll): the function takes "
+            "them as keyword arguments yaw=, pitch=, roll=.")
 def check_eq26_function(answer) -> core.CheckResult:
-    """Exercise 2: pass the library function that builds the matrix of Eq 2.6 from three angles."""
-    import math
+    """Exercise 2: pass the library function that builds the matrix of Eq 2.6 from three angles.
 
+    Compared on random angles with Rz(α)Ry(β)Rx(γ) written out here with numpy."""
     import numpy as np
 
-    from thesis_lib.core.rotations import rot_x, rot_y, rot_z
+    def rz(a):
+        c, s = np.cos(a), np.sin(a)
+        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
-    angles = {"yaw": 0.4, "pitch": -0.3, "roll": 1.1}
-    ok, got = core.call_student(answer, **angles)
-    if not ok:
-        return core.not_yet("that function", f"calling it with yaw=, pitch=, roll= failed: {got}")
-    want = rot_z(angles["yaw"]) @ rot_y(angles["pitch"]) @ rot_x(angles["roll"])
-    try:
-        err = float(np.abs(np.asarray(got, dtype=float) - want).max())
-    except (TypeError, ValueError):
-        return core.not_yet("that function", f"it returned {type(got).__name__}, not a 3×3 matrix")
-    if math.isfinite(err) and err < 1e-12:
-        return core.right(f"{getattr(answer, '__name__', answer)} builds Rz(α)Ry(β)Rx(γ) (Eq 2.6)")
-    return core.not_yet("that function", f"its matrix differs from Rz(α)Ry(β)Rx(γ) by {err:.2g}")
+    def ry(a):
+        c, s = np.cos(a), np.sin(a)
+        return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+    def rx(a):
+        c, s = np.cos(a), np.sin(a)
+        return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+    if isinstance(answer, str):
+        return core.not_yet(repr(answer), "that is a name in quotes; pass the function itself")
+    rng = np.random.default_rng()
+    for yaw, pitch, roll in rng.uniform(-1.5, 1.5, (5, 3)):
+        ok, got = core.call_student(answer, yaw=yaw, pitch=pitch, roll=roll)
+        if not ok:
+            return core.not_yet("that function", f"calling it with yaw=, pitch=, roll= failed: "
+                                f"{got}")
+        try:
+            got = np.asarray(got, dtype=float).reshape(3, 3)
+        except (TypeError, ValueError):
+            return core.not_yet("that function", f"it returned {type(got).__name__}, not a "
+                                "3×3 matrix")
+        if not np.allclose(got, rz(yaw) @ ry(pitch) @ rx(roll), atol=1e-12):
+            other = [name for name, m in (("XYZ", rx(roll) @ ry(pitch) @ rz(yaw)),
+                                          ("transposed", (rz(yaw) @ ry(pitch) @ rx(roll)).T))
+                     if np.allclose(got, m, atol=1e-12)]
+            return core.not_yet("that function", "its matrix is not Eq 2.6's"
+                                + (f" (it is the {other[0]} one)" if other else ""))
+    return core.right(f"{getattr(answer, '__name__', answer)} builds Rz(α)Ry(β)Rx(γ) (Eq 2.6)")
 
 
-@core.check(hint="In Appendix B the learning rate is one letter; look up 'learning rate'.")
+@core.check("In Appendix B the learning rate is one letter; look up 'learning rate'.",
+            "The MATLAB of Appendix B is ASCII: Greek letters become Latin look-alikes.",
+            "Look for 'Taxa de aprendizado' (learning rate) in the widget's glossary and "
+            "symbols.")
 def check_learning_rate_name(answer) -> core.CheckResult:
     """Exercise 3: the name of the learning rate η in Appendix B's MATLAB."""
-    if str(answer).strip() == "n":
+    text = str(answer).strip().strip("`'\"").rstrip(";")
+    if text.split("=")[0].strip() == "n":
         return core.right("η is `n = 0.4` in Appendix B (and ζ is `ksi = 5e-4`)")
-    return core.not_yet(repr(answer), "Appendix B writes `n = 0.4;` under "
-                        "'Taxa de aprendizado' (learning rate)")
+    if text.lower() in ("eta", "η"):
+        return core.not_yet(repr(answer), "that is the symbol's name in the text; the "
+                                          "MATLAB names it differently")
+    if text == "ksi":
+        return core.not_yet(repr(answer), "that is the stopping threshold ζ, not the "
+                                          "learning rate")
+    return core.not_yet(repr(answer), "it is not the variable of Appendix B's MATLAB that "
+                                      "holds the learning rate")

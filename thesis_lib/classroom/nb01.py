@@ -191,49 +191,84 @@ def show_printed_pitch_error_map(n_pitch: int = 179, n_roll: int = 181):
 
 
 # ----------------------------------------------------------------------------- exercises
-@core.check(hint="Eq 2.6: the bottom-left entry of Rz(α)Ry(β)Rx(γ) depends on β only.")
+@core.check("Eq 2.6: the bottom-left entry of Rz(α)Ry(β)Rx(γ) depends on β only.",
+            "Multiply out only the last row of Rz(α)Ry(β)Rx(γ): Rz leaves the third row alone.",
+            "The third row of Ry(β) is (−sin β, 0, cos β); what does Rx(γ) do to its first "
+            "entry?")
 def check_r31(answer) -> core.CheckResult:
     """Exercise 1: the entry R31 of Eq 2.6 for pitch β = 30° (any yaw, roll)."""
-    return core.check_number(answer, -math.sin(math.radians(30.0)), 1e-3, "R31 at β = 30°",
+    beta = math.radians(30.0)
+    return core.check_number(answer, -math.sin(beta), 1e-3, "R31 at β = 30°",
                              "R31 = −sin β (Eq 2.6), the same for every yaw and roll",
-                             hint="read row 3, column 1 of Eq 2.6")
+                             mistakes=[(math.cos(beta), "that is a cosine; R31 is a sine "
+                                                        "of β (mind its sign)"),
+                                       (-math.cos(beta), "that is a cosine; R31 is a sine "
+                                                         "of β")])
 
 
-@core.check(hint="Set pitch to +90° in the widget and move yaw and roll together.")
+@core.check("Set pitch to +90° in the widget and move yaw and roll together.",
+            "At β = +90° the matrix keeps only one combination of roll and yaw; the library "
+            "sets yaw = 0, so roll must carry that combination alone.",
+            "Is that combination a sum or a difference? Move roll and yaw by the same amount "
+            "and watch whether R changes.")
 def check_gimbal_roll(answer) -> core.CheckResult:
-    """Exercise 2: R for roll 50°, pitch +90°, yaw 30°; the library sets yaw = 0 — which roll?"""
+    """Exercise 2: R for roll 50°, pitch +90°, yaw 30°; the library sets yaw = 0 — which roll?
+
+    Any angle equal modulo 360° is right."""
     R = euler_zyx_to_matrix(roll=math.radians(50.0), pitch=math.pi / 2, yaw=math.radians(30.0))
     expected = math.degrees(matrix_to_euler_zyx(R).roll)
     return core.check_number(answer, expected, 0.05, "roll returned at pitch +90°",
                              "at β = +90° R fixes only roll − yaw = 50° − 30°; with yaw set "
-                             "to 0 the roll carries all of it", unit="°")
+                             "to 0 the roll carries all of it", unit="°", period=360.0,
+                             mistakes=[(50.0, "that is the roll you started from; with yaw "
+                                              "forced to 0 the roll changes"),
+                                       (80.0, "at β = +90° the matrix does not keep roll + "
+                                              "yaw"), (30.0, "that is the yaw")])
 
 
-@core.check(hint="def my_pitch(R): return math.atan2(-R[2, 0], math.sqrt(...)) "
-                 "— which two entries go under the square root?")
-def check_pitch_function(answer, n: int = 200, seed: int = 2016) -> core.CheckResult:
-    """Exercise 3: a function ``R -> pitch`` (rad), right for every rotation (not Eq 2.7's)."""
+@core.check("atan2(−R31, c) with c = cos β ≥ 0: which entries of R give cos β whatever the "
+            "roll and the yaw?",
+            "Row 3 of Eq 2.6 is (−sin β, cos β sin γ, cos β cos γ): its last two entries give "
+            "cos β by Pythagoras.",
+            "Eq 2.7 as printed puts R31 and R33 under the root, which is right only at roll 0 "
+            "(the erratum); Appendix B's code uses the other pair.")
+def check_pitch_function(answer, n: int = 200, seed: int | None = None) -> core.CheckResult:
+    """Exercise 3: a function ``R -> pitch`` (rad), right for every rotation (not Eq 2.7's).
+
+    Checked on ``n`` fresh random rotations (``seed`` for tests), the matrix made from its
+    angles here with numpy; the pitch it was made from is the reference."""
+    refused = core.student_function(answer, "your pitch function")
+    if refused is not None:
+        return refused
     rng = np.random.default_rng(seed)
-    worst, where = 0.0, None
+    worst_roll = None
     for roll, pitch, yaw in zip(rng.uniform(-math.pi, math.pi, n),
                                 rng.uniform(-1.5, 1.5, n), rng.uniform(-math.pi, math.pi, n)):
-        R = euler_zyx_to_matrix(roll=roll, pitch=pitch, yaw=yaw)
-        ok, got = core.call_student(answer, R)
+        cr, sr, cp, sp, cy, sy = (math.cos(roll), math.sin(roll), math.cos(pitch),
+                                  math.sin(pitch), math.cos(yaw), math.sin(yaw))
+        R = np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                      [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                      [-sp, cp * sr, cp * cr]])
+        ok, got = core.call_student(answer, R.copy())
         if not ok:
             return core.not_yet("your pitch function", got)
-        if core.is_unanswered(got):      # the template's `return ...`
+        if got is None or core.is_unanswered(got):      # the template's `return ...`
             return core.unanswered(check_pitch_function.hint)
         try:
             err = abs(float(got) - pitch)
         except (TypeError, ValueError):
             return core.not_yet("your pitch function", f"it returned {got!r}, not a number")
-        if not err <= worst:
-            worst, where = err, (roll, pitch, yaw)
-    if worst < 1e-9:
-        return core.right(f"pitch recovered for {n} random rotations (max error {worst:.1e} rad)")
-    roll, pitch, yaw = np.degrees(where)
+        if not err < 1e-9:
+            if abs(-float(got) - pitch) < 1e-9:
+                return core.not_yet("your pitch function", "the sign of the pitch is wrong")
+            if abs(math.radians(float(got)) - pitch) < 1e-9:
+                return core.not_yet("your pitch function", "it returns degrees; the pitch "
+                                    "must be in radians")
+            if worst_roll is None or abs(roll) > abs(worst_roll):
+                worst_roll = roll
+    if worst_roll is None:
+        return core.right(f"pitch recovered for {n} random rotations")
     return core.not_yet("your pitch function",
-                        f"at roll {roll:.1f}°, pitch {pitch:.1f}°, yaw {yaw:.1f}° it is off by "
-                        f"{math.degrees(worst):.2f}°: the square root must be cos β for every "
-                        "roll, e.g. √(R32² + R33²) (Appendix B) or √(R11² + R21²)",
-                        hint="Eq 2.7 as printed uses √(R31² + R33²), which is the erratum")
+                        f"it is wrong for some rotations, e.g. at roll {math.degrees(worst_roll):.0f}°:"
+                        " what you put under the square root depends on the roll, cos β does "
+                        "not")

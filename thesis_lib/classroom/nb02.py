@@ -144,59 +144,80 @@ def symbolic_vs_analytic_seconds(repeats: int = 3) -> dict[str, float]:
 
 
 # ----------------------------------------------------------------------------- exercises
-@core.check(hint="At θ = 0 every link lies along x or z; Table 1 says which, and how long.")
+@core.check("At θ = 0 every link lies along x or z; Table 1 says which, and how long.",
+            "Link 1 is the waist: it rises from the base. At θ = 0 the shoulder and elbow links "
+            "stretch out horizontally along x0.",
+            "x is the sum of the horizontal links, z the height of the vertical one, y is 0.")
 def check_tip_at_zero(answer) -> core.CheckResult:
     """Exercise 1: tool-tip position (x, y, z) in cm at θ = (0, 0, 0) on a level base."""
     want = ARM.forward((0.0, 0.0, 0.0))[:3, 3]
+    L1, L2, L3 = ARM.L1, ARM.L2, ARM.L3
     try:
         got = np.asarray(answer, dtype=float).reshape(3)
     except (TypeError, ValueError):
         return core.not_yet(f"{answer!r}", "the answer must be three numbers (x, y, z) in cm")
-    if np.allclose(got, want, atol=0.01):
-        return core.right(f"tip at ({got[0]:.3f}, {got[1]:.3f}, {got[2]:.3f}) cm = "
-                          "(L2 + L3, 0, L1)")
-    return core.not_yet(f"({', '.join(f'{v:g}' for v in got)}) cm",
-                        f"the tip is at ({want[0]:.3f}, {want[1]:.3f}, {want[2]:.3f}) cm: "
-                        "link 1 rises L1 along z0, links 2 and 3 (L2, L3) lie along x at θ = 0")
+    if np.allclose(got, (L1 + L2 + L3, 0.0, 0.0), atol=0.01):
+        return core.not_yet(f"({', '.join(f'{v:g}' for v in got)}) cm", "not every link lies "
+                            "along x: one of them is vertical at θ = 0")
+    if np.allclose(got / 100.0, want, atol=0.01) or np.allclose(got * 100.0, want, atol=0.01):
+        return core.not_yet(f"({', '.join(f'{v:g}' for v in got)})", "the shape is right but "
+                            "the unit is not: the answer is in cm")
+    return core.check_numbers(answer, want, 0.01, "tip", ("x", "y", "z"),
+                              explain="(L2 + L3, 0, L1)", unit=" cm")
 
 
-@core.check(hint="Eq 2.21: on a level base α_e = θ1 and β_e = −(θ2 + θ3).")
+@core.check("Eq 2.21 on a level base: α_e comes from one joint, β_e from the other two.",
+            "On a level base the waist θ1 turns the arm about the vertical; shoulder and elbow "
+            "both raise it: their angles add.",
+            "ZYX pitch is positive when the x axis points *down*: a raised arm has a negative "
+            "pitch.")
 def check_level_pointing(answer) -> core.CheckResult:
     """Exercise 2: (yaw_e, pitch_e) in degrees of θ = (20°, 10°, 15°) on a level base."""
-    yaw_e, pitch_e = (math.degrees(v) for v in ARM.pointing(np.radians([20.0, 10.0, 15.0])))
+    want = [math.degrees(v) for v in ARM.pointing(np.radians([20.0, 10.0, 15.0]))]
     try:
         got = np.asarray(answer, dtype=float).reshape(2)
+        if np.allclose(got, (want[0], -want[1]), atol=0.05):
+            return core.not_yet(f"({got[0]:g}°, {got[1]:g}°)", "the pitch's sign: ZYX pitch "
+                                "is positive when the x axis points *down*")
     except (TypeError, ValueError):
-        return core.not_yet(f"{answer!r}", "the answer must be two numbers (yaw_e, pitch_e) in °")
-    if np.allclose(got, (yaw_e, pitch_e), atol=0.05):
-        return core.right(f"(yaw_e, pitch_e) = ({got[0]:g}°, {got[1]:g}°): the arm is raised "
-                          "25°, so ZYX pitch is −25°")
-    hint = ("the sign: ZYX pitch is positive when the x axis points *down*"
-            if np.allclose(got, (yaw_e, -pitch_e), atol=0.05) else None)
-    return core.not_yet(f"({got[0]:g}°, {got[1]:g}°)",
-                        f"it is ({yaw_e:.1f}°, {pitch_e:.1f}°) by Eq 2.21", hint)
+        pass
+    return core.check_numbers(answer, want, 0.05, "(yaw_e, pitch_e)", ("yaw_e", "pitch_e"),
+                              explain="the arm is raised 25°, so ZYX pitch is −25°", unit="°",
+                              period=360.0)
 
 
-@core.check(hint="yaw = atan2(d_y, d_x); pitch = atan2(−d_z, ...) — what is the horizontal length?")
-def check_pointing_function(answer, n: int = 200, seed: int = 2016) -> core.CheckResult:
-    """Exercise 3: a function ``direction -> (yaw, pitch)`` (rad), as Eq 2.7 on the x axis."""
+@core.check("yaw is the direction of d seen from above; pitch is how far d dips below the "
+            "horizontal (positive down).",
+            "Use math.atan2 twice: it is right in every quadrant. For the pitch, atan2 of the "
+            "downward component over the horizontal length.",
+            "The horizontal length of d is the length of (d_x, d_y).")
+def check_pointing_function(answer, n: int = 200, seed: int | None = None) -> core.CheckResult:
+    """Exercise 3: a function ``direction -> (yaw, pitch)`` (rad), as Eq 2.7 on the x axis.
+
+    Checked on ``n`` fresh random directions made here from a random yaw and pitch (the
+    reference); yaw compared modulo 2π."""
+    refused = core.student_function(answer, "your function")
+    if refused is not None:
+        return refused
     rng = np.random.default_rng(seed)
-    for theta, base in zip(rng.uniform(-1.4, 1.4, (n, 3)), rng.uniform(-0.6, 0.6, (n, 3))):
-        d = ARM.pointing_direction(theta, base)
-        ok, got = core.call_student(answer, d)
+    for yaw, pitch in zip(rng.uniform(-math.pi, math.pi, n), rng.uniform(-1.5, 1.5, n)):
+        d = np.array([math.cos(pitch) * math.cos(yaw), math.cos(pitch) * math.sin(yaw),
+                      -math.sin(pitch)])
+        ok, got = core.call_student(answer, d.copy())
         if not ok:
             return core.not_yet("your function", got)
-        if core.is_unanswered(got):
+        if got is None or core.is_unanswered(got):
             return core.unanswered(check_pointing_function.hint)
         try:
-            yaw, pitch = (float(v) for v in got)
+            g = np.array([float(v) for v in got])
+            if g.shape != (2,):
+                raise ValueError
         except (TypeError, ValueError):
             return core.not_yet("your function", f"it returned {got!r}, not two numbers")
-        want = ARM.pointing(theta, base)
-        err = max(abs(math.remainder(yaw - want[0], 2 * math.pi)), abs(pitch - want[1]))
-        if not err < 1e-9:
+        if not np.all(np.abs(core.angle_diff(g, (yaw, pitch))) < 1e-9):
             return core.not_yet("your function",
-                                f"for d = {np.round(d, 3)} it gives ({yaw:.3f}, {pitch:.3f}) rad, "
-                                f"the pointing is ({want[0]:.3f}, {want[1]:.3f})",
+                                f"for d = {np.round(d, 3)} it returns ({g[0]:.3f}, {g[1]:.3f}) "
+                                "rad: " + core.diagnose_vector(g, (yaw, pitch), 1e-9,
+                                                               ("yaw", "pitch"), angles=True),
                                 hint="pitch is positive when d points down (d_z < 0)")
-    return core.right(f"your function matches Arm.pointing on {n} random poses and bases")
+    return core.right(f"your function recovers (yaw, pitch) of {n} random directions")

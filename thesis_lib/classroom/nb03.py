@@ -190,50 +190,77 @@ def closed_form_vs_table6(arm: Arm = ARM) -> list[dict]:
 
 
 # ----------------------------------------------------------------------------- exercises
-@core.check(hint="On a level base EQM shrinks by (1 − η)² per update; EQM0 = mean((π/6)², (π/6)²).")
+@core.check("On a level base EQM shrinks by (1 − η)² per update; EQM0 = mean((π/6)², (π/6)²).",
+            "After k updates EQM_k = (1 − η)^(2k) · EQM0; the loop stops at the first k with "
+            "EQM_k ≤ ζ.",
+            "Solve (1 − η)^(2k) · EQM0 ≤ ζ for k with logarithms, and round up: updates come "
+            "in whole numbers.")
 def check_updates_eta085(answer) -> core.CheckResult:
     """Exercise 1: updates Case I needs with η = 0.85 (ζ = 5e-4), predicted before running."""
     want = ik.solve_thesis(ARM, ik.CASE_I_GOAL, eta=0.85, zeta=ik.ZETA).iterations
+    try:
+        if float(answer) != int(float(answer)):
+            return core.not_yet(f"{answer!r}", "updates are whole: round up to the first k "
+                                "that meets the rule")
+    except (TypeError, ValueError, OverflowError):
+        pass
     return core.check_number(answer, want, 0.0, "updates with η = 0.85",
                              f"EQM_k = 0.15^(2k)·{0.5 * 2 * (math.pi / 6) ** 2:.3f} falls "
                              f"under 5e-4 at k = {want}")
 
 
-@core.check(hint="Move the η slider (targets and ζ as in Case I) until the title says 3 updates.")
+@core.check("Move the η slider (targets and ζ as in Case I) until the title says 3 updates.",
+            "Below η = 1, a larger η means fewer updates.",
+            "3 updates needs (1 − η)^6 · EQM0 ≤ ζ < (1 − η)^4 · EQM0.")
 def check_eta_for_three(answer) -> core.CheckResult:
-    """Exercise 2: an η for which Case I (ζ = 5e-4) converges in exactly 3 updates."""
+    """Exercise 2: an η for which Case I (ζ = 5e-4) converges in exactly 3 updates (any η of
+    the interval is right: the solver is the judge)."""
     try:
         eta = float(answer)
     except (TypeError, ValueError):
         return core.not_yet(f"{answer!r}", "η must be a number")
+    if not math.isfinite(eta):
+        return core.not_yet(f"{answer!r}", "η must be a finite number")
     if not 0.0 < eta < 2.0:
         return core.not_yet(f"η = {eta:g}", "the loop only converges for 0 < η < 2")
     res = ik.solve_thesis(ARM, ik.CASE_I_GOAL, eta=eta, zeta=ik.ZETA)
     if res.converged and res.iterations == 3:
         return core.right(f"η = {eta:g} takes 3 updates (the level-base rule: "
                           f"{predicted_updates(eta, ik.ZETA)})")
-    return core.not_yet(f"η = {eta:g}", f"it takes {res.iterations} updates",
-                        hint="larger η, fewer updates (below η = 1); 3 updates needs "
-                             "(1 − η)^6 · EQM0 ≤ ζ < (1 − η)^4 · EQM0")
+    return core.not_yet(f"η = {eta:g}", f"it takes {res.iterations} updates")
 
 
-@core.check(hint="The right pseudo-inverse of a wide J is Jᵀ(JJᵀ)⁻¹; use np.linalg.solve or inv.")
-def check_right_pinv_step(answer, n: int = 100, seed: int = 2016) -> core.CheckResult:
-    """Exercise 3: ``step(J, e, eta)`` returning Δθ = η·J⁺e with the right pseudo-inverse."""
+@core.check("The right pseudo-inverse of a wide J is Jᵀ(JJᵀ)⁻¹; use np.linalg.solve or inv.",
+            "J is 2×3, so JJᵀ is 2×2 and invertible; (JᵀJ) is 3×3 and singular.",
+            "Δθ has three entries: η times Jᵀ times the 2-vector that solves (JJᵀ) y = e.")
+def check_right_pinv_step(answer, n: int = 100, seed: int | None = None) -> core.CheckResult:
+    """Exercise 3: ``step(J, e, eta)`` returning Δθ = η·J⁺e with the right pseudo-inverse.
+
+    Checked on ``n`` fresh random Jacobians against numpy's SVD pseudo-inverse."""
+    refused = core.student_function(answer, "your step")
+    if refused is not None:
+        return refused
     rng = np.random.default_rng(seed)
     for _ in range(n):
         J, e, eta = rng.normal(size=(2, 3)), rng.normal(size=2), float(rng.uniform(0.1, 1.0))
-        ok, got = core.call_student(answer, J, e, eta)
+        ok, got = core.call_student(answer, J.copy(), e.copy(), eta)
         if not ok:
             return core.not_yet("your step", got)
-        if core.is_unanswered(got):
+        if got is None or core.is_unanswered(got):
             return core.unanswered(check_right_pinv_step.hint)
         want = eta * np.linalg.pinv(J) @ e
         try:
-            err = float(np.abs(np.asarray(got, dtype=float).reshape(3) - want).max())
+            g = np.asarray(got, dtype=float).reshape(3)
         except (TypeError, ValueError):
             return core.not_yet("your step", f"it returned {got!r}, not three numbers")
-        if not err < 1e-9:
-            return core.not_yet("your step", f"for a random 2×3 J it is off by {err:.2g} "
-                                "from η·pinv(J)·e", hint="(JᵀJ)⁻¹Jᵀ does not exist for a 2×3 J")
+        if not np.abs(g - want).max() < 1e-9:
+            if np.allclose(g, want / eta, atol=1e-9):
+                why = "η is missing"
+            elif np.allclose(g, eta * J.T @ e, atol=1e-9) or np.allclose(g, J.T @ e, atol=1e-9):
+                why = "that is Jᵀe: the (JJᵀ)⁻¹ is missing"
+            elif np.allclose(g, -want, atol=1e-9):
+                why = "the sign is wrong"
+            else:
+                why = "it is not η·J⁺e for a random 2×3 J"
+            return core.not_yet("your step", why, hint="(JᵀJ)⁻¹Jᵀ does not exist for a 2×3 J")
     return core.right(f"your step equals η·pinv(J)·e on {n} random 2×3 Jacobians")

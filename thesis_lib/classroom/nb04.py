@@ -150,57 +150,75 @@ def show_broad_trial(name: str = "02_undisturbed_slow_rotation_B") -> None:
 
 
 # ------------------------------------------------------------------------------- exercises
-@core.check(hint="Set the widget to roll 0°, pitch 60° and read A_x, or use the first row "
-                 "of Eq 3.5.")
+@core.check("Set the widget to roll 0°, pitch 60° and read A_x, or use the first row "
+            "of Eq 3.5.",
+            "The first row of Eq 3.5 depends on the pitch only; is it a sine or a cosine?",
+            "A positive pitch tips x_B below the horizon, away from the up-pointing specific "
+            "force: mind the sign.")
 def check_ax(answer) -> core.CheckResult:
     """Exercise 1: A_x (in |g|) of a board pitched by +60° with no roll."""
-    want = float(sensors.accel_from_tilt(0.0, math.radians(60.0))[0])
-    try:
-        if abs(float(answer) + want) < 5e-3:
-            return core.not_yet(f"A_x = {float(answer):g}", "the size is right but Eq 3.5's "
-                                "first row is A_x = −|g| sin β: a positive pitch tips x_B "
-                                "below the horizon, away from the up-pointing specific force")
-    except (TypeError, ValueError):
-        pass
+    beta = math.radians(60.0)
+    want = float(sensors.accel_from_tilt(0.0, beta)[0])
     return core.check_number(answer, want, 5e-3, "A_x at β = 60°",
                              "A_x = −|g| sin β (Eq 3.5), whatever the roll and the yaw",
-                             unit=" |g|")
+                             unit=" |g|",
+                             mistakes=[(-want, "the size is right but the sign is not: "
+                                               "Eq 3.5's first row has a minus"),
+                                       (math.cos(beta), "that is a cosine (and the sign is "
+                                                        "wrong); the first row has a sine"),
+                                       (-math.cos(beta), "that is a cosine; the first row "
+                                                         "has a sine"),
+                                       (-9.81 * math.sin(beta), "that is in m/s²; the answer "
+                                                                "is in units of |g|"),
+                                       (9.81 * math.sin(beta), "that is in m/s², and the sign "
+                                                               "is wrong")])
 
 
-@core.check(hint="131 counts are one degree per second; how many counts are one radian "
-                 "per second (1 rad = 180/π degrees)?")
+@core.check("131 counts are one degree per second; how many counts are one radian "
+            "per second?",
+            "One radian is more than one degree, so one rad/s is more counts than one °/s.",
+            "1 rad = 180/π degrees.")
 def check_gyro_divisor(answer) -> core.CheckResult:
-    """Exercise 2: the divisor that turns MPU6050 counts into rad/s at ±250 °/s."""
+    """Exercise 3: the divisor that turns MPU6050 counts into rad/s at ±250 °/s.
+
+    Right within ±1 count/(rad/s), so ``131 * 57.3`` is right as well as ``131 * 180 / π``."""
     want = GYRO_LSB_PER_DPS * 180.0 / math.pi
-    try:
-        if abs(float(answer) - GYRO_LSB_PER_DPS) < 0.5:
-            return core.not_yet("divisor 131", "131 gives degrees per second, while the "
-                                "filters integrate the rate into radians (their angles come "
-                                "from atan2)")
-    except (TypeError, ValueError):
-        pass
-    return core.check_number(answer, want, 0.5, "counts per rad/s",
+    return core.check_number(answer, want, 1.0, "counts per rad/s",
                              "131 counts/(°/s) × 180/π °/rad; the sketch's 2500 makes every "
-                             f"rate {want / 2500:.2f}× too large")
+                             f"rate {want / 2500:.2f}× too large", slips=(),
+                             mistakes=[(GYRO_LSB_PER_DPS, "131 gives degrees per second, while "
+                                        "the filters integrate the rate into radians"),
+                                       (2500.0, "that is the sketch's divisor, the one this "
+                                                "section shows is wrong"),
+                                       (GYRO_LSB_PER_DPS * math.pi / 180.0, "the conversion "
+                                        "goes the other way: one rad/s is more counts than "
+                                        "one °/s"),
+                                       (1.0 / want, "that is rad/s per count; the sketch "
+                                                    "divides by counts per rad/s")])
 
 
-@core.check(hint="def tilt(acc): return math.atan2(acc[1], acc[2]), math.atan2(...) — "
-                 "Eq 3.6 for the pitch.")
-def check_tilt(answer, n: int = 200, seed: int = 7) -> core.CheckResult:
-    """Exercise 3: a function ``acc -> (roll, pitch)`` (rad) implementing Eq 3.6-3.7.
+@core.check("Roll from the two axes that gravity shares when the board rolls (Eq 3.7); pitch "
+            "from Eq 3.6.",
+            "Use math.atan2 (right in every quadrant) for both angles.",
+            "The pitch's denominator is the length of the reading in the y–z plane; its "
+            "numerator has a sign (Eq 3.6).")
+def check_tilt(answer, n: int = 200, seed: int | None = None) -> core.CheckResult:
+    """Exercise 2: a function ``acc -> (roll, pitch)`` (rad) implementing Eq 3.6-3.7.
 
-    Checked on ``n`` random attitudes (|pitch| < 85°), the accelerometer reading made with
-    ``scipy.spatial.transform.Rotation`` (independent of the library), one row at a time.
-    """
+    Checked on ``n`` fresh random attitudes (|pitch| < 85°), the accelerometer reading made
+    with ``scipy.spatial.transform.Rotation`` (independent of the library), one row at a time;
+    angles compared modulo 2π."""
     from scipy.spatial.transform import Rotation
 
+    refused = core.student_function(answer, "your tilt function")
+    if refused is not None:
+        return refused
     rng = np.random.default_rng(seed)
     roll = rng.uniform(-math.pi, math.pi, n)
     pitch = rng.uniform(-1.48, 1.48, n)
     yaw = rng.uniform(-math.pi, math.pi, n)
     acc = Rotation.from_euler("ZYX", np.column_stack([yaw, pitch, roll])).inv().apply(
-        [0.0, 0.0, 9.81])
-    worst = 0.0
+        [0.0, 0.0, 9.81]) * rng.uniform(0.5, 2.0, (n, 1))
     for k in range(n):
         ok, got = core.call_student(answer, acc[k].copy())
         if not ok:
@@ -211,14 +229,14 @@ def check_tilt(answer, n: int = 200, seed: int = 7) -> core.CheckResult:
             r, p = (float(v) for v in got)
         except (TypeError, ValueError):
             return core.not_yet("your tilt function", f"it returned {got!r}, not (roll, pitch)")
-        err = np.abs(np.angle(np.exp(1j * np.array([r - roll[k], p - pitch[k]]))))
-        worst = max(worst, float(err.max()))
+        err = np.abs(core.angle_diff([r, p], [roll[k], pitch[k]]))
         if err.max() > 1e-6:
             sign = abs(p + pitch[k]) < 1e-6 and abs(pitch[k]) > 1e-3
             return core.not_yet(
                 "your tilt function",
-                f"for roll {math.degrees(roll[k]):.1f}°, pitch {math.degrees(pitch[k]):.1f}° "
-                f"it returned ({math.degrees(r):.1f}°, {math.degrees(p):.1f}°)",
+                f"for acc = {np.round(acc[k], 3)} it returned ({r:.3f}, {p:.3f}) rad: "
+                + core.diagnose_vector([r, p], [roll[k], pitch[k]], 1e-6, ("roll", "pitch"),
+                                       angles=True),
                 hint="Eq 3.6 has −A_x in the numerator" if sign else None)
-    return core.right(f"{n} random attitudes recovered (worst error {math.degrees(worst):.1e}°);"
-                      " the yaw never mattered, as Eq 3.5 says")
+    return core.right(f"{n} random attitudes recovered; the yaw and the size of the reading "
+                      "never mattered, as Eq 3.5 says")

@@ -90,56 +90,75 @@ def make_widget():
 
 
 # ------------------------------------------------------------------------------- exercises
-@core.check(hint="Keep n = 50 and slide `start`: p jumps around. If the noise is Gaussian, "
-                 "how often does p fall below 0.05 by chance alone?")
+@core.check("Keep n = 50 and slide `start`: p jumps around. If the noise is Gaussian, "
+            "how often does p fall below 0.05 by chance alone?",
+            "Under the null hypothesis p is uniformly distributed on (0, 1).",
+            "The level of a test is its false-alarm rate; the answer is a fraction, not a "
+            "percentage.")
 def check_rejection_fraction(answer, n: int = 50) -> core.CheckResult:
     """Exercise 1: the fraction of windows of ``n`` samples a 5 % Shapiro–Wilk test rejects
-    when the noise is white and Gaussian (and what the real file gives)."""
+    when the noise is white and Gaussian (and, once right, what the real file gives)."""
     from thesis_lib.data.datasets import DatasetError
 
     try:
         ang = np.degrees(rest_angles())
     except DatasetError as err:
         return core.not_yet("this check", f"it needs the sunsided recording: {err}")
-    rates = [normality.window_rejection_rate(ang[:, k], n)["rate"] for k in range(3)]
-    seen = ", ".join(f"{a} {r:.3f}" for a, r in zip(ANGLES, rates))
-    why = ("under normality p is uniform on (0, 1), so a 5 % test rejects 5 % of the windows "
-           f"whatever n is (the level is the false-alarm rate). The 10-minute file, windows of "
-           f"{n}: {seen}")
-    result = core.check_number(answer, 0.05, 1e-9, "fraction rejected", why)
+    level = 0.05
+    result = core.check_number(answer, level, 1e-9, "fraction rejected", slips=(),
+                               mistakes=[(100 * level, "that is a percentage; the answer is a "
+                                                       "fraction between 0 and 1"),
+                                         (1 - level, "that is the fraction a test keeps"),
+                                         (0.0, "even perfectly Gaussian noise gives small p "
+                                               "values now and then")])
     if result:
-        print("  " + why)
+        rates = [normality.window_rejection_rate(ang[:, k], n)["rate"] for k in range(3)]
+        seen = ", ".join(f"{a} {r:.3f}" for a, r in zip(ANGLES, rates))
+        print("  under normality p is uniform on (0, 1), so a 5 % test rejects 5 % of the "
+              f"windows whatever n is. The 10-minute file, windows of {n}: {seen}")
     return result
 
 
-@core.check(hint="R is a variance: 0.23 rad = 0.23·180/π degrees, and R goes with the "
-                 "square of that.")
+@core.check("R is a variance: it goes with the square of the standard deviation.",
+            "Write R in rad² both ways: (0.23 rad)² and (0.23° in rad)²; take their ratio.",
+            "0.23° is 0.23·π/180 rad.")
 def check_r_factor(answer) -> core.CheckResult:
-    """Exercise 2: by what factor is ``R_angle = 0.23²`` too large if 0.23 was a standard
+    """Exercise 3: by what factor is ``R_angle = 0.23²`` too large if 0.23 was a standard
     deviation in degrees used as radians?"""
     want = (180.0 / math.pi) ** 2
-    try:
-        if abs(float(answer) / (180.0 / math.pi) - 1) < 5e-3:
-            return core.not_yet(f"factor {float(answer):g}", "that is the factor on the "
-                                "standard deviation; R is its square")
-    except (TypeError, ValueError):
-        pass
     return core.check_number(answer, want, 1.0, "R_angle / (0.23°)²",
                              "(0.23 rad)² / (0.23 · π/180 rad)² = (180/π)²: the filter "
-                             "believes its angles are that much noisier than they are")
+                             "believes its angles are that much noisier than they are",
+                             slips=(),
+                             mistakes=[(180.0 / math.pi, "that is the factor on the standard "
+                                                         "deviation; R is its square"),
+                                       (1.0 / want, "that is its inverse: R is too large, so "
+                                                    "the factor is above 1"),
+                                       (math.pi / 180.0, "that is the inverse of the factor on "
+                                                         "the standard deviation")])
 
 
-@core.check(hint="Sort x; W = (Σ a_i (x_(n+1−i) − x_(i)))² / Σ (x_i − x̄)², i = 1 … n/2.")
-def check_w_statistic(answer) -> core.CheckResult:
-    """Exercise 3: a function ``(x, a_half) -> W`` implementing Eq 3.13, with the thesis's
-    coefficients ``a_half`` (a_1 ≥ a_2 ≥ …, Tables 9–10); checked against
-    :func:`thesis_lib.estimators.normality.w_statistic` on normal and exponential samples."""
-    rng = np.random.default_rng(13)
+@core.check("Sort x; W = (Σ a_i (x_(n+1−i) − x_(i)))² / Σ (x_i − x̄)², i = 1 … n/2.",
+            "a_half[0] pairs the largest value with the smallest, a_half[1] the second "
+            "largest with the second smallest, and so on.",
+            "Square the weighted sum of the differences; divide by the sum of squared "
+            "deviations from the mean.")
+def check_w_statistic(answer, seed: int | None = None) -> core.CheckResult:
+    """Exercise 2: a function ``(x, a_half) -> W`` implementing Eq 3.13, with the thesis's
+    coefficients ``a_half`` (a_1 ≥ a_2 ≥ …, Tables 9–10); checked on fresh random normal and
+    exponential samples against W written here as (a·x_sorted)²/SS with the full
+    antisymmetric coefficient vector."""
+    refused = core.student_function(answer, "your W function")
+    if refused is not None:
+        return refused
+    rng = np.random.default_rng(seed)
     for n in (28, 37, 50):
+        a = normality.thesis_coefficients(n)
+        full = np.zeros(n)
+        full[:len(a)], full[n - len(a):] = -np.asarray(a), np.asarray(a)[::-1]
         for draw in ("normal", "exponential"):
             x = rng.standard_normal(n) if draw == "normal" else rng.exponential(size=n)
-            a = normality.thesis_coefficients(n)
-            want = normality.w_statistic(x, a)
+            want = float(full @ np.sort(x)) ** 2 / float(np.sum((x - x.mean()) ** 2))
             ok, got = core.call_student(answer, x.copy(), a.copy())
             if not ok:
                 return core.not_yet("your W function", got)
@@ -150,8 +169,10 @@ def check_w_statistic(answer) -> core.CheckResult:
             except (TypeError, ValueError):
                 return core.not_yet("your W function", f"it returned {got!r}, not a number")
             if abs(got - want) > 1e-9:
-                return core.not_yet("your W function",
-                                    f"for a {draw} sample of n = {n} it gives W = {got:.6f}, "
-                                    f"Eq 3.13 {want:.6f}",
+                why = ("W is at most 1, yours is larger" if got > 1 + 1e-9 else
+                       "W is positive" if got < 0 else
+                       f"for a {draw} sample of n = {n} it is not Eq 3.13's W")
+                return core.not_yet("your W function", why,
                                     hint="did you sort x and pair x_(n+1−i) with x_(i)?")
-    return core.right("Eq 3.13 reproduced on six samples (normal and exponential, n = 28…50)")
+    return core.right("Eq 3.13 reproduced on six fresh samples (normal and exponential, "
+                      "n = 28…50)")

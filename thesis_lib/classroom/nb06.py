@@ -185,8 +185,12 @@ def cases_text(cases: dict) -> str:
 
 
 # ------------------------------------------------------------------------------- exercises
-@core.check(hint="Set the widget's σ1 to 0.03 and σ2 to 0.3 (keep √R = 0.23) and read the "
-                 "filter's roll RMSE.")
+@core.check("Set the widget's σ1 to 0.03 and σ2 to 0.3 (keep √R = 0.23) and read the "
+            "filter's roll RMSE.",
+            "The widget prints the filter's RMSE and the accelerometer's: the answer is the "
+            "filter's, for roll, in degrees.",
+            "Check the two sliders once more: σ1 = 0.03 and σ2 = 0.3 are ten times the final "
+            "tuning.")
 def check_large_q_rmse(answer) -> core.CheckResult:
     """Exercise 1: roll RMSE (deg) on the segment with figure 34's "Q too large" tuning
     (σ1 = 0.03, σ2 = 0.3, R = 0.23²)."""
@@ -194,9 +198,13 @@ def check_large_q_rmse(answer) -> core.CheckResult:
         big, final = kalman_on_segment(0.03, 0.3), kalman_on_segment(0.003, 0.03)
     except DatasetError as err:
         return core.not_yet("this check", f"it needs BROAD trial 02: {err}")
-    result = core.check_number(answer, float(big["rmse_deg"][0]), 0.05,
-                               "roll RMSE with σ1 = 0.03, σ2 = 0.3",
-                               "read it off the widget with those two values", unit="°")
+    result = core.check_number(
+        answer, float(big["rmse_deg"][0]), 0.05, "roll RMSE with σ1 = 0.03, σ2 = 0.3",
+        unit="°", mistakes=[(float(final["rmse_deg"][0]), "that is the final tuning's RMSE "
+                                                          "(σ1 = 0.003, σ2 = 0.03)"),
+                            (float(big["rmse_deg"][1]), "that is the pitch's RMSE"),
+                            (float(big["rmse_meas_deg"][0]), "that is the accelerometer's "
+                                                             "RMSE, not the filter's")])
     if result:
         print(f"  final tuning {final['rmse_deg'][0]:.2f}°, accelerometer alone "
               f"{final['rmse_meas_deg'][0]:.2f}°: a large Q says 'the model is poor', so the "
@@ -204,8 +212,11 @@ def check_large_q_rmse(answer) -> core.CheckResult:
     return result
 
 
-@core.check(hint="Multiply all three sliders by 10 (σ1 0.03, σ2 0.3, √R 2.3) and compare the "
-                 "roll RMSE with the thesis's values: answer = the change in degrees.")
+@core.check("Multiply all three sliders by 10 (σ1 0.03, σ2 0.3, √R 2.3) and compare the "
+            "roll RMSE with the thesis's values: answer = the change in degrees.",
+            "The answer is a difference of two RMSEs (after − before), not an RMSE.",
+            "The gains depend on Q and R only through Q/R (apart from P0): what does that "
+            "predict for the change?")
 def check_scaling(answer) -> core.CheckResult:
     """Exercise 2: change of the roll RMSE (deg) when σ1, σ2 and √R are all multiplied by 10."""
     try:
@@ -213,49 +224,65 @@ def check_scaling(answer) -> core.CheckResult:
         b = float(kalman_on_segment(0.03, 0.3, 2.3 ** 2)["rmse_deg"][0])
     except DatasetError as err:
         return core.not_yet("this check", f"it needs BROAD trial 02: {err}")
-    why = (f"roll RMSE {a:.3f}° → {b:.3f}°: the gains depend on Q and R only through Q/R "
-           "(apart from the fixed P0, forgotten after a few steps), so only the ratios matter "
-           "— which is why the search in section 6 keeps R fixed")
-    result = core.check_number(answer, b - a, 0.02, "change of the roll RMSE", why, unit="°")
+    result = core.check_number(answer, b - a, 0.02, "change of the roll RMSE", unit="°",
+                               mistakes=[(a, "that is the RMSE itself; the answer is its "
+                                             "change"),
+                                         (b, "that is the RMSE after scaling; the answer is "
+                                             "the change")])
     if result:
-        print("  " + why)
+        print(f"  roll RMSE {a:.3f}° → {b:.3f}°: the gains depend on Q and R only through Q/R "
+              "(apart from the fixed P0, forgotten after a few steps), so only the ratios "
+              "matter — which is why the search in section 6 keeps R fixed")
     return result
 
 
-@core.check(hint="Predict x̄ = A x + B u, P̄ = A P Aᵀ + Q with Q = diag(σ1², σ2²)·Δt; update "
-                 "K = P̄Hᵀ/(HP̄Hᵀ + R), x = x̄ + K (z − H x̄), P = (I − K H) P̄.")
-def check_kalman_step(answer, n: int = 300) -> core.CheckResult:
+@core.check("Predict x̄ = A x + B u, P̄ = A P Aᵀ + Q with Q = diag(σ1², σ2²)·Δt; update "
+            "K = P̄Hᵀ/(HP̄Hᵀ + R), x = x̄ + K (z − H x̄), P = (I − K H) P̄.",
+            "The state is (angle, bias): the gyro rate minus the bias drives the angle, so "
+            "A = [[1, −Δt], [0, 1]] and B = [Δt, 0]; H = [1, 0].",
+            "Q is multiplied by Δt (Eq 3.26); the update uses the predicted x̄ and P̄, not "
+            "the old x and P.")
+def check_kalman_step(answer, n: int = 300, seed: int | None = None) -> core.CheckResult:
     """Exercise 3: ``f(x, P, z, rate, dt, sigma1, sigma2, r) -> (x, P)``, one predict + update
-    of the 2-state filter as printed (Eq 3.24–3.31), checked against
-    ``kalman.AngleKalman(form="equations")`` over ``n`` synthetic steps (seeded)."""
-    rng = np.random.default_rng(3)
-    dt = 0.02
+    of the 2-state filter as printed (Eq 3.24–3.31), over ``n`` steps of a fresh random
+    synthetic motion, against the equations written out here."""
+    refused = core.student_function(answer, "your filter step")
+    if refused is not None:
+        return refused
+    rng = np.random.default_rng(seed)
+    dt = float(rng.uniform(0.005, 0.03))
+    s1, s2, r = (float(v) for v in rng.uniform([0.001, 0.01, 0.01], [0.01, 0.1, 0.1]))
     t = np.arange(n) * dt
-    truth = 0.5 * np.sin(2 * np.pi * 0.4 * t)                      # synthetic motion
+    truth = rng.uniform(0.2, 0.8) * np.sin(2 * np.pi * rng.uniform(0.2, 0.6) * t)
     rate = np.gradient(truth, dt) + 0.05 + 0.01 * rng.standard_normal(n)
     z = truth + 0.03 * rng.standard_normal(n)
-    ref = kalman.AngleKalman(0.003, 0.03, 0.23 ** 2, form="equations")
-    x, P = np.zeros(2), np.diag(kalman.P0_THESIS).astype(float)
+    A, H = np.array([[1.0, -dt], [0.0, 1.0]]), np.array([1.0, 0.0])
+    ref_x, ref_P = np.zeros(2), np.diag([0.01, 0.01])
+    x, P = ref_x.copy(), ref_P.copy()
     for k in range(n):
-        ref.step(z[k], rate[k], dt)
+        xp = A @ ref_x + np.array([dt, 0.0]) * rate[k]
+        Pp = A @ ref_P @ A.T + np.diag([s1 ** 2, s2 ** 2]) * dt
+        K = Pp @ H / (H @ Pp @ H + r)
+        ref_x, ref_P = xp + K * (z[k] - H @ xp), (np.eye(2) - np.outer(K, H)) @ Pp
         ok, out = core.call_student(answer, x.copy(), P.copy(), float(z[k]), float(rate[k]), dt,
-                                    0.003, 0.03, 0.23 ** 2)
+                                    s1, s2, r)
         if not ok:
             return core.not_yet("your filter step", out)
         if out is None or core.is_unanswered(out):  # a `...` body: not written yet
             return core.unanswered(check_kalman_step.hint)
         try:
+            if len(out) != 2:
+                raise ValueError
             x = np.asarray(out[0], float).reshape(2)
             P = np.asarray(out[1], float).reshape(2, 2)
         except (TypeError, ValueError, IndexError):
             return core.not_yet("your filter step", f"it returned {out!r}, not (x, P)")
-        if not (np.allclose(x, ref.x, atol=1e-9) and np.allclose(P, ref.P, atol=1e-9)):
-            what = ("the angle" if abs(x[0] - ref.x[0]) > 1e-9 else
-                    "the bias" if abs(x[1] - ref.x[1]) > 1e-9 else "P")
+        if not (np.allclose(x, ref_x, atol=1e-9) and np.allclose(P, ref_P, atol=1e-9)):
+            what = ("the angle" if abs(x[0] - ref_x[0]) > 1e-9 else
+                    "the bias" if abs(x[1] - ref_x[1]) > 1e-9 else "P")
             return core.not_yet("your filter step",
-                                f"at step {k} {what} differs (x = {np.round(x, 6)}, expected "
-                                f"{np.round(ref.x, 6)})",
+                                f"{what} differs from the printed equations"
+                                + (" from the first step" if k == 0 else f" after {k} steps"),
                                 hint="A = [[1, −Δt], [0, 1]], B = [Δt, 0]; Q is multiplied "
                                      "by Δt (Eq 3.26)")
-    return core.right(f"{n} steps match the printed equations to 1e-9 (final angle "
-                      f"{math.degrees(x[0]):.2f}°, bias {math.degrees(x[1]):.2f}°/s)")
+    return core.right(f"{n} steps match the printed equations to 1e-9")
