@@ -22,11 +22,13 @@ def test_unanswered_prints_hint_and_does_not_raise(capsys: pytest.CaptureFixture
         res = check_x(blank)
         assert not res and not res.answered
         assert "not answered yet" in capsys.readouterr().out
-    good = check_x(0.0)
-    assert good and good.answered and "✔ right" in capsys.readouterr().out
     bad = check_x(1.0)
     out = capsys.readouterr().out
-    assert not bad and bad.answered and "✘ not yet" in out and "because" in out and "cos(π/2)" in out
+    assert not bad and bad.answered and "✘ not yet" in out and "because" in out
+    assert "cos(π/2)" not in out, "the explanation (with the value) waits for a right answer"
+    good = check_x(0.0)
+    assert good and good.answered and "✔ right" in capsys.readouterr().out
+    assert "cos(π/2) = 0" in good.message
 
 
 def test_check_number_names_non_numbers(capsys: pytest.CaptureFixture) -> None:

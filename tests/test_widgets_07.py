@@ -60,10 +60,13 @@ def test_drive_base_needs_the_emulation() -> None:
 def test_checks_right_wrong_unanswered(capsys: pytest.CaptureFixture) -> None:
     assert nb07.check_r_quantum(math.degrees(0.01)) and not nb07.check_r_quantum(0.01)
     assert not nb07.check_r_quantum(...)
-    assert nb07.check_pulse_width(nb07.pulse_width_reference)
+    def reference(theta_deg):     # the sketch: clamp, int(), map(90..-90 -> 0..180), Servo
+        return 544 + (90 - max(-90, min(90, int(theta_deg)))) * (2400 - 544) // 180
+
+    assert nb07.check_pulse_width(reference)
     # the reference is the harness's decoding inverted, for every whole degree
     for th in range(-90, 91):
-        assert twin.joint_from_width(nb07.pulse_width_reference(th)) == pytest.approx(th, abs=0.1)
+        assert twin.joint_from_width(reference(th)) == pytest.approx(th, abs=0.1)
     assert not nb07.check_pulse_width(lambda th: 544 + (90 - th) * 1856 / 180)   # no clamp
     assert not nb07.check_pulse_width(lambda th: 544 + (90 - round(th)) * 1856 / 180
                                       if abs(th) <= 90 else 1472)                  # rounds

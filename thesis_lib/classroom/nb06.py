@@ -12,7 +12,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from thesis_lib.estimators import kalman, tuning
+from thesis_lib.estimators import tuning
 from thesis_lib.studies import kalman_tuning
 from thesis_lib.data.datasets import DatasetError
 from thesis_lib.classroom import core

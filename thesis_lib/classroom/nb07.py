@@ -22,7 +22,7 @@ if TYPE_CHECKING:
     from thesis_lib.studies.hil import HILRun
 
 __all__ = ["TARGET_DEG", "drive_base", "show_base", "make_widget", "check_r_quantum",
-           "check_pulse_width", "check_lag_error", "pulse_width_reference"]
+           "check_pulse_width", "check_lag_error"]
 
 TARGET_DEG = (0.0, 60.0)
 """§5.4's target: yaw_e = 0°, elevation 60° (β = −60° of Eq 2.7)."""
@@ -99,51 +99,60 @@ def make_widget(proto: "Prototype"):
 
 
 # ------------------------------------------------------------------------------- exercises
-@core.check(hint="R prints radians with two decimals: what is 0.01 rad in degrees?")
+@core.check("R prints radians with two decimals: what is one step of the last decimal, in "
+            "degrees?",
+            "Two decimals of a radian: the smallest change the host can see is 0.01 rad.",
+            "1 rad = 180/π degrees.")
 def check_r_quantum(answer) -> core.CheckResult:
     """Exercise 1: the base resolution (degrees) the host gets from ``R``'s two decimals."""
-    try:
-        if abs(float(answer) - 0.01) < 1e-9:
-            return core.not_yet("0.01", "that is the step in radians; the question asks for "
-                                "degrees")
-    except (TypeError, ValueError):
-        pass
     result = core.check_number(answer, math.degrees(0.01), 5e-3, "R's resolution",
-                               "0.01 rad × 180/π", unit="°")
+                               "0.01 rad × 180/π", unit="°",
+                               mistakes=[(0.01, "that is the step in radians; the question "
+                                                "asks for degrees"),
+                                         (0.1, "that is one decimal; R prints two")])
     if result:
         print("  finer than the servo's 1° steps: the thesis's short reply costs almost "
               "nothing in pointing and saves 26 characters (≈ 27 ms at 9600 baud) per read")
     return result
 
 
-@core.check(hint="The joints trail the base by run.lag_s seconds; at the base's peak rate "
-                 "(°/s), how far does it turn in that time?")
+@core.check("The joints trail the base by run.lag_s seconds; at the base's peak rate "
+            "(°/s), how far does it turn in that time?",
+            "An angle is a rate times a time: keep the rate in °/s and the lag in seconds.",
+            "Use the measured lag run.lag_s (seconds), not the 20 ms loop period.")
 def check_lag_error(answer, run: "HILRun", peak_rate_deg_s: float = 60.0) -> core.CheckResult:
-    """Exercise 2: predicted peak pointing error (deg) of the Case II run from the base's
-    peak rate (0.5 rad sines of 3 s period: 0.5·2π/3 rad/s ≈ 60°/s) and the measured lag."""
+    """Exercise 3: predicted peak pointing error (deg) of the Case II run from the base's
+    peak rate (0.5 rad sines of 3 s period: 0.5·2π/3 rad/s ≈ 60°/s) and the measured lag.
+    Right within 10 %."""
     want = peak_rate_deg_s * run.lag_s
     measured = math.degrees(float(np.max(run.error)))
     result = core.check_number(answer, want, 0.1 * want, "rate × lag",
-                               f"{peak_rate_deg_s:g}°/s × {run.lag_s:.3f} s", unit="°")
+                               f"{peak_rate_deg_s:g}°/s × {run.lag_s:.3f} s", unit="°",
+                               mistakes=[(run.lag_s, "that is the lag itself (seconds), not "
+                                                     "an angle"),
+                                         (peak_rate_deg_s * 0.02, "that uses the 20 ms loop "
+                                          "period, not the measured lag")])
     if result:
         print(f"  the run's measured peak error is {measured:.1f}° (the servo's 1° steps and "
               "the filters' own lag add to the estimate)")
     return result
 
 
-def pulse_width_reference(theta_deg: float) -> int:
-    """The firmware's pulse width (µs) for a joint command: clamp to ±90°, ``int()``
-    (toward zero), ``map(val, 90, -90, 0, 180)``, ``Servo.write`` (544 + pos·1856/180)."""
-    val = max(-90, min(90, int(theta_deg)))
-    return 544 + (90 - val) * (2400 - 544) // 180
-
-
-@core.check(hint="Clamp to ±90°, truncate with int(), map 90…−90 to servo position 0…180, then "
-                 "544 µs + position·(2400 − 544)/180.")
-def check_pulse_width(answer) -> core.CheckResult:
-    """Exercise 3: a function ``theta_deg -> µs`` reproducing the firmware's pulse width,
-    checked through the harness's own decoding (:func:`thesis_lib.devices.twin.joint_from_width`)."""
-    for th in (-120.0, -90.0, -45.7, -0.4, 0.0, 0.9, 30.0, 44.99, 60.0, 90.0, 135.0):
+@core.check("Clamp to ±90°, truncate with int(), map 90…−90 to servo position 0…180, then "
+            "544 µs + position·(2400 − 544)/180.",
+            "The map runs backwards: joint +90° is servo position 0, joint −90° is 180.",
+            "Clamp before the map, and truncate toward zero (int), do not round.")
+def check_pulse_width(answer, seed: int | None = None) -> core.CheckResult:
+    """Exercise 2: a function ``theta_deg -> µs`` reproducing the firmware's pulse width,
+    checked through the harness's own decoding (:func:`thesis_lib.devices.twin.joint_from_width`)
+    on the edge cases and fresh random commands; the reference joint is computed here."""
+    refused = core.student_function(answer, "your pulse function")
+    if refused is not None:
+        return refused
+    rng = np.random.default_rng(seed)
+    commands = [-120.0, -90.0, -45.7, -0.4, 0.0, 0.9, 30.0, 44.99, 60.0, 90.0, 135.0]
+    commands += [float(v) for v in np.round(rng.uniform(-130, 130, 20), 2)]
+    for th in commands:
         ok, w = core.call_student(answer, th)
         if not ok:
             return core.not_yet("your pulse function", w)
@@ -153,13 +162,14 @@ def check_pulse_width(answer) -> core.CheckResult:
             w = float(w)
         except (TypeError, ValueError):
             return core.not_yet("your pulse function", f"it returned {w!r}, not µs")
-        joint = float(twin.joint_from_width(w))
+        joint = float(twin.joint_from_width(w)) if math.isfinite(w) else math.nan
         want = max(-90, min(90, int(th)))
-        if abs(joint - want) > 0.6:
-            hint = ("clamp to ±90° first" if abs(th) > 90 else
-                    "int() truncates toward zero" if abs(joint - round(th)) < 0.6 else None)
-            return core.not_yet("your pulse function",
-                                f"θ = {th}° gives {w:.0f} µs, which decodes to {joint:.1f}°; "
-                                f"the firmware commands {want}°", hint=hint)
-    return core.right("your pulse widths decode to the firmware's joints for all 11 commands "
-                      "(544–2400 µs, not the 1–2 ms of the thesis's Figure 17)")
+        if not abs(joint - want) <= 0.6:
+            why = ("clamp to ±90° first" if abs(th) > 90 else
+                   "int() truncates toward zero; yours rounds" if abs(joint - round(th)) < 0.6
+                   else "the map runs the other way" if abs(joint + want) < 0.6 else
+                   "it does not decode to the firmware's joint")
+            return core.not_yet("your pulse function", f"θ = {th}° gives {w:.0f} µs: {why}")
+    return core.right(f"your pulse widths decode to the firmware's joints for all "
+                      f"{len(commands)} commands (544–2400 µs, not the 1–2 ms of the thesis's "
+                      "Figure 17)")

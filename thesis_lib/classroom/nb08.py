@@ -15,8 +15,7 @@ from thesis_lib.studies import onboard_pointing
 from thesis_lib.classroom import core
 
 __all__ = ["FULL_RUN", "COLORS", "plot_motions", "plot_true_error", "summary_rows", "plot_budget",
-           "error_readout", "show_error", "make_widget", "worst_case_first_pulse_ms",
-           "sensor_phase_cycles", "check_worst_case_latency", "check_sensor_phase_100khz"]
+           "error_readout", "show_error", "make_widget", "check_worst_case_latency", "check_sensor_phase_100khz"]
 
 FULL_RUN: bool = nbsetup.FULL_RUN
 """The long motions (``THESIS_FULL_RUN=1``, set by ``make reproduce``)."""
@@ -138,34 +137,44 @@ def make_widget(runs: Mapping[tuple[str, str], onboard_pointing.ArchRun]):
 
 
 # ------------------------------------------------------------------ exercises
-def worst_case_first_pulse_ms() -> float:
-    """Onboard: a base step right after a sensor read waits one loop period for the next read;
-    that iteration filters, solves and sets the widths before the servo frame that starts
-    ``FRAME_LEAD_US`` (6 ms) after it, which sends them (PROTOCOL.md "Main loop"): 20 + 6 ms."""
-    return LOOP_MS + FRAME_LEAD_MS
-
-
-def sensor_phase_cycles(emulated_cycles: float, f_scl_hz: float,
-                        bits: int = onboard_pointing.I2C_BITS_PER_LOOP) -> float:
-    """The sensor phase on a real bus: simavr's 1 µs per bit replaced by 1 / f_SCL."""
-    return emulated_cycles - bits * 16.0 + onboard_pointing.i2c_real_cycles(bits, f_scl_hz)
-
-
 @core.check("the IK runs in the same iteration as the sensor read that sees the step; count how "
-            "long the step can wait for that read, then how long after it the next frame starts")
+            "long the step can wait for that read, then how long after it the next frame starts",
+            "The worst case: the step comes just after a sensor read. How long until the next "
+            "read?",
+            "The new widths go out with the first servo frame that starts after that "
+            "iteration's work; PROTOCOL.md says when that frame starts, relative to the "
+            "iteration.")
 def check_worst_case_latency(answer) -> core.CheckResult:
     """Exercise 1: the worst-case delay (ms) from a base step to the first new servo pulse in
-    onboard mode, from the firmware's timing alone (PROTOCOL.md "Main loop")."""
-    return core.check_number(answer, worst_case_first_pulse_ms(), 1.0,
-                             "worst case step -> first new pulse", "up to one loop period "
-                             "(20 ms) until the next sensor read, then the servo frame that starts "
-                             "6 ms after that iteration's start sends the new widths", " ms")
+    onboard mode, from the firmware's timing alone (PROTOCOL.md "Main loop"): one loop period
+    waiting for the next read, then the frame that starts ``FRAME_LEAD_MS`` after it."""
+    want = LOOP_MS + FRAME_LEAD_MS
+    return core.check_number(answer, want, 1.0, "worst case step -> first new pulse",
+                             "up to one loop period (20 ms) until the next sensor read, then the "
+                             "servo frame that starts 6 ms after that iteration's start sends "
+                             "the new widths", " ms", slips=(),
+                             mistakes=[(LOOP_MS, "that is only the wait for the next read; the "
+                                                 "pulse comes later"),
+                                       (2 * LOOP_MS, "the frame does not wait a whole loop: "
+                                                     "see when it starts in PROTOCOL.md"),
+                                       (FRAME_LEAD_MS, "that is only the frame's lead; the step "
+                                                       "may first wait for a read")])
 
 
-@core.check("at 100 kHz a bit takes 10 µs = 160 cycles; simavr charged 1 µs = 16 cycles")
+@core.check("at 100 kHz a bit takes 10 µs = 160 cycles; simavr charged 1 µs = 16 cycles",
+            "Take the emulated bus time out of the emulated cycles, then put the real bus "
+            "time in: both are bits × cycles per bit.",
+            "onboard_pointing.I2C_BITS_PER_LOOP bit times per loop; 16 MHz clock.")
 def check_sensor_phase_100khz(answer, emulated_cycles: float) -> core.CheckResult:
-    """Exercise 2: the sensor phase (cycles) of the same loop on the thesis's 100 kHz bus."""
-    want = sensor_phase_cycles(emulated_cycles, 100_000.0)
+    """Exercise 2: the sensor phase (cycles) of the same loop on the thesis's 100 kHz bus.
+    Right within 1 %."""
+    bits = onboard_pointing.I2C_BITS_PER_LOOP
+    want = emulated_cycles - bits * 16.0 + onboard_pointing.i2c_real_cycles(bits, 100_000.0)
     return core.check_number(answer, want, 0.01 * want, "sensor phase at 100 kHz",
-                             f"{emulated_cycles:.0f} emulated cycles − {onboard_pointing.I2C_BITS_PER_LOOP}"
-                             " bits × 16 + the same bits × 160", " cycles")
+                             f"{emulated_cycles:.0f} emulated cycles − {bits} bits × 16 + the "
+                             "same bits × 160", " cycles", slips=(),
+                             mistakes=[(emulated_cycles, "that is the emulated phase itself"),
+                                       (emulated_cycles + bits * 160.0, "the emulated bus time "
+                                        "is still in it: take it out first"),
+                                       (bits * 160.0, "that is only the real bus time; the "
+                                                      "phase also computes")])

@@ -27,22 +27,44 @@ DISH2_D_M, DISH2_F_HZ = 0.9, 11.7e9
 """The dish of exercise 2: 0.9 m at 11.7 GHz."""
 
 @core.check("clockwise from magnetic north first (A_z − D), then flip the sign: the thesis's "
-            "y axis points west")
+            "y axis points west",
+            "A compass reads clockwise from magnetic north; an east declination D means "
+            "magnetic north lies D east of true north.",
+            "The thesis's yaw is counter-clockwise seen from above (z up, y west); any angle "
+            "equal modulo 360° is the same pointing.")
 def check_yaw_target(answer) -> core.CheckResult:
-    """Exercise 1: Yaw_e (degrees) for A_z = 168.887°, D = +4.28°."""
+    """Exercise 1: Yaw_e (degrees) for A_z = 168.887°, D = +4.28°; compared modulo 360°."""
     exp = satellite.wrap_deg(KIEL_DECL_DEG - KIEL_AZ_DEG)
     return core.check_number(answer, exp, 0.05, "Yaw_e",
                              "the azimuth from magnetic north is A_z − D, clockwise; the thesis's "
                              "yaw turns the other way, so Yaw_e = D − A_z, wrapped to ±180°",
-                             unit="°")
+                             unit="°", period=360.0, slips=(),
+                             mistakes=[(-exp, "that is clockwise from magnetic north; the "
+                                              "thesis's yaw turns the other way"),
+                                       (-KIEL_AZ_DEG, "that is from true north: the "
+                                                      "magnetometer sees magnetic north"),
+                                       (KIEL_AZ_DEG, "that is the true azimuth, clockwise: the "
+                                                     "arm's yaw is from magnetic north, "
+                                                     "counter-clockwise"),
+                                       (-(KIEL_AZ_DEG + KIEL_DECL_DEG), "the declination's "
+                                        "sign: east declination moves magnetic north east"),
+                                       (KIEL_AZ_DEG + KIEL_DECL_DEG, "the declination's sign, "
+                                        "and the yaw's direction")])
 
 
-@core.check("λ = 299792458 / 11.7e9 metres, then θ3dB ≈ 70 λ / D degrees")
+@core.check("λ = c / f metres, then θ3dB ≈ 70 λ / D degrees",
+            "c = 299792458 m/s; f in Hz (11.7 GHz = 11.7e9 Hz); D in metres.",
+            "The 70 λ/D rule gives degrees directly: no conversion from radians.")
 def check_beamwidth(answer) -> core.CheckResult:
     """Exercise 2: θ3dB (degrees) of a 0.9 m dish at 11.7 GHz."""
     exp = sea_pointing.beamwidth_deg(DISH2_D_M, DISH2_F_HZ)
+    lam = 299792458.0 / DISH2_F_HZ
     return core.check_number(answer, exp, 0.01, "θ3dB",
-                             "λ = c/f = 0.02562 m and θ3dB ≈ 70 λ/D degrees", unit="°")
+                             "λ = c/f = 0.02562 m and θ3dB ≈ 70 λ/D degrees", unit="°",
+                             mistakes=[(2.9, "that is the 0.6 m dish at 12 GHz of the text"),
+                                       (lam / DISH2_D_M, "that is λ/D without the factor 70"),
+                                       (70 * DISH2_D_M / lam, "the ratio is upside down: "
+                                                              "λ over D")])
 
 
 def sea_motion_numbers(sea_state: int = 4, waves_from_deg: float = 60.0,

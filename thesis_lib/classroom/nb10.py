@@ -297,7 +297,10 @@ def make_widget():
 # --------------------------------------------------------------------------- exercises
 
 @core.check("build q_e = R_z(20°) ⊗ R_x(10°) with orientation.quat.from_axis_angle and "
-            "take its rotation angle; it is not 20 + 10")
+            "take its rotation angle; it is not 20 + 10",
+            "The rotation angle t of a unit quaternion q = (w, x, y, z) has cos(t/2) = w.",
+            "The w of a product of two rotations about perpendicular axes is the product of "
+            "their w's.")
 def check_total_error(answer) -> core.CheckResult:
     """Exercise 1: total error (deg) of ``q_e = R_z(20°) ⊗ R_x(10°)`` (heading 20°,
     inclination 10°)."""
@@ -305,16 +308,29 @@ def check_total_error(answer) -> core.CheckResult:
     expected = math.degrees(2 * math.acos(math.cos(a / 2) * math.cos(b / 2)))
     return core.check_number(answer, expected, 0.05, "total error", "cos(total/2) = "
                              "cos(heading/2)·cos(inclination/2) for this pair, so the angles "
-                             "add like sides of a right spherical triangle", "°")
+                             "add like sides of a right spherical triangle", "°",
+                             mistakes=[(30.0, "rotation angles do not add"),
+                                       (10.0, "that is the inclination alone"),
+                                       (20.0, "that is the heading alone"),
+                                       (expected / 2, "that is half the angle: cos(t/2) = w")])
 
 
 @core.check("write the body rates of a pure turn about the vertical, ω = R(roll)ᵀ (0, 0, ψ̇), "
-            "and read off the z component")
+            "and read off the z component",
+            "The gyro measures in the body frame; rolled by 60°, the body z axis is no longer "
+            "vertical.",
+            "Only the part of the earth-vertical rate along the body z axis reaches g_z: a "
+            "projection, the cosine of the angle between the two axes.")
 def check_thesis_yaw_rate(answer) -> core.CheckResult:
     """Exercise 2: at roll 60°, pitch 0, a turn of 10 °/s about the vertical: the rate (°/s)
     the thesis's yaw filter integrates (its ``gz``)."""
-    return core.check_number(answer, 10.0 * math.cos(math.radians(60.0)), 0.05,
+    roll = math.radians(60.0)
+    return core.check_number(answer, 10.0 * math.cos(roll), 0.05,
                              "yaw rate the thesis integrates",
                              "the gyro measures body rates: gz = ψ̇ cos(roll) = 5 °/s, and the "
                              "other 8.7 °/s appear on gy, which the thesis adds to its pitch",
-                             " °/s")
+                             " °/s",
+                             mistakes=[(10.0, "that is the rate about the vertical; the gyro "
+                                              "measures about the body axes"),
+                                       (10.0 * math.sin(roll), "that is the share on g_y"),
+                                       (-10.0 * math.sin(roll), "that is the share on g_y")])
