@@ -5,6 +5,7 @@ They are scripts run by ``make``, not a package; the tests import them by path.
 from __future__ import annotations
 
 import importlib.util
+import sys
 from types import ModuleType
 
 from thesis_lib.paths import ROOT
@@ -17,5 +18,6 @@ def load_script(relpath: str) -> ModuleType:
     if spec is None or spec.loader is None:
         raise ImportError(f"cannot load {path}")
     mod = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault(spec.name, mod)      # dataclasses look their module up there
     spec.loader.exec_module(mod)
     return mod

@@ -66,7 +66,7 @@ import numpy as np
 __all__ = ["RIGHT", "NOT_YET", "CheckResult", "Readout", "is_unanswered", "check", "right",
            "not_yet", "unanswered", "check_number", "check_numbers", "diagnose_number",
            "diagnose_vector", "angle_diff", "call_student", "student_function", "library_use",
-           "recording", "TRIES", "UNIT_SLIPS", "build_interact", "close_figure"]
+           "recording", "genuine_check", "grade_line", "TRIES", "UNIT_SLIPS", "build_interact", "close_figure"]
 
 RIGHT = "✔ right"
 NOT_YET = "✘ not yet"
@@ -147,7 +147,7 @@ _RECORDERS: list[list] = []
 
 
 def _emit(result: CheckResult) -> CheckResult:
-    if _DEPTH[0] == 0:
+    if _DEPTH[0] == 0 and not _QUIET[0]:
         print(result.message)
     return result
 
@@ -177,17 +177,53 @@ def unanswered(hint: str) -> CheckResult:
 class recording:
     """Context manager: collect ``(check, result)`` of every decorated check called inside.
 
-    The grader (:mod:`thesis_lib.classroom.grading`) uses it to read the result of the real
-    check, not a printed line a submission could imitate.
+    The grader (``tools/grade.py``) uses it, quiet (nothing printed, no try counted), to read
+    the result of the real check rather than a printed line a submission could imitate.
     """
+
+    def __init__(self, quiet: bool = False) -> None:
+        self.quiet = quiet
 
     def __enter__(self) -> list:
         self.calls: list = []
         _RECORDERS.append(self.calls)
+        if self.quiet:
+            _QUIET[0] += 1
         return self.calls
 
     def __exit__(self, *exc: Any) -> None:
         _RECORDERS.remove(self.calls)
+        if self.quiet:
+            _QUIET[0] -= 1
+
+
+_QUIET = [0]
+"""Inside a quiet :class:`recording`: checks neither print nor count tries."""
+
+
+def genuine_check(fn: Any, name: str) -> bool:
+    """``fn`` is the decorated check ``name`` (``"thesis_lib.classroom.nb04.check_ax"``) of
+    this package: made by :func:`check` here, wrapping a function written in the classroom
+    package's own files (not a look-alike defined in a notebook)."""
+    import os
+
+    inner = getattr(fn, "__wrapped__", None)
+    code = getattr(inner, "__code__", None)
+    return (getattr(fn, "__code__", None) is _WRAPPER_CODE and code is not None
+            and os.path.dirname(os.path.abspath(code.co_filename)) == _CLASSROOM_DIR
+            and getattr(fn, "exercise_key", None) == name)
+
+
+def grade_line(exercise: str, token: str, calls: list, names: Iterable[str]) -> str:
+    """The grader's line for one exercise: ``GRADE {json}``, ``ok`` if a genuine check of
+    ``names`` ran inside the recording and found the answer right."""
+    import json
+
+    names = list(names)
+    ran = [(fn, res) for fn, res in calls if any(genuine_check(fn, n) for n in names)]
+    return "GRADE " + json.dumps({"exercise": exercise, "token": token,
+                                  "ran": len(ran), "ok": bool(ran) and all(r.ok for _, r in ran),
+                                  "answered": any(r.answered for _, r in ran)})
 
 
 def check(hint: str, *more_hints: str) -> Callable[[Callable[..., CheckResult]],
@@ -226,7 +262,7 @@ def check(hint: str, *more_hints: str) -> Callable[[Callable[..., CheckResult]],
                 if not isinstance(out, CheckResult):
                     raise TypeError(f"{fn.__qualname__} returned {type(out).__name__}, "
                                     "not a CheckResult (use core.right / core.not_yet)")
-                if out.answered and not out.ok:
+                if out.answered and not out.ok and not _QUIET[0]:
                     TRIES[key] = n = TRIES.get(key, 0) + 1
                     k = min(n, len(hints))
                     out = CheckResult(False, True, f"{out.message}\n  try {n}; hint {k}/"
@@ -237,9 +273,19 @@ def check(hint: str, *more_hints: str) -> Callable[[Callable[..., CheckResult]],
         wrapper.hint = hints[0]
         wrapper.hints = hints
         wrapper.exercise_key = key
-        wrapper.__thesis_check__ = True
         return wrapper
     return deco
+
+
+def _wrapper_code() -> Any:
+    @check("")
+    def probe(answer: Any) -> CheckResult:
+        return right("")
+    return probe.__code__
+
+
+_WRAPPER_CODE = _wrapper_code()
+_CLASSROOM_DIR = __import__("os").path.dirname(__import__("os").path.abspath(__file__))
 
 
 #: Unit slips a number answer is tested for: (name of the slip, factor, fix).
