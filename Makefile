@@ -9,9 +9,12 @@ NOTEBOOKS := $(sort $(wildcard notebooks/[0-9]*.ipynb))
 export MPLBACKEND := Agg
 export PYTHONHASHSEED := 0
 
-.PHONY: setup sysdeps firmware web reproduce book test test-fast bench strip student clean
+.PHONY: setup venv sysdeps firmware web reproduce book test test-fast bench strip student grade clean
 
 setup: $(STAMP) sysdeps
+
+# The Python side alone (no system packages, no sudo): what `make student` and `make grade` need.
+venv: $(STAMP)
 
 # Python side: a venv with the exact pins of environment.txt; a .pth file puts this checkout
 # (thesis_lib) on the venv's path.
@@ -81,9 +84,15 @@ test-fast: setup
 bench: setup firmware web
 	$(PY) benchmarks/run.py
 
-# Student copies: every notebook without its solution cells, in build/student/.
-student: setup
+# Student copies: every notebook without its solution cells, in build/student/ (Python only).
+student: venv
 	$(PY) tools/make_student.py --out build/student
+
+# Grade a class: SUBMISSIONS=DIR holds DIR/<student>/<notebook>.ipynb; writes DIR/grades.csv and
+# DIR/feedback/<student>/<notebook>.ipynb (executed, with the feedback). Python only, offline.
+grade: venv
+	@test -n "$(SUBMISSIONS)" || { echo "make grade: set SUBMISSIONS=DIR (DIR/<student>/<notebook>.ipynb)" >&2; exit 2; }
+	env -u THESIS_FULL_RUN $(PY) tools/grade.py "$(SUBMISSIONS)"
 
 # Remove outputs from the notebooks before committing.
 strip: setup

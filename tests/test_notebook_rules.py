@@ -3,7 +3,10 @@
 Per notebook: no code cell over 25 lines; at most 6 ``assert`` lines in all; at least one
 ipywidgets widget (built in a cell marked ``# NBVAL_IGNORE_OUTPUT``); at least two cells tagged
 ``exercise``, each immediately followed by its worked solution, a code cell tagged ``solution``
-with its source collapsed (``"jupyter": {"source_hidden": true}``); the first statement of the
+with its source collapsed (``"jupyter": {"source_hidden": true}``); one exercise form (issue 20:
+metadata ``"exercise": "nbNN-name"`` and ``"points"``, ``answer = ...`` or the function the text
+names, the cell ending with its ``nbNN.check_…`` call, which the solution ends with too, unchanged,
+so ``tools/grade.py`` can grade it); the first statement of the
 first code cell is ``from thesis_lib import nbsetup``; no committed outputs; no single-letter
 aliases (``import x as S``), and one alias means one module across all notebooks.
 """
@@ -158,3 +161,46 @@ def test_classroom_module_and_headless_widget_test(nb: Path) -> None:
                if f"nb{number}" in (text := t.read_text(encoding="utf-8"))
                and ".widget.result" in text]
     assert drivers, f"{nb.name}: no test drives classroom.nb{number}'s widget headless"
+
+
+EXERCISE_ID = re.compile(r"nb\d\d-[a-z0-9][a-z0-9-]*$")
+
+
+def _check_statements(tree: ast.Module) -> list[str]:
+    """``ast.dump`` of the top-level statements that call a ``….check_…(...)``."""
+    def calls_check(node: ast.AST) -> bool:
+        return any(isinstance(n, ast.Call) and isinstance(n.func, ast.Attribute)
+                   and n.func.attr.startswith("check_") for n in ast.walk(node))
+    return [ast.dump(st) for st in tree.body if calls_check(st)]
+
+
+@pytest.mark.parametrize("nb", NOTEBOOKS, ids=IDS)
+def test_one_exercise_form(nb: Path) -> None:
+    cs = cells(nb)
+    seen = set()
+    for i, c in enumerate(cs):
+        if "exercise" not in tags(c):
+            continue
+        meta = c.get("metadata", {})
+        ex_id, points = meta.get("exercise"), meta.get("points")
+        where = f"{nb.name}: exercise cell {i}"
+        assert isinstance(ex_id, str) and EXERCISE_ID.match(ex_id), (
+            f'{where}: metadata "exercise" must be an id like "nb{nb.name[:2]}-name", got {ex_id!r}')
+        assert ex_id.startswith(f"nb{nb.name[:2]}-"), f"{where}: id {ex_id!r} names another notebook"
+        assert ex_id not in seen, f"{where}: exercise id {ex_id!r} twice"
+        seen.add(ex_id)
+        assert isinstance(points, (int, float)) and not isinstance(points, bool) and points > 0, (
+            f'{where}: metadata "points" must be a positive number, got {points!r}')
+        tree = ast.parse(python_source(c))
+        answers = any(isinstance(st, ast.Assign) and any(
+            isinstance(t, ast.Name) and t.id == "answer" for t in st.targets) for st in tree.body)
+        defines = any(isinstance(st, ast.FunctionDef) for st in tree.body)
+        assert answers or defines, f"{where}: assign `answer = ...` or define the function asked for"
+        checks = _check_statements(tree)
+        assert checks, f"{where}: no check call (nb{nb.name[:2]}.check_…)"
+        body = [ast.dump(st) for st in tree.body]
+        assert body[-len(checks):] == checks, f"{where}: the check call must end the cell"
+        assert f"nb{nb.name[:2]}.check_" in src(c), f"{where}: it must call its own nb{nb.name[:2]}'s check"
+        sol = ast.parse(python_source(cs[i + 1]))
+        assert [ast.dump(st) for st in sol.body][-len(checks):] == checks, (
+            f"{nb.name}: solution cell {i + 1} must end with the exercise's check call, unchanged")

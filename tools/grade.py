@@ -306,6 +306,7 @@ def assemble(teacher: dict, submission: dict, token: str, refused: dict[str, str
             if c["cell_type"] == "code":
                 c["outputs"], c["execution_count"] = [], None
             c["source"] = source(c)
+            c.setdefault("id", secrets.token_hex(4))
             cells.append(nbformat.from_dict(c))
             continue
         ex = exs[str(c.get("metadata", {}).get("exercise", ""))] if \
@@ -387,10 +388,11 @@ def run(nb: nbformat.NotebookNode, cwd: Path, cell_limit: float, time_limit: flo
                     client.execute_cell(cell, i)
                 except DeadKernelError:
                     return i, "the kernel died"
-                if time.monotonic() - t0 >= client.timeout - 0.5 and not _error_of(cell):
+                if time.monotonic() - t0 >= client.timeout - 0.5:
+                    cell.outputs = [o for o in cell.outputs if o.get("output_type") != "error"]
                     cell.outputs.append(nbformat.v4.new_output(
-                        "error", ename="TimeoutError",
-                        evalue=f"interrupted after {client.timeout} s", traceback=[]))
+                        "error", ename="TimeoutError", evalue=f"it ran over the time limit of "
+                        f"a cell ({client.timeout} s) and was interrupted", traceback=[]))
     finally:
         if env_full is not None:
             os.environ["THESIS_FULL_RUN"] = env_full

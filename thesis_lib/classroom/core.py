@@ -483,8 +483,8 @@ def library_use(fn: Any) -> str | None:
 
     for co in _code_objects(code):
         for name in co.co_names:
-            if name in ("__import__", "import_module") or (
-                    name in glob and _is_library(glob[name])):
+            if name in ("__import__", "import_module") or name.split(".")[0] == "thesis_lib" \
+                    or (name in glob and _is_library(glob[name])):
                 return f"it calls thesis_lib's implementation (`{name}`)"
             if name in glob and callable(glob[name]) and glob[name] is not obj and \
                     not hasattr(builtins, name) and _calls_library_inside(glob[name]):
