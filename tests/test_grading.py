@@ -121,7 +121,7 @@ def _share(rows: list[dict], student: str) -> float:
 
 
 def _stream(cell: dict) -> str:
-    return "".join(o.get("text", "") for o in cell.get("outputs", [])
+    return "".join("".join(o.get("text", "")) for o in cell.get("outputs", [])
                    if o.get("output_type") == "stream")
 
 

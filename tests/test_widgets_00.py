@@ -116,3 +116,22 @@ def test_listed_file_names_match_the_notebooks_present() -> None:
                 f"notebook {present[n.number]} is here: set its entry in classroom.nb00.NOTEBOOKS "
                 f"to file={present[n.number]!r}, status='ready', then run "
                 "`python tools/start_here_tables.py`")
+
+
+def test_lab_times_have_one_source_the_notebooks_headers() -> None:
+    """00's course map shows each notebook's own header lab time (issue 20): every notebook
+    present states one, and no entry of classroom.nb00.NOTEBOOKS keeps a second number."""
+    import json
+
+    for nb in sorted((ROOT / "notebooks").glob("[0-9]*.ipynb")):
+        minutes = nb00.header_lab_minutes(nb)
+        assert minutes and minutes > 0, f"{nb.name}: no 'Lab time about N min' in its header"
+        entry = next(n for n in nb00.NOTEBOOKS if n.number == nb.name[:2])
+        assert entry.lab_minutes == minutes
+        assert entry.lab_minutes_fallback is None, (
+            f"{nb.name} exists: its lab time is its header's, drop the number in NOTEBOOKS")
+        text = "".join("".join(c["source"]) for c in json.loads(
+            (ROOT / "notebooks" / "00_start_here.ipynb").read_text(encoding="utf-8"))["cells"])
+        assert re.search(rf"\| {entry.number} \| \[.*\| {minutes} min", text), (
+            f"00_start_here's course map does not show {nb.name}'s {minutes} min")
+    assert nb00.LAB_TIME.search("**Lab time:** about 40\nminutes").group(1) == "40"

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 from thesis_lib.classroom import core
 
-__all__ = ["Notebook", "NOTEBOOKS", "GLOSSARY", "SYMBOLS", "EQUATION_SUPPLEMENT", "resolve",
+__all__ = ["Notebook", "NOTEBOOKS", "LAB_TIME", "header_lab_minutes", "GLOSSARY", "SYMBOLS", "EQUATION_SUPPLEMENT", "resolve",
            "equation_index", "lookup", "make_widget", "check_eqm", "check_eq26_function",
            "check_learning_rate_name"]
 
@@ -29,47 +29,78 @@ class Notebook:
     file: str
     title: str
     teaches: str
-    lab_minutes: int
-    """Class time a lab needs (reading, widgets, exercises), an estimate by the author."""
+    lab_minutes_fallback: int | None
+    """Lab time of a notebook not written yet (``None`` once it exists: its header says it)."""
     sections: str
     """Thesis sections it covers."""
     status: str = "ready"
 
+    @property
+    def lab_minutes(self) -> int | None:
+        """Class time a lab needs (reading, widgets, exercises), as the notebook's own header
+        states it ("Lab time about 45 min"): one source; the fallback only while it is absent."""
+        from thesis_lib.paths import ROOT
+
+        path = ROOT / "notebooks" / self.file
+        found = header_lab_minutes(path) if path.is_file() else None
+        return found if found is not None else self.lab_minutes_fallback
+
+
+LAB_TIME = re.compile(r"lab\s+time\W*\s*(?:about|≈|~)?\s*(\d+)\s*min", re.I)
+"""How a notebook's header states its lab time: "Lab time about 45 min", "**Lab time:** about 40
+minutes"."""
+
+
+def header_lab_minutes(path) -> int | None:
+    """The lab time (minutes) stated in the header of the notebook at ``path`` (its first three
+    markdown cells), or ``None`` if it states none."""
+    import json
+    from pathlib import Path
+
+    cells = json.loads(Path(path).read_text(encoding="utf-8")).get("cells", [])
+    header = [c for c in cells if c.get("cell_type") == "markdown"][:3]
+    for c in header:
+        src = c.get("source", "")
+        m = LAB_TIME.search("".join(src) if isinstance(src, list) else str(src))
+        if m:
+            return int(m.group(1))
+    return None
+
 
 NOTEBOOKS: tuple[Notebook, ...] = (
     Notebook("00", "00_start_here.ipynb", "Start here",
-             "what the package is, the order of the notebooks, glossary, symbols, equations", 15,
+             "what the package is, the order of the notebooks, glossary, symbols, equations", None,
              "—"),
     Notebook("01", "01_rotations_euler.ipynb", "Rotations and Euler ZYX",
              "frames as homogeneous transforms; roll, pitch, yaw; the ZYX round trip and gimbal lock",
-             45, "§2.2–2.3, Eq 2.1–2.7"),
+             None, "§2.2–2.3, Eq 2.1–2.7"),
     Notebook("02", "02_forward_kinematics.ipynb", "Forward kinematics of the arm",
              "the DH model of the RRR arm on a moving base, and where its end-effector points",
-             60, "§2.4, §2.5.3, §4.1, Eq 2.8–2.10, 2.21, 4.1"),
+             None, "§2.4, §2.5.3, §4.1, Eq 2.8–2.10, 2.21, 4.1"),
     Notebook("03", "03_inverse_kinematics.ipynb", "Inverse kinematics of the pointing",
              "solving for the joints: the thesis's gradient method (η, ζ), damped least squares, "
-             "the closed form; Case I/II, Table 6", 75, "§2.5, §5.1, §5.4, Eq 2.11–2.22"),
+             "the closed form; Case I/II, Table 6", None, "§2.5, §5.1, §5.4, Eq 2.11–2.22"),
     Notebook("04", "04_tilt_heading.ipynb", "Tilt and heading from the IMU",
-             "roll and pitch from gravity, tilt-compensated yaw from the magnetometer", 60,
+             "roll and pitch from gravity, tilt-compensated yaw from the magnetometer", None,
              "§3.2, Eq 3.1–3.11"),
     Notebook("05", "05_sensor_noise_shapiro.ipynb", "Sensor noise and Shapiro–Wilk",
-             "conditioning raw counts; is the angle noise Gaussian? (W and p vs sample size)", 45,
+             "conditioning raw counts; is the angle noise Gaussian? (W and p vs sample size)", None,
              "§3.3.1, §5.2, Eq 3.12–3.13, 5.1"),
     Notebook("06", "06_kalman_tuning.ipynb", "The Kalman filter and its tuning",
              "the 2-state angle/bias filter of the sketch; choosing Q and R against motion capture",
-             90, "§3.3, §5.3, Eq 3.14–3.31"),
+             None, "§3.3, §5.3, Eq 3.14–3.31"),
     Notebook("07", "07_prototype.ipynb", "The prototype from a notebook",
              "the whole loop — IMU, Kalman, serial link, IK, servos — on the emulated Arduino",
-             60, "§4.3, §5.4"),
+             None, "§4.3, §5.4"),
     Notebook("08", "08_onboard.ipynb", "Onboard vs host pointing",
              "why the thesis's loop was slow, and the IK moved onto the Arduino: true pointing "
-             "error, latency and cycle budget of both architectures", 45, "§4.3, §5.4, §6"),
+             "error, latency and cycle budget of both architectures", None, "§4.3, §5.4, §6"),
     Notebook("09", "09_sea.ipynb", "A ship at sea, a satellite",
              "the pointing arm on a rolling ship tracking a satellite, end to end: look angles, "
-             "a JONSWAP sea, none / host-in-the-loop / onboard", 60, "§1, §4.3, §6"),
+             "a JONSWAP sea, none / host-in-the-loop / onboard", None, "§1, §4.3, §6"),
     Notebook("10", "10_estimators.ipynb", "Attitude estimators vs the state of the art",
              "why the thesis's three Kalman filters fail on real motion (BROAD); VQF, Madgwick, "
-             "Mahony, Fusion and the firmware's own quaternion filter compared", 60,
+             "Mahony, Fusion and the firmware's own quaternion filter compared", None,
              "§3.3, §5.3, Eq 3.6–3.11, 3.24–3.31"),
 )
 """The course, in order (08–10 are being written by other issues; their file names may change)."""
