@@ -91,7 +91,7 @@ def make_widget():
 
 # ------------------------------------------------------------------------------- exercises
 @core.check("Keep n = 50 and slide `start`: p jumps around. If the noise is Gaussian, "
-            "how often does p fall below 0.05 by chance alone?",
+            "how often does p fall below the test's level by chance alone?",
             "Under the null hypothesis p is uniformly distributed on (0, 1).",
             "The level of a test is its false-alarm rate; the answer is a fraction, not a "
             "percentage.")
