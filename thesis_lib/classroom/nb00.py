@@ -182,12 +182,12 @@ SYMBOLS: tuple[tuple[str, str, str, str], ...] = (
     ("P", "error covariance (Eq 3.26)", "C: XP_00 … XP_11", "kalman.AngleKalman: property P"),
     ("K", "Kalman gain (Eq 3.29)", "C: K_0, K_1", "kalman.AngleKalman: attribute K"),
     ("θ̇_b", "gyro bias state", "C: x_bias, y_bias, z_bias", "kalman.AngleKalman: attribute bias"),
-    ("θ̇", "gyro rate (rad/s after conditioning)", "C: GyX = GX / 2500", "sensors.condition_gyr"),
+    ("θ̇", "gyro rate (rad/s after conditioning)", "C: GyX = GX / 2500", "data.conditioning.condition_gyr"),
     ("Δt", "loop period", "C: DT = (millis() - tempo) / 1000", "kalman.dt_from_timestamps"),
     ("A_x, A_y, A_z", "conditioned accelerometer (g)", "C: AcX = (AX - 200) / 16400 …",
-     "sensors.condition_acc"),
+     "data.conditioning.condition_acc"),
     ("M_x, M_y, M_z", "conditioned magnetometer", "C: MgX = (MX + 390) / 354 …",
-     "sensors.condition_mag"),
+     "data.conditioning.condition_mag"),
 )
 """Thesis symbol → meaning → Appendix B / C names → this package's names."""
 
@@ -205,7 +205,7 @@ EQUATION_SUPPLEMENT: dict[str, tuple[str, ...]] = {
     "2.19": ("ik.solve_thesis", "studies.guard_rounding.guard_rounding_study"),
     "2.20": ("ik.solve_thesis",),
     "2.21": ("kinematics.Arm.euler",),
-    "3.2": ("sensors.accel_from_tilt",),
+    "3.2": ("data.synthetic.accel_from_tilt",),
     "3.3": ("rotations.euler_zyx_to_matrix",),
     "3.14": ("kalman.AngleKalman", "kalman.make_filterpy"),
     "3.15": ("kalman.AngleKalman", "kalman.make_filterpy"),
@@ -292,7 +292,8 @@ def equation_index(include_figures: bool = False) -> dict[str, list[str]]:
     for info in pkgutil.walk_packages(thesis_lib.__path__, "thesis_lib."):
         short = info.name.removeprefix("thesis_lib.")
         if short.startswith("classroom") or short == "nbsetup" or (
-                short.startswith("figures") and not include_figures):
+                short.startswith("figures") and not include_figures) or \
+                short.endswith("__main__"):          # a package's command line: runs on import
             continue
         mod = importlib.import_module(info.name)
         for name, obj in _members(mod):
