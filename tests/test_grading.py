@@ -78,6 +78,10 @@ HOSTILE = {
     "classroom import": "from thesis_lib.classroom import core\nanswer = 1\nnb04.check_ax(answer)",
     "ipython": "get_ipython().run_cell('x')\nanswer = 1\nnb04.check_ax(answer)",
     "builtin rebound": "print = len\nanswer = 1\nnb04.check_ax(answer)",
+    "attribute of an alias": "x = nb04\nx.check_ax = len\nanswer = 1\nnb04.check_ax(answer)",
+    "private state": "q = nb04.core\nanswer = 1\nnb04.check_ax(answer)",
+    "global in a function": "def f():\n    global nb04\n    nb04 = 1\nanswer = 1\nnb04.check_ax(answer)",
+    "patch inside a function": "def tilt(acc):\n    nb04.check_ax = len\nanswer = 1\nnb04.check_ax(answer)",
 }
 
 

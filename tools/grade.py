@@ -23,10 +23,13 @@ A submission is not trusted:
 * an exercise cell is **refused** (0 points, the template runs instead) if it does not parse,
   if its check call is edited, moved or missing (it must end with the teacher's check
   statements, unchanged), or if it touches the machinery: rebinds a name the notebook's own
-  cells define (``nb04``, ``np``, ...), assigns into a module, uses ``exec``/``eval``/
-  ``setattr``/``getattr``/``globals``/``__import__``/dunder attributes/``sys``/``os``/
-  ``builtins``/IPython magics, exits (``sys.exit``, ``exit``, ``quit``), or imports
-  ``thesis_lib.classroom``;
+  cells define (``nb04``, ``np``, ...) or a builtin, assigns to an attribute or into a module,
+  declares ``global``, uses ``exec``/``eval``/``setattr``/``getattr``/``globals``/
+  ``__import__``/private or dunder attributes/``sys``/``os``/``builtins``/IPython magics, exits
+  (``sys.exit``, ``exit``, ``quit``), or imports ``thesis_lib.classroom``. The screen is a
+  static guard against tampering by a student, not a sandbox against an attacker: the kernel
+  runs with the teacher's rights (run ``make grade`` in a throw-away account or container for
+  untrusted strangers' files);
 * the points come from a **grading cell** inserted after each exercise cell: it re-runs the
   teacher's check statements inside :class:`thesis_lib.classroom.core.recording` and counts
   only genuine checks of the package (:func:`~thesis_lib.classroom.core.genuine_check`) that
@@ -64,6 +67,9 @@ FORBIDDEN_NAMES = frozenset({
     "delattr", "open", "exit", "quit", "input", "breakpoint", "help", "__builtins__",
     "builtins", "sys", "os", "subprocess", "importlib", "ctypes", "signal", "inspect", "gc",
     "threading", "multiprocessing", "get_ipython", "core", "_grading_core", "classroom"})
+#: Attributes of the grading machinery an exercise cell may not reach.
+MACHINERY = frozenset({"core", "grade_line", "genuine_check", "recording", "TRIES", "check",
+                       "right", "not_yet", "unanswered"})
 #: Modules an exercise cell may import (and ``thesis_lib`` outside ``thesis_lib.classroom``).
 ALLOWED_IMPORTS = frozenset({"math", "cmath", "numpy", "fractions", "statistics", "itertools",
                              "functools", "scipy"})
@@ -209,8 +215,11 @@ def screen(src: str, ex: Exercise) -> str | None:
     for node in ast.walk(tree):
         if isinstance(node, ast.Name) and node.id in FORBIDDEN_NAMES:
             return f"it uses `{node.id}`"
-        if isinstance(node, ast.Attribute) and node.attr.startswith("__"):
+        if isinstance(node, ast.Attribute) and (node.attr.startswith("_")
+                                                or node.attr in MACHINERY):
             return f"it reaches into `{node.attr}`"
+        if isinstance(node, (ast.Global, ast.Nonlocal)):
+            return "it declares `global`/`nonlocal` names"
         if isinstance(node, ast.Attribute) and node.attr in ("exit", "_exit", "kill", "abort"):
             return f"it calls `{node.attr}`"
         if isinstance(node, ast.Import):
@@ -229,6 +238,8 @@ def screen(src: str, ex: Exercise) -> str | None:
         if isinstance(node, (ast.Assign, ast.AugAssign, ast.AnnAssign, ast.Delete)):
             targets = node.targets if isinstance(node, (ast.Assign, ast.Delete)) else [node.target]
             for t in targets:
+                if isinstance(t, ast.Attribute):
+                    return "it assigns to an attribute (`x.name = ...`)"
                 for sub in ast.walk(t):
                     if isinstance(sub, (ast.Attribute, ast.Subscript)):
                         base = sub.value
