@@ -6,10 +6,13 @@
 ``DIR/feedback/<student>/<notebook>.ipynb``: the notebook as it was graded, executed, with the
 feedback the student sees under each exercise, a line from the grader after it, and a summary.
 
-Why a small runner on nbclient, not nbgrader 0.9.6 or otter-grader 7.0.0: both are in the
-registry, but nbgrader needs its own course database, exchange directory and ``autograded``
-cell ids and grades with test cells of its own, and otter needs its own assignment format
-(``# ASSIGNMENT CONFIG``, ``otter assign`` and grading in Docker by default); the
+Why a small runner on nbclient, not nbgrader 0.9.6 or otter-grader 7.0.0 (both in the registry;
+judged from their documentation, neither installed): both can grade offline, but nbgrader needs
+its own course directory, gradebook database and cell ids (``nbgrader generate_assignment`` /
+``autograde``) and grades with hidden test cells of its own, and otter needs its own assignment
+format (``otter assign``) and grades in Docker containers by default (its non-container mode is
+the documented fallback for machines without Docker); both would mean rewriting every exercise
+and a system service or a second copy of each notebook for this package. The
 notebooks already carry everything a grader needs — exercise cells tagged ``exercise`` with
 their ``points`` and ``exercise`` id in the metadata, each ending with a ``check_…`` call of
 ``thesis_lib.classroom`` — and the project already has a stall-free nbclient client
@@ -18,8 +21,9 @@ whose cells follow that form (``tests/test_notebook_rules.py``), also ones added
 
 A submission is not trusted:
 
-* only its **exercise cells** are taken (matched by the ``exercise`` id); every other cell is
-  the teacher's (an edited one is reported and replaced by the original);
+* only its **exercise cells** are taken (matched by the ``exercise`` id; a cell tagged
+  ``solution`` right after one, as in the teacher's copy, answers it instead, under the same
+  rules); every other cell is the teacher's (an edited one is reported and the original run);
 * an exercise cell is **refused** (0 points, the template runs instead) if it does not parse,
   if its check call is edited, moved or missing (it must end with the teacher's check
   statements, unchanged), or if it touches the machinery: rebinds a name the notebook's own
