@@ -104,6 +104,9 @@ def test_diagnoses_name_the_slip() -> None:
     assert "order of magnitude" in d(250.0, expected=2.5)
     assert "close" in d(2.004, expected=2.0)
     assert "that one" == core.diagnose_number(7.0, 2.0, 1e-3, mistakes=[(7.0, "that one")])
+    # a mistake's tolerance scales with its size: 0.866 is not the tiny 1/7505.7
+    assert "rad/s per count" not in nb04.check_gyro_divisor(0.866).message
+    assert "rad/s per count" in nb04.check_gyro_divisor(1 / 7505.7).message
     assert "2" not in d(17.3, expected=2.0).replace("±0.001", "")
     assert core.check_number(-181.0, 179.0, 0.01, "a", period=360.0)
     assert not core.check_number(-181.0, 179.0, 0.01, "a")

@@ -312,8 +312,9 @@ def diagnose_number(value: float, expected: float, tol: float, *, unit: str = ""
     a unit slip (``value × factor`` would be right), a power of ten, close but outside the
     tolerance, and else the size of the miss as a ratio class (no direction: no bisection).
     """
-    for wrong, meaning in mistakes:
-        if _close(value, wrong, tol, period):
+    for wrong, meaning in mistakes:      # the tolerance scaled to the mistake's size
+        scaled = tol * abs(wrong) / abs(expected) if expected != 0 else tol
+        if _close(value, wrong, max(scaled, 1e-12 * abs(wrong)), period):
             return meaning
     if expected != 0 and _close(-value, expected, tol, period):
         return "the size is right but the sign is wrong"
