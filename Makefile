@@ -90,8 +90,9 @@ student: venv
 
 # Grade a class: SUBMISSIONS=DIR holds DIR/<student>/<notebook>.ipynb; writes DIR/grades.csv and
 # DIR/feedback/<student>/<notebook>.ipynb (executed, with the feedback). Python only, offline.
-grade: venv
+grade:
 	@test -n "$(SUBMISSIONS)" || { echo "make grade: set SUBMISSIONS=DIR (DIR/<student>/<notebook>.ipynb)" >&2; exit 2; }
+	@$(MAKE) -s venv
 	env -u THESIS_FULL_RUN $(PY) tools/grade.py "$(SUBMISSIONS)"
 
 # Remove outputs from the notebooks before committing.
