@@ -204,3 +204,9 @@ def test_one_exercise_form(nb: Path) -> None:
         sol = ast.parse(python_source(cs[i + 1]))
         assert [ast.dump(st) for st in sol.body][-len(checks):] == checks, (
             f"{nb.name}: solution cell {i + 1} must end with the exercise's check call, unchanged")
+        bound = lambda tree: {t.id for st in tree.body for n in ast.walk(st)
+                              if isinstance(st, ast.Assign) for t in [n]
+                              if isinstance(t, ast.Name) and isinstance(t.ctx, ast.Store)}
+        missing = bound(tree) - bound(sol)
+        assert not missing, (f"{nb.name}: solution cell {i + 1} stands in for the exercise (the "
+                             f"grader runs it instead) but does not define {sorted(missing)}")

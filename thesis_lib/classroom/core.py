@@ -55,7 +55,9 @@ directly; the widget tests set ``ui.widget.children[i].value`` headless and read
 """
 from __future__ import annotations
 
+import contextlib
 import functools
+import io
 import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
@@ -250,13 +252,16 @@ def check(hint: str, *more_hints: str) -> Callable[[Callable[..., CheckResult]],
 
         @functools.wraps(fn)
         def wrapper(answer: Any, *args: Any, **kwargs: Any) -> CheckResult:
+            said = io.StringIO()
             if is_unanswered(answer):
                 out = CheckResult(False, False, f"… not answered yet (replace the ... ). "
                                                 f"hint: {hints[0]}")
             else:
                 _DEPTH[0] += 1
+                said = io.StringIO()      # what the check prints goes after its verdict
                 try:
-                    out = fn(answer, *args, **kwargs)
+                    with contextlib.redirect_stdout(said):
+                        out = fn(answer, *args, **kwargs)
                 finally:
                     _DEPTH[0] -= 1
                 if not isinstance(out, CheckResult):
@@ -269,7 +274,10 @@ def check(hint: str, *more_hints: str) -> Callable[[Callable[..., CheckResult]],
                                                    f"{len(hints)}: {hints[k - 1]}")
             for calls in _RECORDERS:
                 calls.append((wrapper, out))
-            return _emit(out)
+            _emit(out)
+            if is_unanswered(answer) is False and said.getvalue() and not _QUIET[0]:
+                print(said.getvalue(), end="")
+            return out
         wrapper.hint = hints[0]
         wrapper.hints = hints
         wrapper.exercise_key = key
