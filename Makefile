@@ -90,10 +90,11 @@ student: venv
 
 # Grade a class: SUBMISSIONS=DIR holds DIR/<student>/<notebook>.ipynb; writes DIR/grades.csv and
 # DIR/feedback/<student>/<notebook>.ipynb (executed, with the feedback). Python only, offline.
+# TIME_LIMIT=s: seconds per notebook (default 900; notebook 09 needs the most).
 grade:
 	@test -n "$(SUBMISSIONS)" || { echo "make grade: set SUBMISSIONS=DIR (DIR/<student>/<notebook>.ipynb)" >&2; exit 2; }
 	@$(MAKE) -s venv
-	env -u THESIS_FULL_RUN $(PY) tools/grade.py "$(SUBMISSIONS)"
+	env -u THESIS_FULL_RUN $(PY) tools/grade.py "$(SUBMISSIONS)" $(if $(TIME_LIMIT),--time-limit $(TIME_LIMIT))
 
 # Remove outputs from the notebooks before committing.
 strip: setup

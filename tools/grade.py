@@ -63,7 +63,7 @@ import nbformat
 ROOT = Path(__file__).resolve().parent.parent
 EXERCISE_TAG, SOLUTION_TAG, GRADING_TAG = "exercise", "solution", "grading"
 CELL_LIMIT_S = 60.0
-NOTEBOOK_LIMIT_S = 600.0
+NOTEBOOK_LIMIT_S = 900.0
 
 #: Names an exercise cell may not use (the machinery, the process, introspection).
 FORBIDDEN_NAMES = frozenset({
