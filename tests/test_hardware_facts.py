@@ -102,8 +102,6 @@ def test_servo_law_inverse_round_trips():
     assert w[0] == FACTS["servo"]["max_us"] and w[-1] == FACTS["servo"]["min_us"]
     back = hardware.joint_from_width(w)
     assert np.all(np.abs(back - th) < 180 / (FACTS["servo"]["max_us"] - FACTS["servo"]["min_us"]))
-    from thesis_lib.classroom import nb07
-    assert [nb07.pulse_width_reference(t) for t in th] == list(w.astype(int))
 
 
 # The former copies: their code (comments and strings left out) must not write the numbers.

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 from thesis_lib.classroom import core
 
-__all__ = ["Notebook", "NOTEBOOKS", "GLOSSARY", "SYMBOLS", "EQUATION_SUPPLEMENT", "resolve",
+__all__ = ["Notebook", "NOTEBOOKS", "LAB_TIME", "header_lab_minutes", "GLOSSARY", "SYMBOLS", "EQUATION_SUPPLEMENT", "resolve",
            "equation_index", "lookup", "make_widget", "check_eqm", "check_eq26_function",
            "check_learning_rate_name"]
 
@@ -29,47 +29,78 @@ class Notebook:
     file: str
     title: str
     teaches: str
-    lab_minutes: int
-    """Class time a lab needs (reading, widgets, exercises), an estimate by the author."""
+    lab_minutes_fallback: int | None
+    """Lab time of a notebook not written yet (``None`` once it exists: its header says it)."""
     sections: str
     """Thesis sections it covers."""
     status: str = "ready"
 
+    @property
+    def lab_minutes(self) -> int | None:
+        """Class time a lab needs (reading, widgets, exercises), as the notebook's own header
+        states it ("Lab time about 45 min"): one source; the fallback only while it is absent."""
+        from thesis_lib.paths import ROOT
+
+        path = ROOT / "notebooks" / self.file
+        found = header_lab_minutes(path) if path.is_file() else None
+        return found if found is not None else self.lab_minutes_fallback
+
+
+LAB_TIME = re.compile(r"lab\s+time\W*\s*(?:about|≈|~)?\s*(\d+)\s*min", re.I)
+"""How a notebook's header states its lab time: "Lab time about 45 min", "**Lab time:** about 40
+minutes"."""
+
+
+def header_lab_minutes(path) -> int | None:
+    """The lab time (minutes) stated in the header of the notebook at ``path`` (its first three
+    markdown cells), or ``None`` if it states none."""
+    import json
+    from pathlib import Path
+
+    cells = json.loads(Path(path).read_text(encoding="utf-8")).get("cells", [])
+    header = [c for c in cells if c.get("cell_type") == "markdown"][:3]
+    for c in header:
+        src = c.get("source", "")
+        m = LAB_TIME.search("".join(src) if isinstance(src, list) else str(src))
+        if m:
+            return int(m.group(1))
+    return None
+
 
 NOTEBOOKS: tuple[Notebook, ...] = (
     Notebook("00", "00_start_here.ipynb", "Start here",
-             "what the package is, the order of the notebooks, glossary, symbols, equations", 15,
+             "what the package is, the order of the notebooks, glossary, symbols, equations", None,
              "—"),
     Notebook("01", "01_rotations_euler.ipynb", "Rotations and Euler ZYX",
              "frames as homogeneous transforms; roll, pitch, yaw; the ZYX round trip and gimbal lock",
-             45, "§2.2–2.3, Eq 2.1–2.7"),
+             None, "§2.2–2.3, Eq 2.1–2.7"),
     Notebook("02", "02_forward_kinematics.ipynb", "Forward kinematics of the arm",
              "the DH model of the RRR arm on a moving base, and where its end-effector points",
-             60, "§2.4, §2.5.3, §4.1, Eq 2.8–2.10, 2.21, 4.1"),
+             None, "§2.4, §2.5.3, §4.1, Eq 2.8–2.10, 2.21, 4.1"),
     Notebook("03", "03_inverse_kinematics.ipynb", "Inverse kinematics of the pointing",
              "solving for the joints: the thesis's gradient method (η, ζ), damped least squares, "
-             "the closed form; Case I/II, Table 6", 75, "§2.5, §5.1, §5.4, Eq 2.11–2.22"),
+             "the closed form; Case I/II, Table 6", None, "§2.5, §5.1, §5.4, Eq 2.11–2.22"),
     Notebook("04", "04_tilt_heading.ipynb", "Tilt and heading from the IMU",
-             "roll and pitch from gravity, tilt-compensated yaw from the magnetometer", 60,
+             "roll and pitch from gravity, tilt-compensated yaw from the magnetometer", None,
              "§3.2, Eq 3.1–3.11"),
     Notebook("05", "05_sensor_noise_shapiro.ipynb", "Sensor noise and Shapiro–Wilk",
-             "conditioning raw counts; is the angle noise Gaussian? (W and p vs sample size)", 45,
+             "conditioning raw counts; is the angle noise Gaussian? (W and p vs sample size)", None,
              "§3.3.1, §5.2, Eq 3.12–3.13, 5.1"),
     Notebook("06", "06_kalman_tuning.ipynb", "The Kalman filter and its tuning",
              "the 2-state angle/bias filter of the sketch; choosing Q and R against motion capture",
-             90, "§3.3, §5.3, Eq 3.14–3.31"),
+             None, "§3.3, §5.3, Eq 3.14–3.31"),
     Notebook("07", "07_prototype.ipynb", "The prototype from a notebook",
              "the whole loop — IMU, Kalman, serial link, IK, servos — on the emulated Arduino",
-             60, "§4.3, §5.4"),
+             None, "§4.3, §5.4"),
     Notebook("08", "08_onboard.ipynb", "Onboard vs host pointing",
              "why the thesis's loop was slow, and the IK moved onto the Arduino: true pointing "
-             "error, latency and cycle budget of both architectures", 45, "§4.3, §5.4, §6"),
+             "error, latency and cycle budget of both architectures", None, "§4.3, §5.4, §6"),
     Notebook("09", "09_sea.ipynb", "A ship at sea, a satellite",
              "the pointing arm on a rolling ship tracking a satellite, end to end: look angles, "
-             "a JONSWAP sea, none / host-in-the-loop / onboard", 60, "§1, §4.3, §6"),
+             "a JONSWAP sea, none / host-in-the-loop / onboard", None, "§1, §4.3, §6"),
     Notebook("10", "10_estimators.ipynb", "Attitude estimators vs the state of the art",
              "why the thesis's three Kalman filters fail on real motion (BROAD); VQF, Madgwick, "
-             "Mahony, Fusion and the firmware's own quaternion filter compared", 60,
+             "Mahony, Fusion and the firmware's own quaternion filter compared", None,
              "§3.3, §5.3, Eq 3.6–3.11, 3.24–3.31"),
 )
 """The course, in order (08–10 are being written by other issues; their file names may change)."""
@@ -151,12 +182,12 @@ SYMBOLS: tuple[tuple[str, str, str, str], ...] = (
     ("P", "error covariance (Eq 3.26)", "C: XP_00 … XP_11", "kalman.AngleKalman: property P"),
     ("K", "Kalman gain (Eq 3.29)", "C: K_0, K_1", "kalman.AngleKalman: attribute K"),
     ("θ̇_b", "gyro bias state", "C: x_bias, y_bias, z_bias", "kalman.AngleKalman: attribute bias"),
-    ("θ̇", "gyro rate (rad/s after conditioning)", "C: GyX = GX / 2500", "sensors.attitude.condition_gyr"),
+    ("θ̇", "gyro rate (rad/s after conditioning)", "C: GyX = GX / 2500", "data.conditioning.condition_gyr"),
     ("Δt", "loop period", "C: DT = (millis() - tempo) / 1000", "kalman.dt_from_timestamps"),
     ("A_x, A_y, A_z", "conditioned accelerometer (g)", "C: AcX = (AX - 200) / 16400 …",
-     "sensors.attitude.condition_acc"),
+     "data.conditioning.condition_acc"),
     ("M_x, M_y, M_z", "conditioned magnetometer", "C: MgX = (MX + 390) / 354 …",
-     "sensors.attitude.condition_mag"),
+     "data.conditioning.condition_mag"),
 )
 """Thesis symbol → meaning → Appendix B / C names → this package's names."""
 
@@ -174,7 +205,7 @@ EQUATION_SUPPLEMENT: dict[str, tuple[str, ...]] = {
     "2.19": ("ik.solve_thesis", "studies.guard_rounding.guard_rounding_study"),
     "2.20": ("ik.solve_thesis",),
     "2.21": ("kinematics.Arm.euler",),
-    "3.2": ("sensors.attitude.accel_from_tilt",),
+    "3.2": ("data.synthetic.accel_from_tilt",),
     "3.3": ("rotations.euler_zyx_to_matrix",),
     "3.14": ("kalman.AngleKalman", "kalman.make_filterpy"),
     "3.15": ("kalman.AngleKalman", "kalman.make_filterpy"),
@@ -260,8 +291,9 @@ def equation_index(include_figures: bool = False) -> dict[str, list[str]]:
     index: dict[str, set[str]] = {}
     for info in pkgutil.walk_packages(thesis_lib.__path__, "thesis_lib."):
         short = info.name.removeprefix("thesis_lib.")
-        if short.startswith("classroom") or short == "nbsetup" or short.endswith("__main__") or (
-                short.startswith("figures") and not include_figures):
+        if short.startswith("classroom") or short == "nbsetup" or (
+                short.startswith("figures") and not include_figures) or \
+                short.endswith("__main__"):          # a package's command line: runs on import
             continue
         mod = importlib.import_module(info.name)
         for name, obj in _members(mod):
@@ -309,43 +341,98 @@ def make_widget():
 
 
 # ----------------------------------------------------------------------------- exercises
-@core.check(hint="EQM are the initials of three Portuguese words; look them up in the widget.")
+def _words(text: str) -> list[str]:
+    import unicodedata
+
+    plain = unicodedata.normalize("NFKD", str(text)).encode("ascii", "ignore").decode().lower()
+    return re.findall(r"[a-z]+", plain)
+
+
+@core.check("EQM are the initials of three Portuguese words; look each one up in the widget.",
+            "E is for 'erro'; the glossary translates the Q word and the M word too.",
+            "Eq 2.14 of the thesis defines the EQM: what is averaged there, and what is done "
+            "to each error before averaging?")
 def check_eqm(answer) -> core.CheckResult:
-    """Exercise 1: what does EQM stand for, in English?"""
-    text = str(answer).lower().replace("-", " ")
-    if "mean" in text and "squar" in text and "error" in text:
-        return core.right("EQM = erro quadrático médio = mean squared error (Eq 2.14)")
-    return core.not_yet(f"{answer!r}", "EQM = erro quadrático médio: erro = error, "
-                        "quadrático = squared, médio = mean")
+    """Exercise 1: what does EQM stand for, in English? Any equivalent form is right: the
+    words in any inflection ("mean square(d) error"), the abbreviation MSE, or the Portuguese."""
+    words = _words(answer)
+    joined = "".join(words)
+    english = {"mean": any(w in ("mean", "average", "averaged") for w in words),
+               "squared": any(w.startswith("squar") for w in words),
+               "error": any(w.startswith("error") for w in words)}
+    portuguese = {"erro", "quadratico", "medio"} <= set(words)
+    if joined == "mse" or all(english.values()) or portuguese:
+        return core.right(f"{answer!r}: EQM = erro quadrático médio = mean squared error "
+                          "(Eq 2.14)")
+    if joined == "eqm":
+        return core.not_yet(repr(answer), "that is the abbreviation itself; write what it "
+                                          "stands for")
+    missing = [k for k, ok in english.items() if not ok]
+    return core.not_yet(repr(answer), f"it has {3 - len(missing)} of the three words right; "
+                        f"{len(missing)} {'is' if len(missing) == 1 else 'are'} missing or "
+                        "another word")
 
 
-@core.check(hint="Find 'Eq 2.6' in the index below, and pass the function itself (no quotes).")
+@core.check("Find 'Eq 2.6' in the index below, and pass the function itself (no quotes, no "
+            "parentheses).",
+            "The index maps each equation to the library functions that implement it; import "
+            "the one of Eq 2.6 from the module it names.",
+            "Eq 2.6 builds one matrix from three angles (yaw, pitch, roll): the function takes "
+            "them as keyword arguments yaw=, pitch=, roll=.")
 def check_eq26_function(answer) -> core.CheckResult:
-    """Exercise 2: pass the library function that builds the matrix of Eq 2.6 from three angles."""
-    import math
+    """Exercise 2: pass the library function that builds the matrix of Eq 2.6 from three angles.
 
+    Compared on random angles with Rz(α)Ry(β)Rx(γ) written out here with numpy."""
     import numpy as np
 
-    from thesis_lib.core.rotations import rot_x, rot_y, rot_z
+    def rz(a):
+        c, s = np.cos(a), np.sin(a)
+        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
-    angles = {"yaw": 0.4, "pitch": -0.3, "roll": 1.1}
-    ok, got = core.call_student(answer, **angles)
-    if not ok:
-        return core.not_yet("that function", f"calling it with yaw=, pitch=, roll= failed: {got}")
-    want = rot_z(angles["yaw"]) @ rot_y(angles["pitch"]) @ rot_x(angles["roll"])
-    try:
-        err = float(np.abs(np.asarray(got, dtype=float) - want).max())
-    except (TypeError, ValueError):
-        return core.not_yet("that function", f"it returned {type(got).__name__}, not a 3×3 matrix")
-    if math.isfinite(err) and err < 1e-12:
-        return core.right(f"{getattr(answer, '__name__', answer)} builds Rz(α)Ry(β)Rx(γ) (Eq 2.6)")
-    return core.not_yet("that function", f"its matrix differs from Rz(α)Ry(β)Rx(γ) by {err:.2g}")
+    def ry(a):
+        c, s = np.cos(a), np.sin(a)
+        return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+    def rx(a):
+        c, s = np.cos(a), np.sin(a)
+        return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+
+    if isinstance(answer, str):
+        return core.not_yet(repr(answer), "that is a name in quotes; pass the function itself")
+    rng = np.random.default_rng()
+    for yaw, pitch, roll in rng.uniform(-1.5, 1.5, (5, 3)):
+        ok, got = core.call_student(answer, yaw=yaw, pitch=pitch, roll=roll)
+        if not ok:
+            return core.not_yet("that function", f"calling it with yaw=, pitch=, roll= failed: "
+                                f"{got}")
+        try:
+            got = np.asarray(got, dtype=float).reshape(3, 3)
+        except (TypeError, ValueError):
+            return core.not_yet("that function", f"it returned {type(got).__name__}, not a "
+                                "3×3 matrix")
+        if not np.allclose(got, rz(yaw) @ ry(pitch) @ rx(roll), atol=1e-12):
+            other = [name for name, m in (("XYZ", rx(roll) @ ry(pitch) @ rz(yaw)),
+                                          ("transposed", (rz(yaw) @ ry(pitch) @ rx(roll)).T))
+                     if np.allclose(got, m, atol=1e-12)]
+            return core.not_yet("that function", "its matrix is not Eq 2.6's"
+                                + (f" (it is the {other[0]} one)" if other else ""))
+    return core.right(f"{getattr(answer, '__name__', answer)} builds Rz(α)Ry(β)Rx(γ) (Eq 2.6)")
 
 
-@core.check(hint="In Appendix B the learning rate is one letter; look up 'learning rate'.")
+@core.check("In Appendix B the learning rate is one letter; look up 'learning rate'.",
+            "The MATLAB of Appendix B is ASCII: Greek letters become Latin look-alikes.",
+            "Look for 'Taxa de aprendizado' (learning rate) in the widget's glossary and "
+            "symbols.")
 def check_learning_rate_name(answer) -> core.CheckResult:
     """Exercise 3: the name of the learning rate η in Appendix B's MATLAB."""
-    if str(answer).strip() == "n":
+    text = str(answer).strip().strip("`'\"").rstrip(";")
+    if text.split("=")[0].strip() == "n":
         return core.right("η is `n = 0.4` in Appendix B (and ζ is `ksi = 5e-4`)")
-    return core.not_yet(repr(answer), "Appendix B writes `n = 0.4;` under "
-                        "'Taxa de aprendizado' (learning rate)")
+    if text.lower() in ("eta", "η"):
+        return core.not_yet(repr(answer), "that is the symbol's name in the text; the "
+                                          "MATLAB names it differently")
+    if text == "ksi":
+        return core.not_yet(repr(answer), "that is the stopping threshold ζ, not the "
+                                          "learning rate")
+    return core.not_yet(repr(answer), "it is not the variable of Appendix B's MATLAB that "
+                                      "holds the learning rate")
