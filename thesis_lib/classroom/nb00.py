@@ -102,6 +102,10 @@ NOTEBOOKS: tuple[Notebook, ...] = (
              "why the thesis's three Kalman filters fail on real motion (BROAD); VQF, Madgwick, "
              "Mahony, Fusion and the firmware's own quaternion filter compared", None,
              "§3.3, §5.3, Eq 3.6–3.11, 3.24–3.31"),
+    Notebook("11", "11_build_your_own.ipynb", "Build your own: the prototype on your desk",
+             "parts, wiring (Figure 15's pins), flashing through the bootloader, finding the "
+             "board, the self-test, calibrating level and magnetometer, Table 6 on the board",
+             None, "§4.2, §5.4, Figures 15–20"),
 )
 """The course, in order (08–10 are being written by other issues; their file names may change)."""
 
