@@ -36,9 +36,11 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     os.environ.pop("MPLBACKEND", None)
     args.out.mkdir(parents=True, exist_ok=True)
-    for path in args.notebooks:
+    from tqdm import tqdm
+
+    for path in tqdm(args.notebooks, desc="notebooks", unit="nb", disable=None):
         t0 = time.perf_counter()
-        print(f"== {path.name}", flush=True)
+        tqdm.write(f"== {path.name}")
         try:
             run_one(path, args.out, args.cell_timeout)
         except (CellExecutionError, CellTimeoutError, DeadKernelError, RuntimeError) as err:
@@ -46,7 +48,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{path}: stopped after {time.perf_counter() - t0:.0f} s; the notebooks "
                   "after it were not run", file=sys.stderr)
             return 1
-        print(f"   {time.perf_counter() - t0:.1f} s -> {args.out / path.name}", flush=True)
+        tqdm.write(f"   {time.perf_counter() - t0:.1f} s -> {args.out / path.name}")
     return 0
 
 

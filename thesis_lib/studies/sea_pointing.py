@@ -355,6 +355,16 @@ def study(sea_states=SEA_CASES, strategies=STRATEGIES, duration_s: float = 600.0
                     tasks.append({"case": case, "strategy": st, "mount_height_m": h,
                                   "estimator": e, **common})
     results: list[dict | None] = [None] * len(tasks)
+    from tqdm.auto import tqdm
+
+    bar = tqdm(total=len(tasks), desc="sea-pointing runs", unit="run", disable=None)
+    user_progress = progress
+
+    def progress(row: dict) -> None:                     # noqa: F811 (the bar, then the caller's)
+        bar.update(1)
+        if user_progress is not None:
+            user_progress(row)
+
     if jobs > 1 and len(tasks) > 1:
         import concurrent.futures as cf
         import multiprocessing as mp
@@ -363,13 +373,11 @@ def study(sea_states=SEA_CASES, strategies=STRATEGIES, duration_s: float = 600.0
             futs = {ex.submit(_run_task, t): i for i, t in enumerate(tasks)}
             for fut in cf.as_completed(futs):
                 results[futs[fut]] = row = fut.result()
-                if progress is not None:
-                    progress(row)
+                progress(row)
     else:
         for i, t in enumerate(tasks):
             results[i] = row = _run_task(t)
-            if progress is not None:
-                progress(row)
+            progress(row)
     rows = []
     for t, r in zip(tasks, results):
         if t["strategy"] == "none":
@@ -377,6 +385,7 @@ def study(sea_states=SEA_CASES, strategies=STRATEGIES, duration_s: float = 600.0
                      for h in heights]
         else:
             rows.append(r)
+    bar.close()
     return rows
 
 
