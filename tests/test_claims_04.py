@@ -46,7 +46,7 @@ def broad_rows() -> dict:
 
 def test_broad_rest(broad_rows: dict) -> None:
     rest = [r for (_, phase), r in broad_rows.items() if phase == "rest"]
-    assert len(rest) == len(datasets.names("broad")) == 10
+    assert len(rest) == len(datasets.names("broad")) == 11
     tilt = max(max(r["roll_rms_deg"], r["pitch_rms_deg"]) for r in rest)
     assert_quoted(tilt, NB, "rest_tilt_max")
     yaw = np.median([broad_rows[(t, "rest")]["yaw_rms_deg"] for t in UNDISTURBED])

@@ -24,8 +24,8 @@ def no_data(tmp_path, monkeypatch):
     return empty
 
 
-def test_registry_has_the_fourteen_files():
-    assert len(ds.names("broad")) == 10 and len(ds.names("sunsided-sensor-fusion")) == 4
+def test_registry_has_the_fifteen_files():
+    assert len(ds.names("broad")) == 11 and len(ds.names("sunsided-sensor-fusion")) == 4
     for e in ds.REGISTRY.values():
         assert len(e.sha256) == 64 and e.license in ("CC BY 4.0", "EUPL-1.2")
         assert e.source_url.startswith("https://github.com/") and len(e.commit) == 40

@@ -48,9 +48,9 @@ void qf_init(QFilter* f) {
   for (uint8_t i = 0; i < 3; i++) {
     f->b[i] = 0.0f;
     f->lp[i] = i == 2 ? 1.0f : 0.0f;
-    f->g_lp[i] = 0.0f;
+    f->g_lp[i] = f->a_lp[i] = 0.0f;
   }
-  f->m_norm = f->m_dip = 0.0f;
+  f->motion = f->m_norm = f->m_dip = 0.0f;
   f->t_rest = f->t_rej = 0.0f;
   f->init = 0;
   f->flags = 0;
@@ -115,15 +115,18 @@ void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3],
   qmul(f->q, dq, t);
   for (uint8_t i = 0; i < 4; i++) f->q[i] = t[i];
 
-  // 2. rest: the gyro within rest_gyr of its 0.5 s low-pass (whatever the bias) and |a| within
-  // 0.05 g of 1 g, for tau_rest s -> the bias follows the gyro
+  // 2. rest: gyro and accelerometer both steady (within rest_gyr, rest_acc of their
+  // QF_TAU_REST_LP low-passes, whatever the bias), |a| within rest_acc of 1 g and |w - b| <
+  // QF_REST_MAX_RATE, for tau_rest s -> the bias follows the gyro (learned at rest only)
   const float dev = an - 1.0f;
-  const float rg = P_(REST_GYR, rest_gyr);
-  const float kg = starting ? 1.0f : gain(dt, 1.0f / 0.5f);
+  const float rg = P_(REST_GYR, rest_gyr), ra = P_(REST_ACC, rest_acc);
+  const float kg = starting ? 1.0f : gain(dt, 1.0f / QF_TAU_REST_LP);
   const float d2 = lowpass3(f->g_lp, g, kg, 1);
-  // (and |w - b| < 0.15 rad/s: a slow steady turn is not taken for a bias)
-  f->t_rest = (d2 < rg * rg && w2 < 0.0225f && dev < 0.05f && dev > -0.05f) ? f->t_rest + dt
-                                                                             : 0.0f;
+  const float d2a = lowpass3(f->a_lp, a, kg, 1);
+  f->t_rest = (d2 < rg * rg && d2a < ra * ra && w2 < QF_REST_MAX_RATE * QF_REST_MAX_RATE &&
+               dev < ra && dev > -ra)
+                  ? f->t_rest + dt
+                  : 0.0f;
   const float tau_rest = P_(TAU_REST, tau_rest);
   if (f->t_rest >= tau_rest) {
     const float k = gain(dt, 1.0f / tau_rest);
@@ -131,18 +134,19 @@ void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3],
     f->flags |= QF_FLAG_REST;
   }
 
-  // 3. accelerometer: low-pass the specific force in the earth frame (samples within acc_gate
-  // of 1 g only); the tilt correction turns the earth frame about a horizontal axis towards it
+  // 3. accelerometer: every sample into the earth-frame low-pass (a gate on |a| would bias its
+  // mean); the tilt correction turns the earth frame about a horizontal axis towards it, with
+  // the gain divided by 1 + motion / acc_gate (motion: ||a| - 1| low-passed over tau_lp)
   float v[3];
-  const float gate = P_(ACC_GATE, acc_gate);
-  if (dev < gate && dev > -gate) {
-    qrot(f->q, a, v);
-    const float kl = starting ? 1.0f : gain(dt, 1.0f / P_(TAU_LP, tau_lp));
-    lowpass3(f->lp, v, kl, 0);  // vectors, not directions
-    f->flags |= QF_FLAG_ACC_USED;
-  }
+  qrot(f->q, a, v);
+  const float kl = starting ? 1.0f : gain(dt, 1.0f / P_(TAU_LP, tau_lp));
+  lowpass3(f->lp, v, kl, 0);  // vectors, not directions
+  f->motion += kl * ((dev < 0.0f ? -dev : dev) - f->motion);
+  f->flags |= QF_FLAG_ACC_USED;
   const float ln = sqrtf(sq3(f->lp));
-  const float ka = (starting ? 1.0f : gain(dt, 1.0f / P_(TAU_ACC, tau_acc))) / ln;
+  const float gate = P_(ACC_GATE, acc_gate);
+  const float ka = (starting ? 1.0f : gain(dt, 1.0f / P_(TAU_ACC, tau_acc))) * gate /
+                   ((gate + f->motion + QF_EPS) * ln);  // acc_gate = 0: gyro only
   float e[3] = {ka * f->lp[1], -ka * f->lp[0], 0.0f};  // k (lp x z) / |lp|
 
   // 4. magnetometer: heading error = angle of the horizontal earth-frame field from north
@@ -150,7 +154,7 @@ void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3],
   if (mag_ok) {
     qrot(f->q, m, v);
     const float n2 = sq3(m);
-    if (n2 > 0.0f && v[0] * v[0] + v[1] * v[1] > 0.01f * n2) {  // field not within 6 deg of vertical
+    if (n2 > 0.0f && v[0] * v[0] + v[1] * v[1] > QF_MAG_MIN_HORIZ2 * n2) {  // field not near vertical
       const float norm = sqrtf(n2);
       const float dip = v[2] / norm;
       if (starting || !(f->m_norm > 0.0f)) {  // start-up or first field: the reference
@@ -196,7 +200,7 @@ void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3],
   float n = 0.0f;
   for (uint8_t i = 0; i < 4; i++) n += t[i] * t[i];
   const float dn = n - 1.0f;
-  n = (dn < 1e-4f && dn > -1e-4f) ? 1.0f - 0.5f * dn : 1.0f / sqrtf(n);
+  n = (dn < QF_RENORM_TOL && dn > -QF_RENORM_TOL) ? 1.0f - 0.5f * dn : 1.0f / sqrtf(n);
   for (uint8_t i = 0; i < 4; i++) f->q[i] = t[i] * n;
   cross(e, f->lp, c);
   for (uint8_t i = 0; i < 3; i++) f->lp[i] += c[i];

@@ -2,16 +2,24 @@
 // float32, one call per loop iteration (thesis_lib.estimators.orientation "onboard"; design in
 // notebooks/10_estimators.ipynb and thesis_lib/orientation/onboard.py).
 //
-// What it fixes in the thesis's three Euler-angle Kalman filters (notebook 10):
+// What it fixes in the thesis's three Euler-angle Kalman filters (notebook 10), and how it
+// stays robust under fast translation, taps and magnetic disturbances (issue 19):
 //  * attitude is a unit quaternion q = [w, x, y, z], sensor -> earth (ENU, magnetic north),
 //    v_E = q v_S q*: no gimbal lock, no angle wrap, body rates integrated as body rates
 //    (q <- q * exp(w dt / 2), exact to 1e-6 up to 0.5 rad per step);
-//  * gyro bias estimated in 3-D at rest (rest: the gyro steady, whatever its bias, and |a|
-//    close to 1 g, for tau_rest s; then the bias follows the gyro);
-//  * accelerometer correction only about the horizontal earth axes, from the specific force
-//    low-passed in the earth frame (tau_lp; linear accelerations average out there, as the
-//    velocity stays bounded), with a slow gain (tau_acc); samples with |a| far from 1 g
-//    (taps) are left out of the low-pass;
+//  * gyro bias in 3-D, learned at rest only. Rest: the gyro within rest_gyr of its own
+//    QF_TAU_REST_LP low-pass (steady, whatever its bias), the accelerometer vector within
+//    rest_acc of its low-pass (steady in the sensor frame, which a slow turn about a tilted
+//    axis is not), |a| within rest_acc of 1 g and |w - b| below QF_REST_MAX_RATE (a slow
+//    steady turn about the vertical is not a bias), all for tau_rest s; then the bias follows
+//    the gyro. A bias learned in motion would tilt the estimate by bias x tau_acc for minutes;
+//  * accelerometer correction only about the horizontal earth axes, towards the specific
+//    force low-passed in the earth frame (tau_lp; linear accelerations average out there, as
+//    the velocity stays bounded). EVERY sample enters the low-pass: leaving out samples by
+//    their |a| (a gate on taps) biases the mean as soon as the motion is not symmetric in |a|
+//    (5.5 g translation along a tilted axis). Instead the correction's gain (time constant
+//    tau_acc) is divided by 1 + motion / acc_gate, motion = ||a| - 1 g| low-passed over tau_lp:
+//    while the low-pass has seen strong linear accelerations, the gyro carries the tilt;
 //  * magnetometer correction only about the vertical earth axis (heading), skipped when the
 //    field's norm or dip differ from a reference learned on the way (disturbances); a field
 //    that stays different for t_newref seconds becomes the new reference.
@@ -19,34 +27,43 @@
 // Inputs: gyro in rad/s, accelerometer in g (1 g = 1; any unit scaled so that gravity is 1),
 // magnetometer in any unit, dt in s. One implementation: the firmware builds it with the
 // parameters as compile-time constants (QF_DEFAULT_*); the host shared library
-// (make -C firmware qfilter-lib, QF_RUNTIME_PARAMS) takes a QfParams struct.
+// (make -C firmware qfilter-lib, QF_RUNTIME_PARAMS) takes a QfParams struct. Every number
+// of qfilter.cpp that is not exact mathematics is a QF_* define here, and the Python side
+// (thesis_lib/estimators/orientation/qfilter.py) reads them all from this file.
 // Pure code: no Arduino headers.
 #ifndef BASECOMP_QFILTER_H
 #define BASECOMP_QFILTER_H
 
 #include <stdint.h>
 
-// Default parameters: tuned on BROAD trials 02, 07, 11, 24, 32 at 285.7 and 47.6 Hz only
-// (thesis_lib/studies/estimators.py: tune_onboard from INITIAL_DESIGN; notebook 10).
+// Default parameters: tuned on the shared BROAD trials only, at 285.7 and 47.6 Hz
+// (thesis_lib/studies/estimators.py: tune_onboard, seeded; notebook 10).
 #define QF_DEFAULT_TAU_LP 1.5f        // s, low-pass of the earth-frame specific force
 #define QF_DEFAULT_TAU_ACC 2.0f       // s, accelerometer (tilt) correction time constant
 #define QF_DEFAULT_TAU_MAG 8.0f       // s, magnetometer (heading) correction time constant
-#define QF_DEFAULT_ACC_GATE 2.0f      // g: skip the accelerometer when ||a| - 1| exceeds this
-#define QF_DEFAULT_REST_GYR 0.01f     // rad/s: |g - lowpass(g)| below this (|a| within 0.05 g): rest
+#define QF_DEFAULT_ACC_GATE 10.0f     // g: the tilt gain halves when the motion level is this
+#define QF_DEFAULT_REST_GYR 0.01f     // rad/s: |g - lowpass(g)| below this: steady gyro
+#define QF_DEFAULT_REST_ACC 0.05f     // g: |a - lowpass(a)| and ||a| - 1| below this: steady
 #define QF_DEFAULT_TAU_REST 1.0f      // s: rest this long, then the bias follows the gyro
-#define QF_DEFAULT_MAG_NORM 0.02f     // relative: reject |m| further than this from the reference
-#define QF_DEFAULT_MAG_DIP 0.01f      // reject sin(dip) further than this from the reference
+#define QF_DEFAULT_MAG_NORM 0.1f      // relative: reject |m| further than this from the reference
+#define QF_DEFAULT_MAG_DIP 0.1f       // reject sin(dip) further than this from the reference
 #define QF_DEFAULT_T_NEWREF 1.0e6f    // s: a rejected field this long becomes the reference
-                                      // (the tuning chose "never"; the reference then stays
-                                      // the start-up field: see notebook 10 on trial 36)
 
 struct QfParams {
-  float tau_lp, tau_acc, tau_mag, acc_gate, rest_gyr, tau_rest, mag_norm, mag_dip, t_newref;
+  float tau_lp, tau_acc, tau_mag, acc_gate, rest_gyr, rest_acc, tau_rest, mag_norm, mag_dip,
+      t_newref;
 };
 
+// Fixed constants (not tuned; the Python mirror reads them from here under the same names).
 // Start-up: the first QF_INIT_STEPS steps correct with gain 1 (tilt and heading converge in a
 // few steps from any start but upside down) and take every field as the reference.
 #define QF_INIT_STEPS 20
+#define QF_TAU_REST_LP 0.5f      // s: low-pass of gyro and accelerometer for the rest test
+#define QF_REST_MAX_RATE 0.15f   // rad/s: |w - b| above this is never rest, however steady
+#define QF_MAG_MIN_HORIZ2 0.01f  // (horizontal / |m|)^2 below this: field too near vertical
+                                 // (within 6 deg) for a heading
+#define QF_RENORM_TOL 1.0e-4f    // |q|^2 - 1 within this: one Newton step renormalises
+#define QF_EPS 1.0e-6f           // g: keeps acc_gate / (acc_gate + motion) finite at 0 / 0
 
 // Flags of the last update (QFilter.flags).
 #define QF_FLAG_ACC_USED 0x01
@@ -58,7 +75,9 @@ struct QFilter {
   float q[4];          // w, x, y, z (sensor -> ENU)
   float b[3];          // gyro bias (rad/s)
   float lp[3];         // low-passed specific force in the estimate's earth frame (g)
-  float g_lp[3];       // gyro low-passed over 0.5 s (rest detection)
+  float g_lp[3];       // gyro low-passed over QF_TAU_REST_LP (rest detection)
+  float a_lp[3];       // accelerometer (sensor frame) low-passed over QF_TAU_REST_LP (rest)
+  float motion;        // ||a| - 1| low-passed over tau_lp (g): the linear-acceleration level
   float m_norm, m_dip;  // magnetometer reference: norm and sin(dip) = m_E,z / |m|
   float t_rest;        // s at rest so far
   float t_rej;         // s of continuous magnetometer rejection

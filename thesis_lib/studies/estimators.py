@@ -23,19 +23,22 @@ from thesis_lib.estimators.orientation import ESTIMATORS, broad_errors, estimate
 
 __all__ = ["TUNE_TRIALS", "HELDOUT_TRIALS", "DECIMATIONS", "ESTIMATOR_NAMES", "TrialData",
            "trial_data", "score", "INITIAL_DESIGN", "comparison", "TuneResult", "tune_onboard", "TUNE_GRID",
-           "ratio_summary"]
+           "TUNE_SEED", "ratio_summary"]
 
 TUNE_TRIALS = ("02_undisturbed_slow_rotation_B", "07_undisturbed_fast_rotation_B",
-               "11_undisturbed_slow_translation_B", "24_disturbed_tapping_A",
-               "32_disturbed_attached_magnet_1cm")
-"""Trials the onboard tuning sees: slow and fast rotation, translation, tapping, a magnet
-attached to the sensor."""
+               "11_undisturbed_slow_translation_B", "15_undisturbed_fast_translation_A",
+               "24_disturbed_tapping_A", "32_disturbed_attached_magnet_1cm")
+"""Trials the onboard tuning sees: slow and fast rotation, slow and fast (up to 5.5 g)
+translation, tapping, a magnet attached to the sensor."""
 
 HELDOUT_TRIALS = ("05_undisturbed_slow_rotation_with_breaks_B",
                   "14_undisturbed_slow_translation_with_breaks_B",
                   "27_disturbed_phone_vibration_B", "31_disturbed_stationary_magnet_D",
                   "36_disturbed_attached_magnet_5cm")
-"""Trials it never sees: breaks, vibration, a stationary magnet, a weaker attached magnet."""
+"""Shipped trials the tuning's objective never sees: breaks, vibration, a stationary magnet, a
+weaker attached magnet. (The issue-19 redesign looked at every shipped trial's errors, so
+these are held out of the search, not of the designer's eyes; the project keeps further
+BROAD trials, fast translation among them, that the repository does not ship.)"""
 
 DECIMATIONS = {1: "285.7 Hz", 6: "47.6 Hz"}
 """Sample step → label: BROAD's rate and the firmware's (about 50 Hz)."""
@@ -131,24 +134,31 @@ def ratio_summary(rows: list[dict], of: str = "onboard", to: str = "vqf") -> lis
 # --------------------------------------------------------------------------- tuning
 
 INITIAL_DESIGN: dict[str, float] = {
-    "tau_lp": 2.0, "tau_acc": 2.0, "tau_mag": 6.0, "acc_gate": 10.0,
-    "rest_gyr": 0.04, "tau_rest": 1.5, "mag_norm": 0.10, "mag_dip": 0.10, "t_newref": 20.0}
-"""The hand-chosen starting point of the tuning (time constants of a few seconds as VQF's, wide
-disturbance thresholds, no accelerometer gate). ``tune_onboard(start=INITIAL_DESIGN)`` gives
-the firmware's ``QF_DEFAULT_*`` values."""
+    "tau_lp": 2.0, "tau_acc": 2.0, "tau_mag": 6.0, "acc_gate": 10.0, "rest_gyr": 0.04,
+    "rest_acc": 0.05, "tau_rest": 1.5, "mag_norm": 0.10, "mag_dip": 0.10, "t_newref": 20.0}
+"""The hand-chosen starting point of the tuning (time constants of a few seconds as VQF's,
+disturbance thresholds of VQF's size: 10 % of the norm, about 6° of dip; the tilt gain
+hardly reduced by motion). ``tune_onboard(start=INITIAL_DESIGN)`` gives the firmware's
+``QF_DEFAULT_*`` values."""
 
 TUNE_GRID: dict[str, tuple[float, ...]] = {
     "tau_lp": (0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0),
     "tau_acc": (0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0),
     "tau_mag": (2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0),
-    "acc_gate": (0.3, 0.5, 1.0, 2.0, 10.0),
+    "acc_gate": (0.1, 0.2, 0.5, 1.0, 2.0, 10.0),
     "rest_gyr": (0.005, 0.01, 0.02, 0.04, 0.08),
+    "rest_acc": (0.01, 0.02, 0.05, 0.1),
     "tau_rest": (0.5, 1.0, 1.5, 3.0),
-    "mag_norm": (0.01, 0.02, 0.04, 0.06, 0.1, 0.2),
-    "mag_dip": (0.01, 0.02, 0.04, 0.06, 0.1, 0.2),
+    "mag_norm": (0.04, 0.06, 0.08, 0.1, 0.15, 0.2),
+    "mag_dip": (0.04, 0.06, 0.08, 0.1, 0.15, 0.2),
     "t_newref": (5.0, 10.0, 20.0, 40.0, 1e6),
 }
-"""Values tried for each parameter by :func:`tune_onboard`."""
+"""Values tried for each parameter by :func:`tune_onboard` (the magnetometer thresholds no
+tighter than 4 %: BROAD's field norm has about 1.6 % noise, so tighter ones reject the
+undisturbed field)."""
+
+TUNE_SEED = 19
+"""Seed of :func:`tune_onboard`'s parameter order (issue 19)."""
 
 
 @dataclass
@@ -165,18 +175,21 @@ class TuneResult:
 
 def tune_onboard(trials: Sequence[str] = TUNE_TRIALS, decimations: Sequence[int] = (1, 6), *,
                  start: dict[str, float] | None = None,
-                 grid: dict[str, Sequence[float]] | None = None, sweeps: int = 2) -> TuneResult:
-    """Coordinate-descent search of the onboard estimator's parameters.
+                 grid: dict[str, Sequence[float]] | None = None, sweeps: int = 2,
+                 seed: int = TUNE_SEED) -> TuneResult:
+    """Seeded coordinate-descent search of the onboard estimator's parameters.
 
     Objective, over ``trials`` × ``decimations`` (VQF with its defaults on the same data as the
     yardstick): ``0.5 · mean(log r) + 0.5 · max(log r)``, ``r = total_onboard / total_vqf``,
     after the two targets (the typical ratio and the worst trial); the max term keeps one trial
     where the onboard filter wins by far (e.g. the attached magnet) from paying for a loss on
-    another. Each sweep goes through the parameters in :data:`TUNE_GRID` order and keeps, for
-    each, the grid value with the lowest objective (the others held). Only ``trials`` are
+    another. Each sweep goes through the parameters of ``grid`` in an order drawn from
+    ``numpy.random.default_rng(seed)`` and keeps, for each, the grid value with the lowest
+    objective (the others held): the same seed gives the same result. Only ``trials`` are
     loaded.
     """
     grid = TUNE_GRID if grid is None else grid
+    rng = np.random.default_rng(seed)
     cases = [trial_data(n, d) for n in trials for d in decimations]
     vqf_total = {(c.name, c.decimate): score("vqf", c)["total"] for c in cases}
 
@@ -191,9 +204,11 @@ def tune_onboard(trials: Sequence[str] = TUNE_TRIALS, decimations: Sequence[int]
     best = dict(INITIAL_DESIGN if start is None else start)
     best_obj = objective(best)
     history = [("start", float("nan"), best_obj)]
+    names = list(grid)
     for _ in range(int(sweeps)):
-        for name, values in grid.items():
-            for v in values:
+        for i in rng.permutation(len(names)):
+            name = names[int(i)]
+            for v in grid[name]:
                 if v == best[name]:
                     continue
                 trial_p = {**best, name: float(v)}

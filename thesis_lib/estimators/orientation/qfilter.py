@@ -24,7 +24,7 @@ goes wrong with the thesis's three Euler-angle Kalman filters (notebook 10):
    a reference (relative ``mag_norm``, ``mag_dip`` in sin(dip)): disturbances. The reference
    follows slow changes, and a field that stays different for ``t_newref`` s is adopted.
 
-Start-up: the first :data:`INIT_STEPS` steps correct tilt and heading with gain 1 and take
+Start-up: the first :data:`QF_INIT_STEPS` steps correct tilt and heading with gain 1 and take
 every field as the magnetometer reference (they converge in a few steps from any start but
 upside down).
 
@@ -51,34 +51,61 @@ import numpy as np
 from thesis_lib.paths import FIRMWARE
 from thesis_lib.estimators.orientation import quat
 
-__all__ = ["PARAM_NAMES", "DEFAULTS", "FLAG_ACC_USED", "FLAG_MAG_USED", "FLAG_REST",
-           "FLAG_MAG_REJECTED", "OnboardLibraryError", "library_path", "library", "run",
-           "reference", "MAKE_COMMAND"]
+__all__ = ["PARAM_NAMES", "DEFAULTS", "CONSTANTS", "QF_INIT_STEPS", "QF_TAU_REST_LP",
+           "QF_REST_MAX_RATE", "QF_MAG_MIN_HORIZ2", "QF_RENORM_TOL", "QF_EPS", "FLAG_ACC_USED",
+           "FLAG_MAG_USED", "FLAG_REST", "FLAG_MAG_REJECTED", "OnboardLibraryError",
+           "library_path", "library", "run", "reference", "read_header", "MAKE_COMMAND"]
 
 SOURCE = FIRMWARE / "basecomp" / "qfilter.cpp"
 HEADER = FIRMWARE / "basecomp" / "qfilter.h"
 MAKE_COMMAND = "make -C firmware qfilter-lib"
-PARAM_NAMES = ("tau_lp", "tau_acc", "tau_mag", "acc_gate", "rest_gyr", "tau_rest", "mag_norm",
-               "mag_dip", "t_newref")
-FLAG_ACC_USED, FLAG_MAG_USED, FLAG_REST, FLAG_MAG_REJECTED = 0x01, 0x02, 0x04, 0x08
-INIT_STEPS = 20
-"""Start-up steps with full-gain corrections (``QF_INIT_STEPS``)."""
-REST_MAX_RATE = 0.15
-"""rad/s: above this |ω − b| is never rest, however steady (fixed in the C)."""
-REST_ACC_G = 0.05
-"""|a| within this of 1 g counts as rest (fixed in the C)."""
+PARAM_NAMES = ("tau_lp", "tau_acc", "tau_mag", "acc_gate", "rest_gyr", "rest_acc", "tau_rest",
+               "mag_norm", "mag_dip", "t_newref")
+"""The run-time parameters, in the order of ``struct QfParams``; ``QF_DEFAULT_<NAME>`` each."""
+
+_DEFINE = re.compile(r"^#define\s+(QF_[A-Z0-9_]+)\s+([-+0-9.eExX]+?)f?(?:\s|$)", re.M)
+
+
+def read_header(path: Path = HEADER) -> dict[str, float]:
+    """Every numeric ``#define QF_*`` of ``qfilter.h``, by its C name (one source for C and
+    Python: the firmware's defaults, its fixed constants and flag bits).
+
+    Raises
+    ------
+    RuntimeError
+        If a parameter of :data:`PARAM_NAMES` has no ``QF_DEFAULT_*`` define.
+    """
+    out: dict[str, float] = {}
+    for name, value in _DEFINE.findall(Path(path).read_text()):
+        out[name] = float(int(value, 16)) if value.lower().startswith("0x") else float(value)
+    for name in PARAM_NAMES:
+        if f"QF_DEFAULT_{name.upper()}" not in out:
+            raise RuntimeError(f"{path}: no '#define QF_DEFAULT_{name.upper()} <float>f'")
+    return out
+
+
+CONSTANTS: dict[str, float] = read_header()
+"""Every ``QF_*`` number of ``qfilter.h`` by its C name (the mirror below uses these)."""
+
+QF_INIT_STEPS = int(CONSTANTS["QF_INIT_STEPS"])
+"""Start-up steps with full-gain corrections."""
+QF_TAU_REST_LP = CONSTANTS["QF_TAU_REST_LP"]
+"""s: low-pass of gyro and accelerometer for the rest test."""
+QF_REST_MAX_RATE = CONSTANTS["QF_REST_MAX_RATE"]
+"""rad/s: above this |ω − b| is never rest, however steady."""
+QF_MAG_MIN_HORIZ2 = CONSTANTS["QF_MAG_MIN_HORIZ2"]
+"""(horizontal field / |m|)² below which the field gives no heading."""
+QF_RENORM_TOL = CONSTANTS["QF_RENORM_TOL"]
+"""||q|² − 1| below which the C renormalises by one Newton step (the mirror divides exactly)."""
+QF_EPS = CONSTANTS["QF_EPS"]
+"""g: keeps ``acc_gate / (acc_gate + motion)`` finite when both are 0."""
+FLAG_ACC_USED, FLAG_MAG_USED, FLAG_REST, FLAG_MAG_REJECTED = (
+    int(CONSTANTS[f"QF_FLAG_{n}"]) for n in ("ACC_USED", "MAG_USED", "REST", "MAG_REJECTED"))
 
 
 def _read_defaults() -> dict[str, float]:
     """The firmware's ``QF_DEFAULT_*`` constants, read from ``qfilter.h`` (one source)."""
-    text = HEADER.read_text()
-    out = {}
-    for name in PARAM_NAMES:
-        m = re.search(rf"#define QF_DEFAULT_{name.upper()}\s+([-+0-9.eE]+)f", text)
-        if not m:
-            raise RuntimeError(f"{HEADER}: no '#define QF_DEFAULT_{name.upper()} <float>f'")
-        out[name] = float(m.group(1))
-    return out
+    return {name: CONSTANTS[f"QF_DEFAULT_{name.upper()}"] for name in PARAM_NAMES}
 
 
 DEFAULTS: dict[str, float] = _read_defaults()
@@ -148,7 +175,7 @@ def _params(params: dict) -> dict[str, float]:
     for k in ("tau_lp", "tau_acc", "tau_mag", "tau_rest", "t_newref"):
         if not p[k] > 0:
             raise ValueError(f"onboard: {k} must be > 0 s, got {p[k]!r}")
-    for k in ("acc_gate", "rest_gyr", "mag_norm", "mag_dip"):
+    for k in ("acc_gate", "rest_gyr", "rest_acc", "mag_norm", "mag_dip"):
         if not (math.isfinite(p[k]) and p[k] >= 0):
             raise ValueError(f"onboard: {k} must be finite and >= 0, got {p[k]!r}")
     return p
@@ -246,7 +273,9 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
     q = np.array([1.0, 0.0, 0.0, 0.0])
     b = np.zeros(3)
     lp = _Z.copy()                  # low-passed earth-frame specific force (g)
-    g_lp = np.zeros(3)              # gyro low-passed over 0.5 s
+    g_lp = np.zeros(3)              # gyro low-passed over QF_TAU_REST_LP
+    a_lp = np.zeros(3)              # accelerometer (sensor frame) low-passed likewise
+    motion = 0.0                    # ||a| - 1| low-passed over tau_lp
     ref_norm = ref_dip = 0.0        # magnetometer reference
     t_rest = t_rej = 0.0
     steps = 0
@@ -255,7 +284,7 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
         an = float(np.linalg.norm(a[k]))
         fl = 0
         if an > 0:
-            starting = steps < INIT_STEPS
+            starting = steps < QF_INIT_STEPS
             steps += 1
 
             def gain(tau):
@@ -263,21 +292,26 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
 
             q = quat.multiply(q, _small_rotation((g[k] - b) * step))
             dev = an - 1.0
-            g_lp = g_lp + gain(0.5) * (g[k] - g_lp)
+            w_rate = float(np.linalg.norm(g[k] - b))
+            g_lp = g_lp + gain(QF_TAU_REST_LP) * (g[k] - g_lp)
+            a_lp = a_lp + gain(QF_TAU_REST_LP) * (a[k] - a_lp)
             steady = (float(np.linalg.norm(g[k] - g_lp)) < p["rest_gyr"]
-                      and float(np.linalg.norm(g[k] - b)) < REST_MAX_RATE)
-            t_rest = t_rest + step if (steady and abs(dev) < REST_ACC_G) else 0.0
+                      and float(np.linalg.norm(a[k] - a_lp)) < p["rest_acc"]
+                      and w_rate < QF_REST_MAX_RATE and abs(dev) < p["rest_acc"])
+            t_rest = t_rest + step if steady else 0.0
             if t_rest >= p["tau_rest"]:
                 b = b + min(step / p["tau_rest"], 1.0) * (g[k] - b)
                 fl |= FLAG_REST
-            if abs(dev) < p["acc_gate"]:
-                lp = lp + gain(p["tau_lp"]) * (quat.rotate(q, a[k]) - lp)
-                fl |= FLAG_ACC_USED
-            e = gain(p["tau_acc"]) * np.cross(lp, _Z) / np.linalg.norm(lp)
+            kl = gain(p["tau_lp"])
+            lp = lp + kl * (quat.rotate(q, a[k]) - lp)
+            motion += kl * (abs(dev) - motion)
+            fl |= FLAG_ACC_USED
+            ka = gain(p["tau_acc"]) * p["acc_gate"] / (p["acc_gate"] + motion + QF_EPS)
+            e = ka * np.cross(lp, _Z) / np.linalg.norm(lp)
             if m is not None:
                 me = quat.rotate(q, m[k])
                 norm = float(np.linalg.norm(m[k]))
-                if norm > 0 and math.hypot(me[0], me[1]) > 0.1 * norm:
+                if norm > 0 and me[0] ** 2 + me[1] ** 2 > QF_MAG_MIN_HORIZ2 * norm ** 2:
                     dip = me[2] / norm
                     if starting or not ref_norm > 0:
                         ref_norm, ref_dip = norm, dip
