@@ -236,8 +236,48 @@ def test_onboard_heading_survives_a_disturbed_field() -> None:
     assert held < 0.5 and pulled > 5.0, (held, pulled)
 
 
+# exact mathematics in qfilter.cpp (series of cos, sin(x)/x; Abramowitz & Stegun 4.4.47's
+# atan coefficients; pi, pi/2): not parameters, so not QF_* defines
+_EXACT_MATH = {0.0, 0.5, 1.0, 2.0, 6.0, 24.0, 120.0, 0.9998660, 0.3302995, 0.1801410, 0.0851330,
+               0.0208351, 1.57079632679490, 3.14159265358979}
+
+
+def test_onboard_constants_have_one_home_in_qfilter_h() -> None:
+    """Issue 21: every number of qfilter.cpp that is not exact mathematics is a QF_* define of
+    qfilter.h, every fixed QF_* constant is used by the C and by the numpy mirror under the same
+    name, and the mirror's reference() has no numbers of its own (so C and Python cannot drift:
+    a threshold hard-coded in either, or renamed in one, fails here)."""
+    import ast
+    import inspect
+    import re
+
+    cpp = re.sub(r"//[^\n]*", "", qfilter.SOURCE.read_text())
+    floats = {abs(float(v)) for v in re.findall(r"(?<![\w.])(\d+\.\d*(?:[eE][-+]?\d+)?)f?", cpp)}
+    assert floats <= _EXACT_MATH, sorted(floats - _EXACT_MATH)
+    used_in_c = set(re.findall(r"\bQF_[A-Z0-9_]+\b", cpp))
+    defined = set(qfilter.CONSTANTS)
+    py_src = inspect.getsource(qfilter)
+    for name in used_in_c - {"QF_PARAMS_ARG", "QF_RUNTIME_PARAMS", "QF_DEFAULT_"}:
+        assert name in defined, f"qfilter.cpp uses {name}, not a numeric define of qfilter.h"
+    fixed = {n for n in defined if not n.startswith(("QF_DEFAULT_", "QF_FLAG_"))}
+    for name in fixed:
+        assert name in used_in_c, f"{name} is defined in qfilter.h but qfilter.cpp ignores it"
+        # the mirror normalises exactly, so the C's Newton-step tolerance has no counterpart
+        if name != "QF_RENORM_TOL":
+            assert re.search(rf"\b{name}\b", inspect.getsource(qfilter.reference)), name
+        assert getattr(qfilter, name) == qfilter.CONSTANTS[name], name
+    assert {f"QF_DEFAULT_{n.upper()}" for n in qfilter.PARAM_NAMES} == {
+        n for n in defined if n.startswith("QF_DEFAULT_")}
+    assert "P_(" in cpp and all(f"P_({n.upper()}, {n})" in cpp for n in qfilter.PARAM_NAMES)
+    numbers = {node.value for node in ast.walk(ast.parse(inspect.getsource(qfilter.reference)))
+               if isinstance(node, ast.Constant) and isinstance(node.value, (int, float))
+               and not isinstance(node.value, bool)}
+    assert numbers <= {0, 1, 2, 3, 4}, sorted(numbers)
+    assert re.search(r"FLAG_ACC_USED.*CONSTANTS", py_src, re.S)
+
+
 def test_onboard_library_error_names_the_make_command(monkeypatch, tmp_path) -> None:
-    monkeypatch.setattr(onboard, "library_path", lambda: tmp_path / "absent" / "libqfilter.so")
+    monkeypatch.setattr(qfilter, "library_path", lambda: tmp_path / "absent" / "libqfilter.so")
     saved = list(qfilter._LIB)
     qfilter._LIB.clear()
     try:

@@ -40,14 +40,14 @@
 // (thesis_lib/studies/estimators.py: tune_onboard, seeded; notebook 10).
 #define QF_DEFAULT_TAU_LP 1.5f        // s, low-pass of the earth-frame specific force
 #define QF_DEFAULT_TAU_ACC 2.0f       // s, accelerometer (tilt) correction time constant
-#define QF_DEFAULT_TAU_MAG 8.0f       // s, magnetometer (heading) correction time constant
-#define QF_DEFAULT_ACC_GATE 10.0f     // g: the tilt gain halves when the motion level is this
+#define QF_DEFAULT_TAU_MAG 6.0f       // s, magnetometer (heading) correction time constant
+#define QF_DEFAULT_ACC_GATE 0.5f      // g: the tilt gain halves when the motion level is this
 #define QF_DEFAULT_REST_GYR 0.01f     // rad/s: |g - lowpass(g)| below this: steady gyro
 #define QF_DEFAULT_REST_ACC 0.05f     // g: |a - lowpass(a)| and ||a| - 1| below this: steady
 #define QF_DEFAULT_TAU_REST 1.0f      // s: rest this long, then the bias follows the gyro
-#define QF_DEFAULT_MAG_NORM 0.1f      // relative: reject |m| further than this from the reference
-#define QF_DEFAULT_MAG_DIP 0.1f       // reject sin(dip) further than this from the reference
-#define QF_DEFAULT_T_NEWREF 1.0e6f    // s: a rejected field this long becomes the reference
+#define QF_DEFAULT_MAG_NORM 0.04f     // relative: reject |m| further than this from the reference
+#define QF_DEFAULT_MAG_DIP 0.04f      // reject sin(dip) further than this from the reference
+#define QF_DEFAULT_T_NEWREF 20.0f     // s: a rejected field this long becomes the reference
 
 struct QfParams {
   float tau_lp, tau_acc, tau_mag, acc_gate, rest_gyr, rest_acc, tau_rest, mag_norm, mag_dip,

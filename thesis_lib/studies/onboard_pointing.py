@@ -23,6 +23,7 @@ runs is where the IK runs, i.e. the serial link in the loop.
 from __future__ import annotations
 
 import math
+import re
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -151,7 +152,7 @@ def error_summary(t: np.ndarray, error: np.ndarray, t_from: float = 0.0) -> dict
 def run_architecture(architecture: str, motion: Motion, target: Sequence[float] = TARGET, *,
                      seed: int = 2016, settle_s: float = 8.0, tail_s: float = 1.0,
                      ik_time_s: float = 0.001, servo_supply: float = 4.8,
-                     servo_tau: float = SERVO_TAU_S) -> ArchRun:
+                     servo_tau: float = SERVO_TAU_S, estimator: int = 0) -> ArchRun:
     """Play ``motion`` on the emulated prototype with the arm pointing at ``target``.
 
     The base starts at the motion's first pose; for ``settle_s`` the firmware's filters settle
@@ -170,6 +171,10 @@ def run_architecture(architecture: str, motion: Motion, target: Sequence[float] 
         host computes; 1 ms models a fast PC).
     servo_supply, servo_tau
         The HS-422 models (``thesis_lib.devices.twin``).
+    estimator : {0, 1}
+        The firmware's base estimator (``O0`` the thesis's Kalman filters, the default after
+        reset; ``O1`` the onboard quaternion filter, ``firmware/basecomp/qfilter.cpp``), selected
+        before the settling.
     """
     if architecture not in ARCHITECTURES:
         raise ValueError(f"architecture must be one of {ARCHITECTURES}, got {architecture!r}")
@@ -182,6 +187,11 @@ def run_architecture(architecture: str, motion: Motion, target: Sequence[float] 
                         servo_tau=servo_tau) as proto:
         tw = proto.twin
         cycles: list[float] = []
+        if estimator not in (0, 1):
+            raise ValueError(f"estimator must be 0 or 1, got {estimator!r}")
+        if estimator:
+            proto._write(b"O1\n")                      # PROTOCOL.md "O"
+            proto._expect("O", re.compile(r"^O 1$"))
 
         def hold(seconds: float, record: bool) -> None:
             end = device_time(proto) + seconds
