@@ -49,10 +49,14 @@ def _onboard_sram() -> int:
     return ob + 1 + extra
 
 
-def _static_error(poses_deg) -> list[float]:
-    """True pointing error (deg) at rest, onboard, after the filters settle at each pose."""
+def _static_error(poses_deg, estimator: int = 0) -> list[float]:
+    """True pointing error (deg) at rest, onboard, after the filters settle at each pose
+    (``estimator``: 0 the thesis's Kalman filters, 1 the onboard quaternion filter, ``O1``)."""
     out = []
     with Prototype.open(port="emulated", lockstep=True, seed=2016) as p:
+        if estimator:
+            p._write(b"O1\n")                              # PROTOCOL.md "O"
+            p._expect("O", re.compile(r"^O 1$"))
         p.point_onboard(*onboard_pointing.TARGET)
         for pose in poses_deg:
             p.twin.set_attitude(*np.radians(pose))

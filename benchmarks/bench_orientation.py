@@ -3,11 +3,14 @@ trial at 285.7 Hz and 47.6 Hz (the firmware's ~50 Hz), the onboard-to-VQF ratio 
 speed target, and the onboard estimator on the AVR (cycles on the real ELF in simavr, flash,
 static SRAM, a BROAD replay through the emulated prototype).
 
-Targets (issue 13): onboard total RMSE <= 1.5 x VQF's on the median over trials and <= 2 x on
-every trial, at both rates, also on the held-out trials; ``estimate("onboard")`` on a 3-minute
-trial at 285.7 Hz at least as fast as VQF's compiled ``updateBatch`` in the same run; <= 48 000
-cycles per loop for the estimator; flash <= 28 KB and static SRAM <= 1.2 KB for the firmware.
-Takes about 4 minutes (the ahrs filters are pure Python).
+Targets (issues 13, 19): onboard total RMSE <= 1.5 x VQF's on the median over trials and <= 2 x
+on every trial, at both rates, also on the held-out trials (trial 15, fast translation up to
+5.5 g, among the tuning trials since issue 19); ``estimate("onboard")`` on a 3-minute trial at
+285.7 Hz at least as fast as VQF's compiled ``updateBatch`` in the same run; <= 48 000 cycles
+per update for the estimator (emulated AVR, phase 6); flash and static SRAM within
+firmware/Makefile's budget. The range rows show what the MPU6050's full-scale settings cost on
+the fast trials (no target: they say which ranges the motion needs). Takes about 4 minutes
+(the ahrs filters are pure Python).
 """
 from __future__ import annotations
 
@@ -86,10 +89,11 @@ def _avr_rows() -> list[dict]:
                          check=True).stdout
     m = re.search(r"flash (\d+) / (\d+) B .*static SRAM (\d+) / (\d+) B", out)
     flash, sram = int(m.group(1)), int(m.group(3))
+    fbud, sbud = int(m.group(2)), int(m.group(4))        # firmware/Makefile's budget
     rows = [{"metric": "firmware flash (whole sketch)", "value": flash, "unit": "B",
-             "target": "<= 28672", "pass": "PASS" if flash <= 28672 else "FAIL"},
+             "target": f"<= {fbud}", "pass": "PASS" if flash <= fbud else "FAIL"},
             {"metric": "firmware static SRAM (whole sketch)", "value": sram, "unit": "B",
-             "target": "<= 1228", "pass": "PASS" if sram <= 1228 else "FAIL"}]
+             "target": f"<= {sbud}", "pass": "PASS" if sram <= sbud else "FAIL"}]
     r = qfilter_replay.replay("broad02")
     prof = r.profile
     rows += [
@@ -120,9 +124,26 @@ def _avr_rows() -> list[dict]:
     return rows
 
 
+def _range_rows() -> list[dict]:
+    """The onboard filter (47.6 Hz) on the fast trials clipped at MPU6050 full-scale settings:
+    what each range costs in BROAD error."""
+    rows = []
+    for trial in ("07_undisturbed_fast_rotation_B", "15_undisturbed_fast_translation_A",
+                  "24_disturbed_tapping_A"):
+        for gyro, acc in ((250.0, 2.0), (500.0, 4.0), (2000.0, 8.0)):
+            r = qfilter_replay.range_effect(trial, gyro, acc)
+            rows.append({"metric": f"onboard total RMSE, MPU6050 at +-{gyro:.0f} deg/s, "
+                                   f"+-{acc:.0f} g", "trial": trial[:2], "rate": "47.6 Hz",
+                         "value": r["total"], "unit": "deg", "target": "", "pass": "",
+                         "note": f"gyro clipped {r['gyro_clipped']:.3f}, acc clipped "
+                                 f"{r['acc_clipped']:.3f} of the samples"})
+    return rows
+
+
 def run() -> list[dict]:
     rows = study.comparison()
-    out = _accuracy_rows(rows) + _ratio_rows(rows) + _speed_rows() + _avr_rows()
+    out = (_accuracy_rows(rows) + _ratio_rows(rows) + _range_rows() + _speed_rows()
+           + _avr_rows())
     for r in out:
         for k in ("trial", "rate", "split", "heading", "inclination", "note"):
             r.setdefault(k, "")

@@ -48,7 +48,7 @@ void qf_init(QFilter* f) {
   for (uint8_t i = 0; i < 3; i++) {
     f->b[i] = 0.0f;
     f->lp[i] = i == 2 ? 1.0f : 0.0f;
-    f->g_lp[i] = f->a_lp[i] = 0.0f;
+    f->g_ref[i] = f->a_ref[i] = 0.0f;
   }
   f->motion = f->m_norm = f->m_dip = 0.0f;
   f->t_rest = f->t_rej = 0.0f;
@@ -115,18 +115,28 @@ void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3],
   qmul(f->q, dq, t);
   for (uint8_t i = 0; i < 4; i++) f->q[i] = t[i];
 
-  // 2. rest: gyro and accelerometer both steady (within rest_gyr, rest_acc of their
-  // QF_TAU_REST_LP low-passes, whatever the bias), |a| within rest_acc of 1 g and |w - b| <
-  // QF_REST_MAX_RATE, for tau_rest s -> the bias follows the gyro (learned at rest only)
+  // 2. rest: gyro and accelerometer both steady (within rest_gyr, rest_acc of the samples at
+  // which the steady spell began: whatever the bias, and a slow turn moves the accelerometer
+  // away), |a| within rest_acc of 1 g and |w - b| < QF_REST_MAX_RATE, for tau_rest s -> the bias
+  // follows the gyro (learned at rest only)
   const float dev = an - 1.0f;
   const float rg = P_(REST_GYR, rest_gyr), ra = P_(REST_ACC, rest_acc);
-  const float kg = starting ? 1.0f : gain(dt, 1.0f / QF_TAU_REST_LP);
-  const float d2 = lowpass3(f->g_lp, g, kg, 1);
-  const float d2a = lowpass3(f->a_lp, a, kg, 1);
-  f->t_rest = (d2 < rg * rg && d2a < ra * ra && w2 < QF_REST_MAX_RATE * QF_REST_MAX_RATE &&
-               dev < ra && dev > -ra)
-                  ? f->t_rest + dt
-                  : 0.0f;
+  float dg2 = 0.0f, da2 = 0.0f;
+  for (uint8_t i = 0; i < 3; i++) {
+    const float dg = g[i] - f->g_ref[i], da = a[i] - f->a_ref[i];
+    dg2 += dg * dg;
+    da2 += da * da;
+  }
+  if (dg2 < rg * rg && da2 < ra * ra && w2 < QF_REST_MAX_RATE * QF_REST_MAX_RATE && dev < ra &&
+      dev > -ra) {
+    f->t_rest += dt;
+  } else {  // not steady: a new spell may begin here
+    f->t_rest = 0.0f;
+    for (uint8_t i = 0; i < 3; i++) {
+      f->g_ref[i] = g[i];
+      f->a_ref[i] = a[i];
+    }
+  }
   const float tau_rest = P_(TAU_REST, tau_rest);
   if (f->t_rest >= tau_rest) {
     const float k = gain(dt, 1.0f / tau_rest);
@@ -156,7 +166,9 @@ void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3],
     const float n2 = sq3(m);
     if (n2 > 0.0f && v[0] * v[0] + v[1] * v[1] > QF_MAG_MIN_HORIZ2 * n2) {  // field not near vertical
       const float norm = sqrtf(n2);
-      const float dip = v[2] / norm;
+      // sin(dip) against the low-passed vertical lp, not the estimate's z: a tilt error (an
+      // unseen step, start-up) turns q m and lp alike, so it does not reject the field
+      const float dip = (v[0] * f->lp[0] + v[1] * f->lp[1] + v[2] * f->lp[2]) / (norm * ln);
       if (starting || !(f->m_norm > 0.0f)) {  // start-up or first field: the reference
         f->m_norm = norm;
         f->m_dip = dip;

@@ -7,12 +7,12 @@
 //  * attitude is a unit quaternion q = [w, x, y, z], sensor -> earth (ENU, magnetic north),
 //    v_E = q v_S q*: no gimbal lock, no angle wrap, body rates integrated as body rates
 //    (q <- q * exp(w dt / 2), exact to 1e-6 up to 0.5 rad per step);
-//  * gyro bias in 3-D, learned at rest only. Rest: the gyro within rest_gyr of its own
-//    QF_TAU_REST_LP low-pass (steady, whatever its bias), the accelerometer vector within
-//    rest_acc of its low-pass (steady in the sensor frame, which a slow turn about a tilted
-//    axis is not), |a| within rest_acc of 1 g and |w - b| below QF_REST_MAX_RATE (a slow
-//    steady turn about the vertical is not a bias), all for tau_rest s; then the bias follows
-//    the gyro. A bias learned in motion would tilt the estimate by bias x tau_acc for minutes;
+//  * gyro bias in 3-D, learned at rest only. Rest: the gyro within rest_gyr and the
+//    accelerometer vector within rest_acc of the samples at which the steady spell began
+//    (steady whatever the bias; a slow turn about a tilted axis moves the accelerometer away),
+//    |a| within rest_acc of 1 g and |w - b| below QF_REST_MAX_RATE (a slow steady turn about
+//    the vertical is not a bias), all for tau_rest s; then the bias follows the gyro. A bias
+//    learned in motion would tilt the estimate by bias x tau_acc for minutes;
 //  * accelerometer correction only about the horizontal earth axes, towards the specific
 //    force low-passed in the earth frame (tau_lp; linear accelerations average out there, as
 //    the velocity stays bounded). EVERY sample enters the low-pass: leaving out samples by
@@ -22,7 +22,9 @@
 //    while the low-pass has seen strong linear accelerations, the gyro carries the tilt;
 //  * magnetometer correction only about the vertical earth axis (heading), skipped when the
 //    field's norm or dip differ from a reference learned on the way (disturbances); a field
-//    that stays different for t_newref seconds becomes the new reference.
+//    that stays different for t_newref seconds becomes the new reference. The dip is taken
+//    against the low-passed specific force lp (the filter's own vertical), so a tilt error
+//    (start-up, a step the gyro did not see) does not make the undisturbed field "disturbed".
 //
 // Inputs: gyro in rad/s, accelerometer in g (1 g = 1; any unit scaled so that gravity is 1),
 // magnetometer in any unit, dt in s. One implementation: the firmware builds it with the
@@ -38,16 +40,16 @@
 
 // Default parameters: tuned on the shared BROAD trials only, at 285.7 and 47.6 Hz
 // (thesis_lib/studies/estimators.py: tune_onboard, seeded; notebook 10).
-#define QF_DEFAULT_TAU_LP 1.5f        // s, low-pass of the earth-frame specific force
-#define QF_DEFAULT_TAU_ACC 2.0f       // s, accelerometer (tilt) correction time constant
+#define QF_DEFAULT_TAU_LP 2.0f        // s, low-pass of the earth-frame specific force
+#define QF_DEFAULT_TAU_ACC 1.5f       // s, accelerometer (tilt) correction time constant
 #define QF_DEFAULT_TAU_MAG 6.0f       // s, magnetometer (heading) correction time constant
-#define QF_DEFAULT_ACC_GATE 0.5f      // g: the tilt gain halves when the motion level is this
-#define QF_DEFAULT_REST_GYR 0.01f     // rad/s: |g - lowpass(g)| below this: steady gyro
-#define QF_DEFAULT_REST_ACC 0.05f     // g: |a - lowpass(a)| and ||a| - 1| below this: steady
+#define QF_DEFAULT_ACC_GATE 1.0f      // g: the tilt gain halves when the motion level is this
+#define QF_DEFAULT_REST_GYR 0.02f     // rad/s: |g - g at the spell's start| below this: steady
+#define QF_DEFAULT_REST_ACC 0.05f     // g: |a - a at the spell's start|, ||a| - 1| below this
 #define QF_DEFAULT_TAU_REST 1.0f      // s: rest this long, then the bias follows the gyro
 #define QF_DEFAULT_MAG_NORM 0.04f     // relative: reject |m| further than this from the reference
 #define QF_DEFAULT_MAG_DIP 0.04f      // reject sin(dip) further than this from the reference
-#define QF_DEFAULT_T_NEWREF 20.0f     // s: a rejected field this long becomes the reference
+#define QF_DEFAULT_T_NEWREF 40.0f     // s: a rejected field this long becomes the reference
 
 struct QfParams {
   float tau_lp, tau_acc, tau_mag, acc_gate, rest_gyr, rest_acc, tau_rest, mag_norm, mag_dip,
@@ -58,7 +60,6 @@ struct QfParams {
 // Start-up: the first QF_INIT_STEPS steps correct with gain 1 (tilt and heading converge in a
 // few steps from any start but upside down) and take every field as the reference.
 #define QF_INIT_STEPS 20
-#define QF_TAU_REST_LP 0.5f      // s: low-pass of gyro and accelerometer for the rest test
 #define QF_REST_MAX_RATE 0.15f   // rad/s: |w - b| above this is never rest, however steady
 #define QF_MAG_MIN_HORIZ2 0.01f  // (horizontal / |m|)^2 below this: field too near vertical
                                  // (within 6 deg) for a heading
@@ -75,10 +76,10 @@ struct QFilter {
   float q[4];          // w, x, y, z (sensor -> ENU)
   float b[3];          // gyro bias (rad/s)
   float lp[3];         // low-passed specific force in the estimate's earth frame (g)
-  float g_lp[3];       // gyro low-passed over QF_TAU_REST_LP (rest detection)
-  float a_lp[3];       // accelerometer (sensor frame) low-passed over QF_TAU_REST_LP (rest)
+  float g_ref[3];      // gyro at the start of the steady spell (rest detection)
+  float a_ref[3];      // accelerometer (sensor frame) likewise
   float motion;        // ||a| - 1| low-passed over tau_lp (g): the linear-acceleration level
-  float m_norm, m_dip;  // magnetometer reference: norm and sin(dip) = m_E,z / |m|
+  float m_norm, m_dip;  // magnetometer reference: norm and sin(dip) = m_E . lp / (|m| |lp|)
   float t_rest;        // s at rest so far
   float t_rej;         // s of continuous magnetometer rejection
   uint8_t init;        // steps taken, up to QF_INIT_STEPS (start-up: full-gain corrections)

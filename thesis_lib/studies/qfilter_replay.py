@@ -36,14 +36,36 @@ from thesis_lib.data import datasets
 from thesis_lib.sensors import attitude as sensors
 from thesis_lib.estimators.orientation import metrics, qfilter, quat
 
-__all__ = ["MAG_RANGE", "REAL_GYRO_LIMIT", "broad_counts", "ReplayResult", "replay",
-           "write_counts"]
+__all__ = ["MAG_RANGE", "REAL_GYRO_LIMIT", "MPU6050_RANGES", "broad_counts", "ReplayResult",
+           "replay", "write_counts", "range_effect"]
 
 MAG_RANGE = (-2048, 2047)
 """HMC5883L output range (counts); the firmware treats −4096 as an overflow fault."""
 REAL_GYRO_LIMIT = math.radians(250.0)
 """rad/s at which a real MPU6050 at the firmware's ±250 °/s setting saturates."""
 STANDARD_GRAVITY = 9.80665
+MPU6050_RANGES = {"gyro_dps": (250.0, 500.0, 1000.0, 2000.0), "acc_g": (2.0, 4.0, 8.0, 16.0)}
+"""The MPU6050's full-scale settings (FS_SEL, AFS_SEL 0..3); sensitivity 131, 65.5, 32.8,
+16.4 LSB/(°/s) and 16384, 8192, 4096, 2048 LSB/g (datasheet), the noise densities the same at
+every range (0.005 °/s/√Hz, 400 µg/√Hz)."""
+
+
+def range_effect(trial: str, gyro_dps: float, acc_g: float, decimate: int = 6) -> dict:
+    """The onboard estimator (host build, default parameters) on a BROAD trial whose gyro and
+    accelerometer are clipped per axis at ``±gyro_dps`` °/s and ``±acc_g`` g, as an MPU6050 at
+    those full-scale settings would clip them: BROAD's errors, plus the fractions of samples
+    clipped. Resolution is not modelled (one count is 0.061 °/s and 0.24 mg even at
+    ±2000 °/s and ±8 g, below the sensor's noise at 50 Hz)."""
+    from thesis_lib.studies import estimators as study
+
+    data = study.trial_data(trial, decimate)
+    lim_g, acc = math.radians(gyro_dps), data.acc / STANDARD_GRAVITY
+    gyr = np.clip(data.gyr, -lim_g, lim_g)
+    q = qfilter.run(gyr, np.clip(acc, -acc_g, acc_g), data.mag, 1.0 / data.rate_hz)
+    out = metrics.broad_errors(q, data.trial, decimate=decimate)
+    out["gyro_clipped"] = float(np.mean((np.abs(data.gyr) > lim_g).any(axis=1)))
+    out["acc_clipped"] = float(np.mean((np.abs(acc) > acc_g).any(axis=1)))
+    return out
 
 
 def broad_counts(trial: datasets.BroadTrial | str) -> dict:

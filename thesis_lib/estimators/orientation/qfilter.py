@@ -51,8 +51,7 @@ import numpy as np
 from thesis_lib.paths import FIRMWARE
 from thesis_lib.estimators.orientation import quat
 
-__all__ = ["PARAM_NAMES", "DEFAULTS", "CONSTANTS", "QF_INIT_STEPS", "QF_TAU_REST_LP",
-           "QF_REST_MAX_RATE", "QF_MAG_MIN_HORIZ2", "QF_RENORM_TOL", "QF_EPS", "FLAG_ACC_USED",
+__all__ = ["PARAM_NAMES", "DEFAULTS", "CONSTANTS", "QF_INIT_STEPS", "QF_REST_MAX_RATE", "QF_MAG_MIN_HORIZ2", "QF_RENORM_TOL", "QF_EPS", "FLAG_ACC_USED",
            "FLAG_MAG_USED", "FLAG_REST", "FLAG_MAG_REJECTED", "OnboardLibraryError",
            "library_path", "library", "run", "reference", "read_header", "MAKE_COMMAND"]
 
@@ -89,8 +88,6 @@ CONSTANTS: dict[str, float] = read_header()
 
 QF_INIT_STEPS = int(CONSTANTS["QF_INIT_STEPS"])
 """Start-up steps with full-gain corrections."""
-QF_TAU_REST_LP = CONSTANTS["QF_TAU_REST_LP"]
-"""s: low-pass of gyro and accelerometer for the rest test."""
 QF_REST_MAX_RATE = CONSTANTS["QF_REST_MAX_RATE"]
 """rad/s: above this |ω − b| is never rest, however steady."""
 QF_MAG_MIN_HORIZ2 = CONSTANTS["QF_MAG_MIN_HORIZ2"]
@@ -273,8 +270,8 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
     q = np.array([1.0, 0.0, 0.0, 0.0])
     b = np.zeros(3)
     lp = _Z.copy()                  # low-passed earth-frame specific force (g)
-    g_lp = np.zeros(3)              # gyro low-passed over QF_TAU_REST_LP
-    a_lp = np.zeros(3)              # accelerometer (sensor frame) low-passed likewise
+    g_ref = np.zeros(3)             # gyro at the start of the steady spell
+    a_ref = np.zeros(3)             # accelerometer (sensor frame) likewise
     motion = 0.0                    # ||a| - 1| low-passed over tau_lp
     ref_norm = ref_dip = 0.0        # magnetometer reference
     t_rest = t_rej = 0.0
@@ -293,12 +290,14 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
             q = quat.multiply(q, _small_rotation((g[k] - b) * step))
             dev = an - 1.0
             w_rate = float(np.linalg.norm(g[k] - b))
-            g_lp = g_lp + gain(QF_TAU_REST_LP) * (g[k] - g_lp)
-            a_lp = a_lp + gain(QF_TAU_REST_LP) * (a[k] - a_lp)
-            steady = (float(np.linalg.norm(g[k] - g_lp)) < p["rest_gyr"]
-                      and float(np.linalg.norm(a[k] - a_lp)) < p["rest_acc"]
+            steady = (float(np.linalg.norm(g[k] - g_ref)) < p["rest_gyr"]
+                      and float(np.linalg.norm(a[k] - a_ref)) < p["rest_acc"]
                       and w_rate < QF_REST_MAX_RATE and abs(dev) < p["rest_acc"])
-            t_rest = t_rest + step if steady else 0.0
+            if steady:
+                t_rest += step
+            else:                   # not steady: a new spell may begin here
+                t_rest = 0.0
+                g_ref, a_ref = g[k].copy(), a[k].copy()
             if t_rest >= p["tau_rest"]:
                 b = b + min(step / p["tau_rest"], 1.0) * (g[k] - b)
                 fl |= FLAG_REST
@@ -312,7 +311,7 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
                 me = quat.rotate(q, m[k])
                 norm = float(np.linalg.norm(m[k]))
                 if norm > 0 and me[0] ** 2 + me[1] ** 2 > QF_MAG_MIN_HORIZ2 * norm ** 2:
-                    dip = me[2] / norm
+                    dip = float(me @ lp) / (norm * float(np.linalg.norm(lp)))
                     if starting or not ref_norm > 0:
                         ref_norm, ref_dip = norm, dip
                     if (abs(norm - ref_norm) < p["mag_norm"] * ref_norm
