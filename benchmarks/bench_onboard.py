@@ -68,6 +68,25 @@ def _static_error(poses_deg, estimator: int = 0) -> list[float]:
     return out
 
 
+def _static_error_o1(poses_deg, settle_s: float = 7.0) -> list[float]:
+    """The same with the onboard quaternion filter (``O1``), the prototype powered up at each
+    pose (a jump of the emulated base between poses is a rotation its gyro never sees, which
+    the filter, trusting the gyro, corrects only at its tilt and heading time constants)."""
+    out = []
+    for pose in poses_deg:
+        with Prototype.open(port="emulated", lockstep=True, seed=2016,
+                            attitude=tuple(np.radians(pose))) as p:
+            p._write(b"O1\n")                              # PROTOCOL.md "O"
+            p._expect("O", re.compile(r"^O 1$"))
+            p.point_onboard(*onboard_pointing.TARGET)
+            wait_device(p, settle_s)
+            t0 = p.twin.time()
+            wait_device(p, 1.0)
+            tr = p.twin.truth_series()
+            out.append(float(np.degrees(np.mean(tr.error[tr.t >= t0]))))
+    return out
+
+
 def run() -> list[dict]:
     twin.build()
     rows = []
@@ -86,18 +105,20 @@ def run() -> list[dict]:
                          + (f"I2C {r['i2c_hz'] / 1e3:.0f} kHz; " + CAVEAT if busy else
                             "I2C corrected" if r["phase"] == "sensors" else ""))})
     # base step -> servos, at phases of the step spread over one 20 ms loop period
-    for arch, n_phase in (("onboard", 8), ("host", 3)):
+    for arch, n_phase, est in (("onboard", 8, 0), ("host", 3, 0), ("onboard", 2, 1)):
         first, within, cycles = [], [], []
         for i in range(n_phase):
             at = 1.0 + i * 0.020 / n_phase
-            step = onboard_pointing.step_motion(at_s=at, duration_s=at + 2.0)
-            run_ = onboard_pointing.run_architecture(arch, step, settle_s=2.0)
+            # O1: a longer hold, the gyro never sees the 1 ms step (read at 50 Hz)
+            step = onboard_pointing.step_motion(at_s=at, duration_s=at + (25.0 if est else 2.0))
+            run_ = onboard_pointing.run_architecture(arch, step, settle_s=2.0, estimator=est)
             lat = onboard_pointing.step_response(run_, at)
             first.append(lat["first_change_s"] * 1e3)
             within.append(lat["within_deg_s"] * 1e3)
             if run_.host_cycles is not None:
                 cycles.append(float(np.median(run_.host_cycles)) * 1e3)
-        rows.append({"metric": f"base step -> first servo change, {arch}, lockstep (max)",
+        label = f"{arch}, O1 onboard filter" if est else arch
+        rows.append({"metric": f"base step -> first servo change, {label}, lockstep (max)",
                      "value": max(first), "unit": "ms",
                      "target": "<= 40" if arch == "onboard" else "",
                      "pass": max(first) <= 40.0 if arch == "onboard" else None,
@@ -106,12 +127,15 @@ def run() -> list[dict]:
                              f"{step.source.split(' at ')[0]}" + (
                                  f"; host cycle {np.median(cycles):.0f} ms (F + closed form "
                                  "charged 1 ms + acknowledged U)" if cycles else "")})
-        rows.append({"metric": f"base step -> arm within 1 deg of the new solution, {arch}",
-                     "value": float(np.median(within)), "unit": "ms (median)", "target": "",
-                     "pass": None,
+        rows.append({"metric": f"base step -> arm within 1 deg of the new solution, {label}",
+                     "value": float(np.median(within)), "unit": "ms (median)",
+                     "target": "<= 200" if est else "",
+                     "pass": (float(np.median(within)) <= 200.0) if est else None,
                      "note": f"max {max(within):.0f} ms; actual joints (HS-422 models, 4.8 V, "
-                             "tau 0.03 s) vs the closed form on the true base; the sketch's "
-                             "Kalman filters dominate"})
+                             "tau 0.03 s) vs the closed form on the true base; " + (
+                                 "the onboard filter's tilt and heading time constants: the "
+                                 "1 ms step is never seen by the gyro" if est else
+                                 "the sketch's Kalman filters dominate")})
     poses = [(r, p, 0.0) for r in (-30, 0, 30) for p in (-30, 0, 30)] + [(30, 30, 120.0),
                                                                        (-30, 30, -150.0)]
     err = _static_error(poses)
@@ -120,6 +144,15 @@ def run() -> list[dict]:
                  "value": max(err), "unit": "deg", "target": "<= 1.5", "pass": max(err) <= 1.5,
                  "note": f"{len(poses)} poses, roll and pitch in -30..30 deg; worst "
                          f"{poses[worst]}; mean {np.mean(err):.2f} deg; target (0, 60 deg)"})
+    poses1 = [(r, p, y) for r in (-30, 0, 30) for p in (-30, 0, 30) for y in (100.0,)] + [
+        (5, -30, 100.0), (30, 30, 120.0), (-30, 30, -150.0)]
+    err1 = _static_error_o1(poses1)
+    worst1 = int(np.argmax(err1))
+    rows.append({"metric": "static true pointing error at rest, O1 onboard filter (worst pose)",
+                 "value": max(err1), "unit": "deg", "target": "<= 1.0", "pass": max(err1) <= 1.0,
+                 "note": f"{len(poses1)} poses (powered up at each), |roll|, |pitch| <= 30 deg; "
+                         f"worst {poses1[worst1]}; (5, -30, 100): {err1[poses1.index((5, -30, 100.0))]:.2f}"
+                         f" deg; mean {np.mean(err1):.2f} deg"})
     flash, sram = _size()
     rows.append({"metric": "firmware flash", "value": flash, "unit": "B",
                  "target": "<= 28672", "pass": flash <= 28672, "note": "avr-size .text + .data"})

@@ -45,7 +45,12 @@ def test_the_demos_show_what_the_prose_says() -> None:
     m = nb10.magnet_demo()
     assert m["rms_deg"]["Eq 3.11, true tilt"] > 3 * m["rms_deg"]["onboard"]
     assert m["rms_deg"]["thesis"] > m["rms_deg"]["Eq 3.11, true tilt"]
-    assert m["rejected"].mean() > 0.2
+    # it skips a share of the field, and the share it skips is the disturbed one: there the
+    # heading from the field itself (true tilt) is worse than where it corrects
+    rej, h = m["rejected"], m["heading_err"]["Eq 3.11, true tilt"]
+    ok = np.isfinite(h)
+    assert rej.mean() > 0.1
+    assert np.sqrt(np.mean(h[rej & ok] ** 2)) > 1.5 * np.sqrt(np.mean(h[~rej & ok] ** 2))
     la = nb10.linear_acc_demo()
     r = la["rms_deg"]
     assert r["accelerometer"] > r["thesis"] > 5 * r["onboard"]
@@ -75,3 +80,14 @@ def test_thesis_filter_claims_of_the_notebook() -> None:
               for t in ("31", "32", "36")}
     assert mahony["36"] > thesis["36"]
     assert all(mahony[t] > 0.6 * thesis[t] for t in ("31", "32"))
+
+
+def test_onboard_claim_on_the_weaker_attached_magnet() -> None:
+    """Notebook 10, section 4: with 4 % norm/dip thresholds and a lasting field adopted as the
+    new reference, the onboard filter stays within 1.3x VQF on held-out trial 36 (the earlier
+    tight thresholds gave 2.7x), at both rates."""
+    assert "36_disturbed_attached_magnet_5cm" in study.HELDOUT_TRIALS
+    for d in study.DECIMATIONS:
+        data = study.trial_data("broad36", d)
+        ratio = study.score("onboard", data)["total"] / study.score("vqf", data)["total"]
+        assert ratio <= 1.3, (d, ratio)

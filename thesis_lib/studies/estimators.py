@@ -6,8 +6,11 @@ firmware's 50 Hz loop that BROAD's clock allows; a 50 Hz loop reads one instanta
 per iteration, so the samples are taken as they are, not averaged) and is scored with BROAD's
 metric (:func:`thesis_lib.estimators.orientation.broad_errors`).
 
-The onboard estimator's parameters were tuned with :func:`tune_onboard` on
-:data:`TUNE_TRIALS` only; :data:`HELDOUT_TRIALS` are reported separately.
+The onboard estimator's parameters were tuned with :func:`tune_onboard` (seeded coordinate
+descent, :data:`TUNE_SEED`) on :data:`TUNE_TRIALS` only, six of the eleven shipped trials
+(since issue 19 with trial 15, fast translation up to 5.5 g); :data:`HELDOUT_TRIALS` (the other
+five shipped ones) are reported separately, and the project holds further BROAD trials that the
+repository does not ship.
 """
 from __future__ import annotations
 

@@ -21,6 +21,13 @@ Counts (firmware conditioning inverted):
   conditioning expects a unit field), then ``MX = 354·bx − 390``, ``MY = 365·by + 302``,
   ``MZ = 348·bz − 302``, clipped to the HMC5883L's 12-bit output range −2048…2047 at the gain
   the firmware configures (1370 LSB/Ga; beyond it the chip reports −4096, an overflow fault).
+
+Ranges the motion needs (:func:`range_effect`, rows of ``benchmarks/bench_orientation.py``):
+BROAD's fast rotation (07, up to 1446 °/s) needs the MPU6050's ±2000 °/s, its fast translation
+(15, up to 5.5 g) ±8 g; at ±250 °/s and ±2 g the onboard filter is tens of degrees off on
+trials 07, 15 and 24. They cost resolution only: 16.4 LSB/(°/s) (0.061 °/s a count) and
+4096 LSB/g (0.24 mg), both below the sensor's noise at 50 Hz (the noise densities are the
+same at every range).
 """
 from __future__ import annotations
 

@@ -6,23 +6,32 @@ goes wrong with the thesis's three Euler-angle Kalman filters (notebook 10):
 1. **Attitude as a unit quaternion** (sensor → ENU). Body rates are integrated as body rates,
    ``q ← q ⊗ exp(ω Δt / 2)`` (the thesis adds ``gx, gy, gz`` to roll, pitch, yaw as if they were
    Euler-angle rates), no gimbal lock at pitch ±90°, no wrap at ±180°.
-2. **Gyro bias in 3-D**, estimated at rest: after ``tau_rest`` s at rest (the gyro within
-   ``rest_gyr`` of its own 0.5 s low-pass, so that an unknown bias of several °/s, as the
-   MPU6050's, does not hide the rest; |ω − b| below 0.15 rad/s, so that a slow steady turn is
-   not taken for a bias; |a| within 0.05 g of 1 g) the bias follows the gyro (a
-   low-pass with time constant ``tau_rest``). (An integral feedback of the corrections, as Mahony's, was
-   tried: the tuning set its gain to 0, so it was removed to save flash.)
+2. **Gyro bias in 3-D**, learned **at rest only**: after ``tau_rest`` s at rest the bias
+   follows the gyro (a low-pass with time constant ``tau_rest``). Rest: the gyro within
+   ``rest_gyr`` and the accelerometer vector within ``rest_acc`` of the samples at which the
+   steady spell began (steady whatever the bias, as the MPU6050's of several °/s; a slow turn
+   about a tilted axis moves the accelerometer away), ``||a| − 1 g| < rest_acc`` and
+   ``|ω − b| <`` :data:`QF_REST_MAX_RATE` (a slow steady turn about the vertical is not a
+   bias). A bias learned in motion would tilt the estimate by bias × ``tau_acc`` for minutes.
 3. **Accelerometer correction of tilt only**, about horizontal earth axes, time constant
    ``tau_acc`` s, towards the specific force **low-passed in the earth frame** (``tau_lp`` s):
    there linear accelerations average out, as the velocity of a hand-held or ship-borne base
    stays bounded, while gravity does not (the thesis trusts every accelerometer sample with a
-   fixed Kalman gain). Samples with ``||a| − 1 g| > acc_gate`` (taps) stay out of the low-pass.
-   The stored low-pass is rotated with every correction, so it stays in the estimate's frame.
+   fixed Kalman gain). **Every** sample enters the low-pass: leaving samples out by their
+   ``|a|`` (a gate on taps, as this filter had before issue 19) biases the mean whenever the
+   motion is not symmetric in ``|a|`` — BROAD's fast translation (up to 5.5 g) then tilted the
+   estimate by 5° to 80°. Instead the correction's gain is divided by
+   ``1 + motion / acc_gate``, ``motion`` = ``||a| − 1 g|`` low-passed over ``tau_lp``: while
+   the low-pass has seen strong linear accelerations the gyro carries the tilt
+   (``acc_gate = 0``: gyro only). The stored low-pass is rotated with every correction, so it
+   stays in the estimate's frame (an almost inertial frame, as VQF's).
 4. **Magnetometer correction of heading only**, about the earth's vertical (the thesis's Eq 3.11
    puts magnetometer errors into the yaw and, through the tilt compensation, takes tilt errors
    into it), time constant ``tau_mag``, and skipped while the field's norm or dip differ from
-   a reference (relative ``mag_norm``, ``mag_dip`` in sin(dip)): disturbances. The reference
-   follows slow changes, and a field that stays different for ``t_newref`` s is adopted.
+   a reference (relative ``mag_norm``, ``mag_dip`` in sin(dip)): disturbances. The dip is
+   taken against the low-passed specific force (the filter's own vertical), so a tilt error
+   does not make the undisturbed field look disturbed. The reference follows slow changes, and
+   a field that stays different for ``t_newref`` s is adopted.
 
 Start-up: the first :data:`QF_INIT_STEPS` steps correct tilt and heading with gain 1 and take
 every field as the magnetometer reference (they converge in a few steps from any start but
@@ -32,6 +41,10 @@ One implementation: the C source is compiled into the firmware (parameters as co
 constants) and into a host shared library (``make -C firmware qfilter-lib``) that
 :func:`run` calls through :mod:`ctypes`. :func:`reference` is a plain-numpy float64 rewrite of
 the same equations (a per-sample Python loop, slow) to check the C against.
+
+Every number of the C that is not exact mathematics is a ``QF_*`` define of ``qfilter.h``;
+:data:`CONSTANTS` reads them all and the mirror uses them under the same names
+(``tests/test_orientation.py`` fails when C and Python drift).
 
 Units: gyro rad/s, accelerometer in **g** (specific force; gravity reads 1), magnetometer any
 unit, Δt in s.
