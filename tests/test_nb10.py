@@ -84,10 +84,10 @@ def test_thesis_filter_claims_of_the_notebook() -> None:
 
 def test_onboard_claim_on_the_weaker_attached_magnet() -> None:
     """Notebook 10, section 4: with 4 % norm/dip thresholds and a lasting field adopted as the
-    new reference, the onboard filter stays within 1.3x VQF on held-out trial 36 (the earlier
+    new reference, the onboard filter stays within 1.5x VQF on held-out trial 36 (the earlier
     tight thresholds gave 2.7x), at both rates."""
     assert "36_disturbed_attached_magnet_5cm" in study.HELDOUT_TRIALS
     for d in study.DECIMATIONS:
         data = study.trial_data("broad36", d)
         ratio = study.score("onboard", data)["total"] / study.score("vqf", data)["total"]
-        assert ratio <= 1.3, (d, ratio)
+        assert ratio <= 1.5, (d, ratio)

@@ -220,6 +220,44 @@ def test_onboard_converges_and_learns_the_gyro_bias_at_rest() -> None:
     assert np.mean(flags[-500:] & qfilter.FLAG_MAG_USED > 0) > 0.5
 
 
+@pytest.mark.parametrize("rpy_deg", [(5.0, -30.0, 100.0), (-30.0, 30.0, -150.0),
+                                     (30.0, 30.0, 120.0)])
+def test_onboard_static_pose_within_a_tenth_of_the_issue_target(rpy_deg) -> None:
+    """Issue 19's static target (<= 1.0 deg at any pose with |roll|, |pitch| <= 30 deg; the
+    held-out pose 5, -30, 100 gave 1.53 deg in the twin before): on a synthetic still scene
+    with a gyro bias of about 1 deg/s, the estimate is within half of it from 15 s on."""
+    rate = 50.0
+    g, a, m, truth = _static_scene(30.0, rate, np.radians(rpy_deg), [0.02, -0.015, 0.01],
+                                   seed=4)
+    q = qfilter.run(g, a, m, 1 / rate)
+    k = int(15 * rate)
+    err = np.degrees(error_angles(q[k:], np.tile(truth, (len(q) - k, 1)))["total"])
+    assert err.max() < 0.5, err.max()
+
+
+def test_onboard_tilt_survives_asymmetric_fast_translation() -> None:
+    """Synthetic (seeded): a still, level sensor pushed along an axis 45 deg from the vertical,
+    5 g for 50 ms, then -0.5 g for 500 ms (zero mean, bounded velocity, |a| asymmetric: what
+    BROAD's fast translation does). A gate that left the 5 g samples out of the low-pass
+    would take the mean of the -0.5 g pushes alone, tilted by 29 deg; every sample in, the inclination stays within 2 deg."""
+    rate = 285.714 / 6
+    rng = np.random.default_rng(5)
+    n = int(120 * rate)
+    t = np.arange(n) / rate
+    phase = np.mod(t, 0.55)
+    s = np.where(phase < 0.05, 5.0, -0.5)
+    s[t < 5.0] = 0.0                           # 5 s at rest first
+    u = np.array([1.0, 0.0, 1.0]) / math.sqrt(2.0)
+    acc = np.array([0.0, 0.0, 1.0]) + s[:, None] * u + 0.003 * rng.standard_normal((n, 3))
+    gyr = 0.003 * rng.standard_normal((n, 3))
+    mag = np.array([0.0, 15.5, -41.0]) + 0.2 * rng.standard_normal((n, 3))
+    q = qfilter.run(gyr, acc, mag, 1 / rate)
+    inc = np.degrees(error_angles(q, np.tile([1.0, 0, 0, 0], (n, 1)))["inclination"])
+    assert inc.max() < 2.0, inc.max()
+    qr = qfilter.reference(gyr[:3000], acc[:3000], mag[:3000], 1 / rate)
+    assert np.degrees(error_angles(q[:3000], qr)["total"]).max() < 0.05
+
+
 def test_onboard_heading_survives_a_disturbed_field() -> None:
     """A 20 %-of-field body-fixed disturbance for 20 s: rejected (norm/dip check), the
     heading holds; with the checks disabled it is pulled away."""

@@ -1,6 +1,7 @@
 #include "qfilter.h"
 
 #include <math.h>
+#include <string.h>
 
 #ifdef QF_RUNTIME_PARAMS
 #define P_(name, field) (p->field)
@@ -44,31 +45,14 @@ static void qrot(const float q[4], const float v[3], float out[3]) {
 }
 
 void qf_init(QFilter* f) {
-  for (uint8_t i = 0; i < 4; i++) f->q[i] = i == 0 ? 1.0f : 0.0f;
-  for (uint8_t i = 0; i < 3; i++) {
-    f->b[i] = 0.0f;
-    f->lp[i] = i == 2 ? 1.0f : 0.0f;
-    f->g_ref[i] = f->a_ref[i] = 0.0f;
-  }
-  f->motion = f->m_norm = f->m_dip = 0.0f;
-  f->t_rest = f->t_rej = 0.0f;
-  f->init = 0;
-  f->flags = 0;
+  memset(f, 0, sizeof(*f));  // every float 0.0f (all bits zero), counters 0; for flash size
+  f->q[0] = 1.0f;
+  f->lp[2] = 1.0f;
 }
 
-// y += k (x - y) for 3-vectors; with want_d2, returns |x - y|^2 after the step (only the gyro's
-// low-pass needs it: ~1000 AVR cycles saved for the others). One copy for all low-passes: flash
-__attribute__((noinline)) static float lowpass3(float y[3], const float x[3], float k,
-                                                uint8_t want_d2) {
-  float d2 = 0.0f;
-  for (uint8_t i = 0; i < 3; i++) {
-    y[i] += k * (x[i] - y[i]);
-    if (want_d2) {
-      const float d = x[i] - y[i];
-      d2 += d * d;
-    }
-  }
-  return d2;
+// y += k (x - y) for 3-vectors. One copy for all low-passes: flash
+__attribute__((noinline)) static void lowpass3(float y[3], const float x[3], float k) {
+  for (uint8_t i = 0; i < 3; i++) y[i] += k * (x[i] - y[i]);
 }
 
 // dt / tau = dt * inv_tau, at most 1. The callers pass 1 / tau: in the firmware build tau is a
@@ -140,9 +124,11 @@ void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3],
   const float tau_rest = P_(TAU_REST, tau_rest);
   if (f->t_rest >= tau_rest) {
     const float k = gain(dt, 1.0f / tau_rest);
-    lowpass3(f->b, g, k, 0);
+    lowpass3(f->b, g, k);
     f->flags |= QF_FLAG_REST;
   }
+  // at rest the accelerometer is gravity: tilt and heading corrected QF_REST_SPEEDUP x faster
+  const float dtc = (f->flags & QF_FLAG_REST) ? dt * QF_REST_SPEEDUP : dt;
 
   // 3. accelerometer: every sample into the earth-frame low-pass (a gate on |a| would bias its
   // mean); the tilt correction turns the earth frame about a horizontal axis towards it, with
@@ -150,12 +136,12 @@ void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3],
   float v[3];
   qrot(f->q, a, v);
   const float kl = starting ? 1.0f : gain(dt, 1.0f / P_(TAU_LP, tau_lp));
-  lowpass3(f->lp, v, kl, 0);  // vectors, not directions
+  lowpass3(f->lp, v, kl);  // vectors, not directions
   f->motion += kl * ((dev < 0.0f ? -dev : dev) - f->motion);
   f->flags |= QF_FLAG_ACC_USED;
   const float ln = sqrtf(sq3(f->lp));
   const float gate = P_(ACC_GATE, acc_gate);
-  const float ka = (starting ? 1.0f : gain(dt, 1.0f / P_(TAU_ACC, tau_acc))) * gate /
+  const float ka = (starting ? 1.0f : gain(dtc, 1.0f / P_(TAU_ACC, tau_acc))) * gate /
                    ((gate + f->motion + QF_EPS) * ln);  // acc_gate = 0: gyro only
   float e[3] = {ka * f->lp[1], -ka * f->lp[0], 0.0f};  // k (lp x z) / |lp|
 
@@ -178,7 +164,7 @@ void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3],
       const float dtol = P_(MAG_DIP, mag_dip);
       const float t_new = P_(T_NEWREF, t_newref);
       if (dn < tol && dn > -tol && dd < dtol && dd > -dtol) {
-        e[2] = -(starting ? 1.0f : gain(dt, 1.0f / P_(TAU_MAG, tau_mag))) * atan2_approx(-v[0], v[1]);
+        e[2] = -(starting ? 1.0f : gain(dtc, 1.0f / P_(TAU_MAG, tau_mag))) * atan2_approx(-v[0], v[1]);
         const float kr = gain(dt, 1.0f / t_new);  // the reference follows slow changes
         f->m_norm += kr * dn;
         f->m_dip += kr * dd;

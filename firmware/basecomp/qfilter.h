@@ -41,15 +41,15 @@
 // Default parameters: tuned on the shared BROAD trials only, at 285.7 and 47.6 Hz
 // (thesis_lib/studies/estimators.py: tune_onboard, seeded; notebook 10).
 #define QF_DEFAULT_TAU_LP 2.0f        // s, low-pass of the earth-frame specific force
-#define QF_DEFAULT_TAU_ACC 1.5f       // s, accelerometer (tilt) correction time constant
+#define QF_DEFAULT_TAU_ACC 2.0f       // s, accelerometer (tilt) correction time constant
 #define QF_DEFAULT_TAU_MAG 6.0f       // s, magnetometer (heading) correction time constant
-#define QF_DEFAULT_ACC_GATE 1.0f      // g: the tilt gain halves when the motion level is this
+#define QF_DEFAULT_ACC_GATE 10.0f     // g: the tilt gain halves when the motion level is this
 #define QF_DEFAULT_REST_GYR 0.02f     // rad/s: |g - g at the spell's start| below this: steady
-#define QF_DEFAULT_REST_ACC 0.05f     // g: |a - a at the spell's start|, ||a| - 1| below this
+#define QF_DEFAULT_REST_ACC 0.03f     // g: |a - a at the spell's start|, ||a| - 1| below this
 #define QF_DEFAULT_TAU_REST 1.0f      // s: rest this long, then the bias follows the gyro
 #define QF_DEFAULT_MAG_NORM 0.04f     // relative: reject |m| further than this from the reference
 #define QF_DEFAULT_MAG_DIP 0.04f      // reject sin(dip) further than this from the reference
-#define QF_DEFAULT_T_NEWREF 40.0f     // s: a rejected field this long becomes the reference
+#define QF_DEFAULT_T_NEWREF 60.0f     // s: a rejected field this long becomes the reference
 
 struct QfParams {
   float tau_lp, tau_acc, tau_mag, acc_gate, rest_gyr, rest_acc, tau_rest, mag_norm, mag_dip,
@@ -61,6 +61,7 @@ struct QfParams {
 // few steps from any start but upside down) and take every field as the reference.
 #define QF_INIT_STEPS 20
 #define QF_REST_MAX_RATE 0.15f   // rad/s: |w - b| above this is never rest, however steady
+#define QF_REST_SPEEDUP 4.0f     // at rest tilt and heading corrections run this much faster
 #define QF_MAG_MIN_HORIZ2 0.01f  // (horizontal / |m|)^2 below this: field too near vertical
                                  // (within 6 deg) for a heading
 #define QF_RENORM_TOL 1.0e-4f    // |q|^2 - 1 within this: one Newton step renormalises

@@ -147,18 +147,25 @@ hardly reduced by motion). ``tune_onboard(start=INITIAL_DESIGN)`` gives the firm
 TUNE_GRID: dict[str, tuple[float, ...]] = {
     "tau_lp": (0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0),
     "tau_acc": (0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0),
-    "tau_mag": (2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0),
+    "tau_mag": (2.0, 3.0, 4.0, 6.0),
     "acc_gate": (0.1, 0.2, 0.5, 1.0, 2.0, 10.0),
-    "rest_gyr": (0.005, 0.01, 0.02, 0.04, 0.08),
-    "rest_acc": (0.01, 0.02, 0.05, 0.1),
+    "rest_gyr": (0.02, 0.04, 0.08),
+    "rest_acc": (0.03, 0.05, 0.1),
     "tau_rest": (0.5, 1.0, 1.5, 3.0),
     "mag_norm": (0.04, 0.06, 0.08, 0.1, 0.15, 0.2),
     "mag_dip": (0.04, 0.06, 0.08, 0.1, 0.15, 0.2),
-    "t_newref": (5.0, 10.0, 20.0, 40.0, 1e6),
+    "t_newref": (5.0, 10.0, 20.0, 40.0, 60.0),
 }
-"""Values tried for each parameter by :func:`tune_onboard` (the magnetometer thresholds no
-tighter than 4 %: BROAD's field norm has about 1.6 % noise, so tighter ones reject the
-undisturbed field)."""
+"""Values tried for each parameter by :func:`tune_onboard`. Four design limits, not tuned: the
+rest thresholds at least 5 sigma of the MPU6050's noise at 50 Hz (about 0.0017 rad/s and 2.7 mg
+per axis; BROAD's IMU is quieter, and a rest test tuned to it would never see the UNO at rest:
+rest_gyr >= 0.02 rad/s, rest_acc >= 0.03 g); the
+heading time constant at most 6 s (the static-pose target, <= 1° a few seconds after power-up
+with an unknown gyro bias, is not in BROAD's objective and needs the heading settled); the
+magnetometer thresholds no tighter than 4 % (BROAD's field norm has about 1.6 % noise, so
+tighter ones reject the undisturbed field), and a lasting field is always adopted within a
+minute (a reference that never adapts, which the tuning trials' 1 cm magnet would favour,
+cannot follow a base moved to another place: VQF adopts one too)."""
 
 TUNE_SEED = 19
 """Seed of :func:`tune_onboard`'s parameter order (issue 19)."""

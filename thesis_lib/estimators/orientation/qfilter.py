@@ -64,7 +64,7 @@ import numpy as np
 from thesis_lib.paths import FIRMWARE
 from thesis_lib.estimators.orientation import quat
 
-__all__ = ["PARAM_NAMES", "DEFAULTS", "CONSTANTS", "QF_INIT_STEPS", "QF_REST_MAX_RATE", "QF_MAG_MIN_HORIZ2", "QF_RENORM_TOL", "QF_EPS", "FLAG_ACC_USED",
+__all__ = ["PARAM_NAMES", "DEFAULTS", "CONSTANTS", "QF_INIT_STEPS", "QF_REST_MAX_RATE", "QF_REST_SPEEDUP", "QF_MAG_MIN_HORIZ2", "QF_RENORM_TOL", "QF_EPS", "FLAG_ACC_USED",
            "FLAG_MAG_USED", "FLAG_REST", "FLAG_MAG_REJECTED", "OnboardLibraryError",
            "library_path", "library", "run", "reference", "read_header", "MAKE_COMMAND"]
 
@@ -103,6 +103,9 @@ QF_INIT_STEPS = int(CONSTANTS["QF_INIT_STEPS"])
 """Start-up steps with full-gain corrections."""
 QF_REST_MAX_RATE = CONSTANTS["QF_REST_MAX_RATE"]
 """rad/s: above this |ω − b| is never rest, however steady."""
+QF_REST_SPEEDUP = CONSTANTS["QF_REST_SPEEDUP"]
+"""At rest the tilt and heading corrections run this much faster (the accelerometer is
+gravity then)."""
 QF_MAG_MIN_HORIZ2 = CONSTANTS["QF_MAG_MIN_HORIZ2"]
 """(horizontal field / |m|)² below which the field gives no heading."""
 QF_RENORM_TOL = CONSTANTS["QF_RENORM_TOL"]
@@ -314,11 +317,16 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
             if t_rest >= p["tau_rest"]:
                 b = b + min(step / p["tau_rest"], 1.0) * (g[k] - b)
                 fl |= FLAG_REST
+            fast = QF_REST_SPEEDUP if fl & FLAG_REST else 1.0
+
+            def gain_c(tau):        # the corrections' gain, faster at rest
+                return 1.0 if starting else min(fast * step / tau, 1.0)
+
             kl = gain(p["tau_lp"])
             lp = lp + kl * (quat.rotate(q, a[k]) - lp)
             motion += kl * (abs(dev) - motion)
             fl |= FLAG_ACC_USED
-            ka = gain(p["tau_acc"]) * p["acc_gate"] / (p["acc_gate"] + motion + QF_EPS)
+            ka = gain_c(p["tau_acc"]) * p["acc_gate"] / (p["acc_gate"] + motion + QF_EPS)
             e = ka * np.cross(lp, _Z) / np.linalg.norm(lp)
             if m is not None:
                 me = quat.rotate(q, m[k])
@@ -329,7 +337,7 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
                         ref_norm, ref_dip = norm, dip
                     if (abs(norm - ref_norm) < p["mag_norm"] * ref_norm
                             and abs(dip - ref_dip) < p["mag_dip"]):
-                        e[2] = -gain(p["tau_mag"]) * math.atan2(-me[0], me[1])
+                        e[2] = -gain_c(p["tau_mag"]) * math.atan2(-me[0], me[1])
                         kr = step / p["t_newref"]
                         ref_norm += kr * (norm - ref_norm)
                         ref_dip += kr * (dip - ref_dip)
