@@ -1,6 +1,10 @@
 """Onboard pointing (firmware protocol 2, issue 11): loop cycles by phase incl. the IK, step
 latency, static pointing error, flash and SRAM — on the real ELF in the emulated prototype.
 
+With ``O1`` (issue 19) also the onboard quaternion filter's static pointing error (target
+<= 1.0° at every pose with |roll|, |pitch| <= 30°, the prototype powered up at the pose) and its
+base-step latency (target <= 200 ms to within 1° of the new solution).
+
 Every run is lockstep (a function of the seed, not of this machine). Cycle counts come from the
 firmware's GPIOR0 phase markers (``firmware/PROTOCOL.md``). Caveat: simavr 1.6 times an I2C bit
 as 1 µs whatever clock the firmware sets; the "real" numbers replace the 240 bit times of a
