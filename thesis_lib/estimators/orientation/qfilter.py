@@ -6,25 +6,34 @@ goes wrong with the thesis's three Euler-angle Kalman filters (notebook 10):
 1. **Attitude as a unit quaternion** (sensor → ENU). Body rates are integrated as body rates,
    ``q ← q ⊗ exp(ω Δt / 2)`` (the thesis adds ``gx, gy, gz`` to roll, pitch, yaw as if they were
    Euler-angle rates), no gimbal lock at pitch ±90°, no wrap at ±180°.
-2. **Gyro bias in 3-D**, estimated at rest: after ``tau_rest`` s at rest (the gyro within
-   ``rest_gyr`` of its own 0.5 s low-pass, so that an unknown bias of several °/s, as the
-   MPU6050's, does not hide the rest; |ω − b| below 0.15 rad/s, so that a slow steady turn is
-   not taken for a bias; |a| within 0.05 g of 1 g) the bias follows the gyro (a
-   low-pass with time constant ``tau_rest``). (An integral feedback of the corrections, as Mahony's, was
-   tried: the tuning set its gain to 0, so it was removed to save flash.)
+2. **Gyro bias in 3-D**, learned **at rest only**: after ``tau_rest`` s at rest the bias
+   follows the gyro (a low-pass with time constant ``tau_rest``). Rest: the gyro within
+   ``rest_gyr`` and the accelerometer vector within ``rest_acc`` of the samples at which the
+   steady spell began (steady whatever the bias, as the MPU6050's of several °/s; a slow turn
+   about a tilted axis moves the accelerometer away), ``||a| − 1 g| < rest_acc`` and
+   ``|ω − b| <`` :data:`QF_REST_MAX_RATE` (a slow steady turn about the vertical is not a
+   bias). A bias learned in motion would tilt the estimate by bias × ``tau_acc`` for minutes.
 3. **Accelerometer correction of tilt only**, about horizontal earth axes, time constant
    ``tau_acc`` s, towards the specific force **low-passed in the earth frame** (``tau_lp`` s):
    there linear accelerations average out, as the velocity of a hand-held or ship-borne base
    stays bounded, while gravity does not (the thesis trusts every accelerometer sample with a
-   fixed Kalman gain). Samples with ``||a| − 1 g| > acc_gate`` (taps) stay out of the low-pass.
-   The stored low-pass is rotated with every correction, so it stays in the estimate's frame.
+   fixed Kalman gain). **Every** sample enters the low-pass: leaving samples out by their
+   ``|a|`` (a gate on taps, as this filter had before issue 19) biases the mean whenever the
+   motion is not symmetric in ``|a|`` — BROAD's fast translation (up to 5.5 g) then tilted the
+   estimate by 5° to 80°. Instead the correction's gain is divided by
+   ``1 + motion / acc_gate``, ``motion`` = ``||a| − 1 g|`` low-passed over ``tau_lp``: while
+   the low-pass has seen strong linear accelerations the gyro carries the tilt
+   (``acc_gate = 0``: gyro only). The stored low-pass is rotated with every correction, so it
+   stays in the estimate's frame (an almost inertial frame, as VQF's).
 4. **Magnetometer correction of heading only**, about the earth's vertical (the thesis's Eq 3.11
    puts magnetometer errors into the yaw and, through the tilt compensation, takes tilt errors
    into it), time constant ``tau_mag``, and skipped while the field's norm or dip differ from
-   a reference (relative ``mag_norm``, ``mag_dip`` in sin(dip)): disturbances. The reference
-   follows slow changes, and a field that stays different for ``t_newref`` s is adopted.
+   a reference (relative ``mag_norm``, ``mag_dip`` in sin(dip)): disturbances. The dip is
+   taken against the low-passed specific force (the filter's own vertical), so a tilt error
+   does not make the undisturbed field look disturbed. The reference follows slow changes, and
+   a field that stays different for ``t_newref`` s is adopted.
 
-Start-up: the first :data:`INIT_STEPS` steps correct tilt and heading with gain 1 and take
+Start-up: the first :data:`QF_INIT_STEPS` steps correct tilt and heading with gain 1 and take
 every field as the magnetometer reference (they converge in a few steps from any start but
 upside down).
 
@@ -32,6 +41,10 @@ One implementation: the C source is compiled into the firmware (parameters as co
 constants) and into a host shared library (``make -C firmware qfilter-lib``) that
 :func:`run` calls through :mod:`ctypes`. :func:`reference` is a plain-numpy float64 rewrite of
 the same equations (a per-sample Python loop, slow) to check the C against.
+
+Every number of the C that is not exact mathematics is a ``QF_*`` define of ``qfilter.h``;
+:data:`CONSTANTS` reads them all and the mirror uses them under the same names
+(``tests/test_orientation.py`` fails when C and Python drift).
 
 Units: gyro rad/s, accelerometer in **g** (specific force; gravity reads 1), magnetometer any
 unit, Δt in s.
@@ -51,34 +64,61 @@ import numpy as np
 from thesis_lib.paths import FIRMWARE
 from thesis_lib.estimators.orientation import quat
 
-__all__ = ["PARAM_NAMES", "DEFAULTS", "FLAG_ACC_USED", "FLAG_MAG_USED", "FLAG_REST",
-           "FLAG_MAG_REJECTED", "OnboardLibraryError", "library_path", "library", "run",
-           "reference", "MAKE_COMMAND"]
+__all__ = ["PARAM_NAMES", "DEFAULTS", "CONSTANTS", "QF_INIT_STEPS", "QF_REST_MAX_RATE", "QF_REST_SPEEDUP", "QF_MAG_MIN_HORIZ2", "QF_RENORM_TOL", "QF_EPS", "FLAG_ACC_USED",
+           "FLAG_MAG_USED", "FLAG_REST", "FLAG_MAG_REJECTED", "OnboardLibraryError",
+           "library_path", "library", "run", "reference", "read_header", "MAKE_COMMAND"]
 
 SOURCE = FIRMWARE / "basecomp" / "qfilter.cpp"
 HEADER = FIRMWARE / "basecomp" / "qfilter.h"
 MAKE_COMMAND = "make -C firmware qfilter-lib"
-PARAM_NAMES = ("tau_lp", "tau_acc", "tau_mag", "acc_gate", "rest_gyr", "tau_rest", "mag_norm",
-               "mag_dip", "t_newref")
-FLAG_ACC_USED, FLAG_MAG_USED, FLAG_REST, FLAG_MAG_REJECTED = 0x01, 0x02, 0x04, 0x08
-INIT_STEPS = 20
-"""Start-up steps with full-gain corrections (``QF_INIT_STEPS``)."""
-REST_MAX_RATE = 0.15
-"""rad/s: above this |ω − b| is never rest, however steady (fixed in the C)."""
-REST_ACC_G = 0.05
-"""|a| within this of 1 g counts as rest (fixed in the C)."""
+PARAM_NAMES = ("tau_lp", "tau_acc", "tau_mag", "acc_gate", "rest_gyr", "rest_acc", "tau_rest",
+               "mag_norm", "mag_dip", "t_newref")
+"""The run-time parameters, in the order of ``struct QfParams``; ``QF_DEFAULT_<NAME>`` each."""
+
+_DEFINE = re.compile(r"^#define\s+(QF_[A-Z0-9_]+)\s+([-+0-9.eExX]+?)f?(?:\s|$)", re.M)
+
+
+def read_header(path: Path = HEADER) -> dict[str, float]:
+    """Every numeric ``#define QF_*`` of ``qfilter.h``, by its C name (one source for C and
+    Python: the firmware's defaults, its fixed constants and flag bits).
+
+    Raises
+    ------
+    RuntimeError
+        If a parameter of :data:`PARAM_NAMES` has no ``QF_DEFAULT_*`` define.
+    """
+    out: dict[str, float] = {}
+    for name, value in _DEFINE.findall(Path(path).read_text()):
+        out[name] = float(int(value, 16)) if value.lower().startswith("0x") else float(value)
+    for name in PARAM_NAMES:
+        if f"QF_DEFAULT_{name.upper()}" not in out:
+            raise RuntimeError(f"{path}: no '#define QF_DEFAULT_{name.upper()} <float>f'")
+    return out
+
+
+CONSTANTS: dict[str, float] = read_header()
+"""Every ``QF_*`` number of ``qfilter.h`` by its C name (the mirror below uses these)."""
+
+QF_INIT_STEPS = int(CONSTANTS["QF_INIT_STEPS"])
+"""Start-up steps with full-gain corrections."""
+QF_REST_MAX_RATE = CONSTANTS["QF_REST_MAX_RATE"]
+"""rad/s: above this |ω − b| is never rest, however steady."""
+QF_REST_SPEEDUP = CONSTANTS["QF_REST_SPEEDUP"]
+"""At rest the tilt and heading corrections run this much faster (the accelerometer is
+gravity then)."""
+QF_MAG_MIN_HORIZ2 = CONSTANTS["QF_MAG_MIN_HORIZ2"]
+"""(horizontal field / |m|)² below which the field gives no heading."""
+QF_RENORM_TOL = CONSTANTS["QF_RENORM_TOL"]
+"""||q|² − 1| below which the C renormalises by one Newton step (the mirror divides exactly)."""
+QF_EPS = CONSTANTS["QF_EPS"]
+"""g: keeps ``acc_gate / (acc_gate + motion)`` finite when both are 0."""
+FLAG_ACC_USED, FLAG_MAG_USED, FLAG_REST, FLAG_MAG_REJECTED = (
+    int(CONSTANTS[f"QF_FLAG_{n}"]) for n in ("ACC_USED", "MAG_USED", "REST", "MAG_REJECTED"))
 
 
 def _read_defaults() -> dict[str, float]:
     """The firmware's ``QF_DEFAULT_*`` constants, read from ``qfilter.h`` (one source)."""
-    text = HEADER.read_text()
-    out = {}
-    for name in PARAM_NAMES:
-        m = re.search(rf"#define QF_DEFAULT_{name.upper()}\s+([-+0-9.eE]+)f", text)
-        if not m:
-            raise RuntimeError(f"{HEADER}: no '#define QF_DEFAULT_{name.upper()} <float>f'")
-        out[name] = float(m.group(1))
-    return out
+    return {name: CONSTANTS[f"QF_DEFAULT_{name.upper()}"] for name in PARAM_NAMES}
 
 
 DEFAULTS: dict[str, float] = _read_defaults()
@@ -148,7 +188,7 @@ def _params(params: dict) -> dict[str, float]:
     for k in ("tau_lp", "tau_acc", "tau_mag", "tau_rest", "t_newref"):
         if not p[k] > 0:
             raise ValueError(f"onboard: {k} must be > 0 s, got {p[k]!r}")
-    for k in ("acc_gate", "rest_gyr", "mag_norm", "mag_dip"):
+    for k in ("acc_gate", "rest_gyr", "rest_acc", "mag_norm", "mag_dip"):
         if not (math.isfinite(p[k]) and p[k] >= 0):
             raise ValueError(f"onboard: {k} must be finite and >= 0, got {p[k]!r}")
     return p
@@ -246,7 +286,9 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
     q = np.array([1.0, 0.0, 0.0, 0.0])
     b = np.zeros(3)
     lp = _Z.copy()                  # low-passed earth-frame specific force (g)
-    g_lp = np.zeros(3)              # gyro low-passed over 0.5 s
+    g_ref = np.zeros(3)             # gyro at the start of the steady spell
+    a_ref = np.zeros(3)             # accelerometer (sensor frame) likewise
+    motion = 0.0                    # ||a| - 1| low-passed over tau_lp
     ref_norm = ref_dip = 0.0        # magnetometer reference
     t_rest = t_rej = 0.0
     steps = 0
@@ -255,7 +297,7 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
         an = float(np.linalg.norm(a[k]))
         fl = 0
         if an > 0:
-            starting = steps < INIT_STEPS
+            starting = steps < QF_INIT_STEPS
             steps += 1
 
             def gain(tau):
@@ -263,27 +305,39 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
 
             q = quat.multiply(q, _small_rotation((g[k] - b) * step))
             dev = an - 1.0
-            g_lp = g_lp + gain(0.5) * (g[k] - g_lp)
-            steady = (float(np.linalg.norm(g[k] - g_lp)) < p["rest_gyr"]
-                      and float(np.linalg.norm(g[k] - b)) < REST_MAX_RATE)
-            t_rest = t_rest + step if (steady and abs(dev) < REST_ACC_G) else 0.0
+            w_rate = float(np.linalg.norm(g[k] - b))
+            steady = (float(np.linalg.norm(g[k] - g_ref)) < p["rest_gyr"]
+                      and float(np.linalg.norm(a[k] - a_ref)) < p["rest_acc"]
+                      and w_rate < QF_REST_MAX_RATE and abs(dev) < p["rest_acc"])
+            if steady:
+                t_rest += step
+            else:                   # not steady: a new spell may begin here
+                t_rest = 0.0
+                g_ref, a_ref = g[k].copy(), a[k].copy()
             if t_rest >= p["tau_rest"]:
                 b = b + min(step / p["tau_rest"], 1.0) * (g[k] - b)
                 fl |= FLAG_REST
-            if abs(dev) < p["acc_gate"]:
-                lp = lp + gain(p["tau_lp"]) * (quat.rotate(q, a[k]) - lp)
-                fl |= FLAG_ACC_USED
-            e = gain(p["tau_acc"]) * np.cross(lp, _Z) / np.linalg.norm(lp)
+            fast = QF_REST_SPEEDUP if fl & FLAG_REST else 1.0
+
+            def gain_c(tau):        # the corrections' gain, faster at rest
+                return 1.0 if starting else min(fast * step / tau, 1.0)
+
+            kl = gain(p["tau_lp"])
+            lp = lp + kl * (quat.rotate(q, a[k]) - lp)
+            motion += kl * (abs(dev) - motion)
+            fl |= FLAG_ACC_USED
+            ka = gain_c(p["tau_acc"]) * p["acc_gate"] / (p["acc_gate"] + motion + QF_EPS)
+            e = ka * np.cross(lp, _Z) / np.linalg.norm(lp)
             if m is not None:
                 me = quat.rotate(q, m[k])
                 norm = float(np.linalg.norm(m[k]))
-                if norm > 0 and math.hypot(me[0], me[1]) > 0.1 * norm:
-                    dip = me[2] / norm
+                if norm > 0 and me[0] ** 2 + me[1] ** 2 > QF_MAG_MIN_HORIZ2 * norm ** 2:
+                    dip = float(me @ lp) / (norm * float(np.linalg.norm(lp)))
                     if starting or not ref_norm > 0:
                         ref_norm, ref_dip = norm, dip
                     if (abs(norm - ref_norm) < p["mag_norm"] * ref_norm
                             and abs(dip - ref_dip) < p["mag_dip"]):
-                        e[2] = -gain(p["tau_mag"]) * math.atan2(-me[0], me[1])
+                        e[2] = -gain_c(p["tau_mag"]) * math.atan2(-me[0], me[1])
                         kr = step / p["t_newref"]
                         ref_norm += kr * (norm - ref_norm)
                         ref_dip += kr * (dip - ref_dip)
