@@ -1,21 +1,22 @@
 #include "calib.h"
 
+#ifdef __AVR__
+#include <avr/pgmspace.h>
+#else
+#define PROGMEM
+#define memcpy_P memcpy
+#endif
 #include <math.h>
 #include <string.h>
 
-void calib_thesis(Calibration* c) {
-  static const float acc_off[3] = {200.0f, 200.0f, -800.0f};
-  static const float mag_off[3] = {-390.0f, 302.0f, -302.0f};
-  for (uint8_t i = 0; i < 3; i++) {
-    c->acc_off[i] = acc_off[i];
-    c->acc_scale[i] = 1.0f;
-    c->gyro_bias[i] = 0.0f;
-    c->mag_off[i] = mag_off[i];
-    c->lever[i] = 0.0f;
-    for (uint8_t j = 0; j < 3; j++) c->soft[3 * i + j] = i == j ? 1.0f : 0.0f;
-  }
-  c->heading_src = 0.0f;
-}
+// The thesis's values (the sketch's Eq 5.1 constants, identity soft iron, no lever arm), kept
+// in flash and copied (a field-by-field initialisation took 250 B of code; this takes ~120).
+static const Calibration THESIS_CAL PROGMEM = {
+    {200.0f, 200.0f, -800.0f}, {1.0f, 1.0f, 1.0f}, {0.0f, 0.0f, 0.0f},
+    {-390.0f, 302.0f, -302.0f}, {1.0f, 0.0f, 0.0f, 0.0f, 1.0f, 0.0f, 0.0f, 0.0f, 1.0f},
+    {0.0f, 0.0f, 0.0f}, 0.0f};
+
+void calib_thesis(Calibration* c) { memcpy_P(c, &THESIS_CAL, sizeof(Calibration)); }
 
 uint16_t crc16_ccitt_false(const uint8_t* p, uint8_t n) {
   uint16_t crc = 0xFFFF;
