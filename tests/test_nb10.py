@@ -75,3 +75,23 @@ def test_thesis_filter_claims_of_the_notebook() -> None:
               for t in ("31", "32", "36")}
     assert mahony["36"] > thesis["36"]
     assert all(mahony[t] > 0.6 * thesis[t] for t in ("31", "32"))
+
+
+def test_filter_widget_headless_matches_filters_demo() -> None:
+    ui = nb10.make_filter_widget()
+    name, gain, trial = ui.widget.children[:3]
+    name.value, gain.value, trial.value = "mahony", 10.0, "02_undisturbed_slow_rotation_B"
+    got = ui.widget.result
+    want = nb10.filters_demo("02_undisturbed_slow_rotation_B", names=("mahony",),
+                             gain_scale=10.0, reference=("onboard",))["rms_deg"]
+    assert got["mahony inclination RMSE"] == pytest.approx(want["mahony"]["inclination"])
+    assert got["onboard heading RMSE"] == pytest.approx(want["onboard"]["heading"])
+
+
+def test_lesson_demos() -> None:
+    r = nb10.rest_demo("broad05")
+    assert r["agreement"] > 0.99 and 0.2 < r["rest_fraction"] < 0.8
+    assert nb10.reference_demo()["max_deg"] < 0.1
+    seg = nb10.lesson_segment("broad02", move_s=10.0)
+    t_move = seg["t"][seg["scored"]]
+    assert seg["t"][-1] == pytest.approx(t_move[0] + 10.0, abs=0.05) and seg["t"][0] == 0.0

@@ -1,5 +1,6 @@
-"""Notebook 10 (orientation estimators): the thesis filter's failures on BROAD segments, the
-comparison plots, the error-trace widget and the exercises' checks.
+"""Notebook 10 (orientation estimators): the lesson's runs of the teaching filters
+(:mod:`thesis_lib.estimators.orientation.teaching`) on BROAD, the thesis filter's failures on
+BROAD segments, the comparison plots, the two widgets and the exercises' checks.
 
 Every ``*_demo`` function is plain (numbers, no figure) and is what the tests call; the
 ``show_*`` functions draw what it returns.
@@ -14,11 +15,14 @@ import numpy as np
 from thesis_lib.estimators import kalman
 from thesis_lib.sensors import attitude as sensors
 from thesis_lib.data.datasets import YAW_NWU_TO_ENU
-from thesis_lib.estimators.orientation import error_angles, estimate, qfilter, quat
+from thesis_lib.data import datasets
+from thesis_lib.estimators.orientation import error_angles, estimate, qfilter, quat, teaching
 from thesis_lib.studies import estimators as study
 from thesis_lib.classroom import core
 
-__all__ = ["full_run", "gimbal_demo", "euler_rate_demo", "wrap_demo", "magnet_demo",
+__all__ = ["TRANSLATION_TRIAL", "NEEDED", "TEACHING_FILTERS", "lesson_segment", "filters_demo",
+           "show_filters", "rest_demo", "reference_demo", "show_filter", "make_filter_widget",
+           "full_run", "gimbal_demo", "euler_rate_demo", "wrap_demo", "magnet_demo",
            "linear_acc_demo", "show_demo", "comparison_rows", "table_text", "show_comparison",
            "error_traces", "show_errors", "make_widget", "check_total_error",
            "check_thesis_yaw_rate"]
@@ -40,6 +44,138 @@ def _deg(x):
 
 def _window(t, centre, half):
     return (t >= centre - half) & (t <= centre + half)
+
+
+# --------------------------------------------------------------------------- teaching filters
+
+TRANSLATION_TRIAL = ("15_undisturbed_fast_translation_A"
+                     if "15_undisturbed_fast_translation_A" in datasets.REGISTRY
+                     else "11_undisturbed_slow_translation_B")
+"""The lesson's translation case: BROAD's fast translation (trial 15) where the registry has
+it, else the slow one (trial 11)."""
+
+NEEDED = tuple(sorted({*study.TUNE_TRIALS, *study.HELDOUT_TRIALS, TRANSLATION_TRIAL}))
+"""The BROAD trials the notebook reads (for ``nbsetup.require``)."""
+
+TEACHING_FILTERS = {
+    "gyro only": lambda g, a, m, r, s: teaching.gyro_only(g, r, teaching.initial(a[0], m[0])),
+    "complementary": lambda g, a, m, r, s: teaching.complementary(g, a, m, r, tau_acc=2.0 / s,
+                                                                  tau_mag=5.0 / s),
+    "mahony": lambda g, a, m, r, s: teaching.mahony(g, a, m, r, k_p=1.0 * s, k_i=0.3 * s),
+    "madgwick": lambda g, a, m, r, s: teaching.madgwick(g, a, m, r, beta=0.041 * s),
+}
+"""Name → ``f(gyr, acc, mag, rate_hz, gain_scale)``: the teaching filters with their default
+gains times ``gain_scale`` (complementary: 1/τ; Mahony: k_p and k_i; Madgwick: β)."""
+
+
+def lesson_segment(trial: str | None = None, decimate: int = 6, move_s: float = 30.0) -> dict:
+    """The start of a trial up to ``move_s`` s into its movement phase, every ``decimate``-th
+    sample: the rest before the movement lets every filter settle first."""
+    data = study.trial_data(trial or TRANSLATION_TRIAL, decimate)
+    tr = data.trial
+    t = tr.t[::decimate]
+    moving = tr.movement[::decimate]
+    end = int(np.searchsorted(t, t[moving][0] + move_s))
+    truth = tr.quat[::decimate][:end]
+    return {"name": tr.name, "t": t[:end], "gyr": data.gyr[:end], "acc": data.acc[:end],
+            "mag": data.mag[:end], "rate_hz": data.rate_hz, "truth": truth,
+            "scored": moving[:end] & np.isfinite(truth).all(axis=1)}
+
+
+def _rms_deg(e: np.ndarray, m: np.ndarray) -> float:
+    return float(_deg(np.sqrt(np.mean(e[m] ** 2))))
+
+
+def filters_demo(trial: str | None = None, names=tuple(TEACHING_FILTERS), gain_scale: float = 1.0,
+                 decimate: int = 6, move_s: float = 30.0, reference=("onboard", "vqf")) -> dict:
+    """The teaching filters (and, for reference, the onboard filter and VQF) on
+    :func:`lesson_segment`: inclination and heading error traces (deg) and their RMSEs over the
+    movement."""
+    seg = lesson_segment(trial, decimate, move_s)
+    g, a, m, r = seg["gyr"], seg["acc"], seg["mag"], seg["rate_hz"]
+    qs = {n: TEACHING_FILTERS[n](g, a, m, r, gain_scale) for n in names}
+    qs.update({n: estimate(n, g, a, m, r) for n in reference})
+    out = {"trial": seg["name"], "t": seg["t"], "scored": seg["scored"], "inclination": {},
+           "heading": {}, "rms_deg": {},
+           "lin_acc": np.abs(np.linalg.norm(a, axis=1) - 9.81)}
+    for n, q in qs.items():
+        e = error_angles(q, seg["truth"])
+        out["inclination"][n], out["heading"][n] = _deg(e["inclination"]), _deg(e["heading"])
+        out["rms_deg"][n] = {k: _rms_deg(e[k], seg["scored"]) for k in ("inclination", "heading")}
+    return out
+
+
+def show_filters(demo: dict, kind: str = "inclination") -> dict:
+    """Error traces of :func:`filters_demo` (``kind``: ``"inclination"`` or ``"heading"``),
+    with the linear acceleration |‖a‖ − g| underneath; returns the RMSEs."""
+    import matplotlib.pyplot as plt
+
+    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(8, 4.2), sharex=True,
+                                  gridspec_kw={"height_ratios": [3, 1]})
+    for i, (n, e) in enumerate(demo[kind].items()):
+        ax.plot(demo["t"], e, f"C{i}", lw=0.8, label=n)
+    ax.set_ylabel(f"{kind} error (°)")
+    ax.set_yscale("log")
+    ax.set_ylim(0.05, 90)
+    ax.legend(fontsize=7, ncol=3)
+    ax.set_title(demo["trial"])
+    ax2.plot(demo["t"], demo["lin_acc"], "k", lw=0.5)
+    ax2.set_ylabel("|‖a‖−g|\n(m/s²)")
+    ax2.set_xlabel("t (s)")
+    core.close_figure(fig)
+    return {n: round(v[kind], 2) for n, v in demo["rms_deg"].items()}
+
+
+def rest_demo(trial: str = "broad05", decimate: int = 6) -> dict:
+    """Rest detection (:func:`teaching.rest_detect`) against VQF's own, and the gyro bias read
+    off the rests against VQF's estimate (°/s)."""
+    from vqf import VQF
+
+    data = study.trial_data(trial, decimate)
+    rest = teaching.rest_detect(data.gyr, data.acc, data.rate_hz)
+    vqf_out = VQF(1.0 / data.rate_hz).updateBatch(data.gyr, data.acc, data.mag)
+    return {"t": data.trial.t[::decimate], "rest": rest, "gyr": _deg(data.gyr),
+            "agreement": float(np.mean(rest == vqf_out["restDetected"].astype(bool))),
+            "rest_fraction": float(rest.mean()),
+            "bias_deg_s": _deg(data.gyr[rest].mean(axis=0)),
+            "vqf_bias_deg_s": _deg(vqf_out["bias"][-1])}
+
+
+def reference_demo(trial: str = "broad02", seconds: float = 20.0) -> dict:
+    """The onboard filter's numpy mirror (:func:`qfilter.reference`, float64) against its C
+    (:func:`qfilter.run`, float32, the firmware's code) on the first ``seconds`` of a trial at
+    47.6 Hz: the largest angle between them (deg)."""
+    data = study.trial_data(trial, 6)
+    n = int(seconds * data.rate_hz)
+    args = (data.gyr[:n], data.acc[:n] / 9.80665, data.mag[:n], 1.0 / data.rate_hz)
+    q_c, q_py = qfilter.run(*args), qfilter.reference(*args)
+    return {"samples": n, "max_deg": float(_deg(quat.angle(quat.multiply(q_c, quat.conjugate(q_py))).max()))}
+
+
+def show_filter(name: str = "complementary", gain_scale: float = 1.0,
+                trial: str | None = None) -> core.Readout:
+    """Widget view: one teaching filter with its gains scaled, beside the onboard filter, on
+    :func:`lesson_segment` of ``trial``; returns the RMSEs it shows (deg)."""
+    d = filters_demo(trial, names=(name,), gain_scale=gain_scale, reference=("onboard",))
+    show_filters(d)
+    return core.Readout({f"{n} {k} RMSE": v[k] for n, v in d["rms_deg"].items()
+                         for k in ("inclination", "heading")})
+
+
+def make_filter_widget():
+    """``interact`` over the teaching filter, a gain scale (0.1× to 10× its default, log) and
+    the trial (the translation case, slow and fast rotation)."""
+    from ipywidgets import Dropdown, FloatLogSlider
+
+    trials = [(f"{t[:2]} {t[3:].replace('_', ' ')}", t) for t in
+              (TRANSLATION_TRIAL, "02_undisturbed_slow_rotation_B", "07_undisturbed_fast_rotation_B")]
+    return core.build_interact(
+        show_filter,
+        name=Dropdown(options=[n for n in TEACHING_FILTERS if n != "gyro only"],
+                      value="complementary", description="filter"),
+        gain_scale=FloatLogSlider(value=1.0, base=10, min=-1, max=1, step=0.1,
+                                  description="gain ×", continuous_update=False),
+        trial=Dropdown(options=trials, value=TRANSLATION_TRIAL, description="trial"))
 
 
 # --------------------------------------------------------------------------- failures

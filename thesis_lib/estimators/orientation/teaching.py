@@ -29,6 +29,33 @@ UP = np.array([0.0, 0.0, 1.0])
 """The earth's vertical in ENU: where a level accelerometer's specific force points."""
 
 
+# One-sample quaternion helpers: the same as :mod:`.quat`'s (which are vectorised over many
+# samples and so slower on one), written out to keep the loops below fast enough for a class.
+
+def _multiply(p, q) -> np.ndarray:
+    """Hamilton product ``p ⊗ q`` of two quaternions (as :func:`.quat.multiply`)."""
+    pw, px, py, pz = p
+    qw, qx, qy, qz = q
+    return np.array([pw * qw - px * qx - py * qy - pz * qz, pw * qx + px * qw + py * qz - pz * qy,
+                     pw * qy - px * qz + py * qw + pz * qx, pw * qz + px * qy - py * qx + pz * qw])
+
+
+def _cross(a, b) -> np.ndarray:
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
+def _rotate(q, v) -> np.ndarray:
+    """``q ⊗ v ⊗ q*`` (as :func:`.quat.rotate`)."""
+    u = q[1:]
+    t = 2.0 * _cross(u, v)
+    return np.asarray(v, float) + q[0] * t + _cross(u, t)
+
+
+def _conjugate(q) -> np.ndarray:
+    return np.array([q[0], -q[1], -q[2], -q[3]])
+
+
 def exp_step(omega, dt: float) -> np.ndarray:
     """``exp(ω Δt / 2)``: the rotation by the body rate ``omega`` (rad/s) during ``dt`` (s).
 
@@ -39,7 +66,7 @@ def exp_step(omega, dt: float) -> np.ndarray:
     angle = float(np.linalg.norm(rotvec))
     if angle == 0.0:
         return np.array([1.0, 0.0, 0.0, 0.0])
-    return quat.from_axis_angle(rotvec / angle, angle)
+    return np.array([np.cos(angle / 2), *(np.sin(angle / 2) / angle * rotvec)])
 
 
 def initial(acc, mag=None) -> np.ndarray:
@@ -49,10 +76,10 @@ def initial(acc, mag=None) -> np.ndarray:
     up = np.asarray(acc, float) / np.linalg.norm(acc)
     m = np.array([0.0, 1.0, 0.0]) if mag is None else np.asarray(mag, float)
     if mag is None:          # any horizontal direction will do as "north"
-        m = np.cross(up, np.cross([1.0, 0.0, 0.0] if abs(up[0]) < 0.9 else [0.0, 1.0, 0.0], up))
-    east = np.cross(m, up)
+        m = _cross(up, _cross([1.0, 0.0, 0.0] if abs(up[0]) < 0.9 else [0.0, 1.0, 0.0], up))
+    east = _cross(m, up)
     east /= np.linalg.norm(east)
-    north = np.cross(up, east)
+    north = _cross(up, east)
     x, y, z, w = Rotation.from_matrix(np.array([east, north, up])).as_quat()
     return np.array([w, x, y, z])
 
@@ -63,7 +90,7 @@ def gyro_only(gyr, rate_hz: float, q0=(1.0, 0.0, 0.0, 0.0)) -> np.ndarray:
     q, dt = np.asarray(q0, float), 1.0 / rate_hz
     out = np.empty((len(gyr), 4))
     for k, w in enumerate(np.asarray(gyr, float)):
-        q = quat.multiply(q, exp_step(w, dt))
+        q = _multiply(q, exp_step(w, dt))
         out[k] = q
     return out
 
@@ -72,9 +99,9 @@ def tilt_correction(q, acc) -> np.ndarray:
     """Rotation vector (earth frame) that turns the measured vertical, the specific force
     rotated to the earth, ``v = q a q*``, onto the true one (+z): axis ``v × z``, angle between
     them. It is horizontal, so it never changes the heading."""
-    v = quat.rotate(q, acc)
+    v = _rotate(q, acc)
     v = v / np.linalg.norm(v)
-    axis = np.cross(v, UP)
+    axis = _cross(v, UP)
     s = float(np.linalg.norm(axis))
     return np.zeros(3) if s == 0.0 else axis / s * np.arctan2(s, float(v @ UP))
 
@@ -82,13 +109,13 @@ def tilt_correction(q, acc) -> np.ndarray:
 def heading_correction(q, mag) -> np.ndarray:
     """Rotation vector (earth frame) about the vertical that turns the horizontal part of the
     measured field, ``h = q m q*``, onto magnetic north (+y)."""
-    h = quat.rotate(q, mag)
+    h = _rotate(q, mag)
     return np.array([0.0, 0.0, np.arctan2(h[0], h[1])])
 
 
 def _rotate_by(rotvec, q) -> np.ndarray:
     """``exp(e/2) ⊗ q``: turn the estimate by the earth-frame rotation vector ``e``."""
-    return quat.multiply(exp_step(rotvec, 1.0), q)
+    return _multiply(exp_step(rotvec, 1.0), q)
 
 
 def complementary(gyr, acc, mag, rate_hz: float, *, tau_acc: float = 2.0,
@@ -105,7 +132,7 @@ def complementary(gyr, acc, mag, rate_hz: float, *, tau_acc: float = 2.0,
     q = initial(acc[0], None if mag is None else mag[0]) if q0 is None else np.asarray(q0, float)
     out = np.empty((len(gyr), 4))
     for k in range(len(gyr)):
-        q = quat.multiply(q, exp_step(gyr[k], dt))                         # predict
+        q = _multiply(q, exp_step(gyr[k], dt))                         # predict
         q = _rotate_by(min(dt / tau_acc, 1.0) * tilt_correction(q, acc[k]), q)
         if mag is not None:
             q = _rotate_by(min(dt / tau_mag, 1.0) * heading_correction(q, mag[k]), q)
@@ -128,14 +155,14 @@ def mahony(gyr, acc, mag, rate_hz: float, *, k_p: float = 1.0, k_i: float = 0.3,
     integral, out, bias = np.zeros(3), np.empty((len(gyr), 4)), np.empty((len(gyr), 3))
     for k in range(len(gyr)):
         a = acc[k] / np.linalg.norm(acc[k])
-        e = np.cross(a, quat.rotate(quat.conjugate(q), UP))           # gravity: measured × predicted
+        e = _cross(a, _rotate(_conjugate(q), UP))           # gravity: measured × predicted
         if mag is not None:
             m = mag[k] / np.linalg.norm(mag[k])
-            h = quat.rotate(q, m)                                        # field in the earth frame
-            v_m = quat.rotate(quat.conjugate(q), [0.0, np.hypot(h[0], h[1]), h[2]])
-            e = e + np.cross(m, v_m / np.linalg.norm(v_m))
+            h = _rotate(q, m)                                        # field in the earth frame
+            v_m = _rotate(_conjugate(q), [0.0, np.hypot(h[0], h[1]), h[2]])
+            e = e + _cross(m, v_m / np.linalg.norm(v_m))
         integral = integral + e * dt
-        q = quat.multiply(q, exp_step(gyr[k] + k_p * e + k_i * integral, dt))
+        q = _multiply(q, exp_step(gyr[k] + k_p * e + k_i * integral, dt))
         out[k], bias[k] = q, -k_i * integral
     return (out, bias) if return_bias else out
 
@@ -169,12 +196,12 @@ def madgwick(gyr, acc, mag, rate_hz: float, *, beta: float | None = None, q0=Non
     q = initial(acc[0], None if mag is None else mag[0]) if q0 is None else np.asarray(q0, float)
     out = np.empty((len(gyr), 4))
     for k in range(len(gyr)):
-        q_dot = 0.5 * quat.multiply(q, [0.0, *gyr[k]])
+        q_dot = 0.5 * _multiply(q, [0.0, *gyr[k]])
         f, jac = _predicted(q, UP)
         grad = jac.T @ (f - acc[k] / np.linalg.norm(acc[k]))
         if mag is not None:
             m = mag[k] / np.linalg.norm(mag[k])
-            h = quat.rotate(q, m)
+            h = _rotate(q, m)
             f, jac = _predicted(q, [0.0, np.hypot(h[0], h[1]), h[2]])
             grad = grad + jac.T @ (f - m)
         norm = np.linalg.norm(grad)
