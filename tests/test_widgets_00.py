@@ -10,7 +10,7 @@ import pytest
 from thesis_lib.classroom import nb00
 from thesis_lib.paths import ROOT, THESIS_TEXT
 
-CODE_NAME = re.compile(r"\b((?:rotations|kinematics|ik|kalman|sensors|symbolic|datasets)"
+CODE_NAME = re.compile(r"\b((?:rotations|kinematics|ik|kalman|sensors|symbolic|datasets|conditioning|estimators)"
                        r"(?:\.[A-Za-z_][A-Za-z0-9_]*)+)")
 
 

@@ -67,12 +67,13 @@ NOTEBOOKS: tuple[Notebook, ...] = (
     Notebook("09", "09_sea.ipynb", "A ship at sea, a satellite",
              "the pointing arm on a rolling ship tracking a satellite, end to end: look angles, "
              "a JONSWAP sea, none / host-in-the-loop / onboard", 60, "§1, §4.3, §6"),
-    Notebook("10", "10_estimators.ipynb", "Attitude estimators vs the state of the art",
-             "why the thesis's three Kalman filters fail on real motion (BROAD); VQF, Madgwick, "
-             "Mahony, Fusion and the firmware's own quaternion filter compared", 60,
+    Notebook("10", "10_estimators.ipynb", "Orientation estimators: quaternions and filters",
+             "the unit quaternion; the complementary filter, Mahony, Madgwick and VQF's ideas as "
+             "short functions; translation breaks the naive ones; why the thesis's three Kalman "
+             "filters fail on real motion (BROAD); every estimator compared", 90,
              "§3.3, §5.3, Eq 3.6–3.11, 3.24–3.31"),
 )
-"""The course, in order (08–10 are being written by other issues; their file names may change)."""
+"""The course, in order."""
 
 GLOSSARY: dict[str, str] = {
     "EQM (erro quadrático médio)": "mean squared error, ½eᵀe in Eq 2.14 (Appendix B: mean(e.^2))",
@@ -114,6 +115,18 @@ GLOSSARY: dict[str, str] = {
     "protótipo": "prototype",
     "acurácia": "accuracy",
     "inconsistência / erro de digitação": "inconsistency / typo (here: the Erratum boxes)",
+    "trabalhos futuros": "future work (§6: what notebooks 08–10 build)",
+    "latência / atraso": "latency / delay (08: from a base motion to the servos' answer)",
+    "embarcado": "on board, embedded (08: the IK on the Arduino itself)",
+    "navio / embarcação": "ship / vessel (09)",
+    "antena parabólica": "dish antenna (09: its beam must stay on the satellite)",
+    "satélite geoestacionário": "geostationary satellite (09: a fixed point in the sky)",
+    "quatérnio (unitário)": "(unit) quaternion (10: an orientation without gimbal lock)",
+    "filtro complementar": "complementary filter (10: gyro for the fast, accelerometer for the slow)",
+    "aceleração linear": "linear acceleration (10: what makes the accelerometer's tilt wrong)",
+    "perturbação magnética": "magnetic disturbance (10: a magnet near the magnetometer)",
+    "deriva": "drift (10: the integrated gyro error)",
+    "repouso": "rest (10: the sensor not moving; where the gyro bias is learnt)",
 }
 """Portuguese words of the thesis and its code → English."""
 
@@ -151,12 +164,23 @@ SYMBOLS: tuple[tuple[str, str, str, str], ...] = (
     ("P", "error covariance (Eq 3.26)", "C: XP_00 … XP_11", "kalman.AngleKalman: property P"),
     ("K", "Kalman gain (Eq 3.29)", "C: K_0, K_1", "kalman.AngleKalman: attribute K"),
     ("θ̇_b", "gyro bias state", "C: x_bias, y_bias, z_bias", "kalman.AngleKalman: attribute bias"),
-    ("θ̇", "gyro rate (rad/s after conditioning)", "C: GyX = GX / 2500", "sensors.condition_gyr"),
+    ("θ̇", "gyro rate (rad/s after conditioning)", "C: GyX = GX / 2500", "conditioning.condition_gyr"),
     ("Δt", "loop period", "C: DT = (millis() - tempo) / 1000", "kalman.dt_from_timestamps"),
     ("A_x, A_y, A_z", "conditioned accelerometer (g)", "C: AcX = (AX - 200) / 16400 …",
-     "sensors.condition_acc"),
+     "conditioning.condition_acc"),
     ("M_x, M_y, M_z", "conditioned magnetometer", "C: MgX = (MX + 390) / 354 …",
-     "sensors.condition_mag"),
+     "conditioning.condition_mag"),
+    # notebook 10 (not thesis symbols; chosen not to clash with the thesis's γ β α η ζ σ)
+    ("q = [w, x, y, z]", "10: unit quaternion, sensor → earth (ENU)", "—",
+     "estimators.orientation.quat (multiply, rotate, angle)"),
+    ("ω", "10: body rates (the gyro, rad/s), q ← q ⊗ exp(ωΔt/2)", "C: GyX, GyY, GyZ",
+     "estimators.orientation.teaching.exp_step"),
+    ("τ", "10: time constant of a correction or low-pass (s)", "—",
+     "estimators.orientation.teaching.complementary(tau_acc=)"),
+    ("k_P, k_I", "10: Mahony's proportional and integral gains", "—",
+     "estimators.orientation.teaching.mahony(k_p=, k_i=)"),
+    ("β_M", "10: Madgwick's gradient-step rate (rad/s; not the pitch β)", "—",
+     "estimators.orientation.teaching.madgwick(beta=)"),
 )
 """Thesis symbol → meaning → Appendix B / C names → this package's names."""
 
@@ -174,7 +198,7 @@ EQUATION_SUPPLEMENT: dict[str, tuple[str, ...]] = {
     "2.19": ("ik.solve_thesis", "studies.guard_rounding.guard_rounding_study"),
     "2.20": ("ik.solve_thesis",),
     "2.21": ("kinematics.Arm.euler",),
-    "3.2": ("sensors.accel_from_tilt",),
+    "3.2": ("synthetic.accel_from_tilt",),
     "3.3": ("rotations.euler_zyx_to_matrix",),
     "3.14": ("kalman.AngleKalman", "kalman.make_filterpy"),
     "3.15": ("kalman.AngleKalman", "kalman.make_filterpy"),
@@ -260,7 +284,7 @@ def equation_index(include_figures: bool = False) -> dict[str, list[str]]:
     index: dict[str, set[str]] = {}
     for info in pkgutil.walk_packages(thesis_lib.__path__, "thesis_lib."):
         short = info.name.removeprefix("thesis_lib.")
-        if short.startswith("classroom") or short == "nbsetup" or (
+        if short.startswith("classroom") or short == "nbsetup" or short.endswith("__main__") or (
                 short.startswith("figures") and not include_figures):
             continue
         mod = importlib.import_module(info.name)
