@@ -94,3 +94,14 @@ def test_checks_report_missing_data(monkeypatch: pytest.MonkeyPatch,
     monkeypatch.setattr(nb06, "segment_inputs", missing)
     assert not nb06.check_large_q_rmse(1.9) and not nb06.check_scaling(0.0)
     assert "it needs BROAD trial 02" in capsys.readouterr().out
+
+
+def test_exercise_values_are_slider_positions() -> None:
+    """Exercise 2 multiplies σ1, σ2, √R by 10 (0.03, 0.3, 2.3): the sliders reach them, on
+    their tenth-decade grid, and the thesis's values too."""
+    s1, s2, sqrt_r = nb06.make_widget().widget.children[:3]
+    for slider, values in ((s1, (0.003, 0.03)), (s2, (0.03, 0.3)), (sqrt_r, (0.23, 2.3))):
+        for v in values:
+            k = (np.log10(v) - slider.min) / slider.step
+            assert slider.min <= np.log10(v) <= slider.max and abs(k - round(k)) < 1e-9, (
+                slider.description, v)

@@ -70,3 +70,14 @@ def test_exercise_checks(capsys) -> None:
     assert nb08.check_sensor_phase_100khz(want, emulated)
     assert not nb08.check_sensor_phase_100khz(emulated, emulated)
     assert not nb08.check_sensor_phase_100khz("a lot", emulated)
+
+
+def test_window_past_the_end_of_a_short_run_is_moved_back() -> None:
+    runs = _runs()
+    r = runs[("step", "onboard")]
+    past = float(r.t[-1]) + 4.0
+    got = nb08.error_readout(runs, "step", "onboard", past)
+    assert got["t_from_s"] == pytest.approx(float(r.t[-1]) - 1.0)
+    assert "ends at" in got["note"]
+    e = np.degrees(r.error[r.t >= got["t_from_s"]])
+    assert got["max_deg"] == pytest.approx(e.max())

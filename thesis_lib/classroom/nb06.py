@@ -101,16 +101,19 @@ def show_kalman(sigma1: float = 0.003, sigma2: float = 0.03, sqrt_r: float = 0.2
 
 
 def make_widget():
-    """``interact`` over σ1, σ2 and √R (log sliders around the thesis's 0.003, 0.03, 0.23)."""
+    """``interact`` over σ1, σ2 and √R: log sliders in tenth-decade steps through the
+    thesis's 0.003, 0.03, 0.23, so that these and exercise 2's ten times larger values (0.03,
+    0.3, 2.3) are slider positions."""
     from ipywidgets import FloatLogSlider
 
-    def slider(name, value, lo, hi, fmt):
-        return FloatLogSlider(value=value, base=10, min=lo, max=hi, step=0.1, description=name,
-                              readout_format=fmt, continuous_update=False)
+    def slider(name, value, below, above, fmt):
+        lo = math.log10(value) - below
+        return FloatLogSlider(value=value, base=10, min=lo, max=lo + below + above, step=0.1,
+                              description=name, readout_format=fmt, continuous_update=False)
 
-    return core.build_interact(show_kalman, sigma1=slider("σ1", 0.003, -5, 0, ".1e"),
-                               sigma2=slider("σ2", 0.03, -6, 0, ".1e"),
-                               sqrt_r=slider("√R (rad)", 0.23, -3, 0, ".2g"))
+    return core.build_interact(show_kalman, sigma1=slider("σ1", 0.003, 3, 2, ".1e"),
+                               sigma2=slider("σ2", 0.03, 4, 1.5, ".1e"),
+                               sqrt_r=slider("√R (rad)", 0.23, 2, 1.5, ".2g"))
 
 
 # ------------------------------------------------------------------------------- the study

@@ -83,7 +83,14 @@ def drive_base(proto: "Prototype", roll_deg: float, pitch_deg: float, yaw_deg: f
 def show_base(proto: "Prototype", roll_deg: float = 0.0, pitch_deg: float = 0.0,
               yaw_deg: float = 0.0) -> core.Readout:
     """Widget view: :func:`drive_base`, its readout printed (no figure: the numbers are the
-    servo commands)."""
+    servo commands). Once the prototype is closed (the notebook's last cells close it) the
+    slider says so instead of failing."""
+    if getattr(proto, "closed", False):
+        note = ("the emulated prototype was closed (proto.close()); run the cell that opens it "
+                "(Prototype.open(port=\"emulated\", ...)) and the one that builds the widget "
+                "again to move the base")
+        print(note)
+        return core.Readout(note=note)
     return drive_base(proto, roll_deg, pitch_deg, yaw_deg)
 
 

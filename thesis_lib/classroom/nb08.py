@@ -97,10 +97,19 @@ def plot_budget(rows: Sequence[dict], budget_us: float = 5000.0):
 
 def error_readout(runs: Mapping[tuple[str, str], onboard_pointing.ArchRun], motion: str,
                   architecture: str, t_from: float = 0.0) -> core.Readout:
-    """The numbers the widget shows: the true error's statistics of one run from ``t_from``."""
+    """The numbers the widget shows: the true error's statistics of one run from ``t_from``.
+
+    The runs differ in length and the slider reaches the longest: a ``t_from`` past the end of
+    this run is moved back to its last second (the readout's ``t_from_s`` is the one used, and
+    ``note`` says so)."""
     r = runs[(motion, architecture)]
-    out = core.Readout(motion=motion, architecture=architecture, t_from_s=float(t_from))
-    out.update(r.stats(t_from))
+    t_end = float(r.t[-1])
+    used = min(float(t_from), max(t_end - 1.0, float(r.t[0])))
+    out = core.Readout(motion=motion, architecture=architecture, t_from_s=used)
+    if used < float(t_from):
+        out["note"] = (f"this run ends at {t_end:.1f} s: the window starts at {used:.1f} s, "
+                       f"not {float(t_from):.1f} s")
+    out.update(r.stats(used))
     return out
 
 
@@ -112,7 +121,7 @@ def show_error(runs, motion: str, architecture: str, t_from: float = 0.0) -> cor
     r = runs[(motion, architecture)]
     fig, ax = plt.subplots(figsize=(6.5, 2.8))
     ax.plot(r.t, np.degrees(r.error), color=COLORS.get(architecture), lw=1)
-    ax.axvspan(t_from, r.t[-1], color="0.9")
+    ax.axvspan(out["t_from_s"], r.t[-1], color="0.9")
     ax.set_xlabel("t (s)")
     ax.set_ylabel("true error (deg)")
     ax.set_title(f"{motion}, {architecture}: mean {out['mean_deg']:.2f}°, max {out['max_deg']:.2f}°")
