@@ -117,7 +117,7 @@ def seed_everything(seed: int = SEED) -> np.random.Generator:
 
 
 def missing_prerequisites(datasets: tuple[str, ...] | list[str] = (), firmware: bool = False,
-                          toolchain: bool = False) -> list[str]:
+                          toolchain: bool = False, web: bool = False) -> list[str]:
     """What a notebook needs and does not find, one paragraph per missing item.
 
     Parameters
@@ -128,6 +128,8 @@ def missing_prerequisites(datasets: tuple[str, ...] | list[str] = (), firmware: 
         The firmware ELF and the simavr harness of the emulated prototype are needed.
     toolchain : bool
         The AVR toolchain (``avr-gcc``, ``avr-objcopy``, ``avr-size``) is needed.
+    web : bool
+        The browser prototype (``web/dist/widget.js``, built by ``make web``) is needed.
 
     Returns
     -------
@@ -160,11 +162,19 @@ def missing_prerequisites(datasets: tuple[str, ...] | list[str] = (), firmware: 
             if not path.exists():
                 out.append(f"{what} {path}: not built. Build it with `make firmware` "
                            "(needs the AVR toolchain and libsimavr: `make sysdeps`)")
+    if web:
+        from thesis_lib.paths import ROOT
+
+        bundle = ROOT / "web" / "dist" / "widget.js"
+        if not bundle.is_file():
+            out.append(f"browser prototype {bundle}: not built. Build it with `make web` (needs "
+                       "Node.js and npm, Debian packages nodejs npm; it runs `npm ci` in web/ "
+                       "once, then esbuild; web/README.md). Only the live prototype cell needs it")
     return out
 
 
 def require(datasets: tuple[str, ...] | list[str] = (), firmware: bool = False,
-            toolchain: bool = False) -> bool:
+            toolchain: bool = False, web: bool = False) -> bool:
     """Print what the notebook needs and does not find, and how to get it; ``True`` if all there.
 
     Meant for a notebook's first cells: ``READY = nbsetup.require(datasets=(...,))``. It never
@@ -173,7 +183,7 @@ def require(datasets: tuple[str, ...] | list[str] = (), firmware: bool = False,
 
     Parameters
     ----------
-    datasets, firmware, toolchain
+    datasets, firmware, toolchain, web
         As in :func:`missing_prerequisites`.
 
     Returns
@@ -181,10 +191,10 @@ def require(datasets: tuple[str, ...] | list[str] = (), firmware: bool = False,
     bool
         ``True`` if nothing is missing.
     """
-    missing = missing_prerequisites(datasets, firmware, toolchain)
+    missing = missing_prerequisites(datasets, firmware, toolchain, web)
     if not missing:
         wanted = [*datasets] + (["firmware"] if firmware else []) + \
-            (["AVR toolchain"] if toolchain else [])
+            (["AVR toolchain"] if toolchain else []) + (["browser prototype (make web)"] if web else [])
         if wanted:
             print("prerequisites found: " + ", ".join(wanted))
         return True

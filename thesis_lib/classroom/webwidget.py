@@ -32,7 +32,7 @@ import traitlets
 
 from thesis_lib.paths import ROOT
 
-__all__ = ["BUNDLE", "FAULTS", "PrototypeWidget", "bundle_path"]
+__all__ = ["BUNDLE", "FAULTS", "PrototypeWidget", "bundle_path", "live_prototype"]
 
 BUNDLE: Path = ROOT / "web" / "dist" / "widget.js"
 """The front end's ES module, built by ``make web`` (``web/build.mjs``)."""
@@ -46,6 +46,18 @@ def bundle_path() -> Path:
         raise FileNotFoundError(f"{BUNDLE} is missing: build the browser prototype with `make web` "
                                 "(npm ci + esbuild, web/README.md)")
     return BUNDLE
+
+
+def live_prototype(seed: int = 1, **kw):
+    """A :class:`PrototypeWidget`, or, while ``make web`` has not been run, ``None`` after
+    printing what is missing and how to build it (a notebook cell shows the message, not a
+    ``FileNotFoundError`` traceback)."""
+    if not BUNDLE.is_file():
+        print(f"The live prototype needs the browser build {BUNDLE.relative_to(ROOT)}, which is "
+              "not there yet. Build it once with `make web` in the repository (Node.js and npm; "
+              "web/README.md), then run this cell again. The rest of the notebook does not need it.")
+        return None
+    return PrototypeWidget(seed=seed, **kw)
 
 
 class PrototypeWidget(anywidget.AnyWidget):
