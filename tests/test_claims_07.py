@@ -80,3 +80,28 @@ def test_step_latency(hil_runs: dict) -> None:
     assert_quoted(lat[0]["settled_s"], NB, "settle_s")
     assert all(0.02 < step["first_s"] < 0.5 and step["settled_s"] > 1.0 for step in lat)
     assert slow["first_s"] > 1.0 + lat[0]["first_s"] - 0.1    # a 1 s IK delays the servos > 1 s
+
+
+def test_servo_frame_period() -> None:
+    """"every 20 ms": the period of the pulses the harness decodes from the firmware's pins."""
+    with Prototype.open(port="emulated", lockstep=True, seed=SEED) as bench:
+        from thesis_lib.devices.prototype import wait_device
+
+        wait_device(bench, 1.0)
+        s = bench.twin.servo()
+    for k in (1, 2, 3):
+        assert_quoted(s[f"period{k}"] / 1000.0, NB, "frame_ms")
+
+
+def test_the_firmware_sees_the_base() -> None:
+    """Was an ``assert`` in the notebook's first prototype cell: after 6 s of device time the
+    firmware's filtered attitude is within 1° (roll, pitch) and 1.5° (yaw) of the set one."""
+    from thesis_lib.devices.prototype import wait_device
+
+    set_deg = np.array([10.0, -5.0, 30.0])
+    with Prototype.open(port="emulated", lockstep=True, seed=SEED) as bench:
+        bench.twin.set_attitude(*np.radians(set_deg))
+        wait_device(bench, 7.0)
+        a = bench.read_attitude()
+    got = np.degrees([a.roll, a.pitch, a.yaw])
+    assert np.all(np.abs(got - set_deg) < [1.0, 1.0, 1.5]), got
