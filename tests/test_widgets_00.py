@@ -116,3 +116,12 @@ def test_listed_file_names_match_the_notebooks_present() -> None:
                 f"notebook {present[n.number]} is here: set its entry in classroom.nb00.NOTEBOOKS "
                 f"to file={present[n.number]!r}, status='ready', then run "
                 "`python tools/start_here_tables.py`")
+
+
+def test_equations_map_to_the_notebooks_that_teach_them() -> None:
+    taught = nb00.equation_notebooks()
+    assert "04" in taught["5.1"] and "05" in taught["5.1"]
+    assert taught["2.6"] == ["01"] and "10" in taught["3.25"]
+    ui = nb00.make_widget()
+    ui.widget.children[0].value = "eq 5.1"
+    assert "notebook 04" in ui.widget.result["Eq 5.1 taught in"]

@@ -22,9 +22,10 @@ def tables() -> dict[str, str]:
     sys.path.insert(0, str(ROOT))
     from thesis_lib.classroom import nb00
 
-    course = ["| # | notebook | what it teaches | thesis | lab time |", "|---|---|---|---|---|"]
+    course = ["| # | notebook | what it teaches | thesis | lab time | needs |",
+              "|---|---|---|---|---|---|"]
     course += [f"| {n.number} | [{n.title}]({n.file}) | {n.teaches} | {n.sections} | "
-               f"{n.lab_minutes} min{'' if n.status == 'ready' else ' — ' + n.status} |"
+               f"{n.lab_minutes} min{'' if n.status == 'ready' else ' — ' + n.status} | {n.needs} |"
                for n in nb00.NOTEBOOKS]
     gloss = ["| Portuguese | English |", "|---|---|"]
     gloss += [f"| {pt} | {en} |" for pt, en in nb00.GLOSSARY.items()]

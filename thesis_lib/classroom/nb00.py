@@ -17,7 +17,7 @@ from dataclasses import dataclass
 from thesis_lib.classroom import core
 
 __all__ = ["Notebook", "NOTEBOOKS", "GLOSSARY", "SYMBOLS", "EQUATION_SUPPLEMENT", "resolve",
-           "equation_index", "lookup", "make_widget", "check_eqm", "check_eq26_function",
+           "equation_index", "equation_notebooks", "lookup", "make_widget", "check_eqm", "check_eq26_function",
            "check_learning_rate_name"]
 
 
@@ -33,6 +33,8 @@ class Notebook:
     """Class time a lab needs (reading, widgets, exercises), an estimate by the author."""
     sections: str
     """Thesis sections it covers."""
+    needs: str = "Python only"
+    """What it needs beyond the ``.venv`` (data ship in ``data/external/``)."""
     status: str = "ready"
 
 
@@ -51,27 +53,30 @@ NOTEBOOKS: tuple[Notebook, ...] = (
              "the closed form; Case I/II, Table 6", 75, "§2.5, §5.1, §5.4, Eq 2.11–2.22"),
     Notebook("04", "04_tilt_heading.ipynb", "Tilt and heading from the IMU",
              "roll and pitch from gravity, tilt-compensated yaw from the magnetometer", 60,
-             "§3.2, Eq 3.1–3.11"),
+             "§3.2, §5.2, Eq 3.1–3.11, 5.1, Table 5",
+             needs="the shipped recordings (BROAD, sunsided)"),
     Notebook("05", "05_sensor_noise_shapiro.ipynb", "Sensor noise and Shapiro–Wilk",
              "conditioning raw counts; is the angle noise Gaussian? (W and p vs sample size)", 45,
-             "§3.3.1, §5.2, Eq 3.12–3.13, 5.1"),
+             "§3.3.1, §5.2, Eq 3.12–3.13, 5.1", needs="the shipped MPU6050/HMC5883L recordings"),
     Notebook("06", "06_kalman_tuning.ipynb", "The Kalman filter and its tuning",
              "the 2-state angle/bias filter of the sketch; choosing Q and R against motion capture",
-             90, "§3.3, §5.3, Eq 3.14–3.31"),
+             90, "§3.3, §5.3, Eq 3.14–3.31", needs="the shipped BROAD trials"),
     Notebook("07", "07_prototype.ipynb", "The prototype from a notebook",
              "the whole loop — IMU, Kalman, serial link, IK, servos — on the emulated Arduino",
-             60, "§4.3, §5.4"),
+             60, "§4.3, §5.4", needs="the emulated prototype: `make firmware` (Debian gcc-avr, avr-libc, binutils-avr, arduino-core-avr, simavr, libsimavr-dev; `make sysdeps`)"),
     Notebook("08", "08_onboard.ipynb", "Onboard vs host pointing",
              "why the thesis's loop was slow, and the IK moved onto the Arduino: true pointing "
-             "error, latency and cycle budget of both architectures", 45, "§4.3, §5.4, §6"),
+             "error, latency and cycle budget of both architectures", 45, "§4.3, §5.4, §6",
+             needs="as 07; its live prototype cell also `make web` (Debian nodejs, npm)"),
     Notebook("09", "09_sea.ipynb", "A ship at sea, a satellite",
              "the pointing arm on a rolling ship tracking a satellite, end to end: look angles, "
-             "a JONSWAP sea, none / host-in-the-loop / onboard", 60, "§1, §4.3, §6"),
+             "a JONSWAP sea, none / host-in-the-loop / onboard", 60, "§1, §4.3, §6", needs="as 07"),
     Notebook("10", "10_estimators.ipynb", "Orientation estimators: quaternions and filters",
              "the unit quaternion; the complementary filter, Mahony, Madgwick and VQF's ideas as "
              "short functions; translation breaks the naive ones; why the thesis's three Kalman "
              "filters fail on real motion (BROAD); every estimator compared", 90,
-             "§3.3, §5.3, Eq 3.6–3.11, 3.24–3.31"),
+             "§3.3, §5.3, Eq 3.6–3.11, 3.24–3.31",
+             needs="the shipped BROAD trials; g++ (Debian) for the onboard filter's host build, made on first use"),
 )
 """The course, in order."""
 
@@ -298,6 +303,18 @@ def equation_index(include_figures: bool = False) -> dict[str, list[str]]:
     return {eq: sorted(index[eq]) for eq in sorted(index, key=key)}
 
 
+def equation_notebooks() -> dict[str, list[str]]:
+    """Equation number → the notebooks that teach it (from :data:`NOTEBOOKS`' ``sections``)."""
+    out: dict[str, list[str]] = {}
+    for nb in NOTEBOOKS:
+        # "Eq 3.1–3.11, 5.1": every number after the first "Eq" is an equation (ranges in full)
+        text = nb.sections.split("Eq", 1)[1] if "Eq" in nb.sections else ""
+        for chap, first, last in re.findall(r"(\d)\.(\d+)(?:\s*[–-]\s*(?:\d\.)?(\d+))?", text):
+            for k in range(int(first), int(last or first) + 1):
+                out.setdefault(f"{chap}.{k}", []).append(nb.number)
+    return out
+
+
 def lookup(term: str) -> core.Readout:
     """Widget callback: every glossary, symbol and equation entry matching ``term``."""
     t = term.strip().lower()
@@ -313,6 +330,9 @@ def lookup(term: str) -> core.Readout:
     if re.fullmatch(r"(eq\s*)?\d\.\d+", t):
         eq = t.removeprefix("eq").strip()
         out[f"Eq {eq}"] = ", ".join(equation_index().get(eq, ["(no function)"]))
+        taught = equation_notebooks().get(eq)
+        if taught:
+            out[f"Eq {eq} taught in"] = ", ".join(f"notebook {n}" for n in taught)
     return out
 
 
