@@ -35,7 +35,7 @@ def test_prose_numbers():
                                                                      abs=0.005)
     assert _number(r"\(([0-9.]+) s for the default 30 m vessel") == pytest.approx(
         sea.Vessel().roll_tn, abs=0.05)
-    assert _number(r"\\zeta = ([0-9.]+)\$\)\. The waves") == sea.Vessel().pitch_damping
+    assert _number(r"\\mu = ([0-9.]+)\$\)\. The waves") == sea.Vessel().pitch_damping
     d = satellite.declination(*satellite.RIO_OFFSHORE, 2026.5)
     assert _number(r"about ([0-9]+)° \*\*west\*\*") == pytest.approx(-d, abs=0.5)
     assert _number(r"r = 42\\,([0-9]+)\$ km") == pytest.approx(satellite.GEO_RADIUS_KM - 42000,
