@@ -26,9 +26,13 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 def pytest_addoption(parser: pytest.Parser) -> None:
     parser.addoption("--slow", action="store_true", default=False,
                      help="also run tests marked slow (end-to-end)")
+    parser.addoption("--client", action="store_true", default=False,
+                     help="also run the tests marked client (every notebook run again in "
+                          "JupyterLab in chromium: tens of minutes on a loaded 2-core machine)")
 
 
 _THESIS_TEXT_DESELECTED: list[str] = []
+_CLIENT_DESELECTED: list[str] = []
 _EXECUTED: dict[str, object] = {}
 """Notebooks nbval executed in this session (path -> notebook, outputs filled in)."""
 
@@ -42,6 +46,9 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     for item in items:
         if item.get_closest_marker("thesis_text") and not have_text:
             _THESIS_TEXT_DESELECTED.append(item.nodeid)
+            drop.append(item)
+        elif item.get_closest_marker("client") and not config.getoption("--client"):
+            _CLIENT_DESELECTED.append(item.nodeid)
             drop.append(item)
         elif item.get_closest_marker("slow") and not slow:
             drop.append(item)
@@ -94,6 +101,10 @@ def executed_notebooks(dest) -> list:
 
 
 def pytest_terminal_summary(terminalreporter, exitstatus: int, config: pytest.Config) -> None:
+    if _CLIENT_DESELECTED:
+        terminalreporter.write_line(
+            f"real-client tests deselected: {len(_CLIENT_DESELECTED)} notebooks in JupyterLab "
+            "in chromium (tests/test_jupyterlab.py); run them with --slow --client")
     if _THESIS_TEXT_DESELECTED:
         from thesis_lib.paths import THESIS_TEXT
 

@@ -6,7 +6,9 @@ into the repository): open it, *Run All*, wait until every code cell has run, th
 widgets the way a student does (each slider to its last position with the keyboard, each
 dropdown to its last option, with a change event) and wait again; fail on any traceback or
 "Error displaying widget" on the page, naming the notebook and the cell. The server listens on
-127.0.0.1 only, with a random token. Slow (it executes every notebook once more).
+127.0.0.1 only, with a random token. It executes every notebook once more: 27 min for the
+eleven on a 2-core machine shared with other jobs (JupyterLab itself took a minute to load), so
+it is marked ``client`` as well as ``slow`` and runs only with ``pytest --slow --client``.
 """
 from __future__ import annotations
 
@@ -27,7 +29,7 @@ from thesis_lib.paths import ROOT
 
 import cdp  # noqa: E402  (tests/cdp.py)
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.client]
 
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9]*.ipynb"))
 RUN_TIMEOUT_S = 420.0
@@ -199,7 +201,8 @@ def test_notebook_runs_in_jupyterlab(page, nb: Path) -> None:
     browser = page
     assert browser.evaluate(OPEN_JS % json.dumps(nb.name)) == nb.name
     try:
-        browser.evaluate("window.jupyterapp.commands.execute('notebook:run-all-cells')")
+        # not awaited: the command's promise settles only when every cell has run
+        browser.evaluate("void window.jupyterapp.commands.execute('notebook:run-all-cells'), true")
         time.sleep(2.0)
         state = _wait_run(browser, nb.name, RUN_TIMEOUT_S)
         assert state["total"] > 0
