@@ -65,7 +65,7 @@ def test_comparison_table_and_default_split() -> None:
 
 
 def test_thesis_filter_claims_of_the_notebook() -> None:
-    """Notebook 10, section 4: at 47.6 Hz the thesis filter is at least 5° off on every trial;
+    """Notebook 10, section 5: at 47.6 Hz the thesis filter is at least 5° off on every trial;
     with a magnet Mahony (ahrs defaults) drifts about as far (31, 32), with the 5 cm one
     farther (36)."""
     rows = study.comparison(estimators=("thesis",), decimations=(6,))
