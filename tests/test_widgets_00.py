@@ -10,7 +10,7 @@ import pytest
 from thesis_lib.classroom import nb00
 from thesis_lib.paths import ROOT, THESIS_TEXT
 
-CODE_NAME = re.compile(r"\b((?:rotations|kinematics|ik|kalman|sensors|symbolic|datasets)"
+CODE_NAME = re.compile(r"\b((?:rotations|kinematics|ik|kalman|sensors|symbolic|datasets|conditioning|estimators)"
                        r"(?:\.[A-Za-z_][A-Za-z0-9_]*)+)")
 
 
@@ -135,3 +135,12 @@ def test_lab_times_have_one_source_the_notebooks_headers() -> None:
         assert re.search(rf"\| {entry.number} \| \[.*\| {minutes} min", text), (
             f"00_start_here's course map does not show {nb.name}'s {minutes} min")
     assert nb00.LAB_TIME.search("**Lab time:** about 40\nminutes").group(1) == "40"
+
+
+def test_equations_map_to_the_notebooks_that_teach_them() -> None:
+    taught = nb00.equation_notebooks()
+    assert "04" in taught["5.1"] and "05" in taught["5.1"]
+    assert taught["2.6"] == ["01"] and "10" in taught["3.25"]
+    ui = nb00.make_widget()
+    ui.widget.children[0].value = "eq 5.1"
+    assert "notebook 04" in ui.widget.result["Eq 5.1 taught in"]

@@ -16,8 +16,9 @@ from dataclasses import dataclass
 
 from thesis_lib.classroom import core
 
-__all__ = ["Notebook", "NOTEBOOKS", "LAB_TIME", "header_lab_minutes", "GLOSSARY", "SYMBOLS", "EQUATION_SUPPLEMENT", "resolve",
-           "equation_index", "lookup", "make_widget", "check_eqm", "check_eq26_function",
+__all__ = ["Notebook", "NOTEBOOKS", "LAB_TIME", "header_lab_minutes", "GLOSSARY", "SYMBOLS",
+           "EQUATION_SUPPLEMENT", "resolve", "equation_index", "equation_notebooks", "lookup",
+           "make_widget", "check_eqm", "check_eq26_function",
            "check_learning_rate_name"]
 
 
@@ -33,6 +34,8 @@ class Notebook:
     """Lab time of a notebook not written yet (``None`` once it exists: its header says it)."""
     sections: str
     """Thesis sections it covers."""
+    needs: str = "Python only"
+    """What it needs beyond the ``.venv`` (data ship in ``data/external/``)."""
     status: str = "ready"
 
     @property
@@ -82,32 +85,38 @@ NOTEBOOKS: tuple[Notebook, ...] = (
              "the closed form; Case I/II, Table 6", None, "§2.5, §5.1, §5.4, Eq 2.11–2.22"),
     Notebook("04", "04_tilt_heading.ipynb", "Tilt and heading from the IMU",
              "roll and pitch from gravity, tilt-compensated yaw from the magnetometer", None,
-             "§3.2, Eq 3.1–3.11"),
+             "§3.2, §5.2, Eq 3.1–3.11, 5.1, Table 5",
+             needs="the shipped recordings (BROAD, sunsided)"),
     Notebook("05", "05_sensor_noise_shapiro.ipynb", "Sensor noise and Shapiro–Wilk",
              "conditioning raw counts; is the angle noise Gaussian? (W and p vs sample size)", None,
-             "§3.3.1, §5.2, Eq 3.12–3.13, 5.1"),
+             "§3.3.1, §5.2, Eq 3.12–3.13, 5.1", needs="the shipped MPU6050/HMC5883L recordings"),
     Notebook("06", "06_kalman_tuning.ipynb", "The Kalman filter and its tuning",
              "the 2-state angle/bias filter of the sketch; choosing Q and R against motion capture",
-             None, "§3.3, §5.3, Eq 3.14–3.31"),
+             None, "§3.3, §5.3, Eq 3.14–3.31", needs="the shipped BROAD trials"),
     Notebook("07", "07_prototype.ipynb", "The prototype from a notebook",
              "the whole loop — IMU, Kalman, serial link, IK, servos — on the emulated Arduino",
-             None, "§4.3, §5.4"),
+             None, "§4.3, §5.4", needs="the emulated prototype: `make firmware` (Debian gcc-avr, avr-libc, binutils-avr, arduino-core-avr, simavr, libsimavr-dev; `make sysdeps`)"),
     Notebook("08", "08_onboard.ipynb", "Onboard vs host pointing",
              "why the thesis's loop was slow, and the IK moved onto the Arduino: true pointing "
-             "error, latency and cycle budget of both architectures", None, "§4.3, §5.4, §6"),
+             "error, latency and cycle budget of both architectures", None, "§4.3, §5.4, §6",
+             needs="as 07; its live prototype cell also `make web` (Debian nodejs, npm)"),
     Notebook("09", "09_sea.ipynb", "A ship at sea, a satellite",
              "the pointing arm on a rolling ship tracking a satellite, end to end: look angles, "
-             "a JONSWAP sea, none / host-in-the-loop / onboard", None, "§1, §4.3, §6"),
-    Notebook("10", "10_estimators.ipynb", "Attitude estimators vs the state of the art",
-             "why the thesis's three Kalman filters fail on real motion (BROAD); VQF, Madgwick, "
-             "Mahony, Fusion and the firmware's own quaternion filter compared", None,
-             "§3.3, §5.3, Eq 3.6–3.11, 3.24–3.31"),
+             "a JONSWAP sea, none / host-in-the-loop / onboard", None, "§1, §4.3, §6", needs="as 07"),
+    Notebook("10", "10_estimators.ipynb", "Orientation estimators: quaternions and filters",
+             "the unit quaternion; the complementary filter, Mahony, Madgwick and VQF's ideas as "
+             "short functions; translation breaks the naive ones; why the thesis's three Kalman "
+             "filters fail on real motion (BROAD); every estimator compared", None,
+             "§3.3, §5.3, Eq 3.6–3.11, 3.24–3.31",
+             needs="the shipped BROAD trials; g++ (Debian) for the onboard filter's host build, made on first use"),
     Notebook("11", "11_build_your_own.ipynb", "Build your own: the prototype on your desk",
              "parts, wiring (Figure 15's pins), flashing through the bootloader, finding the "
              "board, the self-test, calibrating level and magnetometer, Table 6 on the board",
-             None, "§4.2, §5.4, Figures 15–20"),
+             None, "§4.2, §5.4, Figures 15–20",
+             needs="the emulated UNO with optiboot (as 07, plus Debian avrdude: `make sysdeps`); "
+                   "a real board: THESIS_PORT"),
 )
-"""The course, in order (08–10 are being written by other issues; their file names may change)."""
+"""The course, in order."""
 
 GLOSSARY: dict[str, str] = {
     "EQM (erro quadrático médio)": "mean squared error, ½eᵀe in Eq 2.14 (Appendix B: mean(e.^2))",
@@ -149,6 +158,18 @@ GLOSSARY: dict[str, str] = {
     "protótipo": "prototype",
     "acurácia": "accuracy",
     "inconsistência / erro de digitação": "inconsistency / typo (here: the Erratum boxes)",
+    "trabalhos futuros": "future work (§6: what notebooks 08–10 build)",
+    "latência / atraso": "latency / delay (08: from a base motion to the servos' answer)",
+    "embarcado": "on board, embedded (08: the IK on the Arduino itself)",
+    "navio / embarcação": "ship / vessel (09)",
+    "antena parabólica": "dish antenna (09: its beam must stay on the satellite)",
+    "satélite geoestacionário": "geostationary satellite (09: a fixed point in the sky)",
+    "quatérnio (unitário)": "(unit) quaternion (10: an orientation without gimbal lock)",
+    "filtro complementar": "complementary filter (10: gyro for the fast, accelerometer for the slow)",
+    "aceleração linear": "linear acceleration (10: what makes the accelerometer's tilt wrong)",
+    "perturbação magnética": "magnetic disturbance (10: a magnet near the magnetometer)",
+    "deriva": "drift (10: the integrated gyro error)",
+    "repouso": "rest (10: the sensor not moving; where the gyro bias is learnt)",
 }
 """Portuguese words of the thesis and its code → English."""
 
@@ -192,6 +213,17 @@ SYMBOLS: tuple[tuple[str, str, str, str], ...] = (
      "data.conditioning.condition_acc"),
     ("M_x, M_y, M_z", "conditioned magnetometer", "C: MgX = (MX + 390) / 354 …",
      "data.conditioning.condition_mag"),
+    # notebook 10 (not thesis symbols; chosen not to clash with the thesis's γ β α η ζ σ)
+    ("q = [w, x, y, z]", "10: unit quaternion, sensor → earth (ENU)", "—",
+     "estimators.orientation.quat (multiply, rotate, angle)"),
+    ("ω", "10: body rates (the gyro, rad/s), q ← q ⊗ exp(ωΔt/2)", "C: GyX, GyY, GyZ",
+     "estimators.orientation.teaching.exp_step"),
+    ("τ", "10: time constant of a correction or low-pass (s)", "—",
+     "estimators.orientation.teaching.complementary(tau_acc=)"),
+    ("k_P, k_I", "10: Mahony's proportional and integral gains", "—",
+     "estimators.orientation.teaching.mahony(k_p=, k_i=)"),
+    ("β_M", "10: Madgwick's gradient-step rate (rad/s; not the pitch β)", "—",
+     "estimators.orientation.teaching.madgwick(beta=)"),
 )
 """Thesis symbol → meaning → Appendix B / C names → this package's names."""
 
@@ -310,6 +342,18 @@ def equation_index(include_figures: bool = False) -> dict[str, list[str]]:
     return {eq: sorted(index[eq]) for eq in sorted(index, key=key)}
 
 
+def equation_notebooks() -> dict[str, list[str]]:
+    """Equation number → the notebooks that teach it (from :data:`NOTEBOOKS`' ``sections``)."""
+    out: dict[str, list[str]] = {}
+    for nb in NOTEBOOKS:
+        # "Eq 3.1–3.11, 5.1": every number after the first "Eq" is an equation (ranges in full)
+        text = nb.sections.split("Eq", 1)[1] if "Eq" in nb.sections else ""
+        for chap, first, last in re.findall(r"(\d)\.(\d+)(?:\s*[–-]\s*(?:\d\.)?(\d+))?", text):
+            for k in range(int(first), int(last or first) + 1):
+                out.setdefault(f"{chap}.{k}", []).append(nb.number)
+    return out
+
+
 def lookup(term: str) -> core.Readout:
     """Widget callback: every glossary, symbol and equation entry matching ``term``."""
     t = term.strip().lower()
@@ -325,6 +369,9 @@ def lookup(term: str) -> core.Readout:
     if re.fullmatch(r"(eq\s*)?\d\.\d+", t):
         eq = t.removeprefix("eq").strip()
         out[f"Eq {eq}"] = ", ".join(equation_index().get(eq, ["(no function)"]))
+        taught = equation_notebooks().get(eq)
+        if taught:
+            out[f"Eq {eq} taught in"] = ", ".join(f"notebook {n}" for n in taught)
     return out
 
 

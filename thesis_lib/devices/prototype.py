@@ -412,6 +412,15 @@ class Prototype:
         self._expect(sent, wire.parse_echo("V", int(bool(on))))
         self._ack = bool(on)
 
+    def select_estimator(self, which: int) -> None:
+        """``O<which>``: the orientation estimator the firmware runs (``0`` the thesis's Kalman
+        filters, the default; ``1`` the onboard quaternion filter; PROTOCOL.md "O")."""
+        if which not in (0, 1):
+            raise ValueError(f"select_estimator: which must be 0 (thesis) or 1 (onboard), "
+                             f"got {which!r}")
+        sent = self._send_line(f"O{which}")
+        self._expect(sent, wire.parse_echo("O", which))
+
     # ------------------------------------------------------------------ commands
     def read_attitude(self) -> Attitude:
         """Filtered attitude at full precision with its fault flags (``F``)."""

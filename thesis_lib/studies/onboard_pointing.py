@@ -23,7 +23,6 @@ runs is where the IK runs, i.e. the serial link in the loop.
 from __future__ import annotations
 
 import math
-import re
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -190,8 +189,7 @@ def run_architecture(architecture: str, motion: Motion, target: Sequence[float] 
         if estimator not in (0, 1):
             raise ValueError(f"estimator must be 0 or 1, got {estimator!r}")
         if estimator:
-            proto._write(b"O1\n")                      # PROTOCOL.md "O"
-            proto._expect("O", re.compile(r"^O 1$"))
+            proto.select_estimator(1)                  # PROTOCOL.md "O"
 
         def hold(seconds: float, record: bool) -> None:
             end = device_time(proto) + seconds

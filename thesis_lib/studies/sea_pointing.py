@@ -206,18 +206,8 @@ def _open(seed: int, target: satellite.ArmTarget, mount_height_m: float | None =
     proto = Prototype.open(port="emulated", lockstep=True, seed=seed, ack=False,
                            target=(target.yaw_e, target.elevation), **sensors)
     if estimator == "onboard":
-        _select_estimator(proto, 1)
+        proto.select_estimator(1)
     return proto
-
-
-def _select_estimator(proto, which: int) -> None:
-    """``O<which>`` (PROTOCOL.md "O — orientation estimator"): the reply is ``O <which>``."""
-    import re
-
-    proto._write(b"O%d\n" % which)
-    m = proto._expect(f"O{which}", re.compile(r"^O ([01])$"))
-    if int(m.group(1)) != which:
-        raise RuntimeError(f"O{which}: the firmware answered {m.group(0)!r}")
 
 
 def run_host(motion: sea.ShipMotion, target: satellite.ArmTarget, duration_s: float, *,
