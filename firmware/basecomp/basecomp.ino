@@ -112,7 +112,9 @@ static void bus_speed_update(void) {
 }
 
 // Boot: restore the onboard target kept in EEPROM (PROTOCOL.md "Onboard target in EEPROM").
-static void eeprom_restore(void) {
+// noinline: its 104-byte record buffer is then freed after boot (inlined into main, it stayed
+// on the stack for ever: the stack high-water mark, tests/test_budget.py)
+__attribute__((noinline)) static void eeprom_restore(void) {
   {  // the calibration record (protocol 3): empty or corrupt -> the thesis's values, CAL_DEFAULT
     uint8_t crec[CAL_RECORD_LEN];
     eeprom_read_block(crec, (const void*)CAL_RECORD_ADDR, CAL_RECORD_LEN);

@@ -16,8 +16,10 @@
 
 Uart0 g_uart0;
 
+// Bit 7 of a slot marks a gap (bytes were lost just before it), bits 0-6 hold the byte. The
+// protocol is 7-bit ASCII: a received byte >= 0x80 is stored as 0x7F, which the parser treats
+// alike (not printable: "E 1 ? unknown"). One ring, no second 64-byte array of marks.
 static volatile uint8_t rx_buf[RX_SIZE];
-static volatile uint8_t rx_gap[RX_SIZE];  // 1: bytes were lost just before rx_buf[i]
 static volatile uint8_t rx_head, rx_tail, rx_pending_gap;
 static volatile uint32_t rx_lost;
 static volatile uint8_t tx_buf[TX_SIZE];
@@ -35,9 +37,8 @@ ISR(USART_RX_vect) {
     rx_pending_gap = 1;
     return;
   }
-  rx_gap[h] = (uint8_t)(rx_pending_gap | dor);
+  rx_buf[h] = (uint8_t)(((b & 0x80) ? 0x7F : b) | ((rx_pending_gap | dor) ? 0x80 : 0));
   rx_pending_gap = 0;
-  rx_buf[h] = b;
   rx_head = next;
 }
 
@@ -63,9 +64,9 @@ int Uart0::read() {
   const uint8_t t = rx_tail;
   if (rx_head == t) return -1;
   const uint8_t b = rx_buf[t];
-  gap_ = rx_gap[t];
+  gap_ = (uint8_t)(b >> 7);
   rx_tail = (uint8_t)((t + 1) & (RX_SIZE - 1));
-  return b;
+  return b & 0x7F;
 }
 
 int Uart0::availableForWrite() { return (uint8_t)(tx_tail - tx_head - 1) & (TX_SIZE - 1); }

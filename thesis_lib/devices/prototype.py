@@ -652,12 +652,16 @@ class Prototype:
         fields = [cal.acc_offset, cal.acc_scale, cal.gyro_bias, cal.mag_offset, s[0:3], s[3:6],
                   s[6:9], cal.lever_arm]
         for f, vals in enumerate(fields):
-            line = f"K{f} " + " ".join(wire.format_number(v) for v in vals)
+            texts = [wire.format_number(v) for v in vals]
+            line = f"K{f} " + " ".join(texts)
             sent = self._send_line(line)
             got_f, got = self._expect(sent, wire.parse_calibration_field)
+            # the firmware holds what was sent (at most 10 characters) as float32 and prints it
+            # with 2, 3 or 6 decimals: within half a printed digit of the sent text, plus
+            # float32's rounding
             tol = 10.0 ** -(2 if f in (0, 2, 3) else 3 if f == 7 else 6)
-            if got_f != f or any(abs(a - b) > 1.01 * tol / 2 + 1e-6 * abs(b)
-                                 for a, b in zip(got, vals)):
+            if got_f != f or any(abs(a - float(b)) > 1.01 * tol / 2 + 1e-6 * abs(float(b))
+                                 for a, b in zip(got, texts)):
                 raise GarbledReplyError(f"{line!r}: the firmware answered field {got_f} {got}")
         if store:
             self._expect(self._send_line("K8"), lambda body: body == "K 8" or None)
