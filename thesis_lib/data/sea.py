@@ -276,6 +276,16 @@ class _RigidBody:
         (:func:`rigid_body_specific_force`, every term analytic)."""
         return self.imu(t, lever_arm_m)[0]
 
+    def scenario(self, duration_s: float, dt_s: float = 0.01, t0_s: float = 0.0):
+        """``(t, roll, pitch, yaw)`` arrays (s, rad) from ``t0_s`` over ``duration_s``; yaw
+        unwrapped (the emulator interpolates linearly between rows)."""
+        if not (duration_s > 0 and dt_s > 0):
+            raise ValueError(f"scenario: duration_s and dt_s must be > 0, got {duration_s}, "
+                             f"{dt_s}")
+        t = np.arange(0.0, duration_s + dt_s / 2, dt_s)
+        att = self.attitude(t + t0_s)
+        return t, att[:, 0], att[:, 1], np.unwrap(att[:, 2])
+
     def imu(self, t, lever_arm_m=(0.0, 0.0, 0.0)):
         """``(specific_force, angular_rate)`` (N, 3) each, in one evaluation."""
         att, d, dd, _, acc = self._kinematics(self._times(t))
@@ -568,16 +578,6 @@ class ShipMotion(_RigidBody):
                 f"pitch_period_s={v.pitch_period_s:g} pitch_damping={v.pitch_damping:g} "
                 f"yaw_noise_deg={v.yaw_noise_deg:g} n_components={self.n_components}")
 
-    def scenario(self, duration_s: float, dt_s: float = 0.01, t0_s: float = 0.0):
-        """``(t, roll, pitch, yaw)`` arrays (s, rad) from ``t0_s`` over ``duration_s``; yaw
-        unwrapped (the emulator interpolates linearly between rows)."""
-        if not (duration_s > 0 and dt_s > 0):
-            raise ValueError(f"scenario: duration_s and dt_s must be > 0, got {duration_s}, "
-                             f"{dt_s}")
-        t = np.arange(0.0, duration_s + dt_s / 2, dt_s)
-        att = self.attitude(t + t0_s)
-        return t, att[:, 0], att[:, 1], np.unwrap(att[:, 2])
-
     def write_scenario(self, path, duration_s: float, dt_s: float = 0.01,
                        t0_s: float = 0.0, lever_arm_m=None) -> Path:
         """Write a scenario file for the emulated prototype (``t roll pitch yaw``, s, °); with
@@ -676,16 +676,6 @@ class SinusoidalMotion(_RigidBody):
                 f"heave={self.heave_g:g}g/{self.heave_period_s:g}s "
                 f"surge={self.surge_g:g}g/{self.surge_period_s:g}s "
                 f"sway={self.sway_g:g}g/{self.sway_period_s:g}s heading_deg={self.heading_deg:g}")
-
-    def scenario(self, duration_s: float, dt_s: float = 0.01, t0_s: float = 0.0):
-        """``(t, roll, pitch, yaw)`` arrays (s, rad), yaw unwrapped (as
-        :meth:`ShipMotion.scenario`)."""
-        if not (duration_s > 0 and dt_s > 0):
-            raise ValueError(f"scenario: duration_s and dt_s must be > 0, got {duration_s}, "
-                             f"{dt_s}")
-        t = np.arange(0.0, duration_s + dt_s / 2, dt_s)
-        att = self.attitude(t + t0_s)
-        return t, att[:, 0], att[:, 1], np.unwrap(att[:, 2])
 
     def write_scenario(self, path, duration_s: float, dt_s: float = 0.01, t0_s: float = 0.0,
                        lever_arm_m=None) -> Path:
