@@ -144,3 +144,16 @@ def test_drift_is_caught(tmp_path):
     planted = "#define SERVO_MIN_US 544  /* a stray copy */\n"
     code = _code_only(planted, "x.h")
     assert re.search(r"(?<![\w.])544(?![\w])", code)
+
+
+def test_browser_thesis_calibration_record_is_the_firmware_record():
+    """The browser's emulated thesis board carries the same EEPROM calibration record as the
+    simavr twin (Python's encoder of the firmware's record, the thesis's values)."""
+    from thesis_lib.data.conditioning import THESIS_BOARD
+    from thesis_lib.devices.calibrate import encode_record
+
+    script = ("import { thesisCalibrationRecord } from './web/src/machine.js';"
+              "console.log(Buffer.from(thesisCalibrationRecord()).toString('hex'));")
+    out = subprocess.run(["node", "--input-type=module", "-e", script], cwd=ROOT,
+                         capture_output=True, text=True, check=True).stdout.strip()
+    assert out == encode_record(THESIS_BOARD).hex()

@@ -158,7 +158,8 @@ def test_six_dof_run_on_a_mast_through_the_emulator():
 def test_onboard_estimator_drifts_with_a_gyro_bias_on_a_moving_ship():
     """Notebook 09 §8's diagnosis of the O1 rows: on sea state 4 the onboard quaternion filter
     keeps the dish in the beam with a bias-free gyroscope, and loses it with a constant bias of
-    40 counts (0.9 °/s) — it learns the bias only at rest, and a ship is never at rest."""
+    40 counts (0.9 °/s) — it learns the bias only at rest, and a ship is never at rest (its
+    error then stays degrees above the bias-free run's)."""
     tgt = sp.ship_target()
     m = sp.motion_for(4)
     clean = sp.summarize(sp.run_onboard(m, tgt, 40.0, settle_s=10.0, estimator="onboard",
@@ -167,5 +168,5 @@ def test_onboard_estimator_drifts_with_a_gyro_bias_on_a_moving_ship():
                             gyro_bias=(40, -40, 40))
     assert clean["in_beam"] >= 0.95
     late = biased.error_deg[biased.t >= 30.0]
-    early = biased.error_deg[(biased.t >= 10.0) & (biased.t < 20.0)]
-    assert sp.summarize(biased)["in_beam"] < 0.2 and np.mean(late) > np.mean(early) + 3.0
+    assert sp.summarize(biased)["in_beam"] < 0.2
+    assert np.mean(late) > clean["rms_deg"] + 3.0

@@ -86,7 +86,10 @@ def test_emulators_agree():
     r = _node(["--test", "--test-reporter=tap", "test/units.test.mjs", "test/equivalence.test.mjs",
                "test/burst.test.mjs"], 600)
     assert r.returncode == 0, f"node --test failed:\n{r.stdout[-4000:]}\n{r.stderr[-2000:]}"
-    assert "# pass 6" in r.stdout and "# fail 0" in r.stdout, r.stdout[-2000:]
+    # every node test ran and passed (the count is the files' own: TAP's "# tests N")
+    tests = re.search(r"^# tests (\d+)$", r.stdout, re.M)
+    assert tests and int(tests.group(1)) >= 8, r.stdout[-2000:]
+    assert f"# pass {tests.group(1)}\n" in r.stdout and "# fail 0" in r.stdout, r.stdout[-2000:]
 
 
 def _page():

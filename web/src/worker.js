@@ -64,7 +64,8 @@ self.onmessage = (ev) => {
   const msg = ev.data;
   try {
     if (msg.type === 'start') {
-      m = new Machine(hex, { seed: msg.seed ?? 1, timing: msg.timing || 'bus', onSerial: (b) => out.push(b) });
+      m = new Machine(hex, { seed: msg.seed ?? 1, timing: msg.timing || 'bus', thesisCalibration: true,
+        onSerial: (b) => out.push(b) });
       wallRef = statWall = performance.now() / 1000;
       emuRef = 0;
       setTimeout(slice, 0);
