@@ -62,7 +62,9 @@ web: setup firmware $(WEB_STAMP)
 # One cell may take this long (the full sea table of notebook 09 took ~13 min on a loaded machine).
 # tools/run_notebooks.py executes through tools/nbexec.py: plain nbclient/nbconvert stalled on a
 # missed zmq wake-up (the kernel's reply unread in the client's socket), see there.
-CELL_TIMEOUT ?= 1200
+# The six-degree-of-freedom sea table (48 runs of 300 s, two in parallel) was estimated at about
+# 16 min on an idle 2-core machine and not yet timed: one cell may take up to 40 min.
+CELL_TIMEOUT ?= 2400
 reproduce: setup firmware web
 	mkdir -p figures build/notebooks
 	THESIS_FULL_RUN=1 $(PY) tools/run_notebooks.py --out build/notebooks --cell-timeout $(CELL_TIMEOUT) $(NOTEBOOKS)
