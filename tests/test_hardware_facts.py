@@ -152,7 +152,7 @@ def test_browser_thesis_calibration_record_is_the_firmware_record():
     from thesis_lib.data.conditioning import THESIS_BOARD
     from thesis_lib.devices.calibrate import encode_record
 
-    script = ("import { thesisCalibrationRecord } from './web/src/machine.js';"
+    script = ("import { thesisCalibrationRecord } from './web/src/calibration.js';"
               "console.log(Buffer.from(thesisCalibrationRecord()).toString('hex'));")
     out = subprocess.run(["node", "--input-type=module", "-e", script], cwd=ROOT,
                          capture_output=True, text=True, check=True).stdout.strip()
