@@ -3,14 +3,27 @@
 #include <math.h>
 
 #include "calib.h"
+#include "hw_facts.h"
+
+// The firmware's words (at the full scale mpu6050_init sets) as counts at the thesis's ranges,
+// the counts Eq 5.1's constants and the calibration record are in: x 2^(AFS_SEL - 0) for the
+// accelerometer (+-8 g -> +-2 g: x 4), x 2^(FS_SEL - 0) for the gyroscope (+-2000 -> +-250
+// deg/s: x 8). Exact (an int32 shift), so the conditioned values keep their physical units.
+#define ACC_SHIFT (HW_MPU6050_AFS_SEL - HW_MPU6050_THESIS_AFS_SEL)
+#define GYRO_SHIFT (HW_MPU6050_FS_SEL - HW_MPU6050_THESIS_FS_SEL)
+#define ACC_K ((float)(1 << ACC_SHIFT))
+#define GYRO_K ((float)(1 << GYRO_SHIFT))
+static inline float acc_counts(int16_t w) { return (float)w * ACC_K; }
+static inline float gyro_counts(int16_t w) { return (float)w * GYRO_K; }
 
 void attitude_condition(const int16_t raw[N_CHANNELS], float out[N_CHANNELS]) {
-  out[AX] = ((float)raw[AX] - 200.0f) / 16400.0f;
-  out[AY] = ((float)raw[AY] - 200.0f) / 16500.0f;
-  out[AZ] = ((float)raw[AZ] + 800.0f) / 16600.0f;
-  out[GX] = (float)raw[GX] / 2500.0f;
-  out[GY] = (float)raw[GY] / 2500.0f;
-  out[GZ] = (float)raw[GZ] / 2500.0f;
+  // (A 2^s - off) / gain = (A - off / 2^s) / (gain / 2^s), bit for bit (powers of two)
+  out[AX] = ((float)raw[AX] - 200.0f / ACC_K) / (16400.0f / ACC_K);
+  out[AY] = ((float)raw[AY] - 200.0f / ACC_K) / (16500.0f / ACC_K);
+  out[AZ] = ((float)raw[AZ] + 800.0f / ACC_K) / (16600.0f / ACC_K);
+  out[GX] = (float)raw[GX] / (2500.0f / GYRO_K);
+  out[GY] = (float)raw[GY] / (2500.0f / GYRO_K);
+  out[GZ] = (float)raw[GZ] / (2500.0f / GYRO_K);
   out[MX] = ((float)raw[MX] + 390.0f) / 354.0f;
   out[MY] = ((float)raw[MY] - 302.0f) / 365.0f;
   out[MZ] = ((float)raw[MZ] + 302.0f) / 348.0f;
@@ -22,8 +35,8 @@ void attitude_condition_cal(const int16_t raw[N_CHANNELS], const Calibration* ca
   static const float mag_gain[3] = {354.0f, 365.0f, 348.0f};
   float d[3];
   for (uint8_t i = 0; i < 3; i++) {
-    out[AX + i] = cal->acc_scale[i] * (((float)raw[AX + i] - cal->acc_off[i]) / acc_gain[i]);
-    out[GX + i] = ((float)raw[GX + i] - cal->gyro_bias[i]) / 2500.0f;
+    out[AX + i] = cal->acc_scale[i] * ((acc_counts(raw[AX + i]) - cal->acc_off[i]) / acc_gain[i]);
+    out[GX + i] = (gyro_counts(raw[GX + i]) - cal->gyro_bias[i]) / 2500.0f;
     d[i] = ((float)raw[MX + i] - cal->mag_off[i]) / mag_gain[i];
   }
   for (uint8_t i = 0; i < 3; i++) {

@@ -4,6 +4,8 @@
 
 #include <stdint.h>
 
+#include "hw_facts.h"
+
 #define BASECOMP_VERSION "1.2.0"
 #define BASECOMP_PROTO 3
 
@@ -40,8 +42,9 @@ static const uint32_t LOOP_PERIOD_US = 1000000UL / LOOP_HZ;
 // Sensor health (PROTOCOL.md "Flags").
 #define FROZEN_READS 50        // identical consecutive reads that mean "frozen" (1 s at 50 Hz)
 #define HMC_OVERFLOW_COUNT (-4096)
-// (v3) SATURATED below this accelerometer norm: 0.2 g at the +-2 g range's 16384 LSB/g
-#define ACC_NORM_MIN_COUNTS 3277L
+// (v3) SATURATED below this accelerometer norm: 0.2 g in the firmware's words, 3277 at the
+// thesis's +-2 g (16384 LSB/g) shifted by AFS_SEL (hw_facts.h; +-8 g: 819, 4096 LSB/g)
+#define ACC_NORM_MIN_COUNTS (3277L >> HW_MPU6050_AFS_SEL)
 
 // Phase markers written to GPIOR0 (PROTOCOL.md "Main loop, timing and phase markers").
 #define PHASE_IDLE 0

@@ -1,6 +1,9 @@
 #include "mpu6050.h"
 
+#include <avr/pgmspace.h>
+
 #include "config.h"
+#include "hw_facts.h"
 #include "i2c_regs.h"
 
 enum {
@@ -15,18 +18,27 @@ enum {
   REG_WHO_AM_I = 0x75
 };
 
+// The set-up writes, in order (register, value); a table in flash (one call site, not six)
+static const uint8_t INIT_WRITES[][2] PROGMEM = {
+    {REG_PWR_MGMT_1, 0x01},  // wake, clock = PLL gyro X
+    {REG_SMPLRT_DIV, 0x00},
+    {REG_CONFIG, 0x00},
+    // full scale (firmware/hardware.json "mpu6050"): FS_SEL 3 = +-2000 deg/s, AFS_SEL 2 = +-8 g
+    {REG_GYRO_CONFIG, HW_MPU6050_FS_SEL << 3},
+    {REG_ACCEL_CONFIG, HW_MPU6050_AFS_SEL << 3},
+    {REG_USER_CTRL, 0x00},    // aux I2C master off
+    {REG_INT_PIN_CFG, 0x02},  // bypass on
+};
+
 uint8_t mpu6050_init(void) {
   uint8_t id = 0;
   if (!i2c_read_regs(MPU6050_ADDR, REG_WHO_AM_I, &id, 1)) return FLAG_MPU_NACK;
   // WHO_AM_I bits 6..1 hold 0x34 (0x68 >> 1), as I2Cdev's testConnection() checks
   const uint8_t flags = ((id >> 1) & 0x3F) == 0x34 ? 0 : FLAG_MPU_ID;
-  bool ok = i2c_write_reg(MPU6050_ADDR, REG_PWR_MGMT_1, 0x01);  // wake, clock = PLL gyro X
-  ok = ok && i2c_write_reg(MPU6050_ADDR, REG_SMPLRT_DIV, 0x00);
-  ok = ok && i2c_write_reg(MPU6050_ADDR, REG_CONFIG, 0x00);
-  ok = ok && i2c_write_reg(MPU6050_ADDR, REG_GYRO_CONFIG, 0x00);   // +-250 deg/s
-  ok = ok && i2c_write_reg(MPU6050_ADDR, REG_ACCEL_CONFIG, 0x00);  // +-2 g
-  ok = ok && i2c_write_reg(MPU6050_ADDR, REG_USER_CTRL, 0x00);     // aux I2C master off
-  ok = ok && i2c_write_reg(MPU6050_ADDR, REG_INT_PIN_CFG, 0x02);   // bypass on
+  bool ok = true;
+  for (uint8_t i = 0; ok && i < sizeof INIT_WRITES / sizeof INIT_WRITES[0]; i++)
+    ok = i2c_write_reg(MPU6050_ADDR, pgm_read_byte(&INIT_WRITES[i][0]),
+                       pgm_read_byte(&INIT_WRITES[i][1]));
   return ok ? flags : (uint8_t)(flags | FLAG_MPU_NACK);
 }
 

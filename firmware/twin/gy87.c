@@ -229,6 +229,19 @@ static int32_t clamp16(double v)
 	return r > 32767 ? 32767 : r < -32768 ? -32768 : (int32_t)r;
 }
 
+/* The gyro word at FS_SEL fs of a count at the thesis's range: count / 2^fs, and the full-scale
+ * word beyond the datasheet's full scale of that range (firmware/hardware.json "mpu6050"). The
+ * emulated gyro counts 2500 per rad/s at FS_SEL 0 (the sketch's units, 3.0x a real chip's
+ * 7506), so int16 alone would clip at 3x the full scale; a real chip clips at it. */
+static int32_t gyro_word(int32_t count, int fs)
+{
+	static const double fs_dps[4] = HW_MPU6050_GYRO_FULL_SCALE_DPS;
+	double lim = fs_dps[fs] * M_PI / 180.0 * HW_GY87_GYRO_COUNTS_PER_RAD_S;
+	if (count > lim) return 32767;
+	if (count < -lim) return -32768;
+	return clamp16(count / (double)(1 << fs));
+}
+
 void gy87_counts(gy87_t *g, double t, int32_t out[9])
 {
 	double tr = t - (double)g->origin_cycle / (double)g->avr->frequency;
@@ -272,10 +285,12 @@ void gy87_counts(gy87_t *g, double t, int32_t out[9])
 		datasheet_sensor(g, t, f, w, b, sig);
 	int64_t k = (int64_t)floor(t * MPU_RATE_HZ);
 	uint64_t s = g->seed;
+	/* counts at the thesis's ranges (FS_SEL = AFS_SEL = 0), not clipped: mpu_update scales
+	 * them to the configured full scale and saturates there */
 	for (int i = 0; i < 3; i++)
-		out[i] = clamp16(g->acc_gain[i] * f[i] + g->acc_off[i] + sig[0] * normal(s, i, k));
+		out[i] = (int32_t)lround(g->acc_gain[i] * f[i] + g->acc_off[i] + sig[0] * normal(s, i, k));
 	for (int i = 0; i < 3; i++)
-		out[3 + i] = clamp16(HW_GY87_GYRO_COUNTS_PER_RAD_S * w[i] + g->gyro_bias[i] + sig[1] * normal(s, 3 + i, k));
+		out[3 + i] = (int32_t)lround(HW_GY87_GYRO_COUNTS_PER_RAD_S * w[i] + g->gyro_bias[i] + sig[1] * normal(s, 3 + i, k));
 	/* the magnetometer has its own sample clock: index by its sample instant */
 	int64_t km = (int64_t)floor(t * 1000.0);
 	for (int i = 0; i < 3; i++) {
@@ -457,7 +472,7 @@ static void mpu_update(gy87_t *g, double t)
 		put16(&g->mpu[0x3B + 2 * i], clamp16(c[i] / (double)(1 << afs)));
 	put16(&g->mpu[0x41], clamp16((25.0 - 36.53) * 340.0));	/* 25 degC */
 	for (int i = 0; i < 3; i++)
-		put16(&g->mpu[0x43 + 2 * i], clamp16(c[3 + i] / (double)(1 << fs)));
+		put16(&g->mpu[0x43 + 2 * i], gyro_word(c[3 + i], fs));
 	/* I2C master: slaves 0..3 reading the magnetometer into EXT_SENS_DATA_00.. */
 	if (g->mpu[0x6A] & 0x20) {
 		int pos = 0;

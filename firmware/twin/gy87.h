@@ -110,7 +110,8 @@ void gy87_init(gy87_t *g, avr_t *avr, uint64_t seed);
 void gy87_reset(gy87_t *g);	/* power-on register values (called on MCU reset too) */
 /* attitude (rad) and Euler rates (rad/s) at time t (s since the source's origin) */
 void gy87_attitude(gy87_t *g, double t, double att[3], double rate[3]);
-/* raw counts (ax, ay, az, gx, gy, gz, mx, my, mz) at the thesis's ranges, at absolute
+/* raw counts (ax, ay, az, gx, gy, gz, mx, my, mz) at the thesis's ranges (FS_SEL = AFS_SEL = 0; the
+ * MPU6050 channels not clipped: the chip scales them to its configured full scale), at absolute
  * emulated time t (s since the harness started; the source's origin is subtracted) */
 void gy87_counts(gy87_t *g, double t, int32_t out[9]);
 /* call after changing g->faults: drives the SDA pin for the stuck-SDA faults */

@@ -47,6 +47,18 @@ FACTS: dict[str, dict] = _load_facts()
 ``about`` texts."""
 SERVO: dict = FACTS["servo"]
 """The HS-422 and its command law: pulse widths, joint limit, frame, deadband, speed, lag."""
+MPU6050: dict = FACTS["mpu6050"]
+"""The MPU6050's full-scale settings (datasheet tables, index FS_SEL / AFS_SEL 0..3) and the ones
+the firmware configures (``fs_sel``, ``afs_sel``) and the thesis's recordings were made at
+(``thesis_fs_sel``, ``thesis_afs_sel``)."""
+FIRMWARE_GYRO_FULL_SCALE_DPS: float = float(MPU6050["gyro_full_scale_dps"][MPU6050["fs_sel"]])
+"""The gyro range the firmware configures (GYRO_CONFIG FS_SEL), °/s: ±2000."""
+FIRMWARE_ACC_FULL_SCALE_G: float = float(MPU6050["acc_full_scale_g"][MPU6050["afs_sel"]])
+"""The accelerometer range the firmware configures (ACCEL_CONFIG AFS_SEL), g: ±8."""
+ACC_WORD_SHIFT: int = MPU6050["afs_sel"] - MPU6050["thesis_afs_sel"]
+"""A firmware accelerometer word times ``2**ACC_WORD_SHIFT`` is a count at the thesis's ±2 g."""
+GYRO_WORD_SHIFT: int = MPU6050["fs_sel"] - MPU6050["thesis_fs_sel"]
+"""A firmware gyro word times ``2**GYRO_WORD_SHIFT`` is a count at the thesis's ±250 °/s."""
 GY87: dict = FACTS["gy87"]
 """The emulated GY-87 (``firmware/twin/gy87.c``, ``web/src/gy87.js``): counts per unit,
 offsets, field inclination, noise, gyro bias bound."""
@@ -57,7 +69,9 @@ __all__ = ["UNO_TABLE2", "UNO_SIZE_MM", "UNO_DIGITAL", "UNO_POWER", "UNO_ANALOG"
            "UNO_PIN_USE", "HS422_TABLE3", "SERVO_MIN_US", "SERVO_MAX_US", "servo_pulse_us",
            "servo_position_deg", "joint_from_width", "hs422_speed_dps", "GY87_CHIPS",
            "GY87_SIZE_MM", "FACTS", "SERVO", "GY87", "GY87_MEASURED", "HARDWARE_JSON",
-           "SERVO_JOINT_LIMIT_DEG", "SERVO_DEADBAND_US", "SERVO_TAU_S"]
+           "SERVO_JOINT_LIMIT_DEG", "SERVO_DEADBAND_US", "SERVO_TAU_S", "MPU6050",
+           "FIRMWARE_GYRO_FULL_SCALE_DPS", "FIRMWARE_ACC_FULL_SCALE_G", "ACC_WORD_SHIFT",
+           "GYRO_WORD_SHIFT", "thesis_counts", "mpu_words"]
 
 UNO_TABLE2: dict[str, str] = {
     "Processor": "ATmega328P", "Input voltage": "7–12 V",
@@ -137,11 +151,52 @@ def hs422_speed_dps(supply_v: float) -> float:
     return 60.0 / (lo + (supply_v - 4.8) * (hi - lo) / 1.2)
 
 
+def _round_half_away(x: np.ndarray) -> np.ndarray:
+    return np.sign(x) * np.floor(np.abs(x) + 0.5)
+
+
+def thesis_counts(acc_words, gyr_words) -> tuple[np.ndarray, np.ndarray]:
+    """The firmware's MPU6050 words (``S`` rows, at its ±8 g / ±2000 °/s) as counts at the
+    thesis's ±2 g / ±250 °/s, the counts of Eq 5.1's constants and of the calibration record:
+    ``A = 2**ACC_WORD_SHIFT · a``, ``G = 2**GYRO_WORD_SHIFT · g`` (exact; ``attitude.cpp``).
+
+    Returns int64 arrays of the inputs' shapes.
+    """
+    a = np.asarray(acc_words, dtype=np.int64) * (1 << ACC_WORD_SHIFT)
+    g = np.asarray(gyr_words, dtype=np.int64) * (1 << GYRO_WORD_SHIFT)
+    return a, g
+
+
+def mpu_words(acc_counts, gyr_counts, fs_sel: int | None = None,
+              afs_sel: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The words the emulated MPU6050 (``firmware/twin/gy87.c`` ``mpu_update``, ``web/src/gy87.js``)
+    reads out at FS_SEL ``fs_sel`` / AFS_SEL ``afs_sel`` (default: the firmware's) for counts
+    at the thesis's ranges: ``count / 2**sel`` rounded half away from zero, clipped to int16;
+    a gyro count beyond the datasheet's full scale of the range (in the emulated gyro's 2500
+    counts per rad/s) reads as the full-scale word, as a real chip clips there.
+
+    Returns int16 arrays of the inputs' shapes.
+    """
+    fs = MPU6050["fs_sel"] if fs_sel is None else int(fs_sel)
+    afs = MPU6050["afs_sel"] if afs_sel is None else int(afs_sel)
+    for name, v in (("fs_sel", fs), ("afs_sel", afs)):
+        if not 0 <= v <= 3:
+            raise ValueError(f"mpu_words: {name} must be 0..3 (GYRO_CONFIG/ACCEL_CONFIG bits 4:3), "
+                             f"got {v!r}")
+    a = np.clip(_round_half_away(np.asarray(acc_counts, dtype=float) / (1 << afs)), -32768, 32767)
+    g = np.asarray(gyr_counts, dtype=float)
+    lim = math.radians(MPU6050["gyro_full_scale_dps"][fs]) * GY87["gyro_counts_per_rad_s"]
+    w = np.clip(_round_half_away(g / (1 << fs)), -32768, 32767)
+    w = np.where(g > lim, 32767, np.where(g < -lim, -32768, w))
+    return a.astype(np.int16), w.astype(np.int16)
+
+
 GY87_SIZE_MM = (21.0, 16.0)
 """Board outline of a GY-87 module, mm (approximate)."""
 GY87_CHIPS: dict[str, dict] = {
-    "MPU6050": {"address": 0x68, "what": "3-axis accelerometer ±2 g + 3-axis gyro ±250 °/s, "
-                "16-bit ADC", "pos_mm": (6.0, 8.0), "size_mm": (4.0, 4.0),
+    "MPU6050": {"address": 0x68, "what": "3-axis accelerometer + 3-axis gyro, 16-bit ADC; "
+                f"the firmware sets ±{FIRMWARE_ACC_FULL_SCALE_G:g} g, "
+                f"±{FIRMWARE_GYRO_FULL_SCALE_DPS:g} °/s (the thesis: ±2 g, ±250 °/s)", "pos_mm": (6.0, 8.0), "size_mm": (4.0, 4.0),
                 "order": ("x", "y", "z")},
     "HMC5883L": {"address": 0x1E, "what": "3-axis magnetometer ±1.3 Ga (gain 1370 LSB/Ga), "
                  "12-bit ADC", "pos_mm": (14.0, 8.0), "size_mm": (3.0, 3.0),

@@ -64,6 +64,7 @@ from thesis_lib.arm import ik
 from thesis_lib.arm.kinematics import Arm
 from thesis_lib.devices import protocol as wire
 from thesis_lib.devices.protocol import BANNER, CHECKSUM_PROTOCOL, FLAGS, POINT_FLAGS, PROTOCOL_VERSION, SUPPORTED_PROTOCOLS, AckMismatchError, Attitude, DeviceError, GarbledReplyError, JointAck, NoDeviceError, NoReplyError, OnboardStatus, PrototypeError, Status, WrongFirmwareError, flag_names
+from thesis_lib.core import hardware as hw
 from thesis_lib.data.conditioning import BoardCalibration
 from thesis_lib.devices import calibrate as calibration
 from thesis_lib.devices import selftest
@@ -753,7 +754,13 @@ class Prototype:
             "synthetic": "yes" if self.emulated else "no",
             "sample_rate_hz": str(hz),
             "conditioning": "sketch",
-            "acc_range": "+-2 g", "gyr_range": "+-250 dps", "mag_range": "gain 1370 LSB/Ga",
+            # the firmware's full scale (firmware/hardware.json "mpu6050"); the conditioning's
+            # counts are these words times 2**shift (thesis_lib.core.hardware.thesis_counts)
+            "acc_range": f"+-{hw.FIRMWARE_ACC_FULL_SCALE_G:g} g (words x{1 << hw.ACC_WORD_SHIFT} "
+                         "= counts at the sketch's +-2 g)",
+            "gyr_range": f"+-{hw.FIRMWARE_GYRO_FULL_SCALE_DPS:g} dps (words "
+                         f"x{1 << hw.GYRO_WORD_SHIFT} = counts at the sketch's +-250 dps)",
+            "mag_range": "gain 1370 LSB/Ga",
         }
         if derived:
             meta["mag_new_rule"] = "host-derived: 1 where mx,my,mz differ from the previous row"

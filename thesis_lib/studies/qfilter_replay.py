@@ -9,18 +9,23 @@ also the replay clock) and the estimates are scored against BROAD's truth at the
 same counts, read at the same instants, go through the host build of the same C code
 (:func:`thesis_lib.estimators.orientation.qfilter.run`) for the Python figure next to it.
 
-Counts (firmware conditioning inverted):
+Counts (firmware conditioning inverted, at the thesis's ranges, FS_SEL = AFS_SEL = 0):
 
 * accelerometer: ``AX = 16400·ax + 200``, ``AY = 16500·ay + 200``, ``AZ = 16600·az − 800`` with
-  ``a`` in g (BROAD's m/s² / 9.80665), int16: about ±1.98 g, the MPU6050's ±2 g range the
-  firmware configures;
-* gyroscope: ``G = 2500·ω`` (the sketch's divisor, which the emulated prototype also uses),
-  int16: ±13.1 rad/s (751 °/s). A real MPU6050 at the configured ±250 °/s (7506 LSB per rad/s)
-  would clip at 4.36 rad/s: :func:`broad_counts` reports how much of the trial exceeds that;
+  ``a`` in g (BROAD's m/s² / 9.80665);
+* gyroscope: ``G = 2500·ω`` (the sketch's divisor, which the emulated prototype also uses;
+  a real MPU6050 at ±250 °/s gives 7506 LSB per rad/s);
 * magnetometer: BROAD's field divided by its mean norm over the first second (the sketch's
   conditioning expects a unit field), then ``MX = 354·bx − 390``, ``MY = 365·by + 302``,
   ``MZ = 348·bz − 302``, clipped to the HMC5883L's 12-bit output range −2048…2047 at the gain
   the firmware configures (1370 LSB/Ga; beyond it the chip reports −4096, an overflow fault).
+
+The harness's emulated MPU6050 turns them into the words of the full scale the firmware
+configures (±8 g, ±2000 °/s, ``firmware/hardware.json`` "mpu6050"): count / 2^AFS_SEL (or
+2^FS_SEL), int16, and the full-scale word beyond the datasheet's full scale
+(:func:`thesis_lib.core.hardware.mpu_words`); the firmware multiplies the words back
+(:func:`~thesis_lib.core.hardware.thesis_counts`) before its conditioning. The host build
+below sees the same words. :func:`broad_counts` reports the fraction clipped at those ranges.
 
 Ranges the motion needs (:func:`range_effect`, rows of ``benchmarks/bench_orientation.py``):
 BROAD's fast rotation (07, up to 1446 °/s) needs the MPU6050's ±2000 °/s, its fast translation
@@ -39,6 +44,7 @@ from pathlib import Path
 
 import numpy as np
 
+from thesis_lib.core import hardware
 from thesis_lib.data import datasets
 from thesis_lib.sensors import attitude as sensors
 from thesis_lib.estimators.orientation import metrics, qfilter, quat
@@ -48,8 +54,8 @@ __all__ = ["MAG_RANGE", "REAL_GYRO_LIMIT", "MPU6050_RANGES", "broad_counts", "Re
 
 MAG_RANGE = (-2048, 2047)
 """HMC5883L output range (counts); the firmware treats −4096 as an overflow fault."""
-REAL_GYRO_LIMIT = math.radians(250.0)
-"""rad/s at which a real MPU6050 at the firmware's ±250 °/s setting saturates."""
+REAL_GYRO_LIMIT = math.radians(hardware.FIRMWARE_GYRO_FULL_SCALE_DPS)
+"""rad/s at which a real MPU6050 at the firmware's gyro setting (±2000 °/s) saturates."""
 STANDARD_GRAVITY = 9.80665
 MPU6050_RANGES = {"gyro_dps": (250.0, 500.0, 1000.0, 2000.0), "acc_g": (2.0, 4.0, 8.0, 16.0)}
 """The MPU6050's full-scale settings (FS_SEL, AFS_SEL 0..3); sensitivity 131, 65.5, 32.8,
@@ -76,7 +82,8 @@ def range_effect(trial: str, gyro_dps: float, acc_g: float, decimate: int = 6) -
 
 
 def broad_counts(trial: datasets.BroadTrial | str) -> dict:
-    """The trial as GY-87 counts (module docstring): ``{"t", "counts" (N, 9) int16,
+    """The trial as GY-87 counts (module docstring): ``{"t", "counts" (N, 9) int64 at the
+    thesis's ranges,
     "clipped" (fraction of samples clipped per sensor), "over_real_gyro_range"}``."""
     tr = datasets.load_broad(trial) if isinstance(trial, str) else trial
     c = sensors.SKETCH
@@ -85,11 +92,17 @@ def broad_counts(trial: datasets.BroadTrial | str) -> dict:
     vals = {"acc": tr.acc / STANDARD_GRAVITY, "gyr": tr.gyr, "mag": tr.mag / field_norm}
     counts, clipped = [], {}
     for sensor in ("acc", "gyr", "mag"):
-        raw = sensors.counts_from_values(vals[sensor], c, sensor, quantise=False)
-        lo, hi = MAG_RANGE if sensor == "mag" else (-32768, 32767)
-        r = np.rint(raw)
-        clipped[sensor] = float(np.mean(((r < lo) | (r > hi)).any(axis=1)))
-        counts.append(np.clip(r, lo, hi).astype(np.int16))
+        r = np.rint(sensors.counts_from_values(vals[sensor], c, sensor, quantise=False))
+        if sensor == "mag":
+            lo, hi = MAG_RANGE
+            clipped[sensor] = float(np.mean(((r < lo) | (r > hi)).any(axis=1)))
+            r = np.clip(r, lo, hi)
+        counts.append(r.astype(np.int64))
+    # the MPU6050's counts stay at the thesis's ranges (the emulated chip scales them); clipped:
+    # the samples whose words are at full scale at the firmware's ranges
+    acc_w, gyr_w = hardware.mpu_words(counts[0], counts[1])
+    for sensor, w in (("acc", acc_w), ("gyr", gyr_w)):
+        clipped[sensor] = float(np.mean(((w == 32767) | (w == -32768)).any(axis=1)))
     return {"t": tr.t - tr.t[0], "counts": np.hstack(counts), "clipped": clipped,
             "over_real_gyro_range": float(np.mean(np.abs(tr.gyr).max(axis=1) > REAL_GYRO_LIMIT)),
             "field_norm_uT": field_norm}
@@ -189,8 +202,10 @@ def replay(trial: str = "02_undisturbed_slow_rotation_B", seconds: float | None 
         row_mpu = np.searchsorted(t_rows, t_loop + shift, side="right") - 1
         t_hmc = np.floor((t_loop + shift + reset_t) * hmc_hz) / hmc_hz - reset_t
         row_hmc = np.clip(np.searchsorted(t_rows, t_hmc, side="right") - 1, 0, None)
-        acc, gyr, _ = sensors.condition(counts[row_mpu, 0:3], counts[row_mpu, 3:6],
-                                        np.ones((1, 3)), sensors.SKETCH)
+        # what the firmware conditions: the chip's words, multiplied back to thesis counts
+        a_c, g_c = hardware.thesis_counts(*hardware.mpu_words(counts[row_mpu, 0:3],
+                                                               counts[row_mpu, 3:6]))
+        acc, gyr, _ = sensors.condition(a_c, g_c, np.ones((1, 3)), sensors.SKETCH)
         mag = sensors.condition_mag(counts[row_hmc, 6:9], sensors.SKETCH)
         return qfilter.run(gyr, acc, mag, 0.02), row_mpu
 

@@ -81,6 +81,16 @@ function clamp16(v) {
   return r > 32767 ? 32767 : r < -32768 ? -32768 : r;
 }
 
+// The gyro word at FS_SEL fs of a count at the thesis's range: count / 2^fs, and the full-scale
+// word beyond the datasheet's full scale of that range (hardware.json "mpu6050"; gy87.c's
+// gyro_word): the emulated gyro counts 2500 per rad/s at FS_SEL 0, 3.0x a real chip's 7506.
+function gyroWord(count, fs) {
+  const lim = HW.HW_MPU6050_GYRO_FULL_SCALE_DPS[fs] * Math.PI / 180.0 * HW.HW_GY87_GYRO_COUNTS_PER_RAD_S;
+  if (count > lim) return 32767;
+  if (count < -lim) return -32768;
+  return clamp16(count / (1 << fs));
+}
+
 function put16(a, i, v) {
   a[i] = (v >> 8) & 0xff;
   a[i + 1] = v & 0xff;
@@ -286,11 +296,13 @@ export class GY87 {
     for (let j = 0; j < 3; j++) b[j] = R[0][j] * m[0] + R[1][j] * m[1] + R[2][j] * m[2];
     const k = Math.floor(t * MPU_RATE_HZ);
     const s = this.seed;
-    out[0] = clamp16(ACC_K[0] * f[0] + ACC_O[0] + this.sigmaAcc * normal(s, 0, k));
-    out[1] = clamp16(ACC_K[1] * f[1] + ACC_O[1] + this.sigmaAcc * normal(s, 1, k));
-    out[2] = clamp16(ACC_K[2] * f[2] + ACC_O[2] + this.sigmaAcc * normal(s, 2, k));
+    // counts at the thesis's ranges (FS_SEL = AFS_SEL = 0), not clipped: mpuUpdate scales them
+    // to the configured full scale and saturates there (gy87.c)
+    out[0] = lround(ACC_K[0] * f[0] + ACC_O[0] + this.sigmaAcc * normal(s, 0, k));
+    out[1] = lround(ACC_K[1] * f[1] + ACC_O[1] + this.sigmaAcc * normal(s, 1, k));
+    out[2] = lround(ACC_K[2] * f[2] + ACC_O[2] + this.sigmaAcc * normal(s, 2, k));
     for (let i = 0; i < 3; i++) {
-      out[3 + i] = clamp16(HW.HW_GY87_GYRO_COUNTS_PER_RAD_S * w[i] + this.gyroBias[i] + this.sigmaGyro * normal(s, 3 + i, k));
+      out[3 + i] = lround(HW.HW_GY87_GYRO_COUNTS_PER_RAD_S * w[i] + this.gyroBias[i] + this.sigmaGyro * normal(s, 3 + i, k));
     }
     const km = Math.floor(t * 1000.0);
     out[6] = clamp16(MAG_K[0] * b[0] + MAG_O[0] + this.sigmaMag * normal(s, 6, km));
@@ -421,7 +433,7 @@ export class GY87 {
     const afs = (this.mpu[0x1c] >> 3) & 3, fs = (this.mpu[0x1b] >> 3) & 3;
     for (let i = 0; i < 3; i++) put16(this.mpu, 0x3b + 2 * i, clamp16(c[i] / (1 << afs)));
     put16(this.mpu, 0x41, clamp16((25.0 - 36.53) * 340.0));
-    for (let i = 0; i < 3; i++) put16(this.mpu, 0x43 + 2 * i, clamp16(c[3 + i] / (1 << fs)));
+    for (let i = 0; i < 3; i++) put16(this.mpu, 0x43 + 2 * i, gyroWord(c[3 + i], fs));
     if (this.mpu[0x6a] & 0x20) { // aux I2C master: slaves 0..3 fill EXT_SENS_DATA
       let pos = 0;
       this.hmcUpdate(t);

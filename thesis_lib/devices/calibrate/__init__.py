@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from thesis_lib.core.hardware import thesis_counts
 from thesis_lib.data.conditioning import (CAPS, SKETCH_MAG_GAIN, BoardCalibration,
                                           CalibrationError, EllipsoidFit, condition_calibrated,
                                           direction_coverage, fit_ellipsoid, level_calibration)
@@ -217,10 +218,12 @@ def calibrate_level(proto, seconds: float = 4.0, json_path: str | os.PathLike | 
         raise ValueError(f"calibrate_level: seconds must be > 0, got {seconds!r}")
     before = proto.read_calibration()
     rec = proto.record(seconds, hz=10)
-    cal = level_calibration(rec.acc, rec.gyr, before)
+    # the firmware's words (+-8 g, +-2000 deg/s) as the thesis-range counts the record is in
+    acc, gyr = thesis_counts(rec.acc, rec.gyr)
+    cal = level_calibration(acc, gyr, before)
     proto.write_calibration(cal, store=store)
-    acc_std = tuple(float(v) for v in rec.acc.std(axis=0))
-    gyr_std = tuple(float(v) for v in rec.gyr.std(axis=0))
+    acc_std = tuple(float(v) for v in acc.std(axis=0))
+    gyr_std = tuple(float(v) for v in gyr.std(axis=0))
     path = _save(proto, json_path, cal, {"level": {"samples": len(rec.t_us),
                                                    "acc_std_counts": acc_std,
                                                    "gyr_std_counts": gyr_std}})
@@ -305,7 +308,7 @@ def calibrate_magnetometer(proto, seconds: float = 60.0,
     soft = fit.W @ np.diag(SKETCH_MAG_GAIN)
     cal = before.replace(mag_offset=tuple(float(v) for v in fit.center),
                          soft_iron=tuple(float(v) for v in soft.reshape(-1)))
-    raw = np.column_stack([rec.acc, rec.gyr, rec.mag])[fresh]
+    raw = np.column_stack([*thesis_counts(rec.acc, rec.gyr), rec.mag])[fresh]
 
     def spread(c: BoardCalibration) -> float:
         n = np.linalg.norm(condition_calibrated(raw, c)[:, 6:9].astype(float), axis=1)
