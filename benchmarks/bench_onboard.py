@@ -3,7 +3,11 @@ latency, static pointing error, flash and SRAM — on the real ELF in the emulat
 
 With ``O1`` (issue 19) also the onboard quaternion filter's static pointing error (target
 <= 1.0° at every pose with |roll|, |pitch| <= 30°, the prototype powered up at the pose) and its
-base-step latency (target <= 200 ms to within 1° of the new solution).
+base-step latency (target <= 200 ms to within 1° of the new solution, from the start of a
+physically realisable step: :data:`thesis_lib.studies.onboard_pointing.STEP_RISE_S`, a
+minimum-jerk move of (15, −10, 20)° in 100 ms whose peak rate, 375 °/s, the firmware's
+±2000 °/s gyro sees; the thesis filters' rows keep the 1 ms step, a probe of the loop's
+pipeline that no gyro sees).
 
 Every run is lockstep (a function of the seed, not of this machine). Cycle counts come from the
 firmware's GPIOR0 phase markers (``firmware/PROTOCOL.md``). Caveat: simavr 1.6 times an I2C bit
@@ -108,38 +112,58 @@ def run() -> list[dict]:
                 "note": (f"emulated {r['emulated_mean']:.0f}; {r['real_us']:.0f} µs; "
                          + (f"I2C {r['i2c_hz'] / 1e3:.0f} kHz; " + CAVEAT if busy else
                             "I2C corrected" if r["phase"] == "sensors" else ""))})
-    # base step -> servos, at phases of the step spread over one 20 ms loop period
-    for arch, n_phase, est in (("onboard", 8, 0), ("host", 3, 0), ("onboard", 2, 1)):
-        first, within, cycles = [], [], []
+    # base step -> servos, at phases of the step spread over one 20 ms loop period. The 1 ms
+    # step (20 000 deg/s, seen by no gyro) probes the loop's pipeline: its first servo change
+    # is the latency target of the onboard mode. The O1 filter integrates the gyro, so its
+    # step is the physically realisable move of onboard_pointing.STEP_RISE_S (minimum jerk,
+    # 100 ms, peak 375 deg/s, inside the MPU6050's +-2000 deg/s), timed from its start (the
+    # target row) and from its end.
+    for arch, n_phase, est in (("onboard", 8, 0), ("host", 3, 0), ("onboard", 4, 1)):
+        first, within, from_end, cycles = [], [], [], []
+        rise = onboard_pointing.STEP_RISE_S if est else 1e-3
         for i in range(n_phase):
             at = 1.0 + i * 0.020 / n_phase
-            # O1: a longer hold, the gyro never sees the 1 ms step (read at 50 Hz)
-            step = onboard_pointing.step_motion(at_s=at, duration_s=at + (25.0 if est else 2.0))
-            run_ = onboard_pointing.run_architecture(arch, step, settle_s=2.0, estimator=est)
-            lat = onboard_pointing.step_response(run_, at)
+            step = onboard_pointing.step_motion(at_s=at, duration_s=at + (4.0 if est else 2.0),
+                                                rise_s=rise)
+            # O1 starts afresh when selected and learns the emulated gyro's seeded bias at
+            # rest for ~10 s (about 1 deg off after 3 s): it settles O1_SETTLE_S first, as a
+            # board that has been on does, so that the row times the step, not the start-up
+            run_ = onboard_pointing.run_architecture(
+                arch, step, settle_s=onboard_pointing.O1_SETTLE_S if est else 2.0, estimator=est)
+            lat = onboard_pointing.step_response(run_, at, rise_s=rise)
             first.append(lat["first_change_s"] * 1e3)
             within.append(lat["within_deg_s"] * 1e3)
+            from_end.append(lat["within_deg_from_end_s"] * 1e3)
             if run_.host_cycles is not None:
                 cycles.append(float(np.median(run_.host_cycles)) * 1e3)
         label = f"{arch}, O1 onboard filter" if est else arch
+        what = step.source.split(' at ')[0] + ("" if not est else ", " + step.source.split(", ", 1)[1])
         rows.append({"metric": f"base step -> first servo change, {label}, lockstep (max)",
                      "value": max(first), "unit": "ms",
-                     "target": "<= 40" if arch == "onboard" else "",
-                     "pass": max(first) <= 40.0 if arch == "onboard" else None,
+                     "target": "<= 40" if arch == "onboard" and not est else "",
+                     "pass": max(first) <= 40.0 if arch == "onboard" and not est else None,
                      "note": f"{n_phase} step phases over a 20 ms loop: median "
-                             f"{np.median(first):.1f}, min {min(first):.1f} ms; step "
-                             f"{step.source.split(' at ')[0]}" + (
+                             f"{np.median(first):.1f}, min {min(first):.1f} ms; {what}" + (
                                  f"; host cycle {np.median(cycles):.0f} ms (F + closed form "
-                                 "charged 1 ms + acknowledged U)" if cycles else "")})
-        rows.append({"metric": f"base step -> arm within 1 deg of the new solution, {label}",
+                                 "charged 1 ms + acknowledged U)" if cycles else "") + (
+                                 "; from the move's start (a minimum-jerk move starts slowly)"
+                                 if est else "")})
+        rows.append({"metric": f"base step -> arm within 1 deg of the new solution, {label}"
+                               + (", from the move's start" if est else ""),
                      "value": float(np.median(within)), "unit": "ms (median)",
                      "target": "<= 200" if est else "",
                      "pass": (float(np.median(within)) <= 200.0) if est else None,
                      "note": f"max {max(within):.0f} ms; actual joints (HS-422 models, 4.8 V, "
                              "tau 0.03 s) vs the closed form on the true base; " + (
-                                 "the onboard filter's tilt and heading time constants: the "
-                                 "1 ms step is never seen by the gyro" if est else
-                                 "the sketch's Kalman filters dominate")})
+                                 f"{what}; the 1 ms step instead is never seen by the gyro"
+                                 if est else "the sketch's Kalman filters dominate")})
+        if est:
+            rows.append({"metric": f"base step -> arm within 1 deg of the new solution, {label}"
+                                   ", from the move's end",
+                         "value": float(np.median(from_end)), "unit": "ms (median)",
+                         "target": "", "pass": None,
+                         "note": f"max {max(from_end):.0f} ms; the same runs, minus the "
+                                 f"{rise * 1e3:.0f} ms of the move"})
     poses = [(r, p, 0.0) for r in (-30, 0, 30) for p in (-30, 0, 30)] + [(30, 30, 120.0),
                                                                        (-30, 30, -150.0)]
     err = _static_error(poses)

@@ -24,6 +24,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from thesis_lib.core import hardware
 from thesis_lib.estimators import kalman
 from thesis_lib.data import recordings
 from thesis_lib.sensors import attitude as sensors
@@ -160,9 +161,23 @@ def _motion(n: int, seed: int):
     gyr = np.column_stack([np.gradient(roll, t), np.gradient(pitch, t), np.gradient(yaw_unwrapped, t)])
     gyr = np.clip(np.rint(gyr * 2500 + rng.normal(0, 20, (n, 3))), -32768, 32767).astype(np.int16)
     c = sensors.SKETCH
-    raw = np.column_stack([sensors.counts_from_values(acc, c, "acc"), gyr,
-                           sensors.counts_from_values(mag, c, "mag")]).astype(int)
-    return raw
+    raw = np.column_stack([sensors.counts_from_values(acc, c, "acc", quantise=False), gyr,
+                           sensors.counts_from_values(mag, c, "mag")])
+    return _words(raw)
+
+
+def _words(counts) -> np.ndarray:
+    """Counts at the thesis's ranges -> the words the firmware reads at its full scale (the
+    emulated chip's rule); the magnetometer as it is."""
+    counts = np.asarray(counts, dtype=float)
+    acc, gyr = hardware.mpu_words(counts[:, 0:3], counts[:, 3:6])
+    return np.column_stack([acc, gyr, np.rint(counts[:, 6:9])]).astype(int)
+
+
+def _condition_words(words):
+    """Eq 5.1 (the sketch's constants) on the firmware's words made thesis-range counts."""
+    acc, gyr = hardware.thesis_counts(words[:, 0:3], words[:, 3:6])
+    return sensors.condition(acc, gyr, words[:, 6:9], sensors.SKETCH)
 
 
 def test_attitude_matches_thesis_lib(host: Path) -> None:
@@ -171,12 +186,14 @@ def test_attitude_matches_thesis_lib(host: Path) -> None:
     rng = np.random.default_rng(2)
     r, p, y = rng.uniform(-np.pi, np.pi, 300), rng.uniform(-1.4, 1.4, 300), rng.uniform(-np.pi, np.pi, 300)
     c = sensors.SKETCH
-    extra = np.column_stack([sensors.counts_from_values(sensors.accel_from_tilt(r, p), c, "acc"),
-                             rng.integers(-32768, 32768, (300, 3)),
-                             sensors.counts_from_values(sensors.mag_from_attitude(r, p, y), c, "mag")])
+    extra = np.column_stack([
+        hardware.mpu_words(sensors.counts_from_values(sensors.accel_from_tilt(r, p), c, "acc",
+                                                      quantise=False), np.zeros((300, 3)))[0],
+        rng.integers(-32768, 32768, (300, 3)),
+        sensors.counts_from_values(sensors.mag_from_attitude(r, p, y), c, "mag")])
     raw = np.vstack([raw, extra, [[32767, -32768, 0, 32767, -32768, 0, 2047, -2048, 0]]]).astype(int)
     out = _table(_run("attitude", data="".join(" ".join(map(str, row)) + "\n" for row in raw)))
-    acc, gyr, mag = sensors.condition(raw[:, 0:3], raw[:, 3:6], raw[:, 6:9], sensors.SKETCH)
+    acc, gyr, mag = _condition_words(raw)
     np.testing.assert_allclose(out[:, 0:9], np.column_stack([acc, gyr, mag]), rtol=2e-7, atol=1e-9)
     want = sensors.attitude_from_acc_mag(acc, mag)
     d = out[:, 9:12] - want
@@ -221,7 +238,7 @@ def test_estimator_matches_thesis_pipeline(host: Path) -> None:
     lines = "".join(f"{tt} {' '.join(map(str, r))} {m}\n" for tt, r, m in zip(t32, raw, mag_ok))
     out = _table(_run("estimator", data=lines))
 
-    acc, gyr, mag = sensors.condition(raw[:, 0:3], raw[:, 3:6], raw[:, 6:9], sensors.SKETCH)
+    acc, gyr, mag = _condition_words(raw)
     z = sensors.attitude_from_acc_mag(acc, mag)
     filt = [kalman.AngleKalman(form="thesis", wrap=(i != 1), dtype=np.float32) for i in range(3)]
     want = np.zeros((n, 3))
@@ -956,8 +973,10 @@ def test_calibrated_conditioning_matches_thesis_lib_bit_for_bit(host: Path) -> N
                            rng.integers(-2048, 2048, (400, 3))]).astype(int)
     text = "".join(" ".join(map(str, r)) + "\n" for r in raw)
     # the thesis's values: Eq 5.1 with the sketch's constants (an independent formula)
+    # the firmware reads words at its full scale; the calibration is in thesis-range counts
+    cnt = np.column_stack([*hardware.thesis_counts(raw[:, 0:3], raw[:, 3:6]), raw[:, 6:9]])
     out = _table(_run("attitude_cal", data=_cal_line(THESIS_BOARD) + text))
-    acc, gyr, mag = sensors.condition(raw[:, 0:3], raw[:, 3:6], raw[:, 6:9], sensors.SKETCH)
+    acc, gyr, mag = _condition_words(raw)
     np.testing.assert_allclose(out[:, 0:9], np.column_stack([acc, gyr, mag]), rtol=2e-7, atol=1e-9)
     assert np.array_equal(out[:, 0:9].astype(F32), _table(_run("attitude", data=text))[:, 0:9]
                           .astype(F32)), "the thesis's calibration must be Eq 5.1 bit for bit"
@@ -965,12 +984,14 @@ def test_calibrated_conditioning_matches_thesis_lib_bit_for_bit(host: Path) -> N
                            gyro_bias=(12.1, -45.0, -41.2), mag_offset=(140.4, -260.2, 415.1),
                            soft_iron=(1.1, 0.07, -0.05, 0.07, 0.9, 0.03, -0.05, 0.03, 1.04))
     out = _table(_run("attitude_cal", data=_cal_line(cal) + text))
-    want = condition_calibrated(raw, cal)
+    want = condition_calibrated(cnt, cal)
     assert np.array_equal(out[:, 0:9].astype(F32), want), "C++ and Python mirror differ"
     # and the mirror is the documented formula (float64 reference)
     m = (raw[:, 6:9] - np.array(cal.mag_offset)) / np.array([354.0, 365.0, 348.0])
     np.testing.assert_allclose(want[:, 6:9], m @ cal.soft_matrix.T, rtol=1e-5, atol=1e-6)
-    a = np.array(cal.acc_scale) * (raw[:, 0:3] - np.array(cal.acc_offset)) / [16400, 16500, 16600]
+    a = np.array(cal.acc_scale) * (4 * raw[:, 0:3] - np.array(cal.acc_offset)) / [16400, 16500, 16600]
+    np.testing.assert_allclose(want[:, 3:6], (8 * raw[:, 3:6] - np.array(cal.gyro_bias)) / 2500,
+                               rtol=1e-5, atol=1e-7)   # +-2000 deg/s: x8 to the thesis's 250
     np.testing.assert_allclose(want[:, 0:3], a, rtol=1e-5, atol=1e-7)
 
 

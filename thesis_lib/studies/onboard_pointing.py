@@ -37,7 +37,8 @@ from thesis_lib.devices.prototype import Prototype, device_time, wait_device
 from thesis_lib.devices.twin import PHASES, SERVO_TAU_S, read_servo_log
 from thesis_lib.studies.case2 import case2_base_trajectory
 
-__all__ = ["TARGET", "ARCHITECTURES", "Motion", "step_motion", "case2_motion", "broad_motion",
+__all__ = ["TARGET", "ARCHITECTURES", "Motion", "step_motion", "min_jerk", "MIN_JERK_PEAK",
+           "STEP_RISE_S", "O1_SETTLE_S", "case2_motion", "broad_motion",
            "ArchRun", "run_architecture", "compare", "step_response", "I2C_BITS_PER_LOOP",
            "i2c_real_cycles", "cycle_budget", "error_summary"]
 
@@ -72,16 +73,59 @@ class Motion:
         return np.column_stack([np.interp(t, self.t, a) for a in (self.roll, self.pitch, self.yaw)])
 
 
+MIN_JERK_PEAK = 1.875
+"""Peak rate of a minimum-jerk move over its mean rate: ``s(τ) = 10τ³ − 15τ⁴ + 6τ⁵`` has
+``s'(1/2) = 15/8``."""
+STEP_RISE_S = 0.1
+"""Duration of the bench's base step (:func:`step_motion` ``rise_s``): a minimum-jerk move of
+(15, −10, 20)° in 100 ms peaks at 281, 188 and 375 °/s in roll, pitch and yaw — a violent jolt
+for an antenna's base, but one a gyro sees: inside the firmware's ±2000 °/s (and beyond the
+thesis's ±250 °/s, which would clip it)."""
+
+O1_SETTLE_S = 15.0
+"""Rest before a step with the onboard filter (``O1``): it starts afresh when selected and
+learns the gyro bias only at rest, converging in about 10 s on the emulated board (the twin's
+seeded bias, up to 1.4 °/s); after 3 s it is still about 1° off."""
+
+
+def min_jerk(tau) -> np.ndarray:
+    """The minimum-jerk profile ``10τ³ − 15τ⁴ + 6τ⁵`` on ``τ`` clipped to [0, 1] (0 → 1 with
+    zero rate and acceleration at both ends; Flash & Hogan 1985)."""
+    x = np.clip(np.asarray(tau, dtype=float), 0.0, 1.0)
+    return x ** 3 * (10.0 + x * (-15.0 + 6.0 * x))
+
+
 def step_motion(step_deg: Sequence[float] = (15.0, -10.0, 20.0), at_s: float = 1.0,
-                duration_s: float = 6.0) -> Motion:
-    """At rest (level, heading 0), then at ``at_s`` a step of the base by ``step_deg`` (roll,
-    pitch, yaw, degrees) within 1 ms, held until ``duration_s``."""
+                duration_s: float = 6.0, rise_s: float = 1e-3, dt_s: float = 1e-3) -> Motion:
+    """At rest (level, heading 0), then from ``at_s`` a move of the base by ``step_deg`` (roll,
+    pitch, yaw, degrees) over ``rise_s``, held until ``duration_s``.
+
+    The move is a minimum-jerk profile (:func:`min_jerk`) sampled every ``dt_s`` (the twin
+    interpolates linearly and takes the body rates from the ZYX Euler rates of the segments),
+    so its peak Euler rate is ``MIN_JERK_PEAK · step / rise_s``. The default ``rise_s`` of 1 ms
+    is the former step (one linear segment): 20 000 °/s, which no gyro sees (the firmware reads
+    it at 50 Hz, and the MPU6050 clips at ±2000 °/s) — a probe of the loop's pipeline, not a
+    motion a base can make. :data:`STEP_RISE_S` (100 ms) is the bench's physically realisable
+    step. ``Motion.source`` states the duration and the peak rate.
+    """
     if not 0 < at_s < duration_s:
         raise ValueError(f"step_motion: need 0 < at_s < duration_s, got {at_s!r}, {duration_s!r}")
+    if not (rise_s > 0 and at_s + rise_s < duration_s):
+        raise ValueError(f"step_motion: need 0 < rise_s < duration_s - at_s, got rise_s={rise_s!r}")
+    if not dt_s > 0:
+        raise ValueError(f"step_motion: dt_s must be > 0, got {dt_s!r}")
     s = np.radians(np.asarray(step_deg, dtype=float))
-    t = np.array([0.0, at_s, at_s + 1e-3, duration_s])
-    rows = np.array([[0, 0, 0], [0, 0, 0], s, s], dtype=float)
-    return Motion("step", t, *rows.T, f"base step {tuple(step_deg)} deg at {at_s} s")
+    n = max(1, int(math.ceil(rise_s / dt_s - 1e-9)))
+    tm = at_s + rise_s * np.arange(n + 1) / n
+    t = np.concatenate([[0.0], tm, [duration_s]])
+    prof = min_jerk(np.arange(n + 1) / n) if n > 1 else np.array([0.0, 1.0])
+    rows = np.vstack([np.zeros((1, 3)), prof[:, None] * s, s[None, :]])
+    if n == 1:
+        shape = f"within {rise_s * 1e3:g} ms"
+    else:
+        peak = MIN_JERK_PEAK * float(np.max(np.abs(step_deg))) / rise_s
+        shape = f"minimum-jerk over {rise_s * 1e3:g} ms, peak {peak:.0f} deg/s"
+    return Motion("step", t, *rows.T, f"base step {tuple(step_deg)} deg at {at_s} s, {shape}")
 
 
 def case2_motion(step_s: float = 0.2, k_max: int = 70) -> Motion:
@@ -226,7 +270,8 @@ def compare(motions: Sequence[Motion], architectures: Sequence[str] = ARCHITECTU
 
 
 def step_response(run: ArchRun, at_s: float, *, band_deg: float = 1.0,
-                  noise_window_s: float = 0.8, arm: Arm | None = None) -> dict[str, float]:
+                  noise_window_s: float = 0.8, arm: Arm | None = None,
+                  rise_s: float = 0.0) -> dict[str, float]:
     """Latencies of a run of :func:`step_motion` (step at ``at_s``):
 
     * ``first_change_s``: from the step to the rising edge of the first servo pulse whose joint
@@ -236,7 +281,8 @@ def step_response(run: ArchRun, at_s: float, *, band_deg: float = 1.0,
     * ``within_deg_s``: from the step until the *actual* joints (HS-422 models) are within
       ``band_deg`` of the closed-form solution for the true new base and stay there
       (the firmware's Kalman filters take most of it);
-    * ``t_first_frame``: the servo frame period (20 ms) for scale.
+    * ``within_deg_from_end_s``: the same from the end of the move (``within_deg_s − rise_s``,
+      ``rise_s`` of :func:`step_motion`; equal to ``within_deg_s`` for the 1 ms step up to 1 ms).
     """
     arm = Arm() if arm is None else arm
     p = run.pulses
@@ -263,7 +309,8 @@ def step_response(run: ArchRun, at_s: float, *, band_deg: float = 1.0,
     late = np.nonzero(off & (run.t > at_s))[0]
     within = float(run.t[late[-1] + 1] - at_s) if len(late) and late[-1] + 1 < len(run.t) else (
         0.0 if not len(late) else math.nan)
-    return {"first_change_s": first - at_s, "within_deg_s": within, "band_deg": band_deg}
+    return {"first_change_s": first - at_s, "within_deg_s": within,
+            "within_deg_from_end_s": within - rise_s, "band_deg": band_deg}
 
 
 def i2c_real_cycles(bits: int, f_scl_hz: float) -> float:
