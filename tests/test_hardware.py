@@ -145,7 +145,7 @@ def test_slow_servo_sweep_round_trip_in_V1_mode(board, proto):
 
 def test_raw_counts_stream_at_10_hz(board, proto, tmp_path):
     """S10 rows for 1 s: about 10 rows 100 ms apart on the device clock, the accelerometer
-    near 1 g at rest (the sketch's conditioning, AZ ~ 16600 counts per g), written as a
+    near 1 g at rest (AZ ~ 16600 / 4 words per g at the firmware's +-8 g), written as a
     recording the library reads back."""
     from thesis_lib.data.recordings import load_recording
 
@@ -154,7 +154,8 @@ def test_raw_counts_stream_at_10_hz(board, proto, tmp_path):
     assert rec.t_us.shape[0] >= 9
     np.testing.assert_allclose(np.median(dt), 100.0, atol=2.0)
     assert np.all(dt > 0)
-    g = np.linalg.norm(rec.acc, axis=1)
+    # the +-8 g words times 4: counts at the sketch's +-2 g (4096 vs 16384 LSB/g, datasheet)
+    g = np.linalg.norm(4 * rec.acc.astype(float), axis=1)
     assert np.all((g > 0.5 * 16400) & (g < 1.5 * 16600)), g
     back = load_recording(tmp_path / "board.csv")
     np.testing.assert_array_equal(back.t_us, rec.t_us)

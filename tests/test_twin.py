@@ -93,6 +93,11 @@ def sketch_attitude(c) -> tuple[float, float, float]:
     return roll, pitch, yaw
 
 
+# the firmware's MPU6050 words (+-8 g, +-2000 deg/s) -> counts at the thesis's +-2 g, +-250
+# deg/s, which the model above is in: x 16384/4096 and x 131/16.4 (datasheet sensitivities)
+WORD_TO_COUNTS = np.array([4, 4, 4, 8, 8, 8, 1, 1, 1])
+
+
 def pulse_us(theta_deg: float) -> int:
     """PROTOCOL.md / Arduino Servo.write: val = int(θ) clamped, 544 + (90 − val)·1856/180."""
     val = max(-90, min(90, int(theta_deg)))
@@ -174,8 +179,9 @@ def test_counts_on_the_bus_are_the_inverse_of_the_sketch_conditioning():
     want = expected_counts(*att)
     for row in rows:
         f = [int(x) for x in row.split(",")]
-        counts = np.array(f[1:10])
-        assert np.all(np.abs(counts - want) <= 0.5 + 1e-9), (counts, want)
+        counts = np.array(f[1:10]) * WORD_TO_COUNTS
+        # rounded to a word: half a word (2 counts accel, 0.5 magnetometer; gyro 0 at rest)
+        assert np.all(np.abs(counts - want) <= WORD_TO_COUNTS / 2 + 1e-9), (counts, want)
         got = sketch_attitude(counts)
         assert np.allclose(got, att, atol=2e-3), (np.degrees(got), np.degrees(att))
 
@@ -183,21 +189,22 @@ def test_counts_on_the_bus_are_the_inverse_of_the_sketch_conditioning():
 @pytest.mark.slow
 def test_replayed_counts_come_back_through_the_firmware_in_order(tmp_path):
     """Raw counts replayed by the harness are what the firmware streams (register order X, Z, Y
-    of the HMC5883L undone, big-endian bytes, signs)."""
+    of the HMC5883L undone, big-endian bytes, signs): counts at the thesis's ranges, read out
+    by the chip at the firmware's +-8 g and +-2000 deg/s as / 4 and / 8."""
     counts = tmp_path / "counts.txt"
     counts.write_text("# t ax ay az gx gy gz mx my mz\n"
-                      "0 1234 -2345 15000 -77 88 -99 -111 222 -333\n")
+                      "0 1236 -2344 15000 -72 88 -96 -111 222 -333\n")
     with Twin(counts=counts) as tw, serial.Serial(tw.port, 9600, timeout=0.05) as s:
         handshake(s)
         s.write(b"S10\n")
         assert readline(s) == b"S 10\r\n"
         row = readline(s).decode().strip().split(",")
-    assert [int(x) for x in row[1:10]] == [1234, -2345, 15000, -77, 88, -99, -111, 222, -333]
+    assert [int(x) for x in row[1:10]] == [309, -586, 3750, -9, 11, -12, -111, 222, -333]
     # the same from a thesis_lib.data.recordings.Recording (what a user replays)
     from thesis_lib.data.recordings import Recording
     rec = Recording({"format": "gy87-csv 1", "source": "test", "device": "test", "synthetic": "yes",
                      "sample_rate_hz": "10", "conditioning": "sketch"},
-                    [0, 100_000], [[1, 2, 3], [4, 5, 6]], [[7, 8, 9], [10, 11, 12]],
+                    [0, 100_000], [[4, 8, 12], [16, 20, 24]], [[56, 64, 72], [80, 88, 96]],
                     [[13, 14, 15], [16, 17, 18]], [1, 1])
     with Twin(counts=rec) as tw, serial.Serial(tw.port, 9600, timeout=0.05) as s:
         handshake(s)
@@ -424,7 +431,7 @@ def test_scenario_is_played_by_linear_interpolation_and_noise_has_its_sigma(tmp_
     assert len(seen) >= 3
     for t, yaw in seen:
         assert yaw == pytest.approx(np.interp(t, t_k, yaw_k), abs=1e-3)
-    ax = np.array([int(r.split(",")[1]) for r in rows])
+    ax = 4 * np.array([int(r.split(",")[1]) for r in rows])   # +-8 g words -> +-2 g counts
     # ax at 5° pitch = 16400·(−sin 5°) + 200 plus N(0, 60²) counts. 60 rows: the mean's
     # standard error is 7.7 counts, the sample std's 5.5 (bounds at > 5 standard errors)
     assert np.mean(ax) == pytest.approx(16400 * -math.sin(math.radians(5)) + 200, abs=40)

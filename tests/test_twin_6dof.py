@@ -10,6 +10,7 @@ import subprocess
 import numpy as np
 import pytest
 
+from thesis_lib.core import hardware
 from thesis_lib.data import sea
 from thesis_lib.devices import twin as twin_mod
 
@@ -42,12 +43,14 @@ def test_streamed_counts_follow_the_scenarios_specific_force(tmp_path):
     assert len(t) > 70 and t[0] > 0.1 and t[-1] < 15.0
     f, w = m.imu(t, arm)
     want = _counts(f, w)
-    got = np.column_stack([rec.acc, rec.gyr]).astype(float)
+    # the firmware's words (+-8 g, +-2000 deg/s) as counts at the thesis's ranges (x4, x8)
+    got = np.column_stack(hardware.thesis_counts(rec.acc, rec.gyr)).astype(float)
     # the counts are sampled when the firmware's read starts, a few ms before t_us:
-    # 5 ms of this motion moves them by < 40 counts (accel) and < 10 (gyro)
+    # 5 ms of this motion moves them by < 40 counts (accel) and < 10 (gyro), and a word
+    # rounds them by up to half its 4 (accel) and 8 (gyro) counts
     err = np.abs(got - want)
-    assert err[:, :3].max() < 60, err[:, :3].max(axis=0)
-    assert err[:, 3:].max() < 15, err[:, 3:].max(axis=0)
+    assert err[:, :3].max() < 60 + 2, err[:, :3].max(axis=0)
+    assert err[:, 3:].max() < 15 + 4, err[:, 3:].max(axis=0)
     # and a body at rest on the same attitude would read something else entirely
     rest = _counts(_rest(m.attitude(t)), w)
     assert np.abs(got[:, :3] - rest[:, :3]).max() > 1500

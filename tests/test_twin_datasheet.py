@@ -6,6 +6,7 @@ zero-g tolerance, the hull's iron moves the magnetometer's mean, and ``calibrate
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -25,10 +26,15 @@ def built():
 
 
 def _record(**kw):
+    """30 s at rest at 10 Hz; the MPU6050's words (+-8 g, +-2000 deg/s) as counts at the
+    thesis's ranges (x4, x8), the counts of the sketch's constants above."""
+    from thesis_lib.core.hardware import thesis_counts
     from thesis_lib.devices.prototype import Prototype
     with Prototype.open(port="emulated", lockstep=True, ack=False, gyro_bias=(0, 0, 0),
                         **kw) as proto:
-        return proto.record(30.0, hz=10)
+        rec = proto.record(30.0, hz=10)
+    acc, gyr = thesis_counts(rec.acc, rec.gyr)
+    return SimpleNamespace(acc=acc, gyr=gyr, mag=rec.mag)
 
 
 def _rest_counts():
@@ -42,8 +48,9 @@ def test_datasheet_noise_offsets_and_hull_iron():
     raw = _record(sensor_model="datasheet", seed=5)
     cal = _record(sensor_model="datasheet", calibrated=True, seed=5)
     # MPU-6050 spec: 400 ug/sqrt(Hz) and 0.005 deg/s/sqrt(Hz); DLPF off (CONFIG 0): 260 / 256 Hz
-    sd_acc = 400e-6 * math.sqrt(260) * ACC_CPG
-    sd_gyro = math.radians(0.005) * math.sqrt(256) * GYRO_CPR
+    # plus the rounding to a word: 4 counts (accel), 8 (gyro) at the firmware's ranges
+    sd_acc = np.hypot(400e-6 * math.sqrt(260) * ACC_CPG, 4 / math.sqrt(12))
+    sd_gyro = math.hypot(math.radians(0.005) * math.sqrt(256) * GYRO_CPR, 8 / math.sqrt(12))
     # 300 samples: the sample std is within ±20 % with > 4 standard errors to spare
     for rec in (raw, cal):
         assert np.std(rec.acc, axis=0, ddof=1) == pytest.approx(sd_acc, rel=0.2)
