@@ -111,8 +111,9 @@ test('six-degree-of-freedom scenario: same streamed counts on both emulators, fo
   const rows = [...a.matchAll(/^(\d+)((?:,-?\d+){9}),[01]\r$/gm)].map((m) => [Number(m[1]), ...m[2].slice(1).split(',').map(Number)]);
   assert.ok(rows.length >= 30, `only ${rows.length} stream rows`);
   let worstAz = 0, worstRest = 0;
-  for (const [tUs, , , az] of rows) {
+  for (const [tUs, , , azWord] of rows) {
     const t = tUs * 1e-6;
+    const az = 4 * azWord;  // the firmware's +-8 g word -> counts at the sketch's +-2 g (x4)
     const k = Math.min(scn.length - 2, Math.floor(t / 0.02)), u = (t - scn[k][0]) / (scn[k + 1][0] - scn[k][0]);
     const fz = scn[k][6] + u * (scn[k + 1][6] - scn[k][6]);
     const roll = (scn[k][1] + u * (scn[k + 1][1] - scn[k][1])) * Math.PI / 180;
