@@ -21,6 +21,7 @@ import time
 
 import numpy as np
 
+from thesis_lib.core import hardware
 from thesis_lib.paths import FIRMWARE
 from thesis_lib.studies import estimators as study
 from thesis_lib.studies import qfilter_replay
@@ -132,8 +133,12 @@ def _range_rows() -> list[dict]:
                   "24_disturbed_tapping_A"):
         for gyro, acc in ((250.0, 2.0), (500.0, 4.0), (2000.0, 8.0)):
             r = qfilter_replay.range_effect(trial, gyro, acc)
+            ours = (gyro, acc) == (hardware.FIRMWARE_GYRO_FULL_SCALE_DPS,
+                                   hardware.FIRMWARE_ACC_FULL_SCALE_G)
             rows.append({"metric": f"onboard total RMSE, MPU6050 at +-{gyro:.0f} deg/s, "
-                                   f"+-{acc:.0f} g", "trial": trial[:2], "rate": "47.6 Hz",
+                                   f"+-{acc:.0f} g" + (" (the firmware's)" if ours else
+                                                       " (the thesis's)" if gyro == 250 else ""),
+                         "trial": trial[:2], "rate": "47.6 Hz",
                          "value": r["total"], "unit": "deg", "target": "", "pass": "",
                          "note": f"gyro clipped {r['gyro_clipped']:.3f}, acc clipped "
                                  f"{r['acc_clipped']:.3f} of the samples"})

@@ -257,8 +257,12 @@ def test_record_writes_a_loadable_recording(proto, tmp_path):
     assert back.n == rec.n >= 9 and back.synthetic
     dt = np.diff(back.t_us)
     assert np.all(np.abs(dt - 100_000) < 2_000)          # 10 rows/s of device time
-    ax, ay, az = ((back.acc[:, 0] - 200) / 16400).mean(), ((back.acc[:, 1] - 200) / 16500).mean(), \
-        ((back.acc[:, 2] + 800) / 16600).mean()
+    # +-8 g words x 4 = counts at the sketch's +-2 g (datasheet: 16384 / 4096 LSB/g)
+    a4 = 4 * back.acc.astype(float)
+    ax, ay, az = ((a4[:, 0] - 200) / 16400).mean(), ((a4[:, 1] - 200) / 16500).mean(), \
+        ((a4[:, 2] + 800) / 16600).mean()
+    # the recording names the conditioning of the words: the same numbers
+    np.testing.assert_allclose(back.conditioned()[0].mean(axis=0), [ax, ay, az], rtol=1e-9)
     assert math.degrees(math.atan2(ay, az)) == pytest.approx(5.0, abs=0.5)
     assert math.degrees(math.atan2(-ax, math.hypot(ay, az))) == pytest.approx(10.0, abs=0.5)
 

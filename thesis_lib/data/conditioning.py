@@ -64,6 +64,7 @@ import numpy as np
 
 __all__ = [
     "Conditioning", "SKETCH", "TABLE5", "TABLE5_PRINTED", "SUNSIDED", "MPU6050_DATASHEET",
+    "FIRMWARE_WORDS",
     "CONDITIONINGS", "get_conditioning", "condition", "condition_acc", "condition_gyr",
     "condition_mag", "counts_from_values", "as_n3", "sketch_gyro_scale_error", "fit_hard_iron",
     "table5_rows", "table5_derived", "calibration_from_extremes",
@@ -217,8 +218,33 @@ MPU6050_DATASHEET = Conditioning(
 )
 """Physical units from the datasheets (no calibration offsets)."""
 
+def _firmware_conditioning() -> Conditioning:
+    from thesis_lib.core.hardware import ACC_WORD_SHIFT, FIRMWARE_ACC_FULL_SCALE_G, \
+        FIRMWARE_GYRO_FULL_SCALE_DPS, GYRO_WORD_SHIFT
+    ka, kg = float(1 << ACC_WORD_SHIFT), float(1 << GYRO_WORD_SHIFT)
+    return Conditioning(
+        name="firmware",
+        acc_offset=tuple(v / ka for v in SKETCH.acc_offset),
+        acc_gain=tuple(v / ka for v in SKETCH.acc_gain),
+        gyr_offset=(0, 0, 0), gyr_gain=tuple(v / kg for v in SKETCH.gyr_gain),
+        mag_offset=SKETCH.mag_offset, mag_gain=SKETCH.mag_gain,
+        acc_unit=SKETCH.acc_unit, gyr_unit="the sketch's units (as SKETCH)",
+        mag_unit=SKETCH.mag_unit,
+        note=f"the sketch's Eq 5.1 on the words of this package's firmware (MPU6050 at "
+             f"+-{FIRMWARE_ACC_FULL_SCALE_G:g} g, +-{FIRMWARE_GYRO_FULL_SCALE_DPS:g} deg/s, "
+             f"firmware/hardware.json): offsets and gains / {ka:g} (accelerometer) and / {kg:g} "
+             "(gyro), the same values as the firmware's words x 4 and x 8 through SKETCH",
+    )
+
+
+FIRMWARE_WORDS = _firmware_conditioning()
+"""The sketch's conditioning on the words the firmware streams (``S``) since it runs the
+MPU6050 at ±8 g and ±2000 °/s: what :meth:`thesis_lib.devices.prototype.Prototype.record`
+names its recordings' conditioning (``firmware``)."""
+
 CONDITIONINGS: dict[str, Conditioning] = {c.name: c for c in
-                                          (SKETCH, TABLE5, SUNSIDED, MPU6050_DATASHEET)}
+                                          (SKETCH, TABLE5, SUNSIDED, MPU6050_DATASHEET,
+                                           FIRMWARE_WORDS)}
 """Named conditionings; a recording header may name one instead of spelling out the JSON."""
 
 

@@ -753,7 +753,7 @@ class Prototype:
                        else f"GY-87 (MPU6050 + {self.magnetometer.upper()})"),
             "synthetic": "yes" if self.emulated else "no",
             "sample_rate_hz": str(hz),
-            "conditioning": "sketch",
+            "conditioning": "firmware",
             # the firmware's full scale (firmware/hardware.json "mpu6050"); the conditioning's
             # counts are these words times 2**shift (thesis_lib.core.hardware.thesis_counts)
             "acc_range": f"+-{hw.FIRMWARE_ACC_FULL_SCALE_G:g} g (words x{1 << hw.ACC_WORD_SHIFT} "
