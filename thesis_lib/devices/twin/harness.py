@@ -27,7 +27,10 @@ sketch's conditioned units with inclination −36° (Juiz de Fora, approximate),
 generator indexed by the 1 kHz sample number, and a constant seeded gyro bias. The gyro counts
 follow the sketch's ``G/2500`` (rad/s), *not* the MPU6050 datasheet (131 LSB per °/s at ±250 °/s,
 i.e. 7506 per rad/s): the emulation keeps the thesis's constants so that the firmware's own
-equations return the emulated attitude.
+equations return the emulated attitude. These are counts at the thesis's ±2 g / ±250 °/s; the
+emulated MPU6050 reads them out at the range the firmware configures (±8 g, ±2000 °/s: ÷4,
+÷8, the gyro saturating beyond 2000 °/s; :func:`thesis_lib.core.hardware.mpu_words`), and the
+firmware multiplies its words back before the conditioning.
 
 Servo dynamics and the true pointing error: each servo is an HS-422 model
 (``firmware/twin/servo_model.h``) that follows its pulses with the datasheet's speed for the
