@@ -83,12 +83,28 @@ def test_bad_trace_lines_name_file_and_line(tmp_path):
         i2c.decode([_msg(M, i2c.WRITE, 0xD0, 1)])
 
 
+def _hw_value(expr: str) -> int:
+    """A C constant expression of the drivers' set-up: hex/decimal literals, ``HW_*`` macros of
+    ``hw_facts.h`` and ``<<`` (nothing else is accepted)."""
+    facts = dict(re.findall(r"#define (HW_\w+) (-?\d+)\n",
+                            (FIRMWARE / "basecomp" / "hw_facts.h").read_text()))
+    text = re.sub(r"HW_\w+", lambda m: facts[m.group(0)], expr.strip())
+    assert re.fullmatch(r"[0-9a-fA-Fx <]+", text), expr
+    parts = [int(v, 0) for v in text.split("<<")]
+    return parts[0] << parts[1] if len(parts) == 2 else parts[0]
+
+
 def _firmware_setup() -> list[tuple[str, int, int]]:
-    """(chip, register, value) of every ``i2c_write_reg`` of the drivers, in source order."""
+    """(chip, register, value) of every ``i2c_write_reg`` of the drivers, in source order (the
+    MPU6050's from its ``INIT_WRITES`` table of (register, value) pairs)."""
     out = []
     for chip, fname in (("MPU6050", "mpu6050.cpp"), ("HMC5883L", "hmc5883l.cpp")):
         src = (FIRMWARE / "basecomp" / fname).read_text()
         regs = {m[0]: int(m[1], 16) for m in re.findall(r"(REG_\w+) = (0x[0-9A-Fa-f]+)", src)}
+        table = re.search(r"INIT_WRITES\[\]\[2\] PROGMEM = \{(.*?)\n\};", src, re.S)
+        if table:
+            for reg, val in re.findall(r"\{(REG_\w+), ([^}]+)\}", table.group(1)):
+                out.append((chip, regs[reg], _hw_value(val)))
         for reg, val in re.findall(r"i2c_write_reg\(\w+_ADDR, (REG_\w+), (0x[0-9A-Fa-f]+)\)",
                                    src):
             out.append((chip, regs[reg], int(val, 16)))
