@@ -63,8 +63,7 @@ def _static_error(poses_deg, estimator: int = 0) -> list[float]:
     out = []
     with Prototype.open(port="emulated", lockstep=True, seed=2016) as p:
         if estimator:
-            p._write(b"O1\n")                              # PROTOCOL.md "O"
-            p._expect("O", re.compile(r"^O 1$"))
+            p.select_estimator(1)                          # PROTOCOL.md "O"
         p.point_onboard(*onboard_pointing.TARGET)
         for pose in poses_deg:
             p.twin.set_attitude(*np.radians(pose))
@@ -84,8 +83,7 @@ def _static_error_o1(poses_deg, settle_s: float = 7.0) -> list[float]:
     for pose in poses_deg:
         with Prototype.open(port="emulated", lockstep=True, seed=2016,
                             attitude=tuple(np.radians(pose))) as p:
-            p._write(b"O1\n")                              # PROTOCOL.md "O"
-            p._expect("O", re.compile(r"^O 1$"))
+            p.select_estimator(1)                          # PROTOCOL.md "O"
             p.point_onboard(*onboard_pointing.TARGET)
             wait_device(p, settle_s)
             t0 = p.twin.time()

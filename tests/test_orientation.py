@@ -332,19 +332,24 @@ def test_firmware_build_of_the_onboard_filter_matches_the_library(tmp_path) -> N
     counts, conditioned in Python, gives the same orientation: the defaults are the firmware's."""
     import subprocess
 
+    from thesis_lib.core import hardware
     from thesis_lib.paths import FIRMWARE
     from thesis_lib.studies import qfilter_replay
 
     subprocess.run(["make", "-s", "-C", str(FIRMWARE), "host"], check=True, capture_output=True,
                    timeout=300)
     bc = qfilter_replay.broad_counts("broad24")
-    raw = bc["counts"][::6][:6000].astype(int)
+    cnt = bc["counts"][::6][:6000]
+    # the words the firmware reads at its +-8 g / +-2000 deg/s, and their thesis-range counts
+    acc_w, gyr_w = hardware.mpu_words(cnt[:, 0:3], cnt[:, 3:6])
+    raw = np.column_stack([acc_w, gyr_w, cnt[:, 6:9]]).astype(int)
+    acc_c, gyr_c = hardware.thesis_counts(acc_w, gyr_w)
     t_us = 1_000_000 + 21_000 * np.arange(len(raw))
     text = "".join(f"{t} {' '.join(map(str, r))} 1\n" for t, r in zip(t_us, raw))
     out = subprocess.run([str(FIRMWARE / "build" / "host" / "hostcheck"), "qfilter"],
                          input=text.encode(), capture_output=True, check=True, timeout=60).stdout
     fw = np.array([[float(v) for v in ln.split()] for ln in out.decode().splitlines()])
-    acc, gyr, mag = sensors.condition(raw[:, 0:3], raw[:, 3:6], raw[:, 6:9], sensors.SKETCH)
+    acc, gyr, mag = sensors.condition(acc_c, gyr_c, raw[:, 6:9], sensors.SKETCH)
     dt = np.full(len(raw), np.float32(21_000) * np.float32(1e-6))
     dt[0] = 0.02                                   # the firmware's first step: the loop period
     q = qfilter.run(gyr, acc, mag, dt)
@@ -353,7 +358,7 @@ def test_firmware_build_of_the_onboard_filter_matches_the_library(tmp_path) -> N
     rpy = quat.to_zyx(fw[:, 3:7])
     assert np.allclose(fw[:, 0:2], rpy[:, 0:2], atol=1e-5)
     assert np.allclose(np.angle(np.exp(1j * (fw[:, 2] - rpy[:, 2] + np.pi / 2))), 0, atol=1e-5)
-    # taps exceed the MPU6050 range the firmware sets (+-2 g) now and then: clipped
+    # taps exceed the MPU6050 range the firmware sets (+-8 g: they reach 15.8 g) now and then
     assert 0 < bc["clipped"]["acc"] < 0.01 and bc["clipped"]["gyr"] == bc["clipped"]["mag"] == 0
 
 
