@@ -30,9 +30,13 @@ below sees the same words. :func:`broad_counts` reports the fraction clipped at 
 Ranges the motion needs (:func:`range_effect`, rows of ``benchmarks/bench_orientation.py``):
 BROAD's fast rotation (07, up to 1446 °/s) needs the MPU6050's ±2000 °/s, its fast translation
 (15, up to 5.5 g) ±8 g; at ±250 °/s and ±2 g the onboard filter is tens of degrees off on
-trials 07, 15 and 24. They cost resolution only: 16.4 LSB/(°/s) (0.061 °/s a count) and
-4096 LSB/g (0.24 mg), both below the sensor's noise at 50 Hz (the noise densities are the
-same at every range).
+trials 07, 15 and 24; the firmware configures ±2000 °/s and ±8 g (``firmware/hardware.json``).
+They cost resolution only: on a real chip 16.4 LSB/(°/s) (0.061 °/s a count) and 4096 LSB/g
+(0.24 mg), below the sensor's noise at the 50 Hz loop's single reads (0.005 °/s/√Hz and
+400 µg/√Hz over the 260 Hz bandwidth: 0.08 °/s and 6 mg RMS; the densities are the same at
+every range). The emulated gyro, at the sketch's 2500 counts per rad/s at ±250 °/s (3.0× a
+real chip's), has a word of 8/2500 rad/s = 0.18 °/s at ±2000 °/s, about twice its noise:
+coarser than a real chip.
 """
 from __future__ import annotations
 
