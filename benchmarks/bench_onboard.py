@@ -135,7 +135,7 @@ def run() -> list[dict]:
             if run_.host_cycles is not None:
                 cycles.append(float(np.median(run_.host_cycles)) * 1e3)
         label = f"{arch}, O1 onboard filter" if est else arch
-        what = step.source.split(' at ')[0] + ("" if not est else ", " + step.source.split(", ", 1)[1])
+        what = step.source.split(" at ")[0] + ("" if not est else ", " + step.source.split(" s, ", 1)[1])
         rows.append({"metric": f"base step -> first servo change, {label}, lockstep (max)",
                      "value": max(first), "unit": "ms",
                      "target": "<= 40" if arch == "onboard" and not est else "",

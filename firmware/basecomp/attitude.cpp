@@ -8,12 +8,13 @@
 // The firmware's words (at the full scale mpu6050_init sets) as counts at the thesis's ranges,
 // the counts Eq 5.1's constants and the calibration record are in: x 2^(AFS_SEL - 0) for the
 // accelerometer (+-8 g -> +-2 g: x 4), x 2^(FS_SEL - 0) for the gyroscope (+-2000 -> +-250
-// deg/s: x 8). Exact (an int32 shift), so the conditioned values keep their physical units.
+// deg/s: x 8). Exact (an int32 shift; a float multiply by a power of two: the cheaper mix in
+// flash), so the conditioned values keep their physical units.
 #define ACC_SHIFT (HW_MPU6050_AFS_SEL - HW_MPU6050_THESIS_AFS_SEL)
 #define GYRO_SHIFT (HW_MPU6050_FS_SEL - HW_MPU6050_THESIS_FS_SEL)
 #define ACC_K ((float)(1 << ACC_SHIFT))
 #define GYRO_K ((float)(1 << GYRO_SHIFT))
-static inline float acc_counts(int16_t w) { return (float)w * ACC_K; }
+static inline float acc_counts(int16_t w) { return (float)((int32_t)w << ACC_SHIFT); }
 static inline float gyro_counts(int16_t w) { return (float)w * GYRO_K; }
 
 void attitude_condition(const int16_t raw[N_CHANNELS], float out[N_CHANNELS]) {

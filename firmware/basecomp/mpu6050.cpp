@@ -36,9 +36,8 @@ uint8_t mpu6050_init(void) {
   // WHO_AM_I bits 6..1 hold 0x34 (0x68 >> 1), as I2Cdev's testConnection() checks
   const uint8_t flags = ((id >> 1) & 0x3F) == 0x34 ? 0 : FLAG_MPU_ID;
   bool ok = true;
-  for (uint8_t i = 0; ok && i < sizeof INIT_WRITES / sizeof INIT_WRITES[0]; i++)
-    ok = i2c_write_reg(MPU6050_ADDR, pgm_read_byte(&INIT_WRITES[i][0]),
-                       pgm_read_byte(&INIT_WRITES[i][1]));
+  for (const uint8_t* w = INIT_WRITES[0]; ok && w < INIT_WRITES[0] + sizeof INIT_WRITES; w += 2)
+    ok = i2c_write_reg(MPU6050_ADDR, pgm_read_byte(w), pgm_read_byte(w + 1));
   return ok ? flags : (uint8_t)(flags | FLAG_MPU_NACK);
 }
 
