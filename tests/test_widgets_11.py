@@ -43,6 +43,11 @@ def test_exercise_checks(capsys) -> None:
     assert not res and "CRC" in out and "2.08" not in out      # says what, never the value
     assert not nb11.check_record_write_time(104 * 0.0034)
     assert "20 ms" in capsys.readouterr().out
+    assert not nb11.check_record_write_time(2080)      # milliseconds: the shared diagnosis
+    out = capsys.readouterr().out
+    assert "power of ten" in out and "2.08" not in out
+    assert not nb11.check_qmc_factor(-1370 / 12000)
+    assert "sign" in capsys.readouterr().out
     assert nb11.check_qmc_factor(1370 / 12000)
     assert not nb11.check_qmc_factor(12000 / 1370)
     assert "upside down" in capsys.readouterr().out
@@ -55,7 +60,8 @@ def test_exercise_checks(capsys) -> None:
     capsys.readouterr()
     res = nb11.check_hard_iron((40.0, 0.0), counts)
     out = capsys.readouterr().out
-    assert not res and "y is off" in out and "-70" not in out
+    assert not res and "y is wrong" in out and "x" not in out.split("because")[1].split("(")[0]
+    assert "-70" not in out
     assert not nb11.check_hard_iron("north", counts)
 
 

@@ -67,7 +67,7 @@ import numpy as np
 
 __all__ = ["RIGHT", "NOT_YET", "CheckResult", "Readout", "is_unanswered", "check", "right",
            "not_yet", "unanswered", "check_number", "check_numbers", "diagnose_number",
-           "diagnose_vector", "angle_diff", "call_student", "student_function", "library_use",
+           "diagnose_vector", "angle_diff", "call_student", "call_written", "student_function", "library_use",
            "recording", "genuine_check", "grade_line", "TRIES", "UNIT_SLIPS", "build_interact", "close_figure"]
 
 RIGHT = "✔ right"
@@ -435,6 +435,33 @@ def call_student(fn: Any, *args: Any, **kwargs: Any) -> tuple[bool, Any]:
         return True, fn(*args, **kwargs)
     except Exception as err:  # noqa: BLE001 — a student's bug is reported, not propagated
         return False, f"your function raised {type(err).__name__}: {err}"
+
+
+def call_written(fn: Any, what: str, hint: str, *args: Any, **kwargs: Any
+                 ) -> tuple[CheckResult | None, Any]:
+    """Call the student's function inside a check: ``(None, value)``, or ``(verdict, None)``.
+
+    The verdict (to return from the check) is "not yet" naming the exception if the function
+    raised (:func:`call_student`), and unanswered with ``hint`` if it still returns the
+    template's ``...`` (or ``None``: a body not written yet).
+
+    Parameters
+    ----------
+    fn : Any
+        The student's function.
+    what : str
+        How the verdict names it ("your tilt function").
+    hint : str
+        The exercise's first hint (the check's ``.hint``).
+    *args, **kwargs
+        Passed to ``fn``.
+    """
+    ok, got = call_student(fn, *args, **kwargs)
+    if not ok:
+        return not_yet(what, got), None
+    if got is None or is_unanswered(got):
+        return unanswered(hint), None
+    return None, got
 
 
 def _is_library(obj: Any) -> bool:

@@ -249,11 +249,10 @@ def check_pitch_function(answer, n: int = 200, seed: int | None = None) -> core.
         R = np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
                       [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
                       [-sp, cp * sr, cp * cr]])
-        ok, got = core.call_student(answer, R.copy())
-        if not ok:
-            return core.not_yet("your pitch function", got)
-        if got is None or core.is_unanswered(got):      # the template's `return ...`
-            return core.unanswered(check_pitch_function.hint)
+        verdict, got = core.call_written(answer, "your pitch function", check_pitch_function.hint,
+                                         R.copy())
+        if verdict is not None:
+            return verdict
         try:
             err = abs(float(got) - pitch)
         except (TypeError, ValueError):

@@ -203,11 +203,10 @@ def check_pointing_function(answer, n: int = 200, seed: int | None = None) -> co
     for yaw, pitch in zip(rng.uniform(-math.pi, math.pi, n), rng.uniform(-1.5, 1.5, n)):
         d = np.array([math.cos(pitch) * math.cos(yaw), math.cos(pitch) * math.sin(yaw),
                       -math.sin(pitch)])
-        ok, got = core.call_student(answer, d.copy())
-        if not ok:
-            return core.not_yet("your function", got)
-        if got is None or core.is_unanswered(got):
-            return core.unanswered(check_pointing_function.hint)
+        verdict, got = core.call_written(answer, "your function", check_pointing_function.hint,
+                                         d.copy())
+        if verdict is not None:
+            return verdict
         try:
             g = np.array([float(v) for v in got])
             if g.shape != (2,):

@@ -243,11 +243,10 @@ def check_right_pinv_step(answer, n: int = 100, seed: int | None = None) -> core
     rng = np.random.default_rng(seed)
     for _ in range(n):
         J, e, eta = rng.normal(size=(2, 3)), rng.normal(size=2), float(rng.uniform(0.1, 1.0))
-        ok, got = core.call_student(answer, J.copy(), e.copy(), eta)
-        if not ok:
-            return core.not_yet("your step", got)
-        if got is None or core.is_unanswered(got):
-            return core.unanswered(check_right_pinv_step.hint)
+        verdict, got = core.call_written(answer, "your step", check_right_pinv_step.hint,
+                                         J.copy(), e.copy(), eta)
+        if verdict is not None:
+            return verdict
         want = eta * np.linalg.pinv(J) @ e
         try:
             g = np.asarray(got, dtype=float).reshape(3)

@@ -220,11 +220,10 @@ def check_tilt(answer, n: int = 200, seed: int | None = None) -> core.CheckResul
     acc = Rotation.from_euler("ZYX", np.column_stack([yaw, pitch, roll])).inv().apply(
         [0.0, 0.0, 9.81]) * rng.uniform(0.5, 2.0, (n, 1))
     for k in range(n):
-        ok, got = core.call_student(answer, acc[k].copy())
-        if not ok:
-            return core.not_yet("your tilt function", got)
-        if got is None or core.is_unanswered(got):  # a `...` body: not written yet
-            return core.unanswered(check_tilt.hint)
+        verdict, got = core.call_written(answer, "your tilt function", check_tilt.hint,
+                                         acc[k].copy())
+        if verdict is not None:
+            return verdict
         try:
             r, p = (float(v) for v in got)
         except (TypeError, ValueError):

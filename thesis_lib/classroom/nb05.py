@@ -159,11 +159,10 @@ def check_w_statistic(answer, seed: int | None = None) -> core.CheckResult:
         for draw in ("normal", "exponential"):
             x = rng.standard_normal(n) if draw == "normal" else rng.exponential(size=n)
             want = float(full @ np.sort(x)) ** 2 / float(np.sum((x - x.mean()) ** 2))
-            ok, got = core.call_student(answer, x.copy(), a.copy())
-            if not ok:
-                return core.not_yet("your W function", got)
-            if got is None or core.is_unanswered(got):  # a `...` body: not written yet
-                return core.unanswered(check_w_statistic.hint)
+            verdict, got = core.call_written(answer, "your W function", check_w_statistic.hint,
+                                             x.copy(), a.copy())
+            if verdict is not None:
+                return verdict
             try:
                 got = float(got)
             except (TypeError, ValueError):

@@ -267,12 +267,11 @@ def check_kalman_step(answer, n: int = 300, seed: int | None = None) -> core.Che
         Pp = A @ ref_P @ A.T + np.diag([s1 ** 2, s2 ** 2]) * dt
         K = Pp @ H / (H @ Pp @ H + r)
         ref_x, ref_P = xp + K * (z[k] - H @ xp), (np.eye(2) - np.outer(K, H)) @ Pp
-        ok, out = core.call_student(answer, x.copy(), P.copy(), float(z[k]), float(rate[k]), dt,
-                                    s1, s2, r)
-        if not ok:
-            return core.not_yet("your filter step", out)
-        if out is None or core.is_unanswered(out):  # a `...` body: not written yet
-            return core.unanswered(check_kalman_step.hint)
+        verdict, out = core.call_written(answer, "your filter step", check_kalman_step.hint,
+                                         x.copy(), P.copy(), float(z[k]), float(rate[k]), dt,
+                                         s1, s2, r)
+        if verdict is not None:
+            return verdict
         try:
             if len(out) != 2:
                 raise ValueError

@@ -160,11 +160,9 @@ def check_pulse_width(answer, seed: int | None = None) -> core.CheckResult:
     commands = [-120.0, -90.0, -45.7, -0.4, 0.0, 0.9, 30.0, 44.99, 60.0, 90.0, 135.0]
     commands += [float(v) for v in np.round(rng.uniform(-130, 130, 20), 2)]
     for th in commands:
-        ok, w = core.call_student(answer, th)
-        if not ok:
-            return core.not_yet("your pulse function", w)
-        if w is None or core.is_unanswered(w):      # a `...` body: not written yet
-            return core.unanswered(check_pulse_width.hint)
+        verdict, w = core.call_written(answer, "your pulse function", check_pulse_width.hint, th)
+        if verdict is not None:
+            return verdict
         try:
             w = float(w)
         except (TypeError, ValueError):

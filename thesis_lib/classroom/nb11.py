@@ -159,44 +159,30 @@ def qmc_to_hmc_factor() -> float:
     return 1370.0 / 12000.0
 
 
-@core.check("count the record's bytes (PROTOCOL.md 'Calibration record'), then one byte per loop")
+@core.check("count the record's bytes (PROTOCOL.md 'Calibration record'), then one byte per loop",
+            "magic + layout + 25 float32 + a 16-bit CRC, at one byte per 20 ms loop")
 def check_record_write_time(answer) -> core.CheckResult:
     """Exercise 1: seconds to write the calibration record (``K8``)."""
-    try:
-        v = float(answer)
-    except (TypeError, ValueError):
-        return core.not_yet("write time", f"{answer!r} is not a number of seconds")
-    want = record_write_s()
-    if abs(v - want) <= 0.021:
-        return core.right(f"write time = {v:g} s")
-    if abs(v - want / 0.020 * 0.0034) < 0.01:
-        return core.not_yet(f"write time = {v:g} s", "an EEPROM byte takes 3.4 ms, but the firmware "
-                            "writes one byte per 20 ms loop iteration (it never waits)")
-    if abs(v - 100 * 0.020) < 0.005 or abs(v - 102 * 0.020) < 0.005:
-        return core.not_yet(f"write time = {v:g} s", "the header (magic, layout) and the CRC are "
-                            "bytes too")
-    return core.not_yet(f"write time = {v:g} s", "magic + layout + 25 float32 + a 16-bit CRC, "
-                        "at one byte per 20 ms loop")
+    per_byte = record_write_s() / RECORD_BYTES
+    return core.check_number(
+        answer, record_write_s(), 0.021, "write time", unit=" s",
+        mistakes=((RECORD_BYTES * 0.0034, "an EEPROM byte takes 3.4 ms, but the firmware "
+                   "writes one byte per 20 ms loop iteration (it never waits)"),
+                  (100 * per_byte, "the header (magic, layout) and the CRC are bytes too"),
+                  (102 * per_byte, "the header (magic, layout) and the CRC are bytes too")))
 
 
-@core.check("both chips' sensitivities are in counts per gauss: which way does the ratio go?")
+@core.check("both chips' sensitivities are in counts per gauss: which way does the ratio go?",
+            "divide the HMC5883L's counts per gauss (gain 1370) by the QMC5883L's at the ±2 G "
+            "range the firmware sets (PROTOCOL.md 'Sensors')")
 def check_qmc_factor(answer) -> core.CheckResult:
     """Exercise 2: the factor that turns QMC5883L counts into HMC5883L counts."""
-    try:
-        v = float(answer)
-    except (TypeError, ValueError):
-        return core.not_yet("factor", f"{answer!r} is not a number")
     want = qmc_to_hmc_factor()
-    if abs(v - want) <= 1e-3 * want:
-        return core.right(f"factor = {v:.4g}")
-    if abs(v - 1.0 / want) <= 1e-3 / want:
-        return core.not_yet(f"factor = {v:.4g}", "upside down: a QMC count is a smaller field "
-                            "than an HMC count, so the factor is below 1")
-    if abs(v - 1370.0 / 3000.0) <= 1e-3:
-        return core.not_yet(f"factor = {v:.4g}", "that is the ±8 G range; the firmware sets ±2 G")
-    return core.not_yet(f"factor = {v:.4g}", "divide the HMC5883L's counts per gauss (gain 1370) "
-                        "by the QMC5883L's at the ±2 G range the firmware sets (PROTOCOL.md "
-                        "'Sensors')")
+    return core.check_number(
+        answer, want, 1e-3 * want, "factor", slips=(),
+        mistakes=((1.0 / want, "upside down: a QMC count is a smaller field than an HMC count, "
+                   "so the factor is below 1"),
+                  (1370.0 / 3000.0, "that is the ±8 G range; the firmware sets ±2 G")))
 
 
 @core.check("the centre of the circle the counts trace: (max + min) / 2 per axis")
@@ -213,10 +199,10 @@ def check_hard_iron(answer, mag_counts) -> core.CheckResult:
     a = np.column_stack([2 * m, np.ones(len(m))])
     sol, *_ = np.linalg.lstsq(a, (m * m).sum(axis=1), rcond=None)
     centre, radius = sol[:2], math.sqrt(sol[2] + sol[:2] @ sol[:2])
-    off = np.abs(v - centre) > 0.02 * radius
-    if not off.any():
-        return core.right(f"hard iron = ({v[0]:.1f}, {v[1]:.1f}) counts")
-    axes = " and ".join(n for n, bad in zip("xy", off) if bad)
-    return core.not_yet(f"hard iron = ({v[0]:.1f}, {v[1]:.1f})",
-                        f"{axes} is off the centre of the circle the counts trace (more than 2 % "
-                        f"of its radius)")
+    tol = 0.02 * radius
+    shown = f"hard iron = ({v[0]:.1f}, {v[1]:.1f}) counts"
+    if np.all(np.abs(v - centre) <= tol):
+        return core.right(shown)
+    return core.not_yet(shown, core.diagnose_vector(v, centre, tol, ("x", "y"))
+                        + " (off the centre of the circle the counts trace by more than 2 % of "
+                        "its radius)")
