@@ -102,11 +102,12 @@ student: venv
 
 # Grade a class: SUBMISSIONS=DIR holds DIR/<student>/<notebook>.ipynb; writes DIR/grades.csv and
 # DIR/feedback/<student>/<notebook>.ipynb (executed, with the feedback). Python only, offline.
-# TIME_LIMIT=s: seconds per notebook (default 900; notebook 09 needs the most).
+# TIME_LIMIT=s: seconds per notebook (default 900; notebook 09 needs the most). JOBS=n: n
+# submissions at once, each in its own kernel (default 1; more cores, more JOBS).
 grade:
 	@test -n "$(SUBMISSIONS)" || { echo "make grade: set SUBMISSIONS=DIR (DIR/<student>/<notebook>.ipynb)" >&2; exit 2; }
 	@$(MAKE) -s venv
-	env -u THESIS_FULL_RUN $(PY) tools/grade.py "$(SUBMISSIONS)" $(if $(TIME_LIMIT),--time-limit $(TIME_LIMIT))
+	env -u THESIS_FULL_RUN $(PY) tools/grade.py "$(SUBMISSIONS)" $(if $(TIME_LIMIT),--time-limit $(TIME_LIMIT)) $(if $(JOBS),--jobs $(JOBS))
 
 # Remove outputs from the notebooks before committing.
 strip: setup

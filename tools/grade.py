@@ -367,50 +367,66 @@ def _grade_of(cell: dict, token: str) -> dict | None:
     return None
 
 
+STOPPED_NOTE = ("*The grader stopped here: the cells below come after the last graded "
+                "exercise, cannot change a grade, and were not run (open the notebook and run "
+                "them yourself).*")
+
+
+def last_graded(nb: nbformat.NotebookNode) -> int:
+    """Index of the last grading cell of an assembled notebook (-1 if there is none)."""
+    return max((i for i, c in enumerate(nb.cells) if GRADING_TAG in c.metadata.get("tags", [])),
+               default=-1)
+
+
 def run(nb: nbformat.NotebookNode, cwd: Path, cell_limit: float, time_limit: float
         ) -> tuple[int | None, str]:
     """Execute ``nb`` cell by cell (outputs land in it); ``(dead_cell, why)`` if the kernel
-    died at a cell, else ``(None, "")``. Cells past the time limit are not run."""
+    died at a cell, else ``(None, "")``. Cells past the time limit are not run, nor are the
+    cells after the last grading cell (they cannot change a grade: a markdown cell
+    :data:`STOPPED_NOTE` is inserted before them)."""
     from nbclient.exceptions import DeadKernelError
 
     nbexec = _load_nbexec()
     start = time.monotonic()
+    stop = last_graded(nb)
+    if 0 <= stop < len(nb.cells) - 1 and any(c.cell_type == "code" for c in nb.cells[stop + 1:]):
+        nb.cells.insert(stop + 1, nbformat.v4.new_markdown_cell(
+            STOPPED_NOTE, metadata={"tags": ["grader-stopped"]}))
+    env = dict(os.environ)
+    env.pop("THESIS_FULL_RUN", None)     # the studies at their default (short) length
     client = nbexec.SlicedPollClient(
         nb, timeout=cell_limit, kernel_name="python3", allow_errors=True,
         interrupt_on_timeout=True, resources={"metadata": {"path": str(cwd)}},
         error_on_timeout={"ename": "TimeoutError", "evalue": f"cell over {cell_limit:g} s",
                           "traceback": []})
-    env_full = os.environ.pop("THESIS_FULL_RUN", None)
-    try:
-        with client.setup_kernel():
-            for i, cell in enumerate(nb.cells):
-                if cell.cell_type != "code":
-                    continue
-                left = time_limit - (time.monotonic() - start)
-                if left <= 1:
-                    cell.outputs = [nbformat.v4.new_output(
-                        "error", ename="TimeLimit", evalue="the notebook's time limit was "
-                        f"reached ({time_limit:g} s): not run", traceback=[])]
-                    continue
-                graded = bool({EXERCISE_TAG, GRADING_TAG} & set(cell.metadata.get("tags", [])))
-                if GRADING_TAG in cell.metadata.get("tags", []) and i > 0 and \
-                        _error_of(nb.cells[i - 1]):
-                    cell.outputs = []       # the exercise stopped: nothing to grade
-                    continue
-                client.timeout = int(max(1, min(cell_limit if graded else left, left)))
-                t0 = time.monotonic()
-                try:
-                    client.execute_cell(cell, i)
-                except DeadKernelError:
-                    return i, "the kernel died"
-                if time.monotonic() - t0 >= client.timeout - 0.5:
-                    cell.outputs = [o for o in cell.outputs if o.get("output_type") != "error"]
-                    cell.outputs.append(nbformat.v4.new_output(
-                        "error", ename="TimeoutError", evalue=f"it ran over the time limit of "
-                        f"a cell ({client.timeout} s) and was interrupted", traceback=[]))
-    finally:
-        if env_full is not None:
-            os.environ["THESIS_FULL_RUN"] = env_full
+    with client.setup_kernel(env=env):
+        for i, cell in enumerate(nb.cells):
+            if i > stop:
+                break
+            if cell.cell_type != "code":
+                continue
+            left = time_limit - (time.monotonic() - start)
+            if left <= 1:
+                cell.outputs = [nbformat.v4.new_output(
+                    "error", ename="TimeLimit", evalue="the notebook's time limit was "
+                    f"reached ({time_limit:g} s): not run", traceback=[])]
+                continue
+            graded = bool({EXERCISE_TAG, GRADING_TAG} & set(cell.metadata.get("tags", [])))
+            if GRADING_TAG in cell.metadata.get("tags", []) and i > 0 and \
+                    _error_of(nb.cells[i - 1]):
+                cell.outputs = []       # the exercise stopped: nothing to grade
+                continue
+            client.timeout = int(max(1, min(cell_limit if graded else left, left)))
+            t0 = time.monotonic()
+            try:
+                client.execute_cell(cell, i)
+            except DeadKernelError:
+                return i, "the kernel died"
+            if time.monotonic() - t0 >= client.timeout - 0.5:
+                cell.outputs = [o for o in cell.outputs if o.get("output_type") != "error"]
+                cell.outputs.append(nbformat.v4.new_output(
+                    "error", ename="TimeoutError", evalue=f"it ran over the time limit of "
+                    f"a cell ({client.timeout} s) and was interrupted", traceback=[]))
     return None, ""
 
 
@@ -464,11 +480,25 @@ def grade_notebook(teacher_path: Path, submission: dict, cell_limit: float = CEL
     return Graded(outcomes, nb, notes)
 
 
+def _load_submission(path: Path) -> dict:
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError) as err:
+        print(f"{path}: not notebook JSON ({err}); every exercise gets 0", file=sys.stderr)
+        return {"cells": []}
+
+
 def grade_class(submissions: Path, teacher_dir: Path, cell_limit: float = CELL_LIMIT_S,
-                time_limit: float = NOTEBOOK_LIMIT_S) -> list[dict]:
+                time_limit: float = NOTEBOOK_LIMIT_S, jobs: int = 1) -> list[dict]:
     """Grade ``submissions/<student>/<notebook>.ipynb``; write ``grades.csv`` and
-    ``feedback/<student>/<notebook>.ipynb`` there; return the rows."""
-    rows = []
+    ``feedback/<student>/<notebook>.ipynb`` there; return the rows.
+
+    ``jobs`` submissions are graded at once (each in its own kernel, each with its own time
+    limit); the rows come in the same order whatever ``jobs`` is.
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
+    todo = []
     for student_dir in sorted(p for p in submissions.iterdir()
                               if p.is_dir() and p.name != "feedback"):
         for path in sorted(student_dir.glob("*.ipynb")):
@@ -477,23 +507,25 @@ def grade_class(submissions: Path, teacher_dir: Path, cell_limit: float = CELL_L
                 print(f"{path}: no teacher's notebook {teacher.name} in {teacher_dir}; skipped",
                       file=sys.stderr)
                 continue
-            try:
-                submission = json.loads(path.read_text(encoding="utf-8"))
-            except (json.JSONDecodeError, UnicodeDecodeError) as err:
-                submission = {"cells": []}
-                print(f"{path}: not notebook JSON ({err}); every exercise gets 0",
-                      file=sys.stderr)
-            graded = grade_notebook(teacher, submission, cell_limit, time_limit)
-            out = submissions / "feedback" / student_dir.name / path.name
-            out.parent.mkdir(parents=True, exist_ok=True)
-            nbformat.write(graded.notebook, out)
-            for o in graded.outcomes:
-                rows.append({"student": student_dir.name, "notebook": path.stem,
-                             "exercise": o.exercise, "points": o.points,
-                             "max_points": o.max_points})
-            got = sum(o.points for o in graded.outcomes)
-            print(f"{student_dir.name}/{path.name}: {got:g}/"
-                  f"{sum(o.max_points for o in graded.outcomes):g}")
+            todo.append((student_dir.name, path, teacher))
+
+    def one(task: tuple[str, Path, Path]) -> Graded:
+        student, path, teacher = task
+        t0 = time.monotonic()
+        graded = grade_notebook(teacher, _load_submission(path), cell_limit, time_limit)
+        out = submissions / "feedback" / student / path.name
+        out.parent.mkdir(parents=True, exist_ok=True)
+        nbformat.write(graded.notebook, out)
+        print(f"{student}/{path.name}: {sum(o.points for o in graded.outcomes):g}/"
+              f"{sum(o.max_points for o in graded.outcomes):g} "
+              f"({time.monotonic() - t0:.0f} s)", flush=True)
+        return graded
+
+    with ThreadPoolExecutor(max_workers=max(1, int(jobs))) as pool:
+        results = list(pool.map(one, todo))
+    rows = [{"student": student, "notebook": path.stem, "exercise": o.exercise,
+             "points": o.points, "max_points": o.max_points}
+            for (student, path, _), graded in zip(todo, results) for o in graded.outcomes]
     with (submissions / "grades.csv").open("w", newline="", encoding="utf-8") as fh:
         w = csv.DictWriter(fh, fieldnames=["student", "notebook", "exercise", "points",
                                            "max_points"])
@@ -511,10 +543,14 @@ def main(argv: list[str]) -> int:
                     help="seconds an exercise cell may run")
     ap.add_argument("--time-limit", type=float, default=NOTEBOOK_LIMIT_S,
                     help="seconds a notebook may run")
+    ap.add_argument("--jobs", type=int, default=1,
+                    help="submissions graded at once, each in its own kernel (default 1)")
     args = ap.parse_args(argv)
     if not args.submissions.is_dir():
         raise SystemExit(f"grade: SUBMISSIONS={args.submissions} is not a directory")
-    grade_class(args.submissions, args.notebooks, args.cell_limit, args.time_limit)
+    if args.jobs < 1:
+        raise SystemExit(f"grade: --jobs must be 1 or more, got {args.jobs}")
+    grade_class(args.submissions, args.notebooks, args.cell_limit, args.time_limit, args.jobs)
     print(f"wrote {args.submissions / 'grades.csv'} and {args.submissions / 'feedback'}/")
     return 0
 
