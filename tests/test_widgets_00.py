@@ -137,6 +137,25 @@ def test_lab_times_have_one_source_the_notebooks_headers() -> None:
     assert nb00.LAB_TIME.search("**Lab time:** about 40\nminutes").group(1) == "40"
 
 
+def test_every_equation_a_notebook_cites_is_in_the_index() -> None:
+    """Each notebook 01–11 that cites "Eq N.M" in its text is listed for it in 00's equation
+    index: as the notebook that teaches it (``sections``) or one that uses it (``uses``)."""
+    import json
+
+    cite = re.compile(r"\bEqs?\.? ?(\d\.\d+(?:\s*[–-]\s*(?:\d\.)?\d+)?(?:(?:,| and| \+| or)\s*"
+                      r"(?:Eq )?\d\.\d+(?:\s*[–-]\s*(?:\d\.)?\d+)?)*)")
+    listed = nb00.equation_notebooks(include_uses=True)
+    for entry in nb00.NOTEBOOKS[1:]:
+        cells = json.loads((ROOT / "notebooks" / entry.file).read_text(encoding="utf-8"))["cells"]
+        text = "\n".join("".join(c["source"]) for c in cells if c["cell_type"] == "markdown")
+        cited = {eq for m in cite.finditer(text) for eq in nb00._equation_numbers("Eq " + m[1])}
+        missing = sorted(eq for eq in cited
+                         if entry.number not in {n.split()[0] for n in listed.get(eq, [])})
+        assert not missing, (f"{entry.file} cites Eq {', '.join(missing)}: add them to its "
+                             "sections or uses in classroom.nb00.NOTEBOOKS")
+    assert "08 (uses)" in listed["2.10"] and listed["2.10"][0] == "02"
+
+
 def test_equations_map_to_the_notebooks_that_teach_them() -> None:
     taught = nb00.equation_notebooks()
     assert "04" in taught["5.1"] and "05" in taught["5.1"]

@@ -37,6 +37,8 @@ class Notebook:
     needs: str = "Python only"
     """What it needs beyond the ``.venv`` (data ship in ``data/external/``)."""
     status: str = "ready"
+    uses: str = ""
+    """Equations it uses but another notebook teaches (``"Eq 2.7, 4.1"``), for the index."""
 
     @property
     def lab_minutes(self) -> int | None:
@@ -79,7 +81,8 @@ NOTEBOOKS: tuple[Notebook, ...] = (
              None, "§2.2–2.3, Eq 2.1–2.7"),
     Notebook("02", "02_forward_kinematics.ipynb", "Forward kinematics of the arm",
              "the DH model of the RRR arm on a moving base, and where its end-effector points",
-             None, "§2.4, §2.5.3, §4.1, Eq 2.8–2.10, 2.21, 4.1"),
+             None, "§2.4, §2.5.3, §4.1, Eq 2.8–2.10, 2.21, 4.1",
+             uses="Eq 2.7, 2.13, 2.19"),
     Notebook("03", "03_inverse_kinematics.ipynb", "Inverse kinematics of the pointing",
              "solving for the joints: the thesis's gradient method (η, ζ), damped least squares, "
              "the closed form; Case I/II, Table 6", None, "§2.5, §5.1, §5.4, Eq 2.11–2.22"),
@@ -89,20 +92,25 @@ NOTEBOOKS: tuple[Notebook, ...] = (
              needs="the shipped recordings (BROAD, sunsided)"),
     Notebook("05", "05_sensor_noise_shapiro.ipynb", "Sensor noise and Shapiro–Wilk",
              "conditioning raw counts; is the angle noise Gaussian? (W and p vs sample size)", None,
-             "§3.3.1, §5.2, Eq 3.12–3.13, 5.1", needs="the shipped MPU6050/HMC5883L recordings"),
+             "§3.3.1, §5.2, Eq 3.12–3.13, 5.1", needs="the shipped MPU6050/HMC5883L recordings",
+             uses="Eq 3.6–3.7, 3.11"),
     Notebook("06", "06_kalman_tuning.ipynb", "The Kalman filter and its tuning",
              "the 2-state angle/bias filter of the sketch; choosing Q and R against motion capture",
-             None, "§3.3, §5.3, Eq 3.14–3.31", needs="the shipped BROAD trials"),
+             None, "§3.3, §5.3, Eq 3.14–3.31", needs="the shipped BROAD trials",
+             uses="Eq 3.12"),
     Notebook("07", "07_prototype.ipynb", "The prototype from a notebook",
              "the whole loop — IMU, Kalman, serial link, IK, servos — on the emulated Arduino",
-             None, "§4.3, §5.4", needs="the emulated prototype: `make firmware` (Debian gcc-avr, avr-libc, binutils-avr, arduino-core-avr, simavr, libsimavr-dev; `make sysdeps`)"),
+             None, "§4.3, §5.4", needs="the emulated prototype: `make firmware` (Debian gcc-avr, avr-libc, binutils-avr, arduino-core-avr, simavr, libsimavr-dev; `make sysdeps`)",
+             uses="Eq 2.6–2.7, 3.6–3.7, 3.11, 4.1"),
     Notebook("08", "08_onboard.ipynb", "Onboard vs host pointing",
              "why the thesis's loop was slow, and the IK moved onto the Arduino: true pointing "
              "error, latency and cycle budget of both architectures", None, "§4.3, §5.4, §6",
-             needs="as 07; its live prototype cell also `make web` (Debian nodejs, npm)"),
+             needs="as 07; its live prototype cell also `make web` (Debian nodejs, npm)",
+             uses="Eq 2.10"),
     Notebook("09", "09_sea.ipynb", "A ship at sea, a satellite",
              "the pointing arm on a rolling ship tracking a satellite, end to end: look angles, "
-             "a JONSWAP sea, none / host-in-the-loop / onboard", None, "§1, §4.3, §6", needs="as 07"),
+             "a JONSWAP sea, none / host-in-the-loop / onboard", None, "§1, §4.3, §6", needs="as 07",
+             uses="Eq 2.7, 4.1"),
     Notebook("10", "10_estimators.ipynb", "Orientation estimators: quaternions and filters",
              "the unit quaternion; the complementary filter, Mahony, Madgwick and VQF's ideas as "
              "short functions; translation breaks the naive ones; why the thesis's three Kalman "
@@ -114,7 +122,8 @@ NOTEBOOKS: tuple[Notebook, ...] = (
              "board, the self-test, calibrating level and magnetometer, Table 6 on the board",
              None, "§4.2, §5.4, Figures 15–20",
              needs="the emulated UNO with optiboot (as 07, plus Debian avrdude: `make sysdeps`); "
-                   "a real board: THESIS_PORT"),
+                   "a real board: THESIS_PORT",
+             uses="Eq 5.1"),
 )
 """The course, in order."""
 
@@ -170,6 +179,9 @@ GLOSSARY: dict[str, str] = {
     "perturbação magnética": "magnetic disturbance (10: a magnet near the magnetometer)",
     "deriva": "drift (10: the integrated gyro error)",
     "repouso": "rest (10: the sensor not moving; where the gyro bias is learnt)",
+    "placa (de sensores)": "board (the GY-87 sensor board; 11: the UNO and GY-87 on your desk)",
+    "calibração / calibragem": "calibration (11: level and magnetometer, kept in the UNO's EEPROM)",
+    "offset": "offset (the thesis keeps the English word; 11: the magnetometer's hard iron)",
 }
 """Portuguese words of the thesis and its code → English."""
 
@@ -224,6 +236,19 @@ SYMBOLS: tuple[tuple[str, str, str, str], ...] = (
      "estimators.orientation.teaching.mahony(k_p=, k_i=)"),
     ("β_M", "10: Madgwick's gradient-step rate (rad/s; not the pitch β)", "—",
      "estimators.orientation.teaching.madgwick(beta=)"),
+    # notebook 09 (not thesis symbols; the wave literature's γ, η, ζ, σ renamed to χ, ξ, μ, s)
+    ("A_z, E_l", "09: the satellite's azimuth and elevation (look angles)", "—",
+     "core.satellite.look_angles"),
+    ("D_m", "09: magnetic declination (true → magnetic north, east positive)", "—",
+     "core.satellite.declination (WMM2025)"),
+    ("H_s, T_p", "09: significant wave height, peak period of the sea state", "—",
+     "data.sea.SeaState, data.sea.jonswap(hs_m=, tp_s=)"),
+    ("χ, s, ξ", "09: JONSWAP peak enhancement and width, surface elevation", "—",
+     "data.sea.jonswap(gamma=) (χ), data.sea.SeaState"),
+    ("μ", "09: damping ratio of the ship's roll and pitch", "—",
+     "data.sea.second_order(damping=), data.sea.Vessel"),
+    ("θ_3dB, d_dish, λ_w", "09: the dish's half-power beamwidth, diameter, wavelength", "—",
+     "studies.sea_pointing.beamwidth_deg"),
 )
 """Thesis symbol → meaning → Appendix B / C names → this package's names."""
 
@@ -342,15 +367,28 @@ def equation_index(include_figures: bool = False) -> dict[str, list[str]]:
     return {eq: sorted(index[eq]) for eq in sorted(index, key=key)}
 
 
-def equation_notebooks() -> dict[str, list[str]]:
-    """Equation number → the notebooks that teach it (from :data:`NOTEBOOKS`' ``sections``)."""
+def _equation_numbers(text: str) -> list[str]:
+    """Every equation number after the first "Eq" of ``text`` ("Eq 3.1–3.11, 5.1": ranges in
+    full)."""
+    text = text.split("Eq", 1)[1] if "Eq" in text else ""
+    out = []
+    for chap, first, last in re.findall(r"(\d)\.(\d+)(?:\s*[–-]\s*(?:\d\.)?(\d+))?", text):
+        out += [f"{chap}.{k}" for k in range(int(first), int(last or first) + 1)]
+    return out
+
+
+def equation_notebooks(include_uses: bool = False) -> dict[str, list[str]]:
+    """Equation number → the notebooks that teach it (from :data:`NOTEBOOKS`' ``sections``);
+    with ``include_uses``, then those that use it (``uses``), as ``"08 (uses)"``."""
     out: dict[str, list[str]] = {}
     for nb in NOTEBOOKS:
-        # "Eq 3.1–3.11, 5.1": every number after the first "Eq" is an equation (ranges in full)
-        text = nb.sections.split("Eq", 1)[1] if "Eq" in nb.sections else ""
-        for chap, first, last in re.findall(r"(\d)\.(\d+)(?:\s*[–-]\s*(?:\d\.)?(\d+))?", text):
-            for k in range(int(first), int(last or first) + 1):
-                out.setdefault(f"{chap}.{k}", []).append(nb.number)
+        for eq in _equation_numbers(nb.sections):
+            out.setdefault(eq, []).append(nb.number)
+    if include_uses:
+        for nb in NOTEBOOKS:
+            for eq in _equation_numbers(nb.uses):
+                if nb.number not in out.get(eq, []):
+                    out.setdefault(eq, []).append(f"{nb.number} (uses)")
     return out
 
 
@@ -369,7 +407,7 @@ def lookup(term: str) -> core.Readout:
     if re.fullmatch(r"(eq\s*)?\d\.\d+", t):
         eq = t.removeprefix("eq").strip()
         out[f"Eq {eq}"] = ", ".join(equation_index().get(eq, ["(no function)"]))
-        taught = equation_notebooks().get(eq)
+        taught = equation_notebooks(include_uses=True).get(eq)
         if taught:
             out[f"Eq {eq} taught in"] = ", ".join(f"notebook {n}" for n in taught)
     return out
