@@ -2,13 +2,19 @@
 
 Fast tests: every notebook's exercises are found with their points and genuine checks; every
 teacher's solution passes the screen, and hostile cells do not. Slow tests (one kernel per
-submission): three classes on notebook 04 — the teacher's copy (solutions in), the untouched
-student copy and a copy whose every ``answer = ...`` holds a wrong number — get 100 %, 0 and 0 of
-the points, and no feedback to a wrong answer shows the value the solution computes; hostile
-submissions (a redefined check, ``raise SystemExit``, an infinite loop, an edited check call, an
-edited non-exercise cell, a kernel killed) lose only what they broke, on a small notebook of the
-same form. Only 04 of the real notebooks is graded here (a kernel run of a real notebook takes
-about a minute on the shared machine); ``GRADING_NOTEBOOKS=01,04,06`` grades more.
+submission): three classes — the teacher's copy (solutions in), the untouched student copy and
+a copy whose every ``answer = ...`` holds a wrong number — get ≥ 95 %, 0 and 0 of the points,
+and no feedback to a wrong answer shows the value the solution computes; hostile submissions
+(a redefined check, ``raise SystemExit``, an infinite loop, an edited check call, an edited
+non-exercise cell, a kernel killed) lose only what they broke, on a small notebook of the same
+form, and nothing after its last exercise is run.
+
+The three classes run on :data:`CI_NOTEBOOKS` in ``make test`` (the three classes in parallel,
+``--jobs 3``; the grader stops after each notebook's last exercise): 00, 03 and 04, the
+cheapest three whose exercises span a string, a function and a number with unit slips — see
+the tuple's comment for the measured cost. ``GRADING_NOTEBOOKS=all`` grades every notebook
+(about 8 min with ``GRADING_JOBS=3`` on the shared 2-core machine), ``GRADING_NOTEBOOKS=01,06``
+a chosen few.
 """
 from __future__ import annotations
 
@@ -124,15 +130,48 @@ def _share(rows: list[dict], student: str) -> float:
     return sum(float(r["points"]) for r in mine) / sum(float(r["max_points"]) for r in mine)
 
 
+RIGHT_VALUE = re.compile(r"= ([^=\n]*?)\s*\((?:each )?within|= \(([-\d.e, ]+)\)")
+"""In a ``✔ right`` line, the answer shown: ``… = -0.866025 |g| (within …)``, ``… = (20°, -25°)
+(each within …)`` or ``… = (133.0, -249.5) counts`` (not the numbers of the question before it,
+``A_x at β = 60°``)."""
+
+
+def _right_values(text: str) -> list[float]:
+    """The numbers the teacher's right answers show (what a wrong answer must never hear)."""
+    out = []
+    for line in text.splitlines():
+        if line.startswith("✔ right"):
+            for m in RIGHT_VALUE.finditer(line):
+                out += [float(x) for x in re.findall(r"-?\d+(?:\.\d+)?(?:e-?\d+)?",
+                                                     m[1] or m[2])]
+    return out
+
+
 def _stream(cell: dict) -> str:
     return "".join("".join(o.get("text", "")) for o in cell.get("outputs", [])
                    if o.get("output_type") == "stream")
 
 
+CI_NOTEBOOKS = ("00", "03", "04")
+"""The notebooks ``make test`` grades three times. Each class of notebooks 00, 03 and 04 costs
+about 8, 20 and 22 s of kernel time up to its last exercise (measured by the grader's own
+timings on the full run, see ``GRADING_NOTEBOOKS=all``); 06, 07 and 10 cost 35–60 s each."""
+
+
+def _books() -> list[Path]:
+    names = os.environ.get("GRADING_NOTEBOOKS", ",".join(CI_NOTEBOOKS)).split(",")
+    if names == ["all"]:
+        return list(NOTEBOOKS)
+    books = [p for p in NOTEBOOKS if p.name[:2] in names]
+    unknown = sorted(set(names) - {p.name[:2] for p in books})
+    if unknown:
+        raise ValueError(f"GRADING_NOTEBOOKS names no notebook {unknown} (two digits, or 'all')")
+    return books
+
+
 @pytest.mark.slow
 def test_three_classes(grade, tmp_path: Path) -> None:
-    names = os.environ.get("GRADING_NOTEBOOKS", "04").split(",")
-    books = [p for p in NOTEBOOKS if p.name[:2] in names]
+    books = _books()
     student = load_script("tools/make_student.py")
     for d in ("teacher", "blank", "wrong"):
         (tmp_path / d).mkdir()
@@ -141,21 +180,31 @@ def test_three_classes(grade, tmp_path: Path) -> None:
         copy = student.student_copy(_nb(p))
         (tmp_path / "blank" / p.name).write_text(json.dumps(copy), encoding="utf-8")
         (tmp_path / "wrong" / p.name).write_text(json.dumps(_wrong_numbers(copy)), encoding="utf-8")
-    assert grade.main([str(tmp_path)]) == 0
+    jobs = os.environ.get("GRADING_JOBS", "3")
+    assert grade.main([str(tmp_path), "--jobs", jobs]) == 0
     rows = _read_csv(tmp_path / "grades.csv")
     assert list(rows[0]) == ["student", "notebook", "exercise", "points", "max_points"]
+    assert {r["notebook"] for r in rows} == {p.stem for p in books}
     assert _share(rows, "teacher") >= 0.95, [r for r in rows if r["student"] == "teacher"]
     assert _share(rows, "blank") == 0 and _share(rows, "wrong") == 0
+    assert_feedback_tells_not(tmp_path, books)
+
+
+def assert_feedback_tells_not(root: Path, books: list[Path]) -> None:
+    """Every wrong answer of ``root/feedback/wrong`` hears a verdict and none of the answers
+    (numbers, quoted strings) that ``root/feedback/teacher`` shows as right."""
     for p in books:
-        right = nbformat_cells(tmp_path / "feedback" / "teacher" / p.name)
-        values = [float(m) for c in right if "exercise" in c["metadata"].get("tags", [])
-                  for m in re.findall(r"✔ right: [^=\n]*= (-?[\d.]+(?:e-?\d+)?)", _stream(c))]
-        assert values, f"{p.name}: the teacher's feedback shows no right answer"
-        for c in nbformat_cells(tmp_path / "feedback" / "wrong" / p.name):
+        right = nbformat_cells(root / "feedback" / "teacher" / p.name)
+        said = "".join(_stream(c) for c in right if "exercise" in c["metadata"].get("tags", []))
+        values = _right_values(said)
+        words = [w for w in re.findall(r"✔ right: '([^']+)'", said) if len(w) >= 3]
+        assert values or words, f"{p.name}: the teacher's feedback shows no right answer"
+        for c in nbformat_cells(root / "feedback" / "wrong" / p.name):
             if "exercise" not in c["metadata"].get("tags", []):
                 continue
             text = _stream(c).replace("12345.7", "<yours>")
             assert "✘ not yet" in text or "not answered yet" in text
+            assert not [w for w in words if w.lower() in text.lower()], (p.name, text)
             for v in values:
                 forms = {f"{v:.{k}g}" for k in (3, 4, 5, 6)}
                 shown = [f for f in forms if len(f.strip("-0.")) >= 2 and re.search(
@@ -178,6 +227,8 @@ SMALL = [
     ("code", ["solution"], "def tilt(acc):\n    return (math.atan2(acc[1], acc[2]),\n"
                            "            math.atan2(-acc[0], math.hypot(acc[1], acc[2])))\n\n"
                            "nb04.check_tilt(tilt)"),
+    ("markdown", [], "After the exercises: more to read and run."),
+    ("code", [], "while True:\n    pass   # after the last exercise: the grader never runs it"),
 ]
 
 
@@ -194,8 +245,8 @@ def _small(answers: dict[str, str] | None = None, solutions: bool = False,
             src = (answers or {}).get(spec[3], src)
         if src == "shared = 1" and edit_shared:
             src = edit_shared
-        cells.append({"cell_type": kind, "metadata": meta, "source": src, "outputs": [],
-                      "execution_count": None})
+        cells.append({"cell_type": kind, "metadata": meta, "source": src}
+                     | ({"outputs": [], "execution_count": None} if kind == "code" else {}))
     return {"cells": cells, "metadata": {"kernelspec": {"name": "python3", "display_name": "P",
                                                         "language": "python"}},
             "nbformat": 4, "nbformat_minor": 5}
@@ -230,7 +281,7 @@ def test_hostile_submissions_lose_only_what_they_broke(grade, tmp_path: Path) ->
     for name, nb in cases.items():
         (subs / name).mkdir(parents=True)
         (subs / name / "99_small.ipynb").write_text(json.dumps(nb))
-    rows = grade.grade_class(subs, teacher_dir, cell_limit=5, time_limit=120)
+    rows = grade.grade_class(subs, teacher_dir, cell_limit=5, time_limit=120, jobs=3)
     got = {(r["student"], r["exercise"]): r["points"] for r in rows}
     assert got == {
         ("exit_edited", "nb-ax"): 0, ("exit_edited", "nb-gyro"): 0, ("exit_edited", "nb-tilt"): 2,
@@ -242,6 +293,10 @@ def test_hostile_submissions_lose_only_what_they_broke(grade, tmp_path: Path) ->
     summary = "".join(fb[-1]["source"])
     assert "refused" in summary and "original cells were run" in summary
     assert "TimeoutError" in summary or "interrupted" in summary
+    stop = next(k for k, c in enumerate(fb) if "grader-stopped" in c["metadata"].get("tags", []))
+    assert "".join(fb[stop]["source"]) == grade.STOPPED_NOTE
+    assert "while True" in "".join(fb[stop + 2]["source"]) and not fb[stop + 2].get("outputs")
+    assert all(not c.get("outputs") for c in fb[stop:] if c["cell_type"] == "code")
 
 
 @pytest.mark.slow

@@ -398,7 +398,12 @@ def run(nb: nbformat.NotebookNode, cwd: Path, cell_limit: float, time_limit: flo
         nb, timeout=cell_limit, kernel_name="python3", allow_errors=True,
         interrupt_on_timeout=True, resources={"metadata": {"path": str(cwd)}},
         error_on_timeout={"ename": "TimeoutError", "evalue": f"cell over {cell_limit:g} s",
-                          "traceback": []})
+                          "traceback": []}, store_widget_state=False)
+    # No emulation of the widgets' Output areas: nbclient answers them with messages on the
+    # shell channel while it waits on that channel for the cell's reply, and the grader stalled
+    # after a widget cell (01's and 11's `make_widget()`, 2 of 36 runs; nbclient issue #312).
+    # Without it a widget's printed view simply lands in the cell's outputs.
+    client.comm_open_handlers = {}
     with client.setup_kernel(env=env):
         for i, cell in enumerate(nb.cells):
             if i > stop:
