@@ -1,10 +1,12 @@
 """Grade a class's submitted notebooks: ``make grade SUBMISSIONS=DIR``.
 
-``python tools/grade.py DIR [--notebooks notebooks] [--time-limit 600]`` grades every
+``python tools/grade.py DIR [--notebooks notebooks] [--time-limit 900] [--jobs 1]`` grades every
 ``DIR/<student>/<notebook>.ipynb`` against the teacher's notebook of the same name and writes
 ``DIR/grades.csv`` (``student, notebook, exercise, points, max_points``) and
 ``DIR/feedback/<student>/<notebook>.ipynb``: the notebook as it was graded, executed, with the
 feedback the student sees under each exercise, a line from the grader after it, and a summary.
+A notebook runs only up to its last grading cell (what follows cannot change a grade; a note in
+the feedback says so); ``--jobs n`` grades n submissions at once, each in its own kernel.
 
 Why a small runner on nbclient, not nbgrader 0.9.6 or otter-grader 7.0.0 (both in the registry;
 judged from their documentation, neither installed): both can grade offline, but nbgrader needs
