@@ -10,10 +10,11 @@ non-exercise cell, a kernel killed) lose only what they broke, on a small notebo
 form, and nothing after its last exercise is run.
 
 The three classes run on :data:`CI_NOTEBOOKS` in ``make test`` (the three classes in parallel,
-``--jobs 3``; the grader stops after each notebook's last exercise): 00, 03 and 04, the
-cheapest three whose exercises span a string, a function and a number with unit slips — see
-the tuple's comment for the measured cost. ``GRADING_NOTEBOOKS=all`` grades every notebook
-(about 8 min with ``GRADING_JOBS=3`` on the shared 2-core machine), ``GRADING_NOTEBOOKS=01,06``
+``--jobs 3``; the grader stops after each notebook's last exercise): 00, 01, 03 and 04, the
+cheapest four, whose exercises span strings, a library function, numbers with unit slips and
+angles modulo 360°, and functions checked on random inputs (the tuple's docstring gives the
+measured cost). ``GRADING_NOTEBOOKS=all`` grades every notebook (549 s with
+``GRADING_JOBS=3`` on the shared 2-core machine), ``GRADING_NOTEBOOKS=06,07`` a chosen few.
 a chosen few.
 """
 from __future__ import annotations
@@ -152,10 +153,12 @@ def _stream(cell: dict) -> str:
                    if o.get("output_type") == "stream")
 
 
-CI_NOTEBOOKS = ("00", "03", "04")
-"""The notebooks ``make test`` grades three times. Each class of notebooks 00, 03 and 04 costs
-about 8, 20 and 22 s of kernel time up to its last exercise (measured by the grader's own
-timings on the full run, see ``GRADING_NOTEBOOKS=all``); 06, 07 and 10 cost 35–60 s each."""
+CI_NOTEBOOKS = ("00", "01", "03", "04")
+"""The notebooks ``make test`` grades three times. One class of each costs about 14, 26, 27 and
+30 s up to its last exercise on the loaded shared machine (the grader's own timings of the full
+run); 02, 05–08 and 10 cost 40–90 s each. Measured with ``pytest --slow --durations``: 04 alone,
+three classes one after the other (before): 72 s; these four, three classes in parallel:
+69 s for 00, 03, 04 and 107 s with 01 (load average 8–10)."""
 
 
 def _books() -> list[Path]:
