@@ -15,7 +15,6 @@ cheapest four, whose exercises span strings, a library function, numbers with un
 angles modulo 360°, and functions checked on random inputs (the tuple's docstring gives the
 measured cost). ``GRADING_NOTEBOOKS=all`` grades every notebook (549 s with
 ``GRADING_JOBS=3`` on the shared 2-core machine), ``GRADING_NOTEBOOKS=06,07`` a chosen few.
-a chosen few.
 """
 from __future__ import annotations
 
