@@ -54,6 +54,18 @@ def test_call_student_reports_exceptions() -> None:
     assert core.call_student(5)[0] is False
 
 
+def test_call_written_stops_a_check_on_a_raise_or_an_unwritten_body(capsys) -> None:
+    assert core.call_written(lambda x: 2 * x, "yours", "hint h", 3) == (None, 6)
+    verdict, got = core.call_written(lambda x: 1 / 0, "yours", "hint h", 3)
+    assert got is None and not verdict and verdict.answered and "ZeroDivisionError" in \
+        verdict.message and "yours" in verdict.message
+    for body in (lambda x: ..., lambda x: None, lambda x: (1.0, ...)):
+        verdict, got = core.call_written(body, "yours", "hint h", 3)
+        assert got is None and not verdict and not verdict.answered and "hint h" in \
+            verdict.message
+    assert core.call_written(lambda x: 0.0, "yours", "hint h", 3) == (None, 0.0)   # falsy, given
+
+
 def test_readout_repr_aligned() -> None:
     text = repr(core.Readout(pitch=1.5, iterations=7, name="a"))
     assert text.splitlines() == ["pitch      = 1.5", "iterations = 7", "name       = a"]
