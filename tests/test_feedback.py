@@ -118,7 +118,7 @@ def test_diagnoses_name_the_slip() -> None:
 def test_exercise_feedback_of_text_answers(capsys: pytest.CaptureFixture) -> None:
     for good in ("MSE", "mean square error", "Mean-squared error", "erro quadrático médio"):
         assert nb00.check_eqm(good), good
-    for bad in ("maximum error", "EQM", "mean error"):
+    for bad in ("maximum error", "EQM", "mean error", "root mean squared error", "RMSE"):
         assert not nb00.check_eqm(bad)
     out = capsys.readouterr().out
     assert "squared" not in out.split("✘")[1] if "✘" in out else True

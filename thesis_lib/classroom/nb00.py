@@ -450,6 +450,9 @@ def check_eqm(answer) -> core.CheckResult:
                "squared": any(w.startswith("squar") for w in words),
                "error": any(w.startswith("error") for w in words)}
     portuguese = {"erro", "quadratico", "medio"} <= set(words)
+    if joined == "rmse" or {"root", "raiz"} & set(words):
+        return core.not_yet(repr(answer), "the EQM takes no root: that would be another "
+                                          "quantity, in the errors' own units")
     if joined == "mse" or all(english.values()) or portuguese:
         return core.right(f"{answer!r}: EQM = erro quadrático médio = mean squared error "
                           "(Eq 2.14)")
