@@ -41,7 +41,7 @@ CELLS_JS = """(() => {
   const cells = nb.content.widgets.filter(c => c.model.type === 'code');
   const status = nb.sessionContext.session.kernel ? nb.sessionContext.session.kernel.status : 'none';
   return {status: status, total: cells.length,
-          pending: cells.filter(c => c.model.executionCount === null || c.promptNode.textContent.includes('*')).length};
+          pending: cells.filter(c => c.model.executionCount === null || c.model.executionState === 'running' || (c.promptNode !== null && c.promptNode.textContent.includes('*'))).length};
 })()"""
 
 ERRORS_JS = """(() => {
