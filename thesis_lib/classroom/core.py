@@ -42,7 +42,7 @@ that is, wraps or calls the library's own implementation is not accepted
 and ``"points": n`` in its metadata; it assigns ``answer = ...`` (or defines the function the
 text names) and ends with its check call; the next cell, tagged ``solution``, is the worked
 solution. ``tests/test_notebook_rules.py`` enforces it, and
-:mod:`thesis_lib.classroom.grading` grades any notebook written so.
+the grader ``tools/grade.py`` (``make grade``) grades any notebook written so.
 
 **Widgets.** A notebook's widget is ``ui = nbNN.make_widget()`` (or a named builder), in a
 cell whose first line is ``# NBVAL_IGNORE_OUTPUT``. The builder returns what
