@@ -157,7 +157,7 @@ CI_NOTEBOOKS = ("00", "01", "03", "04")
 30 s up to its last exercise on the loaded shared machine (the grader's own timings of the full
 run); 02, 05–08 and 10 cost 40–90 s each. Measured with ``pytest --slow --durations``: 04 alone,
 three classes one after the other (before): 72 s; these four, three classes in parallel:
-69 s for 00, 03, 04 and 107 s with 01 (load average 8–10)."""
+69 s for 00, 03, 04 and 107 s with 01 (load average 8–10), 73 s for the four at load 6.5."""
 
 
 def _books() -> list[Path]:
