@@ -12,15 +12,19 @@
 // Written for flash size on the AVR (every float operation is a library call there): one
 // copy of each vector operation, the corrections of both sensors applied as one rotation.
 
-static float sq3(const float v[3]) { return v[0] * v[0] + v[1] * v[1] + v[2] * v[2]; }
+// a . b (sq3: |v|^2); one copy: flash
+__attribute__((noinline)) static float dot3(const float a[3], const float b[3]) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+static float sq3(const float v[3]) { return dot3(v, v); }
 
 // out = a * b (Hamilton product): out[i] = sum_j +-a[j] b[i ^ j], the minus signs in QNEG
 // (bit 4 i + j); a loop rather than 16 unrolled products, for flash size
 static const uint16_t QNEG = 0x0E | (0x8 << 4) | (0x2 << 8) | (0x4 << 12);
 static void qmul(const float a[4], const float b[4], float out[4]) {
   for (uint8_t i = 0; i < 4; i++) {
-    float acc = 0.0f;
-    for (uint8_t j = 0; j < 4; j++) {
+    float acc = a[0] * b[i];  // j = 0: always +
+    for (uint8_t j = 1; j < 4; j++) {
       const float p = a[j] * b[i ^ j];
       acc = ((QNEG >> (4 * i + j)) & 1) ? acc - p : acc + p;
     }
@@ -35,13 +39,14 @@ static void cross(const float a[3], const float b[3], float out[3]) {
   }
 }
 
-// out = q v q* (sensor -> earth): t = 2 u x v, out = v + w t + u x t
-static void qrot(const float q[4], const float v[3], float out[3]) {
+// out = q v q* for q = [w, u] (sensor -> earth): t = 2 u x v, out = v + w t + u x t. With -w,
+// i.e. the quaternion -q* (the same rotation as q*): out = q* v q (earth -> sensor)
+static void qrot(const float u[3], float w, const float v[3], float out[3]) {
   float t[3], c[3];
-  cross(q + 1, v, t);
+  cross(u, v, t);
   for (uint8_t i = 0; i < 3; i++) t[i] *= 2.0f;
-  cross(q + 1, t, c);
-  for (uint8_t i = 0; i < 3; i++) out[i] = v[i] + q[0] * t[i] + c[i];
+  cross(u, t, c);
+  for (uint8_t i = 0; i < 3; i++) out[i] = v[i] + w * t[i] + c[i];
 }
 
 void qf_init(QFilter* f) {
@@ -55,25 +60,37 @@ __attribute__((noinline)) static void lowpass3(float y[3], const float x[3], flo
   for (uint8_t i = 0; i < 3; i++) y[i] += k * (x[i] - y[i]);
 }
 
-// dt / tau = dt * inv_tau, at most 1. The callers pass 1 / tau: in the firmware build tau is a
+// 1 - x2 (c2 - x2 c4): the series of cos x and sin(x) / x in x2 = x^2. One copy: flash
+__attribute__((noinline)) static float series(float x2, float c2, float c4) {
+  return 1.0f - x2 * (c2 - x2 * c4);
+}
+
+// |x| < tol. One copy for all symmetric tests: flash
+__attribute__((noinline)) static uint8_t within(float x, float tol) { return x < tol && x > -tol; }
+
+// dt / tau = dt * inv_tau, at most 1; exactly 1 in the start-up steps (s_starting, set by
+// qf_update for the step it runs). The callers pass 1 / tau: in the firmware build tau is a
 // constant, so 1 / tau folds at compile time (inside this noinline function it was a float
 // division, ~480 AVR cycles, on every call); the host build divides at the call, as before.
+static uint8_t s_starting;
 __attribute__((noinline)) static float gain(float dt, float inv_tau) {
   const float k = dt * inv_tau;
-  return k > 1.0f ? 1.0f : k;
+  return (s_starting || k > 1.0f) ? 1.0f : k;
 }
 
 // atan2(y, x) to within 1e-5 rad for the heading error (Abramowitz & Stegun 4.4.47 on
 // [0, 1], octant reduction), at about half the cycles of avr-libc's atan2f
 static float atan2_approx(float y, float x) {
-  const float ax = x < 0.0f ? -x : x, ay = y < 0.0f ? -y : y;
-  const float mx = ax > ay ? ax : ay;
-  if (!(mx > 0.0f)) return 0.0f;
-  const float z = (ax > ay ? ay : ax) / mx;
+  const float ax = fabsf(x), ay = fabsf(y);
+  const uint8_t steep = ay > ax;  // reduce to z = min / max in [0, 1]; max > 0: the caller
+  const float z = steep ? ax / ay : ay / ax;  // checked the horizontal field
   const float z2 = z * z;
-  float r = z * (0.9998660f + z2 * (-0.3302995f + z2 * (0.1801410f + z2 * (-0.0851330f +
-                                                                         z2 * 0.0208351f))));
-  if (ay > ax) r = 1.57079632679490f - r;
+  // z (c0 + z2 (c1 + z2 (c2 + z2 (c3 + z2 c4)))), Horner from c4: a loop, for flash
+  static const float C[5] = {0.9998660f, -0.3302995f, 0.1801410f, -0.0851330f, 0.0208351f};
+  float r = C[4];
+  for (int8_t i = 3; i >= 0; i--) r = C[i] + z2 * r;
+  r *= z;
+  if (steep) r = 1.57079632679490f - r;
   if (x < 0.0f) r = 3.14159265358979f - r;
   return y < 0.0f ? -r : r;
 }
@@ -81,9 +98,10 @@ static float atan2_approx(float y, float x) {
 void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3], uint8_t mag_ok,
                float dt QF_PARAMS_ARG) {
   const float an = sqrtf(sq3(a));
+  const uint8_t mag_flags = f->flags & (QF_FLAG_MAG_USED | QF_FLAG_MAG_REJECTED);
   f->flags = 0;
   if (!(an > 0.0f)) return;  // no accelerometer direction (all zero or NaN): hold
-  const uint8_t starting = f->init < QF_INIT_STEPS;
+  const uint8_t starting = s_starting = f->init < QF_INIT_STEPS;
   if (starting) f->init++;
 
   // 1. gyro: q <- q * exp(w dt / 2), w = g - b; cos and sin(x)/x by their series to x^4
@@ -93,68 +111,99 @@ void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3],
   const float w2 = sq3(w);
   const float h = 0.5f * dt;
   const float x2 = h * h * w2;
-  const float s = h * (1.0f - x2 * ((1.0f / 6.0f) - x2 * (1.0f / 120.0f)));
-  const float dq[4] = {1.0f - x2 * (0.5f - x2 * (1.0f / 24.0f)), s * w[0], s * w[1], s * w[2]};
+  const float s = h * series(x2, 1.0f / 6.0f, 1.0f / 120.0f);
+  float dq[4] = {series(x2, 0.5f, 1.0f / 24.0f)};
+  for (uint8_t i = 0; i < 3; i++) dq[i + 1] = s * w[i];
   float t[4];
   qmul(f->q, dq, t);
   for (uint8_t i = 0; i < 4; i++) f->q[i] = t[i];
 
   // 2. rest: gyro and accelerometer both steady (within rest_gyr, rest_acc of the samples at
   // which the steady spell began: whatever the bias, and a slow turn moves the accelerometer
-  // away), |a| within rest_acc of 1 g and |w - b| < QF_REST_MAX_RATE, for tau_rest s -> the bias
-  // follows the gyro (learned at rest only)
+  // away), |a| within rest_acc of 1 g and |w - b| < QF_REST_MAX_RATE, for tau_rest s. The
+  // cheap tests first: in motion the spell's distances are not computed
   const float dev = an - 1.0f;
   const float rg = P_(REST_GYR, rest_gyr), ra = P_(REST_ACC, rest_acc);
-  float dg2 = 0.0f, da2 = 0.0f;
-  for (uint8_t i = 0; i < 3; i++) {
-    const float dg = g[i] - f->g_ref[i], da = a[i] - f->a_ref[i];
-    dg2 += dg * dg;
-    da2 += da * da;
+  uint8_t steady = w2 < QF_REST_MAX_RATE * QF_REST_MAX_RATE && within(dev, ra);
+  if (steady) {
+    float dg2 = 0.0f, da2 = 0.0f;
+    for (uint8_t i = 0; i < 3; i++) {
+      const float dg = g[i] - f->g_ref[i], da = a[i] - f->a_ref[i];
+      dg2 += dg * dg;
+      da2 += da * da;
+    }
+    steady = dg2 < rg * rg && da2 < ra * ra;
   }
-  if (dg2 < rg * rg && da2 < ra * ra && w2 < QF_REST_MAX_RATE * QF_REST_MAX_RATE && dev < ra &&
-      dev > -ra) {
+  if (steady) {
     f->t_rest += dt;
+    for (uint8_t i = 0; i < 3; i++) f->g_sum[i] += g[i];
   } else {  // not steady: a new spell may begin here
     f->t_rest = 0.0f;
     for (uint8_t i = 0; i < 3; i++) {
       f->g_ref[i] = g[i];
       f->a_ref[i] = a[i];
+      f->g_sum[i] = 0.0f;
     }
   }
   const float tau_rest = P_(TAU_REST, tau_rest);
-  if (f->t_rest >= tau_rest) {
-    const float k = gain(dt, 1.0f / tau_rest);
-    lowpass3(f->b, g, k);
-    f->flags |= QF_FLAG_REST;
-  }
+  const uint8_t rest = f->t_rest >= tau_rest;
+  if (rest) f->flags |= QF_FLAG_REST;
   // at rest the accelerometer is gravity: tilt and heading corrected QF_REST_SPEEDUP x faster
-  const float dtc = (f->flags & QF_FLAG_REST) ? dt * QF_REST_SPEEDUP : dt;
+  const float dtc = rest ? dt * QF_REST_SPEEDUP : dt;
+  // the bias work (section 5) runs on every QF_BIAS_EVERY-th step after start-up, the
+  // magnetometer's on the others: the two never add up in one step (AVR cycles)
+  const uint8_t bias_step = !starting && !(++f->tick & (QF_BIAS_EVERY - 1));
 
   // 3. accelerometer: every sample into the earth-frame low-pass (a gate on |a| would bias its
   // mean); the tilt correction turns the earth frame about a horizontal axis towards it, with
   // the gain divided by 1 + motion / acc_gate (motion: ||a| - 1| low-passed over tau_lp)
   float v[3];
-  qrot(f->q, a, v);
-  const float kl = starting ? 1.0f : gain(dt, 1.0f / P_(TAU_LP, tau_lp));
+  qrot(f->q + 1, f->q[0], a, v);
+  const float kl = gain(dt, 1.0f / P_(TAU_LP, tau_lp));
   lowpass3(f->lp, v, kl);  // vectors, not directions
-  f->motion += kl * ((dev < 0.0f ? -dev : dev) - f->motion);
+  f->motion += kl * (fabsf(dev) - f->motion);
   f->flags |= QF_FLAG_ACC_USED;
   const float ln = sqrtf(sq3(f->lp));
   const float gate = P_(ACC_GATE, acc_gate);
-  const float ka = (starting ? 1.0f : gain(dtc, 1.0f / P_(TAU_ACC, tau_acc))) * gate /
+  const float ka = gain(dtc, 1.0f / P_(TAU_ACC, tau_acc)) * gate /
                    ((gate + f->motion + QF_EPS) * ln);  // acc_gate = 0: gyro only
   float e[3] = {ka * f->lp[1], -ka * f->lp[0], 0.0f};  // k (lp x z) / |lp|
 
+  // 5. (the bias_step branch above) gyro bias, on bias steps (QF_BIAS_EVERY steps' worth at once). At rest it follows the
+  // gyro. In motion, below QF_BIAS_MAX_RATE, it integrates the corrections (the integral term
+  // of a PI loop, as Mahony's; VQF estimates the bias in motion too): a bias error db turns
+  // the estimate by R db dt a step, which the corrections undo, e = -R db dt, so
+  // b -= (N / tau_bias) R^T e learns db with the time constant tau_bias. e carries the
+  // motion gate of the tilt gain, and no heading part when the field is rejected; every
+  // component stays within QF_BIAS_CLIP
   // 4. magnetometer: heading error = angle of the horizontal earth-frame field from north
   // (+y); corrected about earth z only, when norm and sin(dip) match the reference
-  if (mag_ok) {
-    qrot(f->q, m, v);
+  if (bias_step) {
+    // hold the last step's heading correction (the error moves slowly) and its verdict
+    e[2] = f->e_mag;
+    f->flags |= mag_flags;
+    if (mag_flags & QF_FLAG_MAG_REJECTED) f->t_rej += dt;
+    if (rest) {  // the last QF_BIAS_EVERY gyro samples were all steady (tau_rest >= N dt)
+      for (uint8_t i = 0; i < 3; i++) f->g_sum[i] *= 1.0f / QF_BIAS_EVERY;  // their mean
+      lowpass3(f->b, f->g_sum, gain(QF_BIAS_EVERY * dt, 1.0f / tau_rest));
+    } else if (w2 < QF_BIAS_MAX_RATE * QF_BIAS_MAX_RATE) {
+      qrot(f->q + 1, -f->q[0], e, v);  // R^T e
+      const float kb = (float)QF_BIAS_EVERY / P_(TAU_BIAS, tau_bias);
+      for (uint8_t i = 0; i < 3; i++) {
+        const float bi = f->b[i] - kb * v[i];
+        if (within(bi, QF_BIAS_CLIP)) f->b[i] = bi;
+      }
+    }
+    memset(f->g_sum, 0, sizeof(f->g_sum));
+  } else if (f->e_mag = 0.0f, mag_ok) {
+    qrot(f->q + 1, f->q[0], m, v);
     const float n2 = sq3(m);
-    if (n2 > 0.0f && v[0] * v[0] + v[1] * v[1] > QF_MAG_MIN_HORIZ2 * n2) {  // field not near vertical
+    // field not near vertical (false for a zero or NaN field too)
+    if (v[0] * v[0] + v[1] * v[1] > QF_MAG_MIN_HORIZ2 * n2) {
       const float norm = sqrtf(n2);
       // sin(dip) against the low-passed vertical lp, not the estimate's z: a tilt error (an
       // unseen step, start-up) turns q m and lp alike, so it does not reject the field
-      const float dip = (v[0] * f->lp[0] + v[1] * f->lp[1] + v[2] * f->lp[2]) / (norm * ln);
+      const float dip = dot3(v, f->lp) / (norm * ln);
       if (starting || !(f->m_norm > 0.0f)) {  // start-up or first field: the reference
         f->m_norm = norm;
         f->m_dip = dip;
@@ -163,8 +212,9 @@ void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3],
       const float tol = P_(MAG_NORM, mag_norm) * f->m_norm;
       const float dtol = P_(MAG_DIP, mag_dip);
       const float t_new = P_(T_NEWREF, t_newref);
-      if (dn < tol && dn > -tol && dd < dtol && dd > -dtol) {
-        e[2] = -(starting ? 1.0f : gain(dtc, 1.0f / P_(TAU_MAG, tau_mag))) * atan2_approx(-v[0], v[1]);
+      if (within(dn, tol) && within(dd, dtol)) {
+        e[2] = -gain(dtc, 1.0f / P_(TAU_MAG, tau_mag)) * atan2_approx(-v[0], v[1]);
+        f->e_mag = e[2];
         const float kr = gain(dt, 1.0f / t_new);  // the reference follows slow changes
         f->m_norm += kr * dn;
         f->m_dip += kr * dd;
@@ -182,7 +232,8 @@ void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3],
     }
   }
 
-  // 5. both corrections as one small earth-frame rotation r = [1, e/2]: q <- r q, and the
+
+  // 6. both corrections as one small earth-frame rotation r = [1, e/2]: q <- r q, and the
   // stored low-pass turned with it (first order: lp += e x lp) so it stays in the same frame
   // r q = [w - (e . u) / 2, u + (w e + e x u) / 2] for q = [w, u]
   float c[3];
@@ -198,7 +249,7 @@ void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3],
   float n = 0.0f;
   for (uint8_t i = 0; i < 4; i++) n += t[i] * t[i];
   const float dn = n - 1.0f;
-  n = (dn < QF_RENORM_TOL && dn > -QF_RENORM_TOL) ? 1.0f - 0.5f * dn : 1.0f / sqrtf(n);
+  n = within(dn, QF_RENORM_TOL) ? 1.0f - 0.5f * dn : 1.0f / sqrtf(n);
   for (uint8_t i = 0; i < 4; i++) f->q[i] = t[i] * n;
   cross(e, f->lp, c);
   for (uint8_t i = 0; i < 3; i++) f->lp[i] += c[i];

@@ -50,10 +50,11 @@
 #define QF_DEFAULT_MAG_NORM 0.04f     // relative: reject |m| further than this from the reference
 #define QF_DEFAULT_MAG_DIP 0.04f      // reject sin(dip) further than this from the reference
 #define QF_DEFAULT_T_NEWREF 60.0f     // s: a rejected field this long becomes the reference
+#define QF_DEFAULT_TAU_BIAS 100.0f    // s: time constant of the gyro bias learned in motion
 
 struct QfParams {
   float tau_lp, tau_acc, tau_mag, acc_gate, rest_gyr, rest_acc, tau_rest, mag_norm, mag_dip,
-      t_newref;
+      t_newref, tau_bias;
 };
 
 // Fixed constants (not tuned; the Python mirror reads them from here under the same names).
@@ -65,6 +66,11 @@ struct QfParams {
 #define QF_MAG_MIN_HORIZ2 0.01f  // (horizontal / |m|)^2 below this: field too near vertical
                                  // (within 6 deg) for a heading
 #define QF_RENORM_TOL 1.0e-4f    // |q|^2 - 1 within this: one Newton step renormalises
+#define QF_BIAS_EVERY 8          // bias work every 8th step (a power of 2), none on the
+                                 // magnetometer's: the AVR's worst step stays short
+#define QF_BIAS_MAX_RATE 1.0f    // rad/s: above this |w - b| no bias is learned in motion
+#define QF_BIAS_CLIP 0.35f       // rad/s: the bias learned in motion stays within this per
+                                 // axis (the MPU6050's zero-rate tolerance, +-20 deg/s)
 #define QF_EPS 1.0e-6f           // g: keeps acc_gate / (acc_gate + motion) finite at 0 / 0
 
 // Flags of the last update (QFilter.flags).
@@ -79,12 +85,15 @@ struct QFilter {
   float lp[3];         // low-passed specific force in the estimate's earth frame (g)
   float g_ref[3];      // gyro at the start of the steady spell (rest detection)
   float a_ref[3];      // accelerometer (sensor frame) likewise
+  float g_sum[3];      // sum of the steady gyro samples since the last bias step
   float motion;        // ||a| - 1| low-passed over tau_lp (g): the linear-acceleration level
   float m_norm, m_dip;  // magnetometer reference: norm and sin(dip) = m_E . lp / (|m| |lp|)
   float t_rest;        // s at rest so far
   float t_rej;         // s of continuous magnetometer rejection
+  float e_mag;         // heading correction of the last step (rad), held on bias steps
   uint8_t init;        // steps taken, up to QF_INIT_STEPS (start-up: full-gain corrections)
   uint8_t flags;       // QF_FLAG_* of the last update
+  uint8_t tick;        // steps modulo 256: every QF_BIAS_EVERY-th is a bias step
 };
 
 #ifdef QF_RUNTIME_PARAMS

@@ -64,7 +64,8 @@ import numpy as np
 from thesis_lib.paths import FIRMWARE
 from thesis_lib.estimators.orientation import quat
 
-__all__ = ["PARAM_NAMES", "DEFAULTS", "CONSTANTS", "QF_INIT_STEPS", "QF_REST_MAX_RATE", "QF_REST_SPEEDUP", "QF_MAG_MIN_HORIZ2", "QF_RENORM_TOL", "QF_EPS", "FLAG_ACC_USED",
+__all__ = ["PARAM_NAMES", "DEFAULTS", "CONSTANTS", "QF_INIT_STEPS", "QF_REST_MAX_RATE", "QF_REST_SPEEDUP", "QF_MAG_MIN_HORIZ2", "QF_RENORM_TOL", "QF_EPS", "QF_BIAS_EVERY",
+           "QF_BIAS_MAX_RATE", "QF_BIAS_CLIP", "FLAG_ACC_USED",
            "FLAG_MAG_USED", "FLAG_REST", "FLAG_MAG_REJECTED", "OnboardLibraryError",
            "library_path", "library", "run", "reference", "read_header", "MAKE_COMMAND"]
 
@@ -72,7 +73,7 @@ SOURCE = FIRMWARE / "basecomp" / "qfilter.cpp"
 HEADER = FIRMWARE / "basecomp" / "qfilter.h"
 MAKE_COMMAND = "make -C firmware qfilter-lib"
 PARAM_NAMES = ("tau_lp", "tau_acc", "tau_mag", "acc_gate", "rest_gyr", "rest_acc", "tau_rest",
-               "mag_norm", "mag_dip", "t_newref")
+               "mag_norm", "mag_dip", "t_newref", "tau_bias")
 """The run-time parameters, in the order of ``struct QfParams``; ``QF_DEFAULT_<NAME>`` each."""
 
 _DEFINE = re.compile(r"^#define\s+(QF_[A-Z0-9_]+)\s+([-+0-9.eExX]+?)f?(?:\s|$)", re.M)
@@ -112,6 +113,15 @@ QF_RENORM_TOL = CONSTANTS["QF_RENORM_TOL"]
 """||q|² − 1| below which the C renormalises by one Newton step (the mirror divides exactly)."""
 QF_EPS = CONSTANTS["QF_EPS"]
 """g: keeps ``acc_gate / (acc_gate + motion)`` finite when both are 0."""
+QF_BIAS_EVERY = int(CONSTANTS["QF_BIAS_EVERY"])
+"""The bias is updated on every ``QF_BIAS_EVERY``-th step after start-up (with that many steps'
+worth of gain), and those steps take no magnetometer sample (their heading correction is the
+last step's, held): on the AVR the two never add up in one step."""
+QF_BIAS_MAX_RATE = CONSTANTS["QF_BIAS_MAX_RATE"]
+"""rad/s: above this |ω − b| no bias is learned in motion."""
+QF_BIAS_CLIP = CONSTANTS["QF_BIAS_CLIP"]
+"""rad/s: a bias learned in motion stays within this per axis (an update that would leave it
+is dropped): the MPU6050's ±20 °/s zero-rate tolerance."""
 FLAG_ACC_USED, FLAG_MAG_USED, FLAG_REST, FLAG_MAG_REJECTED = (
     int(CONSTANTS[f"QF_FLAG_{n}"]) for n in ("ACC_USED", "MAG_USED", "REST", "MAG_REJECTED"))
 
@@ -185,7 +195,7 @@ def _params(params: dict) -> dict[str, float]:
     if unknown:
         raise TypeError(f"onboard: unknown parameter(s) {sorted(unknown)}; known: {PARAM_NAMES}")
     p = {**DEFAULTS, **{k: float(v) for k, v in params.items()}}
-    for k in ("tau_lp", "tau_acc", "tau_mag", "tau_rest", "t_newref"):
+    for k in ("tau_lp", "tau_acc", "tau_mag", "tau_rest", "t_newref", "tau_bias"):
         if not p[k] > 0:
             raise ValueError(f"onboard: {k} must be > 0 s, got {p[k]!r}")
     for k in ("acc_gate", "rest_gyr", "rest_acc", "mag_norm", "mag_dip"):
@@ -288,10 +298,13 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
     lp = _Z.copy()                  # low-passed earth-frame specific force (g)
     g_ref = np.zeros(3)             # gyro at the start of the steady spell
     a_ref = np.zeros(3)             # accelerometer (sensor frame) likewise
+    g_sum = np.zeros(3)             # sum of the steady gyro samples since the last bias step
     motion = 0.0                    # ||a| - 1| low-passed over tau_lp
     ref_norm = ref_dip = 0.0        # magnetometer reference
     t_rest = t_rej = 0.0
-    steps = 0
+    e_mag = 0.0                     # heading correction of the last step, held on bias steps
+    mag_flags = 0                   # and its FLAG_MAG_* verdict
+    steps = tick = 0
     for k in range(n):
         step = float(d) if dts is None else float(dts[k])
         an = float(np.linalg.norm(a[k]))
@@ -311,13 +324,18 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
                       and w_rate < QF_REST_MAX_RATE and abs(dev) < p["rest_acc"])
             if steady:
                 t_rest += step
+                g_sum = g_sum + g[k]
             else:                   # not steady: a new spell may begin here
                 t_rest = 0.0
-                g_ref, a_ref = g[k].copy(), a[k].copy()
-            if t_rest >= p["tau_rest"]:
-                b = b + min(step / p["tau_rest"], 1.0) * (g[k] - b)
+                g_ref, a_ref, g_sum = g[k].copy(), a[k].copy(), np.zeros(3)
+            rest = t_rest >= p["tau_rest"]
+            if rest:
                 fl |= FLAG_REST
-            fast = QF_REST_SPEEDUP if fl & FLAG_REST else 1.0
+            fast = QF_REST_SPEEDUP if rest else 1.0
+            bias_step = False
+            if not starting:
+                tick += 1
+                bias_step = tick % QF_BIAS_EVERY == 0
 
             def gain_c(tau):        # the corrections' gain, faster at rest
                 return 1.0 if starting else min(fast * step / tau, 1.0)
@@ -328,30 +346,49 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
             fl |= FLAG_ACC_USED
             ka = gain_c(p["tau_acc"]) * p["acc_gate"] / (p["acc_gate"] + motion + QF_EPS)
             e = ka * np.cross(lp, _Z) / np.linalg.norm(lp)
-            if m is not None:
+            if bias_step:
+                e[2] = e_mag        # the last step's heading correction and verdict, held
+                fl |= mag_flags
+                if mag_flags & FLAG_MAG_REJECTED:
+                    t_rej += step
+                if rest:            # at rest the bias follows the gyro's mean since the last
+                    mean = g_sum / QF_BIAS_EVERY
+                    b = b + min(QF_BIAS_EVERY * step / p["tau_rest"], 1.0) * (mean - b)
+                elif w_rate < QF_BIAS_MAX_RATE:
+                    # in motion: the integral of the corrections, e = -R db dt
+                    b_new = b - QF_BIAS_EVERY / p["tau_bias"] * quat.rotate(quat.conjugate(q), e)
+                    b = np.where(np.abs(b_new) < QF_BIAS_CLIP, b_new, b)
+                g_sum = np.zeros(3)
+            elif m is not None:
+                e_mag = 0.0
+                mag_flags = 0
                 me = quat.rotate(q, m[k])
                 norm = float(np.linalg.norm(m[k]))
-                if norm > 0 and me[0] ** 2 + me[1] ** 2 > QF_MAG_MIN_HORIZ2 * norm ** 2:
+                if me[0] ** 2 + me[1] ** 2 > QF_MAG_MIN_HORIZ2 * norm ** 2:
                     dip = float(me @ lp) / (norm * float(np.linalg.norm(lp)))
                     if starting or not ref_norm > 0:
                         ref_norm, ref_dip = norm, dip
                     if (abs(norm - ref_norm) < p["mag_norm"] * ref_norm
                             and abs(dip - ref_dip) < p["mag_dip"]):
-                        e[2] = -gain_c(p["tau_mag"]) * math.atan2(-me[0], me[1])
+                        e[2] = e_mag = -gain_c(p["tau_mag"]) * math.atan2(-me[0], me[1])
                         kr = step / p["t_newref"]
                         ref_norm += kr * (norm - ref_norm)
                         ref_dip += kr * (dip - ref_dip)
                         t_rej = 0.0
                         fl |= FLAG_MAG_USED
+                        mag_flags = FLAG_MAG_USED
                     else:
                         t_rej += step
                         fl |= FLAG_MAG_REJECTED
+                        mag_flags = FLAG_MAG_REJECTED
                         if t_rej >= p["t_newref"]:
                             ref_norm, ref_dip, t_rej = norm, dip, 0.0
             r = _small_rotation(e)
             q = quat.multiply(r, q)
             q = q / np.linalg.norm(q)
             lp = quat.rotate(r, lp)
+        else:                       # no direction: nothing changes, and no verdict to hold
+            mag_flags = 0
         out[k] = q
         bias_out[k] = b
         flags_out[k] = fl
