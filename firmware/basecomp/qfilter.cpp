@@ -60,11 +60,6 @@ __attribute__((noinline)) static void lowpass3(float y[3], const float x[3], flo
   for (uint8_t i = 0; i < 3; i++) y[i] += k * (x[i] - y[i]);
 }
 
-// 1 - x2 (c2 - x2 c4): the series of cos x and sin(x) / x in x2 = x^2. One copy: flash
-__attribute__((noinline)) static float series(float x2, float c2, float c4) {
-  return 1.0f - x2 * (c2 - x2 * c4);
-}
-
 // |x| < tol. One copy for all symmetric tests: flash
 __attribute__((noinline)) static uint8_t within(float x, float tol) { return x < tol && x > -tol; }
 
@@ -95,7 +90,7 @@ static float atan2_approx(float y, float x) {
   return y < 0.0f ? -r : r;
 }
 
-void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3], uint8_t mag_ok,
+__attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3], uint8_t mag_ok,
                float dt QF_PARAMS_ARG) {
   const float an = sqrtf(sq3(a));
   const uint8_t mag_flags = f->flags & (QF_FLAG_MAG_USED | QF_FLAG_MAG_REJECTED);
@@ -111,8 +106,8 @@ void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3],
   const float w2 = sq3(w);
   const float h = 0.5f * dt;
   const float x2 = h * h * w2;
-  const float s = h * series(x2, 1.0f / 6.0f, 1.0f / 120.0f);
-  float dq[4] = {series(x2, 0.5f, 1.0f / 24.0f)};
+  const float s = h * (1.0f - x2 * ((1.0f / 6.0f) - x2 * (1.0f / 120.0f)));
+  float dq[4] = {1.0f - x2 * (0.5f - x2 * (1.0f / 24.0f))};
   for (uint8_t i = 0; i < 3; i++) dq[i + 1] = s * w[i];
   float t[4];
   qmul(f->q, dq, t);
@@ -257,11 +252,12 @@ void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3],
 
 void qf_euler(const QFilter* f, float* roll, float* pitch, float* yaw) {
   const float w = f->q[0], x = f->q[1], y = f->q[2], z = f->q[3];
-  *roll = atan2f(2.0f * (w * x + y * z), 1.0f - 2.0f * (x * x + y * y));
+  // atan2 of half of both arguments: the same quotient exactly (halving is exact), 2 mul fewer
+  *roll = atan2f(w * x + y * z, 0.5f - (x * x + y * y));
   const float sp = 2.0f * (w * y - z * x);
   const float cp2 = 1.0f - sp * sp;
   *pitch = atan2f(sp, cp2 > 0.0f ? sqrtf(cp2) : 0.0f);
-  *yaw = atan2f(2.0f * (w * z + x * y), 1.0f - 2.0f * (y * y + z * z));
+  *yaw = atan2f(w * z + x * y, 0.5f - (y * y + z * z));
 }
 
 #ifdef QF_RUNTIME_PARAMS
