@@ -65,7 +65,7 @@ from thesis_lib.paths import FIRMWARE
 from thesis_lib.estimators.orientation import quat
 
 __all__ = ["PARAM_NAMES", "DEFAULTS", "CONSTANTS", "QF_INIT_STEPS", "QF_REST_MAX_RATE", "QF_REST_SPEEDUP", "QF_MAG_MIN_HORIZ2", "QF_RENORM_TOL", "QF_EPS", "QF_BIAS_EVERY",
-           "QF_BIAS_MAX_RATE", "QF_BIAS_CLIP", "FLAG_ACC_USED",
+           "QF_BIAS_MAX_RATE", "QF_BIAS_TAU0", "QF_BIAS_CLIP", "FLAG_ACC_USED",
            "FLAG_MAG_USED", "FLAG_REST", "FLAG_MAG_REJECTED", "OnboardLibraryError",
            "library_path", "library", "run", "reference", "read_header", "MAKE_COMMAND"]
 
@@ -119,6 +119,9 @@ worth of gain), and those steps take no magnetometer sample (their heading corre
 last step's, held): on the AVR the two never add up in one step."""
 QF_BIAS_MAX_RATE = CONSTANTS["QF_BIAS_MAX_RATE"]
 """rad/s: above this |ω − b| no bias is learned in motion."""
+QF_BIAS_TAU0 = CONSTANTS["QF_BIAS_TAU0"]
+"""s: the time constant of the first bias learned in motion (it grows by the time learned, up
+to ``tau_bias``; a rest sets it to ``tau_bias``)."""
 QF_BIAS_CLIP = CONSTANTS["QF_BIAS_CLIP"]
 """rad/s: a bias learned in motion stays within this per axis (an update that would leave it
 is dropped): the MPU6050's ±20 °/s zero-rate tolerance."""
@@ -304,6 +307,7 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
     t_rest = t_rej = 0.0
     e_mag = 0.0                     # heading correction of the last step, held on bias steps
     mag_flags = 0                   # and its FLAG_MAG_* verdict
+    t_bias = 0.0                    # s of bias learned in motion (tau_bias after a rest)
     steps = tick = 0
     for k in range(n):
         step = float(d) if dts is None else float(dts[k])
@@ -354,9 +358,16 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
                 if rest:            # at rest the bias follows the gyro's mean since the last
                     mean = g_sum / QF_BIAS_EVERY
                     b = b + min(QF_BIAS_EVERY * step / p["tau_rest"], 1.0) * (mean - b)
+                    t_bias = p["tau_bias"]
                 elif w_rate < QF_BIAS_MAX_RATE:
-                    # in motion: the integral of the corrections, e = -R db dt
-                    b_new = b - QF_BIAS_EVERY / p["tau_bias"] * quat.rotate(quat.conjugate(q), e)
+                    # in motion: the integral of the corrections, e = -R db dt, with the time
+                    # constant QF_BIAS_TAU0 + (time learned so far), at most tau_bias
+                    tau = QF_BIAS_TAU0 + t_bias
+                    if tau < p["tau_bias"]:
+                        t_bias += QF_BIAS_EVERY * step
+                    else:
+                        tau = p["tau_bias"]
+                    b_new = b - QF_BIAS_EVERY / tau * quat.rotate(quat.conjugate(q), e)
                     b = np.where(np.abs(b_new) < QF_BIAS_CLIP, b_new, b)
                 g_sum = np.zeros(3)
             elif m is not None:
