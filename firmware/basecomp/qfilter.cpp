@@ -73,20 +73,22 @@ __attribute__((noinline)) static float gain(float dt, float inv_tau) {
   return (s_starting || k > 1.0f) ? 1.0f : k;
 }
 
-// atan2(y, x) to within 1e-5 rad for the heading error (Abramowitz & Stegun 4.4.47 on
-// [0, 1], octant reduction), at about half the cycles of avr-libc's atan2f
-static float atan2_approx(float y, float x) {
+// atan2(y, x) / 2 to within 0.5e-5 rad for the heading error (Abramowitz & Stegun 4.4.47 on
+// [0, 1], octant reduction; every constant halved, so every result is exactly half the full
+// angle's), at about half the cycles of avr-libc's atan2f
+static float atan2_half(float y, float x) {
   const float ax = fabsf(x), ay = fabsf(y);
   const uint8_t steep = ay > ax;  // reduce to z = min / max in [0, 1]; max > 0: the caller
   const float z = steep ? ax / ay : ay / ax;  // checked the horizontal field
   const float z2 = z * z;
   // z (c0 + z2 (c1 + z2 (c2 + z2 (c3 + z2 c4)))), Horner from c4: a loop, for flash
-  static const float C[5] = {0.9998660f, -0.3302995f, 0.1801410f, -0.0851330f, 0.0208351f};
+  static const float C[5] = {0.5f * 0.9998660f, 0.5f * -0.3302995f, 0.5f * 0.1801410f,
+                             0.5f * -0.0851330f, 0.5f * 0.0208351f};
   float r = C[4];
   for (int8_t i = 3; i >= 0; i--) r = C[i] + z2 * r;
   r *= z;
-  if (steep) r = 1.57079632679490f - r;
-  if (x < 0.0f) r = 3.14159265358979f - r;
+  if (steep) r = 0.5f * 1.57079632679490f - r;
+  if (x < 0.0f) r = 0.5f * 3.14159265358979f - r;
   return y < 0.0f ? -r : r;
 }
 
@@ -160,9 +162,11 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
   f->flags |= QF_FLAG_ACC_USED;
   const float ln = sqrtf(sq3(f->lp));
   const float gate = P_(ACC_GATE, acc_gate);
-  const float ka = gain(dtc, 1.0f / P_(TAU_ACC, tau_acc)) * gate /
+  // eh = e / 2, half the correction's rotation vector e = k (lp x z) / |lp| (halving is exact
+  // and saves the halving of section 6)
+  const float kh = gain(dtc, 1.0f / P_(TAU_ACC, tau_acc)) * (0.5f * gate) /
                    ((gate + f->motion + QF_EPS) * ln);  // acc_gate = 0: gyro only
-  float e[3] = {ka * f->lp[1], -ka * f->lp[0], 0.0f};  // k (lp x z) / |lp|
+  float eh[3] = {kh * f->lp[1], -kh * f->lp[0], 0.0f};
 
   // 5. (the bias_step branch above) gyro bias, on bias steps (QF_BIAS_EVERY steps' worth at once). At rest it follows the
   // gyro. In motion, below QF_BIAS_MAX_RATE, it integrates the corrections (the integral term
@@ -175,7 +179,7 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
   // (+y); corrected about earth z only, when norm and sin(dip) match the reference
   if (bias_step) {
     // hold the last step's heading correction (the error moves slowly) and its verdict
-    e[2] = f->e_mag;
+    eh[2] = f->h_mag;
     f->flags |= mag_flags;
     if (mag_flags & QF_FLAG_MAG_REJECTED) f->t_rej += dt;
     const float tau_bias = P_(TAU_BIAS, tau_bias);
@@ -184,19 +188,19 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
       lowpass3(f->b, f->g_sum, gain(QF_BIAS_EVERY * dt, 1.0f / tau_rest));
       f->t_bias = tau_bias;  // a bias measured at rest: learn slowly in motion
     } else if (w2 < QF_BIAS_MAX_RATE * QF_BIAS_MAX_RATE) {
-      qrot(f->q + 1, -f->q[0], e, v);  // R^T e
+      qrot(f->q + 1, -f->q[0], eh, v);  // R^T e / 2
       // time constant QF_BIAS_TAU0 + t_bias, t_bias the time learned so far, up to tau_bias:
       // fast while the bias is unknown (never at rest since power-up), then slow
       float tau = QF_BIAS_TAU0 + f->t_bias;
       if (tau < tau_bias) f->t_bias += QF_BIAS_EVERY * dt; else tau = tau_bias;
-      const float kb = (float)QF_BIAS_EVERY / tau;
+      const float kb = 2.0f * QF_BIAS_EVERY / tau;  // v is R^T e / 2
       for (uint8_t i = 0; i < 3; i++) {
         const float bi = f->b[i] - kb * v[i];
         if (within(bi, QF_BIAS_CLIP)) f->b[i] = bi;
       }
     }
     memset(f->g_sum, 0, sizeof(f->g_sum));
-  } else if (f->e_mag = 0.0f, mag_ok) {
+  } else if (f->h_mag = 0.0f, mag_ok) {
     qrot(f->q + 1, f->q[0], m, v);
     const float n2 = sq3(m);
     // field not near vertical (false for a zero or NaN field too)
@@ -214,8 +218,8 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
       const float dtol = P_(MAG_DIP, mag_dip);
       const float t_new = P_(T_NEWREF, t_newref);
       if (within(dn, tol) && within(dd, dtol)) {
-        e[2] = -gain(dtc, 1.0f / P_(TAU_MAG, tau_mag)) * atan2_approx(-v[0], v[1]);
-        f->e_mag = e[2];
+        eh[2] = -gain(dtc, 1.0f / P_(TAU_MAG, tau_mag)) * atan2_half(-v[0], v[1]);
+        f->h_mag = eh[2];
         const float kr = gain(dt, 1.0f / t_new);  // the reference follows slow changes
         f->m_norm += kr * dn;
         f->m_dip += kr * dd;
@@ -238,11 +242,11 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
   // stored low-pass turned with it (first order: lp += e x lp) so it stays in the same frame
   // r q = [w - (e . u) / 2, u + (w e + e x u) / 2] for q = [w, u]
   float c[3];
-  cross(e, f->q + 1, c);
+  cross(eh, f->q + 1, c);
   t[0] = f->q[0];
   for (uint8_t i = 0; i < 3; i++) {
-    t[0] -= 0.5f * e[i] * f->q[i + 1];
-    t[i + 1] = f->q[i + 1] + 0.5f * (f->q[0] * e[i] + c[i]);
+    t[0] -= eh[i] * f->q[i + 1];
+    t[i + 1] = f->q[i + 1] + (f->q[0] * eh[i] + c[i]);
   }
   // renormalise: q was a unit quaternion and the step is small, so |t|^2 = 1 + d with tiny d
   // and one Newton step from 1, 1 / sqrt(1 + d) ~ 1 - d / 2, is exact to 3/8 d^2 (< 4e-9 for
@@ -252,8 +256,8 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
   const float dn = n - 1.0f;
   n = within(dn, QF_RENORM_TOL) ? 1.0f - 0.5f * dn : 1.0f / sqrtf(n);
   for (uint8_t i = 0; i < 4; i++) f->q[i] = t[i] * n;
-  cross(e, f->lp, c);
-  for (uint8_t i = 0; i < 3; i++) f->lp[i] += c[i];
+  cross(eh, f->lp, c);
+  for (uint8_t i = 0; i < 3; i++) f->lp[i] += c[i] + c[i];  // e x lp = 2 eh x lp
 }
 
 void qf_euler(const QFilter* f, float* roll, float* pitch, float* yaw) {

@@ -91,7 +91,7 @@ struct QFilter {
   float m_norm, m_dip;  // magnetometer reference: norm and sin(dip) = m_E . lp / (|m| |lp|)
   float t_rest;        // s at rest so far
   float t_rej;         // s of continuous magnetometer rejection
-  float e_mag;         // heading correction of the last step (rad), held on bias steps
+  float h_mag;         // half the last step's heading correction (rad), held on bias steps
   float t_bias;        // s of bias learned in motion (tau_bias after a rest), up to tau_bias
   uint8_t init;        // steps taken, up to QF_INIT_STEPS (start-up: full-gain corrections)
   uint8_t flags;       // QF_FLAG_* of the last update
