@@ -182,18 +182,15 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
     eh[2] = f->h_mag;
     f->flags |= mag_flags;
     if (mag_flags & QF_FLAG_MAG_REJECTED) f->t_rej += dt;
-    const float tau_bias = P_(TAU_BIAS, tau_bias);
     if (rest) {  // the last QF_BIAS_EVERY gyro samples were all steady (tau_rest >= N dt)
       for (uint8_t i = 0; i < 3; i++) f->g_sum[i] *= 1.0f / QF_BIAS_EVERY;  // their mean
       lowpass3(f->b, f->g_sum, gain(QF_BIAS_EVERY * dt, 1.0f / tau_rest));
-      f->t_bias = tau_bias;  // a bias measured at rest: learn slowly in motion
+      f->rested = 1;  // a bias measured at rest: from now on learned slowly in motion
     } else if (w2 < QF_BIAS_MAX_RATE * QF_BIAS_MAX_RATE) {
       qrot(f->q + 1, -f->q[0], eh, v);  // R^T e / 2
-      // time constant QF_BIAS_TAU0 + t_bias, t_bias the time learned so far, up to tau_bias:
-      // fast while the bias is unknown (never at rest since power-up), then slow
-      float tau = QF_BIAS_TAU0 + f->t_bias;
-      if (tau < tau_bias) f->t_bias += QF_BIAS_EVERY * dt; else tau = tau_bias;
-      const float kb = 2.0f * QF_BIAS_EVERY / tau;  // v is R^T e / 2
+      // time constant QF_BIAS_TAU0 while the bias was never measured at rest (a ship that
+      // left port powered up), then tau_bias
+      const float kb = 2.0f * QF_BIAS_EVERY / (f->rested ? P_(TAU_BIAS, tau_bias) : QF_BIAS_TAU0);
       for (uint8_t i = 0; i < 3; i++) {
         const float bi = f->b[i] - kb * v[i];
         if (within(bi, QF_BIAS_CLIP)) f->b[i] = bi;

@@ -69,7 +69,7 @@ struct QfParams {
 #define QF_BIAS_EVERY 8          // bias work every 8th step (a power of 2), none on the
                                  // magnetometer's: the AVR's worst step stays short
 #define QF_BIAS_MAX_RATE 1.0f    // rad/s: above this |w - b| no bias is learned in motion
-#define QF_BIAS_TAU0 5.0f       // s: time constant of the first bias learned in motion
+#define QF_BIAS_TAU0 10.0f        // s: the bias's time constant in motion until a rest
 #define QF_BIAS_CLIP 0.35f       // rad/s: the bias learned in motion stays within this per
                                  // axis (the MPU6050's zero-rate tolerance, +-20 deg/s)
 #define QF_EPS 1.0e-6f           // g: keeps acc_gate / (acc_gate + motion) finite at 0 / 0
@@ -92,10 +92,10 @@ struct QFilter {
   float t_rest;        // s at rest so far
   float t_rej;         // s of continuous magnetometer rejection
   float h_mag;         // half the last step's heading correction (rad), held on bias steps
-  float t_bias;        // s of bias learned in motion (tau_bias after a rest), up to tau_bias
   uint8_t init;        // steps taken, up to QF_INIT_STEPS (start-up: full-gain corrections)
   uint8_t flags;       // QF_FLAG_* of the last update
   uint8_t tick;        // steps modulo 256: every QF_BIAS_EVERY-th is a bias step
+  uint8_t rested;      // 1 once a rest has measured the bias (then tau_bias in motion)
 };
 
 #ifdef QF_RUNTIME_PARAMS

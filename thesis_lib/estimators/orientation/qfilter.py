@@ -307,7 +307,7 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
     t_rest = t_rej = 0.0
     e_mag = 0.0                     # heading correction of the last step, held on bias steps
     mag_flags = 0                   # and its FLAG_MAG_* verdict
-    t_bias = 0.0                    # s of bias learned in motion (tau_bias after a rest)
+    rested = False                  # a rest has measured the bias
     steps = tick = 0
     for k in range(n):
         step = float(d) if dts is None else float(dts[k])
@@ -358,15 +358,11 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
                 if rest:            # at rest the bias follows the gyro's mean since the last
                     mean = g_sum / QF_BIAS_EVERY
                     b = b + min(QF_BIAS_EVERY * step / p["tau_rest"], 1.0) * (mean - b)
-                    t_bias = p["tau_bias"]
+                    rested = True   # from now on the bias is learned slowly in motion
                 elif w_rate < QF_BIAS_MAX_RATE:
                     # in motion: the integral of the corrections, e = -R db dt, with the time
-                    # constant QF_BIAS_TAU0 + (time learned so far), at most tau_bias
-                    tau = QF_BIAS_TAU0 + t_bias
-                    if tau < p["tau_bias"]:
-                        t_bias += QF_BIAS_EVERY * step
-                    else:
-                        tau = p["tau_bias"]
+                    # constant QF_BIAS_TAU0 until a rest has measured the bias, then tau_bias
+                    tau = p["tau_bias"] if rested else QF_BIAS_TAU0
                     b_new = b - QF_BIAS_EVERY / tau * quat.rotate(quat.conjugate(q), e)
                     b = np.where(np.abs(b_new) < QF_BIAS_CLIP, b_new, b)
                 g_sum = np.zeros(3)
