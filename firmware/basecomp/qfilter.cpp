@@ -55,6 +55,11 @@ void qf_init(QFilter* f) {
   f->lp[2] = 1.0f;
 }
 
+// y += k x for 3-vectors (both bias updates). One copy: flash
+__attribute__((noinline)) static void axpy3(float y[3], const float x[3], float k) {
+  for (uint8_t i = 0; i < 3; i++) y[i] += k * x[i];
+}
+
 // y += k (x - y) for 3-vectors. One copy for all low-passes: flash
 __attribute__((noinline)) static void lowpass3(float y[3], const float x[3], float k) {
   for (uint8_t i = 0; i < 3; i++) y[i] += k * (x[i] - y[i]);
@@ -133,7 +138,7 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
   }
   if (steady) {
     f->t_rest += dt;
-    for (uint8_t i = 0; i < 3; i++) f->g_sum[i] += g[i];
+    for (uint8_t i = 0; i < 3; i++) f->g_sum[i] += w[i];  // g - b, b fixed between bias steps
   } else {  // not steady: a new spell may begin here
     f->t_rest = 0.0f;
     for (uint8_t i = 0; i < 3; i++) {
@@ -168,36 +173,36 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
                    ((gate + f->motion + QF_EPS) * ln);  // acc_gate = 0: gyro only
   float eh[3] = {kh * f->lp[1], -kh * f->lp[0], 0.0f};
 
-  // 5. (the bias_step branch above) gyro bias, on bias steps (QF_BIAS_EVERY steps' worth at once). At rest it follows the
-  // gyro. In motion, below QF_BIAS_MAX_RATE, it integrates the corrections (the integral term
-  // of a PI loop, as Mahony's; VQF estimates the bias in motion too): a bias error db turns
-  // the estimate by R db dt a step, which the corrections undo, e = -R db dt, so
-  // b -= (N / tau_bias) R^T e learns db with the time constant tau_bias. e carries the
-  // motion gate of the tilt gain, and no heading part when the field is rejected; every
-  // component stays within QF_BIAS_CLIP
-  // 4. magnetometer: heading error = angle of the horizontal earth-frame field from north
-  // (+y); corrected about earth z only, when norm and sin(dip) match the reference
+  // 4. on bias steps, 5. the gyro bias (QF_BIAS_EVERY steps' worth at once); on the other
+  // steps 4. the magnetometer.
+  // 5. At rest the bias follows the mean of the gyro since the last bias step. In motion,
+  // below QF_BIAS_MAX_RATE, it integrates the corrections (the integral term of a PI loop, as
+  // Mahony's; VQF estimates the bias in motion too): a bias error db turns the estimate by
+  // R db dt a step, which the corrections undo, e = -R db dt, so b -= (N / tau) R^T e learns db
+  // with the time constant tau: QF_BIAS_TAU0 until a rest has measured the bias, tau_bias
+  // after. e carries the motion gate of the tilt gain, and no heading part when the field is
+  // rejected; the rate gate also bounds the bias learned (within QF_BIAS_MAX_RATE of g)
   if (bias_step) {
     // hold the last step's heading correction (the error moves slowly) and its verdict
     eh[2] = f->h_mag;
     f->flags |= mag_flags;
     if (mag_flags & QF_FLAG_MAG_REJECTED) f->t_rej += dt;
     if (rest) {  // the last QF_BIAS_EVERY gyro samples were all steady (tau_rest >= N dt)
-      for (uint8_t i = 0; i < 3; i++) f->g_sum[i] *= 1.0f / QF_BIAS_EVERY;  // their mean
-      lowpass3(f->b, f->g_sum, gain(QF_BIAS_EVERY * dt, 1.0f / tau_rest));
+      // b += k (mean of g - b): the bias follows the gyro's mean
+      axpy3(f->b, f->g_sum, gain(QF_BIAS_EVERY * dt, 1.0f / tau_rest) * (1.0f / QF_BIAS_EVERY));
       f->rested = 1;  // a bias measured at rest: from now on learned slowly in motion
     } else if (w2 < QF_BIAS_MAX_RATE * QF_BIAS_MAX_RATE) {
       qrot(f->q + 1, -f->q[0], eh, v);  // R^T e / 2
-      // time constant QF_BIAS_TAU0 while the bias was never measured at rest (a ship that
-      // left port powered up), then tau_bias
-      const float kb = 2.0f * QF_BIAS_EVERY / (f->rested ? P_(TAU_BIAS, tau_bias) : QF_BIAS_TAU0);
-      for (uint8_t i = 0; i < 3; i++) {
-        const float bi = f->b[i] - kb * v[i];
-        if (within(bi, QF_BIAS_CLIP)) f->b[i] = bi;
-      }
+      // tau = QF_BIAS_TAU0 while the bias was never measured at rest (a ship that left port
+      // powered up), then tau_bias
+      // (each quotient a constant in the firmware; v is R^T e / 2)
+      axpy3(f->b, v, f->rested ? -2.0f * QF_BIAS_EVERY / P_(TAU_BIAS, tau_bias)
+                               : -2.0f * QF_BIAS_EVERY / QF_BIAS_TAU0);
     }
     memset(f->g_sum, 0, sizeof(f->g_sum));
   } else if (f->h_mag = 0.0f, mag_ok) {
+    // 4. magnetometer: heading error = angle of the horizontal earth-frame field from north
+    // (+y); corrected about earth z only, when norm and sin(dip) match the reference
     qrot(f->q + 1, f->q[0], m, v);
     const float n2 = sq3(m);
     // field not near vertical (false for a zero or NaN field too)

@@ -69,9 +69,8 @@ struct QfParams {
 #define QF_BIAS_EVERY 8          // bias work every 8th step (a power of 2), none on the
                                  // magnetometer's: the AVR's worst step stays short
 #define QF_BIAS_MAX_RATE 1.0f    // rad/s: above this |w - b| no bias is learned in motion
+                                 // (which also bounds the bias learned: within this of g)
 #define QF_BIAS_TAU0 10.0f        // s: the bias's time constant in motion until a rest
-#define QF_BIAS_CLIP 0.35f       // rad/s: the bias learned in motion stays within this per
-                                 // axis (the MPU6050's zero-rate tolerance, +-20 deg/s)
 #define QF_EPS 1.0e-6f           // g: keeps acc_gate / (acc_gate + motion) finite at 0 / 0
 
 // Flags of the last update (QFilter.flags).
@@ -86,7 +85,7 @@ struct QFilter {
   float lp[3];         // low-passed specific force in the estimate's earth frame (g)
   float g_ref[3];      // gyro at the start of the steady spell (rest detection)
   float a_ref[3];      // accelerometer (sensor frame) likewise
-  float g_sum[3];      // sum of the steady gyro samples since the last bias step
+  float g_sum[3];      // sum of the steady g - b since the last bias step
   float motion;        // ||a| - 1| low-passed over tau_lp (g): the linear-acceleration level
   float m_norm, m_dip;  // magnetometer reference: norm and sin(dip) = m_E . lp / (|m| |lp|)
   float t_rest;        // s at rest so far

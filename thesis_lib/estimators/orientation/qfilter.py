@@ -65,7 +65,7 @@ from thesis_lib.paths import FIRMWARE
 from thesis_lib.estimators.orientation import quat
 
 __all__ = ["PARAM_NAMES", "DEFAULTS", "CONSTANTS", "QF_INIT_STEPS", "QF_REST_MAX_RATE", "QF_REST_SPEEDUP", "QF_MAG_MIN_HORIZ2", "QF_RENORM_TOL", "QF_EPS", "QF_BIAS_EVERY",
-           "QF_BIAS_MAX_RATE", "QF_BIAS_TAU0", "QF_BIAS_CLIP", "FLAG_ACC_USED",
+           "QF_BIAS_MAX_RATE", "QF_BIAS_TAU0", "FLAG_ACC_USED",
            "FLAG_MAG_USED", "FLAG_REST", "FLAG_MAG_REJECTED", "OnboardLibraryError",
            "library_path", "library", "run", "reference", "read_header", "MAKE_COMMAND"]
 
@@ -122,9 +122,6 @@ QF_BIAS_MAX_RATE = CONSTANTS["QF_BIAS_MAX_RATE"]
 QF_BIAS_TAU0 = CONSTANTS["QF_BIAS_TAU0"]
 """s: the time constant of the first bias learned in motion (it grows by the time learned, up
 to ``tau_bias``; a rest sets it to ``tau_bias``)."""
-QF_BIAS_CLIP = CONSTANTS["QF_BIAS_CLIP"]
-"""rad/s: a bias learned in motion stays within this per axis (an update that would leave it
-is dropped): the MPU6050's ±20 °/s zero-rate tolerance."""
 FLAG_ACC_USED, FLAG_MAG_USED, FLAG_REST, FLAG_MAG_REJECTED = (
     int(CONSTANTS[f"QF_FLAG_{n}"]) for n in ("ACC_USED", "MAG_USED", "REST", "MAG_REJECTED"))
 
@@ -301,7 +298,7 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
     lp = _Z.copy()                  # low-passed earth-frame specific force (g)
     g_ref = np.zeros(3)             # gyro at the start of the steady spell
     a_ref = np.zeros(3)             # accelerometer (sensor frame) likewise
-    g_sum = np.zeros(3)             # sum of the steady gyro samples since the last bias step
+    g_sum = np.zeros(3)             # sum of the steady g - b since the last bias step
     motion = 0.0                    # ||a| - 1| low-passed over tau_lp
     ref_norm = ref_dip = 0.0        # magnetometer reference
     t_rest = t_rej = 0.0
@@ -328,7 +325,7 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
                       and w_rate < QF_REST_MAX_RATE and abs(dev) < p["rest_acc"])
             if steady:
                 t_rest += step
-                g_sum = g_sum + g[k]
+                g_sum = g_sum + (g[k] - b)  # b is fixed between bias steps
             else:                   # not steady: a new spell may begin here
                 t_rest = 0.0
                 g_ref, a_ref, g_sum = g[k].copy(), a[k].copy(), np.zeros(3)
@@ -356,15 +353,14 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
                 if mag_flags & FLAG_MAG_REJECTED:
                     t_rej += step
                 if rest:            # at rest the bias follows the gyro's mean since the last
-                    mean = g_sum / QF_BIAS_EVERY
-                    b = b + min(QF_BIAS_EVERY * step / p["tau_rest"], 1.0) * (mean - b)
+                    k_rest = min(QF_BIAS_EVERY * step / p["tau_rest"], 1.0)
+                    b = b + k_rest * g_sum / QF_BIAS_EVERY     # k (mean(g) - b)
                     rested = True   # from now on the bias is learned slowly in motion
                 elif w_rate < QF_BIAS_MAX_RATE:
                     # in motion: the integral of the corrections, e = -R db dt, with the time
                     # constant QF_BIAS_TAU0 until a rest has measured the bias, then tau_bias
                     tau = p["tau_bias"] if rested else QF_BIAS_TAU0
-                    b_new = b - QF_BIAS_EVERY / tau * quat.rotate(quat.conjugate(q), e)
-                    b = np.where(np.abs(b_new) < QF_BIAS_CLIP, b_new, b)
+                    b = b - QF_BIAS_EVERY / tau * quat.rotate(quat.conjugate(q), e)
                 g_sum = np.zeros(3)
             elif m is not None:
                 e_mag = 0.0
