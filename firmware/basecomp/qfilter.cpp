@@ -114,8 +114,7 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
   const float h = 0.5f * dt;
   const float x2 = h * h * w2;
   const float s = h * (1.0f - x2 * ((1.0f / 6.0f) - x2 * (1.0f / 120.0f)));
-  float dq[4] = {1.0f - x2 * (0.5f - x2 * (1.0f / 24.0f))};
-  for (uint8_t i = 0; i < 3; i++) dq[i + 1] = s * w[i];
+  const float dq[4] = {1.0f - x2 * (0.5f - x2 * (1.0f / 24.0f)), s * w[0], s * w[1], s * w[2]};
   float t[4];
   qmul(f->q, dq, t);
   for (uint8_t i = 0; i < 4; i++) f->q[i] = t[i];
@@ -200,7 +199,7 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
                                : -2.0f * QF_BIAS_EVERY / QF_BIAS_TAU0);
     }
     memset(f->g_sum, 0, sizeof(f->g_sum));
-  } else if (f->h_mag = 0.0f, mag_ok) {
+  } else if (mag_ok) {
     // 4. magnetometer: heading error = angle of the horizontal earth-frame field from north
     // (+y); corrected about earth z only, when norm and sin(dip) match the reference
     qrot(f->q + 1, f->q[0], m, v);
@@ -221,7 +220,6 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
       const float t_new = P_(T_NEWREF, t_newref);
       if (within(dn, tol) && within(dd, dtol)) {
         eh[2] = -gain(dtc, 1.0f / P_(TAU_MAG, tau_mag)) * atan2_half(-v[0], v[1]);
-        f->h_mag = eh[2];
         const float kr = gain(dt, 1.0f / t_new);  // the reference follows slow changes
         f->m_norm += kr * dn;
         f->m_dip += kr * dd;
@@ -239,6 +237,8 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
     }
   }
 
+
+  f->h_mag = eh[2];  // held on the next bias step (0 unless the field was used)
 
   // 6. both corrections as one small earth-frame rotation r = [1, e/2]: q <- r q, and the
   // stored low-pass turned with it (first order: lp += e x lp) so it stays in the same frame
