@@ -235,6 +235,30 @@ def test_onboard_static_pose_within_a_tenth_of_the_issue_target(rpy_deg) -> None
     assert err.max() < 0.5, err.max()
 
 
+def test_onboard_learns_the_gyro_bias_at_sea() -> None:
+    """Issue 19: a ship never rests, so the bias is learned in motion (the integral of the
+    corrections). Synthetic (seeded, studies.qfilter_sea): sea state 6, datasheet noise, the
+    accelerometer lever-arm compensated, a 1.4/-1.0/0.8 deg/s bias: the C learns the true bias
+    to 0.3 deg/s within two minutes (the bias error tilts the estimate by bias x tau_acc), and
+    the numpy mirror agrees with the C on the first 40 s (after the start-up steps, where the
+    C's first-order corrections at gain 1 differ from the mirror's exact rotations)."""
+    from thesis_lib.studies import qfilter_sea, sea_pointing
+
+    imu = qfilter_sea.sea_imu(sea_pointing.motion_for(6, 2016), 150.0, seed=3)
+    q, b, flags = qfilter.run(imu["gyr"], imu["acc"], imu["mag"], 0.02, return_all=True)
+    assert np.mean(flags & qfilter.FLAG_REST > 0) < 0.01          # it never rests
+    late = imu["t"] >= 120.0
+    err = np.degrees(np.abs(b[late] - imu["bias"][late])).max(axis=0)
+    assert (err < 0.3).all(), err
+    assert np.degrees(np.abs(imu["bias"][0])).min() > 0.7          # there was a bias to learn
+    n = 2000
+    qr, br, _ = qfilter.reference(imu["gyr"][:n], imu["acc"][:n], imu["mag"][:n], 0.02,
+                                  return_all=True)
+    k = slice(2 * qfilter.QF_INIT_STEPS, n)
+    assert np.degrees(error_angles(q[k], qr[k])["total"]).max() < 0.05
+    assert np.degrees(np.abs(b[:n] - br)).max() < 0.01
+
+
 def test_onboard_tilt_survives_asymmetric_fast_translation() -> None:
     """Synthetic (seeded): a still, level sensor pushed along an axis 45 deg from the vertical,
     5 g for 50 ms, then -0.5 g for 500 ms (zero mean, bounded velocity, |a| asymmetric: what
