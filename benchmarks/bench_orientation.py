@@ -8,7 +8,9 @@ on every trial, at both rates, also on the held-out trials (trial 15, fast trans
 5.5 g, among the tuning trials since issue 19); ``estimate("onboard")`` on a 3-minute trial at
 285.7 Hz at least as fast as VQF's compiled ``updateBatch`` in the same run; <= 48 000 cycles
 per update for the estimator (emulated AVR, phase 6); flash and static SRAM within
-firmware/Makefile's budget. The range rows show what the MPU6050's full-scale settings cost on
+firmware/Makefile's budget; the onboard estimate alone (servos perfect) keeping the 0.6 m dish's
+beam >= 95 % of the time at sea state 6 with a 15 m mast (synthetic datasheet IMU). The range
+rows show what the MPU6050's full-scale settings cost on
 the fast trials (no target: they say which ranges the motion needs). Takes about 4 minutes
 (the ahrs filters are pure Python).
 """
@@ -140,10 +142,32 @@ def _range_rows() -> list[dict]:
     return rows
 
 
+def _sea_rows() -> list[dict]:
+    """The onboard estimate alone at sea (issue 19): sea state 6, the GY-87 15 m above the
+    motion centre, datasheet sensors with a 1.4 °/s gyro bias, servos perfect (synthetic,
+    seeded: studies.qfilter_sea); the 50 Hz loop and the HS-422 servos come on top
+    (bench_sea's emulated rows)."""
+    from thesis_lib.studies import qfilter_sea, sea_pointing
+
+    motion = sea_pointing.motion_for(6, 2016)
+    rows = []
+    for comp, label in ((True, "lever arm compensated"), (False, "not compensated")):
+        imu = qfilter_sea.sea_imu(motion, 320.0, compensated=comp, seed=6)
+        r = qfilter_sea.pointing(imu)
+        b = ", ".join(f"{x:.2f}" for x in r["bias_rms_dps"])
+        rows.append({"metric": f"onboard estimate in beam, sea state 6, 15 m mast, {label}",
+                     "value": 100 * r["in_beam"], "unit": "%", "target": ">= 95 %",
+                     "pass": "PASS" if r["in_beam"] >= 0.95 else "FAIL",
+                     "note": f"estimator only (servos perfect), 300 s after 20 s, RMS "
+                             f"{r['rms_deg']:.2f} deg, gyro bias error RMS {b} deg/s "
+                             "(1.4/-1.0/0.8 deg/s seeded), magnetometer heading, synthetic"})
+    return rows
+
+
 def run() -> list[dict]:
     rows = study.comparison()
     out = (_accuracy_rows(rows) + _ratio_rows(rows) + _range_rows() + _speed_rows()
-           + _avr_rows())
+           + _avr_rows() + _sea_rows())
     for r in out:
         for k in ("trial", "rate", "split", "heading", "inclination", "note"):
             r.setdefault(k, "")

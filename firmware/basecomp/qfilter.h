@@ -7,12 +7,20 @@
 //  * attitude is a unit quaternion q = [w, x, y, z], sensor -> earth (ENU, magnetic north),
 //    v_E = q v_S q*: no gimbal lock, no angle wrap, body rates integrated as body rates
 //    (q <- q * exp(w dt / 2), exact to 1e-6 up to 0.5 rad per step);
-//  * gyro bias in 3-D, learned at rest only. Rest: the gyro within rest_gyr and the
-//    accelerometer vector within rest_acc of the samples at which the steady spell began
-//    (steady whatever the bias; a slow turn about a tilted axis moves the accelerometer away),
-//    |a| within rest_acc of 1 g and |w - b| below QF_REST_MAX_RATE (a slow steady turn about
-//    the vertical is not a bias), all for tau_rest s; then the bias follows the gyro. A bias
-//    learned in motion would tilt the estimate by bias x tau_acc for minutes;
+//  * gyro bias in 3-D, at rest and in motion (issue 19: a ship never rests). Rest: the gyro
+//    within rest_gyr and the accelerometer vector within rest_acc of the samples at which the
+//    steady spell began (steady whatever the bias; a slow turn about a tilted axis moves the
+//    accelerometer away), |a| within rest_acc of 1 g and |w - b| below QF_REST_MAX_RATE (a
+//    slow steady turn about the vertical is not a bias), all for tau_rest s; then the bias
+//    follows the gyro's mean. In motion (|w - b| below QF_BIAS_MAX_RATE, which also bounds
+//    it) the bias integrates the corrections, the integral term of a PI loop (Mahony; VQF
+//    estimates the bias in motion too): a bias error db turns the estimate by R db dt a step,
+//    which the corrections undo, e = -R db dt, so b -= (N / tau) R^T e. tau = QF_BIAS_TAU0
+//    (fast) until a rest has measured the bias, tau_bias (slow) after: a bias learned from
+//    corrections carries the accelerometer's errors (linear acceleration) into the gyro. The
+//    bias work runs on every QF_BIAS_EVERY-th step, which skips the magnetometer (its
+//    heading correction and verdict held from the step before): the AVR's worst step stays
+//    below 48 000 cycles;
 //  * accelerometer correction only about the horizontal earth axes, towards the specific
 //    force low-passed in the earth frame (tau_lp; linear accelerations average out there, as
 //    the velocity stays bounded). EVERY sample enters the low-pass: leaving out samples by
@@ -27,8 +35,10 @@
 //    (start-up, a step the gyro did not see) does not make the undisturbed field "disturbed".
 //
 // Inputs: gyro in rad/s, accelerometer in g (1 g = 1; any unit scaled so that gravity is 1),
-// magnetometer in any unit, dt in s. One implementation: the firmware builds it with the
-// parameters as compile-time constants (QF_DEFAULT_*); the host shared library
+// magnetometer in any unit, dt in s. AVR cost (make bench, BROAD 02 replayed on the emulated
+// UNO): mean 41 800, max 46 600 cycles per update (target 48 000). One implementation: the
+// firmware builds it with the parameters as compile-time constants (QF_DEFAULT_*); the host
+// shared library
 // (make -C firmware qfilter-lib, QF_RUNTIME_PARAMS) takes a QfParams struct. Every number
 // of qfilter.cpp that is not exact mathematics is a QF_* define here, and the Python side
 // (thesis_lib/estimators/orientation/qfilter.py) reads them all from this file.
@@ -50,7 +60,9 @@
 #define QF_DEFAULT_MAG_NORM 0.04f     // relative: reject |m| further than this from the reference
 #define QF_DEFAULT_MAG_DIP 0.04f      // reject sin(dip) further than this from the reference
 #define QF_DEFAULT_T_NEWREF 60.0f     // s: a rejected field this long becomes the reference
-#define QF_DEFAULT_TAU_BIAS 100.0f    // s: time constant of the gyro bias learned in motion
+#define QF_DEFAULT_TAU_BIAS 100.0f    // s: the bias's time constant in motion after a rest
+                                      // (not tuned: BROAD's trials begin at rest, see
+                                      // studies/estimators.py)
 
 struct QfParams {
   float tau_lp, tau_acc, tau_mag, acc_gate, rest_gyr, rest_acc, tau_rest, mag_norm, mag_dip,

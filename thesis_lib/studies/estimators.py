@@ -165,7 +165,17 @@ with an unknown gyro bias, is not in BROAD's objective and needs the heading set
 magnetometer thresholds no tighter than 4 % (BROAD's field norm has about 1.6 % noise, so
 tighter ones reject the undisturbed field), and a lasting field is always adopted within a
 minute (a reference that never adapts, which the tuning trials' 1 cm magnet would favour,
-cannot follow a base moved to another place: VQF adopts one too)."""
+cannot follow a base moved to another place: VQF adopts one too).
+
+The bias's time constants in motion (``tau_bias`` and ``QF_BIAS_TAU0``, issue 19) are not
+tuned here either: BROAD's trials begin at rest, where the bias is measured, and last minutes,
+so this objective would switch the learning in motion off (``tau_bias`` → ∞), while a ship
+never rests. ``QF_BIAS_TAU0`` = 10 s (until a first rest) was chosen on the seeded sea
+simulation of :mod:`thesis_lib.studies.qfilter_sea` (sea state 6, 1.4 °/s bias), and
+``tau_bias`` = 100 s (after a rest) follows a drifting bias at a small cost on BROAD's
+translation trials (median ratio 0.97 → 1.01 at 285.7 Hz against no learning in motion).
+Both were checked on every shipped trial, the held-out ones included, but not fitted to them;
+the tuned parameters above are the ones :func:`tune_onboard` found, re-run after the change."""
 
 TUNE_SEED = 19
 """Seed of :func:`tune_onboard`'s parameter order (issue 19)."""

@@ -6,13 +6,22 @@ goes wrong with the thesis's three Euler-angle Kalman filters (notebook 10):
 1. **Attitude as a unit quaternion** (sensor → ENU). Body rates are integrated as body rates,
    ``q ← q ⊗ exp(ω Δt / 2)`` (the thesis adds ``gx, gy, gz`` to roll, pitch, yaw as if they were
    Euler-angle rates), no gimbal lock at pitch ±90°, no wrap at ±180°.
-2. **Gyro bias in 3-D**, learned **at rest only**: after ``tau_rest`` s at rest the bias
-   follows the gyro (a low-pass with time constant ``tau_rest``). Rest: the gyro within
-   ``rest_gyr`` and the accelerometer vector within ``rest_acc`` of the samples at which the
-   steady spell began (steady whatever the bias, as the MPU6050's of several °/s; a slow turn
-   about a tilted axis moves the accelerometer away), ``||a| − 1 g| < rest_acc`` and
-   ``|ω − b| <`` :data:`QF_REST_MAX_RATE` (a slow steady turn about the vertical is not a
-   bias). A bias learned in motion would tilt the estimate by bias × ``tau_acc`` for minutes.
+2. **Gyro bias in 3-D**, learned at rest and, since issue 19, in motion (a ship never
+   rests). Rest: the gyro within ``rest_gyr`` and the accelerometer vector within ``rest_acc``
+   of the samples at which the steady spell began (steady whatever the bias, as the MPU6050's
+   of several °/s; a slow turn about a tilted axis moves the accelerometer away),
+   ``||a| − 1 g| < rest_acc`` and ``|ω − b| <`` :data:`QF_REST_MAX_RATE` (a slow steady turn
+   about the vertical is not a bias), for ``tau_rest`` s; then the bias follows the gyro's
+   mean (time constant ``tau_rest``). In motion, while ``|ω − b| <`` :data:`QF_BIAS_MAX_RATE`
+   (which also bounds the bias learned), the bias integrates the corrections: the integral
+   term of a PI loop (as Mahony's; VQF estimates the bias in motion too). A bias error ``δb``
+   turns the estimate by ``R δb Δt`` a step, which the corrections ``e`` (earth frame) undo,
+   ``e = −R δb Δt``, so ``b ← b − (N / τ) Rᵀ e`` learns ``δb`` with the time constant ``τ``:
+   :data:`QF_BIAS_TAU0` (fast) until a rest has measured the bias, ``tau_bias`` (slow) after —
+   a bias learned from corrections inherits the accelerometer's errors (linear accelerations
+   tilt it by bias × ``tau_acc``). The bias work runs on every :data:`QF_BIAS_EVERY`-th step
+   (``N`` steps' worth at once), and those steps take no magnetometer sample: their heading
+   correction and its verdict are the last step's (the AVR's worst step stays short).
 3. **Accelerometer correction of tilt only**, about horizontal earth axes, time constant
    ``tau_acc`` s, towards the specific force **low-passed in the earth frame** (``tau_lp`` s):
    there linear accelerations average out, as the velocity of a hand-held or ship-borne base
