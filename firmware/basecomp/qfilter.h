@@ -50,7 +50,7 @@
 
 // Default parameters: tuned on the shared BROAD trials only, at 285.7 and 47.6 Hz
 // (thesis_lib/studies/estimators.py: tune_onboard, seeded; notebook 10).
-#define QF_DEFAULT_TAU_LP 2.0f        // s, low-pass of the earth-frame specific force
+#define QF_DEFAULT_TAU_LP 1.5f        // s, low-pass of the earth-frame specific force
 #define QF_DEFAULT_TAU_ACC 2.0f       // s, accelerometer (tilt) correction time constant
 #define QF_DEFAULT_TAU_MAG 6.0f       // s, magnetometer (heading) correction time constant
 #define QF_DEFAULT_ACC_GATE 10.0f     // g: the tilt gain halves when the motion level is this

@@ -138,11 +138,12 @@ def ratio_summary(rows: list[dict], of: str = "onboard", to: str = "vqf") -> lis
 
 INITIAL_DESIGN: dict[str, float] = {
     "tau_lp": 2.0, "tau_acc": 2.0, "tau_mag": 6.0, "acc_gate": 10.0, "rest_gyr": 0.04,
-    "rest_acc": 0.05, "tau_rest": 1.5, "mag_norm": 0.10, "mag_dip": 0.10, "t_newref": 20.0}
+    "rest_acc": 0.05, "tau_rest": 1.5, "mag_norm": 0.10, "mag_dip": 0.10, "t_newref": 20.0,
+    "tau_bias": 100.0}
 """The hand-chosen starting point of the tuning (time constants of a few seconds as VQF's,
 disturbance thresholds of VQF's size: 10 % of the norm, about 6° of dip; the tilt gain
-hardly reduced by motion). ``tune_onboard(start=INITIAL_DESIGN)`` gives the firmware's
-``QF_DEFAULT_*`` values."""
+hardly reduced by motion; ``tau_bias``, not in :data:`TUNE_GRID`, is a design choice).
+``tune_onboard(start=INITIAL_DESIGN)`` gives the firmware's ``QF_DEFAULT_*`` values."""
 
 TUNE_GRID: dict[str, tuple[float, ...]] = {
     "tau_lp": (0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0),
@@ -175,7 +176,8 @@ simulation of :mod:`thesis_lib.studies.qfilter_sea` (sea state 6, 1.4 °/s bias)
 ``tau_bias`` = 100 s (after a rest) follows a drifting bias at a small cost on BROAD's
 translation trials (median ratio 0.97 → 1.01 at 285.7 Hz against no learning in motion).
 Both were checked on every shipped trial, the held-out ones included, but not fitted to them;
-the tuned parameters above are the ones :func:`tune_onboard` found, re-run after the change."""
+:func:`tune_onboard`, re-run after the change, moved ``tau_lp`` from 2.0 to 1.5 s (the other
+parameters stayed), and the firmware's defaults follow it."""
 
 TUNE_SEED = 19
 """Seed of :func:`tune_onboard`'s parameter order (issue 19)."""
