@@ -68,15 +68,16 @@ __attribute__((noinline)) static void lowpass3(float y[3], const float x[3], flo
 // |x| < tol. One copy for all symmetric tests: flash
 __attribute__((noinline)) static uint8_t within(float x, float tol) { return x < tol && x > -tol; }
 
-// dt / tau = dt * inv_tau, at most 1; exactly 1 in the start-up steps (s_starting, set by
-// qf_update for the step it runs). The callers pass 1 / tau: in the firmware build tau is a
-// constant, so 1 / tau folds at compile time (inside this noinline function it was a float
-// division, ~480 AVR cycles, on every call); the host build divides at the call, as before.
-static uint8_t s_starting;
+// dt / tau = dt * inv_tau, at most 1 (the start-up steps take 1 instead). The callers pass
+// 1 / tau: in the firmware build tau is a constant, so 1 / tau folds at compile time (inside
+// this noinline function it was a float division, ~480 AVR cycles, on every call); the host
+// build divides at the call, as before.
 __attribute__((noinline)) static float gain(float dt, float inv_tau) {
   const float k = dt * inv_tau;
-  return (s_starting || k > 1.0f) ? 1.0f : k;
+  return k > 1.0f ? 1.0f : k;
 }
+
+static const uint8_t INIT_RESTED = 0x80;  // QFilter.init's bit 7 (qf_update)
 
 // atan2(y, x) / 2 to within 0.5e-5 rad for the heading error (Abramowitz & Stegun 4.4.47 on
 // [0, 1], octant reduction; every constant halved, so every result is exactly half the full
@@ -97,14 +98,25 @@ static float atan2_half(float y, float x) {
   return y < 0.0f ? -r : r;
 }
 
-__attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3], uint8_t mag_ok,
-               float dt QF_PARAMS_ARG) {
+// noinline: inlined into the loop, the sketch was 264 B larger
+__attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const float a[3],
+                                         const float m[3], uint8_t mag_ok, float dt QF_PARAMS_ARG) {
   const float an = sqrtf(sq3(a));
   const uint8_t mag_flags = f->flags & (QF_FLAG_MAG_USED | QF_FLAG_MAG_REJECTED);
   f->flags = 0;
   if (!(an > 0.0f)) return;  // no accelerometer direction (all zero or NaN): hold
-  const uint8_t starting = s_starting = f->init < QF_INIT_STEPS;
-  if (starting) f->init++;
+  // QFilter.init: bits 0-6 count the start-up steps (0 ... QF_INIT_STEPS - 1), then go round
+  // QF_INIT_STEPS ... QF_INIT_STEPS + QF_BIAS_EVERY - 1; bit 7 (INIT_RESTED): a rest has
+  // measured the bias. The bias work (section 5) runs once a round, the magnetometer's on the
+  // other steps: the two never add up in one step (AVR cycles)
+  uint8_t step = f->init & (INIT_RESTED - 1);
+  const uint8_t starting = step < QF_INIT_STEPS;
+  uint8_t bias_step = 0;
+  if (++step == QF_INIT_STEPS + QF_BIAS_EVERY) {
+    step = QF_INIT_STEPS;
+    bias_step = 1;
+  }
+  f->init = (f->init & INIT_RESTED) | step;
 
   // 1. gyro: q <- q * exp(w dt / 2), w = g - b; cos and sin(x)/x by their series to x^4
   // (error < 1e-6 for a half-angle x < 0.27 rad, i.e. 1500 deg/s at 50 Hz)
@@ -114,10 +126,12 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
   const float h = 0.5f * dt;
   const float x2 = h * h * w2;
   const float s = h * (1.0f - x2 * ((1.0f / 6.0f) - x2 * (1.0f / 120.0f)));
-  const float dq[4] = {1.0f - x2 * (0.5f - x2 * (1.0f / 24.0f)), s * w[0], s * w[1], s * w[2]};
-  float t[4];
-  qmul(f->q, dq, t);
-  for (uint8_t i = 0; i < 4; i++) f->q[i] = t[i];
+  {  // (scoped: the stack slots serve section 6 again; the UNO's stack is short)
+    const float dq[4] = {1.0f - x2 * (0.5f - x2 * (1.0f / 24.0f)), s * w[0], s * w[1], s * w[2]};
+    float t[4];
+    qmul(f->q, dq, t);
+    for (uint8_t i = 0; i < 4; i++) f->q[i] = t[i];
+  }
 
   // 2. rest: gyro and accelerometer both steady (within rest_gyr, rest_acc of the samples at
   // which the steady spell began: whatever the bias, and a slow turn moves the accelerometer
@@ -151,16 +165,13 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
   if (rest) f->flags |= QF_FLAG_REST;
   // at rest the accelerometer is gravity: tilt and heading corrected QF_REST_SPEEDUP x faster
   const float dtc = rest ? dt * QF_REST_SPEEDUP : dt;
-  // the bias work (section 5) runs on every QF_BIAS_EVERY-th step after start-up, the
-  // magnetometer's on the others: the two never add up in one step (AVR cycles)
-  const uint8_t bias_step = !starting && !(++f->tick & (QF_BIAS_EVERY - 1));
 
   // 3. accelerometer: every sample into the earth-frame low-pass (a gate on |a| would bias its
   // mean); the tilt correction turns the earth frame about a horizontal axis towards it, with
   // the gain divided by 1 + motion / acc_gate (motion: ||a| - 1| low-passed over tau_lp)
   float v[3];
   qrot(f->q + 1, f->q[0], a, v);
-  const float kl = gain(dt, 1.0f / P_(TAU_LP, tau_lp));
+  const float kl = starting ? 1.0f : gain(dt, 1.0f / P_(TAU_LP, tau_lp));
   lowpass3(f->lp, v, kl);  // vectors, not directions
   f->motion += kl * (fabsf(dev) - f->motion);
   f->flags |= QF_FLAG_ACC_USED;
@@ -168,8 +179,8 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
   const float gate = P_(ACC_GATE, acc_gate);
   // eh = e / 2, half the correction's rotation vector e = k (lp x z) / |lp| (halving is exact
   // and saves the halving of section 6)
-  const float kh = gain(dtc, 1.0f / P_(TAU_ACC, tau_acc)) * (0.5f * gate) /
-                   ((gate + f->motion + QF_EPS) * ln);  // acc_gate = 0: gyro only
+  const float kh = (starting ? 1.0f : gain(dtc, 1.0f / P_(TAU_ACC, tau_acc))) *
+                   (0.5f * gate) / ((gate + f->motion + QF_EPS) * ln);  // acc_gate 0: gyro only
   float eh[3] = {kh * f->lp[1], -kh * f->lp[0], 0.0f};
 
   // 4. on bias steps, 5. the gyro bias (QF_BIAS_EVERY steps' worth at once); on the other
@@ -189,13 +200,13 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
     if (rest) {  // the last QF_BIAS_EVERY gyro samples were all steady (tau_rest >= N dt)
       // b += k (mean of g - b): the bias follows the gyro's mean
       axpy3(f->b, f->g_sum, gain(QF_BIAS_EVERY * dt, 1.0f / tau_rest) * (1.0f / QF_BIAS_EVERY));
-      f->rested = 1;  // a bias measured at rest: from now on learned slowly in motion
+      f->init |= INIT_RESTED;  // a bias measured at rest: from now on learned slowly
     } else if (w2 < QF_BIAS_MAX_RATE * QF_BIAS_MAX_RATE) {
       qrot(f->q + 1, -f->q[0], eh, v);  // R^T e / 2
       // tau = QF_BIAS_TAU0 while the bias was never measured at rest (a ship that left port
       // powered up), then tau_bias
       // (each quotient a constant in the firmware; v is R^T e / 2)
-      axpy3(f->b, v, f->rested ? -2.0f * QF_BIAS_EVERY / P_(TAU_BIAS, tau_bias)
+      axpy3(f->b, v, (f->init & INIT_RESTED) ? -2.0f * QF_BIAS_EVERY / P_(TAU_BIAS, tau_bias)
                                : -2.0f * QF_BIAS_EVERY / QF_BIAS_TAU0);
     }
     memset(f->g_sum, 0, sizeof(f->g_sum));
@@ -219,8 +230,10 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
       const float dtol = P_(MAG_DIP, mag_dip);
       const float t_new = P_(T_NEWREF, t_newref);
       if (within(dn, tol) && within(dd, dtol)) {
-        eh[2] = -gain(dtc, 1.0f / P_(TAU_MAG, tau_mag)) * atan2_half(-v[0], v[1]);
-        const float kr = gain(dt, 1.0f / t_new);  // the reference follows slow changes
+        eh[2] = -(starting ? 1.0f : gain(dtc, 1.0f / P_(TAU_MAG, tau_mag))) *
+                atan2_half(-v[0], v[1]);
+        const float kr = gain(dt, 1.0f / t_new);  // the reference follows slow changes (in
+        // start-up dn = dd = 0: the reference was just set)
         f->m_norm += kr * dn;
         f->m_dip += kr * dd;
         f->t_rej = 0.0f;
@@ -243,7 +256,7 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
   // 6. both corrections as one small earth-frame rotation r = [1, e/2]: q <- r q, and the
   // stored low-pass turned with it (first order: lp += e x lp) so it stays in the same frame
   // r q = [w - (e . u) / 2, u + (w e + e x u) / 2] for q = [w, u]
-  float c[3];
+  float t[4], c[3];
   cross(eh, f->q + 1, c);
   t[0] = f->q[0];
   for (uint8_t i = 0; i < 3; i++) {

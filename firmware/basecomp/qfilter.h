@@ -103,10 +103,10 @@ struct QFilter {
   float t_rest;        // s at rest so far
   float t_rej;         // s of continuous magnetometer rejection
   float h_mag;         // half the last step's heading correction (rad), held on bias steps
-  uint8_t init;        // steps taken, up to QF_INIT_STEPS (start-up: full-gain corrections)
+  uint8_t init;        // bits 0-6: steps, to QF_INIT_STEPS (start-up: full-gain corrections),
+                       // then round every QF_BIAS_EVERY (bias steps); bit 7: a rest has
+                       // measured the bias (then tau_bias in motion)
   uint8_t flags;       // QF_FLAG_* of the last update
-  uint8_t tick;        // steps modulo 256: every QF_BIAS_EVERY-th is a bias step
-  uint8_t rested;      // 1 once a rest has measured the bias (then tau_bias in motion)
 };
 
 #ifdef QF_RUNTIME_PARAMS
