@@ -7,12 +7,20 @@
 //  * attitude is a unit quaternion q = [w, x, y, z], sensor -> earth (ENU, magnetic north),
 //    v_E = q v_S q*: no gimbal lock, no angle wrap, body rates integrated as body rates
 //    (q <- q * exp(w dt / 2), exact to 1e-6 up to 0.5 rad per step);
-//  * gyro bias in 3-D, learned at rest only. Rest: the gyro within rest_gyr and the
-//    accelerometer vector within rest_acc of the samples at which the steady spell began
-//    (steady whatever the bias; a slow turn about a tilted axis moves the accelerometer away),
-//    |a| within rest_acc of 1 g and |w - b| below QF_REST_MAX_RATE (a slow steady turn about
-//    the vertical is not a bias), all for tau_rest s; then the bias follows the gyro. A bias
-//    learned in motion would tilt the estimate by bias x tau_acc for minutes;
+//  * gyro bias in 3-D, at rest and in motion (issue 19: a ship never rests). Rest: the gyro
+//    within rest_gyr and the accelerometer vector within rest_acc of the samples at which the
+//    steady spell began (steady whatever the bias; a slow turn about a tilted axis moves the
+//    accelerometer away), |a| within rest_acc of 1 g and |w - b| below QF_REST_MAX_RATE (a
+//    slow steady turn about the vertical is not a bias), all for tau_rest s; then the bias
+//    follows the gyro's mean. In motion (|w - b| below QF_BIAS_MAX_RATE, which also bounds
+//    it) the bias integrates the corrections, the integral term of a PI loop (Mahony; VQF
+//    estimates the bias in motion too): a bias error db turns the estimate by R db dt a step,
+//    which the corrections undo, e = -R db dt, so b -= (N / tau) R^T e. tau = QF_BIAS_TAU0
+//    (fast) until a rest has measured the bias, tau_bias (slow) after: a bias learned from
+//    corrections carries the accelerometer's errors (linear acceleration) into the gyro. The
+//    bias work runs on every QF_BIAS_EVERY-th step, which skips the magnetometer (its
+//    heading correction and verdict held from the step before): the AVR's worst step stays
+//    below 48 000 cycles;
 //  * accelerometer correction only about the horizontal earth axes, towards the specific
 //    force low-passed in the earth frame (tau_lp; linear accelerations average out there, as
 //    the velocity stays bounded). EVERY sample enters the low-pass: leaving out samples by
@@ -27,8 +35,10 @@
 //    (start-up, a step the gyro did not see) does not make the undisturbed field "disturbed".
 //
 // Inputs: gyro in rad/s, accelerometer in g (1 g = 1; any unit scaled so that gravity is 1),
-// magnetometer in any unit, dt in s. One implementation: the firmware builds it with the
-// parameters as compile-time constants (QF_DEFAULT_*); the host shared library
+// magnetometer in any unit, dt in s. AVR cost (make bench, BROAD 02 replayed on the emulated
+// UNO): mean 41 800, max 46 800 cycles per update (target 48 000). One implementation: the
+// firmware builds it with the parameters as compile-time constants (QF_DEFAULT_*); the host
+// shared library
 // (make -C firmware qfilter-lib, QF_RUNTIME_PARAMS) takes a QfParams struct. Every number
 // of qfilter.cpp that is not exact mathematics is a QF_* define here, and the Python side
 // (thesis_lib/estimators/orientation/qfilter.py) reads them all from this file.
@@ -40,7 +50,7 @@
 
 // Default parameters: tuned on the shared BROAD trials only, at 285.7 and 47.6 Hz
 // (thesis_lib/studies/estimators.py: tune_onboard, seeded; notebook 10).
-#define QF_DEFAULT_TAU_LP 2.0f        // s, low-pass of the earth-frame specific force
+#define QF_DEFAULT_TAU_LP 1.5f        // s, low-pass of the earth-frame specific force
 #define QF_DEFAULT_TAU_ACC 2.0f       // s, accelerometer (tilt) correction time constant
 #define QF_DEFAULT_TAU_MAG 6.0f       // s, magnetometer (heading) correction time constant
 #define QF_DEFAULT_ACC_GATE 10.0f     // g: the tilt gain halves when the motion level is this
@@ -50,10 +60,13 @@
 #define QF_DEFAULT_MAG_NORM 0.04f     // relative: reject |m| further than this from the reference
 #define QF_DEFAULT_MAG_DIP 0.04f      // reject sin(dip) further than this from the reference
 #define QF_DEFAULT_T_NEWREF 60.0f     // s: a rejected field this long becomes the reference
+#define QF_DEFAULT_TAU_BIAS 100.0f    // s: the bias's time constant in motion after a rest
+                                      // (not tuned: BROAD's trials begin at rest, see
+                                      // studies/estimators.py)
 
 struct QfParams {
   float tau_lp, tau_acc, tau_mag, acc_gate, rest_gyr, rest_acc, tau_rest, mag_norm, mag_dip,
-      t_newref;
+      t_newref, tau_bias;
 };
 
 // Fixed constants (not tuned; the Python mirror reads them from here under the same names).
@@ -65,6 +78,11 @@ struct QfParams {
 #define QF_MAG_MIN_HORIZ2 0.01f  // (horizontal / |m|)^2 below this: field too near vertical
                                  // (within 6 deg) for a heading
 #define QF_RENORM_TOL 1.0e-4f    // |q|^2 - 1 within this: one Newton step renormalises
+#define QF_BIAS_EVERY 8          // bias work every 8th step (a power of 2), none on the
+                                 // magnetometer's: the AVR's worst step stays short
+#define QF_BIAS_MAX_RATE 1.0f    // rad/s: above this |w - b| no bias is learned in motion
+                                 // (which also bounds the bias learned: within this of g)
+#define QF_BIAS_TAU0 10.0f        // s: the bias's time constant in motion until a rest
 #define QF_EPS 1.0e-6f           // g: keeps acc_gate / (acc_gate + motion) finite at 0 / 0
 
 // Flags of the last update (QFilter.flags).
@@ -79,11 +97,15 @@ struct QFilter {
   float lp[3];         // low-passed specific force in the estimate's earth frame (g)
   float g_ref[3];      // gyro at the start of the steady spell (rest detection)
   float a_ref[3];      // accelerometer (sensor frame) likewise
+  float g_sum[3];      // sum of the steady g - b since the last bias step
   float motion;        // ||a| - 1| low-passed over tau_lp (g): the linear-acceleration level
   float m_norm, m_dip;  // magnetometer reference: norm and sin(dip) = m_E . lp / (|m| |lp|)
   float t_rest;        // s at rest so far
   float t_rej;         // s of continuous magnetometer rejection
-  uint8_t init;        // steps taken, up to QF_INIT_STEPS (start-up: full-gain corrections)
+  float h_mag;         // half the last step's heading correction (rad), held on bias steps
+  uint8_t init;        // bits 0-6: steps, to QF_INIT_STEPS (start-up: full-gain corrections),
+                       // then round every QF_BIAS_EVERY (bias steps); bit 7: a rest has
+                       // measured the bias (then tau_bias in motion)
   uint8_t flags;       // QF_FLAG_* of the last update
 };
 

@@ -138,11 +138,12 @@ def ratio_summary(rows: list[dict], of: str = "onboard", to: str = "vqf") -> lis
 
 INITIAL_DESIGN: dict[str, float] = {
     "tau_lp": 2.0, "tau_acc": 2.0, "tau_mag": 6.0, "acc_gate": 10.0, "rest_gyr": 0.04,
-    "rest_acc": 0.05, "tau_rest": 1.5, "mag_norm": 0.10, "mag_dip": 0.10, "t_newref": 20.0}
+    "rest_acc": 0.05, "tau_rest": 1.5, "mag_norm": 0.10, "mag_dip": 0.10, "t_newref": 20.0,
+    "tau_bias": 100.0}
 """The hand-chosen starting point of the tuning (time constants of a few seconds as VQF's,
 disturbance thresholds of VQF's size: 10 % of the norm, about 6° of dip; the tilt gain
-hardly reduced by motion). ``tune_onboard(start=INITIAL_DESIGN)`` gives the firmware's
-``QF_DEFAULT_*`` values."""
+hardly reduced by motion; ``tau_bias``, not in :data:`TUNE_GRID`, is a design choice).
+``tune_onboard(start=INITIAL_DESIGN)`` gives the firmware's ``QF_DEFAULT_*`` values."""
 
 TUNE_GRID: dict[str, tuple[float, ...]] = {
     "tau_lp": (0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0),
@@ -165,7 +166,18 @@ with an unknown gyro bias, is not in BROAD's objective and needs the heading set
 magnetometer thresholds no tighter than 4 % (BROAD's field norm has about 1.6 % noise, so
 tighter ones reject the undisturbed field), and a lasting field is always adopted within a
 minute (a reference that never adapts, which the tuning trials' 1 cm magnet would favour,
-cannot follow a base moved to another place: VQF adopts one too)."""
+cannot follow a base moved to another place: VQF adopts one too).
+
+The bias's time constants in motion (``tau_bias`` and ``QF_BIAS_TAU0``, issue 19) are not
+tuned here either: BROAD's trials begin at rest, where the bias is measured, and last minutes,
+so this objective would switch the learning in motion off (``tau_bias`` → ∞), while a ship
+never rests. ``QF_BIAS_TAU0`` = 10 s (until a first rest) was chosen on the seeded sea
+simulation of :mod:`thesis_lib.studies.qfilter_sea` (sea state 6, 1.4 °/s bias), and
+``tau_bias`` = 100 s (after a rest) follows a drifting bias at a small cost on BROAD's
+translation trials (median ratio 0.97 → 1.01 at 285.7 Hz against no learning in motion).
+Both were checked on every shipped trial, the held-out ones included, but not fitted to them;
+:func:`tune_onboard`, re-run after the change, moved ``tau_lp`` from 2.0 to 1.5 s (the other
+parameters stayed), and the firmware's defaults follow it."""
 
 TUNE_SEED = 19
 """Seed of :func:`tune_onboard`'s parameter order (issue 19)."""
