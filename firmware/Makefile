@@ -32,13 +32,18 @@ SIZE := avr-size
 DEFS   := -mmcu=$(MCU) -DF_CPU=$(F_CPU) -DARDUINO=10807 -DARDUINO_AVR_UNO -DARDUINO_ARCH_AVR \
           -DDECIMAL_DIG=9 -DSERIAL_TX_BUFFER_SIZE=128
 INCS   := -I$(CORE_DIR) -I$(VARIANT) -I$(SKETCH)
-COMMON := $(DEFS) $(INCS) -Os -g -flto -ffunction-sections -fdata-sections -MMD -MP
+# SIZEFLAGS (issue 19, room for the HDT heading and the lever arm): -mrelax (the linker turns
+# call/jmp into rcall/rjmp), -mstrict-X, -fno-split-wide-types: ~1.3 KB less flash than the
+# Arduino IDE's flags (platform.txt has none of them; README.md "Flash budget")
+SIZEFLAGS := -mrelax -mstrict-X -fno-split-wide-types -fno-move-loop-invariants -fno-tree-loop-optimize \
+             -fno-ivopts -fno-gcse
+COMMON := $(DEFS) $(INCS) -Os -g -flto -ffunction-sections -fdata-sections -MMD -MP $(SIZEFLAGS)
 CFLAGS   := $(COMMON) -std=gnu11 -fno-fat-lto-objects -w
 CXXFLAGS := $(COMMON) -std=gnu++11 -fpermissive -fno-exceptions -fno-threadsafe-statics \
             -fno-fat-lto-objects -w
 SKFLAGS  := $(COMMON) -std=gnu++11 -fno-exceptions -fno-threadsafe-statics -Wall -Wextra
 ASFLAGS  := $(DEFS) $(INCS) -x assembler-with-cpp -flto -MMD
-LDFLAGS  := -mmcu=$(MCU) -Os -flto -fuse-linker-plugin -Wl,--gc-sections
+LDFLAGS  := -mmcu=$(MCU) -Os -flto -fuse-linker-plugin -Wl,--gc-sections $(SIZEFLAGS)
 
 CORE_C   := $(wildcard $(CORE_DIR)/*.c)
 CORE_CXX := $(wildcard $(CORE_DIR)/*.cpp)
@@ -93,7 +98,7 @@ $(BUILD)/core $(BUILD)/sketch $(BUILD)/host:
 	mkdir -p $@
 
 # ---- host side: the pure modules with the host compiler ----------------------------------
-PURE     := attitude kalman estimator protocol format servo_map health ik_closed pointing qfilter qfilter_step \
+PURE     := attitude kalman estimator protocol format servo_map health ik_closed pointing qfilter qfilter_step lever_arm \
             magnetometer qmc5883l calib
 PURE_SRC := $(patsubst %,$(SKETCH)/%.cpp,$(PURE))
 HOSTCXX  ?= g++

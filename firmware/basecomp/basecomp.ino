@@ -17,7 +17,9 @@
 #include "health.h"
 #include "magnetometer.h"
 #include "i2c_regs.h"
+#include "kalman.h"
 #include "mpu6050.h"
+#include "nmea_hdt.h"
 #include "qfilter_step.h"
 #include "pointing.h"
 #include "protocol.h"
@@ -66,6 +68,11 @@ static uint8_t g_ee_img[EE_RECORD_LEN];  // record being written to EEPROM, one 
 static uint8_t g_ee_next = EE_RECORD_LEN;  // next byte of g_ee_img to write (LEN: idle)
 static uint8_t g_cal_img[CAL_RECORD_LEN];     // calibration record being written (K8)
 static uint8_t g_cal_next = CAL_RECORD_LEN;   // next byte of g_cal_img to write (LEN: idle)
+static uint32_t g_hdt_ms;   // (v3) loop time of the last valid HDT sentence
+static uint8_t g_hdt_have;  // a valid HDT has come since boot
+static uint8_t g_hdt_qf;    // a new HDT for the onboard estimator's next step
+static float g_hdt_rad;     // its heading (rad, clockwise from north)
+static float g_hdt_dt;      // s since the HDT before it (1000 for the first)
 
 static void send_reply(const Command* cmd) {
   const uint8_t n = proto_execute(cmd, &g_proto, &g_tel, g_reply);
@@ -271,8 +278,13 @@ void loop() {
   g_tel.i2c_timeouts = bus->timeouts;
   g_tel.i2c_nacks = bus->nacks;
   g_tel.bus_clears = bus->clears;
+  // (v3) H1: the gyrocompass heading (PROTOCOL.md "Heading"); stale after HDT_TIMEOUT_MS
+  const uint8_t gyroc = g_proto.cal.heading_src > 0.5f;
+  const uint8_t stale = gyroc && (!g_hdt_have || now_ms - g_hdt_ms > HDT_TIMEOUT_MS);
+  g_est.hdt_on = gyroc && g_hdt_have;
   g_tel.flags = (uint16_t)(flags | g_overrun | (bus->stuck ? FLAG_BUS_STUCK : 0) |
-                          (g_proto.cal_default ? FLAG_CAL_DEFAULT : 0));
+                          (g_proto.cal_default ? FLAG_CAL_DEFAULT : 0) |
+                          (stale ? FLAG_HDT_STALE : 0));
   g_tel.latched |= g_tel.flags;
 
   clock_update(&g_clock, t_sample);
@@ -283,7 +295,9 @@ void loop() {
       if (!g_qf_running) qf_init(&g_qf);
       g_qf_running = 1;
       PHASE(PHASE_ONBOARD);
-      qfilter_step(&g_qf, cond, g_est.dt, !(flags & FLAGS_HMC_FAULT));
+      qfilter_step(&g_qf, cond, g_est.dt, !(flags & FLAGS_HMC_FAULT) && !g_est.hdt_on);
+      if (g_hdt_qf && g_est.hdt_on)  // a new HDT: ENU yaw = pi/2 - heading
+        qf_heading(&g_qf, 1.57079632679490f - g_hdt_rad, g_hdt_dt);
       PHASE(PHASE_ONBOARD_ANGLES);
       qfilter_angles(&g_qf, &g_tel.roll, &g_tel.pitch, &g_tel.yaw);
     } else {
@@ -292,6 +306,7 @@ void loop() {
       g_tel.pitch = g_est.pitch;
       g_tel.yaw = g_est.yaw;
     }
+    g_hdt_qf = 0;
     g_tel.dt_us = (uint32_t)(g_est.dt * 1.0e6f + 0.5f);
     g_tel.t_sec = g_clock.sec;
     g_tel.t_usec = g_clock.usec;
@@ -314,6 +329,15 @@ void loop() {
     if (g_parser.feed(b, now_ms, &cmd)) send_reply(&cmd);
   }
   g_tel.rx_lost = Serial.lost();
+  if (g_proto.hdt_new) {  // (v3) a valid HDT came: time-stamp it for the next iteration
+    g_proto.hdt_new = 0;
+    g_hdt_dt = g_hdt_have ? (float)(now_ms - g_hdt_ms) * 1.0e-3f : 1000.0f;
+    g_hdt_ms = now_ms;
+    g_hdt_have = 1;
+    g_hdt_qf = 1;
+    g_hdt_rad = (float)g_proto.hdt_cdeg * 1.745329252e-4f;  // 0.01 deg -> rad
+    g_est.hdt_yaw = wrap_pi(-g_hdt_rad);  // the thesis's yaw (NWU) = -heading
+  }
   if (g_proto.stream_hz == 0) {
     g_stream_count = 0;
   } else if (++g_stream_count >= LOOP_HZ / g_proto.stream_hz) {

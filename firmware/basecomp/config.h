@@ -66,6 +66,7 @@ static const uint32_t LOOP_PERIOD_US = 1000000UL / LOOP_HZ;
 // protocol 3: flags are 16 bits (PROTOCOL.md "Version 3")
 #define FLAG_SATURATED 0x100   // (v3) bit 8: an MPU6050 word at full scale, or |acc| < 0.2 g
 #define FLAG_CAL_DEFAULT 0x0200  // bit 9: no valid calibration record, the thesis's values used
+#define FLAG_HDT_STALE 0x0400    // bit 10: H1 and no valid NMEA HDT for HDT_TIMEOUT_MS (nmea_hdt.h)
 #define FLAG_BUS_STUCK 0x0800    // bit 11: SDA held low and the bus clear did not free it
 #define FLAGS_MPU_FAULT (FLAG_MPU_NACK | FLAG_MPU_FROZEN | FLAG_MPU_ID | FLAG_SATURATED)
 #define FLAGS_HMC_FAULT (FLAG_HMC_NACK | FLAG_HMC_FROZEN | FLAG_HMC_OVERFLOW | FLAG_HMC_ID)

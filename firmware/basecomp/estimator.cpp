@@ -16,6 +16,9 @@ void estimator_init(Estimator* e) {
   e->roll = e->pitch = e->yaw = 0.0f;
   e->z_roll = e->z_pitch = e->z_yaw = 0.0f;
   e->dt = 0.0f;
+  lever_init(&e->lever);
+  e->hdt_on = 0;
+  e->hdt_yaw = 0.0f;
 }
 
 static float seconds_since(uint32_t t_us, uint32_t since_us, uint8_t have) {
@@ -30,13 +33,20 @@ void estimator_update(Estimator* e, const int16_t raw[N_CHANNELS], uint32_t t_us
 void estimator_update_c(Estimator* e, const int16_t raw[N_CHANNELS], uint32_t t_us,
                         uint8_t mag_ok, float c[N_CHANNELS]) {
   PHASE(PHASE_ATTITUDE);
-  if (e->cal) attitude_condition_cal(raw, e->cal, c);
-  else attitude_condition(raw, c);
+  attitude_condition_cal(raw, e->cal, c);  // (calib_thesis: Eq 5.1 bit for bit)
+  const float dt = seconds_since(t_us, e->last_rp_us, e->have_rp);
+  // (issue 19) the accelerometer as at the ship's motion centre (nothing when r = 0)
+  lever_compensate(&e->lever, e->cal->lever, c + GX, dt, c + AX);
   attitude_tilt(c, &e->z_roll, &e->z_pitch);
-  if (mag_ok) e->z_yaw = attitude_yaw(c, e->z_roll, e->z_pitch);
+  if (e->hdt_on) {  // H1: the gyrocompass heading, dead-reckoned by the yaw rate since it came
+    e->hdt_yaw = wrap_pi(e->hdt_yaw + dt * c[GZ]);
+    e->z_yaw = e->hdt_yaw;
+    mag_ok = 1;
+  } else if (mag_ok) {
+    e->z_yaw = attitude_yaw(c, e->z_roll, e->z_pitch);
+  }
 
   PHASE(PHASE_FILTERS);
-  const float dt = seconds_since(t_us, e->last_rp_us, e->have_rp);
   // the sketch's order: Y (pitch), X (roll), Z (yaw); the filters are independent, and share
   // the (measurement-independent) covariance step when their P and DT are the same
   KalmanShare share;

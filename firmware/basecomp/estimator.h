@@ -9,17 +9,25 @@
 
 #include "attitude.h"
 #include "kalman.h"
+#include "lever_arm.h"
 
 struct Calibration;
 
 struct Estimator {
-  const Calibration* cal;  // the conditioning's calibration (calib.h); 0 (estimator_init): Eq 5.1
+  const Calibration* cal;  // the conditioning's calibration (calib.h): set it after estimator_init
+                           // (calib_thesis gives Eq 5.1 bit for bit)
   Kalman kf_roll, kf_pitch, kf_yaw;
   uint32_t last_rp_us, last_yaw_us;
   uint8_t have_rp, have_yaw;
   float roll, pitch, yaw;  // filtered estimates (rad)
   float z_roll, z_pitch, z_yaw;  // last measured angles (rad)
   float dt;                // DT of the last roll/pitch step (s)
+  LeverArm lever;          // (issue 19) lever-arm compensation state (cal->lever: the arm)
+  // (protocol 3, H1) gyrocompass heading: with hdt_on the yaw filter's measurement is hdt_yaw
+  // (rad, the thesis's NWU yaw = -heading), dead-reckoned with the yaw rate between sentences
+  // and after they stop (HDT_STALE), instead of the magnetometer's Eq 3.11 yaw
+  uint8_t hdt_on;
+  float hdt_yaw;
 };
 
 void estimator_init(Estimator* e);

@@ -102,6 +102,8 @@ bool Parser::feed(uint8_t b, uint32_t now_ms, Command* out) {
     case 'O':
     case 'T':
     case 'K':
+    case 'H':
+    case '$':  // (v3) an NMEA 0183 sentence (a gyrocompass's HDT)
       unknown_run_ = 0;
       state_ = ST_LINE;
       letter_ = (char)b;
@@ -174,6 +176,7 @@ static int8_t hex_digit(char c) {
 void Parser::finish_line(Command* out) {
   // K takes 1 (read, store, restore) or 4 numbers (write a field)
   const uint8_t need = letter_ == 'U' ? 3 : letter_ == 'T' ? 2 : letter_ == 'K' ? 4 : 1;
+  const uint8_t nmea = letter_ == '$';  // (v3) an NMEA 0183 sentence (nmea_hdt.h)
   // (v3) an optional NMEA-style checksum: '*' and two hex digits, last before the EOL, equal
   // to the XOR of the letter and every byte before the '*'
   uint8_t len = len_, sum = 0;
@@ -181,7 +184,7 @@ void Parser::finish_line(Command* out) {
     if (buf_[k] != '*') continue;
     const int8_t hi = k + 3 == len_ ? hex_digit(buf_[k + 1]) : -1;
     const int8_t lo = k + 3 == len_ ? hex_digit(buf_[k + 2]) : -1;
-    uint8_t x = (uint8_t)letter_;
+    uint8_t x = nmea ? 0 : (uint8_t)letter_;  // NMEA: the bytes between '$' and '*'
     for (uint8_t m = 0; m < k; m++) x ^= (uint8_t)buf_[m];
     if (hi < 0 || lo < 0 || x != (uint8_t)(hi * 16 + lo)) {
       set_error(out, letter_, ERR_CHECKSUM);
@@ -192,6 +195,34 @@ void Parser::finish_line(Command* out) {
     break;
   }
   uint8_t n = 0, i = 0, bad_count = 0;
+  if (nmea) {  // "<talker 2>HDT,<deg>,T": the checksum is required; other sentences are ignored
+    if (!sum) {
+      set_error(out, '$', ERR_CHECKSUM);
+      return;
+    }
+    sum = 0;  // no reply to a valid sentence; an error reply carries no checksum
+    out->type = CMD_NONE;
+    out->n = 0;
+    out->sum = 0;
+    uint8_t k = 0;
+    while (k < len && buf_[k] != ',') k++;
+    if (k != 5 || buf_[2] != 'H' || buf_[3] != 'D' || buf_[4] != 'T') return;  // not HDT
+    // the last field must be "T" (true), the one between the commas the heading
+    for (k = 6; k < len; k++)
+      if (buf_[k] == ',') {
+        if (k + 2 != len || buf_[k + 1] != 'T') {
+          set_error(out, '$', ERR_COUNT);
+          return;
+        }
+        len = k;
+        i = 6;
+        break;
+      }
+    if (i != 6) {  // no second field
+      set_error(out, '$', ERR_COUNT);
+      return;
+    }
+  }
   while (i < len) {
     while (i < len && is_sep(buf_[i])) i++;
     if (i >= len) break;
@@ -219,6 +250,16 @@ void Parser::finish_line(Command* out) {
   out->letter = letter_;
   out->err = ERR_NONE;
   out->sum = sum;
+  if (nmea) {  // heading in [0, 360) deg after rounding to 0.01 (359.995 -> 0)
+    const Number v = out->num[0];
+    if (v.centi >= 0 && v.mant >= 0 && v.ip < 360) {
+      out->num[0].centi = v.centi >= 36000 ? 0 : v.centi;
+      out->type = CMD_HDT;
+      return;
+    }
+    set_error(out, '$', ERR_RANGE);
+    return;
+  }
   if (letter_ == 'U') {
     out->type = CMD_U;
     return;
@@ -247,9 +288,9 @@ void Parser::finish_line(Command* out) {
       out->type = CMD_S;
       return;
     }
-  } else {  // 'V' and 'O': 0 or 1
+  } else {  // 'V', 'O' and 'H': 0 or 1
     if (integral && (v.ip == 0 || v.ip == 1)) {
-      out->type = letter_ == 'O' ? CMD_O : CMD_V;
+      out->type = letter_ == 'O' ? CMD_O : letter_ == 'H' ? CMD_H : CMD_V;
       return;
     }
   }
@@ -273,6 +314,8 @@ void proto_state_init(ProtoState* s) {
   calib_thesis(&s->cal);
   s->cal_default = 1;
   s->cal_store_pending = 0;
+  s->hdt_cdeg = 0;
+  s->hdt_new = 0;
 }
 
 static uint8_t fmt_error(char* out, char letter, uint8_t err);
@@ -453,10 +496,19 @@ static uint8_t execute(const Command* c, ProtoState* s, Telemetry* t, char* out)
       out[n++] = (char)('0' + s->verbose);
       return (uint8_t)(n + fmt_str(out + n, "\r\n"));
     case CMD_O:
-      s->estimator = (uint8_t)c->num[0].ip;
-      n = fmt_str(out, "O ");
-      out[n++] = (char)('0' + s->estimator);
+    case CMD_H: {  // (v3) H: the heading source, kept in the calibration (K8 stores it)
+      const uint8_t v = (uint8_t)c->num[0].ip;
+      if (c->type == CMD_O) s->estimator = v;
+      else s->cal.heading_src = (float)v;
+      out[n++] = c->letter;
+      out[n++] = ' ';
+      out[n++] = (char)('0' + v);
       return (uint8_t)(n + fmt_str(out + n, "\r\n"));
+    }
+    case CMD_HDT:
+      s->hdt_cdeg = (uint16_t)c->num[0].centi;
+      s->hdt_new = 1;
+      return 0;
     case CMD_T: {
       float now[3];  // continuity: from the last onboard solve, or from the host's joints
       for (uint8_t i = 0; i < 3; i++)

@@ -25,6 +25,8 @@ enum CmdType {
   CMD_T,  // onboard pointing target (protocol 2)
   CMD_P,  // onboard pointing status (protocol 2)
   CMD_K,  // calibration: read / write a field, store, restore the thesis's (protocol 3)
+  CMD_H,  // (v3) heading source: 0 magnetometer, 1 gyrocompass (NMEA HDT)
+  CMD_HDT,  // (v3) a valid NMEA 0183 $--HDT sentence: num[0].centi = heading (0.01 deg)
   CMD_ERR
 };
 
@@ -113,6 +115,8 @@ struct ProtoState {
   Calibration cal;        // protocol 3: the calibration in use (K; the EEPROM record at boot)
   uint8_t cal_default;    // 1: cal holds the compiled-in thesis values (flag CAL_DEFAULT)
   uint8_t cal_store_pending;  // set by K8: the caller writes the calibration record
+  uint16_t hdt_cdeg;  // (v3) heading of the last valid HDT sentence, 0.01 deg (0..35999)
+  uint8_t hdt_new;    // set by a valid HDT; the caller time-stamps it and clears it
 };
 
 void proto_state_init(ProtoState* s);

@@ -238,3 +238,37 @@ extern "C" int qf_run(const QfParams* p, int n, const double* gyr, const double*
   return 0;
 }
 #endif
+
+// (issue 19) gyrocompass heading (qfilter.h): q <- r q with r = [cos h, 0, 0, sin h] about the
+// earth's z, h = k e / 2, e the yaw error wrapped to (-pi, pi]. The earth-frame low-pass lp is
+// not turned with the frame: its horizontal part is ~0 once the tilt has converged (flash).
+__attribute__((noinline)) void qf_heading(QFilter* f, float yaw, float dt) {
+  float roll, pitch, now;
+  qf_euler(f, &roll, &pitch, &now);
+  float e = yaw - now;
+  if (e > 3.14159265358979f) e -= 2.0f * 3.14159265358979f;
+  else if (e <= -3.14159265358979f) e += 2.0f * 3.14159265358979f;
+  float k = dt * (1.0f / QF_TAU_HDT);
+  if (!(k < 1.0f) || f->init < QF_INIT_STEPS) k = 1.0f;
+  const float h = 0.5f * k * e, c = cosf(h), s = sinf(h);
+  float t[4];
+  for (uint8_t i = 0; i < 4; i++) t[i] = f->q[i];
+  // r q: w' = c w - s z, x' = c x - s y, y' = c y + s x, z' = c z + s w
+  for (uint8_t i = 0; i < 4; i++) f->q[i] = c * t[i] + (i == 1 || i == 0 ? -s : s) * t[3 - i];
+}
+
+#ifdef QF_RUNTIME_PARAMS
+// Host library (ctypes): one qf_heading on the state (q[4], lp[3], init steps), in place.
+extern "C" int qf_heading_state(double* q, double* lp, int init, double yaw, double dt) {
+  if (!q || !lp) return -1;
+  QFilter f;
+  qf_init(&f);
+  for (int i = 0; i < 4; i++) f.q[i] = (float)q[i];
+  for (int i = 0; i < 3; i++) f.lp[i] = (float)lp[i];
+  f.init = (uint8_t)(init < QF_INIT_STEPS ? init : QF_INIT_STEPS);
+  qf_heading(&f, (float)yaw, (float)dt);
+  for (int i = 0; i < 4; i++) q[i] = (double)f.q[i];
+  for (int i = 0; i < 3; i++) lp[i] = (double)f.lp[i];
+  return 0;
+}
+#endif

@@ -112,4 +112,14 @@ int qf_sizeof_state(void);
 }
 #endif
 
+// ---- (issue 19, protocol 3 H1) heading from the ship's gyrocompass ----------------------
+// With H1 the loop runs qf_update with mag_ok = 0 and, for each valid NMEA HDT sentence,
+// qf_heading: a rotation about the earth's vertical that takes the fraction min(1, dt /
+// QF_TAU_HDT) of the way from the filter's yaw to the given one (the whole way during
+// start-up, QF_INIT_STEPS, and after a silence of QF_TAU_HDT or longer). Mirrored by
+// thesis_lib.estimators.orientation.qfilter.heading_step.
+#define QF_TAU_HDT 2.0f  // s: time constant of the gyrocompass heading correction
+// yaw: ENU yaw (rad, x east: pi/2 - the true heading); dt: s since the previous sentence.
+void qf_heading(QFilter* f, float yaw, float dt);
+
 #endif

@@ -171,9 +171,17 @@ static int read_sensor_row(int16_t raw[9], uint32_t* t_ms, uint8_t* mag_ok) {
   return 1;
 }
 
+static Calibration g_thesis_cal;  // the firmware's default calibration (Eq 5.1 bit for bit)
+
+static void estimator_start(Estimator* e) {
+  estimator_init(e);
+  calib_thesis(&g_thesis_cal);
+  e->cal = &g_thesis_cal;
+}
+
 static int run_estimator() {
   Estimator e;
-  estimator_init(&e);
+  estimator_start(&e);
   int16_t raw[9];
   uint32_t t;
   uint8_t mag_ok;
@@ -188,7 +196,7 @@ static int run_estimator() {
 
 static int run_qfilter() {
   Estimator e;
-  estimator_init(&e);
+  estimator_start(&e);
   QFilter f;
   qf_init(&f);
   int16_t raw[9];

@@ -1,0 +1,37 @@
+#include "lever_arm.h"
+
+void lever_init(LeverArm* l) {
+  for (uint8_t i = 0; i < 3; i++) l->w_prev[i] = l->alpha[i] = 0.0f;
+  l->have = 0;
+}
+
+// alpha x r + w x (w x r) = M r with M = [alpha]x + w w^T - |w|^2 I, one element of M at a time
+// (flash: every float operation is a library call on the AVR, so each is written once)
+__attribute__((noinline)) void lever_compensate(LeverArm* l, const float r[3], const float w[3],
+                                                float dt, float a[3]) {
+  if (r[0] == 0.0f && r[1] == 0.0f && r[2] == 0.0f) return;
+  // first-order low-pass of (w - w_prev) / dt, one step: k = dt / (tau + dt)
+  const float kd = (l->have && dt > 0.0f) ? 1.0f / (LEVER_TAU_ALPHA + dt) : 0.0f;
+  float ww = 0.0f;
+  float* al = l->alpha;
+  for (uint8_t i = 0; i < 3; i++) {
+    al[i] += kd * ((w[i] - l->w_prev[i]) - dt * al[i]);
+    l->w_prev[i] = w[i];
+    ww += w[i] * w[i];
+  }
+  l->have = 1;
+  for (uint8_t i = 0; i < 3; i++) {
+    float t = 0.0f;
+    for (uint8_t j = 0; j < 3; j++) {
+      float m = w[i] * w[j];
+      if (i == j) {
+        m -= ww;
+      } else {  // [alpha]x: +alpha_k when j follows i by two (k the third index), else -alpha_k
+        const float ak = al[3 - i - j];
+        m = (j == (i + 2) % 3) ? m + ak : m - ak;
+      }
+      t += m * r[j];
+    }
+    a[i] -= t * (1.0f / LEVER_G0);
+  }
+}

@@ -1,0 +1,32 @@
+// Lever-arm compensation (issue 19): an accelerometer fixed at r (m, body frame) from the
+// ship's motion centre reads, on top of what it would read at the centre, the tangential
+// and centripetal accelerations of the body's rotation,
+//     f(r) = f(0) + alpha x r + w x (w x r)        (alpha = dw/dt, body frame),
+// as marine motion sensors remove them. w is the bias-corrected gyro (rad/s); alpha is the
+// difference of successive gyro readings over dt, low-passed (first order, LEVER_TAU_ALPHA:
+// the difference of two noisy readings is noise / dt). Pure code, float32; mirrored by
+// thesis_lib.sensors.lever_arm.compensate and checked against it (tests/test_lever_arm.py).
+#ifndef BASECOMP_LEVER_ARM_H
+#define BASECOMP_LEVER_ARM_H
+
+#include <stdint.h>
+
+// s: low-pass time constant of the angular acceleration. The gyro's white noise differenced at
+// 50 Hz is ~0.03 rad/s^2 (MPU6050, 0.005 deg/s/sqrt(Hz)), 0.05 g at 15 m; 0.1 s cuts it to a
+// third for a lag of 4.5 deg at an 8 s roll period.
+#define LEVER_TAU_ALPHA 0.1f
+#define LEVER_G0 9.80665f  // m/s^2 per g: the accelerometer channels are in g
+
+struct LeverArm {
+  float w_prev[3];  // gyro of the previous step (rad/s)
+  float alpha[3];   // low-passed angular acceleration (rad/s^2)
+  uint8_t have;     // w_prev valid
+};
+
+void lever_init(LeverArm* l);
+// Remove alpha x r + w x (w x r) from a (g) in place. r all zero: nothing at all is done
+// (a and the state untouched: the behaviour without a lever arm, bit for bit). dt (s) <= 0
+// or a first step: alpha is taken as 0.
+void lever_compensate(LeverArm* l, const float r[3], const float w[3], float dt, float a[3]);
+
+#endif
