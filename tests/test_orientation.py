@@ -301,8 +301,9 @@ def test_onboard_constants_have_one_home_in_qfilter_h() -> None:
     for name in fixed:
         assert name in used_in_c, f"{name} is defined in qfilter.h but qfilter.cpp ignores it"
         # the mirror normalises exactly, so the C's Newton-step tolerance has no counterpart
-        if name != "QF_RENORM_TOL":
-            assert re.search(rf"\b{name}\b", inspect.getsource(qfilter.reference)), name
+        if name != "QF_RENORM_TOL":  # (issue 19: the gyrocompass correction's own mirror)
+            mirror = qfilter.heading_step if name == "QF_TAU_HDT" else qfilter.reference
+            assert re.search(rf"\b{name}\b", inspect.getsource(mirror)), name
         assert getattr(qfilter, name) == qfilter.CONSTANTS[name], name
     assert {f"QF_DEFAULT_{n.upper()}" for n in qfilter.PARAM_NAMES} == {
         n for n in defined if n.startswith("QF_DEFAULT_")}

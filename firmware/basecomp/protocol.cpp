@@ -206,7 +206,8 @@ void Parser::finish_line(Command* out) {
     out->sum = 0;
     uint8_t k = 0;
     while (k < len && buf_[k] != ',') k++;
-    if (k != 5 || buf_[2] != 'H' || buf_[3] != 'D' || buf_[4] != 'T') return;  // not HDT
+    // not HDT (a talker starting with P is a proprietary sentence, $P<maker>...): ignored
+    if (k != 5 || buf_[0] == 'P' || buf_[2] != 'H' || buf_[3] != 'D' || buf_[4] != 'T') return;
     // the last field must be "T" (true), the one between the commas the heading
     for (k = 6; k < len; k++)
       if (buf_[k] == ',') {

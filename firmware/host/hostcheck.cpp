@@ -10,12 +10,16 @@
 //   hostcheck estimator           stdin "t_us ax..mz mag_ok"      -> roll pitch yaw z_roll z_pitch z_yaw dt
 //   hostcheck qfilter             stdin "t_us ax..mz mag_ok"      -> roll pitch yaw(NWU) qw qx qy qz
 //                                 (the loop's order: thesis estimator, then onboard with its dt)
+//   hostcheck lever               stdin "rx ry rz" (m), then "dt ax ay az gx gy gz" per line
+//                                 -> compensated ax ay az, alpha x y z (lever_arm.h)
 //   hostcheck servo               (no input) v in -1000..1000     -> "v joint clamped position pulse_us"
 //   hostcheck fmt <digits>        stdin floats (C99 hex or decimal) -> Arduino-style formatting
 //   hostcheck clock               stdin micros() readings         -> unwrapped t_us
 //   hostcheck row                 stdin "sec usec ax..mz mag_new" -> stream row bytes
 //   hostcheck proto <flags>       stdin "<t_ms> [hex bytes]"      -> reply bytes, then "#STATE ..."
-//                                 ("~" among the bytes: received bytes were lost there)
+//                                 ("~" among the bytes: received bytes were lost there;
+//                                 "#HDT <cdeg>" after each accepted NMEA HDT, "#HEADING 1" at
+//                                 the end after H1)
 //   hostcheck health <n_words>    stdin n_words ints per line     -> "frozen overflow" per read
 //   hostcheck ik                  stdin "yaw_d pitch_d roll pitch yaw has_t0 t0_1 t0_2 t0_3
 //                                 lo1 hi1 lo2 hi2 lo3 hi3" (floats, C99 hex or decimal)
@@ -36,6 +40,7 @@
 #include "health.h"
 #include "ik_closed.h"
 #include "kalman.h"
+#include "lever_arm.h"
 #include "qfilter_step.h"
 #include "pointing.h"
 #include "magnetometer.h"
@@ -194,6 +199,26 @@ static int run_estimator() {
   return got < 0 ? 3 : 0;
 }
 
+static int run_lever() {
+  char line[512];
+  float r[3];
+  if (!std::fgets(line, sizeof line, stdin) ||
+      std::sscanf(line, "%f %f %f", &r[0], &r[1], &r[2]) != 3)
+    return 3;
+  LeverArm l;
+  lever_init(&l);
+  float dt, a[3], w[3];
+  while (std::fgets(line, sizeof line, stdin)) {
+    if (std::sscanf(line, "%f %f %f %f %f %f %f", &dt, &a[0], &a[1], &a[2], &w[0], &w[1],
+                    &w[2]) != 7)
+      return 3;
+    lever_compensate(&l, r, w, dt, a);
+    std::printf("%.9g %.9g %.9g %.9g %.9g %.9g\n", (double)a[0], (double)a[1], (double)a[2],
+                (double)l.alpha[0], (double)l.alpha[1], (double)l.alpha[2]);
+  }
+  return 0;
+}
+
 static int run_qfilter() {
   Estimator e;
   estimator_start(&e);
@@ -290,6 +315,10 @@ static int run_proto(int flags) {
   auto handle = [&](const Command& cmd) {
     const uint8_t n = proto_execute(&cmd, &s, &t, reply);
     std::fwrite(reply, 1, n, stdout);
+    if (s.hdt_new) {  // (v3) an accepted NMEA HDT sentence: its heading in hundredths
+      std::printf("#HDT %u\n", s.hdt_cdeg);
+      s.hdt_new = 0;
+    }
   };
   while (std::fgets(line, sizeof line, stdin)) {
     char* rest = nullptr;
@@ -312,6 +341,8 @@ static int run_proto(int flags) {
               s.joint[2], (unsigned long)s.clamps);
   if (s.ob.active || s.ob.yaw_cdeg || s.ob.elev_cdeg)  // protocol 2: the onboard target
     std::printf("#ONBOARD %u %d %d\n", s.ob.active, s.ob.yaw_cdeg, s.ob.elev_cdeg);
+  if (s.cal.heading_src != 0.0f)  // (v3) H1: the gyrocompass heading
+    std::printf("#HEADING %g\n", (double)s.cal.heading_src);
   return 0;
 }
 
@@ -425,6 +456,7 @@ int main(int argc, char** argv) {
   if (!std::strcmp(m, "calrec")) return run_calrec();
   if (!std::strcmp(m, "estimator")) return run_estimator();
   if (!std::strcmp(m, "qfilter")) return run_qfilter();
+  if (!std::strcmp(m, "lever")) return run_lever();
   if (!std::strcmp(m, "servo")) return run_servo();
   if (!std::strcmp(m, "fmt")) return run_fmt(arg);
   if (!std::strcmp(m, "clock")) return run_clock();

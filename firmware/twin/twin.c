@@ -31,6 +31,12 @@
  *   eeprom ADDR [VALUE]    read (or write) one byte of the MCU's EEPROM (kept across resets)
  *   profile [reset]        cycles per GPIOR0 phase marker and per loop iteration
  *   stats                  bus and UART counters
+ *   gyrocompass HZ [NOISE [BIAS]] | off
+ *                          (issue 19) a ship's gyrocompass on the serial line: NMEA 0183
+ *                          "$HEHDT,<deg>,T*hh" sentences of the true heading (-yaw, degrees
+ *                          clockwise from north) plus BIAS and white noise of NOISE degrees
+ *                          RMS (seeded), HZ per second; a sentence waits while a host line is
+ *                          partly received, so neither is spliced into the other
  *   run S [N] [nl]         (--lockstep) advance S emulated seconds, reply when done with the
  *                          pty byte counts (tx = sent to the host); first wait until N host
  *                          bytes have arrived (so that they land at the same cycle every time;
@@ -132,6 +138,11 @@ static uint8_t *rxbuf;
 static size_t rx_cap, rx_head, rx_len;
 static uint64_t rx_undelivered;
 static uint64_t uart_tx_bytes, uart_rx_bytes, uart_dropped;
+static int host_in_line;	/* the host has sent part of a line (not yet its EOL) */
+
+/* gyrocompass (issue 19): NMEA HDT of the true heading into the UART between host lines */
+static double gc_hz, gc_noise_deg, gc_bias_deg;
+static uint64_t gc_next_cycle, gc_sent, gc_deferred, gc_rng = 0x9E3779B97F4A7C15ull;
 
 /* lockstep / realtime */
 static uint64_t run_until_cycle;	/* lockstep budget */
@@ -245,6 +256,41 @@ static void rx_push(uint8_t b)
 	}
 	rxbuf[(rx_head + rx_len) % rx_cap] = b;
 	rx_len++;
+}
+
+static double gc_uniform(void)	/* xorshift64*, (0, 1) */
+{
+	gc_rng ^= gc_rng >> 12;
+	gc_rng ^= gc_rng << 25;
+	gc_rng ^= gc_rng >> 27;
+	return ((double)((gc_rng * 2685821657736338717ull) >> 11) + 0.5) / 9007199254740992.0;
+}
+
+static void gyrocompass_service(void)
+{
+	if (!(gc_hz > 0) || avr->cycle < gc_next_cycle || held) return;
+	if (rx_len > 0 || host_in_line) {
+		gc_deferred++;	/* a host line is on its way: send after it */
+		return;
+	}
+	gc_next_cycle += (uint64_t)llround(F_CPU_HZ / gc_hz);
+	if (gc_next_cycle <= avr->cycle) gc_next_cycle = avr->cycle + (uint64_t)llround(F_CPU_HZ / gc_hz);
+	double att[3], rate[3];
+	if (gy.source == SRC_COUNTS) return;	/* replayed counts: no true heading */
+	gy87_attitude(&gy, (double)(avr->cycle - gy.origin_cycle) / F_CPU_HZ, att, rate);
+	double noise = 0;
+	if (gc_noise_deg > 0)	/* Box-Muller */
+		noise = gc_noise_deg * sqrt(-2.0 * log(gc_uniform())) * cos(2.0 * M_PI * gc_uniform());
+	double h = fmod(-att[2] * 180.0 / M_PI + gc_bias_deg + noise, 360.0);
+	if (h < 0) h += 360.0;
+	long c = lround(h * 100.0) % 36000;
+	char body[32], line[48];
+	snprintf(body, sizeof body, "HEHDT,%ld.%02ld,T", c / 100, c % 100);
+	uint8_t x = 0;
+	for (const char *q = body; *q; q++) x ^= (uint8_t)*q;
+	int n = snprintf(line, sizeof line, "$%s*%02X\r\n", body, x);
+	for (int i = 0; i < n; i++) rx_push((uint8_t)line[i]);
+	gc_sent++;
 }
 
 static void feed_uart(void)
@@ -610,10 +656,24 @@ static void command(char *line)
 		    flash_is_elf(), fast_idle);
 	} else if (!strcmp(c, "reset")) {
 		reset_pending = 1;
+	} else if (!strcmp(c, "gyrocompass")) {
+		if (argc == 2 && !strcmp(argv[1], "off")) {
+			gc_hz = 0;
+		} else if (argc >= 2 && argc <= 4 && atof(argv[1]) > 0 && atof(argv[1]) <= 50) {
+			gc_hz = atof(argv[1]);
+			gc_noise_deg = argc > 2 ? atof(argv[2]) : 0.0;
+			gc_bias_deg = argc > 3 ? atof(argv[3]) : 0.0;
+			gc_next_cycle = avr->cycle;
+		} else {
+			say("err gyrocompass: HZ (0 < HZ <= 50) [NOISE_DEG [BIAS_DEG]] or off");
+			return;
+		}
+		say("ok gyrocompass hz=%g noise=%g bias=%g sent=%llu deferred=%llu", gc_hz, gc_noise_deg,
+		    gc_bias_deg, (unsigned long long)gc_sent, (unsigned long long)gc_deferred);
 	} else if (!strcmp(c, "quit")) {
 		stop_flag = 1;
 	} else {
-		say("err unknown command '%s' (set, scenario, counts, fault, attitude, time, servo, target, truth, eeprom, profile, stats, stack, boot, run, reset, quit)", c);
+		say("err unknown command '%s' (set, scenario, counts, fault, attitude, time, servo, target, truth, eeprom, profile, stats, stack, boot, run, reset, gyrocompass, quit)", c);
 	}
 }
 
@@ -673,6 +733,9 @@ static void io_poll(int timeout_ms)
 		ssize_t n = read(master, tmp, sizeof tmp);
 		for (ssize_t i = 0; i < n; i++) {
 			rx_push(tmp[i]);
+			/* between lines after an EOL or a command complete at its letter (R F I Q P, a) */
+			if (tmp[i] == '\r' || tmp[i] == '\n') host_in_line = 0;
+			else if (!host_in_line && !strchr("RFIQPa \t", tmp[i])) host_in_line = 1;
 			pty_rx_total++;	/* counted even if undelivered: a run never waits for it */
 		}
 	}
@@ -881,6 +944,8 @@ int main(int argc, char **argv)
 	avr_register_io_write(avr, GPIOR0_ADDR, gpior0_hook, NULL);
 
 	gy87_init(&gy, avr, seed);
+	gc_rng ^= seed * 0x2545F4914F6CDD1Dull;	/* the gyrocompass noise follows the seed too */
+	if (!gc_rng) gc_rng = 1;
 	servo_params_init(&servo_par, servo_supply_v, servo_tau_s, servo_deadband_us, servo_min_us, servo_max_us);
 	for (int i = 0; i < NSERVO; i++) servo_model_init(&servo_mod[i], 0.0, 0.0);
 	if (have_noise) { gy.sigma_acc = noise[0]; gy.sigma_gyro = noise[1]; gy.sigma_mag = noise[2]; }
@@ -1033,6 +1098,7 @@ int main(int argc, char **argv)
 		}
 		if (avr->cycle >= next_poll) {
 			next_poll = avr->cycle + POLL_CYCLES;
+			gyrocompass_service();
 			if (truth_log && avr->cycle >= next_truth_cycle) {
 				truth_log_row();
 				next_truth_cycle += (uint64_t)llround(truth_dt * F_CPU_HZ);

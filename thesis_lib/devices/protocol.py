@@ -23,7 +23,8 @@ __all__ = ["parse_calibration_field", "format_number", "PROTOCOL_VERSION", "SUPP
            "DeviceError", "AckMismatchError", "Attitude", "Status", "JointAck",
            "checksum", "frame", "unframe", "expected_ack", "is_row", "parse_error",
            "parse_attitude", "parse_thesis_read", "parse_identity", "parse_status",
-           "parse_joint_ack", "parse_target", "parse_onboard_status", "parse_echo"]
+           "parse_joint_ack", "parse_target", "parse_onboard_status", "parse_echo",
+           "hdt_sentence", "parse_hdt", "HEADING_SOURCES", "HDT_TIMEOUT_S"]
 
 PROTOCOL_VERSION = 3
 """The newest protocol the driver speaks; version 2 adds the onboard pointing mode (T, P),
@@ -35,11 +36,16 @@ CHECKSUM_PROTOCOL = 3
 """From this protocol on the driver sends every command line with a ``*hh`` checksum."""
 FLAGS = {1: "MPU_NACK", 2: "MPU_FROZEN", 4: "MPU_ID", 8: "HMC_NACK", 16: "HMC_FROZEN",
          32: "HMC_OVERFLOW", 64: "HMC_ID", 128: "OVERRUN", 256: "SATURATED",
-         512: "CAL_DEFAULT", 2048: "BUS_STUCK"}
+         512: "CAL_DEFAULT", 1024: "HDT_STALE", 2048: "BUS_STUCK"}
 """Fault flag bits of the ``F`` and ``Q`` replies (``firmware/PROTOCOL.md``)."""
 POINT_FLAGS = {1: "UNREACHABLE", 2: "HOLD", 4: "EEPROM_BAD", 8: "RESTORED", 16: "EEPROM_BUSY"}
 """Onboard pointing flag bits of the ``P`` reply (protocol 2, ``firmware/PROTOCOL.md``)."""
 BANNER = ("Initializing I2C devices...",)
+HEADING_SOURCES = {"magnetometer": 0, "gyrocompass": 1}
+"""(v3) ``H<n>``: the heading source the firmware's estimators use (PROTOCOL.md "Heading")."""
+HDT_TIMEOUT_S = 1.0
+"""(v3) ``HDT_STALE`` is set when no valid HDT came for this long with ``H1``
+(``firmware/basecomp/nmea_hdt.h``, ``HDT_TIMEOUT_MS``)."""
 """The first line the firmware prints after a reset (the I2Cdev library's banner)."""
 
 
@@ -354,3 +360,54 @@ def parse_echo(letter: str, value: int):
     ``"<letter> <value>"`` (what the firmware answers to a command it executed)."""
     want = f"{letter} {value}"
     return lambda line: value if line == want else None
+
+
+def hdt_sentence(heading_deg: float, talker: str = "HE") -> str:
+    """An NMEA 0183 true-heading sentence ``$<talker>HDT,<deg>,T*hh`` (no line end), written
+    with :mod:`pynmea2` (the maintained NMEA package): what a gyrocompass sends and the
+    firmware accepts with ``H1`` (PROTOCOL.md "Heading").
+
+    Parameters
+    ----------
+    heading_deg : float
+        True heading, degrees clockwise from north; wrapped to [0, 360) and written with two
+        decimals (the firmware keeps hundredths).
+    talker : str
+        Two-character talker id (``HE``: a north-seeking gyro).
+
+    Raises
+    ------
+    ValueError
+        If the heading is not finite or the talker is not two characters.
+    """
+    import pynmea2
+
+    if not math.isfinite(heading_deg):
+        raise ValueError(f"hdt_sentence: heading_deg must be finite, got {heading_deg!r}")
+    if len(talker) != 2 or not talker.isalnum():
+        raise ValueError(f"hdt_sentence: talker must be two letters or digits, got {talker!r}")
+    h = round(float(heading_deg) % 360.0, 2) % 360.0
+    return str(pynmea2.HDT(talker, "HDT", (f"{h:.2f}", "T")))
+
+
+def parse_hdt(line: str) -> float | None:
+    """The true heading (degrees) of an NMEA ``$--HDT`` sentence, parsed and checksum-checked
+    with :mod:`pynmea2`; ``None`` for a line that is not a valid HDT with a heading in
+    [0, 360) and ``T`` (the rule of the firmware, PROTOCOL.md "Heading")."""
+    import pynmea2
+
+    try:
+        msg = pynmea2.parse(line.strip(), check=True)
+    except (pynmea2.ParseError, ValueError, AttributeError):
+        return None
+    if getattr(msg, "sentence_type", "") != "HDT" or len(getattr(msg, "talker", "")) != 2:
+        return None
+    if len(msg.data) != 2 or msg.data[1] != "T":
+        return None
+    txt = msg.data[0]
+    if not re.fullmatch(r"\+?(\d+\.?\d*|\.\d+)", txt) or len(txt) > 10:
+        return None
+    v = float(Decimal(txt).quantize(Decimal("0.01"), rounding="ROUND_HALF_UP"))
+    if float(Decimal(txt)) >= 360.0:
+        return None
+    return v % 360.0

@@ -421,6 +421,25 @@ class Prototype:
         sent = self._send_line(f"O{which}")
         self._expect(sent, wire.parse_echo("O", which))
 
+    def select_heading(self, source: str) -> None:
+        """``H0``/``H1`` (protocol 3): the heading the estimators use, ``"magnetometer"``
+        (default) or ``"gyrocompass"`` (NMEA HDT sentences, :meth:`send_heading`); kept in
+        the calibration record by ``K8`` (PROTOCOL.md "Heading")."""
+        if source not in wire.HEADING_SOURCES:
+            raise ValueError(f"select_heading: source must be one of "
+                             f"{tuple(wire.HEADING_SOURCES)}, got {source!r}")
+        self._need_protocol(3, "the gyrocompass heading (H)")
+        n = wire.HEADING_SOURCES[source]
+        sent = self._send_line(f"H{n}")
+        self._expect(sent, wire.parse_echo("H", n))
+
+    def send_heading(self, heading_deg: float, talker: str = "HE") -> None:
+        """Send one gyrocompass sentence ``$HEHDT,<deg>,T*hh`` (true heading, degrees
+        clockwise from north; written with pynmea2, :func:`thesis_lib.devices.protocol.hdt_sentence`).
+        The firmware does not answer a valid one; with ``H1`` its estimators take it."""
+        self._need_protocol(3, "the gyrocompass heading (HDT)")
+        self._write((wire.hdt_sentence(heading_deg, talker) + "\r\n").encode("ascii"))
+
     # ------------------------------------------------------------------ commands
     def read_attitude(self) -> Attitude:
         """Filtered attitude at full precision with its fault flags (``F``)."""

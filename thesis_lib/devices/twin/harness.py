@@ -737,6 +737,24 @@ class Twin:
         s = self.servo()
         return joint_from_width([s["med1"], s["med2"], s["med3"]])
 
+    def gyrocompass(self, hz: float | None, noise_deg: float = 0.0,
+                    bias_deg: float = 0.0) -> dict[str, float]:
+        """(issue 19) A ship's gyrocompass on the serial line: ``$HEHDT,<deg>,T*hh`` of the
+        true heading (``-yaw``, degrees clockwise from north) plus ``bias_deg`` and seeded
+        white noise of ``noise_deg`` RMS, ``hz`` sentences per emulated second (``None`` or 0:
+        off). A sentence waits while a host line is partly received. The firmware uses it
+        with ``H1`` (PROTOCOL.md "Heading"). Returns the harness's counters (``sent``,
+        ``deferred`` polls)."""
+        if not hz:
+            r = self.command("gyrocompass off")
+        else:
+            if not (0 < hz <= 50 and math.isfinite(noise_deg) and noise_deg >= 0
+                    and math.isfinite(bias_deg)):
+                raise ValueError(f"gyrocompass: need 0 < hz <= 50, noise_deg >= 0 and a finite "
+                                 f"bias_deg, got {hz!r}, {noise_deg!r}, {bias_deg!r}")
+            r = self.command(f"gyrocompass {hz:g} {noise_deg:g} {bias_deg:g}")
+        return {k: float(v) for k, v in r.items() if k != "_reply"}
+
     # ------------------------------------------------------------------ truth (servo models)
     def set_target(self, yaw_e: float, elevation: float) -> float:
         """The pointing target of the true error (rad; Table 6 convention: yaw_e about z up from

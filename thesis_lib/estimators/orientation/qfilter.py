@@ -66,7 +66,8 @@ from thesis_lib.estimators.orientation import quat
 
 __all__ = ["PARAM_NAMES", "DEFAULTS", "CONSTANTS", "QF_INIT_STEPS", "QF_REST_MAX_RATE", "QF_REST_SPEEDUP", "QF_MAG_MIN_HORIZ2", "QF_RENORM_TOL", "QF_EPS", "FLAG_ACC_USED",
            "FLAG_MAG_USED", "FLAG_REST", "FLAG_MAG_REJECTED", "OnboardLibraryError",
-           "library_path", "library", "run", "reference", "read_header", "MAKE_COMMAND"]
+           "library_path", "library", "run", "reference", "read_header", "MAKE_COMMAND",
+           "QF_TAU_HDT", "heading_step", "heading_step_c"]
 
 SOURCE = FIRMWARE / "basecomp" / "qfilter.cpp"
 HEADER = FIRMWARE / "basecomp" / "qfilter.h"
@@ -356,3 +357,57 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
         bias_out[k] = b
         flags_out[k] = fl
     return (out, bias_out, flags_out) if return_all else out
+
+
+# ---- (issue 19, protocol 3 H1) heading from the ship's gyrocompass ---------------------------
+QF_TAU_HDT = CONSTANTS["QF_TAU_HDT"]
+"""s: time constant of the gyrocompass heading correction (``qf_heading``)."""
+
+
+def heading_step(q, yaw_enu: float, dt: float, starting: bool = False) -> np.ndarray:
+    """One gyrocompass heading correction, as ``qf_heading`` of ``qfilter.cpp``.
+
+    With ``H1`` the firmware runs :func:`reference`'s step without the magnetometer and, for
+    each valid NMEA ``HDT`` sentence, turns the estimate about the earth's vertical by the
+    fraction ``min(1, dt / QF_TAU_HDT)`` of its yaw error (the whole error while
+    ``starting``, i.e. during the first ``QF_INIT_STEPS`` steps, and after a silence of
+    ``QF_TAU_HDT`` or more). The earth-frame low-pass is not turned (its horizontal part is
+    ~0 once the tilt has converged), as in the C.
+
+    Parameters
+    ----------
+    q : (4,) array_like
+        Unit quaternion ``[w, x, y, z]``, sensor → ENU.
+    yaw_enu : float
+        The gyrocompass heading as an ENU yaw (rad): ``π/2 − heading``.
+    dt : float
+        Seconds since the previous sentence.
+    starting : bool
+        The filter is still in its start-up steps.
+
+    Returns
+    -------
+    (4,) ndarray
+        The corrected quaternion.
+    """
+    q = np.asarray(q, dtype=float)
+    yaw_now = math.atan2(2 * (q[0] * q[3] + q[1] * q[2]), 1 - 2 * (q[2] ** 2 + q[3] ** 2))
+    e = math.remainder(yaw_enu - yaw_now, 2 * math.pi)
+    k = 1.0 if (starting or not dt / QF_TAU_HDT < 1) else dt / QF_TAU_HDT
+    h = k * e / 2
+    return quat.multiply(np.array([math.cos(h), 0.0, 0.0, math.sin(h)]), q)
+
+
+def heading_step_c(q, lp, init_steps: int, yaw_enu: float, dt: float):
+    """The C ``qf_heading`` on a state (``q``, ``lp``, steps taken), through the host library:
+    returns ``(q, lp)`` after it (for the tests against :func:`heading_step`)."""
+    lib = library()
+    dp = ctypes.POINTER(ctypes.c_double)
+    lib.qf_heading_state.argtypes = [dp, dp, ctypes.c_int, ctypes.c_double, ctypes.c_double]
+    lib.qf_heading_state.restype = ctypes.c_int
+    qq = np.array(q, dtype=float)
+    ll = np.array(lp, dtype=float)
+    if lib.qf_heading_state(qq.ctypes.data_as(dp), ll.ctypes.data_as(dp), int(init_steps),
+                            float(yaw_enu), float(dt)) != 0:
+        raise OnboardLibraryError("qf_heading_state: NULL argument")
+    return qq, ll
