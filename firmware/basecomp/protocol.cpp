@@ -202,6 +202,8 @@ void Parser::finish_line(Command* out) {
     }
     sum = 0;  // no reply to a valid sentence; an error reply carries no checksum
     out->type = CMD_NONE;
+    out->letter = '$';
+    out->err = ERR_NONE;
     out->n = 0;
     out->sum = 0;
     uint8_t k = 0;

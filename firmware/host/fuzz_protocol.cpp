@@ -27,6 +27,12 @@
 //     its reply then ends in the reply's own valid "*hh"; other replies carry no '*';
 //   - (v3) bytes lost inside a line discard it with one E 9 (or '?' between lines) and the
 //     rest up to the EOL (or 1000 ms of silence) is skipped: a spliced line never executes;
+//   - (v3, issue 19) H like V and O (0 or 1: the heading source); a '$' line (NMEA 0183) is
+//     taken as a heading only when its "*hh" (XOR of the bytes between '$' and '*') is right,
+//     its address is two characters (not a proprietary 'P...') and "HDT", and exactly the two
+//     fields "<deg>,T" follow with 0 <= deg < 360 (strtod): then the hundredths held are
+//     deg's within half a hundredth (mod 360); another sentence type is ignored (no reply);
+//     everything else is E 8 / E 3 / E 2 / E 4 with letter '$', and changes nothing;
 //   - a reply fits its buffer, is one whole line ("\r\n" at the end, no other CR/LF) and is
 //     printable ASCII; errors and read commands change no state.
 #include <cmath>
@@ -78,7 +84,7 @@ static bool ref_number(const char* tok, size_t len, double* value) {
   return end == buf + len;
 }
 
-enum RefVerdict { REF_OK, REF_NUMBER, REF_COUNT, REF_CHECKSUM };
+enum RefVerdict { REF_OK, REF_NUMBER, REF_COUNT, REF_CHECKSUM, REF_RANGE };
 
 static int ref_hex(uint8_t c) {
   if (c >= '0' && c <= '9') return c - '0';
@@ -124,6 +130,35 @@ static RefVerdict ref_line(char letter, const uint8_t* line, size_t len, int nee
   if (bad_number) return REF_NUMBER;  // PROTOCOL.md: a bad number is reported before the count
   if (need < 0) return (n == 1 || n == 4) ? REF_OK : REF_COUNT;
   return n == need ? REF_OK : REF_COUNT;
+}
+
+// (v3) An NMEA sentence ("$" excluded): REF_OTHER for a valid sentence that is not an HDT.
+static const int REF_OTHER = 100;
+static int ref_nmea(const uint8_t* line, size_t len, double* deg) {
+  const uint8_t* star = (const uint8_t*)std::memchr(line, '*', len);
+  if (!star) return REF_CHECKSUM;  // required
+  const size_t k = (size_t)(star - line);
+  if (k + 3 != len || ref_hex(line[k + 1]) < 0 || ref_hex(line[k + 2]) < 0) return REF_CHECKSUM;
+  unsigned x = 0;
+  for (size_t m = 0; m < k; m++) x ^= line[m];
+  if (x != (unsigned)(ref_hex(line[k + 1]) * 16 + ref_hex(line[k + 2]))) return REF_CHECKSUM;
+  len = k;
+  const uint8_t* c1 = (const uint8_t*)std::memchr(line, ',', len);
+  const size_t a = c1 ? (size_t)(c1 - line) : len;
+  if (a != 5 || line[0] == 'P' || std::memcmp(line + 2, "HDT", 3) != 0) return REF_OTHER;
+  if (!c1) return REF_COUNT;
+  // the fields after the address: exactly "<deg>" and "T"
+  const uint8_t* rest = c1 + 1;
+  const size_t rlen = len - (size_t)(rest - line);
+  const uint8_t* c2 = (const uint8_t*)std::memchr(rest, ',', rlen);
+  if (!c2 || (size_t)(c2 - rest) + 2 != rlen || c2[1] != 'T') return REF_COUNT;
+  double vals[4];
+  bool summed;
+  // the heading field: one PROTOCOL.md number (tokens as for every command)
+  const RefVerdict v = ref_line('$', rest, (size_t)(c2 - rest), 1, vals, &summed);
+  if (v != REF_OK) return v;
+  *deg = vals[0];
+  return (vals[0] < 0.0 || vals[0] >= 360.0) ? REF_RANGE : REF_OK;
 }
 
 static int32_t ref_joint(double x) {
@@ -215,7 +250,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
         CHECK(p.busy() == !eol);
         if (eol) ref.skip = false;
       } else if (!was_busy && p.busy()) {  // a command with arguments starts at its letter
-        CHECK(b == 'U' || b == 'S' || b == 'V' || b == 'T' || b == 'O' || b == 'K');
+        CHECK(b == 'U' || b == 'S' || b == 'V' || b == 'T' || b == 'O' || b == 'K' || b == 'H' ||
+              b == '$');
         ref.open = true;
         ref.letter = (char)b;
         ref.len = 0;
@@ -234,8 +270,20 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     double vals[4] = {0, 0, 0, 0};
     bool summed = false;
     CHECK(!ref.skip);  // nothing completes while a line is skipped
-    if (c.type == CMD_U || c.type == CMD_S || c.type == CMD_V || c.type == CMD_T ||
-        c.type == CMD_O || c.type == CMD_K ||
+    if (ref.open && eol && ref.letter == '$') {  // (v3) an NMEA sentence
+      CHECK(c.letter == '$');
+      double deg = 0;
+      const int v = ref_nmea(ref.bytes, ref.len, &deg);
+      vals[0] = deg;
+      if (v == REF_OK) CHECK(c.type == CMD_HDT);
+      else if (v == REF_OTHER) CHECK(c.type == CMD_NONE);
+      else CHECK(c.type == CMD_ERR && ((v == REF_CHECKSUM && c.err == ERR_CHECKSUM) ||
+                                       (v == REF_COUNT && c.err == ERR_COUNT) ||
+                                       (v == REF_NUMBER && c.err == ERR_NUMBER) ||
+                                       (v == REF_RANGE && c.err == ERR_RANGE)));
+      ref.open = false;
+    } else if (c.type == CMD_U || c.type == CMD_S || c.type == CMD_V || c.type == CMD_T ||
+        c.type == CMD_O || c.type == CMD_K || c.type == CMD_H ||
         (c.type == CMD_ERR && (c.err == ERR_NUMBER || c.err == ERR_COUNT ||
                                c.err == ERR_RANGE || c.err == ERR_CHECKSUM))) {
       CHECK(ref.open && eol && c.letter == ref.letter);
@@ -262,6 +310,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                              vals[0] == 10)));
       } else if (ref.letter == 'K') {  // the field: 0..9 alone, 0..7 with three values
         CHECK(!(integral && vals[0] >= 0 && vals[0] <= (g_ref_n == 4 ? 7 : 9)));
+      } else if (ref.letter == '$') {  // checked by ref_nmea above
       } else if (ref.letter == 'T') {  // out of range after rounding to 0.01 (margin: rounding)
         CHECK(std::fabs(vals[0]) > 180.004999 || std::fabs(vals[1]) > 90.004999);
       } else {
@@ -298,7 +347,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
                     std::abs(s.ob.yaw_cdeg) / 100, std::abs(s.ob.yaw_cdeg) % 100,
                     s.ob.elev_cdeg < 0 ? "-" : "", std::abs(s.ob.elev_cdeg) / 100,
                     std::abs(s.ob.elev_cdeg) % 100);
-      CHECK(std::strcmp(reply, want) == 0);
+      // (a checksummed T's reply carries its "*hh" before the CR LF: checked above)
+      const size_t wl = std::strlen(want) - 2;
+      CHECK(std::strncmp(reply, want, wl) == 0 && (reply[wl] == '\r' || (summed && reply[wl] == '*')));
       s.store_pending = 0;
     } else if (c.type == CMD_S) {
       CHECK(s.stream_hz == vals[0]);
@@ -308,6 +359,18 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       CHECK(s.verbose == vals[0] && s.verbose <= 1);
     } else if (c.type == CMD_O) {
       CHECK(s.estimator == vals[0] && s.estimator <= 1);
+    } else if (c.type == CMD_H) {  // (v3) the heading source, kept in the calibration
+      CHECK(s.cal.heading_src == (float)vals[0] && (vals[0] == 0 || vals[0] == 1));
+      CHECK(reply[0] == 'H' && reply[2] == (char)('0' + (int)vals[0]));
+    } else if (c.type == CMD_HDT) {  // (v3) the heading in hundredths, mod 360
+      CHECK(s.hdt_new == 1 && n == 0 && s.hdt_cdeg < 36000);
+      double d = std::fabs(s.hdt_cdeg - vals[0] * 100.0);
+      if (d > 18000) d = 36000 - d;
+      CHECK(d <= 0.5 + 1e-6);
+      s.hdt_new = 0;
+      ProtoState b2 = before;
+      b2.hdt_cdeg = s.hdt_cdeg;
+      CHECK(std::memcmp(&b2, &s, sizeof s) == 0);
     } else if (c.type == CMD_K) {
       const int field = (int)vals[0];
       CHECK(field >= 0 && field <= 9 && (c.n == 1 || field <= 7));
