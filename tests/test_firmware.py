@@ -422,6 +422,7 @@ class ProtocolModel:
         self.onboard, self.target, self.ob_theta = 0, [0, 0], [0.0, 0.0, 0.0]
         # protocol 3: the calibration fields of K (PROTOCOL.md "Calibration"), thesis values
         self.cal = {f: list(v) for f, v in K_THESIS.items()}
+        self.heading = 0  # protocol 3 (issue 19): H, the calibration's heading source
         self.state, self.buf, self.letter, self.last, self.unknown_run = "idle", "", "", 0, False
         self.out = bytearray()
 
@@ -473,7 +474,7 @@ class ProtocolModel:
         elif ch in "RFIQP":
             self.unknown_run = False
             self._simple(ch)
-        elif ch in "USVTOK":
+        elif ch in "USVTOKH$":  # H and NMEA sentences: protocol 3, issue 19
             self.unknown_run = False
             self.state, self.letter, self.buf, self.last = "line", ch, "", ms
         elif not self.unknown_run:
@@ -499,8 +500,34 @@ class ProtocolModel:
                       f"{TEL['i2c_timeouts']} {TEL['i2c_nacks']} {TEL['bus_clears']}")
             self.latched = 0
 
+    def _nmea(self, buf: str) -> None:
+        """A ``$--HDT,<deg>,T*hh`` sentence (PROTOCOL.md "Heading"): the checksum (XOR of the
+        bytes between '$' and '*') is required; another sentence type is ignored; an accepted
+        one prints hostcheck's ``#HDT <hundredths>``."""
+        body, star, hh = buf.partition("*")
+        if not star or not re.fullmatch(r"[0-9A-Fa-f]{2}", hh) or int(hh, 16) != int(nmea_sum(body), 16):
+            return self._err("$", 8)
+        addr, comma, rest = body.partition(",")
+        if len(addr) != 5 or addr[0] == "P" or addr[2:] != "HDT":
+            return None
+        f = rest.split(",")
+        if not comma or len(f) != 2 or f[1] != "T":
+            return self._err("$", 3)
+        tokens = [t for t in re.split(r"[ \t]+", f[0]) if t]
+        if any(len(t) > 10 or not NUM_RE.fullmatch(t) for t in tokens):
+            return self._err("$", 2)
+        if len(tokens) != 1:
+            return self._err("$", 3)
+        v = Decimal(tokens[0])
+        if not 0 <= v < 360:
+            return self._err("$", 4)
+        c = int((v * 100).quantize(Decimal(1), rounding=ROUND_HALF_UP)) % 36000
+        self.out += f"#HDT {c}\n".encode()
+
     def _line(self) -> None:
         self.summed = False
+        if self.letter == "$":
+            return self._nmea(self.buf)
         body = self.buf
         if "*" in body:  # v3: "*hh" = XOR of the letter and the bytes before the '*'
             body, _, hh = body.partition("*")
@@ -540,11 +567,13 @@ class ProtocolModel:
             if self.verbose:
                 self._say(f"U {joints[0]} {joints[1]} {joints[2]} {mask}")
             return
-        allowed = (0, 1, 2, 5, 10) if self.letter == "S" else (0, 1)  # V, O: 0 or 1
+        allowed = (0, 1, 2, 5, 10) if self.letter == "S" else (0, 1)  # V, O, H: 0 or 1
         if vals[0] not in allowed:
             return self._err(self.letter, 4)
         if self.letter == "S":
             self.stream = int(vals[0])
+        elif self.letter == "H":
+            self.heading = int(vals[0])
         elif self.letter == "V":
             self.verbose = int(vals[0])
         # O (estimator selection) changes only what R and F report, fixed here (TEL)
@@ -565,6 +594,7 @@ class ProtocolModel:
             self.cal[f] = vals
         elif f == 9:
             self.cal = {k: list(v) for k, v in K_THESIS.items()}
+            self.heading = 0
         if f >= 8:
             return self._say(f"K {f}")
         d = 2 if f in (0, 2, 3) else 3 if f == 7 else 6
@@ -575,6 +605,8 @@ class ProtocolModel:
         out = f"#STATE {self.verbose} {self.stream} {j[0]} {j[1]} {j[2]} {self.clamps}\n"
         if self.onboard or any(self.target):
             out += f"#ONBOARD {self.onboard} {self.target[0]} {self.target[1]}\n"
+        if self.heading:
+            out += f"#HEADING {self.heading}\n"
         return out
 
 
@@ -667,6 +699,12 @@ PROTOCOL_EXAMPLES = [
     (b"K4 0.5 -0.25 1.125\nK4\n", "K 4 0.500000 -0.250000 1.125000\r\nK 4 0.500000 -0.250000 1.125000\r\n"),
     (b"K0 -12.345 0 9\nK9\nK0\n", "K 0 -12.35 0.00 9.00\r\nK 9\r\nK 0 200.00 200.00 -800.00\r\n"),
     (b"K0 40000 0 0\nK10\nK1 2\nK\nK8\n", "E 4 K range\r\nE 4 K range\r\nE 3 K count\r\nE 3 K count\r\nK 8\r\n"),
+    # (v3, issue 19) H and the gyrocompass's NMEA HDT ("H and NMEA HDT")
+    (b"H1\nH2\nH\n", "H 1\r\nE 4 H range\r\nE 3 H count\r\n"),
+    (b"$HEHDT,123.45,T*1E\r\n", "#HDT 12345\n"),   # no reply; hostcheck shows the heading
+    (b"$HEHDT,123.45,T*1F\n$HEHDT,123.45,T\n", "E 8 $ checksum\r\nE 8 $ checksum\r\n"),
+    (b"$HEHDT,123.4*53\n$HEHDT,,T*01\n$HEHDT,360,T*34\n$HEROT,1.0,A*2A\n",
+     "E 3 $ count\r\nE 3 $ count\r\nE 4 $ range\r\n"),
 ]
 
 
@@ -723,6 +761,10 @@ _PIECES = st.one_of(
     st.binary(max_size=6),
     st.just(GAP).map(lambda g: (g,)),
     st.from_regex(rb"\A[UV][0-9 ,.-]{1,12}\Z").map(lambda b: b + b"*" + nmea_sum(b.decode()).encode() + b"\n"),
+    # (v3, issue 19) H, and NMEA sentences with a right checksum (HDT, faulty fields, others)
+    st.sampled_from([b"H1\n", b"H0\n", b"H2\n", b"$"]),
+    st.from_regex(rb"\A[A-Z]{2}(HDT|ROT),[0-9 .+-]{0,7}(,[TM]?){0,2}\Z").map(
+        lambda b: b"$" + b + b"*" + nmea_sum(b.decode()).encode() + b"\r\n"),
 )
 _SEGMENTS = st.lists(st.tuples(st.integers(0, 1500),
                                st.lists(_PIECES, max_size=6).map(

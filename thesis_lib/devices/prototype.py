@@ -686,6 +686,27 @@ class Prototype:
             self._expect(self._send_line("K8"), lambda body: body == "K 8" or None)
             self.wait_device(2.5)
 
+    def set_lever_arm(self, lever_arm_m: Sequence[float], *, store: bool = False) -> None:
+        """``K7 x y z`` (protocol 3, issue 19): where the sensor sits from the ship's motion
+        centre (m, body frame); the firmware then removes the tangential and centripetal
+        accelerations of the rotation from the accelerometer before both estimators
+        (PROTOCOL.md "Lever-arm compensation"). ``(0, 0, 0)``: none (the thesis's behaviour).
+        With ``store`` the calibration is kept in EEPROM (``K8``)."""
+        self._need_protocol(3, "set_lever_arm")
+        r = [float(v) for v in lever_arm_m]
+        if len(r) != 3 or not all(math.isfinite(v) and abs(v) <= 100.0 for v in r):
+            raise ValueError(f"set_lever_arm: need 3 finite values within +-100 m, got "
+                             f"{lever_arm_m!r}")
+        texts = [wire.format_number(v) for v in r]
+        sent = self._send_line("K7 " + " ".join(texts))
+        got_f, got = self._expect(sent, wire.parse_calibration_field)
+        if got_f != 7 or any(abs(a - float(b)) > 0.0051 + 1e-6 * abs(float(b))
+                             for a, b in zip(got, texts)):
+            raise GarbledReplyError(f"K7 {texts}: the firmware answered field {got_f} {got}")
+        if store:
+            self._expect(self._send_line("K8"), lambda body: body == "K 8" or None)
+            self.wait_device(2.5)
+
     def restore_thesis_calibration(self, *, store: bool = True) -> None:
         """Go back to the thesis's compiled-in calibration (``K9``; with ``store`` also kept in
         the EEPROM, ``K8``). The flag ``CAL_DEFAULT`` is set until another calibration is sent."""

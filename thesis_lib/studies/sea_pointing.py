@@ -36,12 +36,15 @@ reads ``f = Rᵀ(a_c − g) + α × r + ω × (ω × r)`` — the heave, surge a
 the roll's tangential and centripetal terms — not gravity alone, and its gyroscope the body
 rates; the sensors are the datasheet model (``Twin(sensor_model="datasheet",
 calibrated=True)``: MPU6050 and HMC5883L noise densities, gyro bias walk; accelerometer
-offsets and hull iron taken as calibrated away). ``estimator`` selects what the firmware's
-``R``/``F`` and its onboard pointing use: ``"thesis"`` (the three Kalman filters, ``O0``) or
-``"onboard"`` (the quaternion filter, ``O1``). The heading is the magnetometer's: the
-gyrocompass heading (NMEA ``HDT``, ``H1`` of protocol 3's plan) is not in the firmware yet, so
-the table has no ``gyrocompass`` rows. Without ``mount_height_m`` a run is issue 12's (the
-attitude only, the sensors at rest on it, the thesis's noise model).
+offsets and hull iron taken as calibrated away), and the firmware is told where it sits
+(``K7 0 0 h``): it removes ``α × r + ω × (ω × r)`` from the accelerometer before both
+estimators, as marine motion sensors do (protocol 3, PROTOCOL.md "Lever-arm compensation").
+``estimator`` selects what the firmware's ``R``/``F`` and its onboard pointing use:
+``"thesis"`` (the three Kalman filters, ``O0``) or ``"onboard"`` (the quaternion filter,
+``O1``). ``heading`` is ``"magnetometer"`` (``H0``) or ``"gyrocompass"`` (``H1``: the twin
+feeds NMEA ``$HEHDT`` sentences of the true heading, :data:`GYROCOMPASS_HZ`). Without
+``mount_height_m`` a run is issue 12's (the attitude only, the sensors at rest on it, the
+thesis's noise model).
 
 The table (:func:`study`, :data:`CSV_COLUMNS`): sea states 2, 4, 6 and ``"envelope"`` (the
 datasheet test motion, :class:`thesis_lib.data.sea.SinusoidalMotion`), mount heights 0, 5 and
@@ -71,7 +74,8 @@ __all__ = ["SAT_LON_DEG", "HEADING_DEG", "WAVES_FROM_DEG", "DISH_D_M", "FREQ_HZ"
            "beamwidth_deg", "HALF_BEAM_DEG", "SeaRun", "pointing_error_deg", "run_none",
            "run_host", "run_onboard", "summarize", "study", "write_csv", "read_csv",
            "CSV_COLUMNS", "STRATEGIES", "ship_target", "ESTIMATORS", "HEADINGS", "SEA_CASES",
-           "MOUNT_HEIGHTS_M", "motion_for", "run_row", "CSV_COLUMNS_V1"]
+           "MOUNT_HEIGHTS_M", "motion_for", "run_row", "CSV_COLUMNS_V1", "GYROCOMPASS_HZ",
+           "GYROCOMPASS_NOISE_DEG", "GYROCOMPASS_STRATEGIES"]
 
 SAT_LON_DEG = -70.0
 """Satellite longitude (70° W; a Ku-band slot over South America)."""
@@ -89,8 +93,21 @@ CSV_COLUMNS_V1 = ("strategy", "sea_state", "hs_m", "tp_s", "rms_deg", "p95_deg",
 STRATEGIES = ("none", "host", "onboard")
 ESTIMATORS = ("thesis", "onboard")
 """``O0`` (the thesis's Kalman filters) and ``O1`` (the onboard quaternion filter)."""
-HEADINGS = ("magnetometer",)
-"""Heading sources in the table; ``"gyrocompass"`` (NMEA HDT) waits for the firmware's ``H1``."""
+HEADINGS = ("magnetometer", "gyrocompass")
+"""Heading sources: the GY-87's magnetometer (``H0``) or the ship's gyrocompass (``H1``: the
+twin sends ``$HEHDT`` sentences of the true heading at :data:`GYROCOMPASS_HZ` with
+:data:`GYROCOMPASS_NOISE_DEG` of white noise)."""
+GYROCOMPASS_HZ = 10.0
+"""HDT sentences per second (marine gyrocompasses: 1 Hz or faster, often 10 Hz)."""
+GYROCOMPASS_NOISE_DEG = 0.1
+"""White noise of the emulated gyrocompass heading, degrees RMS (a marine gyrocompass's
+settle-point error is of this order, e.g. ±0.1–0.25° secant latitude in IMO A.424(XI)
+terms; illustrative)."""
+GYROCOMPASS_STRATEGIES = ("onboard",)
+"""Strategies with gyrocompass rows: the issue's target is onboard pointing; the host strategy's
+heading enters the same estimator (``R``) but its error is dominated by the link (the 9600-baud
+round trip per update), so its gyrocompass rows would repeat the onboard ones' lesson at twice
+the emulation time."""
 SEA_CASES = (2, 4, 6, "envelope")
 """Rows of the table: WMO sea states and the datasheet test motion."""
 MOUNT_HEIGHTS_M = (0.0, 5.0, 15.0)
@@ -195,11 +212,13 @@ def _truth_run(strategy: str, proto, scn, t0: float, duration_s: float, target,
 
 
 def _open(seed: int, target: satellite.ArmTarget, mount_height_m: float | None = None,
-          estimator: str = "thesis", gyro_bias=None):
+          estimator: str = "thesis", gyro_bias=None, heading: str = "magnetometer"):
     from thesis_lib.devices.prototype import Prototype
 
     if estimator not in ESTIMATORS:
         raise ValueError(f"estimator must be one of {ESTIMATORS}, got {estimator!r}")
+    if heading not in HEADINGS:
+        raise ValueError(f"heading must be one of {HEADINGS}, got {heading!r}")
     sensors = {} if mount_height_m is None else {"sensor_model": "datasheet", "calibrated": True}
     if gyro_bias is not None:
         sensors["gyro_bias"] = tuple(gyro_bias)
@@ -207,27 +226,34 @@ def _open(seed: int, target: satellite.ArmTarget, mount_height_m: float | None =
                            target=(target.yaw_e, target.elevation), **sensors)
     if estimator == "onboard":
         proto.select_estimator(1)
+    if mount_height_m is not None:      # lever-arm compensation: the firmware knows where it is
+        proto.set_lever_arm((0.0, 0.0, float(mount_height_m)))
+    if heading == "gyrocompass":
+        proto.twin.gyrocompass(GYROCOMPASS_HZ, GYROCOMPASS_NOISE_DEG)
+        proto.select_heading("gyrocompass")
     return proto
 
 
 def run_host(motion: sea.ShipMotion, target: satellite.ArmTarget, duration_s: float, *,
              seed: int = 2016, settle_s: float = 20.0, solver: str = "thesis",
              read: str = "R", ik_time_s: float = 0.001, mount_height_m: float | None = None,
-             estimator: str = "thesis") -> SeaRun:
+             estimator: str = "thesis", heading: str = "magnetometer") -> SeaRun:
     """The thesis's host-in-the-loop architecture on the emulated prototype (lockstep).
 
     The emulated ship motion starts at the first host cycle; the first ``settle_s`` seconds
     (the sketch's Kalman filters settling from boot) are excluded from the statistics. The
     joints are the HS-422 models' positions (the twin's truth log, every 10 ms).
     ``mount_height_m``: six degrees of freedom, the sensor that high above the motion centre
-    (module docstring); ``estimator``: ``"thesis"`` or ``"onboard"`` (``O1``).
+    (module docstring, with the firmware's lever-arm compensation set to it, ``K7``);
+    ``estimator``: ``"thesis"`` or ``"onboard"`` (``O1``); ``heading``: ``"magnetometer"`` or
+    ``"gyrocompass"`` (``H1`` and the twin's NMEA HDT feed).
     """
     from thesis_lib.devices.prototype import device_time, wait_device
 
     wall0 = time.perf_counter()
     scn = _scenario(motion, duration_s + 1.0, mount_height_m=mount_height_m)
     cycles = 0
-    with _open(seed, target, mount_height_m, estimator) as proto:
+    with _open(seed, target, mount_height_m, estimator, heading=heading) as proto:
         wait_device(proto, 0.5)
         t0 = proto.twin.play(*scn)
         t_end = t0 + duration_s
@@ -243,16 +269,17 @@ def run_host(motion: sea.ShipMotion, target: satellite.ArmTarget, duration_s: fl
 
 def run_onboard(motion: sea.ShipMotion, target: satellite.ArmTarget, duration_s: float, *,
                 seed: int = 2016, settle_s: float = 20.0, mount_height_m: float | None = None,
-                estimator: str = "thesis", gyro_bias=None) -> SeaRun:
+                estimator: str = "thesis", gyro_bias=None,
+                heading: str = "magnetometer") -> SeaRun:
     """Onboard pointing (protocol 2 ``T``): the firmware solves the IK on its own estimate every
     50 Hz loop and drives the servos at 1 µs; the host only sets the target once.
-    ``mount_height_m`` and ``estimator`` as :func:`run_host`; ``gyro_bias`` (counts) overrides
+    ``mount_height_m``, ``estimator`` and ``heading`` as :func:`run_host`; ``gyro_bias`` (counts) overrides
     the twin's seeded constant gyro bias."""
     from thesis_lib.devices.prototype import wait_device
 
     wall0 = time.perf_counter()
     scn = _scenario(motion, duration_s + 1.0, mount_height_m=mount_height_m)
-    with _open(seed, target, mount_height_m, estimator, gyro_bias) as proto:
+    with _open(seed, target, mount_height_m, estimator, gyro_bias, heading) as proto:
         wait_device(proto, 0.5)
         accepted = proto.point_onboard(target.yaw_e, target.elevation)
         proto.twin.set_target(target.yaw_e, target.elevation)   # truth: the satellite itself
@@ -294,7 +321,7 @@ def motion_for(case, seed: int = 2016):
 
 def run_row(case, strategy: str, mount_height_m: float | None = None,
             estimator: str = "thesis", duration_s: float = 600.0, seed: int = 2016,
-            settle_s: float = 20.0) -> dict:
+            settle_s: float = 20.0, heading: str = "magnetometer") -> dict:
     """One row of the table (a function of its arguments only: runs in any process)."""
     if strategy not in _RUNNERS:
         raise ValueError(f"study: unknown strategy {strategy!r} (use {STRATEGIES})")
@@ -305,8 +332,9 @@ def run_row(case, strategy: str, mount_height_m: float | None = None,
         est = heading = "-"
     else:
         run = _RUNNERS[strategy](motion, target, duration_s, settle_s=settle_s, seed=seed,
-                                 mount_height_m=mount_height_m, estimator=estimator)
-        est, heading = estimator, "magnetometer"
+                                 mount_height_m=mount_height_m, estimator=estimator,
+                                 heading=heading)
+        est = estimator
     st = summarize(run)
     return {"strategy": strategy, "sea_state": case if case == "envelope" else int(case),
             "hs_m": float(motion.hs_m), "tp_s": float(motion.tp_s),
@@ -321,18 +349,24 @@ def _run_task(task: dict) -> dict:
 
 def study(sea_states=SEA_CASES, strategies=STRATEGIES, duration_s: float = 600.0,
           seed: int = 2016, settle_s: float = 20.0, progress=None, *,
-          heights=MOUNT_HEIGHTS_M, estimators=ESTIMATORS, jobs: int = 2) -> list[dict]:
+          heights=MOUNT_HEIGHTS_M, estimators=ESTIMATORS, jobs: int = 2,
+          headings=HEADINGS) -> list[dict]:
     """The table: one row per sea case, strategy, mount height and estimator (columns
     :data:`CSV_COLUMNS` plus ``wall_s``); ``none`` does not use the sensors, so it is run once
     per sea case and listed at every height (estimator and heading ``-``). The ship motion of a
     case is the same for every row (seeded). Independent runs go to ``jobs`` processes
-    (lockstep emulation: the rows do not depend on ``jobs`` or on the order)."""
+    (lockstep emulation: the rows do not depend on ``jobs`` or on the order). ``headings``:
+    the magnetometer rows for every strategy; gyrocompass rows for
+    :data:`GYROCOMPASS_STRATEGIES` only (why: there)."""
     for st in strategies:
         if st not in _RUNNERS:
             raise ValueError(f"study: unknown strategy {st!r} (use {STRATEGIES})")
     for e in estimators:
         if e not in ESTIMATORS:
             raise ValueError(f"study: unknown estimator {e!r} (use {ESTIMATORS})")
+    for hd in headings:
+        if hd not in HEADINGS:
+            raise ValueError(f"study: unknown heading {hd!r} (use {HEADINGS})")
     common = {"duration_s": duration_s, "seed": seed, "settle_s": settle_s}
     tasks = []
     for case in sea_states:
@@ -340,10 +374,15 @@ def study(sea_states=SEA_CASES, strategies=STRATEGIES, duration_s: float = 600.0
             if st == "none":
                 tasks.append({"case": case, "strategy": st, **common})
                 continue
-            for h in heights:
-                for e in estimators:
-                    tasks.append({"case": case, "strategy": st, "mount_height_m": h,
-                                  "estimator": e, **common})
+            for hd in headings:
+                if hd == "gyrocompass" and st not in GYROCOMPASS_STRATEGIES:
+                    continue
+                for h in heights:
+                    if hd == "gyrocompass" and h is None:
+                        continue                  # issue 12's table: magnetometer only
+                    for e in estimators:
+                        tasks.append({"case": case, "strategy": st, "mount_height_m": h,
+                                      "estimator": e, "heading": hd, **common})
     results: list[dict | None] = [None] * len(tasks)
     from tqdm.auto import tqdm
 
@@ -448,6 +487,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--heights", default=",".join(f"{h:g}" for h in MOUNT_HEIGHTS_M),
                     help="mount heights above the motion centre, m (default 0,5,15)")
     ap.add_argument("--estimators", default=",".join(ESTIMATORS))
+    ap.add_argument("--headings", default=",".join(HEADINGS),
+                    help="magnetometer and/or gyrocompass (gyrocompass rows: onboard only)")
     ap.add_argument("--at-rest", action="store_true",
                     help="issue 12's table: the sensors at rest on the attitude (no lever arm, "
                          "thesis noise model, thesis estimator); ignores --heights/--estimators")
@@ -460,11 +501,13 @@ def main(argv: list[str] | None = None) -> int:
         strats = a.strategies.split(",")
         heights = [None] if a.at_rest else [float(h) for h in a.heights.split(",")]
         ests = ["thesis"] if a.at_rest else a.estimators.split(",")
+        hdgs = ["magnetometer"] if a.at_rest else a.headings.split(",")
         t0 = time.perf_counter()
         rows = study(cases, strats, a.duration, a.seed, heights=heights, estimators=ests,
-                     jobs=a.jobs,
+                     jobs=a.jobs, headings=hdgs,
                      progress=lambda r: print(f"{r['strategy']:8s} {str(r['sea_state']):8s} "
                                               f"h {r['mount_height_m']:4g} m {r['estimator']:7s}"
+                                              f" {r['heading']:12s}"
                                               f": RMS {r['rms_deg']:.2f}°, 95 % "
                                               f"{r['p95_deg']:.2f}°, in beam "
                                               f"{100 * r['in_beam']:.1f} % "
@@ -477,9 +520,11 @@ def main(argv: list[str] | None = None) -> int:
             f" ({a.duration:g} s per run, seed {a.seed}; {wall:.0f} s wall, {a.jobs} jobs)",
             ("sensors at rest on the attitude (issue 12: no lever arm, thesis noise model)"
              if a.at_rest else
-             "sensor at mount_height_m above the motion centre (lever arm 0,0,h), datasheet "
-             "sensor model (calibrated); heading magnetometer (no gyrocompass HDT in the "
-             "firmware yet); none: no sensors (same at every height)"),
+             "sensor at mount_height_m above the motion centre (lever arm 0,0,h), the "
+             "firmware's lever-arm compensation set to it (K7), datasheet sensor model "
+             "(calibrated); heading magnetometer (H0) or gyrocompass (H1: the twin's NMEA "
+             f"HDT at {GYROCOMPASS_HZ:g} Hz, {GYROCOMPASS_NOISE_DEG:g} deg noise; onboard "
+             "rows only); none: no sensors (same at every height)"),
             f"in_beam = share of time within half the 3 dB beamwidth of a 0.6 m dish at 12 GHz "
             f"({HALF_BEAM_DEG:.3f} deg)"])
     except (ValueError, NotImplementedError, OSError) as exc:
