@@ -481,6 +481,8 @@ def main(argv: list[str] | None = None) -> int:
                                              "envelope, mount heights, estimators (lockstep "
                                              "emulation; writes figures/sea_pointing.csv).")
     ap.add_argument("--duration", type=float, default=600.0, help="seconds per run (600)")
+    ap.add_argument("--settle", type=float, default=20.0,
+                    help="seconds of settling before each run's statistics (20)")
     ap.add_argument("--sea-states", default=",".join(map(str, SEA_CASES)),
                     help="comma list of WMO codes and/or 'envelope' (default 2,4,6,envelope)")
     ap.add_argument("--strategies", default=",".join(STRATEGIES))
@@ -503,7 +505,8 @@ def main(argv: list[str] | None = None) -> int:
         ests = ["thesis"] if a.at_rest else a.estimators.split(",")
         hdgs = ["magnetometer"] if a.at_rest else a.headings.split(",")
         t0 = time.perf_counter()
-        rows = study(cases, strats, a.duration, a.seed, heights=heights, estimators=ests,
+        rows = study(cases, strats, a.duration, a.seed, settle_s=a.settle, heights=heights,
+                     estimators=ests,
                      jobs=a.jobs, headings=hdgs,
                      progress=lambda r: print(f"{r['strategy']:8s} {str(r['sea_state']):8s} "
                                               f"h {r['mount_height_m']:4g} m {r['estimator']:7s}"
@@ -517,7 +520,8 @@ def main(argv: list[str] | None = None) -> int:
             "synthetic: yes -- the sea-pointing table (issues 12, 19), seeded ship motion "
             "through the lockstep emulated prototype, six degrees of freedom",
             f"made by: python -m thesis_lib.studies.sea_pointing {' '.join(argv or sys.argv[1:])}"
-            f" ({a.duration:g} s per run, seed {a.seed}; {wall:.0f} s wall, {a.jobs} jobs)",
+            f" ({a.duration:g} s per run after {a.settle:g} s of settling, seed {a.seed}; "
+            f"{wall:.0f} s wall, {a.jobs} jobs)",
             ("sensors at rest on the attitude (issue 12: no lever arm, thesis noise model)"
              if a.at_rest else
              "sensor at mount_height_m above the motion centre (lever arm 0,0,h), the "
