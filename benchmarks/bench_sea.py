@@ -8,8 +8,11 @@ host-in-the-loop (R + IK + silent U) for 600 s; the idle-skip row compares 60 s 
 with and without ``fastidle``. Both include the twin's HS-422 models and truth log.
 
 The lever-arm rows (issue 19): onboard pointing on sea state 6 with the GY-87 15 m above the
-ship's motion centre (six degrees of freedom, datasheet sensors), with each estimator; the
-target is the 0.6 m Ku-band dish in its beam ≥ 95 % of the time (``LEVER_ARM_TARGET``).
+ship's motion centre (six degrees of freedom, datasheet sensors, the firmware's lever-arm
+compensation set to 15 m), with each estimator and each heading source (the GY-87's
+magnetometer, ``H0``; the ship's gyrocompass, ``H1``, NMEA HDT fed by the twin); the target is
+the 0.6 m Ku-band dish in its beam ≥ 95 % of the time (``LEVER_ARM_TARGET``) for onboard
+pointing with the gyrocompass heading.
 """
 from __future__ import annotations
 
@@ -82,10 +85,12 @@ def run() -> list[dict]:
                      "unit": "x real time", "target": ">= 5 (<= 120 s wall)",
                      "pass": 600.0 / w >= 5,
                      "note": f"{w:.1f} s wall, sea state 5, RMS {s['rms_deg']:.2f} deg{extra}"})
-    for est in sea_pointing.ESTIMATORS:
-        r = sea_pointing.run_row(6, "onboard", 15.0, est, duration_s=LEVER_ARM_DURATION_S)
-        rows.append({"metric": f"in beam, sea state 6, 15 m mast, onboard pointing, {est} "
-                               "estimator", "value": 100 * r["in_beam"], "unit": "%",
+    for est, hd in [(e, h) for h in sea_pointing.HEADINGS for e in sea_pointing.ESTIMATORS]:
+        r = sea_pointing.run_row(6, "onboard", 15.0, est, duration_s=LEVER_ARM_DURATION_S,
+                                 heading=hd)
+        rows.append({"metric": f"in beam, sea state 6, 15 m mast (lever arm compensated), "
+                               f"onboard pointing, {est} estimator, {hd} heading",
+                     "value": 100 * r["in_beam"], "unit": "%",
                      "target": f">= {100 * LEVER_ARM_TARGET:.0f} %",
                      "pass": r["in_beam"] >= LEVER_ARM_TARGET,
                      "note": f"{LEVER_ARM_DURATION_S:.0f} s after 20 s settling, RMS "

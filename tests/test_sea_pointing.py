@@ -170,3 +170,40 @@ def test_onboard_estimator_drifts_with_a_gyro_bias_on_a_moving_ship():
     late = biased.error_deg[biased.t >= 30.0]
     assert sp.summarize(biased)["in_beam"] < 0.2
     assert np.mean(late) > clean["rms_deg"] + 3.0
+
+
+def test_grid_has_the_issue_19_rows():
+    """Sea states 2, 4, 6 and the envelope × heights 0, 5, 15 m × strategies × estimators ×
+    headings, gyrocompass rows for the onboard strategy only (the trim, GYROCOMPASS_STRATEGIES)."""
+    tasks = sp.grid()
+    key = {(t["case"], t["strategy"], t.get("mount_height_m"), t.get("estimator"),
+            t.get("heading")) for t in tasks}
+    assert len(key) == len(tasks) == 4 * (1 + 6 + 12)
+    for case in sp.SEA_CASES:
+        assert (case, "none", None, None, None) in key
+        for h in sp.MOUNT_HEIGHTS_M:
+            for e in sp.ESTIMATORS:
+                assert (case, "host", h, e, "magnetometer") in key
+                assert (case, "host", h, e, "gyrocompass") not in key
+                for hd in sp.HEADINGS:
+                    assert (case, "onboard", h, e, hd) in key
+    with pytest.raises(ValueError, match="heading"):
+        sp.study((2,), ("onboard",), headings=("sextant",))
+
+
+@pytest.mark.slow
+def test_lever_arm_compensation_helps_on_a_mast(monkeypatch):
+    """The envelope's 25° / 8 s roll with the GY-87 15 m up (thesis filters, gyrocompass
+    heading): with the firmware told its lever arm (K7) the pointing error is well below the
+    uncompensated run's, whose accelerometer reads the roll's tangential acceleration as tilt
+    (short runs for the test's time; the table has the long ones)."""
+    from thesis_lib.devices.prototype import Prototype
+
+    tgt = sp.ship_target()
+    m = sp.motion_for("envelope")
+    kw = dict(settle_s=4.0, mount_height_m=15.0, estimator="thesis", heading="gyrocompass")
+    on = sp.summarize(sp.run_onboard(m, tgt, 8.0, **kw))
+    monkeypatch.setattr(Prototype, "set_lever_arm", lambda self, r, store=False: None)
+    off = sp.summarize(sp.run_onboard(m, tgt, 8.0, **kw))
+    # measured 14.5 deg against 23.2 deg (8 s after 4 s: the thesis filters still settling)
+    assert on["rms_deg"] < 0.75 * off["rms_deg"], (on, off)

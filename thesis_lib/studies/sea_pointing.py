@@ -75,7 +75,7 @@ __all__ = ["SAT_LON_DEG", "HEADING_DEG", "WAVES_FROM_DEG", "DISH_D_M", "FREQ_HZ"
            "run_host", "run_onboard", "summarize", "study", "write_csv", "read_csv",
            "CSV_COLUMNS", "STRATEGIES", "ship_target", "ESTIMATORS", "HEADINGS", "SEA_CASES",
            "MOUNT_HEIGHTS_M", "motion_for", "run_row", "CSV_COLUMNS_V1", "GYROCOMPASS_HZ",
-           "GYROCOMPASS_NOISE_DEG", "GYROCOMPASS_STRATEGIES"]
+           "GYROCOMPASS_NOISE_DEG", "GYROCOMPASS_STRATEGIES", "grid"]
 
 SAT_LON_DEG = -70.0
 """Satellite longitude (70° W; a Ku-band slot over South America)."""
@@ -347,6 +347,30 @@ def _run_task(task: dict) -> dict:
     return run_row(**task)
 
 
+def grid(sea_states=SEA_CASES, strategies=STRATEGIES, duration_s: float = 600.0,
+         seed: int = 2016, settle_s: float = 20.0, *, heights=MOUNT_HEIGHTS_M,
+         estimators=ESTIMATORS, headings=HEADINGS) -> list[dict]:
+    """The runs of :func:`study`, as keyword arguments of :func:`run_row` (``none`` once per
+    sea case; gyrocompass rows only for :data:`GYROCOMPASS_STRATEGIES` and a mount height)."""
+    common = {"duration_s": duration_s, "seed": seed, "settle_s": settle_s}
+    tasks = []
+    for case in sea_states:
+        for st in strategies:
+            if st == "none":
+                tasks.append({"case": case, "strategy": st, **common})
+                continue
+            for hd in headings:
+                if hd == "gyrocompass" and st not in GYROCOMPASS_STRATEGIES:
+                    continue
+                for h in heights:
+                    if hd == "gyrocompass" and h is None:
+                        continue                  # issue 12's table: magnetometer only
+                    for e in estimators:
+                        tasks.append({"case": case, "strategy": st, "mount_height_m": h,
+                                      "estimator": e, "heading": hd, **common})
+    return tasks
+
+
 def study(sea_states=SEA_CASES, strategies=STRATEGIES, duration_s: float = 600.0,
           seed: int = 2016, settle_s: float = 20.0, progress=None, *,
           heights=MOUNT_HEIGHTS_M, estimators=ESTIMATORS, jobs: int = 2,
@@ -367,22 +391,8 @@ def study(sea_states=SEA_CASES, strategies=STRATEGIES, duration_s: float = 600.0
     for hd in headings:
         if hd not in HEADINGS:
             raise ValueError(f"study: unknown heading {hd!r} (use {HEADINGS})")
-    common = {"duration_s": duration_s, "seed": seed, "settle_s": settle_s}
-    tasks = []
-    for case in sea_states:
-        for st in strategies:
-            if st == "none":
-                tasks.append({"case": case, "strategy": st, **common})
-                continue
-            for hd in headings:
-                if hd == "gyrocompass" and st not in GYROCOMPASS_STRATEGIES:
-                    continue
-                for h in heights:
-                    if hd == "gyrocompass" and h is None:
-                        continue                  # issue 12's table: magnetometer only
-                    for e in estimators:
-                        tasks.append({"case": case, "strategy": st, "mount_height_m": h,
-                                      "estimator": e, "heading": hd, **common})
+    tasks = grid(sea_states, strategies, duration_s, seed, settle_s, heights=heights,
+                 estimators=estimators, headings=headings)
     results: list[dict | None] = [None] * len(tasks)
     from tqdm.auto import tqdm
 
