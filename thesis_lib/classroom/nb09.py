@@ -157,18 +157,24 @@ def results_table(full: bool) -> tuple[list[dict], str]:
 PRECOMPUTED_6DOF = "sea_pointing_6dof.csv"
 """``data/sea_pointing_6dof.csv``: the six-degree-of-freedom table as committed (its ``#`` lines
 say which rows and how long: a *partial* table when the full one was too long to make)."""
-FULL_6DOF_DURATION_S = 300.0
-"""Seconds per run of the full six-degree-of-freedom table (48 emulated runs, 2 processes)."""
+FULL_6DOF_DURATION_S = 40.0
+"""Seconds per run of the full six-degree-of-freedom table (72 emulated runs and 4 ``none``,
+2 processes; after :data:`FULL_6DOF_SETTLE_S` of settling): short, so that ``make
+reproduce`` stays within its time (sea state 6's 12 s waves give ~3 periods per run: treat
+the percentages as ±10 points)."""
+FULL_6DOF_SETTLE_S = 10.0
+"""Seconds of settling before each run's statistics in the full six-degree-of-freedom table."""
 
 
 def lever_arm_table(full: bool) -> tuple[list[dict], str]:
     """The lever-arm table (sea states 2, 4, 6 and the envelope × mount heights 0, 5, 15 m ×
-    strategies × estimators): run now (``full``: writes ``figures/sea_pointing.csv``) or read
+    strategies × estimators × heading sources): run now (``full``: writes ``figures/sea_pointing.csv``) or read
     ``data/sea_pointing_6dof.csv``."""
     from thesis_lib.paths import DATA
 
     if full:
-        rows = sea_pointing.study(duration_s=FULL_6DOF_DURATION_S, jobs=2)
+        rows = sea_pointing.study(duration_s=FULL_6DOF_DURATION_S,
+                                  settle_s=FULL_6DOF_SETTLE_S, jobs=2)
         return rows, str(sea_pointing.write_csv(rows))
     return (sea_pointing.read_csv(DATA / PRECOMPUTED_6DOF),
             f"data/{PRECOMPUTED_6DOF} (precomputed)")

@@ -167,8 +167,8 @@ def fig_lever_arm(t, roll_true_rad, tilt_roll_rad: dict, rms_deg: dict, title: s
 
 def fig_sea_pointing_6dof(rows: list[dict], half_beam_deg: float,
                           name: str = "sea_pointing_6dof"):
-    """Time in the beam against the sensor's mount height, one line per sea case, strategy and
-    estimator (rows of :func:`thesis_lib.studies.sea_pointing.study`)."""
+    """Time in the beam against the sensor's mount height, one line per sea case, strategy,
+    estimator and heading source (rows of :func:`thesis_lib.studies.sea_pointing.study`)."""
     import matplotlib.pyplot as plt
 
     cases = list(dict.fromkeys(r["sea_state"] for r in rows))
@@ -176,10 +176,13 @@ def fig_sea_pointing_6dof(rows: list[dict], half_beam_deg: float,
                              squeeze=False)
     for ax, case in zip(axes[0], cases):
         sel = [r for r in rows if r["sea_state"] == case]
-        for key in dict.fromkeys((r["strategy"], r["estimator"]) for r in sel):
-            rr = sorted((r for r in sel if (r["strategy"], r["estimator"]) == key),
+        for key in dict.fromkeys((r["strategy"], r["estimator"], r.get("heading", "-"))
+                                 for r in sel):
+            rr = sorted((r for r in sel
+                         if (r["strategy"], r["estimator"], r.get("heading", "-")) == key),
                         key=lambda r: r["mount_height_m"])
-            lab = key[0] if key[1] == "-" else f"{key[0]}, {key[1]} estimator"
+            lab = (key[0] if key[1] == "-" else f"{key[0]}, {key[1]}"
+                   + (", gyrocompass" if key[2] == "gyrocompass" else ""))
             ax.plot([r["mount_height_m"] for r in rr], [100 * r["in_beam"] for r in rr], "o-",
                     label=lab)
         ax.axhline(95, color="k", lw=0.8, ls=":")
