@@ -112,9 +112,10 @@ def test_lever_arm_conclusions_match_the_precomputed_table():
     from thesis_lib.paths import DATA
 
     path = DATA / nb09.PRECOMPUTED_6DOF
-    rows = {(r["strategy"], r["sea_state"], r["mount_height_m"], r["estimator"]): r
+    rows = {(r["strategy"], r["sea_state"], r["mount_height_m"], r["estimator"],
+             r["heading"] if r["strategy"] != "none" else "magnetometer"): r
             for r in sea_pointing.read_csv(path)}
-    pct = lambda c, h, e="thesis": 100 * rows[("onboard", c, h, e)]["in_beam"]   # noqa: E731
+    pct = lambda c, h, e="thesis", hd="magnetometer": 100 * rows[("onboard", c, h, e, hd)]["in_beam"]   # noqa: E731
     md = _markdown()
     partial = path.read_text().startswith("# PARTIAL")
     assert ("The committed table is **partial**" in md) == partial
@@ -123,13 +124,23 @@ def test_lever_arm_conclusions_match_the_precomputed_table():
                   r"\(([0-9.]+)° RMS\)", md)
     assert m, "section 8 no longer quotes sea state 6"
     assert [int(m.group(i)) for i in (1, 2, 3)] == [round(pct(6, h)) for h in (0.0, 5.0, 15.0)]
-    assert float(m.group(4)) == round(rows[("onboard", 6, 15.0, "thesis")]["rms_deg"], 2)
+    assert float(m.group(4)) == round(rows[("onboard", 6, 15.0, "thesis", "magnetometer")]["rms_deg"], 2)
     assert _number(r"in the beam\s+([0-9]+) % of the time at 0 m") == round(pct(2, 0.0))
     assert _number(r"of the time at 0 m and ([0-9]+) % at 15 m") == round(pct(2, 15.0))
     env = [100 * r["in_beam"] for k, r in rows.items() if k[1] == "envelope"]
     assert _number(r"\(at most ([0-9]+) % in the beam\)") == round(max(env))
-    sea_ob = [rows[("onboard", c, h, "onboard")] for c in (4, 6) for h in (0.0, 5.0, 15.0)]
+    sea_ob = [rows[("onboard", c, h, "onboard", "magnetometer")] for c in (4, 6)
+              for h in (0.0, 5.0, 15.0)]
     assert _number(r"at every height \(([0-9]+) % in the beam") == round(
         100 * max(r["in_beam"] for r in sea_ob))
     assert _number(r"on sea states 4 and 6, about ([0-9]+)° RMS") == round(
         min(r["rms_deg"] for r in sea_ob))
+    # (issue 19) the gyrocompass rows: onboard pointing, the heading from NMEA HDT (H1)
+    m = re.search(r"With the gyrocompass heading \(`H1`\) sea state 6 at 15 m is in the beam "
+                  r"([0-9]+) % of the time with the thesis's filters \(([0-9.]+)° RMS\) and "
+                  r"([0-9]+) % with the onboard filter \(([0-9.]+)° RMS\)", " ".join(md.split()))
+    assert m, "section 8 no longer quotes the gyrocompass rows"
+    for (k, e) in ((1, "thesis"), (3, "onboard")):
+        r = rows[("onboard", 6, 15.0, e, "gyrocompass")]
+        assert int(m.group(k)) == round(100 * r["in_beam"])
+        assert float(m.group(k + 1)) == round(r["rms_deg"], 2)
