@@ -70,9 +70,6 @@ static uint8_t g_cal_img[CAL_RECORD_LEN];     // calibration record being writte
 static uint8_t g_cal_next = CAL_RECORD_LEN;   // next byte of g_cal_img to write (LEN: idle)
 static uint32_t g_hdt_ms;   // (v3) loop time of the last valid HDT sentence
 static uint8_t g_hdt_have;  // a valid HDT has come since boot
-static uint8_t g_hdt_qf;    // a new HDT for the onboard estimator's next step
-static float g_hdt_rad;     // its heading (rad, clockwise from north)
-static float g_hdt_dt;      // s since the HDT before it (1000 for the first)
 
 static void send_reply(const Command* cmd) {
   const uint8_t n = proto_execute(cmd, &g_proto, &g_tel, g_reply);
@@ -296,8 +293,6 @@ void loop() {
       g_qf_running = 1;
       PHASE(PHASE_ONBOARD);
       qfilter_step(&g_qf, cond, g_est.dt, !(flags & FLAGS_HMC_FAULT) && !g_est.hdt_on);
-      if (g_hdt_qf && g_est.hdt_on)  // a new HDT: ENU yaw = pi/2 - heading
-        qf_heading(&g_qf, 1.57079632679490f - g_hdt_rad, g_hdt_dt);
       PHASE(PHASE_ONBOARD_ANGLES);
       qfilter_angles(&g_qf, &g_tel.roll, &g_tel.pitch, &g_tel.yaw);
     } else {
@@ -306,7 +301,6 @@ void loop() {
       g_tel.pitch = g_est.pitch;
       g_tel.yaw = g_est.yaw;
     }
-    g_hdt_qf = 0;
     g_tel.dt_us = (uint32_t)(g_est.dt * 1.0e6f + 0.5f);
     g_tel.t_sec = g_clock.sec;
     g_tel.t_usec = g_clock.usec;
@@ -331,12 +325,14 @@ void loop() {
   g_tel.rx_lost = Serial.lost();
   if (g_proto.hdt_new) {  // (v3) a valid HDT came: time-stamp it for the next iteration
     g_proto.hdt_new = 0;
-    g_hdt_dt = g_hdt_have ? (float)(now_ms - g_hdt_ms) * 1.0e-3f : 1000.0f;
+    const float dt = g_hdt_have ? (float)(now_ms - g_hdt_ms) * 1.0e-3f : 1000.0f;
     g_hdt_ms = now_ms;
     g_hdt_have = 1;
-    g_hdt_qf = 1;
-    g_hdt_rad = (float)g_proto.hdt_cdeg * 1.745329252e-4f;  // 0.01 deg -> rad
-    g_est.hdt_yaw = wrap_pi(-g_hdt_rad);  // the thesis's yaw (NWU) = -heading
+    const float h = (float)g_proto.hdt_cdeg * 1.745329252e-4f;  // 0.01 deg -> rad
+    g_est.hdt_yaw = wrap_pi(-h);  // the thesis's yaw (NWU) = -heading, for the next iteration
+    // the onboard estimator's correction at once, here in phase 4 (after the IK: its cycles
+    // do not delay the servo pulses, nor count in phase 6); ENU yaw = pi/2 - heading
+    if (g_qf_running && g_proto.cal.heading_src > 0.5f) qf_heading(&g_qf, 1.57079632679490f - h, dt);
   }
   if (g_proto.stream_hz == 0) {
     g_stream_count = 0;
