@@ -94,6 +94,19 @@ def _exercise(p: Prototype, mode: str) -> None:
         p.read_attitude()
         p._write(b"O0\n")
         p.drain(0.05)
+    elif mode == "heading":                  # issue 19: lever arm, gyrocompass HDT, both estimators
+        p.set_lever_arm((0.5, -1.0, 15.0))
+        p.select_heading("gyrocompass")
+        p.twin.gyrocompass(10, 0.1)
+        for est in (0, 1):
+            p.select_estimator(est)
+            p.point_onboard(0.3, math.radians(40))
+            p.wait_device(1.0)
+            p.read_attitude()
+            p.leave_onboard()
+        p.twin.gyrocompass(None)
+        p.wait_device(1.2)                   # HDT_STALE
+        p.read_attitude()
     elif mode == "faults":                   # the sensor-fault paths (E 7 on R, flags on F/Q)
         p.twin.fault("noack", True)
         p.wait_device(0.3)
@@ -105,7 +118,7 @@ def _exercise(p: Prototype, mode: str) -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("mode", ["host", "stream", "onboard", "estimator", "faults"])
+@pytest.mark.parametrize("mode", ["host", "stream", "onboard", "estimator", "faults", "heading"])
 def test_stack_high_water_mark_leaves_256_bytes(mode, record_property):
     with Prototype.open(port="emulated", lockstep=True, seed=22,
                         attitude=(0.2, -0.1, 0.4)) as p:

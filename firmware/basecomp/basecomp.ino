@@ -68,8 +68,8 @@ static uint8_t g_ee_img[EE_RECORD_LEN];  // record being written to EEPROM, one 
 static uint8_t g_ee_next = EE_RECORD_LEN;  // next byte of g_ee_img to write (LEN: idle)
 static uint8_t g_cal_img[CAL_RECORD_LEN];     // calibration record being written (K8)
 static uint8_t g_cal_next = CAL_RECORD_LEN;   // next byte of g_cal_img to write (LEN: idle)
-static uint32_t g_hdt_ms;   // (v3) loop time of the last valid HDT sentence
-static uint8_t g_hdt_have;  // a valid HDT has come since boot
+// (v3) loop iterations since the last valid HDT sentence, saturating at 254; 255: none yet
+static uint8_t g_hdt_age = 255;
 
 static void send_reply(const Command* cmd) {
   const uint8_t n = proto_execute(cmd, &g_proto, &g_tel, g_reply);
@@ -277,8 +277,9 @@ void loop() {
   g_tel.bus_clears = bus->clears;
   // (v3) H1: the gyrocompass heading (PROTOCOL.md "Heading"); stale after HDT_TIMEOUT_MS
   const uint8_t gyroc = g_proto.cal.heading_src > 0.5f;
-  const uint8_t stale = gyroc && (!g_hdt_have || now_ms - g_hdt_ms > HDT_TIMEOUT_MS);
-  g_est.hdt_on = gyroc && g_hdt_have;
+  if (g_hdt_age < 254) g_hdt_age++;
+  const uint8_t stale = gyroc && g_hdt_age > HDT_TIMEOUT_MS / (LOOP_PERIOD_US / 1000UL);
+  g_est.hdt_on = gyroc && g_hdt_age != 255;
   g_tel.flags = (uint16_t)(flags | g_overrun | (bus->stuck ? FLAG_BUS_STUCK : 0) |
                           (g_proto.cal_default ? FLAG_CAL_DEFAULT : 0) |
                           (stale ? FLAG_HDT_STALE : 0));
@@ -325,9 +326,8 @@ void loop() {
   g_tel.rx_lost = Serial.lost();
   if (g_proto.hdt_new) {  // (v3) a valid HDT came: time-stamp it for the next iteration
     g_proto.hdt_new = 0;
-    const float dt = g_hdt_have ? (float)(now_ms - g_hdt_ms) * 1.0e-3f : 1000.0f;
-    g_hdt_ms = now_ms;
-    g_hdt_have = 1;
+    const float dt = g_hdt_age == 255 ? 1000.0f : (float)g_hdt_age * (LOOP_PERIOD_US * 1.0e-6f);
+    g_hdt_age = 0;
     const float h = (float)g_proto.hdt_cdeg * 1.745329252e-4f;  // 0.01 deg -> rad
     g_est.hdt_yaw = wrap_pi(-h);  // the thesis's yaw (NWU) = -heading, for the next iteration
     // the onboard estimator's correction at once, here in phase 4 (after the IK: its cycles

@@ -1,22 +1,23 @@
 #include "lever_arm.h"
 
 void lever_init(LeverArm* l) {
-  for (uint8_t i = 0; i < 3; i++) l->w_prev[i] = l->alpha[i] = 0.0f;
+  for (uint8_t i = 0; i < 3; i++) l->w_lp[i] = 0.0f;
   l->have = 0;
 }
 
 // alpha x r + w x (w x r) = M r with M = [alpha]x + w w^T - |w|^2 I, one element of M at a time
 // (flash: every float operation is a library call on the AVR, so each is written once)
 __attribute__((noinline)) void lever_compensate(LeverArm* l, const float r[3], const float w[3],
-                                                float dt, float a[3]) {
+                                                float dt, float a[3], float* alpha) {
   if (r[0] == 0.0f && r[1] == 0.0f && r[2] == 0.0f) return;
-  // first-order low-pass of (w - w_prev) / dt, one step: k = dt / (tau + dt)
-  const float kd = (l->have && dt > 0.0f) ? 1.0f / (LEVER_TAU_ALPHA + dt) : 0.0f;
-  float ww = 0.0f;
-  float* al = l->alpha;
+  // w_lp += k (w - w_lp), k = dt / (tau + dt); alpha = (w - w_lp) / tau
+  const float k = dt > 0.0f ? dt / (LEVER_TAU_ALPHA + dt) : 0.0f;
+  float ww = 0.0f, al[3];
   for (uint8_t i = 0; i < 3; i++) {
-    al[i] += kd * ((w[i] - l->w_prev[i]) - dt * al[i]);
-    l->w_prev[i] = w[i];
+    if (!l->have) l->w_lp[i] = w[i];
+    l->w_lp[i] += k * (w[i] - l->w_lp[i]);
+    al[i] = (w[i] - l->w_lp[i]) * (1.0f / LEVER_TAU_ALPHA);
+    if (alpha) alpha[i] = al[i];
     ww += w[i] * w[i];
   }
   l->have = 1;

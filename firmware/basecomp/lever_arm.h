@@ -4,7 +4,9 @@
 //     f(r) = f(0) + alpha x r + w x (w x r)        (alpha = dw/dt, body frame),
 // as marine motion sensors remove them. w is the bias-corrected gyro (rad/s); alpha is the
 // difference of successive gyro readings over dt, low-passed (first order, LEVER_TAU_ALPHA:
-// the difference of two noisy readings is noise / dt). Pure code, float32; mirrored by
+// the difference of two noisy readings is noise / dt), computed as (w - w_lp) / tau with w_lp
+// the gyro low-passed by the same filter (the same recursion: alpha_k = alpha_k-1 +
+// (dw - dt alpha_k-1) / (tau + dt)). Pure code, float32; mirrored by
 // thesis_lib.sensors.lever_arm.compensate and checked against it (tests/test_lever_arm.py).
 #ifndef BASECOMP_LEVER_ARM_H
 #define BASECOMP_LEVER_ARM_H
@@ -18,15 +20,16 @@
 #define LEVER_G0 9.80665f  // m/s^2 per g: the accelerometer channels are in g
 
 struct LeverArm {
-  float w_prev[3];  // gyro of the previous step (rad/s)
-  float alpha[3];   // low-passed angular acceleration (rad/s^2)
-  uint8_t have;     // w_prev valid
+  float w_lp[3];  // the gyro low-passed over LEVER_TAU_ALPHA (rad/s): the low-passed angular
+                  // acceleration is (w - w_lp) / tau, one state instead of two (SRAM)
+  uint8_t have;   // w_lp valid
 };
 
 void lever_init(LeverArm* l);
 // Remove alpha x r + w x (w x r) from a (g) in place. r all zero: nothing at all is done
-// (a and the state untouched: the behaviour without a lever arm, bit for bit). dt (s) <= 0
-// or a first step: alpha is taken as 0.
-void lever_compensate(LeverArm* l, const float r[3], const float w[3], float dt, float a[3]);
+// (a and the state untouched: the behaviour without a lever arm, bit for bit). A first step:
+// alpha is 0; dt (s) <= 0: the low-pass holds. alpha (rad/s^2) is written when not NULL.
+void lever_compensate(LeverArm* l, const float r[3], const float w[3], float dt, float a[3],
+                      float* alpha = 0);
 
 #endif

@@ -212,9 +212,10 @@ static int run_lever() {
     if (std::sscanf(line, "%f %f %f %f %f %f %f", &dt, &a[0], &a[1], &a[2], &w[0], &w[1],
                     &w[2]) != 7)
       return 3;
-    lever_compensate(&l, r, w, dt, a);
+    float al[3] = {0.0f, 0.0f, 0.0f};
+    lever_compensate(&l, r, w, dt, a, al);
     std::printf("%.9g %.9g %.9g %.9g %.9g %.9g\n", (double)a[0], (double)a[1], (double)a[2],
-                (double)l.alpha[0], (double)l.alpha[1], (double)l.alpha[2]);
+                (double)al[0], (double)al[1], (double)al[2]);
   }
   return 0;
 }
