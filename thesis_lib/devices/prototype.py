@@ -422,6 +422,25 @@ class Prototype:
         sent = self._send_line(f"O{which}")
         self._expect(sent, wire.parse_echo("O", which))
 
+    def select_heading(self, source: str) -> None:
+        """``H0``/``H1`` (protocol 3): the heading the estimators use, ``"magnetometer"``
+        (default) or ``"gyrocompass"`` (NMEA HDT sentences, :meth:`send_heading`); kept in
+        the calibration record by ``K8`` (PROTOCOL.md "Heading")."""
+        if source not in wire.HEADING_SOURCES:
+            raise ValueError(f"select_heading: source must be one of "
+                             f"{tuple(wire.HEADING_SOURCES)}, got {source!r}")
+        self._need_protocol(3, "the gyrocompass heading (H)")
+        n = wire.HEADING_SOURCES[source]
+        sent = self._send_line(f"H{n}")
+        self._expect(sent, wire.parse_echo("H", n))
+
+    def send_heading(self, heading_deg: float, talker: str = "HE") -> None:
+        """Send one gyrocompass sentence ``$HEHDT,<deg>,T*hh`` (true heading, degrees
+        clockwise from north; written with pynmea2, :func:`thesis_lib.devices.protocol.hdt_sentence`).
+        The firmware does not answer a valid one; with ``H1`` its estimators take it."""
+        self._need_protocol(3, "the gyrocompass heading (HDT)")
+        self._write((wire.hdt_sentence(heading_deg, talker) + "\r\n").encode("ascii"))
+
     # ------------------------------------------------------------------ commands
     def read_attitude(self) -> Attitude:
         """Filtered attitude at full precision with its fault flags (``F``)."""
@@ -664,6 +683,27 @@ class Prototype:
             if got_f != f or any(abs(a - float(b)) > 1.01 * tol / 2 + 1e-6 * abs(float(b))
                                  for a, b in zip(got, texts)):
                 raise GarbledReplyError(f"{line!r}: the firmware answered field {got_f} {got}")
+        if store:
+            self._expect(self._send_line("K8"), lambda body: body == "K 8" or None)
+            self.wait_device(2.5)
+
+    def set_lever_arm(self, lever_arm_m: Sequence[float], *, store: bool = False) -> None:
+        """``K7 x y z`` (protocol 3, issue 19): where the sensor sits from the ship's motion
+        centre (m, body frame); the firmware then removes the tangential and centripetal
+        accelerations of the rotation from the accelerometer before both estimators
+        (PROTOCOL.md "Lever-arm compensation"). ``(0, 0, 0)``: none (the thesis's behaviour).
+        With ``store`` the calibration is kept in EEPROM (``K8``)."""
+        self._need_protocol(3, "set_lever_arm")
+        r = [float(v) for v in lever_arm_m]
+        if len(r) != 3 or not all(math.isfinite(v) and abs(v) <= 100.0 for v in r):
+            raise ValueError(f"set_lever_arm: need 3 finite values within +-100 m, got "
+                             f"{lever_arm_m!r}")
+        texts = [wire.format_number(v) for v in r]
+        sent = self._send_line("K7 " + " ".join(texts))
+        got_f, got = self._expect(sent, wire.parse_calibration_field)
+        if got_f != 7 or any(abs(a - float(b)) > 0.0051 + 1e-6 * abs(float(b))
+                             for a, b in zip(got, texts)):
+            raise GarbledReplyError(f"K7 {texts}: the firmware answered field {got_f} {got}")
         if store:
             self._expect(self._send_line("K8"), lambda body: body == "K 8" or None)
             self.wait_device(2.5)
