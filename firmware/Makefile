@@ -32,11 +32,12 @@ SIZE := avr-size
 DEFS   := -mmcu=$(MCU) -DF_CPU=$(F_CPU) -DARDUINO=10807 -DARDUINO_AVR_UNO -DARDUINO_ARCH_AVR \
           -DDECIMAL_DIG=9 -DSERIAL_TX_BUFFER_SIZE=128
 INCS   := -I$(CORE_DIR) -I$(VARIANT) -I$(SKETCH)
-# SIZEFLAGS (issue 19, room for the HDT heading and the lever arm): -mrelax (the linker turns
-# call/jmp into rcall/rjmp), -mstrict-X, -fno-split-wide-types: ~1.3 KB less flash than the
-# Arduino IDE's flags (platform.txt has none of them; README.md "Flash budget")
-SIZEFLAGS := -mrelax -mstrict-X -fno-split-wide-types -fno-move-loop-invariants -fno-tree-loop-optimize \
-             -fno-ivopts -fno-gcse
+# SIZEFLAGS: -mrelax (the linker turns call/jmp into rcall/rjmp) and -mstrict-X, which only the
+# command line can give; the code-generation options live in basecomp/size_opt.h, which every
+# translation unit includes first, so that the Arduino IDE compiles the same code. `make ide-size`
+# builds with the IDE's flags (no SIZEFLAGS) into build-ide/ and fails over the same budget
+# (README.md "Flash budget").
+SIZEFLAGS := -mrelax -mstrict-X
 COMMON := $(DEFS) $(INCS) -Os -g -flto -ffunction-sections -fdata-sections -MMD -MP $(SIZEFLAGS)
 CFLAGS   := $(COMMON) -std=gnu11 -fno-fat-lto-objects -w
 CXXFLAGS := $(COMMON) -std=gnu++11 -fpermissive -fno-exceptions -fno-threadsafe-statics \
@@ -59,7 +60,7 @@ SK_OBJ := $(BUILD)/sketch/$(SKETCH).ino.o $(patsubst $(SKETCH)/%.cpp,$(BUILD)/sk
 ELF := $(BUILD)/$(SKETCH).elf
 HEX := $(BUILD)/$(SKETCH).hex
 
-.PHONY: all size host qfilter-lib clean
+.PHONY: all size ide-size host qfilter-lib clean
 all: $(HEX) size
 
 $(BUILD)/core/%.c.o: %.c | $(BUILD)/core
@@ -125,7 +126,12 @@ $(BUILD)/host/fuzz_protocol: host/fuzz_protocol.cpp $(PURE_SRC) $(wildcard $(SKE
 	  $(FUZZCXX) $(FUZZFLAGS) host/fuzz_protocol.cpp $(PURE_SRC) -lm -o $@; \
 	else echo "fuzz: $(FUZZCXX) not found (apt-get install clang-14 libclang-rt-14-dev)" >&2; exit 1; fi
 
+# The sketch as the Arduino IDE builds it (platform.txt's flags: no -mrelax, no -mstrict-X), in
+# its own build directory; fails over the same flash/SRAM budget.
+ide-size:
+	$(MAKE) --no-print-directory BUILD=build-ide SIZEFLAGS= all
+
 clean:
-	rm -rf $(BUILD)
+	rm -rf $(BUILD) build-ide
 
 -include $(wildcard $(BUILD)/core/*.d $(BUILD)/sketch/*.d)

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 import re
 import subprocess
+from pathlib import Path
 
 import pytest
 
@@ -134,3 +135,23 @@ def test_stack_high_water_mark_leaves_256_bytes(mode, record_property):
         assert st["ramend"] == RAMEND
         assert st["used"] > 20                  # the measurement saw the calls and ISRs
         assert st["free"] >= STACK_MIN_FREE, st
+
+
+def test_the_arduino_ide_build_fits_too():
+    """The shipped sketch built as the Arduino IDE builds it: platform.txt's flags only (the
+    size options the IDE cannot pass are in basecomp/size_opt.h; -mrelax is make's alone), the
+    same flash and SRAM budget. Reference: the IDE's own platform.txt (Debian's arduino-core-avr)
+    and avr-size of the ELF."""
+    platform = re.search(r"^ARDUINO\s*\?=\s*(\S+)", (FIRMWARE / "Makefile").read_text(), re.M)
+    assert platform, "firmware/Makefile has no ARDUINO ?= path"
+    flags = (Path(platform.group(1)) / "platform.txt").read_text()
+    elf_flags = re.search(r"^compiler\.c\.elf\.flags=(.*)$", flags, re.M).group(1)
+    assert "-mrelax" not in elf_flags and "gcse" not in flags  # the IDE passes neither
+    run = subprocess.run(["make", "-s", "-C", str(FIRMWARE), "ide-size"], capture_output=True,
+                         text=True, timeout=600)
+    assert run.returncode == 0, f"make -C firmware ide-size failed:\n{run.stdout}\n{run.stderr}"
+    sizes = subprocess.run(["avr-size", "-A", str(FIRMWARE / "build-ide" / "basecomp.elf")],
+                           capture_output=True, text=True, check=True).stdout
+    sec = {l.split()[0]: int(l.split()[1]) for l in sizes.splitlines() if l.startswith(".")}
+    assert sec[".text"] + sec[".data"] <= _makefile_value("FLASH_MAX")
+    assert sec[".data"] + sec[".bss"] <= _makefile_value("SRAM_MAX")

@@ -1,3 +1,4 @@
+#include "size_opt.h"  // first: the size options (size_opt.h)
 // basecomp: base-attitude estimation and servo driving for the RRR pointing arm of
 // Maciel (UFJF, 2016), rebuilt from the thesis's Appendix C sketch.
 //

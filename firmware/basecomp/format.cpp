@@ -1,3 +1,4 @@
+#include "size_opt.h"  // first: the size options (size_opt.h)
 #include "format.h"
 
 uint8_t fmt_u32(char* out, uint32_t v) {

@@ -1,3 +1,4 @@
+#include "size_opt.h"  // first: the size options (size_opt.h)
 #include "hmc5883l.h"
 
 #include "config.h"

@@ -1,3 +1,4 @@
+#include "size_opt.h"  // first: the size options (size_opt.h)
 // Small TWI master (ATmega328P datasheet, section 22 "2-wire Serial Interface"): each step
 // writes TWCR and waits for the TWI interrupt, then checks the status code in TWSR.
 //   write: START, SLA+W, reg, value, STOP

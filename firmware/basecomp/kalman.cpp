@@ -1,3 +1,4 @@
+#include "size_opt.h"  // first: the size options (size_opt.h)
 #include "kalman.h"
 
 static const float KF_PI = 3.14159265358979f;

@@ -1,3 +1,4 @@
+#include "size_opt.h"  // first: the size options (size_opt.h)
 #include "qfilter_step.h"
 
 #include "kalman.h"  // wrap_pi

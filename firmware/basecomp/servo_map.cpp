@@ -1,3 +1,4 @@
+#include "size_opt.h"  // first: the size options (size_opt.h)
 #include "servo_map.h"
 
 int8_t joint_clamp(int32_t val, uint8_t* clamped) {

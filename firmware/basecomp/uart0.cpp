@@ -1,3 +1,4 @@
+#include "size_opt.h"  // first: the size options (size_opt.h)
 #include "uart0.h"
 
 #include <avr/interrupt.h>
