@@ -115,6 +115,14 @@ def test_no_committed_outputs(nb: Path) -> None:
     assert not dirty, f"{nb.name}: cells {dirty} have outputs; run `make strip`"
 
 
+@pytest.mark.parametrize("nb", NOTEBOOKS, ids=IDS)
+def test_prose_names_no_issue_numbers(nb: Path) -> None:
+    """A student reads the course, not the project's tracker: no "issue N" in the prose."""
+    hits = [(i, m.group(0)) for i, c in enumerate(cells(nb)) if c["cell_type"] == "markdown"
+            for m in re.finditer(r"\bissues? #?\d+", "".join(c["source"]), re.I)]
+    assert not hits, f"{nb.name}: markdown cells name tracker issues: {hits}"
+
+
 def aliases(nb: Path) -> list[tuple[int, str, str]]:
     """``(cell, alias, imported name)`` of every ``as`` alias in the notebook's code."""
     out = []
