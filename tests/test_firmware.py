@@ -35,6 +35,9 @@ HOSTCHECK = BUILD / "host" / "hostcheck"
 FUZZER = BUILD / "host" / "fuzz_protocol"
 FLASH_MAX, SRAM_MAX = 32256, 1536  # firmware/Makefile's budget (issue 22: the UNO beside optiboot)
 F32 = np.float32
+DATASHEET_GYRO_CPR = 131.0 * 180.0 / math.pi
+"""A real MPU6050's gyro counts per rad/s at +-250 deg/s: the datasheet's 131 LSB/(deg/s) (PS-MPU-6000A
+Table 6.1), written here, not read from the package (the sketch's 2500 is the thesis's erratum)."""
 
 
 def _make(*args: str, check: bool = True) -> subprocess.CompletedProcess:
@@ -159,7 +162,7 @@ def _motion(n: int, seed: int):
     acc = sensors.accel_from_tilt(roll, pitch) + rng.normal(0, 0.004, (n, 3))
     mag = sensors.mag_from_attitude(roll, pitch, yaw, inclination=-0.35) + rng.normal(0, 0.01, (n, 3))
     gyr = np.column_stack([np.gradient(roll, t), np.gradient(pitch, t), np.gradient(yaw_unwrapped, t)])
-    gyr = np.clip(np.rint(gyr * 2500 + rng.normal(0, 20, (n, 3))), -32768, 32767).astype(np.int16)
+    gyr = np.rint(gyr * DATASHEET_GYRO_CPR + rng.normal(0, 60, (n, 3)))
     c = sensors.SKETCH
     raw = np.column_stack([sensors.counts_from_values(acc, c, "acc", quantise=False), gyr,
                            sensors.counts_from_values(mag, c, "mag")])
@@ -175,9 +178,11 @@ def _words(counts) -> np.ndarray:
 
 
 def _condition_words(words):
-    """Eq 5.1 (the sketch's constants) on the firmware's words made thesis-range counts."""
+    """Eq 5.1 (the sketch's constants) on the firmware's words made thesis-range counts, but the
+    gyro with the datasheet's sensitivity (not the sketch's G/2500)."""
     acc, gyr = hardware.thesis_counts(words[:, 0:3], words[:, 3:6])
-    return sensors.condition(acc, gyr, words[:, 6:9], sensors.SKETCH)
+    acc, _, mag = sensors.condition(acc, gyr, words[:, 6:9], sensors.SKETCH)
+    return acc, gyr / DATASHEET_GYRO_CPR, mag
 
 
 def test_attitude_matches_thesis_lib(host: Path) -> None:
@@ -972,7 +977,7 @@ def test_calibrated_conditioning_matches_thesis_lib_bit_for_bit(host: Path) -> N
     raw = np.column_stack([rng.integers(-20000, 20000, (400, 6)),
                            rng.integers(-2048, 2048, (400, 3))]).astype(int)
     text = "".join(" ".join(map(str, r)) + "\n" for r in raw)
-    # the thesis's values: Eq 5.1 with the sketch's constants (an independent formula)
+    # the thesis's values: Eq 5.1 with the sketch's constants, the gyro the datasheet's (independent)
     # the firmware reads words at its full scale; the calibration is in thesis-range counts
     cnt = np.column_stack([*hardware.thesis_counts(raw[:, 0:3], raw[:, 3:6]), raw[:, 6:9]])
     out = _table(_run("attitude_cal", data=_cal_line(THESIS_BOARD) + text))
@@ -990,7 +995,7 @@ def test_calibrated_conditioning_matches_thesis_lib_bit_for_bit(host: Path) -> N
     m = (raw[:, 6:9] - np.array(cal.mag_offset)) / np.array([354.0, 365.0, 348.0])
     np.testing.assert_allclose(want[:, 6:9], m @ cal.soft_matrix.T, rtol=1e-5, atol=1e-6)
     a = np.array(cal.acc_scale) * (4 * raw[:, 0:3] - np.array(cal.acc_offset)) / [16400, 16500, 16600]
-    np.testing.assert_allclose(want[:, 3:6], (8 * raw[:, 3:6] - np.array(cal.gyro_bias)) / 2500,
+    np.testing.assert_allclose(want[:, 3:6], (8 * raw[:, 3:6] - np.array(cal.gyro_bias)) / DATASHEET_GYRO_CPR,
                                rtol=1e-5, atol=1e-7)   # +-2000 deg/s: x8 to the thesis's 250
     np.testing.assert_allclose(want[:, 0:3], a, rtol=1e-5, atol=1e-7)
 

@@ -75,9 +75,10 @@ def test_firmware_writes_the_range_registers_and_the_chip_scales(tmp_path):
     writes = {(a.register, a.values[0]) for a in i2c.register_accesses(i2c.decode(i2c.read_trace(log)))
               if a.device == "MPU6050" and a.kind == "write"}
     assert (0x1B, 3 << 3) in writes and (0x1C, 2 << 3) in writes
-    # the emulated gyro counts 2500 per rad/s at FS_SEL 0 (the sketch's G/2500): / 8 at FS_SEL 3
+    # a real MPU6050: 131 LSB/(deg/s) at FS_SEL 0 (datasheet), / 8 at FS_SEL 3 (16.375; the
+    # datasheet rounds it to 16.4); +- the seeded bias (at most 1.375 deg/s) and the noise
     gx = rec.gyr[:, 0].astype(float)
-    assert abs(np.median(gx) - w_fast * 2500 / 8) < 3 * 60 / 8 + 2   # +- the seeded bias
+    assert abs(np.median(gx) - 1500.0 * 131 / 8) < 1.375 * 131 / 8 + 2
     # 1 g on z: (16600 g - 800) / 4 at +-8 g, i.e. about 4096 LSB/g as the datasheet gives
     assert abs(np.median(rec.acc[:, 2]) - (16600 - 800) / 4) < 30
     assert "SATURATED" in st.faults

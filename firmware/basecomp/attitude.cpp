@@ -16,15 +16,19 @@
 #define GYRO_K ((float)(1 << GYRO_SHIFT))
 static inline float acc_counts(int16_t w) { return (float)((int32_t)w << ACC_SHIFT); }
 static inline float gyro_counts(int16_t w) { return (float)w * GYRO_K; }
+// The gyro's counts per rad/s at the thesis's +-250 deg/s: the datasheet's 131 LSB/(deg/s) x
+// 180/pi = 7505.7 (hw_facts.h, derived from hardware.json's mpu6050 table), for both estimators;
+// NOT the sketch's G/2500, the thesis's erratum, which decodes 3.0x the true rate.
+#define GYRO_CPR ((float)HW_GY87_GYRO_COUNTS_PER_RAD_S)
 
 void attitude_condition(const int16_t raw[N_CHANNELS], float out[N_CHANNELS]) {
   // (A 2^s - off) / gain = (A - off / 2^s) / (gain / 2^s), bit for bit (powers of two)
   out[AX] = ((float)raw[AX] - 200.0f / ACC_K) / (16400.0f / ACC_K);
   out[AY] = ((float)raw[AY] - 200.0f / ACC_K) / (16500.0f / ACC_K);
   out[AZ] = ((float)raw[AZ] + 800.0f / ACC_K) / (16600.0f / ACC_K);
-  out[GX] = (float)raw[GX] / (2500.0f / GYRO_K);
-  out[GY] = (float)raw[GY] / (2500.0f / GYRO_K);
-  out[GZ] = (float)raw[GZ] / (2500.0f / GYRO_K);
+  out[GX] = (float)raw[GX] / (GYRO_CPR / GYRO_K);
+  out[GY] = (float)raw[GY] / (GYRO_CPR / GYRO_K);
+  out[GZ] = (float)raw[GZ] / (GYRO_CPR / GYRO_K);
   out[MX] = ((float)raw[MX] + 390.0f) / 354.0f;
   out[MY] = ((float)raw[MY] - 302.0f) / 365.0f;
   out[MZ] = ((float)raw[MZ] + 302.0f) / 348.0f;
@@ -37,7 +41,7 @@ void attitude_condition_cal(const int16_t raw[N_CHANNELS], const Calibration* ca
   float d[3];
   for (uint8_t i = 0; i < 3; i++) {
     out[AX + i] = cal->acc_scale[i] * ((acc_counts(raw[AX + i]) - cal->acc_off[i]) / acc_gain[i]);
-    out[GX + i] = (gyro_counts(raw[GX + i]) - cal->gyro_bias[i]) / 2500.0f;
+    out[GX + i] = (gyro_counts(raw[GX + i]) - cal->gyro_bias[i]) / GYRO_CPR;
     d[i] = ((float)raw[MX + i] - cal->mag_off[i]) / mag_gain[i];
   }
   for (uint8_t i = 0; i < 3; i++) {

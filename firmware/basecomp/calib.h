@@ -2,7 +2,8 @@
 // scales, gyro bias, magnetometer hard iron and soft-iron matrix, the lever arm and the heading
 // source, kept in an EEPROM record (0x20, CRC-16/CCITT-FALSE) and changed by the K command.
 // With the thesis's values (the compiled-in default) the conditioning is Eq 5.1 with the
-// sketch's constants, bit for bit. Pure code: host-checked (firmware/host/hostcheck.cpp).
+// sketch's constants, bit for bit, except the gyro's (the datasheet's 7505.7 counts per rad/s,
+// not the sketch's erratum 2500: attitude.h). Pure code: host-checked (firmware/host/hostcheck.cpp).
 #ifndef BASECOMP_CALIB_H
 #define BASECOMP_CALIB_H
 
@@ -11,7 +12,7 @@
 struct Calibration {
   float acc_off[3];    // counts: AcX = acc_scale * (AX - acc_off) / 16400 (Y 16500, Z 16600)
   float acc_scale[3];  // unitless, 1 = the thesis's gains
-  float gyro_bias[3];  // counts: Gy = (G - gyro_bias) / 2500
+  float gyro_bias[3];  // counts at +-250 deg/s (the chip's word x 8): Gy = (G - gyro_bias) / 7505.7
   float mag_off[3];    // counts (hard iron): d = (M - mag_off) / (354, 365, 348)
   float soft[9];       // unitless, row-major: Mg = soft * d (identity = the thesis's)
   float lever[3];      // m, body frame: sensor position from the ship's motion centre (issue 19)

@@ -231,8 +231,9 @@ static int32_t clamp16(double v)
 
 /* The gyro word at FS_SEL fs of a count at the thesis's range: count / 2^fs, and the full-scale
  * word beyond the datasheet's full scale of that range (firmware/hardware.json "mpu6050"). The
- * emulated gyro counts 2500 per rad/s at FS_SEL 0 (the sketch's units, 3.0x a real chip's
- * 7506), so int16 alone would clip at 3x the full scale; a real chip clips at it. */
+ * emulated gyro counts a real chip's 7505.7 per rad/s at FS_SEL 0 (131 LSB/(deg/s)), so the
+ * full scale is a word of about 32750; the test keeps the clip at the datasheet's full scale
+ * whatever the sensitivity. */
 static int32_t gyro_word(int32_t count, int fs)
 {
 	static const double fs_dps[4] = HW_MPU6050_GYRO_FULL_SCALE_DPS;
@@ -641,7 +642,7 @@ void gy87_init(gy87_t *g, avr_t *avr, uint64_t seed)
 	g->avr = avr;
 	g->seed = seed;
 	g->sigma_acc = HW_GY87_NOISE_ACC_COUNTS;		/* counts: ~0.0037 g */
-	g->sigma_gyro = HW_GY87_NOISE_GYRO_COUNTS;		/* counts: ~0.0016 rad/s */
+	g->sigma_gyro = HW_GY87_NOISE_GYRO_COUNTS;		/* counts: ~0.0016 rad/s (0.092 deg/s) */
 	g->sigma_mag = HW_GY87_NOISE_MAG_COUNTS;		/* counts: ~0.008 of the field */
 	g->mag_incl = HW_GY87_FIELD_INCLINATION_DEG * M_PI / 180.0;	/* Juiz de Fora, approximately: field points up */
 	g->mag_norm = 1.0;

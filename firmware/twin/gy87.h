@@ -3,11 +3,14 @@
  * HMC5883L (magnetometer) on the ATmega328P's I2C bus, driven by a base-attitude source.
  *
  * Part of the emulated prototype of the thesis package (see firmware/twin/README.md).
- * The sensor counts are the inverse of the thesis sketch's conditioning (Appendix C):
+ * The sensor counts are the inverse of the firmware's conditioning (the thesis sketch's,
+ * Appendix C, except the gyro's):
  *   AcX = (AX - 200)/16400, AcY = (AY - 200)/16500, AcZ = (AZ + 800)/16600   [g]
- *   GyX = GX/2500                                                           [rad/s]
+ *   GyX = GX/7505.7                                                         [rad/s]
  *   MgX = (MX + 390)/354, MgY = (MY - 302)/365, MgZ = (MZ + 302)/348        [field units]
- * so that the firmware's own equations return the emulated attitude. Other sensors (an ideal
+ * so that the firmware's own equations return the emulated attitude. The gyro counts what a
+ * real MPU6050 counts, the datasheet's 131 LSB/(deg/s) at +-250 deg/s (HW_GY87_GYRO_COUNTS_PER_RAD_S),
+ * not the sketch's G/2500 (the thesis's erratum, 3.0x the true rate). Other sensors (an ideal
  * one, a clone with other offsets and hard iron) have other gains and offsets (acc_gain,
  * acc_off, mag_gain, mag_off, mag_soft below; twin --acc-offset ...): counts = gain * value +
  * offset per axis, the field first multiplied by mag_soft (soft iron).

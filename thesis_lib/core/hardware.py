@@ -59,9 +59,16 @@ ACC_WORD_SHIFT: int = MPU6050["afs_sel"] - MPU6050["thesis_afs_sel"]
 """A firmware accelerometer word times ``2**ACC_WORD_SHIFT`` is a count at the thesis's ±2 g."""
 GYRO_WORD_SHIFT: int = MPU6050["fs_sel"] - MPU6050["thesis_fs_sel"]
 """A firmware gyro word times ``2**GYRO_WORD_SHIFT`` is a count at the thesis's ±250 °/s."""
-GY87: dict = FACTS["gy87"]
+GYRO_COUNTS_PER_RAD_S: float = (float(MPU6050["gyro_lsb_per_dps"][MPU6050["thesis_fs_sel"]])
+                                * 180.0 / math.pi)
+"""Gyro counts per rad/s at the thesis's ±250 °/s: the datasheet's 131 LSB/(°/s) × 180/π =
+7505.7, what a real MPU6050 emits and what the firmware conditions with (``attitude.cpp``);
+derived from the ``mpu6050`` sensitivity table, as ``tools/hardware_facts.py`` derives
+``HW_GY87_GYRO_COUNTS_PER_RAD_S``. The sketch's ``G/2500`` is the thesis's erratum (3.0×)."""
+GY87: dict = dict(FACTS["gy87"], gyro_counts_per_rad_s=GYRO_COUNTS_PER_RAD_S)
 """The emulated GY-87 (``firmware/twin/gy87.c``, ``web/src/gy87.js``): counts per unit,
-offsets, field inclination, noise, gyro bias bound."""
+offsets, field inclination, noise, gyro bias bound; ``gyro_counts_per_rad_s`` is the derived
+:data:`GYRO_COUNTS_PER_RAD_S`."""
 GY87_MEASURED: dict = FACTS["gy87_measured"]
 """Noise and gyro bias of a real MPU6050 + HMC5883L at rest (sunsided data set 2)."""
 
@@ -71,7 +78,7 @@ __all__ = ["UNO_TABLE2", "UNO_SIZE_MM", "UNO_DIGITAL", "UNO_POWER", "UNO_ANALOG"
            "GY87_SIZE_MM", "FACTS", "SERVO", "GY87", "GY87_MEASURED", "HARDWARE_JSON",
            "SERVO_JOINT_LIMIT_DEG", "SERVO_DEADBAND_US", "SERVO_TAU_S", "MPU6050",
            "FIRMWARE_GYRO_FULL_SCALE_DPS", "FIRMWARE_ACC_FULL_SCALE_G", "ACC_WORD_SHIFT",
-           "GYRO_WORD_SHIFT", "thesis_counts", "mpu_words"]
+           "GYRO_WORD_SHIFT", "GYRO_COUNTS_PER_RAD_S", "thesis_counts", "mpu_words"]
 
 UNO_TABLE2: dict[str, str] = {
     "Processor": "ATmega328P", "Input voltage": "7–12 V",
@@ -172,8 +179,8 @@ def mpu_words(acc_counts, gyr_counts, fs_sel: int | None = None,
     """The words the emulated MPU6050 (``firmware/twin/gy87.c`` ``mpu_update``, ``web/src/gy87.js``)
     reads out at FS_SEL ``fs_sel`` / AFS_SEL ``afs_sel`` (default: the firmware's) for counts
     at the thesis's ranges: ``count / 2**sel`` rounded half away from zero, clipped to int16;
-    a gyro count beyond the datasheet's full scale of the range (in the emulated gyro's 2500
-    counts per rad/s) reads as the full-scale word, as a real chip clips there.
+    a gyro count beyond the datasheet's full scale of the range (at
+    :data:`GYRO_COUNTS_PER_RAD_S`, a real chip's 7505.7 counts per rad/s) reads as the full-scale word, as a real chip clips there.
 
     Returns int16 arrays of the inputs' shapes.
     """

@@ -62,9 +62,11 @@ from typing import Any
 
 import numpy as np
 
+from thesis_lib.core.hardware import GYRO_COUNTS_PER_RAD_S
+
 __all__ = [
     "Conditioning", "SKETCH", "TABLE5", "TABLE5_PRINTED", "SUNSIDED", "MPU6050_DATASHEET",
-    "FIRMWARE_WORDS",
+    "FIRMWARE_WORDS", "FIRMWARE_COUNTS", "FIRMWARE_GYR_GAIN",
     "CONDITIONINGS", "get_conditioning", "condition", "condition_acc", "condition_gyr",
     "condition_mag", "counts_from_values", "as_n3", "sketch_gyro_scale_error", "fit_hard_iron",
     "table5_rows", "table5_derived", "calibration_from_extremes",
@@ -218,33 +220,55 @@ MPU6050_DATASHEET = Conditioning(
 )
 """Physical units from the datasheets (no calibration offsets)."""
 
+FIRMWARE_GYR_GAIN: float = GYRO_COUNTS_PER_RAD_S
+"""The firmware's gyro gain, counts per rad/s at ±250 °/s: the MPU6050 datasheet's
+131 LSB/(°/s) × 180/π = 7505.7 (``firmware/hardware.json``, :mod:`thesis_lib.core.hardware`)."""
+
+FIRMWARE_COUNTS = Conditioning(
+    name="firmware_counts",
+    acc_offset=SKETCH.acc_offset, acc_gain=SKETCH.acc_gain,
+    gyr_offset=(0, 0, 0), gyr_gain=(FIRMWARE_GYR_GAIN,) * 3,
+    mag_offset=SKETCH.mag_offset, mag_gain=SKETCH.mag_gain,
+    acc_unit=SKETCH.acc_unit, gyr_unit="rad/s", mag_unit=SKETCH.mag_unit,
+    note="this package's firmware on counts at the thesis's ranges (+-2 g, +-250 deg/s): the "
+         "sketch's Eq 5.1 for the accelerometer and magnetometer, the MPU6050 datasheet's "
+         "131 LSB/(deg/s) = 7505.7 counts per rad/s for the gyro (firmware/hardware.json; "
+         "the sketch's G/2500 is the thesis's erratum, 3.0x the true rate)",
+)
+"""The firmware's conditioning (``attitude_condition``) of counts at the thesis's ranges: the
+sketch's constants except the gyro, which is the datasheet's :data:`FIRMWARE_GYR_GAIN` (rad/s).
+The thesis's recordings keep :data:`SKETCH` (they are the prototype's)."""
+
+
 def _firmware_conditioning() -> Conditioning:
     from thesis_lib.core.hardware import ACC_WORD_SHIFT, FIRMWARE_ACC_FULL_SCALE_G, \
         FIRMWARE_GYRO_FULL_SCALE_DPS, GYRO_WORD_SHIFT
     ka, kg = float(1 << ACC_WORD_SHIFT), float(1 << GYRO_WORD_SHIFT)
+    c = FIRMWARE_COUNTS
     return Conditioning(
         name="firmware",
-        acc_offset=tuple(v / ka for v in SKETCH.acc_offset),
-        acc_gain=tuple(v / ka for v in SKETCH.acc_gain),
-        gyr_offset=(0, 0, 0), gyr_gain=tuple(v / kg for v in SKETCH.gyr_gain),
-        mag_offset=SKETCH.mag_offset, mag_gain=SKETCH.mag_gain,
-        acc_unit=SKETCH.acc_unit, gyr_unit="the sketch's units (as SKETCH)",
-        mag_unit=SKETCH.mag_unit,
-        note=f"the sketch's Eq 5.1 on the words of this package's firmware (MPU6050 at "
-             f"+-{FIRMWARE_ACC_FULL_SCALE_G:g} g, +-{FIRMWARE_GYRO_FULL_SCALE_DPS:g} deg/s, "
-             f"firmware/hardware.json): offsets and gains / {ka:g} (accelerometer) and / {kg:g} "
-             "(gyro), the same values as the firmware's words x 4 and x 8 through SKETCH",
+        acc_offset=tuple(v / ka for v in c.acc_offset),
+        acc_gain=tuple(v / ka for v in c.acc_gain),
+        gyr_offset=(0, 0, 0), gyr_gain=tuple(v / kg for v in c.gyr_gain),
+        mag_offset=c.mag_offset, mag_gain=c.mag_gain,
+        acc_unit=c.acc_unit, gyr_unit=c.gyr_unit, mag_unit=c.mag_unit,
+        note=f"the firmware's conditioning (FIRMWARE_COUNTS) on the words of this package's "
+             f"firmware (MPU6050 at +-{FIRMWARE_ACC_FULL_SCALE_G:g} g, "
+             f"+-{FIRMWARE_GYRO_FULL_SCALE_DPS:g} deg/s, firmware/hardware.json): offsets and "
+             f"gains / {ka:g} (accelerometer) and / {kg:g} (gyro), the same values as the "
+             "firmware's words x 4 and x 8 through FIRMWARE_COUNTS",
     )
 
 
 FIRMWARE_WORDS = _firmware_conditioning()
-"""The sketch's conditioning on the words the firmware streams (``S``) since it runs the
-MPU6050 at ±8 g and ±2000 °/s: what :meth:`thesis_lib.devices.prototype.Prototype.record`
-names its recordings' conditioning (``firmware``)."""
+"""The firmware's conditioning on the words it streams (``S``) since it runs the MPU6050 at
+±8 g and ±2000 °/s (gyro in rad/s, the datasheet's sensitivity): what
+:meth:`thesis_lib.devices.prototype.Prototype.record` names its recordings' conditioning
+(``firmware``)."""
 
 CONDITIONINGS: dict[str, Conditioning] = {c.name: c for c in
                                           (SKETCH, TABLE5, SUNSIDED, MPU6050_DATASHEET,
-                                           FIRMWARE_WORDS)}
+                                           FIRMWARE_COUNTS, FIRMWARE_WORDS)}
 """Named conditionings; a recording header may name one instead of spelling out the JSON."""
 
 
@@ -390,7 +414,8 @@ them and multiplies by a unitless scale."""
 SKETCH_MAG_GAIN = (354.0, 365.0, 348.0)
 """The sketch's magnetometer gains (counts per field unit, the field normalised to about 1)."""
 SKETCH_GYR_DIV = 2500.0
-"""The sketch's gyro divisor (see :func:`sketch_gyro_scale_error`)."""
+"""The sketch's gyro divisor (see :func:`sketch_gyro_scale_error`); the firmware divides by the
+datasheet's :data:`FIRMWARE_GYR_GAIN` instead."""
 
 
 class CalibrationError(ValueError):
@@ -405,11 +430,13 @@ class BoardCalibration:
     :func:`condition_calibrated`)::
 
         Ac_i = acc_scale_i * ((A_i - acc_offset_i) / SKETCH_ACC_GAIN_i)       [g]
-        Gy_i = (G_i - gyro_bias_i) / 2500                                      [sketch units]
+        Gy_i = (G_i - gyro_bias_i) / FIRMWARE_GYR_GAIN  (7505.7)                [rad/s]
         d_i  = (M_i - mag_offset_i) / SKETCH_MAG_GAIN_i,   Mg = soft_iron @ d [field ~ 1]
 
-    The defaults are the thesis's (the sketch's Eq 5.1 constants): with them the result is the
-    sketch's conditioning bit for bit. Offsets, bias and hard iron in counts; scales and the
+    The defaults are the thesis's (the sketch's Eq 5.1 constants): with them the result is
+    :data:`FIRMWARE_COUNTS` bit for bit (the sketch's conditioning but for the gyro, which
+    uses the datasheet's 131 LSB/(°/s), not the sketch's erratum ``G/2500``). The gyro bias
+    stays in counts at the thesis's ±250 °/s. Offsets, bias and hard iron in counts; scales and the
     soft-iron matrix (row-major, 9 values) unitless; the lever arm in m (body frame, issue 19);
     heading source 0 magnetometer, 1 gyrocompass (issue 19).
     """
@@ -492,7 +519,7 @@ def condition_calibrated(raw: Any, cal: BoardCalibration = THESIS_BOARD) -> np.n
     ag, mg = np.array(SKETCH_ACC_GAIN, f), np.array(SKETCH_MAG_GAIN, f)
     off, sc = np.array(cal.acc_offset, f), np.array(cal.acc_scale, f)
     out[:, 0:3] = sc * ((r[:, 0:3] - off) / ag)
-    out[:, 3:6] = (r[:, 3:6] - np.array(cal.gyro_bias, f)) / f(SKETCH_GYR_DIV)
+    out[:, 3:6] = (r[:, 3:6] - np.array(cal.gyro_bias, f)) / f(FIRMWARE_GYR_GAIN)
     d = (r[:, 6:9] - np.array(cal.mag_offset, f)) / mg
     s = cal.soft_matrix.astype(f)
     for i in range(3):

@@ -1,7 +1,7 @@
 """A BROAD trial replayed through the emulated prototype: the onboard estimator on the AVR.
 
 The trial is converted to the GY-87 counts the firmware would have read (the firmware's
-conditioning, :data:`thesis_lib.sensors.attitude.SKETCH`, inverted, then clipped to the ranges the
+conditioning, :data:`thesis_lib.data.conditioning.FIRMWARE_COUNTS`, inverted, then clipped to the ranges the
 firmware configures) and replayed, sample and hold at BROAD's 285.7 Hz, by the simavr harness
 (``firmware/twin``) to the real ELF, whose 50 Hz loop reads it. With ``O1`` selected the host
 polls ``F`` (the onboard estimate of that iteration's read, µs since the MCU reset, which is
@@ -13,8 +13,10 @@ Counts (firmware conditioning inverted, at the thesis's ranges, FS_SEL = AFS_SEL
 
 * accelerometer: ``AX = 16400·ax + 200``, ``AY = 16500·ay + 200``, ``AZ = 16600·az − 800`` with
   ``a`` in g (BROAD's m/s² / 9.80665);
-* gyroscope: ``G = 2500·ω`` (the sketch's divisor, which the emulated prototype also uses;
-  a real MPU6050 at ±250 °/s gives 7506 LSB per rad/s);
+* gyroscope: ``G = 7505.7·ω``, what a real MPU6050 at ±250 °/s gives (the datasheet's
+  131 LSB/(°/s) × 180/π, :data:`thesis_lib.core.hardware.GYRO_COUNTS_PER_RAD_S`), which the
+  emulated chip emits and the firmware conditions with (not the sketch's ``G/2500``, the
+  thesis's erratum: 3.0× the true rate);
 * magnetometer: BROAD's field divided by its mean norm over the first second (the sketch's
   conditioning expects a unit field), then ``MX = 354·bx − 390``, ``MY = 365·by + 302``,
   ``MZ = 348·bz − 302``, clipped to the HMC5883L's 12-bit output range −2048…2047 at the gain
@@ -34,9 +36,8 @@ trials 07, 15 and 24; the firmware configures ±2000 °/s and ±8 g (``firmware/
 They cost resolution only: on a real chip 16.4 LSB/(°/s) (0.061 °/s a count) and 4096 LSB/g
 (0.24 mg), below the sensor's noise at the 50 Hz loop's single reads (0.005 °/s/√Hz and
 400 µg/√Hz over the 260 Hz bandwidth: 0.08 °/s and 6 mg RMS; the densities are the same at
-every range). The emulated gyro, at the sketch's 2500 counts per rad/s at ±250 °/s (3.0× a
-real chip's), has a word of 8/2500 rad/s = 0.18 °/s at ±2000 °/s, about twice its noise:
-coarser than a real chip.
+every range). The emulated gyro, at a real chip's 7505.7 counts per rad/s at ±250 °/s, has
+the same 0.061 °/s word at ±2000 °/s.
 """
 from __future__ import annotations
 
@@ -49,7 +50,7 @@ from pathlib import Path
 import numpy as np
 
 from thesis_lib.core import hardware
-from thesis_lib.data import datasets
+from thesis_lib.data import conditioning, datasets
 from thesis_lib.sensors import attitude as sensors
 from thesis_lib.estimators.orientation import metrics, qfilter, quat
 
@@ -90,7 +91,7 @@ def broad_counts(trial: datasets.BroadTrial | str) -> dict:
     thesis's ranges,
     "clipped" (fraction of samples clipped per sensor), "over_real_gyro_range"}``."""
     tr = datasets.load_broad(trial) if isinstance(trial, str) else trial
-    c = sensors.SKETCH
+    c = conditioning.FIRMWARE_COUNTS
     first = tr.t < tr.t[0] + 1.0
     field_norm = float(np.linalg.norm(tr.mag[first], axis=1).mean())
     vals = {"acc": tr.acc / STANDARD_GRAVITY, "gyr": tr.gyr, "mag": tr.mag / field_norm}
@@ -209,8 +210,8 @@ def replay(trial: str = "02_undisturbed_slow_rotation_B", seconds: float | None 
         # what the firmware conditions: the chip's words, multiplied back to thesis counts
         a_c, g_c = hardware.thesis_counts(*hardware.mpu_words(counts[row_mpu, 0:3],
                                                                counts[row_mpu, 3:6]))
-        acc, gyr, _ = sensors.condition(a_c, g_c, np.ones((1, 3)), sensors.SKETCH)
-        mag = sensors.condition_mag(counts[row_hmc, 6:9], sensors.SKETCH)
+        acc, gyr, _ = sensors.condition(a_c, g_c, np.ones((1, 3)), conditioning.FIRMWARE_COUNTS)
+        mag = sensors.condition_mag(counts[row_hmc, 6:9], conditioning.FIRMWARE_COUNTS)
         return qfilter.run(gyr, acc, mag, 0.02), row_mpu
 
     q_loop, row_mpu = host(0.0)

@@ -8,7 +8,7 @@
 // same on both emulators.
 //
 //   AX = 16400 ax + 200, AY = 16500 ay + 200, AZ = 16600 az - 800   (g)
-//   G  = 2500 w                                                       (rad/s)
+//   G  = 7505.7 w  (a real MPU6050's 131 LSB/(deg/s), not the sketch's G/2500)   (rad/s)
 //   MX = 354 bx - 390,  MY = 365 by + 302,  MZ = 348 bz - 302        (unit field, incl. -36 deg)
 
 import * as HW from './hw_facts.js';
@@ -83,7 +83,7 @@ function clamp16(v) {
 
 // The gyro word at FS_SEL fs of a count at the thesis's range: count / 2^fs, and the full-scale
 // word beyond the datasheet's full scale of that range (hardware.json "mpu6050"; gy87.c's
-// gyro_word): the emulated gyro counts 2500 per rad/s at FS_SEL 0, 3.0x a real chip's 7506.
+// gyro_word): the emulated gyro counts a real chip's 7505.7 per rad/s at FS_SEL 0.
 function gyroWord(count, fs) {
   const lim = HW.HW_MPU6050_GYRO_FULL_SCALE_DPS[fs] * Math.PI / 180.0 * HW.HW_GY87_GYRO_COUNTS_PER_RAD_S;
   if (count > lim) return 32767;

@@ -23,11 +23,12 @@ or from a shell (the classroom mode, real time)::
 Sensor model (all in the harness, seeded, a function of emulated time only): specific force
 ``R^T [0, 0, 1] g``, body rates from the ZYX Euler rates, a field of unit magnitude in the
 sketch's conditioned units with inclination −36° (Juiz de Fora, approximate), Gaussian noise
-(defaults 60, 4, 3 counts for accelerometer, gyroscope, magnetometer) drawn from a counter-based
-generator indexed by the 1 kHz sample number, and a constant seeded gyro bias. The gyro counts
-follow the sketch's ``G/2500`` (rad/s), *not* the MPU6050 datasheet (131 LSB per °/s at ±250 °/s,
-i.e. 7506 per rad/s): the emulation keeps the thesis's constants so that the firmware's own
-equations return the emulated attitude. These are counts at the thesis's ±2 g / ±250 °/s; the
+(defaults 60, 12.0, 3 counts for accelerometer, gyroscope, magnetometer) drawn from a counter-based
+generator indexed by the 1 kHz sample number, and a constant seeded gyro bias (up to 180 counts,
+1.4 °/s). The gyro counts what a real MPU6050 counts, the datasheet's 131 LSB per °/s at ±250 °/s
+(7505.7 per rad/s, :data:`thesis_lib.core.hardware.GYRO_COUNTS_PER_RAD_S`), and the firmware
+conditions with it, *not* with the sketch's ``G/2500`` (the thesis's erratum, 3.0× the true
+rate), so the firmware's own equations return the emulated attitude as on a real board. These are counts at the thesis's ±2 g / ±250 °/s; the
 emulated MPU6050 reads them out at the range the firmware configures (±8 g, ±2000 °/s: ÷4,
 ÷8, the gyro saturating beyond 2000 °/s; :func:`thesis_lib.core.hardware.mpu_words`), and the
 firmware multiplies its words back before the conditioning.
@@ -267,8 +268,8 @@ sketch's conditioning (so the thesis's constants are right for it; the default).
 MPU6050's datasheet sensitivity (16 384 LSB/g), no offsets, an isotropic magnetometer (350
 counts per field unit, about 0.26 G at gain 1370). ``clone``: made-up values of another board
 (other offsets, a strong hard iron, unequal gains and a symmetric soft iron) — synthetic, for
-exercising the calibration. The gyro keeps the sketch's 2500 counts per rad/s in all of them
-(see ``thesis_lib.data.conditioning.sketch_gyro_scale_error``)."""
+exercising the calibration. The gyro counts the datasheet's 7505.7 per rad/s in all of them
+(not the sketch's 2500: ``thesis_lib.data.conditioning.sketch_gyro_scale_error``)."""
 
 
 class Twin:
