@@ -79,6 +79,28 @@ def test_javascript_sees_the_json():
     assert json.loads(out) == flat()
 
 
+def test_gyro_sensitivity_is_the_datasheets_and_one_definition():
+    """The gyro's counts per rad/s (derived, not stored) is the MPU6050 datasheet's 131 LSB/(°/s)
+    at ±250 °/s (PS-MPU-6000A Table 6.1, written here) × 180/π, the same in C, JS and Python, and
+    the emulated noise and bias bound keep their former physical size (4 and 60 counts at the
+    former 2500 counts per rad/s)."""
+    from thesis_lib.data import conditioning
+
+    want = 131.0 * 180.0 / math.pi
+    assert "gyro_counts_per_rad_s" not in FACTS["gy87"]        # derived from the mpu6050 table
+    assert flat()["HW_GY87_GYRO_COUNTS_PER_RAD_S"] == pytest.approx(want, rel=1e-15)
+    assert hardware.GYRO_COUNTS_PER_RAD_S == flat()["HW_GY87_GYRO_COUNTS_PER_RAD_S"]
+    assert hardware.GY87["gyro_counts_per_rad_s"] == hardware.GYRO_COUNTS_PER_RAD_S
+    assert conditioning.FIRMWARE_COUNTS.gyr_gain == (want,) * 3
+    assert conditioning.FIRMWARE_WORDS.gyr_gain == pytest.approx((want / 8,) * 3, rel=1e-15)
+    assert conditioning.SKETCH.gyr_gain == (2500,) * 3            # the thesis's data keep it
+    gy = FACTS["gy87"]
+    assert math.degrees(gy["noise_gyro_counts"] / want) == pytest.approx(
+        math.degrees(4.0 / 2500), rel=1e-4)
+    assert math.degrees(gy["gyro_bias_max_counts"] / want) == pytest.approx(
+        math.degrees(60.0 / 2500), rel=1e-4)
+
+
 def test_python_readers_are_the_json():
     from thesis_lib.data.synthetic import SensorModel
     from thesis_lib.devices import twin
@@ -110,9 +132,11 @@ COPIES = {
     "firmware/twin/twin.c": ("= 544", "= 2400", "servo_tau_s = 0.03", "servo_deadband_us = 8.0"),
     "firmware/twin/servo_model.c": ("0.21", "0.16"),
     "firmware/twin/gy87.c": ("16400", "16500", "16600", "2500.0", "354.0", "365.0", "348.0",
-                             "-36.0", "60.0"),
+                             "-36.0", "60.0", "2500", "7505", "7505.7", "131", "180.14"),
     "web/src/gy87.js": ("16400", "16500", "16600", "2500.0", "354.0", "365.0", "348.0", "-36.0",
-                        "60.0"),
+                        "60.0", "2500", "7505", "7505.7", "131", "180.14"),
+    "firmware/basecomp/attitude.cpp": ("2500", "2500.0f", "7505", "7505.7f", "131"),
+    "thesis_lib/data/conditioning.py": ("7505", "7505.7"),
     "web/src/machine.js": ("544", "2400"),
     "thesis_lib/devices/twin/harness.py": ("544", "2400", "0.21", "0.16"),
     "thesis_lib/classroom/nb07.py": ("544", "2400"),

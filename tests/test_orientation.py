@@ -334,6 +334,7 @@ def test_firmware_build_of_the_onboard_filter_matches_the_library(tmp_path) -> N
 
     from thesis_lib.core import hardware
     from thesis_lib.paths import FIRMWARE
+    from thesis_lib.data import conditioning
     from thesis_lib.studies import qfilter_replay
 
     subprocess.run(["make", "-s", "-C", str(FIRMWARE), "host"], check=True, capture_output=True,
@@ -349,7 +350,7 @@ def test_firmware_build_of_the_onboard_filter_matches_the_library(tmp_path) -> N
     out = subprocess.run([str(FIRMWARE / "build" / "host" / "hostcheck"), "qfilter"],
                          input=text.encode(), capture_output=True, check=True, timeout=60).stdout
     fw = np.array([[float(v) for v in ln.split()] for ln in out.decode().splitlines()])
-    acc, gyr, mag = sensors.condition(acc_c, gyr_c, raw[:, 6:9], sensors.SKETCH)
+    acc, gyr, mag = sensors.condition(acc_c, gyr_c, raw[:, 6:9], conditioning.FIRMWARE_COUNTS)
     dt = np.full(len(raw), np.float32(21_000) * np.float32(1e-6))
     dt[0] = 0.02                                   # the firmware's first step: the loop period
     q = qfilter.run(gyr, acc, mag, dt)
