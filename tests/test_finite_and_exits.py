@@ -123,10 +123,10 @@ def test_firmware_flags_a_saturated_gyro_and_holds(tmp_path):
     rows = np.column_stack([t, rng.integers(-60, 60, (t.size, 2)),
                             16384 + rng.integers(-60, 60, t.size),
                             rng.integers(-4, 4, (t.size, 3)), 300 + rng.integers(-3, 3, (t.size, 3))])
-    # gyro z beyond the firmware's +-2000 deg/s from t = 3 s (counts at the thesis's range, 2500
-    # per rad/s: the emulated chip reads the full-scale word -32768 there)
+    # gyro z beyond the firmware's +-2000 deg/s from t = 3 s (counts at the thesis's range, a real
+    # chip's 131 LSB/(deg/s): the emulated chip reads the full-scale word -32768 there)
     from thesis_lib.core import hardware
-    rows[t >= 3.0, 6] = -1.1 * math.radians(hardware.FIRMWARE_GYRO_FULL_SCALE_DPS) * 2500
+    rows[t >= 3.0, 6] = -1.1 * hardware.FIRMWARE_GYRO_FULL_SCALE_DPS * 131
     f = tmp_path / "counts.txt"
     np.savetxt(f, rows, fmt=["%.3f"] + ["%d"] * 9)
     with Prototype.open("emulated", lockstep=True, counts=f) as p:

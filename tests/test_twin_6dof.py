@@ -23,10 +23,12 @@ def built():
 
 
 def _counts(f, w):
-    """Noise-free counts of a specific force f (m/s², body) and rate w (rad/s): Appendix C."""
+    """Noise-free counts of a specific force f (m/s², body) and rate w (rad/s): Appendix C for
+    the accelerometer, a real MPU6050's 131 LSB/(°/s) (datasheet) for the gyro."""
     g = f / G
+    k = 131.0 * 180.0 / np.pi
     return np.column_stack([16400 * g[:, 0] + 200, 16500 * g[:, 1] + 200, 16600 * g[:, 2] - 800,
-                            2500 * w[:, 0], 2500 * w[:, 1], 2500 * w[:, 2]])
+                            k * w[:, 0], k * w[:, 1], k * w[:, 2]])
 
 
 @pytest.mark.slow
@@ -46,7 +48,8 @@ def test_streamed_counts_follow_the_scenarios_specific_force(tmp_path):
     # the firmware's words (+-8 g, +-2000 deg/s) as counts at the thesis's ranges (x4, x8)
     got = np.column_stack(hardware.thesis_counts(rec.acc, rec.gyr)).astype(float)
     # the counts are sampled when the firmware's read starts, a few ms before t_us:
-    # 5 ms of this motion moves them by < 40 counts (accel) and < 10 (gyro), and a word
+    # 5 ms of this motion moves them by < 40 counts (accel) and a few (gyro: 5 seen at a real
+    # chip's 7506 counts per rad/s), and a word
     # rounds them by up to half its 4 (accel) and 8 (gyro) counts
     err = np.abs(got - want)
     assert err[:, :3].max() < 60 + 2, err[:, :3].max(axis=0)

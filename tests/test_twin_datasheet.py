@@ -13,9 +13,10 @@ import pytest
 
 from thesis_lib.devices import twin as twin_mod
 
-# Appendix C conditioning: counts per g, per rad/s, per field unit (the sketch's constants)
+# Appendix C conditioning: counts per g, per field unit (the sketch's constants); the gyro's per
+# rad/s is a real MPU6050's (datasheet: 131 LSB/(deg/s) at +-250 deg/s), not the sketch's 2500
 ACC_CPG = np.array([16400, 16500, 16600])
-GYRO_CPR = 2500.0
+GYRO_CPR = 131.0 * 180.0 / math.pi
 MAG_CPU = np.array([354, 365, 348])
 FIELD_UNIT_G = 354 / 1370           # the emulated field unit at the HMC5883L's gain 1370 LSB/G
 
