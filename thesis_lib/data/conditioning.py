@@ -39,7 +39,10 @@ the rate in deg/s; the true rate in rad/s is ``G/(131*180/pi) = G/7505.7``, so `
 3.00 times the true rate in rad/s. The sketch feeds it straight into Kalman filters
 whose angles come from ``atan2`` (radians) and whose ``DT`` is in seconds, i.e. it *treats*
 ``G/2500`` as rad/s; the gyro rate it integrates is 3.0x too large (see
-:func:`sketch_gyro_scale_error`). The magnetometer gain is set to ``HMC5883L_GAIN_1370``
+:func:`sketch_gyro_scale_error`). This package's firmware does not repeat the erratum: it
+divides by the datasheet's 7505.7 (:data:`FIRMWARE_COUNTS`, :data:`FIRMWARE_WORDS`), and the
+emulated GY-87 counts what a real MPU6050 counts; the thesis's recordings keep :data:`SKETCH`.
+The magnetometer gain is set to ``HMC5883L_GAIN_1370``
 (1370 LSB/gauss, +-0.88 Ga); the sketch's per-axis gains of ~350 counts are the local Earth
 field (~0.26 gauss) in counts, so ``Mg`` is a field normalised to about 1.
 
