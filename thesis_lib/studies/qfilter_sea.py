@@ -7,7 +7,7 @@ body rates and specific force at a point ``lever_arm_m`` from the motion centre 
 firmware's 50 Hz and adds datasheet sensor errors (**synthetic**, seeded):
 
 * gyro: a constant bias (default 1.4, −1.0, 0.8 °/s: the size of the emulated GY-87's seeded
-  bias, at most 60 counts of 2500 per rad/s = 1.375 °/s per axis) plus a random walk of
+  bias, at most 180 counts of 7505.7 per rad/s = 1.375 °/s per axis) plus a random walk of
   0.001 °/s/√s (the twin's assumption, ``GYRO_RW`` of ``firmware/twin/gy87.c``) plus white noise
   of 0.005 °/s/√Hz (MPU-6050 product specification) over the 256 Hz bandwidth of the DLPF the
   firmware leaves off;
