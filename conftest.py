@@ -124,3 +124,16 @@ def pytest_terminal_summary(terminalreporter, exitstatus: int, config: pytest.Co
             f"thesis-text tests deselected: {len(_THESIS_TEXT_DESELECTED)} tests compare with "
             f"the thesis text {THESIS_TEXT}, which is not here (../shared is not part of the "
             "repository)")
+
+
+@pytest.fixture(scope="session")
+def hostcheck():
+    """``firmware/build/host/hostcheck``, built once per run: the firmware's modules compiled
+    for the host (``firmware/host/hostcheck.cpp``), which tests feed shared vectors."""
+    import subprocess
+
+    from thesis_lib.paths import FIRMWARE
+
+    subprocess.run(["make", "-s", "-C", str(FIRMWARE), "build/host/hostcheck"], check=True,
+                   capture_output=True, timeout=300)
+    return FIRMWARE / "build" / "host" / "hostcheck"

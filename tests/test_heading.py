@@ -10,20 +10,12 @@ import subprocess
 import numpy as np
 import pytest
 
-pynmea2 = pytest.importorskip("pynmea2")  # pinned in environment.txt: never skipped in CI
+import pynmea2  # pinned in environment.txt
 
 from thesis_lib.devices import protocol as wire
 from thesis_lib.estimators.orientation import qfilter
-from thesis_lib.paths import FIRMWARE
-
-HOSTCHECK = FIRMWARE / "build" / "host" / "hostcheck"
 
 
-@pytest.fixture(scope="module")
-def hostcheck():
-    subprocess.run(["make", "-s", "-C", str(FIRMWARE), "build/host/hostcheck"], check=True,
-                   capture_output=True)
-    return HOSTCHECK
 
 
 def _sentence(rng) -> tuple[str, bytes]:

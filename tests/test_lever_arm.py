@@ -11,16 +11,8 @@ import pytest
 
 from thesis_lib.data import sea
 from thesis_lib.sensors import lever_arm
-from thesis_lib.paths import FIRMWARE
-
-HOSTCHECK = FIRMWARE / "build" / "host" / "hostcheck"
 
 
-@pytest.fixture(scope="module")
-def hostcheck():
-    subprocess.run(["make", "-s", "-C", str(FIRMWARE), "build/host/hostcheck"], check=True,
-                   capture_output=True)
-    return HOSTCHECK
 
 
 def _run_c(hostcheck, r, dt, acc, gyr):
