@@ -140,7 +140,12 @@ int qf_sizeof_state(void);
 // QF_TAU_HDT) of the way from the filter's yaw to the given one (the whole way during
 // start-up, QF_INIT_STEPS, and after a silence of QF_TAU_HDT or longer). Mirrored by
 // thesis_lib.estimators.orientation.qfilter.heading_step.
-#define QF_TAU_HDT 2.0f  // s: time constant of the gyrocompass heading correction
+// The correction is proportional only: the gyro bias about the vertical, which nothing else
+// observes with the magnetometer off, leaves a steady yaw lag of bias x QF_TAU_HDT. With 2 s
+// the twin's 0.8 deg/s z bias lagged 1.6 deg and the dish left its beam (sea state 4, 15 m:
+// 14 % in beam); a gyrocompass is accurate (0.1 deg at 10 Hz), so the time constant is short:
+// lag 0.2 deg, the sentence noise passed ~0.05 deg (sea state 4, 15 m: 61 % in beam).
+#define QF_TAU_HDT 0.25f  // s: time constant of the gyrocompass heading correction
 // yaw: ENU yaw (rad, x east: pi/2 - the true heading); dt: s since the previous sentence.
 void qf_heading(QFilter* f, float yaw, float dt);
 
