@@ -155,21 +155,27 @@ def test_six_dof_run_on_a_mast_through_the_emulator():
 
 
 @pytest.mark.slow
-def test_onboard_estimator_drifts_with_a_gyro_bias_on_a_moving_ship():
+def test_onboard_estimator_learns_a_gyro_bias_on_a_moving_ship():
     """Notebook 09 §8's diagnosis of the O1 rows: on sea state 4 the onboard quaternion filter
-    keeps the dish in the beam with a bias-free gyroscope, and loses it with a constant bias of
-    40 counts (0.9 °/s) — it learns the bias only at rest, and a ship is never at rest (its
-    error then stays degrees above the bias-free run's)."""
+    keeps the dish in the beam with a bias-free gyroscope; with a constant bias of 0.9 °/s per
+    axis (in the chip's counts: the datasheet's 131 LSB/(°/s)) it first loses the beam, then
+    learns the bias in motion (a ship is never at rest) and, after 30 s, points within half a
+    degree of the bias-free run's RMS error."""
+    from thesis_lib.core.hardware import GYRO_COUNTS_PER_RAD_S
+
     tgt = sp.ship_target()
     m = sp.motion_for(4)
     clean = sp.summarize(sp.run_onboard(m, tgt, 40.0, settle_s=10.0, estimator="onboard",
                                         gyro_bias=(0, 0, 0)))
+    counts = round(math.radians(0.9) * GYRO_COUNTS_PER_RAD_S)
     biased = sp.run_onboard(m, tgt, 40.0, settle_s=10.0, estimator="onboard",
-                            gyro_bias=(40, -40, 40))
+                            gyro_bias=(counts, -counts, counts))
     assert clean["in_beam"] >= 0.95
+    assert sp.summarize(biased)["in_beam"] < clean["in_beam"] - 0.2     # it costs the beam first
     late = biased.error_deg[biased.t >= 30.0]
-    assert sp.summarize(biased)["in_beam"] < 0.2
-    assert np.mean(late) > clean["rms_deg"] + 3.0
+    early = biased.error_deg[biased.t < 20.0]
+    assert np.mean(late) < clean["rms_deg"] + 0.5                       # ... and is learnt
+    assert np.mean(early) > np.mean(late) + 0.5
 
 
 def test_grid_has_the_issue_19_rows():
