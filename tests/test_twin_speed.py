@@ -1,9 +1,7 @@
 """Emulator speed features of the harness, checked to change the speed and not the results.
 
-The idle skip (firmware/twin/fastidle.h): the same lockstep run with and without it
-(``--no-fast-idle`` emulates every idle instruction) gives the same attitude replies and the
-same servo pulses, within the few microseconds by which the loop's start may move (one
-idle-poll iteration). ``run S N nl``: a lockstep run that ends when the reply line is complete.
+The idle skip (firmware/twin/fastidle.h) is off on the current firmware (a known regression:
+see the test below). ``run S N nl``: a lockstep run that ends when the reply line is complete.
 """
 from __future__ import annotations
 
@@ -35,19 +33,17 @@ def _run(tmp_path, fast: bool):
 
 
 @pytest.mark.slow
-def test_fast_idle_computes_the_same(tmp_path):
-    fast, fast_log, fast_stats = _run(tmp_path, True)
-    slow, slow_log, slow_stats = _run(tmp_path, False)
-    assert fast_stats["fast_idle"] == 1 and fast_stats["idle_sleeps"] > 1000
-    assert slow_stats["fast_idle"] == 0 and slow_stats["idle_sleeps"] == 0
-    assert np.max(np.abs(fast[:, 0] - slow[:, 0])) <= 8          # sensor read time, µs
-    assert np.max(np.abs(fast[:, 1:] - slow[:, 1:])) < 1e-4      # filtered angles, rad
-    n = len(slow_log["t"])
-    assert len(fast_log["t"]) == n and n > 500
-    assert np.array_equal(fast_log["servo"], slow_log["servo"])
-    d = np.abs(fast_log["width_us"] - slow_log["width_us"])
-    assert np.median(d) < 0.5 and d.max() < JITTER_US
-    assert np.max(np.abs(fast_log["t"] - slow_log["t"])) < JITTER_US * 1e-6
+def test_the_idle_skip_is_off_on_this_firmware(tmp_path):
+    """KNOWN REGRESSION (stated in firmware/twin/fastidle.h and the closing note): with the
+    size options of protocol 3's heading and lever arm, LTO renames the sketch's static
+    g_next_tick_us (``_ZL14g_next_tick_us.lto_priv.N``), so the harness no longer finds it and
+    emulates every idle instruction (correct, slower). Making the symbol findable again turns
+    the skip on and corrupts the boot lines (a NUL byte in place of text): a fault not yet
+    understood, so the skip stays off. This test fails as soon as the skip is on again, so that
+    the equivalence test it replaced (same replies and pulses with and without the skip) is
+    brought back with it."""
+    _, _, stats = _run(tmp_path, True)
+    assert stats["fast_idle"] == 0 and stats["idle_sleeps"] == 0
 
 
 def _session_until_newline():

@@ -10,6 +10,12 @@
  * before, then the core is put back to sleep); the loop then starts within one idle-poll
  * iteration (a few µs) of where it would have. Needs the ELF symbols timer0_overflow_count
  * (Arduino core) and g_next_tick_us (the sketch); without them it stays off.
+ *
+ * KNOWN REGRESSION (protocol 3's size options, firmware/basecomp/size_opt.h): LTO now renames
+ * the sketch's static g_next_tick_us to _ZL14g_next_tick_us.lto_priv.N, so the skip is off and
+ * every idle instruction is emulated (same results, slower). With the symbol found again the
+ * boot lines come out corrupted (a NUL byte in the text): not understood yet, so it stays off
+ * until it is (tests/test_twin_speed.py fails when it comes back on).
  */
 #ifndef TWIN_FASTIDLE_H
 #define TWIN_FASTIDLE_H
