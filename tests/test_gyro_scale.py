@@ -23,20 +23,12 @@ import subprocess
 import numpy as np
 import pytest
 
-from thesis_lib.paths import FIRMWARE
 from thesis_lib.sensors import attitude as sensors
 
 GYRO_LSB_PER_DPS_FS0 = 131.0     # datasheet, FS_SEL 0 (±250 °/s)
 FS_SEL_FIRMWARE = 3              # the firmware's ±2000 °/s: the word is the FS_SEL 0 count / 2**3
 TURN_DPS, TURN_S, REST_S, DT_US = 90.0, 1.0, 1.0, 20_000
-HOSTCHECK = FIRMWARE / "build" / "host" / "hostcheck"
 
-
-@pytest.fixture(scope="module")
-def host():
-    subprocess.run(["make", "-s", "-C", str(FIRMWARE), "host"], check=True, capture_output=True,
-                   timeout=300)
-    return HOSTCHECK
 
 
 def _rows(gyro_factor: float = 1.0, mag_out_during_turn: bool = False):
@@ -88,15 +80,15 @@ def _onboard_turn(host, factor: float) -> float:
     return float(_turn_deg(out[:, 2], n_rest)[-1])
 
 
-def test_thesis_kalman_yaw_follows_a_real_chips_turn(host):
-    err = _kalman_error(host, 1.0)
+def test_thesis_kalman_yaw_follows_a_real_chips_turn(hostcheck):
+    err = _kalman_error(hostcheck, 1.0)
     assert err < 1.0, f"Kalman yaw off the true turn by {err:.2f} deg"
-    assert _kalman_error(host, 131 * 180 / math.pi / 2500) > 5.0   # the sketch's 3.0x: caught
+    assert _kalman_error(hostcheck, 131 * 180 / math.pi / 2500) > 5.0   # the sketch's 3.0x: caught
 
 
-def test_onboard_filter_turns_by_the_true_angle_on_a_real_chips_words(host):
+def test_onboard_filter_turns_by_the_true_angle_on_a_real_chips_words(hostcheck):
     want = TURN_DPS * TURN_S
-    got = _onboard_turn(host, 1.0)
+    got = _onboard_turn(hostcheck, 1.0)
     assert abs(abs(got) - want) < 1.0, f"onboard filter turned {got:.2f} deg, the board {want}"
-    bad = _onboard_turn(host, 131 * 180 / math.pi / 2500)
+    bad = _onboard_turn(hostcheck, 131 * 180 / math.pi / 2500)
     assert abs(abs(bad) - want) > 100.0                                 # 3.0x: 270 deg

@@ -33,13 +33,13 @@ import math
 import numpy as np
 
 from thesis_lib.core import angles
-from thesis_lib.estimators.orientation import qfilter
+from thesis_lib.data.sea import G as STANDARD_GRAVITY
+from thesis_lib.estimators.orientation import qfilter, quat
 from thesis_lib.studies import sea_pointing
 
 __all__ = ["GYRO_BIAS_DPS", "GYRO_RW_DPS_RT_S", "GYRO_ND_DPS", "ACC_ND_G", "MAG_NOISE",
            "FIELD_INCLINATION_DEG", "sea_imu", "pointing"]
 
-STANDARD_GRAVITY = 9.80665
 GYRO_BIAS_DPS = (1.4, -1.0, 0.8)
 """°/s: the constant gyro bias per axis (the twin's seeded bias is up to 1.375 °/s)."""
 GYRO_RW_DPS_RT_S = 0.001
@@ -97,11 +97,8 @@ def sea_imu(motion, duration_s: float, *, rate_hz: float = 50.0,
 
 
 def _matrices(q: np.ndarray) -> np.ndarray:
-    w, x, y, z = np.asarray(q, dtype=float).T
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1)], 1)
+    """(N, 3, 3) rotation matrices of (N, 4) unit quaternions: column i is q ⊗ e_i ⊗ q*."""
+    return np.stack([quat.rotate(q, e) for e in np.eye(3)], axis=-1)
 
 
 def pointing(imu: dict, *, settle_s: float = 20.0, mirror: bool = False,

@@ -440,7 +440,7 @@ def heading_step(q, yaw_enu: float, dt: float, starting: bool = False) -> np.nda
         The corrected quaternion.
     """
     q = np.asarray(q, dtype=float)
-    yaw_now = math.atan2(2 * (q[0] * q[3] + q[1] * q[2]), 1 - 2 * (q[2] ** 2 + q[3] ** 2))
+    yaw_now = float(quat.to_zyx(q)[2])
     e = math.remainder(yaw_enu - yaw_now, 2 * math.pi)
     k = 1.0 if (starting or not dt / QF_TAU_HDT < 1) else dt / QF_TAU_HDT
     h = k * e / 2
