@@ -672,20 +672,28 @@ class Prototype:
         fields = [cal.acc_offset, cal.acc_scale, cal.gyro_bias, cal.mag_offset, s[0:3], s[3:6],
                   s[6:9], cal.lever_arm]
         for f, vals in enumerate(fields):
-            texts = [wire.format_number(v) for v in vals]
-            line = f"K{f} " + " ".join(texts)
-            sent = self._send_line(line)
-            got_f, got = self._expect(sent, wire.parse_calibration_field)
-            # the firmware holds what was sent (at most 10 characters) as float32 and prints it
-            # with 2, 3 or 6 decimals: within half a printed digit of the sent text, plus
-            # float32's rounding
-            tol = 10.0 ** -(2 if f in (0, 2, 3) else 3 if f == 7 else 6)
-            if got_f != f or any(abs(a - float(b)) > 1.01 * tol / 2 + 1e-6 * abs(float(b))
-                                 for a, b in zip(got, texts)):
-                raise GarbledReplyError(f"{line!r}: the firmware answered field {got_f} {got}")
+            self._send_calibration_field(f, vals)
         if store:
-            self._expect(self._send_line("K8"), lambda body: body == "K 8" or None)
-            self.wait_device(2.5)
+            self._store_calibration()
+
+    def _send_calibration_field(self, f: int, vals: Sequence[float]) -> None:
+        """``K<f> a b c``, and the firmware's echo of it checked."""
+        texts = [wire.format_number(v) for v in vals]
+        line = f"K{f} " + " ".join(texts)
+        sent = self._send_line(line)
+        got_f, got = self._expect(sent, wire.parse_calibration_field)
+        # the firmware holds what was sent (at most 10 characters) as float32 and prints it
+        # with 2, 3 or 6 decimals (calib_field_digits): within half a printed digit of the
+        # sent text, plus float32's rounding
+        tol = 10.0 ** -(2 if f in (0, 2, 3) else 3 if f == 7 else 6)
+        if got_f != f or any(abs(a - float(b)) > 1.01 * tol / 2 + 1e-6 * abs(float(b))
+                             for a, b in zip(got, texts)):
+            raise GarbledReplyError(f"{line!r}: the firmware answered field {got_f} {got}")
+
+    def _store_calibration(self) -> None:
+        """``K8``: the RAM calibration into EEPROM; waits for the record (~2.1 s) to be written."""
+        self._expect(self._send_line("K8"), lambda body: body == "K 8" or None)
+        self.wait_device(2.5)
 
     def set_lever_arm(self, lever_arm_m: Sequence[float], *, store: bool = False) -> None:
         """``K7 x y z`` (protocol 3, issue 19): where the sensor sits from the ship's motion
@@ -698,15 +706,9 @@ class Prototype:
         if len(r) != 3 or not all(math.isfinite(v) and abs(v) <= 100.0 for v in r):
             raise ValueError(f"set_lever_arm: need 3 finite values within +-100 m, got "
                              f"{lever_arm_m!r}")
-        texts = [wire.format_number(v) for v in r]
-        sent = self._send_line("K7 " + " ".join(texts))
-        got_f, got = self._expect(sent, wire.parse_calibration_field)
-        if got_f != 7 or any(abs(a - float(b)) > 0.0051 + 1e-6 * abs(float(b))
-                             for a, b in zip(got, texts)):
-            raise GarbledReplyError(f"K7 {texts}: the firmware answered field {got_f} {got}")
+        self._send_calibration_field(7, r)
         if store:
-            self._expect(self._send_line("K8"), lambda body: body == "K 8" or None)
-            self.wait_device(2.5)
+            self._store_calibration()
 
     def restore_thesis_calibration(self, *, store: bool = True) -> None:
         """Go back to the thesis's compiled-in calibration (``K9``; with ``store`` also kept in
