@@ -33,8 +33,8 @@
 #define MPU_RATE_HZ HW_GY87_MPU_RATE_HZ	/* accelerometer output rate with the DLPF off */
 #define G_M_S2 9.80665		/* standard gravity: a scenario's m/s^2 -> g */
 
-static const double HMC_GAIN[8] = {1370, 1090, 820, 660, 440, 390, 330, 230};
-static const double HMC_RATE[8] = {0.75, 1.5, 3, 7.5, 15, 30, 75, 75};
+static const double HMC_GAIN[8] = HW_HMC5883L_GAIN_LSB_PER_GAUSS;	/* CRB GN 0..7, LSB/G */
+static const double HMC_RATE[8] = HW_HMC5883L_RATE_HZ;		/* CRA DO 0..7, Hz */
 static const double QMC_RATE[4] = {10, 50, 100, 200};
 static const double QMC_LSB[4] = {12000, 3000, 3000, 3000};	/* RNG 00: 2 G, 01: 8 G (1x: reserved) */
 
@@ -129,14 +129,15 @@ static int scenario_imu(gy87_t *g, double t, double f[3], double w[3])
  * GYRO_RW deg/s/sqrt(s) on top of the seeded constant bias; a steel hull's hard iron (a seeded
  * body-frame offset of HULL_HARD of the earth's field) and soft iron (I + a seeded symmetric
  * matrix of entries within +-HULL_SOFT). --calibrated leaves the noise and the bias walk but no
- * accelerometer offsets and no hull iron (what a calibration record would remove). */
-#define GYRO_ND_DPS 0.005		/* deg/s/sqrt(Hz) */
-#define ACC_ND_G 400e-6			/* g/sqrt(Hz) */
-#define HMC_NOISE_G 0.002		/* G, one sample */
-#define FIELD_UNIT_G (HW_GY87_MAG_COUNTS_PER_UNIT_X / 1370.0)	/* the model's field unit in gauss (354 counts at 1370/G) */
-#define GYRO_RW 0.001			/* deg/s/sqrt(s): the bias random walk (assumption) */
-#define HULL_HARD 0.2			/* hard-iron offset, fraction of the earth's field */
-#define HULL_SOFT 0.05			/* soft-iron matrix entries, +- */
+ * accelerometer offsets and no hull iron (what a calibration record would remove).
+ * The figures are firmware/hardware.json's section gy87_datasheet (hw_facts.h), which the
+ * browser's emulator (web/src/gy87.js) reads too: both give the same counts for a seed. */
+#define GYRO_ND_DPS HW_GY87_DATASHEET_GYRO_NOISE_DENSITY_DPS	/* deg/s/sqrt(Hz) */
+#define ACC_ND_G HW_GY87_DATASHEET_ACC_NOISE_DENSITY_G		/* g/sqrt(Hz) */
+#define HMC_NOISE_G HW_GY87_DATASHEET_MAG_NOISE_GAUSS		/* G, one sample */
+#define GYRO_RW HW_GY87_DATASHEET_GYRO_BIAS_WALK_DPS_PER_RT_S	/* deg/s/sqrt(s): the bias random walk (assumption) */
+#define HULL_HARD HW_GY87_DATASHEET_HULL_HARD_IRON		/* hard-iron offset, fraction of the earth's field */
+#define HULL_SOFT HW_GY87_DATASHEET_HULL_SOFT_IRON		/* soft-iron matrix entries, +- */
 
 static double uniform_pm(uint64_t seed, uint64_t channel)	/* [-1, 1), from the seed */
 {
@@ -146,7 +147,7 @@ static double uniform_pm(uint64_t seed, uint64_t channel)	/* [-1, 1), from the s
 void gy87_datasheet_init(gy87_t *g, int calibrated)
 {
 	g->sensor_model = SENSOR_DATASHEET;
-	static const double acc_tol_g[3] = {0.050, 0.050, 0.080};
+	static const double acc_tol_g[3] = HW_GY87_DATASHEET_ACC_ZERO_G_TOLERANCE_G;
 	double h[3], n = 0;
 	for (int i = 0; i < 3; i++) {
 		g->acc_offset_g[i] = calibrated ? 0.0 : acc_tol_g[i] * uniform_pm(g->seed, 0xACC0 + i);
@@ -204,8 +205,8 @@ static void gyro_walk(gy87_t *g, double t, double out[3])
 static void datasheet_sensor(gy87_t *g, double t, double f[3], double w[3], double b[3],
 			     double sig[3])
 {
-	static const double acc_bw[8] = {260, 184, 94, 44, 21, 10, 5, 260};
-	static const double gyro_bw[8] = {256, 188, 98, 42, 20, 10, 5, 256};
+	static const double acc_bw[8] = HW_GY87_DATASHEET_ACC_DLPF_BANDWIDTH_HZ;
+	static const double gyro_bw[8] = HW_GY87_DATASHEET_GYRO_DLPF_BANDWIDTH_HZ;
 	int dlpf = g->mpu[0x1A] & 7;
 	double walk[3], bb[3];
 	gyro_walk(g, t, walk);
@@ -220,7 +221,9 @@ static void datasheet_sensor(gy87_t *g, double t, double f[3], double w[3], doub
 	int navg = 1 << ((g->hmc[0] >> 5) & 3);
 	sig[0] = HW_GY87_ACC_COUNTS_PER_G_Y * ACC_ND_G * sqrt(acc_bw[dlpf]);
 	sig[1] = HW_GY87_GYRO_COUNTS_PER_RAD_S * GYRO_ND_DPS * M_PI / 180.0 * sqrt(gyro_bw[dlpf]);
-	sig[2] = 355.0 * HMC_NOISE_G / FIELD_UNIT_G / sqrt((double)navg);
+	/* the model's field unit in gauss: 354 counts at the thesis's gain (1370/G) */
+	double field_unit_g = HW_GY87_MAG_COUNTS_PER_UNIT_X / HMC_GAIN[0];
+	sig[2] = HW_GY87_DATASHEET_MAG_NOISE_COUNTS_PER_UNIT * HMC_NOISE_G / field_unit_g / sqrt((double)navg);
 }
 
 static int32_t clamp16(double v)
@@ -342,7 +345,7 @@ static void hmc_latch(gy87_t *g, double t)
 		g->hmc_have_frozen = 0;
 	int32_t c[9];
 	gy87_counts(g, t, c);
-	double k = HMC_GAIN[(g->hmc[1] >> 5) & 7] / 1370.0;
+	double k = HMC_GAIN[(g->hmc[1] >> 5) & 7] / HMC_GAIN[0];
 	int32_t xyz[3] = {c[6], c[7], c[8]};
 	for (int i = 0; i < 3; i++) {
 		long v = lround(xyz[i] * k);
@@ -407,7 +410,7 @@ static void qmc_latch(gy87_t *g, double t)
 		g->qmc_have_frozen = 0;
 	int32_t c[9];
 	gy87_counts(g, t, c);
-	double k = QMC_LSB[(g->qmc[0x09] >> 4) & 3] / 1370.0;
+	double k = QMC_LSB[(g->qmc[0x09] >> 4) & 3] / HMC_GAIN[0];
 	int ovl = (g->faults & FAULT_MAG_OVERFLOW) != 0;
 	for (int i = 0; i < 3; i++) {
 		long v = lround(c[6 + i] * k);

@@ -5,8 +5,12 @@
 //   { run: seconds }            advance the emulated time
 //   { send: 'text' }            bytes from the host, entering the UART now
 //   { fault: 'name', on: bool } switch a GY-87 fault (names of the harness's `fault` command)
-// Both emulators start with the same scenario (rows t roll pitch yaw, s and degrees) and seed,
-// the MCU reset at emulated time 0 (the harness's reset when its port is opened).
+//   { gyrocompass: [hz, noise_deg, bias_deg] }   the ship's gyrocompass feed ($HEHDT sentences
+//                               into the UART; hz 0: off), the harness's `gyrocompass` command
+// Both emulators start with the same scenario (rows t roll pitch yaw, s and degrees), seed and
+// sensor model ('thesis', or 'datasheet' with or without `calibrated`), the MCU reset at
+// emulated time 0 (the harness's reset when its port is opened). Both return the bytes the
+// firmware sent (serial) and, with the gyrocompass, those it received (rx).
 import { spawn, spawnSync } from 'node:child_process';
 import { mkdtempSync, openSync, closeSync, writeSync, readFileSync, writeFileSync, constants, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
@@ -27,15 +31,19 @@ export function scenarioText(rows) {
 }
 
 /** Run the schedule on the JS machine. */
-export function runJs(schedule, { scenario, seed = 1, magnetometer = 'hmc5883l', hex = readFileSync(HEX, 'utf8') } = {}) {
+export function runJs(schedule, { scenario, seed = 1, magnetometer = 'hmc5883l', sensorModel = 'thesis', calibrated = false, hex = readFileSync(HEX, 'utf8') } = {}) {
   const serial = [];
   const pulses = [];
+  const rx = [];
   const m = new Machine(hex, {
     seed,
     magnetometer,
+    sensorModel,
+    calibrated,
     timing: 'simavr',
     onSerial: (b, c) => serial.push([c, b]),
     onServo: (ch, w, t) => pulses.push([t, ch, w]),
+    onRx: (b, c) => rx.push([c, b]),
   });
   if (scenario) m.gy.setScenario(parseTable(scenarioText(scenario), SRC_SCENARIO, 'scenario'));
   for (const s of schedule) {
@@ -44,9 +52,9 @@ export function runJs(schedule, { scenario, seed = 1, magnetometer = 'hmc5883l',
     else if (s.fault !== undefined) {
       if (!(s.fault in FAULTS)) throw new Error(`unknown fault ${s.fault}`);
       if (s.on) m.gy.faults |= FAULTS[s.fault]; else m.gy.faults &= ~FAULTS[s.fault];
-    }
+    } else if (s.gyrocompass !== undefined) m.gyrocompass(...s.gyrocompass);
   }
-  return { serial, pulses, cycles: m.now() };
+  return { serial, pulses, rx, cycles: m.now() };
 }
 
 function lineReader(stream, onLine) {
@@ -60,7 +68,7 @@ function lineReader(stream, onLine) {
 }
 
 /** Run the schedule on the simavr harness in lockstep. */
-export async function runTwin(schedule, { scenario, seed = 1, magnetometer = 'hmc5883l', twin = TWIN, elf = ELF, timeoutMs = 120000 } = {}) {
+export async function runTwin(schedule, { scenario, seed = 1, magnetometer = 'hmc5883l', sensorModel = 'thesis', calibrated = false, twin = TWIN, elf = ELF, timeoutMs = 120000 } = {}) {
   const dir = mkdtempSync(join(tmpdir(), 'web-equiv-'));
   const ulog = join(dir, 'uart.log'), slog = join(dir, 'servo.log');
   const args = ['--lockstep', '--quiet', '--boot-ms', '0', '--seed', String(seed), '--uart-log', ulog, '--servo-log', slog];
@@ -69,6 +77,8 @@ export async function runTwin(schedule, { scenario, seed = 1, magnetometer = 'hm
   const help = spawnSync(twin, ['--help'], { encoding: 'utf8' });
   if (`${help.stdout}${help.stderr}`.includes('--no-fast-idle')) args.push('--no-fast-idle');
   if (magnetometer !== 'hmc5883l') args.push('--magnetometer', magnetometer);
+  if (sensorModel !== 'thesis') args.push('--sensor-model', sensorModel);
+  if (calibrated) args.push('--calibrated');
   if (scenario) {
     writeFileSync(join(dir, 'scenario.txt'), scenarioText(scenario));
     args.push('--scenario', join(dir, 'scenario.txt'));
@@ -110,16 +120,22 @@ export async function runTwin(schedule, { scenario, seed = 1, magnetometer = 'hm
         proc.stdin.write(`fault ${s.fault} ${s.on ? 'on' : 'off'}\n`);
         const r = await waitFor((l) => l.startsWith('ok fault') || l.startsWith('err'), 'ok fault');
         if (r.startsWith('err')) throw new Error(`twin: ${r}`);
+      } else if (s.gyrocompass !== undefined) {
+        const [hz, noise = 0, bias = 0] = s.gyrocompass;
+        proc.stdin.write(hz ? `gyrocompass ${hz} ${noise} ${bias}\n` : 'gyrocompass off\n');
+        const r = await waitFor((l) => l.startsWith('ok gyrocompass') || l.startsWith('err'), 'ok gyrocompass');
+        if (r.startsWith('err')) throw new Error(`twin: ${r}`);
       }
     }
     proc.stdin.write('time\n');
     const tl = await waitFor((l) => l.startsWith('ok time'), 'ok time');
     proc.stdin.write('quit\n');
     await exited;
-    const serial = [];
+    const serial = [], rx = [];
     for (const l of readFileSync(ulog, 'utf8').split('\n')) {
       const p = l.trim().split(/\s+/);
       if (p.length === 3 && p[1] === '>') serial.push([Number(p[0]), parseInt(p[2], 16)]);
+      if (p.length === 3 && p[1] === '<') rx.push([Number(p[0]), parseInt(p[2], 16)]);
     }
     const pulses = [];
     for (const l of readFileSync(slog, 'utf8').split('\n')) {
@@ -128,7 +144,7 @@ export async function runTwin(schedule, { scenario, seed = 1, magnetometer = 'hm
       pulses.push([p[0], p[1], p[2]]);
     }
     const cycles = Number(/cycle=(\d+)/.exec(tl)[1]);
-    return { serial, pulses, cycles };
+    return { serial, pulses, rx, cycles };
   } finally {
     if (fd >= 0) closeSync(fd);
     if (proc.exitCode === null) proc.kill('SIGTERM');
