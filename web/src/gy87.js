@@ -4,8 +4,10 @@
 // registers, the same counts (the inverse of the thesis sketch's conditioning, Appendix C,
 // Eq 5.1), the same counter-based seeded noise (splitmix64 finaliser + Box-Muller, indexed by the
 // 1 kHz sample number of the emulated time), the same seeded constant gyro bias, the same fault
-// modes. tests (web/test/equivalence.test.mjs) check that the firmware answers byte for byte the
-// same on both emulators.
+// modes, and the same datasheet sensor model (the harness's --sensor-model datasheet and
+// --calibrated: sensorModel 'datasheet', firmware/hardware.json section gy87_datasheet). tests
+// (web/test/equivalence.test.mjs) check that the firmware answers byte for byte the same on both
+// emulators, with either sensor model.
 //
 //   AX = 16400 ax + 200, AY = 16500 ay + 200, AZ = 16600 az - 800   (g)
 //   G  = 7505.7 w  (a real MPU6050's 131 LSB/(deg/s), not the sketch's G/2500)   (rad/s)
@@ -49,8 +51,22 @@ const ACC_O = HW.HW_GY87_ACC_OFFSET_COUNTS;
 const MAG_K = HW.HW_GY87_MAG_COUNTS_PER_UNIT;
 const MAG_O = HW.HW_GY87_MAG_OFFSET_COUNTS;
 const G_M_S2 = 9.80665; // standard gravity: a scenario's m/s^2 -> g (gy87.c)
-const HMC_GAIN = [1370, 1090, 820, 660, 440, 390, 330, 230];
-const HMC_RATE = [0.75, 1.5, 3, 7.5, 15, 30, 75, 75];
+const HMC_GAIN = HW.HW_HMC5883L_GAIN_LSB_PER_GAUSS; // CRB GN 0..7, LSB/G
+const HMC_RATE = HW.HW_HMC5883L_RATE_HZ; // CRA DO 0..7, Hz
+/** The sensor models (the harness's --sensor-model): the thesis's sigmas, or the datasheets'. */
+export const SENSOR_MODELS = ['thesis', 'datasheet'];
+const DS = {
+  gyroNd: HW.HW_GY87_DATASHEET_GYRO_NOISE_DENSITY_DPS,
+  accNd: HW.HW_GY87_DATASHEET_ACC_NOISE_DENSITY_G,
+  magNoise: HW.HW_GY87_DATASHEET_MAG_NOISE_GAUSS,
+  magCounts: HW.HW_GY87_DATASHEET_MAG_NOISE_COUNTS_PER_UNIT,
+  gyroRw: HW.HW_GY87_DATASHEET_GYRO_BIAS_WALK_DPS_PER_RT_S,
+  hullHard: HW.HW_GY87_DATASHEET_HULL_HARD_IRON,
+  hullSoft: HW.HW_GY87_DATASHEET_HULL_SOFT_IRON,
+  accTol: HW.HW_GY87_DATASHEET_ACC_ZERO_G_TOLERANCE_G,
+  accBw: HW.HW_GY87_DATASHEET_ACC_DLPF_BANDWIDTH_HZ,
+  gyroBw: HW.HW_GY87_DATASHEET_GYRO_DLPF_BANDWIDTH_HZ,
+};
 const M64 = (1n << 64n) - 1n;
 
 // ---------- deterministic noise (gy87.c: mix64, normal), in 64-bit unsigned BigInt arithmetic
@@ -67,6 +83,11 @@ export function normal(seed, channel, index) {
   const u1 = (Number(h >> 11n) + 1.0) / 9007199254740993.0; // (0, 1]; the literal is 2^53
   const u2 = Number(mix64(h) >> 11n) / 9007199254740992.0;
   return Math.sqrt(-2.0 * Math.log(u1)) * Math.cos(2.0 * Math.PI * u2);
+}
+
+/** [-1, 1) from the seed and a channel (gy87.c's uniform_pm). */
+export function uniformPm(seed, channel) {
+  return 2.0 * (Number(mix64(seed ^ mix64(BigInt(channel))) >> 11n) / 9007199254740992.0) - 1.0;
 }
 
 /** C's lround/round: to the nearest integer, halves away from zero. */
@@ -135,8 +156,12 @@ export class GY87 {
    * @param {number} frequency CPU clock (Hz)
    * @param {number|bigint} seed noise seed (the harness's --seed, default 1)
    */
-  constructor(nowCycles, frequency = 16e6, seed = 1, magnetometer = 'hmc5883l') {
+  constructor(nowCycles, frequency = 16e6, seed = 1, magnetometer = 'hmc5883l', { sensorModel = 'thesis', calibrated = false } = {}) {
     if (!MAGNETOMETERS.includes(magnetometer)) throw new Error(`GY87: magnetometer ${magnetometer}?`);
+    if (!SENSOR_MODELS.includes(sensorModel)) {
+      throw new Error(`GY87: sensorModel must be one of ${SENSOR_MODELS.join(', ')}, got '${sensorModel}'`);
+    }
+    if (calibrated && sensorModel !== 'datasheet') throw new Error("GY87: calibrated needs sensorModel 'datasheet'");
     this.magChip = magnetometer;
     this.qmc = new Uint8Array(14);
     this.nowCycles = nowCycles;
@@ -159,7 +184,77 @@ export class GY87 {
     this.hmc = new Uint8Array(13);
     this.hmcLatched = [0, 0, 0];
     this.reads = 0;
+    this.sensorModel = 'thesis';
+    if (sensorModel === 'datasheet') this.datasheetInit(calibrated);
     this.reset();
+  }
+
+  /**
+   * Select the datasheet sensor model (gy87.c's gy87_datasheet_init): seeded accelerometer
+   * zero-g offsets within the datasheet's tolerance and a steel hull's seeded hard and soft iron
+   * (none of them when `calibrated`), the noise densities and the gyro bias walk in any case.
+   */
+  datasheetInit(calibrated = false) {
+    this.sensorModel = 'datasheet';
+    const s = this.seed, h = [0, 0, 0];
+    let n = 0;
+    this.accOffsetG = [0, 0, 0];
+    for (let i = 0; i < 3; i++) {
+      this.accOffsetG[i] = calibrated ? 0.0 : DS.accTol[i] * uniformPm(s, 0xacc0 + i);
+      h[i] = uniformPm(s, 0x4a6d + i);
+      n += h[i] * h[i];
+    }
+    n = Math.sqrt(n) > 1e-9 ? Math.sqrt(n) : 1.0;
+    this.hardIron = [0, 0, 0];
+    this.softIron = [[1, 0, 0], [0, 1, 0], [0, 0, 1]];
+    for (let i = 0; i < 3; i++) this.hardIron[i] = calibrated ? 0.0 : DS.hullHard * this.magNorm * h[i] / n;
+    if (!calibrated) {
+      for (let i = 0; i < 3; i++) {
+        for (let j = i; j < 3; j++) {
+          const e = DS.hullSoft * uniformPm(s, 0x5f10 + 3 * i + j);
+          this.softIron[i][j] += e;
+          if (j !== i) this.softIron[j][i] += e;
+        }
+      }
+    }
+    this.rw = []; // bias-walk knots, 3 per second of emulated time (walkKnot)
+  }
+
+  // the bias random walk at time t: a knot every second, kept so any time can be asked again,
+  // linear between them; a function of the seed and of time only (gy87.c's walk_knot)
+  walkKnot(k, i) {
+    const rw = this.rw;
+    const seed = this.seed ^ 0x7a1cn;
+    while (rw.length <= 3 * k) {
+      const n = rw.length / 3;
+      for (let j = 0; j < 3; j++) {
+        rw.push(n === 0 ? 0.0 : rw[3 * (n - 1) + j] + DS.gyroRw * Math.PI / 180.0 * normal(seed, 12 + j, n));
+      }
+    }
+    return rw[3 * k + i];
+  }
+
+  // apply the datasheet model to the noise-free f (g), w (rad/s), b (field units) at absolute
+  // time t; returns the white-noise sigmas in counts [accel, gyro, mag] (gy87.c's datasheet_sensor)
+  datasheetSensor(t, f, w, b) {
+    const dlpf = this.mpu[0x1a] & 7;
+    const tt = t > 0 ? t : 0;
+    const k = Math.floor(tt), u = tt - k;
+    for (let i = 0; i < 3; i++) {
+      const a = this.walkKnot(k, i), c = this.walkKnot(k + 1, i);
+      f[i] += this.accOffsetG[i];
+      w[i] += a + u * (c - a);
+    }
+    const S = this.softIron, bb = [0, 0, 0];
+    for (let i = 0; i < 3; i++) bb[i] = S[i][0] * b[0] + S[i][1] * b[1] + S[i][2] * b[2] + this.hardIron[i];
+    for (let i = 0; i < 3; i++) b[i] = bb[i];
+    const navg = 1 << ((this.hmc[0] >> 5) & 3);
+    const fieldUnitG = MAG_K[0] / HMC_GAIN[0]; // the model's field unit in gauss
+    return [
+      ACC_K[1] * DS.accNd * Math.sqrt(DS.accBw[dlpf]),
+      HW.HW_GY87_GYRO_COUNTS_PER_RAD_S * DS.gyroNd * Math.PI / 180.0 * Math.sqrt(DS.gyroBw[dlpf]),
+      DS.magCounts * DS.magNoise / fieldUnitG / Math.sqrt(navg),
+    ];
   }
 
   /** Power-on register values (also on an MCU reset, as the harness). */
@@ -294,20 +389,22 @@ export class GY87 {
     const m = [this.magNorm * Math.cos(this.magIncl), 0.0, -this.magNorm * Math.sin(this.magIncl)];
     const b = [0, 0, 0];
     for (let j = 0; j < 3; j++) b[j] = R[0][j] * m[0] + R[1][j] * m[1] + R[2][j] * m[2];
+    const [sa, sg, sm] = this.sensorModel === 'datasheet' ? this.datasheetSensor(t, f, w, b)
+      : [this.sigmaAcc, this.sigmaGyro, this.sigmaMag];
     const k = Math.floor(t * MPU_RATE_HZ);
     const s = this.seed;
     // counts at the thesis's ranges (FS_SEL = AFS_SEL = 0), not clipped: mpuUpdate scales them
     // to the configured full scale and saturates there (gy87.c)
-    out[0] = lround(ACC_K[0] * f[0] + ACC_O[0] + this.sigmaAcc * normal(s, 0, k));
-    out[1] = lround(ACC_K[1] * f[1] + ACC_O[1] + this.sigmaAcc * normal(s, 1, k));
-    out[2] = lround(ACC_K[2] * f[2] + ACC_O[2] + this.sigmaAcc * normal(s, 2, k));
+    out[0] = lround(ACC_K[0] * f[0] + ACC_O[0] + sa * normal(s, 0, k));
+    out[1] = lround(ACC_K[1] * f[1] + ACC_O[1] + sa * normal(s, 1, k));
+    out[2] = lround(ACC_K[2] * f[2] + ACC_O[2] + sa * normal(s, 2, k));
     for (let i = 0; i < 3; i++) {
-      out[3 + i] = lround(HW.HW_GY87_GYRO_COUNTS_PER_RAD_S * w[i] + this.gyroBias[i] + this.sigmaGyro * normal(s, 3 + i, k));
+      out[3 + i] = lround(HW.HW_GY87_GYRO_COUNTS_PER_RAD_S * w[i] + this.gyroBias[i] + sg * normal(s, 3 + i, k));
     }
     const km = Math.floor(t * 1000.0);
-    out[6] = clamp16(MAG_K[0] * b[0] + MAG_O[0] + this.sigmaMag * normal(s, 6, km));
-    out[7] = clamp16(MAG_K[1] * b[1] + MAG_O[1] + this.sigmaMag * normal(s, 7, km));
-    out[8] = clamp16(MAG_K[2] * b[2] + MAG_O[2] + this.sigmaMag * normal(s, 8, km));
+    out[6] = clamp16(MAG_K[0] * b[0] + MAG_O[0] + sm * normal(s, 6, km));
+    out[7] = clamp16(MAG_K[1] * b[1] + MAG_O[1] + sm * normal(s, 7, km));
+    out[8] = clamp16(MAG_K[2] * b[2] + MAG_O[2] + sm * normal(s, 8, km));
     return out;
   }
 
@@ -318,7 +415,7 @@ export class GY87 {
       this.hmcHaveFrozen = true;
     } else this.hmcHaveFrozen = false;
     const c = this.counts(t);
-    const k = HMC_GAIN[(this.hmc[1] >> 5) & 7] / 1370.0;
+    const k = HMC_GAIN[(this.hmc[1] >> 5) & 7] / HMC_GAIN[0];
     const xyz = [c[6], c[7], c[8]];
     for (let i = 0; i < 3; i++) {
       let v = lround(xyz[i] * k);
@@ -374,7 +471,7 @@ export class GY87 {
       this.qmcHaveFrozen = true;
     } else this.qmcHaveFrozen = false;
     const c = this.counts(t);
-    const k = QMC_LSB[(this.qmc[0x09] >> 4) & 3] / 1370.0;
+    const k = QMC_LSB[(this.qmc[0x09] >> 4) & 3] / HMC_GAIN[0];
     let ovl = (this.faults & FAULT_MAG_OVERFLOW) !== 0;
     for (let i = 0; i < 3; i++) {
       let v = lround(c[6 + i] * k);

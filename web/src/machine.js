@@ -14,7 +14,8 @@
 // timing: 'simavr' keeps these; timing: 'bus' times I2C and the UART as the real hardware
 // (TWBR/prescaler bus clock, 10 bits per 8N1 character).
 import { CPU, avrInstruction, AVRIOPort, portBConfig, portCConfig, portDConfig } from 'avr8js';
-import { GY87 } from './gy87.js';
+import { GY87, SRC_COUNTS } from './gy87.js';
+import { GyrocompassRng, hdtSentence, checkGyrocompass } from './gyrocompass.js';
 import { HW_SERVO_MIN_US, HW_SERVO_MAX_US, HW_SERVO_POSITION_RANGE_DEG, HW_SERVO_JOINT_LIMIT_DEG } from './hw_facts.js';
 import { CAL_RECORD_ADDR, thesisCalibrationRecord } from './calibration.js';
 
@@ -22,6 +23,8 @@ export const F_CPU = 16e6;
 export const SERVO_MIN_US = HW_SERVO_MIN_US; // the servo law's one definition: firmware/hardware.json
 export const SERVO_MAX_US = HW_SERVO_MAX_US;
 const GPIOR0 = 0x3e;
+const POLL_CYCLES = 4096; // the harness's I/O poll (256 us): a deferred gyrocompass sentence waits one
+const HOST_COMPLETE = 'RFIQPa \t'; // commands complete at their letter (the harness's host_in_line)
 const SREG = 0x5f;
 
 /** Parse Intel HEX text into a flash image (32 KiB). Errors name the line. */
@@ -625,8 +628,11 @@ const TIMER1 = {
  * The firmware on an emulated ATmega328P with the GY-87, a serial port and three servos.
  *
  * @param {string} hexText Intel HEX of the firmware (firmware/build/basecomp.hex)
- * @param {object} opts seed (noise seed, default 1), timing ('simavr' | 'bus'),
- *   onSerial(byte, cycle), onServo(channel 1..3, width_us, t_rise_s), onMarker(value, cycle)
+ * @param {object} opts seed (noise seed, default 1), timing ('simavr' | 'bus'), magnetometer
+ *   ('hmc5883l' | 'qmc5883l'), sensorModel ('thesis' | 'datasheet'), calibrated (datasheet: no
+ *   accelerometer offsets, no hull iron), thesisCalibration (the thesis's EEPROM record),
+ *   onSerial(byte, cycle), onRx(byte, cycle) (a byte into the UART: the host's or the
+ *   gyrocompass's), onServo(channel 1..3, width_us, t_rise_s), onMarker(value, cycle)
  */
 export class Machine {
   constructor(hexText, opts = {}) {
@@ -634,8 +640,13 @@ export class Machine {
     this.timing = opts.timing || 'simavr';
     this.flash = parseHex(hexText);
     this.cycleBase = 0; // cycles of earlier runs (before a reset): time never goes back
-    this.gy = new GY87(() => this.now(), F_CPU, opts.seed ?? 1, opts.magnetometer ?? 'hmc5883l');
+    this.gy = new GY87(() => this.now(), F_CPU, opts.seed ?? 1, opts.magnetometer ?? 'hmc5883l',
+      { sensorModel: opts.sensorModel ?? 'thesis', calibrated: !!opts.calibrated });
     this.onSerial = opts.onSerial || null;
+    this.onRx = opts.onRx || null;
+    // the ship's gyrocompass (gyrocompass()): off until asked; its noise follows the seed
+    this.gc = { hz: 0, noise: 0, bias: 0, next: 0, sent: 0, deferred: 0, event: null, rng: new GyrocompassRng(this.gy.seed) };
+    this.hostInLine = false; // the host has sent part of a line (not yet its EOL)
     this.onServo = opts.onServo || null;
     this.onMarker = opts.onMarker || null;
     this.eepromMem = new Uint8Array(1024).fill(0xff); // erased; kept across resets
@@ -777,8 +788,65 @@ export class Machine {
   /** Bytes from the host, entering the UART now (as the harness feeds its pty's bytes). */
   send(bytes) {
     let n = 0;
-    for (const b of bytes) if (this.usart.input1(typeof b === 'string' ? b.charCodeAt(0) : b)) n++;
+    for (const b of bytes) {
+      const v = typeof b === 'string' ? b.charCodeAt(0) : b;
+      if (this.rx1(v)) n++;
+      // between lines after an EOL or a command complete at its letter (the harness's rule)
+      if (v === 13 || v === 10) this.hostInLine = false;
+      else if (!this.hostInLine && !HOST_COMPLETE.includes(String.fromCharCode(v))) this.hostInLine = true;
+    }
     return n;
+  }
+
+  rx1(v) {
+    const ok = this.usart.input1(v);
+    if (ok && this.onRx) this.onRx(v, this.now());
+    return ok;
+  }
+
+  /**
+   * The ship's gyrocompass on the serial line (the harness's `gyrocompass HZ NOISE BIAS`):
+   * `$HEHDT,<deg>,T*hh` of the true heading (-yaw, degrees clockwise from north) plus `biasDeg`
+   * and seeded white noise of `noiseDeg` RMS, `hz` sentences per emulated second, from now;
+   * `hz` 0 or null: off. A sentence waits while a host line is partly received or host bytes
+   * wait in the UART, so that neither is spliced into the other. Returns the counters.
+   */
+  gyrocompass(hz, noiseDeg = 0, biasDeg = 0) {
+    const gc = this.gc;
+    if (!hz) {
+      gc.hz = 0;
+      this.cancel(gc.event); gc.event = null;
+    } else {
+      checkGyrocompass(hz, noiseDeg, biasDeg);
+      Object.assign(gc, { hz, noise: noiseDeg, bias: biasDeg, next: this.now() });
+      this.armGyrocompass(gc.next);
+    }
+    return { hz: gc.hz, noise: gc.noise, bias: gc.bias, sent: gc.sent, deferred: gc.deferred };
+  }
+
+  armGyrocompass(when) {
+    this.cancel(this.gc.event);
+    this.gc.event = this.at(Math.max(when, this.now()), () => this.gyrocompassService());
+  }
+
+  gyrocompassService() {
+    const gc = this.gc, now = this.now();
+    gc.event = null;
+    if (!(gc.hz > 0)) return;
+    if (this.usart.input.length > 0 || this.hostInLine) {
+      gc.deferred++; // a host line is on its way: send after it
+      this.armGyrocompass(now + POLL_CYCLES);
+      return;
+    }
+    const period = Math.round(F_CPU / gc.hz);
+    gc.next += period;
+    if (gc.next <= now) gc.next = now + period;
+    this.armGyrocompass(gc.next);
+    if (this.gy.source === SRC_COUNTS) return; // replayed counts: no true heading
+    const yaw = this.gy.attitude((now - this.gy.originCycle) / F_CPU).att[2];
+    const noise = gc.noise > 0 ? gc.rng.normal(gc.noise) : 0;
+    for (const ch of hdtSentence(-yaw * 180.0 / Math.PI + gc.bias + noise)) this.rx1(ch.charCodeAt(0));
+    gc.sent++;
   }
 
   /** MCU reset (a UNO's DTR): the board keeps its attitude source, the clock goes on. */
@@ -788,5 +856,7 @@ export class Machine {
     this.build();
     this.gy.originCycle = this.now();
     for (const s of this.servo) { s.high = false; s.rise = s.lastRise = -1; s.pulses = 0; }
+    this.hostInLine = false;
+    if (this.gc.hz > 0) this.armGyrocompass(this.gc.next); // the ship's gyrocompass goes on
   }
 }

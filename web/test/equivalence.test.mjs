@@ -147,3 +147,47 @@ test('simavr harness and JS machine agree with a QMC5883L', { timeout: 300000 },
   assert.equal(text(js), a, 'serial bytes differ');
   assert.equal(js.cycles, tw.cycles);
 });
+
+// The datasheet sensor model (the harness's --sensor-model datasheet [--calibrated]; gy87.c
+// datasheet_sensor, gy87.js datasheetSensor; the figures of firmware/hardware.json section
+// gy87_datasheet): for the same seed both emulators must give the firmware the same counts,
+// exactly: the streamed raw words are compared byte for byte. Both use the same integer hash
+// (splitmix64's finaliser, BigInt in JS) and the same Box-Muller deviate; the only floating-point
+// functions on the way are sqrt (correctly rounded in both) and log/cos (glibc's and V8's agree
+// on these arguments; a last-bit difference would show here as a count one apart).
+test('datasheet sensor model: the same counts on both emulators for a seed, calibrated or not', { timeout: 120000 }, async () => {
+  for (const f of [TWIN, ELF, HEX]) assert.ok(existsSync(f), `${f} missing: run 'make firmware' first`);
+  const scn = [[0, 0, 0, 0], [0.8, 0, 0, 30], [1.6, 10, -5, 120], [3.0, -10, 5, 200]];
+  const sched = [{ run: 0.3 }, { send: 'a' }, { run: 0.3 }, { send: 'S10\n' }, { run: 2.6 }, { send: 'S0\n' }, { run: 0.1 }];
+  const text = (x) => Buffer.from(x.serial.map((p) => p[1])).toString('latin1');
+  const rowsOf = (s) => [...s.matchAll(/^(\d+)((?:,-?\d+){9}),[01]\r$/gm)].map((m) => m[2].slice(1).split(',').map(Number));
+  const streams = {};
+  for (const calibrated of [false, true]) {
+    const opts = { scenario: scn, seed: 9, sensorModel: 'datasheet', calibrated };
+    const tw = await runTwin(sched, opts);
+    const js = runJs(sched, opts);
+    const a = text(tw);
+    assert.match(a, /HMC5883l connection successful/);
+    assert.equal(text(js), a, `serial bytes differ (calibrated ${calibrated})`);
+    assert.equal(js.cycles, tw.cycles);
+    streams[calibrated] = rowsOf(a);
+    assert.ok(streams[calibrated].length >= 25, `only ${streams[calibrated].length} stream rows`);
+  }
+  // not vacuous: the uncalibrated board carries the accelerometer's zero-g offsets (the
+  // datasheet's tolerance: 50 mg X, Y, 80 mg Z) and the hull's iron; the noise, the bias walk
+  // and the seed are the same, so an accelerometer word differs by a constant, within the
+  // tolerance (counts of the thesis's range / 4 at the firmware's +-8 g; +-2 words of rounding)
+  const [raw, cal] = [streams[false], streams[true]];
+  assert.equal(raw.length, cal.length);
+  const tol = [0.050, 0.050, 0.080], gain = [16400, 16500, 16600];
+  let magDiff = 0;
+  for (let i = 0; i < 3; i++) {
+    const d = raw.map((r, k) => r[i] - cal[k][i]);
+    assert.ok(Math.max(...d) - Math.min(...d) <= 2, `accel ${'xyz'[i]}: the offset is not constant (${Math.min(...d)}..${Math.max(...d)})`);
+    assert.ok(Math.abs(d[0]) <= tol[i] * gain[i] / 4 + 2, `accel ${'xyz'[i]}: offset ${d[0]} words beyond the datasheet's tolerance`);
+    assert.ok(Math.abs(d[0]) >= 1, `accel ${'xyz'[i]}: no zero-g offset`);
+    for (let k = 0; k < raw.length; k++) magDiff = Math.max(magDiff, Math.abs(raw[k][6 + i] - cal[k][6 + i]));
+    for (let k = 0; k < raw.length; k++) assert.equal(raw[k][3 + i], cal[k][3 + i], 'the gyro is the same calibrated or not');
+  }
+  assert.ok(magDiff >= 10, `the hull's iron moved the magnetometer by only ${magDiff} counts`);
+});
