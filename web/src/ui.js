@@ -37,8 +37,10 @@ function slider(id, name, min, max, value, unit = '°') {
 }
 
 /**
- * Mount the live prototype into `root`. Options: seed (noise seed, 1), timing ('bus' | 'simavr').
- * Returns a handle: {worker, state(), send(text), destroy()}.
+ * Mount the live prototype into `root`. Options: seed (noise seed, 1), timing ('bus' | 'simavr'),
+ * sensors ('thesis' | 'datasheet' | 'datasheet-calibrated': the GY-87's sensor model, the
+ * harness's --sensor-model [--calibrated]; a select on the page changes it, power-cycling the
+ * board). Returns a handle: {worker, state(), send(text), destroy()}.
  */
 export function mount(root, opts = {}) {
   if (!document.getElementById('tp-style')) document.head.append(el('style', { id: 'tp-style', text: CSS }));
@@ -58,11 +60,28 @@ export function mount(root, opts = {}) {
     el('option', { value: 'host', text: 'host: page reads F, solves IK, sends U (thesis)' }),
     el('option', { value: 'onboard', text: 'onboard: firmware solves IK (T yaw elev)' }));
   const faults = el('fieldset', {}, el('legend', { text: 'GY-87 faults' }));
+  const faultBoxes = {};
   for (const f of ['noack-mpu', 'noack-hmc', 'freeze-mpu', 'freeze-hmc', 'mag-overflow']) {
     const cb = el('input', { type: 'checkbox', id: `fault-${f}` });
     cb.addEventListener('change', () => worker.postMessage({ type: 'fault', name: f, on: cb.checked }));
+    faultBoxes[f] = cb;
     faults.append(el('label', {}, cb, f));
   }
+  // the GY-87's sensor model (gy87.js; the harness's --sensor-model): a new board on change
+  const sensors = el('select', { id: 'sensor-model' },
+    el('option', { value: 'thesis', text: 'thesis (noise sigmas of the thesis)' }),
+    el('option', { value: 'datasheet', text: 'datasheet: noise densities, zero-g offsets, bias walk, steel hull' }),
+    el('option', { value: 'datasheet-calibrated', text: 'datasheet, calibrated (no offsets, no hull iron)' }));
+  sensors.value = ['thesis', 'datasheet', 'datasheet-calibrated'].includes(opts.sensors) ? opts.sensors : 'thesis';
+  faults.append(el('label', {}, 'sensors', sensors));
+  // the ship's gyrocompass (PROTOCOL.md "H and NMEA HDT"): $HEHDT sentences of the true heading
+  // into the firmware's UART (worker.js, gyrocompass.js) and H1; unticked: no feed and H0
+  const gcBox = el('input', { type: 'checkbox', id: 'gyrocompass' });
+  const num = (id, value, min, max, step) => el('input', { type: 'number', id, value: String(value), min: String(min), max: String(max), step: String(step), style: 'width:6ch' });
+  const gcHz = num('gc-hz', 10, 1, 50, 1), gcNoise = num('gc-noise', 0.1, 0, 5, 0.05), gcBias = num('gc-bias', 0, -20, 20, 0.5);
+  const heading = el('fieldset', {}, el('legend', { text: 'heading' }),
+    el('label', {}, gcBox, "ship's gyrocompass (H1): NMEA $HEHDT into the serial port"),
+    el('label', {}, gcHz, 'Hz, noise', gcNoise, '° RMS, bias', gcBias, '°'));
   const log = el('pre', { class: 'tp-log', id: 'serial-log' });
   const cmd = el('input', { type: 'text', id: 'serial-input', placeholder: 'R, F, Q, I, U10 -20 30, T 30 30, S5 …' });
   const sendBtn = el('button', { id: 'serial-send', text: 'send' });
@@ -72,7 +91,7 @@ export function mount(root, opts = {}) {
     el('fieldset', {}, el('legend', { text: 'base attitude' }), el('label', {}, 'play', scen), roll.row, pitch.row, yaw.row,
       skipped.length ? el('div', { class: 'tp-warn', text: `not in this build: ${skipped.join(', ')}` }) : ''),
     el('fieldset', {}, el('legend', { text: 'pointing' }), el('label', {}, mode), tyaw.row, tel.row),
-    faults,
+    heading, faults,
     el('div', {}, el('b', { text: 'serial monitor' }), ' (9600 baud; the firmware waits for ', el('code', { text: 'a' }), ')'),
     log, el('div', { class: 'tp-row' }, cmd, sendBtn, resetBtn), status);
   root.append(el('div', { class: 'tp-root' }, view, side));
@@ -108,8 +127,28 @@ export function mount(root, opts = {}) {
     }
   };
   worker.onerror = (e) => { status.textContent = `worker: ${e.message}`; };
-  worker.postMessage({ type: 'start', seed: opts.seed ?? 1, timing: opts.timing || 'bus' });
+  const startBoard = () => worker.postMessage({ type: 'start', seed: opts.seed ?? 1, timing: opts.timing || 'bus',
+    sensorModel: sensors.value === 'thesis' ? 'thesis' : 'datasheet', calibrated: sensors.value === 'datasheet-calibrated' });
+  startBoard();
   const send = (text) => worker.postMessage({ type: 'send', text });
+  const postGyrocompass = () => {
+    const hz = Math.min(50, Math.max(1, Number(gcHz.value) || 10));
+    const noise = Math.max(0, Number(gcNoise.value) || 0), bias = Number(gcBias.value) || 0;
+    worker.postMessage({ type: 'gyrocompass', hz: gcBox.checked ? hz : 0, noise, bias });
+  };
+  gcBox.addEventListener('change', () => {
+    postGyrocompass();
+    if (ready) send(gcBox.checked ? 'H1\n' : 'H0\n');
+  });
+  for (const i of [gcHz, gcNoise, gcBias]) i.addEventListener('change', () => { if (gcBox.checked) postGyrocompass(); });
+  sensors.addEventListener('change', () => { // a new board: the same base, faults and gyrocompass
+    ready = false;
+    startBoard();
+    if (scen.value) worker.postMessage({ type: 'scenario', rows: scenarios[scen.value].rows });
+    else sendAttitude();
+    for (const [f, cb] of Object.entries(faultBoxes)) if (cb.checked) worker.postMessage({ type: 'fault', name: f, on: true });
+    postGyrocompass();
+  });
 
   // handshake: answer the firmware's "a" (the thesis host's first step)
   let ready = false;
@@ -117,7 +156,10 @@ export function mount(root, opts = {}) {
   let lastT = null;
   function onLine(line) {
     if (line === 'a') { ready = false; send('a'); }
-    if (line.startsWith('HMC5883l connection')) { ready = true; lastT = null; applyMode(); setTimeout(startScene, 0); }
+    if (line.startsWith('HMC5883l connection')) {
+      ready = true; lastT = null; applyMode(); setTimeout(startScene, 0);
+      if (gcBox.checked) send('H1\n'); // after a reset the firmware boots with its stored source
+    }
     for (const f of listeners) f(line);
     if (mode.value === 'host' && line.startsWith('F ')) {
       const p = line.split(/\s+/);

@@ -3,7 +3,10 @@
 // 50 ms of it); when the machine cannot keep up it does not sprint to catch up but reports the
 // ratio of emulated to wall time ("0.8x real time").
 //
-// Messages in:  {type:'start', seed, timing}   {type:'send', text}   {type:'reset'}
+// Messages in:  {type:'start', seed, timing, sensorModel, calibrated} (again: a new board, power cycled)
+//               {type:'send', text}   {type:'reset'}
+//               {type:'gyrocompass', hz, noise, bias} the ship's gyrocompass: $HEHDT sentences of
+//                 the true heading into the UART (hz 0: off; the harness's `gyrocompass` command)
 //               {type:'attitude', att:[roll,pitch,yaw] rad, rate?}   {type:'scenario', rows} (rows [t, roll, pitch, yaw] rad, or + fx fy fz m/s², wx wy wz rad/s)
 //               {type:'fault', name, on}   {type:'pause', on}   {type:'speed', factor}
 // Messages out: {type:'serial', text}   {type:'state', t, ratio, joints, widths, att, pulses}
@@ -12,6 +15,7 @@ import { parseTable, SRC_SCENARIO, FAULTS } from './gy87.js';
 import hex from '../../firmware/build/basecomp.hex';
 
 let m = null;
+let running = false;
 let out = [];
 let paused = false;
 let factor = 1;
@@ -64,11 +68,13 @@ self.onmessage = (ev) => {
   const msg = ev.data;
   try {
     if (msg.type === 'start') {
+      if (m) post(); // the old board's last bytes
       m = new Machine(hex, { seed: msg.seed ?? 1, timing: msg.timing || 'bus', thesisCalibration: true,
+        sensorModel: msg.sensorModel || 'thesis', calibrated: !!msg.calibrated,
         onSerial: (b) => out.push(b) });
       wallRef = statWall = performance.now() / 1000;
       emuRef = 0;
-      setTimeout(slice, 0);
+      if (!running) { running = true; setTimeout(slice, 0); }
     } else if (!m) {
       throw new Error(`worker: '${msg.type}' before 'start'`);
     } else if (msg.type === 'send') {
@@ -83,6 +89,8 @@ self.onmessage = (ev) => {
     } else if (msg.type === 'fault') {
       if (!(msg.name in FAULTS)) throw new Error(`worker: unknown fault '${msg.name}'`);
       if (msg.on) m.gy.faults |= FAULTS[msg.name]; else m.gy.faults &= ~FAULTS[msg.name];
+    } else if (msg.type === 'gyrocompass') {
+      m.gyrocompass(Number(msg.hz) || 0, Number(msg.noise ?? 0), Number(msg.bias ?? 0));
     } else if (msg.type === 'pause') {
       paused = !!msg.on;
     } else if (msg.type === 'speed') {
