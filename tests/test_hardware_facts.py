@@ -126,15 +126,20 @@ def test_servo_law_inverse_round_trips():
     assert np.all(np.abs(back - th) < 180 / (FACTS["servo"]["max_us"] - FACTS["servo"]["min_us"]))
 
 
+# The datasheet sensor model's figures (section gy87_datasheet) and the HMC5883L's gain table
+# (section hmc5883l), once literals of gy87.c: the twin and the browser read them from the JSON.
+DATASHEET_COPIES = ("0.005", "400e-6", "0.0004", "0.002", "0.001", "0.050", "0.080", "355.0",
+                    "1370", "1370.0", "1090", "0.75")
 # The former copies: their code (comments and strings left out) must not write the numbers.
 COPIES = {
     "firmware/basecomp/servo_map.h": ("544", "2400"),
     "firmware/twin/twin.c": ("= 544", "= 2400", "servo_tau_s = 0.03", "servo_deadband_us = 8.0"),
     "firmware/twin/servo_model.c": ("0.21", "0.16"),
     "firmware/twin/gy87.c": ("16400", "16500", "16600", "2500.0", "354.0", "365.0", "348.0",
-                             "-36.0", "60.0", "2500", "7505", "7505.7", "131", "180.14"),
+                             "-36.0", "60.0", "2500", "7505", "7505.7", "131", "180.14",
+                             *DATASHEET_COPIES),
     "web/src/gy87.js": ("16400", "16500", "16600", "2500.0", "354.0", "365.0", "348.0", "-36.0",
-                        "60.0", "2500", "7505", "7505.7", "131", "180.14"),
+                        "60.0", "2500", "7505", "7505.7", "131", "180.14", *DATASHEET_COPIES),
     "firmware/basecomp/attitude.cpp": ("2500", "2500.0f", "7505", "7505.7f", "131"),
     "thesis_lib/data/conditioning.py": ("7505", "7505.7"),
     "web/src/machine.js": ("544", "2400"),

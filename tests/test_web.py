@@ -8,12 +8,17 @@ a prerequisite of ``make test``) are marked slow.
   firmware, scenario, host bytes and five GY-87 faults on simavr (lockstep) and on avr8js; serial
   bytes and their emulated times identical, servo pulses within 10 µs, over 12 emulated seconds;
   and ``burst.test.mjs``: 500 commands at once on avr8js never execute a command nobody sent
-  (issue 18; the simavr side is ``tests/test_framing.py``).
+  (issue 18; the simavr side is ``tests/test_framing.py``); the datasheet sensor model
+  (``--sensor-model datasheet``, calibrated or not) gives the firmware the same counts on both
+  for a seed; ``gyrocompass.test.mjs``: the ship's gyrocompass feed sends the harness's HDT
+  sentences for a seed, and the browser's firmware takes them (``H1``: its heading follows,
+  ``HDT_STALE`` clears and comes back when the feed stops).
 * ``test_page_in_chromium`` (slow): headless Debian chromium opens ``prototype.html`` from
   file:// — from the built book when ``make book`` has made one, else from ``web/dist`` — and
   the banner appears in ``#serial-log``; no request leaves the machine; no console error; after
   the reader moves the base and target sliders in a pointing mode the decoded servo angles are
-  ``solve_closed_form``'s (the reference is computed here, in Python); a screenshot is written
+  ``solve_closed_form``'s (the reference is computed here, in Python); the gyrocompass checkbox
+  sends ``H1`` and keeps ``HDT_STALE`` clear, unticked ``H0``; a screenshot is written
   to ``build/web/prototype.png``.
 """
 from __future__ import annotations
@@ -84,11 +89,11 @@ def test_js_arm_matches_the_library():
 def test_emulators_agree():
     _need_web()
     r = _node(["--test", "--test-reporter=tap", "test/units.test.mjs", "test/equivalence.test.mjs",
-               "test/burst.test.mjs"], 600)
+               "test/burst.test.mjs", "test/gyrocompass.test.mjs"], 600)
     assert r.returncode == 0, f"node --test failed:\n{r.stdout[-4000:]}\n{r.stderr[-2000:]}"
     # every node test ran and passed (the count is the files' own: TAP's "# tests N")
     tests = re.search(r"^# tests (\d+)$", r.stdout, re.M)
-    assert tests and int(tests.group(1)) >= 8, r.stdout[-2000:]
+    assert tests and int(tests.group(1)) >= 12, r.stdout[-2000:]
     assert f"# pass {tests.group(1)}\n" in r.stdout and "# fail 0" in r.stdout, r.stdout[-2000:]
 
 
@@ -133,6 +138,10 @@ def test_page_in_chromium(tmp_path):
     # the step scenario moved the base (20° roll), the fault switch made the MPU6050 silent (Q)
     np.testing.assert_allclose(out["scenario_att"], (math.radians(20), 0, 0), atol=1e-9)
     assert out["fault_flags"][0] & 1 and out["fault_flags"][1] & 1, out["fault_flags"]
+    # the ship's gyrocompass checkbox: H1 answered, the HDT feed keeps HDT_STALE (1024) clear,
+    # unticked it sends H0 (PROTOCOL.md "H and NMEA HDT")
+    gc = out["gyrocompass"]
+    assert gc["h1"] and gc["h0"] and not gc["flags"] & 1024, gc
     arm = Arm()
     prev = None
     for s in out["samples"]:

@@ -32,7 +32,7 @@ import math
 
 import numpy as np
 
-from thesis_lib.core import angles
+from thesis_lib.core import angles, hardware
 from thesis_lib.data.sea import G as STANDARD_GRAVITY
 from thesis_lib.estimators.orientation import qfilter, quat
 from thesis_lib.studies import sea_pointing
@@ -42,11 +42,14 @@ __all__ = ["GYRO_BIAS_DPS", "GYRO_RW_DPS_RT_S", "GYRO_ND_DPS", "ACC_ND_G", "MAG_
 
 GYRO_BIAS_DPS = (1.4, -1.0, 0.8)
 """°/s: the constant gyro bias per axis (the twin's seeded bias is up to 1.375 °/s)."""
-GYRO_RW_DPS_RT_S = 0.001
-"""°/s/√s: gyro bias random walk (an assumption, as the twin's)."""
-GYRO_ND_DPS, GYRO_BW_HZ = 0.005, 256.0
+_DATASHEET = hardware.FACTS["gy87_datasheet"]   # the twin's and the browser's figures
+GYRO_RW_DPS_RT_S: float = _DATASHEET["gyro_bias_walk_dps_per_rt_s"]
+"""°/s/√s: gyro bias random walk (an assumption, as the twin's: ``firmware/hardware.json``)."""
+GYRO_ND_DPS: float = _DATASHEET["gyro_noise_density_dps"]
+GYRO_BW_HZ: float = float(_DATASHEET["gyro_dlpf_bandwidth_hz"][0])
 """MPU-6050 rate noise density (°/s/√Hz) and the bandwidth with its DLPF off (Hz)."""
-ACC_ND_G, ACC_BW_HZ = 400e-6, 260.0
+ACC_ND_G: float = _DATASHEET["acc_noise_density_g"]
+ACC_BW_HZ: float = float(_DATASHEET["acc_dlpf_bandwidth_hz"][0])
 """MPU-6050 accelerometer noise density (g/√Hz) and bandwidth (Hz)."""
 MAG_NOISE = 0.0078
 """HMC5883L noise (2 mG) in field units (the twin's 0.258 G)."""

@@ -82,6 +82,19 @@ try {
   const q = /\nQ (\d+) (\d+) /.exec(await page.evaluate((n) => document.getElementById('serial-log').textContent.slice(n - 1), n1));
   out.fault_flags = [+q[1], +q[2]];
   await page.uncheck('#fault-noack-mpu');
+  // the ship's gyrocompass: the checkbox starts the worker's HDT feed and sends H1; with the
+  // sentences coming, HDT_STALE (1024) stays clear; unticked, H0
+  await page.check('#gyrocompass');
+  await waitEmu(1.5);
+  const n2 = await page.evaluate(() => document.getElementById('serial-log').textContent.length);
+  await page.fill('#serial-input', 'Q');
+  await page.press('#serial-input', 'Enter');
+  await page.waitForFunction((n) => /\nQ \d+ /.test(document.getElementById('serial-log').textContent.slice(n - 1)), n2, { timeout: 30000 });
+  const q2 = /\nQ (\d+) (\d+) /.exec(await page.evaluate((n) => document.getElementById('serial-log').textContent.slice(n - 1), n2));
+  await page.uncheck('#gyrocompass');
+  await waitEmu(0.3);
+  const logGc = await page.evaluate(() => document.getElementById('serial-log').textContent);
+  out.gyrocompass = { flags: +q2[1], h1: /\nH 1\n/.test(logGc), h0: /\nH 0\n/.test(logGc.slice(n2 - 1)) };
   mkdirSync(dirname(resolve(shot)), { recursive: true });
   await page.screenshot({ path: shot });
   out.log_tail = (await page.evaluate(() => document.getElementById('serial-log').textContent)).slice(-400);
