@@ -181,8 +181,17 @@ def test_widget_carries_the_bundle_and_queues_commands():
     w.serial_write("F")
     w.set_attitude(0.1, -0.2, 0.3)
     w.fault("freeze-hmc", True)
+    w.gyrocompass(10, 0.1, 2.0)
+    w.gyrocompass(None)
     assert sent == [{"type": "send", "text": "F"}, {"type": "attitude", "att": [0.1, -0.2, 0.3]},
-                    {"type": "fault", "name": "freeze-hmc", "on": True}]
+                    {"type": "fault", "name": "freeze-hmc", "on": True},
+                    {"type": "gyrocompass", "hz": 10.0, "noise": 0.1, "bias": 2.0},
+                    {"type": "gyrocompass", "hz": 0}]
+    with pytest.raises(ValueError, match="hz"):
+        w.gyrocompass(60)
+    with pytest.raises(ValueError, match="sensors"):
+        webwidget.PrototypeWidget(sensors="ideal")
+    assert webwidget.PrototypeWidget(sensors="datasheet").sensors == "datasheet"
     w._on_front_end_msg(w, {"type": "line", "line": "I basecomp 1.0.0"}, [])
     assert list(w.lines) == ["I basecomp 1.0.0"]
     with pytest.raises(ValueError, match="unknown fault 'smoke'"):

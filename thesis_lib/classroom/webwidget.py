@@ -32,12 +32,15 @@ import traitlets
 
 from thesis_lib.paths import ROOT
 
-__all__ = ["BUNDLE", "FAULTS", "PrototypeWidget", "bundle_path", "live_prototype"]
+__all__ = ["BUNDLE", "FAULTS", "SENSORS", "PrototypeWidget", "bundle_path", "live_prototype"]
 
 BUNDLE: Path = ROOT / "web" / "dist" / "widget.js"
 """The front end's ES module, built by ``make web`` (``web/build.mjs``)."""
 FAULTS = ("noack-mpu", "noack-hmc", "freeze-mpu", "freeze-hmc", "mag-overflow")
 """GY-87 faults of the emulated board (``firmware/twin/README.md``)."""
+SENSORS = ("thesis", "datasheet", "datasheet-calibrated")
+"""Sensor models of the emulated GY-87 (the page's ``#sensor-model``; the harness's
+``--sensor-model thesis``, ``datasheet``, ``datasheet --calibrated``)."""
 
 
 def bundle_path() -> Path:
@@ -69,20 +72,28 @@ class PrototypeWidget(anywidget.AnyWidget):
         Seed of the emulated sensor noise and gyro bias (as the harness's ``--seed``).
     timing : {"bus", "simavr"}
         I2C and UART timing: the real bus (100 kHz, 8N1) or simavr 1.6's (as the harness).
+    sensors : {"thesis", "datasheet", "datasheet-calibrated"}
+        The emulated GY-87's sensor model (the harness's ``--sensor-model`` and
+        ``--calibrated``; ``web/src/gy87.js``); the page's select changes it too.
     max_lines : int
         Firmware lines kept in :attr:`lines`.
     """
 
     seed = traitlets.Int(1).tag(sync=True)
     timing = traitlets.Unicode("bus").tag(sync=True)
+    sensors = traitlets.Unicode("thesis").tag(sync=True)
 
-    def __init__(self, seed: int = 1, timing: str = "bus", max_lines: int = 500, **kw) -> None:
+    def __init__(self, seed: int = 1, timing: str = "bus", max_lines: int = 500,
+                 sensors: str = "thesis", **kw) -> None:
         if timing not in ("bus", "simavr"):
             raise ValueError(f"PrototypeWidget: timing must be 'bus' or 'simavr', got {timing!r}")
+        if sensors not in SENSORS:
+            raise ValueError(f"PrototypeWidget: sensors must be one of {', '.join(SENSORS)}, "
+                             f"got {sensors!r}")
         if int(seed) != seed or seed < 0:
             raise ValueError(f"PrototypeWidget: seed must be a non-negative integer, got {seed!r}")
         self._esm = bundle_path().read_text()   # the module itself (a path would be sent as text)
-        super().__init__(seed=int(seed), timing=timing, **kw)
+        super().__init__(seed=int(seed), timing=timing, sensors=sensors, **kw)
         self.lines: collections.deque[str] = collections.deque(maxlen=max_lines)
         self.on_msg(self._on_front_end_msg)
 
@@ -108,6 +119,22 @@ class PrototypeWidget(anywidget.AnyWidget):
         if name not in FAULTS:
             raise ValueError(f"fault: unknown fault {name!r}; one of {', '.join(FAULTS)}")
         self.send({"type": "fault", "name": name, "on": bool(on)})
+
+    def gyrocompass(self, hz: float | None, noise_deg: float = 0.0,
+                    bias_deg: float = 0.0) -> None:
+        """The ship's gyrocompass on the emulated serial line, as ``Twin.gyrocompass``:
+        ``$HEHDT,<deg>,T*hh`` of the true heading plus ``bias_deg`` and seeded white noise of
+        ``noise_deg`` RMS, ``hz`` per emulated second (``None`` or 0: off). The firmware uses
+        it after ``serial_write("H1\\n")`` (PROTOCOL.md "H and NMEA HDT")."""
+        if not hz:
+            self.send({"type": "gyrocompass", "hz": 0})
+            return
+        if not (0 < hz <= 50 and math.isfinite(noise_deg) and noise_deg >= 0
+                and math.isfinite(bias_deg)):
+            raise ValueError(f"gyrocompass: need 0 < hz <= 50, noise_deg >= 0 and a finite "
+                             f"bias_deg, got {hz!r}, {noise_deg!r}, {bias_deg!r}")
+        self.send({"type": "gyrocompass", "hz": float(hz), "noise": float(noise_deg),
+                   "bias": float(bias_deg)})
 
     def reset(self) -> None:
         """Reset the MCU (a UNO's DTR): the firmware boots and prints its banner again."""
