@@ -47,10 +47,10 @@ test('the browser firmware takes the gyrocompass: H1 heading follows HDT, HDT_ST
   // the base at rest, yaw -30 deg (heading 30 deg); the onboard filter (O1): its heading turns
   // to each sentence with a 0.25 s time constant (PROTOCOL.md)
   const sched = [{ run: 0.3 }, { send: 'a' }, { run: 0.4 }, { send: 'O1\n' }, { run: 0.1 }, { send: 'H1\n' },
-    { run: 1.2 }, { send: 'Q' }, { run: 0.1 }, { send: 'F' }, { run: 0.1 },
+    { run: 0.4 }, { send: 'Q' }, { run: 0.1 }, { send: 'F' }, { run: 0.1 },
     { gyrocompass: [10, 0.2, 25] }, { run: 1.0 }, { send: 'Q' }, { run: 0.1 }, { send: 'F' }, { run: 0.1 },
     { gyrocompass: [10, 0.2, 60] }, { run: 1.0 }, { send: 'F' }, { run: 0.1 },
-    { gyrocompass: [0] }, { run: 1.3 }, { send: 'Q' }, { run: 0.1 }];
+    { gyrocompass: [0] }, { run: 1.15 }, { send: 'Q' }, { run: 0.1 }];
   const js = runJs(sched, { scenario: [[0, 0, 0, -30], [10, 0, 0, -30]], seed: 2 });
   const out = text(js.serial);
   assert.match(out, /^H 1\r$/m);
@@ -64,7 +64,7 @@ test('the browser firmware takes the gyrocompass: H1 heading follows HDT, HDT_ST
   // the true heading 30 deg + the feed's bias: the firmware's yaw is -heading
   assert.ok(Math.abs(yaws[1] + 55) < 0.7, `heading 55 deg sent: yaw ${yaws[1]}`);
   assert.ok(Math.abs(yaws[2] + 90) < 0.7, `heading 90 deg sent: yaw ${yaws[2]}`);
-  assert.ok(flags[2] & HDT_STALE, `1.3 s without a sentence: HDT_STALE expected, flags ${flags[2]}`);
+  assert.ok(flags[2] & HDT_STALE, `1.15 s without a sentence: HDT_STALE expected, flags ${flags[2]}`);
   // the sentences: 10 per second (one at once, then every 0.1 s, for 1.2 s and 1.1 s), around
   // 30 + bias, of the asked noise (0.2 deg RMS)
   const s = sentences(js.rx);
