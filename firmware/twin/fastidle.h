@@ -8,14 +8,25 @@
  * a UART bit time) with a wake-up timer set a few microseconds before micros() reaches the
  * tick. Every interrupt still fires at its own cycle (they wake the core; their ISRs run as
  * before, then the core is put back to sleep); the loop then starts within one idle-poll
- * iteration (a few µs) of where it would have. Needs the ELF symbols timer0_overflow_count
- * (Arduino core) and g_next_tick_us (the sketch); without them it stays off.
+ * iteration (a few µs) of where it would have: the loop's micros() readings (the t_us of R, F
+ * and stream rows) may differ by one 4 µs step, the servo edges by a few cycles of ISR latency
+ * (tests/test_twin_speed.py). Never while simavr's interrupt_state < 0 (see Fixed).
  *
- * KNOWN REGRESSION (protocol 3's size options, firmware/basecomp/size_opt.h): LTO now renames
- * the sketch's static g_next_tick_us to _ZL14g_next_tick_us.lto_priv.N, so the skip is off and
- * every idle instruction is emulated (same results, slower). With the symbol found again the
- * boot lines come out corrupted (a NUL byte in the text): not understood yet, so it stays off
- * until it is (tests/test_twin_speed.py fails when it comes back on).
+ * Symbols (fastidle_init; the harness says on stderr why the skip is off, and the Python side
+ * warns): the Arduino core's timer0_overflow_count and the sketch's g_next_tick_us, each
+ * exactly one 4-byte SRAM object named NAME, or, for a C++ static, _ZL<len>NAME optionally
+ * followed by LTO's ".lto_priv.<digits>" (firmware/basecomp/size_opt.h's options plus LTO
+ * give _ZL14g_next_tick_us.lto_priv.N). No substring or suffix matching beyond that.
+ *
+ * Fixed (was the "known regression" of the size options): with the symbol found again the
+ * boot lines came out corrupted (a NUL byte, then setup() again). Cause: loop()'s early
+ * return (the idle path) now goes through a frame epilogue "OUT SPH; OUT SREG; OUT SPL",
+ * which relies on the AVR running one more instruction after an OUT SREG that sets I. The
+ * harness slept right after OUT SREG (I set, nothing pending); simavr counts the one-
+ * instruction latency down while asleep, so the next timer-0 overflow ISR ran with SP half
+ * written (new SPH with the old SPL: 6 B above the restored stack top) and pushed over
+ * loop()'s saved r28:r29; main()'s "if (serialEventRun)" (r28:r29) then called address 0. fastidle_step
+ * now never sleeps while interrupt_state < 0 (interrupts just enabled).
  */
 #ifndef TWIN_FASTIDLE_H
 #define TWIN_FASTIDLE_H
@@ -24,11 +35,14 @@
 #include <simavr/sim_avr.h>
 #include <simavr/sim_elf.h>
 
-/* look the symbols up; returns 1 if idle skipping is possible */
+/* look the symbols up (see "Symbols"); returns 1 if idle skipping is possible, else 0 and
+ * fastidle_why says why */
 int fastidle_init(avr_t *avr, elf_firmware_t *fw);
 /* call after an instruction while the idle marker is set: maybe sleep until at most
  * `limit` (absolute cycle: the next I/O poll or the end of a lockstep run). */
 void fastidle_step(avr_t *avr, uint64_t limit);
 extern uint64_t fastidle_sleeps, fastidle_skipped_cycles;
+/* why fastidle_init returned 0 (a sentence), "" otherwise */
+extern char fastidle_why[256];
 
 #endif

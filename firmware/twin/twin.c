@@ -926,8 +926,9 @@ int main(int argc, char **argv)
 	fast_idle_wanted = fast_idle;
 	if (fast_idle && !have_elf) fast_idle = 0;
 	else if (fast_idle && !fastidle_init(avr, &fw)) {
-		fprintf(stderr, "twin: no g_next_tick_us/timer0_overflow_count in %s: idle not skipped\n", elf);
-		fast_idle = 0;
+		fprintf(stderr, "twin: idle skip OFF (every idle instruction emulated, slower): %s %s "
+			"(firmware/twin/fastidle.h \"Symbols\")\n", fastidle_why, elf);
+		fast_idle = fast_idle_wanted = 0;	/* app_start() must not turn it back on */
 	}
 
 	uint32_t flags = 0;
@@ -1027,12 +1028,12 @@ int main(int argc, char **argv)
 	}
 	say("pty %s", slave_name);
 	if (link_path) say("link %s", link_path);
-	say("ready mode=%s seed=%llu", lockstep ? "lockstep" : realtime ? "realtime" : "free",
-	    (unsigned long long)seed);
+	if (boot_active) fast_idle = fast_idle_wanted && flash_is_elf();
+	say("ready mode=%s seed=%llu fast_idle=%d", lockstep ? "lockstep" : realtime ? "realtime" : "free",
+	    (unsigned long long)seed, fast_idle);
 	if (boot_active)
 		say("event bootloader base=0x%04x spilled=%u app=%s", boot_base, boot_spilled,
 		    boot_app_empty(avr) ? "erased" : "kept");
-	if (boot_active) fast_idle = fast_idle_wanted && flash_is_elf();
 
 	if (run_before_open) { held = 0; do_reset("power-on"); }
 	run_until_cycle = lockstep ? avr->cycle : UINT64_MAX;

@@ -69,6 +69,7 @@ import subprocess
 import tempfile
 import threading
 import time
+import warnings
 import weakref
 from pathlib import Path
 from typing import Callable, Iterable, Sequence
@@ -467,6 +468,7 @@ class Twin:
             args += ["--fault", ",".join(faults)]
         if not reset_on_open:
             args.append("--no-reset-on-open")
+        self._fast_idle_wanted = bool(fast_idle)
         if not fast_idle:
             args.append("--no-fast-idle")
         if bootloader:
@@ -584,9 +586,16 @@ class Twin:
             why = self._stderr_tail()           # before close() removes the file
             self.close()
             raise TwinError(f"harness did not start: {why}")
+        if self._fast_idle_wanted and not self.fast_idle_on:
+            why = self._stderr_tail()
+            if "idle skip OFF" in why:              # the ELF lacks the skip's symbols
+                warnings.warn(f"Twin: the idle skip is off, every idle instruction is emulated "
+                              f"(several times slower): {why}", RuntimeWarning, stacklevel=2)
         return self
 
     _ready = False
+    #: the harness skips the idle busy-wait (its "ready" line; firmware/twin/fastidle.h)
+    fast_idle_on = False
 
     def _stderr_tail(self) -> str:
         try:
@@ -612,6 +621,7 @@ class Twin:
                     self._cv.notify_all()
             elif line.startswith("ready"):
                 with self._cv:
+                    self.fast_idle_on = _kv(line).get("fast_idle") == "1"
                     self._ready = True
                     self._cv.notify_all()
             elif line.startswith("event "):
