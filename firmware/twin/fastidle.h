@@ -9,8 +9,9 @@
  * tick. Every interrupt still fires at its own cycle (they wake the core; their ISRs run as
  * before, then the core is put back to sleep); the loop then starts within one idle-poll
  * iteration (a few µs) of where it would have: the loop's micros() readings (the t_us of R, F
- * and stream rows) may differ by one 4 µs step, the servo edges by a few cycles of ISR latency
- * (tests/test_twin_speed.py). Never while simavr's interrupt_state < 0 (see Fixed).
+ * and stream rows) may differ by up to two 4 µs steps, the filter's dt and so the last printed
+ * digit of its angles with them, the servo edges by a few µs of ISR latency
+ * (tests/test_twin_speed.py: 8 µs, 1e-6 rad and 3.8 µs seen on 3.5 s of sea state 5). Never while simavr's interrupt_state < 0 (see Fixed).
  *
  * Symbols (fastidle_init; the harness says on stderr why the skip is off, and the Python side
  * warns): the Arduino core's timer0_overflow_count and the sketch's g_next_tick_us, each
