@@ -4,6 +4,9 @@
 #include <string.h>
 #include <simavr/sim_interrupts.h>
 #include <simavr/sim_cycle_timers.h>
+#include <simavr/sim_io.h>
+#include <simavr/sim_irq.h>
+#include <simavr/avr_timer.h>
 #include "fastidle.h"
 
 #define TCNT0_ADDR 0x46
@@ -14,7 +17,6 @@
 #define MIN_SLEEP_CYCLES 256	/* not worth a sleep below this */
 
 static uint16_t addr_ovf, addr_tick;	/* data-space addresses, 0 = unknown */
-static uint64_t sleep_start;
 uint64_t fastidle_sleeps, fastidle_skipped_cycles;
 char fastidle_why[256];
 
@@ -73,17 +75,6 @@ static uint16_t find(elf_firmware_t *fw, const char *name)
 	return (uint16_t)addr;
 }
 
-int fastidle_init(avr_t *avr, elf_firmware_t *fw)
-{
-	(void)avr;
-	fastidle_why[0] = 0;
-	addr_tick = 0;
-	addr_ovf = find(fw, "timer0_overflow_count");
-	if (!addr_ovf) return 0;
-	addr_tick = find(fw, "g_next_tick_us");
-	return addr_tick != 0;
-}
-
 static uint32_t rd32(avr_t *avr, uint16_t a)
 {
 	return (uint32_t)avr->data[a] | (uint32_t)avr->data[a + 1] << 8 |
@@ -101,34 +92,118 @@ static uint32_t micros_now(avr_t *avr)
 	return ((m << 8) + t) * 4u;
 }
 
-static avr_cycle_count_t wake(struct avr_t *avr, avr_cycle_count_t when, void *param)
+/* ------------------------------------------------------------------ the jump */
+static uint16_t pc_loop;		/* byte address of loop()'s entry: the poll's head */
+static avr_timer_t *timers[8];	/* the timer modules (quiet ones do not bound a jump) */
+static int ntimers;
+static uint64_t isr_seq, marker_seq;	/* ISR entries/returns, GPIOR0 writes */
+static uint64_t last_cycle, last_isr, last_marker, cand, period;
+static int have_last;
+
+static void isr_hook(struct avr_irq_t *irq, uint32_t value, void *param)
 {
-	(void)when; (void)param;
-	if (avr->state == cpu_Sleeping) avr->state = cpu_Running;
+	(void)irq; (void)value; (void)param;
+	isr_seq++;
+}
+
+void fastidle_marker(void) { marker_seq++; }
+
+/* a timer with no interrupt enabled and no compare output on a pin: its events (simavr
+ * catches them up, with their own `when`, after a jump) change nothing the firmware reads
+ * in its idle poll (only flags in TIFRn) */
+static int quiet_timer(avr_t *avr, void *param)
+{
+	for (int i = 0; i < ntimers; i++) {
+		avr_timer_t *t = timers[i];
+		if ((void *)t != param) continue;
+		if (avr_regbit_get(avr, t->overflow.enable)) return 0;
+		for (int c = 0; c < AVR_TIMER_COMP_COUNT; c++)
+			if (avr_regbit_get(avr, t->comp[c].interrupt.enable) ||
+			    avr_regbit_get(avr, t->comp[c].com))
+				return 0;
+		return 1;
+	}
 	return 0;
+}
+
+/* the cycle of the next simavr event that may raise an interrupt or drive a pin: any cycle
+ * timer but a quiet timer's (UART, enabled timers, the harness's own) */
+static uint64_t next_event(avr_t *avr)
+{
+	for (avr_cycle_timer_slot_p t = avr->cycle_timers.timer; t; t = t->next)
+		if (!quiet_timer(avr, t->param)) return t->when;
+	return UINT64_MAX;
+}
+
+int fastidle_init(avr_t *avr, elf_firmware_t *fw)
+{
+	fastidle_why[0] = 0;
+	addr_tick = pc_loop = 0;
+	addr_ovf = find(fw, "timer0_overflow_count");
+	if (!addr_ovf) return 0;
+	addr_tick = find(fw, "g_next_tick_us");
+	if (!addr_tick) return 0;
+	int hits = 0;
+	for (uint32_t i = 0; i < fw->symbolcount; i++)
+		if (!strcmp(fw->symbol[i]->symbol, "loop") && fw->symbol[i]->addr < 0x800000) {
+			pc_loop = (uint16_t)fw->symbol[i]->addr;
+			hits++;
+		}
+	if (hits != 1 || !pc_loop) {
+		snprintf(fastidle_why, sizeof fastidle_why, "%s function 'loop' in the ELF",
+			 hits ? "more than one" : "no");
+		addr_tick = pc_loop = 0;
+		return 0;
+	}
+	ntimers = 0;
+	for (avr_io_t *io = avr->io_port; io; io = io->next)
+		if (io->kind && !strcmp(io->kind, "timer") && ntimers < 8)
+			timers[ntimers++] = (avr_timer_t *)io;
+	avr_irq_t *ints = avr_get_interrupt_irq(avr, AVR_INT_ANY);
+	if (ints) avr_irq_register_notify(ints + AVR_INT_IRQ_RUNNING, isr_hook, NULL);
+	else {
+		snprintf(fastidle_why, sizeof fastidle_why, "simavr gives no interrupt-running IRQ");
+		addr_tick = pc_loop = 0;
+		return 0;
+	}
+	return 1;
 }
 
 void fastidle_step(avr_t *avr, uint64_t limit)
 {
-	/* interrupt_state < 0: interrupts were just enabled (SEI, RETI, OUT SREG) and the next
-	 * instruction must run before any interrupt, as on the chip. Asleep, simavr counts that
-	 * latency down without running the instruction: after the OUT SREG of a function
-	 * epilogue (OUT SPH; OUT SREG; OUT SPL) an ISR would push onto a half-written SP, over
-	 * the frame's saved registers (fastidle.h, "Fixed"). */
-	if (!addr_tick || avr->state != cpu_Running || !avr->sreg[S_I] ||
-	    avr->interrupt_state < 0 || avr_has_pending_interrupts(avr))
-		return;
-	if (sleep_start) {		/* account the previous sleep */
-		fastidle_skipped_cycles += avr->cycle - sleep_start;
-		sleep_start = 0;
+	if (!pc_loop || avr->pc != pc_loop) return;
+	uint64_t c = avr->cycle;
+	/* the poll's period: two equal consecutive loop() entries with the marker idle, no
+	 * GPIOR0 write and no interrupt in between (every later clean interval must match) */
+	if (have_last && isr_seq == last_isr && marker_seq == last_marker) {
+		uint64_t d = c - last_cycle;
+		if (period && d != period) period = 0;
+		if (!period) {
+			if (d == cand) period = d;
+			cand = d;
+		}
 	}
+	have_last = 1;
+	last_cycle = c;
+	last_isr = isr_seq;
+	last_marker = marker_seq;
+	/* interrupt_state != 0: interrupts just enabled (the next instruction must run first)
+	 * or one pending; either way the chip would not simply go round the poll again */
+	if (!period || avr->state != cpu_Running || !avr->sreg[S_I] || avr->interrupt_state ||
+	    avr_has_pending_interrupts(avr))
+		return;
 	int32_t left_us = (int32_t)(rd32(avr, addr_tick) - micros_now(avr));
 	if (left_us <= MARGIN_US) return;
-	uint64_t until = avr->cycle + (uint64_t)(left_us - MARGIN_US) * (avr->frequency / 1000000u);
-	if (until > limit) until = limit;
-	if (until < avr->cycle + MIN_SLEEP_CYCLES) return;
-	avr_cycle_timer_register(avr, until - avr->cycle, wake, NULL);
-	avr->state = cpu_Sleeping;
-	sleep_start = avr->cycle;
+	uint64_t bound = c + (uint64_t)(left_us - MARGIN_US) * (avr->frequency / 1000000u);
+	bound = bound > c + 2 * period ? bound - 2 * period : c;	/* no skipped poll may see the tick */
+	if (bound > limit) bound = limit;
+	uint64_t e = next_event(avr);
+	if (bound > e) bound = e;
+	if (bound <= c + MIN_SLEEP_CYCLES) return;
+	uint64_t k = (bound - c - 1) / period;		/* c + k * period < bound */
+	if (k < 2) return;
+	avr->cycle += k * period;
+	last_cycle = avr->cycle;
 	fastidle_sleeps++;
+	fastidle_skipped_cycles += k * period;
 }

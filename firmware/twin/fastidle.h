@@ -43,6 +43,8 @@ int fastidle_init(avr_t *avr, elf_firmware_t *fw);
  * `limit` (absolute cycle: the next I/O poll or the end of a lockstep run). */
 void fastidle_step(avr_t *avr, uint64_t limit);
 extern uint64_t fastidle_sleeps, fastidle_skipped_cycles;
+/* call on every GPIOR0 write */
+void fastidle_marker(void);
 /* why fastidle_init returned 0 (a sentence), "" otherwise */
 extern char fastidle_why[256];
 

@@ -409,6 +409,7 @@ static void gpior0_hook(struct avr_t *a, avr_io_addr_t addr, uint8_t v, void *pa
 {
 	(void)param;
 	a->data[addr] = v;	/* an I/O write callback stores the value itself */
+	fastidle_marker();	/* a phase change: the idle poll's period is measured afresh */
 	uint64_t c = a->cycle;
 	if (cur_marker >= 0)
 		stat_add(&phase[cur_marker], c - cur_marker_cycle);
