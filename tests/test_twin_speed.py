@@ -1,46 +1,36 @@
 """Emulator speed features of the harness, checked to change the speed and not the results.
 
 The idle skip (firmware/twin/fastidle.h) is on with the shipped firmware (its symbol lookup
-finds the LTO-renamed ``g_next_tick_us``), and the same lockstep session with and without it
-(``--no-fast-idle`` emulates every idle instruction) gives byte-identical boot lines and the
-same serial bytes except the loop's time readings: the skip wakes the core a few µs before
-the 50 Hz tick, so the loop starts within one idle-poll iteration of where it would have and
-its micros() readings (the ``t_us`` of F) move by at most two 4 µs steps, the filter's dt
-with them (angles within one printed digit). The servo pulses are the same pulses, their
-edges within the ISR jitter of tests/test_twin.py. An ELF without the symbols makes the
-harness say so (stderr) and :class:`Twin` warn. ``run S N nl``: a lockstep run that ends when
-the reply line is complete.
+finds the LTO-renamed ``g_next_tick_us``) and cycle-exact: the same lockstep session with and
+without it (``--no-fast-idle`` emulates every idle instruction) writes byte-identical logs of
+every GPIOR0 phase marker (with its cycle), every UART byte (with its emulated time) and every
+decoded servo pulse, through boot and seconds of a sea scenario. An ELF without the symbols
+makes the harness say so (stderr) and :class:`Twin` warn. ``run S N nl``: a lockstep run that
+ends when the reply line is complete.
 """
 from __future__ import annotations
 
-import re
 import shutil
 import subprocess
 import time
 
-import numpy as np
 import pytest
 
 from thesis_lib.data import sea
 from thesis_lib.devices.prototype import Prototype, wait_device
-from thesis_lib.devices.twin import DEFAULT_ELF, Twin, read_servo_log
+from thesis_lib.devices.twin import DEFAULT_ELF, Twin
 
-JITTER_US = 10.0   # as tests/test_twin.py: ISR latency moves a pulse edge by up to ~6 µs
-F_LINE = re.compile(rb"F (\d+) (\S+) (\S+) (\S+) (\d+)\r\n")
-
-
-def _uart_tx(path) -> bytes:
-    """The bytes the MCU sent, from the harness's --uart-log ("t > hh" rows)."""
-    return bytes(int(f[2], 16) for f in (ln.split() for ln in open(path)) if f[1] == ">")
+BOOT = (b"a\r\nInitializing I2C devices...\r\nMPU6050 connection successful\r\n"
+        b"HMC5883l connection successful\r\n")
 
 
 def _run(tmp_path, fast: bool):
     """Boot, handshake, then 3 s of sea state 5 with an F request and a joint command every
-    0.25 s (lockstep: a function of the seed)."""
-    slog, ulog = tmp_path / f"servo_{fast}.log", tmp_path / f"uart_{fast}.log"
+    0.25 s (lockstep: a function of the seed). Returns the three logs' text and the stats."""
+    logs = {k: tmp_path / f"{k}_{fast}.log" for k in ("servo", "uart", "marker")}
     scn = sea.for_sea_state(5, seed=2021).scenario(3.5, 0.02)
-    with Prototype.open(port="emulated", lockstep=True, seed=5, servo_log=slog, uart_log=ulog,
-                        fast_idle=fast) as p:
+    with Prototype.open(port="emulated", lockstep=True, seed=5, servo_log=logs["servo"],
+                        uart_log=logs["uart"], marker_log=logs["marker"], fast_idle=fast) as p:
         p.twin.play(*scn)
         for k in range(12):
             p.read_attitude()
@@ -48,35 +38,24 @@ def _run(tmp_path, fast: bool):
             wait_device(p, 0.25)
         stats = p.twin.stats()
         on = p.twin.fast_idle_on
-    return _uart_tx(ulog), read_servo_log(slog), stats, on
+    return {k: v.read_text() for k, v in logs.items()}, stats, on
 
 
 @pytest.mark.slow
-def test_the_idle_skip_is_on_and_computes_the_same(tmp_path):
-    fast_tx, fast_log, fast_stats, fast_on = _run(tmp_path, True)
-    slow_tx, slow_log, slow_stats, slow_on = _run(tmp_path, False)
+def test_the_idle_skip_is_on_and_cycle_exact(tmp_path):
+    fast, fast_stats, fast_on = _run(tmp_path, True)
+    slow, slow_stats, slow_on = _run(tmp_path, False)
     assert fast_on and fast_stats["fast_idle"] == 1 and fast_stats["idle_sleeps"] > 1000
     assert not slow_on and slow_stats["fast_idle"] == 0 and slow_stats["idle_sleeps"] == 0
-    assert abs(fast_stats["t"] - slow_stats["t"]) < 1e-4 and slow_stats["t"] > 3.0
-    # the boot lines (the corrupted text of the old fault: a NUL byte, then setup() again)
-    boot = b"a\r\nInitializing I2C devices...\r\nMPU6050 connection successful\r\n" \
-           b"HMC5883l connection successful\r\n"
-    assert fast_tx.startswith(boot) and slow_tx.startswith(boot) and b"\0" not in fast_tx
-    # every other byte the same but the F replies' time reading and the last printed digit
-    # of their angles (dt follows the loop's start)
-    fast_f, slow_f = F_LINE.findall(fast_tx), F_LINE.findall(slow_tx)
-    assert len(fast_f) == len(slow_f) == 12
-    assert F_LINE.sub(b"F", fast_tx) == F_LINE.sub(b"F", slow_tx)
-    a, b = np.array(fast_f, dtype=float), np.array(slow_f, dtype=float)
-    assert np.max(np.abs(a[:, 0] - b[:, 0])) <= 8             # sensor read time, µs
-    assert np.max(np.abs(a[:, 1:4] - b[:, 1:4])) <= 2e-6      # filtered angles, rad
-    assert np.array_equal(a[:, 4], b[:, 4])                   # flags
-    n = len(slow_log["t"])
-    assert len(fast_log["t"]) == n and n > 400
-    assert np.array_equal(fast_log["servo"], slow_log["servo"])
-    d = np.abs(fast_log["width_us"] - slow_log["width_us"])
-    assert np.median(d) < 0.5 and d.max() < JITTER_US
-    assert np.max(np.abs(fast_log["t"] - slow_log["t"])) < JITTER_US * 1e-6
+    assert fast_stats["t"] == slow_stats["t"] > 3.0
+    tx = bytes(int(f[2], 16) for f in (ln.split() for ln in slow["uart"].splitlines())
+               if f[1] == ">")
+    # the session did what it should: boot lines (the old fault's corrupted text: a NUL
+    # byte, then setup() again), 12 F replies, > 400 servo pulses, > 500 loop iterations
+    assert tx.startswith(BOOT) and tx.count(b"\nF ") == 12 and b"\0" not in tx
+    assert slow["servo"].count("\n") > 400 and slow["marker"].count(" 1\n") > 150
+    for k in ("marker", "uart", "servo"):
+        assert fast[k] == slow[k], f"{k} log differs with the idle skip"
 
 
 def test_an_elf_without_the_symbols_runs_without_the_skip_and_says_so(tmp_path):

@@ -13,8 +13,8 @@
 #define TIFR0_ADDR 0x35
 #define SRAM_START 0x100	/* ATmega328P: internal SRAM 0x100-0x8FF (data space) */
 #define SRAM_END 0x8FF
-#define MARGIN_US 8		/* wake this long before micros() reaches the tick (2 ticks) */
-#define MIN_SLEEP_CYCLES 256	/* not worth a sleep below this */
+#define MARGIN_US 8		/* stop this long before micros() can reach the tick (2 of its steps) */
+#define MIN_JUMP_CYCLES 256	/* not worth a jump below this */
 
 static uint16_t addr_ovf, addr_tick;	/* data-space addresses, 0 = unknown */
 uint64_t fastidle_sleeps, fastidle_skipped_cycles;
@@ -199,7 +199,7 @@ void fastidle_step(avr_t *avr, uint64_t limit)
 	if (bound > limit) bound = limit;
 	uint64_t e = next_event(avr);
 	if (bound > e) bound = e;
-	if (bound <= c + MIN_SLEEP_CYCLES) return;
+	if (bound <= c + MIN_JUMP_CYCLES) return;
 	uint64_t k = (bound - c - 1) / period;		/* c + k * period < bound */
 	if (k < 2) return;
 	avr->cycle += k * period;
