@@ -361,10 +361,10 @@ class Twin:
         :class:`thesis_lib.data.conditioning.BoardCalibration`. ``"auto"`` (default):
         ``"thesis"`` with the thesis's sensors, ``None`` with others (an uncalibrated board).
     fast_idle : bool
-        Skip the firmware's idle busy-wait (``firmware/twin/fastidle.h``: the core sleeps
-        until the next interrupt or until just before the next 50 Hz tick; ~4× faster, the
-        firmware computes the same but for its loop's start, within one idle-poll iteration:
-        ``tests/test_twin_speed.py``). ``False`` emulates every idle instruction. When the
+        Skip the firmware's idle busy-wait (``firmware/twin/fastidle.h``: the harness jumps over
+        whole rounds of the idle poll; ~3.5× faster and cycle-exact: the same lockstep session
+        gives byte-identical serial, servo and marker logs, ``tests/test_twin_speed.py``).
+        ``False`` emulates every idle instruction. When the
         ELF lacks the symbols it needs, the harness runs without it and :class:`Twin` warns
         (``RuntimeWarning``); :attr:`fast_idle_on` says whether it is on.
     """
