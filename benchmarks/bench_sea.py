@@ -69,8 +69,9 @@ def run() -> list[dict]:
     scn = m.scenario(61.0, 0.02)
     slow = _emulation(60.0, False, scn)
     fast = _emulation(60.0, True, scn)
+    # >= 2: the skip is on (it was silently off for a while: firmware/twin/fastidle.h "Fixed")
     rows.append({"metric": "idle skip (fastidle) speed-up, 60 s host mode", "value": slow / fast,
-                 "unit": "x", "target": "", "pass": None,
+                 "unit": "x", "target": ">= 2 (skip on)", "pass": slow / fast >= 2,
                  "note": f"{60 / slow:.1f}x -> {60 / fast:.1f}x real time"})
     tgt = sea_pointing.ship_target()
     for label, fn in (("onboard pointing (T)", sea_pointing.run_onboard),
