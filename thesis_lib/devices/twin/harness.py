@@ -69,6 +69,7 @@ import subprocess
 import tempfile
 import threading
 import time
+import warnings
 import weakref
 from pathlib import Path
 from typing import Callable, Iterable, Sequence
@@ -360,9 +361,12 @@ class Twin:
         :class:`thesis_lib.data.conditioning.BoardCalibration`. ``"auto"`` (default):
         ``"thesis"`` with the thesis's sensors, ``None`` with others (an uncalibrated board).
     fast_idle : bool
-        Skip the firmware's idle busy-wait (``firmware/twin/fastidle.h``: the core sleeps
-        until the next interrupt or until just before the next 50 Hz tick; ~2.5× faster, the
-        firmware computes the same). ``False`` emulates every idle instruction.
+        Skip the firmware's idle busy-wait (``firmware/twin/fastidle.h``: the harness jumps over
+        whole rounds of the idle poll; ~3.5× faster and cycle-exact: the same lockstep session
+        gives byte-identical serial, servo and marker logs, ``tests/test_twin_speed.py``).
+        ``False`` emulates every idle instruction. When the
+        ELF lacks the symbols it needs, the harness runs without it and :class:`Twin` warns
+        (``RuntimeWarning``); :attr:`fast_idle_on` says whether it is on.
     """
 
     def __init__(self, elf=None, *, attitude: Sequence[float] = (0.0, 0.0, 0.0),
@@ -467,6 +471,7 @@ class Twin:
             args += ["--fault", ",".join(faults)]
         if not reset_on_open:
             args.append("--no-reset-on-open")
+        self._fast_idle_wanted = bool(fast_idle)
         if not fast_idle:
             args.append("--no-fast-idle")
         if bootloader:
@@ -584,9 +589,16 @@ class Twin:
             why = self._stderr_tail()           # before close() removes the file
             self.close()
             raise TwinError(f"harness did not start: {why}")
+        if self._fast_idle_wanted and not self.fast_idle_on:
+            why = self._stderr_tail()
+            if "idle skip OFF" in why:              # the ELF lacks the skip's symbols
+                warnings.warn(f"Twin: the idle skip is off, every idle instruction is emulated "
+                              f"(several times slower): {why}", RuntimeWarning, stacklevel=2)
         return self
 
     _ready = False
+    #: the harness skips the idle busy-wait (its "ready" line; firmware/twin/fastidle.h)
+    fast_idle_on = False
 
     def _stderr_tail(self) -> str:
         try:
@@ -612,6 +624,7 @@ class Twin:
                     self._cv.notify_all()
             elif line.startswith("ready"):
                 with self._cv:
+                    self.fast_idle_on = _kv(line).get("fast_idle") == "1"
                     self._ready = True
                     self._cv.notify_all()
             elif line.startswith("event "):
