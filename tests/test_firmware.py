@@ -821,6 +821,9 @@ def test_fuzz_protocol(host: Path, tmp_path: Path) -> None:
     for i, (sent, _) in enumerate(PROTOCOL_EXAMPLES):
         (corpus / f"ex{i}").write_bytes(sent)
     (corpus / "timeout").write_bytes(b"U1 2\xff\xff 3\n")
+    # inputs that once failed an invariant, run first (libFuzzer reads the corpus before mutating)
+    for f in sorted((FIRMWARE / "host" / "fuzz_regressions").glob("*.bin")):
+        (corpus / f.name).write_bytes(f.read_bytes())
     res = subprocess.run([str(FUZZER), "-max_total_time=20", "-timeout=5", "-rss_limit_mb=1024",
                           "-print_final_stats=1", f"-dict={FIRMWARE / 'host' / 'protocol.dict'}",
                           f"-artifact_prefix={tmp_path}/", str(corpus)],

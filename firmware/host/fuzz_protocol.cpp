@@ -299,6 +299,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       CHECK(ref.open && !eol && ref.len == LINE_MAX - 1);  // letter + 39 fit, the 40th not
       ref.open = false;
       ref.skip = true;
+      ref.last_ms = now;  // the refused 40th byte was received now: the silence starts here
     } else {  // R F I Q P and unknown bytes come only between lines
       CHECK(!ref.open && !was_busy);
       CHECK(c.type != CMD_ERR || c.err == ERR_UNKNOWN);
