@@ -11,7 +11,7 @@
 // sensor model ('thesis', or 'datasheet' with or without `calibrated`), the MCU reset at
 // emulated time 0 (the harness's reset when its port is opened). Both return the bytes the
 // firmware sent (serial) and, with the gyrocompass, those it received (rx).
-import { spawn, spawnSync } from 'node:child_process';
+import { spawn } from 'node:child_process';
 import { mkdtempSync, openSync, closeSync, writeSync, readFileSync, writeFileSync, constants, rmSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join, resolve, dirname } from 'node:path';
@@ -72,10 +72,8 @@ export async function runTwin(schedule, { scenario, seed = 1, magnetometer = 'hm
   const dir = mkdtempSync(join(tmpdir(), 'web-equiv-'));
   const ulog = join(dir, 'uart.log'), slog = join(dir, 'servo.log');
   const args = ['--lockstep', '--quiet', '--boot-ms', '0', '--seed', String(seed), '--uart-log', ulog, '--servo-log', slog];
-  // a harness that skips the firmware's idle busy-wait (the fast idle of issue 12) is not cycle-exact:
-  // run it instruction by instruction, as plain simavr
-  const help = spawnSync(twin, ['--help'], { encoding: 'utf8' });
-  if (`${help.stdout}${help.stderr}`.includes('--no-fast-idle')) args.push('--no-fast-idle');
+  // the harness runs with its idle skip on (cycle-exact: tests/test_twin_speed.py), so the
+  // browser is compared with the twin as the library runs it
   if (magnetometer !== 'hmc5883l') args.push('--magnetometer', magnetometer);
   if (sensorModel !== 'thesis') args.push('--sensor-model', sensorModel);
   if (calibrated) args.push('--calibrated');
