@@ -137,15 +137,24 @@ COPIES = {
     "firmware/twin/servo_model.c": ("0.21", "0.16"),
     "firmware/twin/gy87.c": ("16400", "16500", "16600", "2500.0", "354.0", "365.0", "348.0",
                              "-36.0", "60.0", "2500", "7505", "7505.7", "131", "180.14",
-                             *DATASHEET_COPIES),
+                             "9.80665", *DATASHEET_COPIES),
     "web/src/gy87.js": ("16400", "16500", "16600", "2500.0", "354.0", "365.0", "348.0", "-36.0",
-                        "60.0", "2500", "7505", "7505.7", "131", "180.14", *DATASHEET_COPIES),
+                        "60.0", "2500", "7505", "7505.7", "131", "180.14", "9.80665",
+                        *DATASHEET_COPIES),
     "firmware/basecomp/attitude.cpp": ("2500", "2500.0f", "7505", "7505.7f", "131"),
     "thesis_lib/data/conditioning.py": ("7505", "7505.7"),
     "web/src/machine.js": ("544", "2400"),
     "thesis_lib/devices/twin/harness.py": ("544", "2400", "0.21", "0.16"),
     "thesis_lib/classroom/nb07.py": ("544", "2400"),
     "thesis_lib/data/synthetic.py": ("16384", "131", "-38", "-36"),
+    # standard gravity (section units), once written in six places
+    "firmware/basecomp/lever_arm.h": ("9.80665f", "9.80665"),
+    "thesis_lib/sensors/mems.py": ("9.80665",),
+    "thesis_lib/data/sea.py": ("9.80665",),
+    "thesis_lib/estimators/orientation/packages.py": ("9.80665",),
+    "thesis_lib/studies/qfilter_replay.py": ("9.80665",),
+    "thesis_lib/studies/estimators.py": ("9.80665",),
+    "thesis_lib/classroom/nb10.py": ("9.80665",),
 }
 
 

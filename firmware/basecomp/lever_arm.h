@@ -13,11 +13,13 @@
 
 #include <stdint.h>
 
+#include "hw_facts.h"
+
 // s: low-pass time constant of the angular acceleration. The gyro's white noise differenced at
 // 50 Hz is ~0.03 rad/s^2 (MPU6050, 0.005 deg/s/sqrt(Hz)), 0.05 g at 15 m; 0.1 s cuts it to a
 // third for a lag of 4.5 deg at an 8 s roll period.
 #define LEVER_TAU_ALPHA 0.1f
-#define LEVER_G0 9.80665f  // m/s^2 per g: the accelerometer channels are in g
+#define LEVER_G0 ((float)HW_UNITS_STANDARD_GRAVITY_M_S2)  // m/s^2 per g: the channels are in g
 
 struct LeverArm {
   float w_lp[3];  // the gyro low-passed over LEVER_TAU_ALPHA (rad/s): the low-passed angular

@@ -31,7 +31,7 @@
 #include "hw_facts.h"	/* the GY-87 model's one definition (firmware/hardware.json) */
 
 #define MPU_RATE_HZ HW_GY87_MPU_RATE_HZ	/* accelerometer output rate with the DLPF off */
-#define G_M_S2 9.80665		/* standard gravity: a scenario's m/s^2 -> g */
+#define G_M_S2 HW_UNITS_STANDARD_GRAVITY_M_S2	/* standard gravity: a scenario's m/s^2 -> g */
 
 static const double HMC_GAIN[8] = HW_HMC5883L_GAIN_LSB_PER_GAUSS;	/* CRB GN 0..7, LSB/G */
 static const double HMC_RATE[8] = HW_HMC5883L_RATE_HZ;		/* CRA DO 0..7, Hz */

@@ -12,6 +12,7 @@ import os
 
 import numpy as np
 
+from thesis_lib.core import hardware
 from thesis_lib.estimators import kalman
 from thesis_lib.sensors import attitude as sensors
 from thesis_lib.data.datasets import YAW_NWU_TO_ENU
@@ -147,7 +148,7 @@ def reference_demo(trial: str = "broad02", seconds: float = 20.0) -> dict:
     47.6 Hz: the largest angle between them (deg)."""
     data = study.trial_data(trial, 6)
     n = int(seconds * data.rate_hz)
-    args = (data.gyr[:n], data.acc[:n] / 9.80665, data.mag[:n], 1.0 / data.rate_hz)
+    args = (data.gyr[:n], data.acc[:n] / hardware.STANDARD_GRAVITY, data.mag[:n], 1.0 / data.rate_hz)
     q_c, q_py = qfilter.run(*args), qfilter.reference(*args)
     return {"samples": n, "max_deg": float(_deg(quat.angle(quat.multiply(q_c, quat.conjugate(q_py))).max()))}
 
@@ -264,7 +265,7 @@ def magnet_demo(trial: str = "broad31") -> dict:
     yaw[ok] = sensors.heading_from_mag(tr.mag[ok], tr.roll[ok], tr.pitch[ok]) + YAW_NWU_TO_ENU
     q_meas = quat.from_zyx(tr.roll, tr.pitch, yaw)
     q_th = estimate("thesis", data.gyr, data.acc, data.mag, data.rate_hz)
-    q_on, _, flags = qfilter.run(data.gyr, data.acc / 9.80665, data.mag, 1.0 / data.rate_hz,
+    q_on, _, flags = qfilter.run(data.gyr, data.acc / hardware.STANDARD_GRAVITY, data.mag, 1.0 / data.rate_hz,
                                  return_all=True)
     h = {k: error_angles(v, tr.quat)["heading"] for k, v in
          (("Eq 3.11, true tilt", q_meas), ("thesis", q_th), ("onboard", q_on))}

@@ -69,6 +69,9 @@ GY87: dict = dict(FACTS["gy87"], gyro_counts_per_rad_s=GYRO_COUNTS_PER_RAD_S)
 """The emulated GY-87 (``firmware/twin/gy87.c``, ``web/src/gy87.js``): counts per unit,
 offsets, field inclination, noise, gyro bias bound; ``gyro_counts_per_rad_s`` is the derived
 :data:`GYRO_COUNTS_PER_RAD_S`."""
+STANDARD_GRAVITY: float = float(FACTS["units"]["standard_gravity_m_s2"])
+"""Standard gravity g_n, m/s² (exact, 3rd CGPM 1901): m/s² per g everywhere (``hardware.json``
+section ``units``; the twin, the browser and the firmware's lever-arm compensation read it too)."""
 GY87_MEASURED: dict = FACTS["gy87_measured"]
 """Noise and gyro bias of a real MPU6050 + HMC5883L at rest (sunsided data set 2)."""
 
@@ -78,7 +81,8 @@ __all__ = ["UNO_TABLE2", "UNO_SIZE_MM", "UNO_DIGITAL", "UNO_POWER", "UNO_ANALOG"
            "GY87_SIZE_MM", "FACTS", "SERVO", "GY87", "GY87_MEASURED", "HARDWARE_JSON",
            "SERVO_JOINT_LIMIT_DEG", "SERVO_DEADBAND_US", "SERVO_TAU_S", "MPU6050",
            "FIRMWARE_GYRO_FULL_SCALE_DPS", "FIRMWARE_ACC_FULL_SCALE_G", "ACC_WORD_SHIFT",
-           "GYRO_WORD_SHIFT", "GYRO_COUNTS_PER_RAD_S", "thesis_counts", "mpu_words"]
+           "GYRO_WORD_SHIFT", "GYRO_COUNTS_PER_RAD_S", "STANDARD_GRAVITY", "thesis_counts",
+           "mpu_words"]
 
 UNO_TABLE2: dict[str, str] = {
     "Processor": "ATmega328P", "Input voltage": "7–12 V",

@@ -104,12 +104,14 @@ from pathlib import Path
 
 import numpy as np
 
+from thesis_lib.core.hardware import STANDARD_GRAVITY
+
 __all__ = ["G", "jonswap", "SeaState", "SEA_STATES", "Vessel", "imo_roll_period",
            "second_order", "ShipMotion", "for_sea_state", "main", "Translation",
            "SinusoidalMotion", "ENVELOPE", "rigid_body_specific_force", "SCENARIO_COLUMNS_6DOF"]
 
-G = 9.80665
-"""Standard gravity, m/s²."""
+G = STANDARD_GRAVITY
+"""Standard gravity, m/s² (:data:`thesis_lib.core.hardware.STANDARD_GRAVITY`)."""
 
 
 def jonswap(f, hs_m: float, tp_s: float, gamma: float = 3.3):

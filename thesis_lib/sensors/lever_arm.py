@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from thesis_lib.core import hardware
 from thesis_lib.paths import FIRMWARE
 
 __all__ = ["HEADER", "TAU_ALPHA_S", "G0", "lever_terms", "compensate"]
@@ -41,8 +42,9 @@ def _define(name: str) -> float:
 
 TAU_ALPHA_S: float = _define("LEVER_TAU_ALPHA")
 """Time constant of the angular-acceleration low-pass (s), ``LEVER_TAU_ALPHA``."""
-G0: float = _define("LEVER_G0")
-"""m/s² per g (the accelerometer channels are in g), ``LEVER_G0``."""
+G0: float = hardware.STANDARD_GRAVITY
+"""m/s² per g (the accelerometer channels are in g): ``LEVER_G0``, which is
+``HW_UNITS_STANDARD_GRAVITY_M_S2`` (:data:`thesis_lib.core.hardware.STANDARD_GRAVITY`)."""
 
 
 def lever_terms(omega: np.ndarray, alpha: np.ndarray, lever_arm_m) -> np.ndarray:

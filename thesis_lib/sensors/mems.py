@@ -24,10 +24,12 @@ from typing import Callable
 
 import numpy as np
 
+from thesis_lib.core.hardware import STANDARD_GRAVITY
+
 __all__ = ["G", "accelerometer_response", "GyroParams", "GyroRun", "vibratory_gyro"]
 
-G = 9.80665
-"""Standard gravity, m/s²."""
+G = STANDARD_GRAVITY
+"""Standard gravity, m/s² (:data:`thesis_lib.core.hardware.STANDARD_GRAVITY`)."""
 
 
 def accelerometer_response(R, *, mass: float = 1e-9, stiffness: float = 1.0,

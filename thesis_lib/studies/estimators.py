@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from thesis_lib.core import hardware
 from thesis_lib.data import datasets
 from thesis_lib.estimators.orientation import ESTIMATORS, broad_errors, estimate, qfilter
 
@@ -218,7 +219,7 @@ def tune_onboard(trials: Sequence[str] = TUNE_TRIALS, decimations: Sequence[int]
     def objective(p: dict[str, float]) -> float:
         logs = []
         for c in cases:
-            q = qfilter.run(c.gyr, c.acc / 9.80665, c.mag, 1.0 / c.rate_hz, **p)
+            q = qfilter.run(c.gyr, c.acc / hardware.STANDARD_GRAVITY, c.mag, 1.0 / c.rate_hz, **p)
             tot = broad_errors(q, c.trial, decimate=c.decimate)["total"]
             logs.append(math.log(tot / vqf_total[(c.name, c.decimate)]))
         return 0.5 * sum(logs) / len(logs) + 0.5 * max(logs)

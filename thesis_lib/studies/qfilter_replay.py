@@ -61,7 +61,7 @@ MAG_RANGE = (-2048, 2047)
 """HMC5883L output range (counts); the firmware treats −4096 as an overflow fault."""
 REAL_GYRO_LIMIT = math.radians(hardware.FIRMWARE_GYRO_FULL_SCALE_DPS)
 """rad/s at which a real MPU6050 at the firmware's gyro setting (±2000 °/s) saturates."""
-STANDARD_GRAVITY = 9.80665
+STANDARD_GRAVITY = hardware.STANDARD_GRAVITY
 MPU6050_RANGES = {"gyro_dps": (250.0, 500.0, 1000.0, 2000.0), "acc_g": (2.0, 4.0, 8.0, 16.0)}
 """The MPU6050's full-scale settings (FS_SEL, AFS_SEL 0..3); sensitivity 131, 65.5, 32.8,
 16.4 LSB/(°/s) and 16384, 8192, 4096, 2048 LSB/g (datasheet), the noise densities the same at

@@ -50,7 +50,7 @@ const ACC_K = HW.HW_GY87_ACC_COUNTS_PER_G;
 const ACC_O = HW.HW_GY87_ACC_OFFSET_COUNTS;
 const MAG_K = HW.HW_GY87_MAG_COUNTS_PER_UNIT;
 const MAG_O = HW.HW_GY87_MAG_OFFSET_COUNTS;
-const G_M_S2 = 9.80665; // standard gravity: a scenario's m/s^2 -> g (gy87.c)
+const G_M_S2 = HW.HW_UNITS_STANDARD_GRAVITY_M_S2; // standard gravity: a scenario's m/s^2 -> g (gy87.c)
 const HMC_GAIN = HW.HW_HMC5883L_GAIN_LSB_PER_GAUSS; // CRB GN 0..7, LSB/G
 const HMC_RATE = HW.HW_HMC5883L_RATE_HZ; // CRA DO 0..7, Hz
 /** The sensor models (the harness's --sensor-model): the thesis's sigmas, or the datasheets'. */

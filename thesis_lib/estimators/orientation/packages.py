@@ -21,6 +21,7 @@ import math
 
 import numpy as np
 
+from thesis_lib.core import hardware
 from thesis_lib.estimators.orientation import quat
 
 __all__ = ["vqf", "madgwick", "mahony", "fusion", "NWU_TO_ENU", "STANDARD_GRAVITY",
@@ -30,8 +31,8 @@ NWU_TO_ENU = quat.from_axis_angle(np.array([0.0, 0.0, 1.0]), math.pi / 2)
 """Rotation of +90° about the vertical: a quaternion relative to NWU, pre-multiplied by this,
 is relative to ENU."""
 
-STANDARD_GRAVITY = 9.80665
-"""m/s² per g (for the packages that take the accelerometer in g)."""
+STANDARD_GRAVITY = hardware.STANDARD_GRAVITY
+"""m/s² per g (for the packages that take the accelerometer in g; :data:`thesis_lib.core.hardware.STANDARD_GRAVITY`)."""
 
 
 def _c(a) -> np.ndarray:
