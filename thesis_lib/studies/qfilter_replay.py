@@ -62,10 +62,11 @@ MAG_RANGE = (-2048, 2047)
 REAL_GYRO_LIMIT = math.radians(hardware.FIRMWARE_GYRO_FULL_SCALE_DPS)
 """rad/s at which a real MPU6050 at the firmware's gyro setting (±2000 °/s) saturates."""
 STANDARD_GRAVITY = hardware.STANDARD_GRAVITY
-MPU6050_RANGES = {"gyro_dps": (250.0, 500.0, 1000.0, 2000.0), "acc_g": (2.0, 4.0, 8.0, 16.0)}
-"""The MPU6050's full-scale settings (FS_SEL, AFS_SEL 0..3); sensitivity 131, 65.5, 32.8,
-16.4 LSB/(°/s) and 16384, 8192, 4096, 2048 LSB/g (datasheet), the noise densities the same at
-every range (0.005 °/s/√Hz, 400 µg/√Hz)."""
+MPU6050_RANGES = {"gyro_dps": tuple(float(v) for v in hardware.MPU6050["gyro_full_scale_dps"]),
+                  "acc_g": tuple(float(v) for v in hardware.MPU6050["acc_full_scale_g"])}
+"""The MPU6050's full-scale settings (FS_SEL, AFS_SEL 0..3: ±250…±2000 °/s, ±2…±16 g), read from
+:data:`thesis_lib.core.hardware.MPU6050` (the datasheet's tables in ``hardware.json``, with
+their sensitivities); the noise densities are the same at every range."""
 
 
 def range_effect(trial: str, gyro_dps: float, acc_g: float, decimate: int = 6) -> dict:
