@@ -326,7 +326,10 @@ def test_onboard_constants_have_one_home_in_qfilter_h() -> None:
         assert name in used_in_c, f"{name} is defined in qfilter.h but qfilter.cpp ignores it"
         # the mirror normalises exactly, so the C's Newton-step tolerance has no counterpart
         if name != "QF_RENORM_TOL":  # (issue 19: the gyrocompass correction's own mirror)
-            mirror = qfilter.heading_step if name == "QF_TAU_HDT" else qfilter.reference
+            # (the gyrocompass sea mode: QF_SEA is the C argument run_hdt passes, the heading
+            # integral lives in the mirror's qf_heading, _heading)
+            mirror = {"QF_TAU_HDT": qfilter.heading_step, "QF_SEA": qfilter.run_hdt,
+                      "QF_SEA_TAU_HDT_I": qfilter._heading}.get(name, qfilter.reference)
             assert re.search(rf"\b{name}\b", inspect.getsource(mirror)), name
         assert getattr(qfilter, name) == qfilter.CONSTANTS[name], name
     assert {f"QF_DEFAULT_{n.upper()}" for n in qfilter.PARAM_NAMES} == {

@@ -294,7 +294,8 @@ void loop() {
       if (!g_qf_running) qf_init(&g_qf);
       g_qf_running = 1;
       PHASE(PHASE_ONBOARD);
-      qfilter_step(&g_qf, cond, g_est.dt, !(flags & FLAGS_HMC_FAULT) && !g_est.hdt_on);
+      // H1: sea mode (qfilter.h QF_SEA), no magnetometer
+      qfilter_step(&g_qf, cond, g_est.dt, g_est.hdt_on ? QF_SEA : !(flags & FLAGS_HMC_FAULT));
       PHASE(PHASE_ONBOARD_ANGLES);
       qfilter_angles(&g_qf, &g_tel.roll, &g_tel.pitch, &g_tel.yaw);
     } else {

@@ -33,7 +33,8 @@ static void qmul(const float a[4], const float b[4], float out[4]) {
   }
 }
 
-static void cross(const float a[3], const float b[3], float out[3]) {
+// (also the lever arm's, lever_arm.cpp: one copy, flash)
+__attribute__((noinline)) void qf_cross(const float a[3], const float b[3], float out[3]) {
   for (uint8_t i = 0; i < 3; i++) {
     const uint8_t j = i == 2 ? 0 : i + 1, k = j == 2 ? 0 : j + 1;
     out[i] = a[j] * b[k] - a[k] * b[j];
@@ -44,9 +45,9 @@ static void cross(const float a[3], const float b[3], float out[3]) {
 // i.e. the quaternion -q* (the same rotation as q*): out = q* v q (earth -> sensor)
 static void qrot(const float u[3], float w, const float v[3], float out[3]) {
   float t[3], c[3];
-  cross(u, v, t);
+  qf_cross(u, v, t);
   for (uint8_t i = 0; i < 3; i++) t[i] *= 2.0f;
-  cross(u, t, c);
+  qf_cross(u, t, c);
   for (uint8_t i = 0; i < 3; i++) out[i] = v[i] + w * t[i] + c[i];
 }
 
@@ -102,6 +103,8 @@ static float atan2_half(float y, float x) {
 // noinline: inlined into the loop, the sketch was 264 B larger
 __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const float a[3],
                                          const float m[3], uint8_t mag_ok, float dt QF_PARAMS_ARG) {
+  // (issue 19) sea mode (qfilter.h QF_SEA): no rest, the sea's time constants
+  const uint8_t sea = mag_ok & QF_SEA;
   const float an = sqrtf(sq3(a));
   const uint8_t mag_flags = f->flags & (QF_FLAG_MAG_USED | QF_FLAG_MAG_REJECTED);
   f->flags = 0;
@@ -140,7 +143,7 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
   // cheap tests first: in motion the spell's distances are not computed
   const float dev = an - 1.0f;
   const float rg = P_(REST_GYR, rest_gyr), ra = P_(REST_ACC, rest_acc);
-  uint8_t steady = w2 < QF_REST_MAX_RATE * QF_REST_MAX_RATE && within(dev, ra);
+  uint8_t steady = !sea && w2 < QF_REST_MAX_RATE * QF_REST_MAX_RATE && within(dev, ra);
   if (steady) {
     float dg2 = 0.0f, da2 = 0.0f;
     for (uint8_t i = 0; i < 3; i++) {
@@ -172,7 +175,8 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
   // the gain divided by 1 + motion / acc_gate (motion: ||a| - 1| low-passed over tau_lp)
   float v[3];
   qrot(f->q + 1, f->q[0], a, v);
-  const float kl = starting ? 1.0f : gain(dt, 1.0f / P_(TAU_LP, tau_lp));
+  const float kl =
+      starting ? 1.0f : gain(dt, sea ? 1.0f / QF_SEA_TAU_LP : 1.0f / P_(TAU_LP, tau_lp));
   lowpass3(f->lp, v, kl);  // vectors, not directions
   f->motion += kl * (fabsf(dev) - f->motion);
   f->flags |= QF_FLAG_ACC_USED;
@@ -180,7 +184,8 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
   const float gate = P_(ACC_GATE, acc_gate);
   // eh = e / 2, half the correction's rotation vector e = k (lp x z) / |lp| (halving is exact
   // and saves the halving of section 6)
-  const float kh = (starting ? 1.0f : gain(dtc, 1.0f / P_(TAU_ACC, tau_acc))) *
+  const float kh = (starting ? 1.0f
+                              : gain(dtc, sea ? 1.0f / QF_SEA_TAU_ACC : 1.0f / P_(TAU_ACC, tau_acc))) *
                    (0.5f * gate) / ((gate + f->motion + QF_EPS) * ln);  // acc_gate 0: gyro only
   float eh[3] = {kh * f->lp[1], -kh * f->lp[0], 0.0f};
 
@@ -207,11 +212,13 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
       // tau = QF_BIAS_TAU0 while the bias was never measured at rest (a ship that left port
       // powered up), then tau_bias
       // (each quotient a constant in the firmware; v is R^T e / 2)
-      axpy3(f->b, v, (f->init & INIT_RESTED) ? -2.0f * QF_BIAS_EVERY / P_(TAU_BIAS, tau_bias)
-                               : -2.0f * QF_BIAS_EVERY / QF_BIAS_TAU0);
+      // (at sea QF_SEA_TAU_BIAS, whatever a rest measured before)
+      axpy3(f->b, v, sea ? -2.0f * QF_BIAS_EVERY / QF_SEA_TAU_BIAS
+                         : (f->init & INIT_RESTED) ? -2.0f * QF_BIAS_EVERY / P_(TAU_BIAS, tau_bias)
+                                                   : -2.0f * QF_BIAS_EVERY / QF_BIAS_TAU0);
     }
     memset(f->g_sum, 0, sizeof(f->g_sum));
-  } else if (mag_ok) {
+  } else if (mag_ok == 1) {  // (QF_SEA: no magnetometer)
     // 4. magnetometer: heading error = angle of the horizontal earth-frame field from north
     // (+y); corrected about earth z only, when norm and sin(dip) match the reference
     qrot(f->q + 1, f->q[0], m, v);
@@ -258,7 +265,7 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
   // stored low-pass turned with it (first order: lp += e x lp) so it stays in the same frame
   // r q = [w - (e . u) / 2, u + (w e + e x u) / 2] for q = [w, u]
   float t[4], c[3];
-  cross(eh, f->q + 1, c);
+  qf_cross(eh, f->q + 1, c);
   t[0] = f->q[0];
   for (uint8_t i = 0; i < 3; i++) {
     t[0] -= eh[i] * f->q[i + 1];
@@ -272,7 +279,7 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
   const float dn = n - 1.0f;
   n = within(dn, QF_RENORM_TOL) ? 1.0f - 0.5f * dn : 1.0f / sqrtf(n);
   for (uint8_t i = 0; i < 4; i++) f->q[i] = t[i] * n;
-  cross(eh, f->lp, c);
+  qf_cross(eh, f->lp, c);
   for (uint8_t i = 0; i < 3; i++) f->lp[i] += c[i] + c[i];  // e x lp = 2 eh x lp
 }
 
@@ -322,7 +329,14 @@ __attribute__((noinline)) void qf_heading(QFilter* f, float yaw, float dt) {
   if (e > 3.14159265358979f) e -= 2.0f * 3.14159265358979f;
   else if (e <= -3.14159265358979f) e += 2.0f * 3.14159265358979f;
   float k = dt * (1.0f / QF_TAU_HDT);
-  if (!(k < 1.0f) || f->init < QF_INIT_STEPS) k = 1.0f;
+  if (!(k < 1.0f) || f->init < QF_INIT_STEPS) {
+    k = 1.0f;
+  } else {  // the integral term: b -= (k e / QF_SEA_TAU_HDT_I) R^T z, the gyro's vertical bias
+    static const float Z[3] = {0.0f, 0.0f, 1.0f};  // (12 B of SRAM: smaller than the formula)
+    float v[3];
+    qrot(f->q + 1, -f->q[0], Z, v);  // R^T z
+    axpy3(f->b, v, -k * e * (1.0f / QF_SEA_TAU_HDT_I));
+  }
   const float h = 0.5f * k * e, c = cosf(h), s = sinf(h);
   float t[4];
   for (uint8_t i = 0; i < 4; i++) t[i] = f->q[i];
@@ -342,6 +356,31 @@ extern "C" int qf_heading_state(double* q, double* lp, int init, double yaw, dou
   qf_heading(&f, (float)yaw, (float)dt);
   for (int i = 0; i < 4; i++) q[i] = (double)f.q[i];
   for (int i = 0; i < 3; i++) lp[i] = (double)f.lp[i];
+  return 0;
+}
+#endif
+
+#ifdef QF_RUNTIME_PARAMS
+extern "C" int qf_run_hdt(const QfParams* p, int n, const double* gyr, const double* acc,
+                          double dt, const double* hdt_yaw, const double* hdt_dt, int mode,
+                          double* quat_out, double* bias_out, uint8_t* flags_out) {
+  if (!p || !gyr || !acc || !hdt_yaw || !hdt_dt || !quat_out || n < 0) return -1;
+  QFilter f;
+  qf_init(&f);
+  const float m[3] = {0.0f, 0.0f, 0.0f};
+  for (int k = 0; k < n; k++) {
+    if (hdt_yaw[k] == hdt_yaw[k]) qf_heading(&f, (float)hdt_yaw[k], (float)hdt_dt[k]);
+    float g[3], a[3];
+    for (int i = 0; i < 3; i++) {
+      g[i] = (float)gyr[3 * k + i];
+      a[i] = (float)acc[3 * k + i];
+    }
+    qf_update(&f, g, a, m, (uint8_t)(mode & QF_SEA), (float)dt, p);
+    for (int i = 0; i < 4; i++) quat_out[4 * k + i] = (double)f.q[i];
+    if (bias_out)
+      for (int i = 0; i < 3; i++) bias_out[3 * k + i] = (double)f.b[i];
+    if (flags_out) flags_out[k] = f.flags;
+  }
   return 0;
 }
 #endif

@@ -85,6 +85,25 @@ struct QfParams {
 #define QF_BIAS_TAU0 10.0f        // s: the bias's time constant in motion until a rest
 #define QF_EPS 1.0e-6f           // g: keeps acc_gate / (acc_gate + motion) finite at 0 / 0
 
+// (issue 19) Sea mode: qf_update's mag_ok argument carries QF_SEA (bit 1) when the heading
+// comes from the ship's gyrocompass (protocol 3 H1, qf_heading); then the magnetometer is not
+// used, and, because a ship never rests:
+//  * no rest detection. On a calm sea (sea state 2) the default detector fired on the wave
+//    motion (the gyro within rest_gyr and the accelerometer within rest_acc of a spell's start
+//    for tau_rest near a roll's turning points): the bias followed the gyro's mean over such
+//    a spell, the ship's rate included, and the first "rest" switched the bias to tau_bias
+//    (100 s) half-learned -- a steady tilt error of 1-2 deg (the twin, sea state 2, 0 m);
+//  * the bias is learned in motion from the corrections with QF_SEA_TAU_BIAS, and its
+//    vertical part from the gyrocompass heading (qf_heading's integral term, QF_SEA_TAU_HDT_I);
+//  * the accelerometer's low-pass and correction take QF_SEA_TAU_LP and QF_SEA_TAU_ACC.
+// Chosen on the emulated GY-87's own words (sea states 2, 4, 6 at 0 and 15 m, datasheet
+// sensors, through thesis_lib.studies.qfilter_sea.replay_twin; notes in qfilter_sea.py).
+#define QF_SEA 0x02
+#define QF_SEA_TAU_LP 1.0f      // s: sea mode's earth-frame specific-force low-pass
+#define QF_SEA_TAU_ACC 3.0f     // s: sea mode's tilt correction time constant
+#define QF_SEA_TAU_BIAS 6.0f    // s: sea mode's bias time constant (corrections' integral)
+#define QF_SEA_TAU_HDT_I 10.0f  // s: integral time of the gyrocompass heading correction
+
 // Flags of the last update (QFilter.flags).
 #define QF_FLAG_ACC_USED 0x01
 #define QF_FLAG_MAG_USED 0x02
@@ -116,6 +135,8 @@ struct QFilter {
 #endif
 
 void qf_init(QFilter* f);
+// out = a x b (out must not be a or b); shared with lever_arm.cpp (flash).
+void qf_cross(const float a[3], const float b[3], float out[3]);
 // One step: gyro g (rad/s), accelerometer a (g), magnetometer m (any unit, ignored when
 // mag_ok == 0), step dt (s). A sample with |a| = 0 (or NaN) changes nothing.
 void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3], uint8_t mag_ok,
@@ -131,20 +152,28 @@ extern "C" {
 int qf_run(const QfParams* p, int n, const double* gyr, const double* acc, const double* mag,
            double dt, const double* dts, double* quat_out, double* bias_out, uint8_t* flags_out);
 int qf_sizeof_state(void);
+// (issue 19) the firmware's H1 loop over n samples: before step k, when hdt_yaw[k] is finite,
+// qf_heading(hdt_yaw[k] (ENU yaw, rad), hdt_dt[k]); each step qf_update with mag_ok =
+// mode & QF_SEA (QF_SEA: the firmware's H1; 0: the default mode without magnetometer).
+// Outputs as qf_run. Returns 0, or -1 on a NULL argument.
+int qf_run_hdt(const QfParams* p, int n, const double* gyr, const double* acc, double dt,
+               const double* hdt_yaw, const double* hdt_dt, int mode, double* quat_out,
+               double* bias_out, uint8_t* flags_out);
 }
 #endif
 
 // ---- (issue 19, protocol 3 H1) heading from the ship's gyrocompass ----------------------
-// With H1 the loop runs qf_update with mag_ok = 0 and, for each valid NMEA HDT sentence,
+// With H1 the loop runs qf_update with mag_ok = QF_SEA (sea mode, above) and, for each valid NMEA HDT sentence,
 // qf_heading: a rotation about the earth's vertical that takes the fraction min(1, dt /
 // QF_TAU_HDT) of the way from the filter's yaw to the given one (the whole way during
 // start-up, QF_INIT_STEPS, and after a silence of QF_TAU_HDT or longer). Mirrored by
 // thesis_lib.estimators.orientation.qfilter.heading_step.
-// The correction is proportional only: the gyro bias about the vertical, which nothing else
-// observes with the magnetometer off, leaves a steady yaw lag of bias x QF_TAU_HDT. With 2 s
-// the twin's 0.8 deg/s z bias lagged 1.6 deg and the dish left its beam (sea state 4, 15 m:
-// 14 % in beam); a gyrocompass is accurate (0.1 deg at 10 Hz), so the time constant is short:
-// lag 0.2 deg, the sentence noise passed ~0.05 deg (sea state 4, 15 m: 61 % in beam).
+// A proportional correction alone leaves a steady yaw lag of bias x QF_TAU_HDT from the gyro
+// bias about the vertical, which nothing else observes with the magnetometer off (with 2 s
+// the twin's 0.8 deg/s z bias lagged 1.6 deg); a gyrocompass is accurate (0.1 deg at 10 Hz),
+// so the time constant is short (lag 0.2 deg, the sentence noise passed ~0.05 deg), and an
+// integral term learns that bias: b -= (k e / QF_SEA_TAU_HDT_I) R^T z for each sentence with
+// k = dt / QF_TAU_HDT < 1 (not during start-up or after a silence).
 #define QF_TAU_HDT 0.25f  // s: time constant of the gyrocompass heading correction
 // yaw: ENU yaw (rad, x east: pi/2 - the true heading); dt: s since the previous sentence.
 void qf_heading(QFilter* f, float yaw, float dt);

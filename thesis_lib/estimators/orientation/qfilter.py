@@ -77,7 +77,8 @@ __all__ = ["PARAM_NAMES", "DEFAULTS", "CONSTANTS", "QF_INIT_STEPS", "QF_REST_MAX
            "QF_BIAS_MAX_RATE", "QF_BIAS_TAU0", "FLAG_ACC_USED",
            "FLAG_MAG_USED", "FLAG_REST", "FLAG_MAG_REJECTED", "OnboardLibraryError",
            "library_path", "library", "run", "reference", "read_header", "MAKE_COMMAND",
-           "QF_TAU_HDT", "heading_step", "heading_step_c"]
+           "QF_TAU_HDT", "heading_step", "heading_step_c", "QF_SEA", "QF_SEA_TAU_LP", "QF_SEA_TAU_ACC",
+           "QF_SEA_TAU_BIAS", "QF_SEA_TAU_HDT_I", "run_hdt"]
 
 SOURCE = FIRMWARE / "basecomp" / "qfilter.cpp"
 HEADER = FIRMWARE / "basecomp" / "qfilter.h"
@@ -290,15 +291,22 @@ def _small_rotation(e: np.ndarray) -> np.ndarray:
     return quat.from_axis_angle(e / ang, ang)
 
 
-def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
+def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, hdt=None, sea: bool = False,
+              **params):
     """Plain-numpy float64 rewrite of the estimator (a Python loop: ~0.3 ms per sample).
 
     Same equations as the C (module docstring), written with :mod:`.quat`'s helpers and exact
     exponentials where the C uses series and first-order rotations. Arguments and result as for
-    :func:`run`.
+    :func:`run`; ``hdt`` and ``sea`` as for :func:`run_hdt` (the firmware's ``H1`` loop: give
+    ``mag=None`` with them).
     """
     p = _params(params)
     g, a, m, d, dts = _inputs(gyr, acc_g, mag, dt)
+    hdt_yaw, hdt_dt = _hdt_inputs(hdt, g.shape[0])
+    if sea and m is not None:
+        raise ValueError("reference: sea mode (H1) takes no magnetometer: pass mag=None")
+    tau_lp = QF_SEA_TAU_LP if sea else p["tau_lp"]
+    tau_acc = QF_SEA_TAU_ACC if sea else p["tau_acc"]
     n = g.shape[0]
     out = np.empty((n, 4))
     bias_out = np.empty((n, 3))
@@ -317,6 +325,8 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
     rested = False                  # a rest has measured the bias
     steps = tick = 0
     for k in range(n):
+        if hdt_yaw is not None and math.isfinite(hdt_yaw[k]):    # qf_heading, then the step
+            q, b = _heading(q, b, float(hdt_yaw[k]), float(hdt_dt[k]), steps < QF_INIT_STEPS)
         step = float(d) if dts is None else float(dts[k])
         an = float(np.linalg.norm(a[k]))
         fl = 0
@@ -330,7 +340,7 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
             q = quat.multiply(q, _small_rotation((g[k] - b) * step))
             dev = an - 1.0
             w_rate = float(np.linalg.norm(g[k] - b))
-            steady = (float(np.linalg.norm(g[k] - g_ref)) < p["rest_gyr"]
+            steady = (not sea and float(np.linalg.norm(g[k] - g_ref)) < p["rest_gyr"]
                       and float(np.linalg.norm(a[k] - a_ref)) < p["rest_acc"]
                       and w_rate < QF_REST_MAX_RATE and abs(dev) < p["rest_acc"])
             if steady:
@@ -351,11 +361,11 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
             def gain_c(tau):        # the corrections' gain, faster at rest
                 return 1.0 if starting else min(fast * step / tau, 1.0)
 
-            kl = gain(p["tau_lp"])
+            kl = gain(tau_lp)
             lp = lp + kl * (quat.rotate(q, a[k]) - lp)
             motion += kl * (abs(dev) - motion)
             fl |= FLAG_ACC_USED
-            ka = gain_c(p["tau_acc"]) * p["acc_gate"] / (p["acc_gate"] + motion + QF_EPS)
+            ka = gain_c(tau_acc) * p["acc_gate"] / (p["acc_gate"] + motion + QF_EPS)
             e = ka * np.cross(lp, _Z) / np.linalg.norm(lp)
             if bias_step:
                 e[2] = e_mag        # the last step's heading correction and verdict, held
@@ -369,7 +379,7 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
                 elif w_rate < QF_BIAS_MAX_RATE:
                     # in motion: the integral of the corrections, e = -R db dt, with the time
                     # constant QF_BIAS_TAU0 until a rest has measured the bias, then tau_bias
-                    tau = p["tau_bias"] if rested else QF_BIAS_TAU0
+                    tau = QF_SEA_TAU_BIAS if sea else p["tau_bias"] if rested else QF_BIAS_TAU0
                     b = b - QF_BIAS_EVERY / tau * quat.rotate(quat.conjugate(q), e)
                 g_sum = np.zeros(3)
             elif m is not None:
@@ -460,3 +470,83 @@ def heading_step_c(q, lp, init_steps: int, yaw_enu: float, dt: float):
                             float(yaw_enu), float(dt)) != 0:
         raise OnboardLibraryError("qf_heading_state: NULL argument")
     return qq, ll
+
+
+# ---- (issue 19) sea mode: the firmware's H1 loop ---------------------------------------------
+QF_SEA = int(CONSTANTS["QF_SEA"])
+"""qf_update's ``mag_ok`` bit of sea mode (the firmware sets it with ``H1``)."""
+QF_SEA_TAU_LP = CONSTANTS["QF_SEA_TAU_LP"]
+"""s: the earth-frame specific-force low-pass in sea mode (``QF_SEA``, with ``H1``)."""
+QF_SEA_TAU_ACC = CONSTANTS["QF_SEA_TAU_ACC"]
+"""s: the tilt correction's time constant in sea mode."""
+QF_SEA_TAU_BIAS = CONSTANTS["QF_SEA_TAU_BIAS"]
+"""s: the bias's time constant in motion in sea mode (there is no rest at sea)."""
+QF_SEA_TAU_HDT_I = CONSTANTS["QF_SEA_TAU_HDT_I"]
+"""s: integral time of the gyrocompass heading correction (the gyro's vertical bias)."""
+
+
+def _hdt_inputs(hdt, n: int):
+    if hdt is None:
+        return None, None
+    yaw, hdt_dt = (np.ascontiguousarray(np.asarray(x, dtype=float).reshape(-1)) for x in hdt)
+    if yaw.shape != (n,) or hdt_dt.shape != (n,):
+        raise ValueError(f"hdt: need (yaw_enu, dt) arrays of {n} samples (NaN yaw: no "
+                         f"sentence before that step), got shapes {yaw.shape}, {hdt_dt.shape}")
+    if np.any(np.isfinite(yaw) & ~(np.isfinite(hdt_dt) & (hdt_dt > 0))):
+        raise ValueError("hdt: every sentence (finite yaw) needs a finite dt > 0 (s since the "
+                         "previous one)")
+    return yaw, hdt_dt
+
+
+def _heading(q, b, yaw_enu: float, dt: float, starting: bool):
+    """qf_heading with its integral term: ``(q, b)`` after one gyrocompass sentence."""
+    yaw_now = float(quat.to_zyx(q)[2])
+    e = math.remainder(yaw_enu - yaw_now, 2 * math.pi)
+    full = starting or not dt / QF_TAU_HDT < 1
+    k = 1.0 if full else dt / QF_TAU_HDT
+    if not full:        # b -= (k e / QF_SEA_TAU_HDT_I) R^T z: the bias about the vertical
+        b = b - (k * e / QF_SEA_TAU_HDT_I) * quat.rotate(quat.conjugate(q), _Z)
+    h = k * e / 2
+    return quat.multiply(np.array([math.cos(h), 0.0, 0.0, math.sin(h)]), q), b
+
+
+def run_hdt(gyr, acc_g, dt: float, hdt, *, sea: bool = True, return_all: bool = False,
+            **params):
+    """The firmware's ``H1`` loop through the host build of the C (``qf_run_hdt``).
+
+    Parameters
+    ----------
+    gyr, acc_g : array (N, 3)
+        rad/s and g, as for :func:`run` (no magnetometer: with ``H1`` it is not used).
+    dt : float
+        Step (s).
+    hdt : (yaw_enu, dt_hdt), two arrays (N,)
+        Before step ``k``, when ``yaw_enu[k]`` is finite, a gyrocompass sentence: ``qf_heading``
+        towards that ENU yaw (rad, ``π/2 − heading``) with ``dt_hdt[k]`` s since the previous one.
+    sea : bool
+        Sea mode (``QF_SEA``, as the firmware with ``H1``); ``False``: the default mode.
+    return_all, **params
+        As for :func:`run`.
+    """
+    p = _params(params)
+    g, a, _, d, dts = _inputs(gyr, acc_g, None, dt)
+    if dts is not None:
+        raise ValueError("run_hdt: dt must be one step (the firmware's 50 Hz loop)")
+    yaw, hdt_dt = _hdt_inputs(hdt, g.shape[0])
+    lib = library()
+    n = g.shape[0]
+    q = np.empty((n, 4))
+    bias = np.empty((n, 3)) if return_all else None
+    flags = np.empty(n, np.uint8) if return_all else None
+    dp = ctypes.POINTER(ctypes.c_double)
+
+    def ptr(x):
+        return None if x is None else x.ctypes.data_as(dp)
+
+    lib.qf_run_hdt.restype = ctypes.c_int
+    rc = lib.qf_run_hdt(ctypes.byref(_Params(**p)), n, ptr(g), ptr(a), ctypes.c_double(float(d)),
+                        ptr(yaw), ptr(hdt_dt), QF_SEA if sea else 0, ptr(q), ptr(bias),
+                        None if flags is None else flags.ctypes.data_as(ctypes.POINTER(ctypes.c_uint8)))
+    if rc != 0:
+        raise RuntimeError(f"qf_run_hdt returned {rc}")
+    return (q, bias, flags) if return_all else q
