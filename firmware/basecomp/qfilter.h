@@ -97,7 +97,7 @@ struct QfParams {
 //    vertical part from the gyrocompass heading (qf_heading's integral term, QF_SEA_TAU_HDT_I);
 //  * the accelerometer's low-pass and correction take QF_SEA_TAU_LP and QF_SEA_TAU_ACC.
 // Chosen on the emulated GY-87's own words (sea states 2, 4, 6 at 0 and 15 m, datasheet
-// sensors, through thesis_lib.studies.qfilter_sea.replay_twin; notes in qfilter_sea.py).
+// sensors: the words the firmware read, replayed through this code; PROTOCOL.md "H").
 #define QF_SEA 0x02
 #define QF_SEA_TAU_LP 1.0f      // s: sea mode's earth-frame specific-force low-pass
 #define QF_SEA_TAU_ACC 3.0f     // s: sea mode's tilt correction time constant

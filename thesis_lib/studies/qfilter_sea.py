@@ -17,8 +17,10 @@ firmware's 50 Hz and adds datasheet sensor errors (**synthetic**, seeded):
   roll);
 * heading: ``"magnetometer"`` a calibrated field (inclination −36°, the twin's) with the
   HMC5883L's 2 mG noise (0.0078 of the field unit), ``"gyrocompass"`` a noise-free horizontal
-  north reference in the magnetometer's place (what a ship's NMEA ``HDT`` heading gives), or
-  ``None`` (6D).
+  north reference in the magnetometer's place, ``"hdt"`` the firmware's own ``H1`` path: NMEA
+  ``HDT`` headings at :data:`HDT_HZ` with :data:`HDT_NOISE_DEG` of seeded noise, rounded to
+  0.01° as the firmware keeps them, fed to ``qf_heading`` between the steps, the filter in
+  its sea mode (``QF_SEA``, ``qfilter.h``), or ``None`` (6D).
 
 :func:`pointing` runs the filter (the host build of the firmware's C, or the numpy mirror) and
 scores the direction the arm would point on the estimate, servos perfect: the angle between the
@@ -38,7 +40,7 @@ from thesis_lib.estimators.orientation import qfilter, quat
 from thesis_lib.studies import sea_pointing
 
 __all__ = ["GYRO_BIAS_DPS", "GYRO_RW_DPS_RT_S", "GYRO_ND_DPS", "ACC_ND_G", "MAG_NOISE",
-           "FIELD_INCLINATION_DEG", "sea_imu", "pointing"]
+           "FIELD_INCLINATION_DEG", "sea_imu", "pointing", "HDT_HZ", "HDT_NOISE_DEG"]
 
 GYRO_BIAS_DPS = (1.4, -1.0, 0.8)
 """°/s: the constant gyro bias per axis (the twin's seeded bias is up to 1.375 °/s)."""
@@ -52,6 +54,9 @@ MAG_NOISE = 0.0078
 """HMC5883L noise (2 mG) in field units (the twin's 0.258 G)."""
 FIELD_INCLINATION_DEG = -36.0
 """The twin's field inclination (the field points up, southern hemisphere)."""
+HDT_HZ, HDT_NOISE_DEG = 10.0, 0.1
+"""The gyrocompass of ``heading="hdt"``: sentences per second and white noise (°), as the
+twin's feed in the sea-pointing study (:data:`thesis_lib.studies.sea_pointing.GYROCOMPASS_HZ`)."""
 _ENU_TO_NWU = np.array([[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
 
 
@@ -71,9 +76,9 @@ def sea_imu(motion, duration_s: float, *, rate_hz: float = 50.0,
     if not (duration_s > 0 and rate_hz > 0):
         raise ValueError(f"sea_imu: duration_s and rate_hz must be > 0, got {duration_s}, "
                          f"{rate_hz}")
-    if heading not in ("magnetometer", "gyrocompass", None):
-        raise ValueError(f"sea_imu: heading must be 'magnetometer', 'gyrocompass' or None, "
-                         f"got {heading!r}")
+    if heading not in ("magnetometer", "gyrocompass", "hdt", None):
+        raise ValueError(f"sea_imu: heading must be 'magnetometer', 'gyrocompass', 'hdt' or "
+                         f"None, got {heading!r}")
     t = np.arange(0.0, duration_s, 1.0 / rate_hz)
     f_sensor, w = motion.imu(t, lever_arm_m)
     f = motion.imu(t, (0.0, 0.0, 0.0))[0] if compensated else f_sensor
@@ -85,15 +90,25 @@ def sea_imu(motion, duration_s: float, *, rate_hz: float = 50.0,
     bias = np.radians(np.asarray(bias_dps, dtype=float)) + walk
     gyr = w + bias + rng.normal(0.0, math.radians(GYRO_ND_DPS) * math.sqrt(GYRO_BW_HZ), w.shape)
     acc = f / STANDARD_GRAVITY + rng.normal(0.0, ACC_ND_G * math.sqrt(ACC_BW_HZ), f.shape)
-    mag = None
-    if heading is not None:
+    mag = hdt = None
+    if heading == "hdt":            # sentences every rate_hz / HDT_HZ steps, before the step
+        every = max(1, int(round(rate_hz / HDT_HZ)))
+        yaw_nwu = np.arctan2(R[:, 1, 0], R[:, 0, 0])
+        h = np.round(np.mod(-np.degrees(yaw_nwu) + rng.normal(0.0, HDT_NOISE_DEG, len(t)),
+                            360.0), 2)
+        sent = np.arange(len(t)) % every == 0
+        yaw = np.where(sent, math.pi / 2 - np.radians(h), np.nan)
+        dt_h = np.where(sent, every / rate_hz, np.nan)
+        dt_h[0] = 1000.0            # the first sentence after a silence: the whole error
+        hdt = (yaw, dt_h)
+    elif heading is not None:
         inc = math.radians(FIELD_INCLINATION_DEG)
         field = (np.array([math.cos(inc), 0.0, math.sin(inc)]) if heading == "magnetometer"
                  else np.array([1.0, 0.0, 0.0]))
         mag = np.einsum("nji,j->ni", R, field)
         if heading == "magnetometer":
             mag = mag + rng.normal(0.0, MAG_NOISE, mag.shape)
-    return {"t": t, "gyr": gyr, "acc": acc, "mag": mag, "R": R, "bias": bias}
+    return {"t": t, "gyr": gyr, "acc": acc, "mag": mag, "R": R, "bias": bias, "hdt": hdt}
 
 
 def _matrices(q: np.ndarray) -> np.ndarray:
@@ -116,9 +131,17 @@ def pointing(imu: dict, *, settle_s: float = 20.0, mirror: bool = False,
     ``"error_deg"`` (N,), ``"bias"`` (N, 3) rad/s ``}``.
     """
     t = imu["t"]
-    run = qfilter.reference if mirror else qfilter.run
-    q, b, _ = run(imu["gyr"], imu["acc"], imu["mag"], float(t[1] - t[0]), return_all=True,
-                  **params)
+    dt = float(t[1] - t[0])
+    if imu.get("hdt") is not None:      # the firmware's H1 loop: sea mode, qf_heading between
+        if mirror:
+            q, b, _ = qfilter.reference(imu["gyr"], imu["acc"], None, dt, hdt=imu["hdt"],
+                                        sea=True, return_all=True, **params)
+        else:
+            q, b, _ = qfilter.run_hdt(imu["gyr"], imu["acc"], dt, imu["hdt"], return_all=True,
+                                      **params)
+    else:
+        run = qfilter.reference if mirror else qfilter.run
+        q, b, _ = run(imu["gyr"], imu["acc"], imu["mag"], dt, return_all=True, **params)
     R_est = np.einsum("ij,njk->nik", _ENU_TO_NWU, _matrices(q))   # body -> NWU, the truth's
     d = sea_pointing.ship_target().direction()
     u = np.einsum("nji,j->ni", R_est, d)                          # body direction pointed at
