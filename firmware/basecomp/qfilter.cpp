@@ -332,9 +332,8 @@ __attribute__((noinline)) void qf_heading(QFilter* f, float yaw, float dt) {
   if (!(k < 1.0f) || f->init < QF_INIT_STEPS) {
     k = 1.0f;
   } else {  // the integral term: b -= (k e / QF_SEA_TAU_HDT_I) R^T z, the gyro's vertical bias
-    static const float Z[3] = {0.0f, 0.0f, 1.0f};  // (12 B of SRAM: smaller than the formula)
-    float v[3];
-    qrot(f->q + 1, -f->q[0], Z, v);  // R^T z
+    float v[3], z[3] = {0.0f, 0.0f, 1.0f};  // (on the stack: SRAM is short; smaller than
+    qrot(f->q + 1, -f->q[0], z, v);          // the formula) R^T z
     axpy3(f->b, v, -k * e * (1.0f / QF_SEA_TAU_HDT_I));
   }
   const float h = 0.5f * k * e, c = cosf(h), s = sinf(h);
