@@ -166,6 +166,17 @@ def _sea_rows() -> list[dict]:
                      "note": f"estimator only (servos perfect), 300 s after 20 s, RMS "
                              f"{r['rms_deg']:.2f} deg, gyro bias error RMS {b} deg/s "
                              "(1.4/-1.0/0.8 deg/s seeded), magnetometer heading, synthetic"})
+    # (issue 19) the firmware's H1 path: 10 Hz HDT sentences into qf_heading, sea mode (QF_SEA)
+    imu = qfilter_sea.sea_imu(motion, 320.0, compensated=True, heading="hdt", seed=6)
+    r = qfilter_sea.pointing(imu)
+    b = ", ".join(f"{x:.2f}" for x in r["bias_rms_dps"])
+    rows.append({"metric": "onboard estimate in beam, sea state 6, 15 m mast, lever arm "
+                           "compensated, gyrocompass (H1, sea mode)",
+                 "value": 100 * r["in_beam"], "unit": "%", "target": ">= 95 %",
+                 "pass": "PASS" if r["in_beam"] >= 0.95 else "FAIL",
+                 "note": f"estimator only (servos perfect), 300 s after 20 s, RMS "
+                         f"{r['rms_deg']:.2f} deg, gyro bias error RMS {b} deg/s, NMEA HDT "
+                         "10 Hz 0.1 deg noise, synthetic"})
     return rows
 
 
