@@ -37,13 +37,15 @@ void attitude_condition(const int16_t raw[N_CHANNELS], float out[N_CHANNELS]) {
 
 void attitude_condition_cal(const int16_t raw[N_CHANNELS], const Calibration* cal,
                             float out[N_CHANNELS]) {
-  static const float acc_gain[3] = {16400.0f, 16500.0f, 16600.0f};
-  static const float mag_gain[3] = {354.0f, 365.0f, 348.0f};
+  // the sketch's gains (Eq 5.1): 16400, 16500, 16600 = 16400 + 100 i, and the magnetometer's as
+  // integers (exact in float32); 18 B less SRAM than two float tables (the stack is short)
+  static const uint16_t mag_gain[3] = {354, 365, 348};
   float d[3];
   for (uint8_t i = 0; i < 3; i++) {
-    out[AX + i] = cal->acc_scale[i] * ((acc_counts(raw[AX + i]) - cal->acc_off[i]) / acc_gain[i]);
+    out[AX + i] =
+        cal->acc_scale[i] * ((acc_counts(raw[AX + i]) - cal->acc_off[i]) / (float)(16400 + 100 * i));
     out[GX + i] = (gyro_counts(raw[GX + i]) - cal->gyro_bias[i]) / GYRO_CPR;
-    d[i] = ((float)raw[MX + i] - cal->mag_off[i]) / mag_gain[i];
+    d[i] = ((float)raw[MX + i] - cal->mag_off[i]) / (float)mag_gain[i];
   }
   for (uint8_t i = 0; i < 3; i++) {
     const float* s = cal->soft + 3 * i;

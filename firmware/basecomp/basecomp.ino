@@ -71,6 +71,8 @@ static uint8_t g_cal_img[CAL_RECORD_LEN];     // calibration record being writte
 static uint8_t g_cal_next = CAL_RECORD_LEN;   // next byte of g_cal_img to write (LEN: idle)
 // (v3) loop iterations since the last valid HDT sentence, saturating at 254; 255: none yet
 static uint8_t g_hdt_age = 255;
+// (issue 19) onboard pointing: the servos' positions as servo_lead predicts them (us; 0 unknown)
+static uint16_t g_servo_pos[3];
 
 static void send_reply(const Command* cmd) {
   const uint8_t n = proto_execute(cmd, &g_proto, &g_tel, g_reply);
@@ -311,8 +313,10 @@ void loop() {
   if (g_proto.ob.active) {  // phase 5: onboard IK on this iteration's estimate (as F reports it)
     uint16_t us[3];
     if (pointing_step(&g_proto.ob, g_tel.roll, g_tel.pitch, g_tel.yaw,
-                      !(flags & FLAGS_SENSOR_FAULT), us))
+                      !(flags & FLAGS_SENSOR_FAULT), us)) {
+      servo_lead(g_servo_pos, us);  // (issue 19) the HS-422's deadband (servo_map.h)
       servo_set(us);
+    }
   }
 
   PHASE(PHASE_SERIAL);

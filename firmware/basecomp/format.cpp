@@ -1,4 +1,7 @@
 #include "size_opt.h"  // first: the size options (size_opt.h)
+// (issue 19) a function called from one place stays a function here: ~200 B smaller with the
+// IDE's flags (make -C firmware ide-size), room for onboard pointing's deadband lead
+#pragma GCC optimize("no-inline-functions-called-once")
 #include "format.h"
 
 uint8_t fmt_u32(char* out, uint32_t v) {

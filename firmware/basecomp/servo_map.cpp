@@ -29,3 +29,22 @@ uint16_t servo_pulse_us(int8_t joint) {
   if (pos > 180) pos = 180;
   return (uint16_t)arduino_map(pos, 0, 180, SERVO_MIN_US, SERVO_MAX_US);
 }
+
+__attribute__((noinline)) void servo_lead(uint16_t pos[3], uint16_t us[3]) {
+  const uint16_t h = SERVO_HALF_DEADBAND_US;
+  for (uint8_t i = 0; i < 3; i++) {
+    uint16_t x = us[i], p = pos[i];
+    if (!p) p = x;
+    if (x > p) {  // moving up: ahead by h; the servo drives to h below the pulse
+      x += h;
+      if (x > SERVO_MAX_US) x = SERVO_MAX_US;
+      if (x > p + h) p = x - h;
+    } else if (x < p) {  // moving down: likewise mirrored
+      x -= h;
+      if (x < SERVO_MIN_US) x = SERVO_MIN_US;
+      if (x + h < p) p = x + h;
+    }
+    pos[i] = p;
+    us[i] = x;
+  }
+}
