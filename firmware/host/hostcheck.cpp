@@ -422,6 +422,21 @@ static int run_eeprom() {
   return 0;
 }
 
+// (issue 19) servo_lead: lines "x0 x1 x2" (desired pulses, us) -> "c0 c1 c2 p0 p1 p2" (the
+// pulses sent and the servo positions servo_lead predicts), from an unknown position
+static int run_lead() {
+  uint16_t pos[3] = {0, 0, 0};
+  char line[256];
+  while (std::fgets(line, sizeof line, stdin)) {
+    unsigned a, b, c;
+    if (std::sscanf(line, "%u %u %u", &a, &b, &c) != 3) return 3;
+    uint16_t us[3] = {(uint16_t)a, (uint16_t)b, (uint16_t)c};
+    servo_lead(pos, us);
+    std::printf("%u %u %u %u %u %u\n", us[0], us[1], us[2], pos[0], pos[1], pos[2]);
+  }
+  return 0;
+}
+
 static int run_onboard() {
   Pointing ob;
   pointing_init(&ob);
@@ -458,6 +473,7 @@ int main(int argc, char** argv) {
   if (!std::strcmp(m, "estimator")) return run_estimator();
   if (!std::strcmp(m, "qfilter")) return run_qfilter();
   if (!std::strcmp(m, "lever")) return run_lever();
+  if (!std::strcmp(m, "lead")) return run_lead();
   if (!std::strcmp(m, "servo")) return run_servo();
   if (!std::strcmp(m, "fmt")) return run_fmt(arg);
   if (!std::strcmp(m, "clock")) return run_clock();
