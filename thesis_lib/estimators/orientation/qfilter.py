@@ -42,6 +42,15 @@ goes wrong with the thesis's three Euler-angle Kalman filters (notebook 10):
    does not make the undisturbed field look disturbed. The reference follows slow changes, and
    a field that stays different for ``t_newref`` s is adopted.
 
+5. **Sea mode** (issue 19, ``QF_SEA``; the firmware with the gyrocompass heading ``H1``,
+   :func:`run_hdt`, ``reference(hdt=..., sea=True)``): a ship never rests, and on a calm sea
+   the rest detector above took the slow wave motion near a roll's turning point for rest,
+   learned the ship's rate as gyro bias and then froze it with ``tau_bias``; so no rest
+   detection, the bias learned in motion with :data:`QF_SEA_TAU_BIAS`, the accelerometer's
+   :data:`QF_SEA_TAU_LP` and :data:`QF_SEA_TAU_ACC`, no magnetometer, and each gyrocompass
+   heading (``qf_heading``: a fraction ``dt / QF_TAU_HDT`` of the yaw error) with an integral
+   term, ``b ← b − (k e / QF_SEA_TAU_HDT_I) Rᵀ z``, that learns the bias about the vertical.
+
 Start-up: the first :data:`QF_INIT_STEPS` steps correct tilt and heading with gain 1 and take
 every field as the magnetometer reference (they converge in a few steps from any start but
 upside down).
