@@ -20,7 +20,7 @@ def _imu(sea_state: int, height_m: float, seconds: float, seed: int = 6) -> dict
 
 def test_sea_mode_c_matches_the_mirror_on_a_sea_vector() -> None:
     """Sea state 6, 15 m mast (compensated), 10 Hz HDT sentences between the 50 Hz steps."""
-    imu = _imu(6, 15.0, 16.0)
+    imu = _imu(6, 15.0, 36.0)                 # past QF_SEA_T_SETTLE: both halves of the mode
     qc, bc, fc = qfilter.run_hdt(imu["gyr"], imu["acc"], 0.02, imu["hdt"], return_all=True)
     qp, bp, fp = qfilter.reference(imu["gyr"], imu["acc"], None, 0.02, hdt=imu["hdt"],
                                    sea=True, return_all=True)

@@ -109,6 +109,12 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
   const uint8_t mag_flags = f->flags & (QF_FLAG_MAG_USED | QF_FLAG_MAG_REJECTED);
   f->flags = 0;
   if (!(an > 0.0f)) return;  // no accelerometer direction (all zero or NaN): hold
+  // sea mode: after QF_SEA_T_SETTLE s at sea its three time constants are QF_SEA_SLOW x longer
+  float ks = 1.0f;
+  if (sea) {
+    if (f->t_sea < QF_SEA_T_SETTLE) f->t_sea += dt;
+    else ks = 1.0f / QF_SEA_SLOW;
+  }
   // QFilter.init: bits 0-6 count the start-up steps (0 ... QF_INIT_STEPS - 1), then go round
   // QF_INIT_STEPS ... QF_INIT_STEPS + QF_BIAS_EVERY - 1; bit 7 (INIT_RESTED): a rest has
   // measured the bias. The bias work (section 5) runs once a round, the magnetometer's on the
@@ -176,7 +182,7 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
   float v[3];
   qrot(f->q + 1, f->q[0], a, v);
   const float kl =
-      starting ? 1.0f : gain(dt, sea ? 1.0f / QF_SEA_TAU_LP : 1.0f / P_(TAU_LP, tau_lp));
+      starting ? 1.0f : gain(dt, sea ? ks * (1.0f / QF_SEA_TAU_LP) : 1.0f / P_(TAU_LP, tau_lp));
   lowpass3(f->lp, v, kl);  // vectors, not directions
   f->motion += kl * (fabsf(dev) - f->motion);
   f->flags |= QF_FLAG_ACC_USED;
@@ -185,7 +191,8 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
   // eh = e / 2, half the correction's rotation vector e = k (lp x z) / |lp| (halving is exact
   // and saves the halving of section 6)
   const float kh = (starting ? 1.0f
-                              : gain(dtc, sea ? 1.0f / QF_SEA_TAU_ACC : 1.0f / P_(TAU_ACC, tau_acc))) *
+                              : gain(dtc, sea ? ks * (1.0f / QF_SEA_TAU_ACC)
+                                              : 1.0f / P_(TAU_ACC, tau_acc))) *
                    (0.5f * gate) / ((gate + f->motion + QF_EPS) * ln);  // acc_gate 0: gyro only
   float eh[3] = {kh * f->lp[1], -kh * f->lp[0], 0.0f};
 
@@ -213,7 +220,7 @@ __attribute__((noinline)) void qf_update(QFilter* f, const float g[3], const flo
       // powered up), then tau_bias
       // (each quotient a constant in the firmware; v is R^T e / 2)
       // (at sea QF_SEA_TAU_BIAS, whatever a rest measured before)
-      axpy3(f->b, v, sea ? -2.0f * QF_BIAS_EVERY / QF_SEA_TAU_BIAS
+      axpy3(f->b, v, sea ? ks * (-2.0f * QF_BIAS_EVERY / QF_SEA_TAU_BIAS)
                          : (f->init & INIT_RESTED) ? -2.0f * QF_BIAS_EVERY / P_(TAU_BIAS, tau_bias)
                                                    : -2.0f * QF_BIAS_EVERY / QF_BIAS_TAU0);
     }

@@ -103,6 +103,13 @@ struct QfParams {
 #define QF_SEA_TAU_ACC 3.0f     // s: sea mode's tilt correction time constant
 #define QF_SEA_TAU_BIAS 6.0f    // s: sea mode's bias time constant (corrections' integral)
 #define QF_SEA_TAU_HDT_I 10.0f  // s: integral time of the gyrocompass heading correction
+// The bias is unknown when a ship's antenna is switched on: the three time constants above are
+// short enough to learn it within seconds, and let the waves' heave and sway into the tilt and
+// the bias. After QF_SEA_T_SETTLE s at sea (QFilter.t_sea) they are QF_SEA_SLOW times longer
+// (sea state 6, 15 m, the estimate alone on the twin's words over 20-300 s: 93 % in the beam
+// without this step, 99.7 % with it).
+#define QF_SEA_T_SETTLE 30.0f  // s at sea before the time constants lengthen
+#define QF_SEA_SLOW 1.6f       // and by how much
 
 // Flags of the last update (QFilter.flags).
 #define QF_FLAG_ACC_USED 0x01
@@ -122,6 +129,7 @@ struct QFilter {
   float t_rest;        // s at rest so far
   float t_rej;         // s of continuous magnetometer rejection
   float h_mag;         // half the last step's heading correction (rad), held on bias steps
+  float t_sea;         // s in sea mode (QF_SEA), up to QF_SEA_T_SETTLE
   uint8_t init;        // bits 0-6: steps, to QF_INIT_STEPS (start-up: full-gain corrections),
                        // then round every QF_BIAS_EVERY (bias steps); bit 7: a rest has
                        // measured the bias (then tau_bias in motion)

@@ -11,6 +11,8 @@
 // Linker options (-mrelax) cannot be set from the source: `make` adds them, the IDE does not.
 #ifndef BASECOMP_SIZE_OPT_H
 #define BASECOMP_SIZE_OPT_H
+// (issue 19) "no-tree-dominator-opts": 134 B, the room of the onboard filter's sea-mode step
+// (qfilter.h QF_SEA_T_SETTLE); the stack's high-water mark moved by 4 B (tests/test_budget.py).
 #pragma GCC optimize("no-gcse", "no-tree-loop-optimize", "no-ivopts", "no-move-loop-invariants", \
-                     "no-split-wide-types")
+                     "no-split-wide-types", "no-tree-dominator-opts")
 #endif

@@ -87,7 +87,7 @@ __all__ = ["PARAM_NAMES", "DEFAULTS", "CONSTANTS", "QF_INIT_STEPS", "QF_REST_MAX
            "FLAG_MAG_USED", "FLAG_REST", "FLAG_MAG_REJECTED", "OnboardLibraryError",
            "library_path", "library", "run", "reference", "read_header", "MAKE_COMMAND",
            "QF_TAU_HDT", "heading_step", "heading_step_c", "QF_SEA", "QF_SEA_TAU_LP", "QF_SEA_TAU_ACC",
-           "QF_SEA_TAU_BIAS", "QF_SEA_TAU_HDT_I", "run_hdt"]
+           "QF_SEA_TAU_BIAS", "QF_SEA_TAU_HDT_I", "QF_SEA_T_SETTLE", "QF_SEA_SLOW", "run_hdt"]
 
 SOURCE = FIRMWARE / "basecomp" / "qfilter.cpp"
 HEADER = FIRMWARE / "basecomp" / "qfilter.h"
@@ -314,8 +314,7 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, hdt=None, sea: b
     hdt_yaw, hdt_dt = _hdt_inputs(hdt, g.shape[0])
     if sea and m is not None:
         raise ValueError("reference: sea mode (H1) takes no magnetometer: pass mag=None")
-    tau_lp = QF_SEA_TAU_LP if sea else p["tau_lp"]
-    tau_acc = QF_SEA_TAU_ACC if sea else p["tau_acc"]
+    t_sea = 0.0                     # s in sea mode: its time constants' step
     n = g.shape[0]
     out = np.empty((n, 4))
     bias_out = np.empty((n, 3))
@@ -340,6 +339,13 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, hdt=None, sea: b
         an = float(np.linalg.norm(a[k]))
         fl = 0
         if an > 0:
+            if sea:                 # after QF_SEA_T_SETTLE s, QF_SEA_SLOW x longer
+                slow = QF_SEA_SLOW if t_sea >= QF_SEA_T_SETTLE else 1.0
+                t_sea += step if t_sea < QF_SEA_T_SETTLE else 0.0
+                tau_lp, tau_acc = slow * QF_SEA_TAU_LP, slow * QF_SEA_TAU_ACC
+                tau_bias_sea = slow * QF_SEA_TAU_BIAS
+            else:
+                tau_lp, tau_acc = p["tau_lp"], p["tau_acc"]
             starting = steps < QF_INIT_STEPS
             steps += 1
 
@@ -388,7 +394,7 @@ def reference(gyr, acc_g, mag, dt, *, return_all: bool = False, hdt=None, sea: b
                 elif w_rate < QF_BIAS_MAX_RATE:
                     # in motion: the integral of the corrections, e = -R db dt, with the time
                     # constant QF_BIAS_TAU0 until a rest has measured the bias, then tau_bias
-                    tau = QF_SEA_TAU_BIAS if sea else p["tau_bias"] if rested else QF_BIAS_TAU0
+                    tau = tau_bias_sea if sea else p["tau_bias"] if rested else QF_BIAS_TAU0
                     b = b - QF_BIAS_EVERY / tau * quat.rotate(quat.conjugate(q), e)
                 g_sum = np.zeros(3)
             elif m is not None:
@@ -491,6 +497,10 @@ QF_SEA_TAU_ACC = CONSTANTS["QF_SEA_TAU_ACC"]
 QF_SEA_TAU_BIAS = CONSTANTS["QF_SEA_TAU_BIAS"]
 """s: the bias's time constant in motion in sea mode (there is no rest at sea)."""
 QF_SEA_TAU_HDT_I = CONSTANTS["QF_SEA_TAU_HDT_I"]
+QF_SEA_T_SETTLE = CONSTANTS["QF_SEA_T_SETTLE"]
+"""s at sea after which sea mode's three time constants are :data:`QF_SEA_SLOW` times longer."""
+QF_SEA_SLOW = CONSTANTS["QF_SEA_SLOW"]
+"""How much longer they are then (the bias has been learned; the waves are kept out)."""
 """s: integral time of the gyrocompass heading correction (the gyro's vertical bias)."""
 
 
