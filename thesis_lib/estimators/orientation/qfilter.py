@@ -47,7 +47,9 @@ goes wrong with the thesis's three Euler-angle Kalman filters (notebook 10):
    the rest detector above took the slow wave motion near a roll's turning point for rest,
    learned the ship's rate as gyro bias and then froze it with ``tau_bias``; so no rest
    detection, the bias learned in motion with :data:`QF_SEA_TAU_BIAS`, the accelerometer's
-   :data:`QF_SEA_TAU_LP` and :data:`QF_SEA_TAU_ACC`, no magnetometer, and each gyrocompass
+   :data:`QF_SEA_TAU_LP` and :data:`QF_SEA_TAU_ACC` (all three :data:`QF_SEA_SLOW` times
+   longer after :data:`QF_SEA_T_SETTLE` s at sea: fast to learn the bias at switch-on, then
+   slower to keep the waves' heave and sway out), no magnetometer, and each gyrocompass
    heading (``qf_heading``: a fraction ``dt / QF_TAU_HDT`` of the yaw error) with an integral
    term, ``b ← b − (k e / QF_SEA_TAU_HDT_I) Rᵀ z``, that learns the bias about the vertical.
 
