@@ -36,7 +36,7 @@
 //
 // Inputs: gyro in rad/s, accelerometer in g (1 g = 1; any unit scaled so that gravity is 1),
 // magnetometer in any unit, dt in s. AVR cost (make bench, BROAD 02 replayed on the emulated
-// UNO): mean 40 580, max 45 400 cycles per update (target 48 000). One implementation: the
+// UNO): mean 40 660, max 45 360 cycles per update (target 48 000). One implementation: the
 // firmware builds it with the parameters as compile-time constants (QF_DEFAULT_*); the host
 // shared library
 // (make -C firmware qfilter-lib, QF_RUNTIME_PARAMS) takes a QfParams struct. Every number
