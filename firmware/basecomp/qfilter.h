@@ -36,7 +36,7 @@
 //
 // Inputs: gyro in rad/s, accelerometer in g (1 g = 1; any unit scaled so that gravity is 1),
 // magnetometer in any unit, dt in s. AVR cost (make bench, BROAD 02 replayed on the emulated
-// UNO): mean 41 800, max 46 800 cycles per update (target 48 000). One implementation: the
+// UNO): mean 40 660, max 45 360 cycles per update (target 48 000). One implementation: the
 // firmware builds it with the parameters as compile-time constants (QF_DEFAULT_*); the host
 // shared library
 // (make -C firmware qfilter-lib, QF_RUNTIME_PARAMS) takes a QfParams struct. Every number
@@ -85,6 +85,32 @@ struct QfParams {
 #define QF_BIAS_TAU0 10.0f        // s: the bias's time constant in motion until a rest
 #define QF_EPS 1.0e-6f           // g: keeps acc_gate / (acc_gate + motion) finite at 0 / 0
 
+// (issue 19) Sea mode: qf_update's mag_ok argument carries QF_SEA (bit 1) when the heading
+// comes from the ship's gyrocompass (protocol 3 H1, qf_heading); then the magnetometer is not
+// used, and, because a ship never rests:
+//  * no rest detection. On a calm sea (sea state 2) the default detector fired on the wave
+//    motion (the gyro within rest_gyr and the accelerometer within rest_acc of a spell's start
+//    for tau_rest near a roll's turning points): the bias followed the gyro's mean over such
+//    a spell, the ship's rate included, and the first "rest" switched the bias to tau_bias
+//    (100 s) half-learned -- a steady tilt error of 1-2 deg (the twin, sea state 2, 0 m);
+//  * the bias is learned in motion from the corrections with QF_SEA_TAU_BIAS, and its
+//    vertical part from the gyrocompass heading (qf_heading's integral term, QF_SEA_TAU_HDT_I);
+//  * the accelerometer's low-pass and correction take QF_SEA_TAU_LP and QF_SEA_TAU_ACC.
+// Chosen on the emulated GY-87's own words (sea states 2, 4, 6 at 0 and 15 m, datasheet
+// sensors: the words the firmware read, replayed through this code; PROTOCOL.md "H").
+#define QF_SEA 0x02
+#define QF_SEA_TAU_LP 1.0f      // s: sea mode's earth-frame specific-force low-pass
+#define QF_SEA_TAU_ACC 3.0f     // s: sea mode's tilt correction time constant
+#define QF_SEA_TAU_BIAS 6.0f    // s: sea mode's bias time constant (corrections' integral)
+#define QF_SEA_TAU_HDT_I 10.0f  // s: integral time of the gyrocompass heading correction
+// The bias is unknown when a ship's antenna is switched on: the three time constants above are
+// short enough to learn it within seconds, and let the waves' heave and sway into the tilt and
+// the bias. After QF_SEA_T_SETTLE s at sea (QFilter.t_sea) they are QF_SEA_SLOW times longer
+// (sea state 6, 15 m, the estimate alone on the twin's words over 20-300 s: 93 % in the beam
+// without this step, 99.7 % with it).
+#define QF_SEA_T_SETTLE 30.0f  // s at sea before the time constants lengthen
+#define QF_SEA_SLOW 1.6f       // and by how much
+
 // Flags of the last update (QFilter.flags).
 #define QF_FLAG_ACC_USED 0x01
 #define QF_FLAG_MAG_USED 0x02
@@ -103,6 +129,7 @@ struct QFilter {
   float t_rest;        // s at rest so far
   float t_rej;         // s of continuous magnetometer rejection
   float h_mag;         // half the last step's heading correction (rad), held on bias steps
+  float t_sea;         // s in sea mode (QF_SEA), up to QF_SEA_T_SETTLE
   uint8_t init;        // bits 0-6: steps, to QF_INIT_STEPS (start-up: full-gain corrections),
                        // then round every QF_BIAS_EVERY (bias steps); bit 7: a rest has
                        // measured the bias (then tau_bias in motion)
@@ -116,6 +143,8 @@ struct QFilter {
 #endif
 
 void qf_init(QFilter* f);
+// out = a x b (out must not be a or b); shared with lever_arm.cpp (flash).
+void qf_cross(const float a[3], const float b[3], float out[3]);
 // One step: gyro g (rad/s), accelerometer a (g), magnetometer m (any unit, ignored when
 // mag_ok == 0), step dt (s). A sample with |a| = 0 (or NaN) changes nothing.
 void qf_update(QFilter* f, const float g[3], const float a[3], const float m[3], uint8_t mag_ok,
@@ -131,20 +160,28 @@ extern "C" {
 int qf_run(const QfParams* p, int n, const double* gyr, const double* acc, const double* mag,
            double dt, const double* dts, double* quat_out, double* bias_out, uint8_t* flags_out);
 int qf_sizeof_state(void);
+// (issue 19) the firmware's H1 loop over n samples: before step k, when hdt_yaw[k] is finite,
+// qf_heading(hdt_yaw[k] (ENU yaw, rad), hdt_dt[k]); each step qf_update with mag_ok =
+// mode & QF_SEA (QF_SEA: the firmware's H1; 0: the default mode without magnetometer).
+// Outputs as qf_run. Returns 0, or -1 on a NULL argument.
+int qf_run_hdt(const QfParams* p, int n, const double* gyr, const double* acc, double dt,
+               const double* hdt_yaw, const double* hdt_dt, int mode, double* quat_out,
+               double* bias_out, uint8_t* flags_out);
 }
 #endif
 
 // ---- (issue 19, protocol 3 H1) heading from the ship's gyrocompass ----------------------
-// With H1 the loop runs qf_update with mag_ok = 0 and, for each valid NMEA HDT sentence,
+// With H1 the loop runs qf_update with mag_ok = QF_SEA (sea mode, above) and, for each valid NMEA HDT sentence,
 // qf_heading: a rotation about the earth's vertical that takes the fraction min(1, dt /
 // QF_TAU_HDT) of the way from the filter's yaw to the given one (the whole way during
 // start-up, QF_INIT_STEPS, and after a silence of QF_TAU_HDT or longer). Mirrored by
 // thesis_lib.estimators.orientation.qfilter.heading_step.
-// The correction is proportional only: the gyro bias about the vertical, which nothing else
-// observes with the magnetometer off, leaves a steady yaw lag of bias x QF_TAU_HDT. With 2 s
-// the twin's 0.8 deg/s z bias lagged 1.6 deg and the dish left its beam (sea state 4, 15 m:
-// 14 % in beam); a gyrocompass is accurate (0.1 deg at 10 Hz), so the time constant is short:
-// lag 0.2 deg, the sentence noise passed ~0.05 deg (sea state 4, 15 m: 61 % in beam).
+// A proportional correction alone leaves a steady yaw lag of bias x QF_TAU_HDT from the gyro
+// bias about the vertical, which nothing else observes with the magnetometer off (with 2 s
+// the twin's 0.8 deg/s z bias lagged 1.6 deg); a gyrocompass is accurate (0.1 deg at 10 Hz),
+// so the time constant is short (lag 0.2 deg, the sentence noise passed ~0.05 deg), and an
+// integral term learns that bias: b -= (k e / QF_SEA_TAU_HDT_I) R^T z for each sentence with
+// k = dt / QF_TAU_HDT < 1 (not during start-up or after a silence).
 #define QF_TAU_HDT 0.25f  // s: time constant of the gyrocompass heading correction
 // yaw: ENU yaw (rad, x east: pi/2 - the true heading); dt: s since the previous sentence.
 void qf_heading(QFilter* f, float yaw, float dt);
