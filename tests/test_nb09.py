@@ -131,10 +131,15 @@ def test_lever_arm_conclusions_match_the_precomputed_table():
     assert _number(r"\(at most ([0-9]+) % in the beam\)") == round(max(env))
     sea_ob = [rows[("onboard", c, h, "onboard", "magnetometer")] for c in (4, 6)
               for h in (0.0, 5.0, 15.0)]
-    assert _number(r"at every height \(([0-9]+) % in the beam") == round(
-        100 * max(r["in_beam"] for r in sea_ob))
-    assert _number(r"on sea states 4 and 6, about ([0-9]+)° RMS") == round(
-        min(r["rms_deg"] for r in sea_ob))
+    flat = " ".join(md.split())
+    m = re.search(r"on sea states 4 and 6 it is in the beam ([0-9]+)–([0-9]+) % of the time at "
+                  r"every height \(([0-9]+) % in the beam at best, ([0-9.]+)–([0-9.]+)° RMS\)", flat)
+    assert m, "section 8 no longer quotes the onboard filter with the magnetometer"
+    beam = [100 * r["in_beam"] for r in sea_ob]
+    assert [int(m.group(i)) for i in (1, 2, 3)] == [round(min(beam)), round(max(beam)),
+                                                     round(max(beam))]
+    assert [float(m.group(i)) for i in (4, 5)] == [round(min(r["rms_deg"] for r in sea_ob), 2),
+                                                   round(max(r["rms_deg"] for r in sea_ob), 2)]
     # (issue 19) the gyrocompass rows: onboard pointing, the heading from NMEA HDT (H1)
     m = re.search(r"With the gyrocompass heading \(`H1`\) sea state 6 at 15 m is in the beam "
                   r"([0-9]+) % of the time with the thesis's filters \(([0-9.]+)° RMS\) and "
@@ -144,3 +149,23 @@ def test_lever_arm_conclusions_match_the_precomputed_table():
         r = rows[("onboard", 6, 15.0, e, "gyrocompass")]
         assert int(m.group(k)) == round(100 * r["in_beam"])
         assert float(m.group(k + 1)) == round(r["rms_deg"], 2)
+
+
+@pytest.mark.slow
+def test_the_cold_start_claim():
+    """Section 8 and ``nb09.FULL_6DOF_SETTLE_S``: counted from 10 s after switch-on instead of
+    30 s, sea state 6 at 15 m with the gyrocompass (onboard pointing, onboard filter) is the
+    quoted share in the beam — below the target, which the committed row (after 30 s) meets.
+    One lockstep run of the emulated prototype (about 6 s)."""
+    flat = " ".join(_markdown().split())
+    m = re.search(r"counted from ([0-9]+) s after switch-on the same row is ([0-9]+) % in the beam",
+                  flat)
+    assert m, "section 8 no longer quotes the cold start"
+    settle, quoted = float(m.group(1)), int(m.group(2))
+    assert f"40 s per run after {nb09.FULL_6DOF_SETTLE_S:.0f} s of settling" in flat
+    assert settle < nb09.FULL_6DOF_SETTLE_S
+    r = sea_pointing.run_row(6, "onboard", mount_height_m=15.0, estimator="onboard",
+                             duration_s=nb09.FULL_6DOF_DURATION_S, seed=2016, settle_s=settle,
+                             heading="gyrocompass")
+    assert round(100 * r["in_beam"]) == quoted
+    assert r["in_beam"] < 0.95

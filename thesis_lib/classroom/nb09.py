@@ -162,8 +162,12 @@ FULL_6DOF_DURATION_S = 40.0
 2 processes; after :data:`FULL_6DOF_SETTLE_S` of settling): short, so that ``make
 reproduce`` stays within its time (sea state 6's 12 s waves give ~3 periods per run: treat
 the percentages as ±10 points)."""
-FULL_6DOF_SETTLE_S = 10.0
-"""Seconds of settling before each run's statistics in the full six-degree-of-freedom table."""
+FULL_6DOF_SETTLE_S = 30.0
+"""Seconds of settling before each run's statistics in the full six-degree-of-freedom table:
+the start-up of a stabilised antenna. The onboard filter's sea mode learns the gyro bias from a
+cold start on a moving ship and switches to its slow time constants after ``QF_SEA_T_SETTLE``
+(30 s, ``firmware/basecomp/qfilter.h``); with 10 s the sea-state-6 rows measure that
+transient (89 % in the beam at 15 m with the gyrocompass, against 100 % after 30 s)."""
 
 
 def lever_arm_table(full: bool) -> tuple[list[dict], str]:
