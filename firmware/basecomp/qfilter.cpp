@@ -303,6 +303,15 @@ void qf_euler(const QFilter* f, float* roll, float* pitch, float* yaw) {
 #ifdef QF_RUNTIME_PARAMS
 extern "C" int qf_sizeof_state(void) { return (int)sizeof(QFilter); }
 
+// step k's outputs of the host runs (qf_run, qf_run_hdt): the quaternion, bias and flags
+static void qf_store(const QFilter& f, int k, double* quat_out, double* bias_out,
+                     uint8_t* flags_out) {
+  for (int i = 0; i < 4; i++) quat_out[4 * k + i] = (double)f.q[i];
+  if (bias_out)
+    for (int i = 0; i < 3; i++) bias_out[3 * k + i] = (double)f.b[i];
+  if (flags_out) flags_out[k] = f.flags;
+}
+
 extern "C" int qf_run(const QfParams* p, int n, const double* gyr, const double* acc,
                       const double* mag, double dt, const double* dts, double* quat_out,
                       double* bias_out, uint8_t* flags_out) {
@@ -317,10 +326,7 @@ extern "C" int qf_run(const QfParams* p, int n, const double* gyr, const double*
       m[i] = mag ? (float)mag[3 * k + i] : 0.0f;
     }
     qf_update(&f, g, a, m, mag ? 1 : 0, dts ? (float)dts[k] : (float)dt, p);
-    for (int i = 0; i < 4; i++) quat_out[4 * k + i] = (double)f.q[i];
-    if (bias_out)
-      for (int i = 0; i < 3; i++) bias_out[3 * k + i] = (double)f.b[i];
-    if (flags_out) flags_out[k] = f.flags;
+    qf_store(f, k, quat_out, bias_out, flags_out);
   }
   return 0;
 }
@@ -382,10 +388,7 @@ extern "C" int qf_run_hdt(const QfParams* p, int n, const double* gyr, const dou
       a[i] = (float)acc[3 * k + i];
     }
     qf_update(&f, g, a, m, (uint8_t)(mode & QF_SEA), (float)dt, p);
-    for (int i = 0; i < 4; i++) quat_out[4 * k + i] = (double)f.q[i];
-    if (bias_out)
-      for (int i = 0; i < 3; i++) bias_out[3 * k + i] = (double)f.b[i];
-    if (flags_out) flags_out[k] = f.flags;
+    qf_store(f, k, quat_out, bias_out, flags_out);
   }
   return 0;
 }

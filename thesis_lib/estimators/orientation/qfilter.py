@@ -246,6 +246,20 @@ def _inputs(gyr, acc_g, mag, dt):
     return g, a, m, d, dts
 
 
+def _outputs(n: int, return_all: bool):
+    """The C runs' output arrays: quaternions (N, 4), and with ``return_all`` biases and flags."""
+    return (np.empty((n, 4)), np.empty((n, 3)) if return_all else None,
+            np.empty(n, np.uint8) if return_all else None)
+
+
+def _dptr(x):
+    return None if x is None else x.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
+
+
+def _u8ptr(x):
+    return None if x is None else x.ctypes.data_as(ctypes.POINTER(ctypes.c_uint8))
+
+
 def run(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
     """Run the C estimator (host build of the firmware's ``qfilter.cpp``) over a recording.
 
@@ -272,18 +286,11 @@ def run(gyr, acc_g, mag, dt, *, return_all: bool = False, **params):
     p = _params(params)
     g, a, m, d, dts = _inputs(gyr, acc_g, mag, dt)
     lib = library()
-    n = g.shape[0]
-    q = np.empty((n, 4))
-    bias = np.empty((n, 3)) if return_all else None
-    flags = np.empty(n, np.uint8) if return_all else None
-    dp = ctypes.POINTER(ctypes.c_double)
-
-    def ptr(x):
-        return None if x is None else x.ctypes.data_as(dp)
-
+    q, bias, flags = _outputs(g.shape[0], return_all)
+    n, ptr = g.shape[0], _dptr
     rc = lib.qf_run(ctypes.byref(_Params(**p)), n, ptr(g), ptr(a), ptr(m),
                     float(d) if dts is None else 0.0, ptr(dts), ptr(q), ptr(bias),
-                    None if flags is None else flags.ctypes.data_as(ctypes.POINTER(ctypes.c_uint8)))
+                    _u8ptr(flags))
     if rc != 0:
         raise RuntimeError(f"qf_run returned {rc}")
     return (q, bias, flags) if return_all else q
@@ -555,19 +562,12 @@ def run_hdt(gyr, acc_g, dt: float, hdt, *, sea: bool = True, return_all: bool = 
         raise ValueError("run_hdt: dt must be one step (the firmware's 50 Hz loop)")
     yaw, hdt_dt = _hdt_inputs(hdt, g.shape[0])
     lib = library()
-    n = g.shape[0]
-    q = np.empty((n, 4))
-    bias = np.empty((n, 3)) if return_all else None
-    flags = np.empty(n, np.uint8) if return_all else None
-    dp = ctypes.POINTER(ctypes.c_double)
-
-    def ptr(x):
-        return None if x is None else x.ctypes.data_as(dp)
-
+    q, bias, flags = _outputs(g.shape[0], return_all)
+    n, ptr = g.shape[0], _dptr
     lib.qf_run_hdt.restype = ctypes.c_int
     rc = lib.qf_run_hdt(ctypes.byref(_Params(**p)), n, ptr(g), ptr(a), ctypes.c_double(float(d)),
                         ptr(yaw), ptr(hdt_dt), QF_SEA if sea else 0, ptr(q), ptr(bias),
-                        None if flags is None else flags.ctypes.data_as(ctypes.POINTER(ctypes.c_uint8)))
+                        _u8ptr(flags))
     if rc != 0:
         raise RuntimeError(f"qf_run_hdt returned {rc}")
     return (q, bias, flags) if return_all else q
