@@ -62,9 +62,9 @@ web: setup firmware $(WEB_STAMP)
 # One cell may take this long (the full sea table of notebook 09 took ~13 min on a loaded machine).
 # tools/run_notebooks.py executes through tools/nbexec.py: plain nbclient/nbconvert stalled on a
 # missed zmq wake-up (the kernel's reply unread in the client's socket), see there.
-# Notebook 09's two sea tables are its long cells: the rest table (10 runs of 600 s) took 7 min
-# and the six-degree-of-freedom grid (76 runs of 40 s after 30 s) 5.5 min on a loaded 2-core
-# machine; the timeout leaves room for a slow one.
+# Notebook 09's two sea tables are its long cells: the rest table (10 runs of 600 s) took 5.3 min
+# and the six-degree-of-freedom grid (76 runs of 40 s after 30 s) 3.3 min on an idle 2-core
+# machine (the whole command 16.4 min from a fresh clone); the timeout leaves room for a slow one.
 CELL_TIMEOUT ?= 2400
 reproduce: setup firmware web
 	mkdir -p figures build/notebooks
