@@ -27,9 +27,9 @@ void attitude_condition(const int16_t raw[N_CHANNELS], float out[N_CHANNELS]) {
   out[AX] = ((float)raw[AX] - 200.0f / ACC_K) / (16400.0f / ACC_K);
   out[AY] = ((float)raw[AY] - 200.0f / ACC_K) / (16500.0f / ACC_K);
   out[AZ] = ((float)raw[AZ] + 800.0f / ACC_K) / (16600.0f / ACC_K);
-  out[GX] = (float)raw[GX] / (GYRO_CPR / GYRO_K);
-  out[GY] = (float)raw[GY] / (GYRO_CPR / GYRO_K);
-  out[GZ] = (float)raw[GZ] / (GYRO_CPR / GYRO_K);
+  out[GX] = (float)raw[GX] * (GYRO_K / GYRO_CPR);
+  out[GY] = (float)raw[GY] * (GYRO_K / GYRO_CPR);
+  out[GZ] = (float)raw[GZ] * (GYRO_K / GYRO_CPR);
   out[MX] = ((float)raw[MX] + 390.0f) / 354.0f;
   out[MY] = ((float)raw[MY] - 302.0f) / 365.0f;
   out[MZ] = ((float)raw[MZ] + 302.0f) / 348.0f;
@@ -44,7 +44,9 @@ void attitude_condition_cal(const int16_t raw[N_CHANNELS], const Calibration* ca
   for (uint8_t i = 0; i < 3; i++) {
     out[AX + i] =
         cal->acc_scale[i] * ((acc_counts(raw[AX + i]) - cal->acc_off[i]) / (float)(16400 + 100 * i));
-    out[GX + i] = (gyro_counts(raw[GX + i]) - cal->gyro_bias[i]) / GYRO_CPR;
+    // times the float32 reciprocal (folded by the compiler): three divisions fewer per loop
+    // (~1 000 cycles); the Python mirror multiplies by the same float32
+    out[GX + i] = (gyro_counts(raw[GX + i]) - cal->gyro_bias[i]) * (1.0f / GYRO_CPR);
     d[i] = ((float)raw[MX + i] - cal->mag_off[i]) / (float)mag_gain[i];
   }
   for (uint8_t i = 0; i < 3; i++) {

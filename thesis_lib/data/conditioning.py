@@ -522,7 +522,8 @@ def condition_calibrated(raw: Any, cal: BoardCalibration = THESIS_BOARD) -> np.n
     ag, mg = np.array(SKETCH_ACC_GAIN, f), np.array(SKETCH_MAG_GAIN, f)
     off, sc = np.array(cal.acc_offset, f), np.array(cal.acc_scale, f)
     out[:, 0:3] = sc * ((r[:, 0:3] - off) / ag)
-    out[:, 3:6] = (r[:, 3:6] - np.array(cal.gyro_bias, f)) / f(FIRMWARE_GYR_GAIN)
+    # times the float32 reciprocal, as attitude.cpp (its compiler folds 1.0f / GYRO_CPR)
+    out[:, 3:6] = (r[:, 3:6] - np.array(cal.gyro_bias, f)) * (f(1.0) / f(FIRMWARE_GYR_GAIN))
     d = (r[:, 6:9] - np.array(cal.mag_offset, f)) / mg
     s = cal.soft_matrix.astype(f)
     for i in range(3):
