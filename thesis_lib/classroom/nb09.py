@@ -167,7 +167,7 @@ FULL_6DOF_SETTLE_S = 30.0
 the start-up of a stabilised antenna. The onboard filter's sea mode learns the gyro bias from a
 cold start on a moving ship and switches to its slow time constants after ``QF_SEA_T_SETTLE``
 (30 s, ``firmware/basecomp/qfilter.h``); with 10 s the sea-state-6 rows measure that
-transient (89 % in the beam at 15 m with the gyrocompass, against 100 % after 30 s)."""
+transient (90 % in the beam at 15 m with the gyrocompass, against 100 % after 30 s)."""
 
 
 def lever_arm_table(full: bool) -> tuple[list[dict], str]:
