@@ -35,7 +35,6 @@ import math
 import numpy as np
 
 from thesis_lib.core import angles, hardware
-from thesis_lib.data.sea import G as STANDARD_GRAVITY
 from thesis_lib.estimators.orientation import qfilter, quat
 from thesis_lib.studies import sea_pointing
 
@@ -92,7 +91,7 @@ def sea_imu(motion, duration_s: float, *, rate_hz: float = 50.0,
                                 (len(t), 3)), axis=0)
     bias = np.radians(np.asarray(bias_dps, dtype=float)) + walk
     gyr = w + bias + rng.normal(0.0, math.radians(GYRO_ND_DPS) * math.sqrt(GYRO_BW_HZ), w.shape)
-    acc = f / STANDARD_GRAVITY + rng.normal(0.0, ACC_ND_G * math.sqrt(ACC_BW_HZ), f.shape)
+    acc = f / hardware.STANDARD_GRAVITY + rng.normal(0.0, ACC_ND_G * math.sqrt(ACC_BW_HZ), f.shape)
     mag = hdt = None
     if heading == "hdt":            # sentences every rate_hz / HDT_HZ steps, before the step
         every = max(1, int(round(rate_hz / HDT_HZ)))

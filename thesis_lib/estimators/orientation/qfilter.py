@@ -473,12 +473,7 @@ def heading_step(q, yaw_enu: float, dt: float, starting: bool = False) -> np.nda
     (4,) ndarray
         The corrected quaternion.
     """
-    q = np.asarray(q, dtype=float)
-    yaw_now = float(quat.to_zyx(q)[2])
-    e = math.remainder(yaw_enu - yaw_now, 2 * math.pi)
-    k = 1.0 if (starting or not dt / QF_TAU_HDT < 1) else dt / QF_TAU_HDT
-    h = k * e / 2
-    return quat.multiply(np.array([math.cos(h), 0.0, 0.0, math.sin(h)]), q)
+    return _heading(np.asarray(q, dtype=float), np.zeros(3), yaw_enu, dt, starting)[0]
 
 
 def heading_step_c(q, lp, init_steps: int, yaw_enu: float, dt: float):
@@ -506,11 +501,11 @@ QF_SEA_TAU_ACC = CONSTANTS["QF_SEA_TAU_ACC"]
 QF_SEA_TAU_BIAS = CONSTANTS["QF_SEA_TAU_BIAS"]
 """s: the bias's time constant in motion in sea mode (there is no rest at sea)."""
 QF_SEA_TAU_HDT_I = CONSTANTS["QF_SEA_TAU_HDT_I"]
+"""s: integral time of the gyrocompass heading correction (the gyro's vertical bias)."""
 QF_SEA_T_SETTLE = CONSTANTS["QF_SEA_T_SETTLE"]
 """s at sea after which sea mode's three time constants are :data:`QF_SEA_SLOW` times longer."""
 QF_SEA_SLOW = CONSTANTS["QF_SEA_SLOW"]
 """How much longer they are then (the bias has been learned; the waves are kept out)."""
-"""s: integral time of the gyrocompass heading correction (the gyro's vertical bias)."""
 
 
 def _hdt_inputs(hdt, n: int):
@@ -527,7 +522,8 @@ def _hdt_inputs(hdt, n: int):
 
 
 def _heading(q, b, yaw_enu: float, dt: float, starting: bool):
-    """qf_heading with its integral term: ``(q, b)`` after one gyrocompass sentence."""
+    """qf_heading with its integral term: ``(q, b)`` after one gyrocompass sentence (the one
+    mirror of it: :func:`heading_step` is its quaternion)."""
     yaw_now = float(quat.to_zyx(q)[2])
     e = math.remainder(yaw_enu - yaw_now, 2 * math.pi)
     full = starting or not dt / QF_TAU_HDT < 1
