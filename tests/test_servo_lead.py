@@ -10,21 +10,16 @@ import numpy as np
 import pytest
 
 from thesis_lib.core import hardware
-from thesis_lib.paths import FIRMWARE
 
-HOSTCHECK = FIRMWARE / "build" / "host" / "hostcheck"
 HALF = hardware.SERVO["deadband_us"] / 2          # 4 us: the servo law's one definition
 LO, HI = hardware.SERVO["min_us"], hardware.SERVO["max_us"]
 
 
 @pytest.fixture(scope="module")
-def lead():
-    subprocess.run(["make", "-s", "-C", str(FIRMWARE), "host"], check=True, capture_output=True,
-                   timeout=300)
-
+def lead(hostcheck):
     def run(desired: np.ndarray) -> np.ndarray:
         data = "".join(f"{a} {b} {c}\n" for a, b, c in desired.astype(int))
-        out = subprocess.run([str(HOSTCHECK), "lead"], input=data.encode(), check=True,
+        out = subprocess.run([str(hostcheck), "lead"], input=data.encode(), check=True,
                              capture_output=True, timeout=60).stdout.decode()
         return np.array([line.split() for line in out.splitlines()], dtype=int)
     return run

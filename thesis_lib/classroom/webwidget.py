@@ -30,6 +30,7 @@ from pathlib import Path
 import anywidget
 import traitlets
 
+from thesis_lib.devices.twin.harness import check_gyrocompass
 from thesis_lib.paths import ROOT
 
 __all__ = ["BUNDLE", "FAULTS", "SENSORS", "PrototypeWidget", "bundle_path", "live_prototype"]
@@ -129,10 +130,7 @@ class PrototypeWidget(anywidget.AnyWidget):
         if not hz:
             self.send({"type": "gyrocompass", "hz": 0})
             return
-        if not (0 < hz <= 50 and math.isfinite(noise_deg) and noise_deg >= 0
-                and math.isfinite(bias_deg)):
-            raise ValueError(f"gyrocompass: need 0 < hz <= 50, noise_deg >= 0 and a finite "
-                             f"bias_deg, got {hz!r}, {noise_deg!r}, {bias_deg!r}")
+        check_gyrocompass(hz, noise_deg, bias_deg)
         self.send({"type": "gyrocompass", "hz": float(hz), "noise": float(noise_deg),
                    "bias": float(bias_deg)})
 

@@ -88,7 +88,8 @@ from thesis_lib.devices.twin.logs import Profile, ServoEvent, TruthLog, read_tru
 __all__ = ["TWIN_BIN", "DEFAULT_ELF", "OPTIBOOT_HEX", "RAM_START", "STACK_MIN_FREE", "PHASES",
            "BYTE_S_SIM", "BYTE_S_REAL", "F_CPU", "TwinError", "Twin", "build", "find_firmware",
            "static_data_end", "joint_from_width", "hs422_speed_dps", "SERVO_MIN_US", "SERVO_MAX_US",
-           "SERVO_TAU_S", "SERVO_DEADBAND_US", "MAGNETOMETERS", "SENSOR_PROFILES"]
+           "SERVO_TAU_S", "SERVO_DEADBAND_US", "MAGNETOMETERS", "SENSOR_PROFILES",
+           "check_gyrocompass"]
 
 TWIN_BIN: Path = FIRMWARE / "twin" / "build" / "twin"
 """The harness binary built by ``make -C firmware/twin``."""
@@ -111,6 +112,16 @@ BYTE_S_SIM = 11 / (16e6 / 104 / 16)
 """Seconds per UART byte in simavr 1.6 (11 bit times at UBRR = 103: 1.144 ms)."""
 BYTE_S_REAL = 10 / 9600
 """Seconds per byte of a real 8N1 UART at 9600 baud (1.042 ms)."""
+
+
+def check_gyrocompass(hz: float, noise_deg: float, bias_deg: float) -> None:
+    """The settings of an emulated gyrocompass feed (:meth:`Twin.gyrocompass`, the browser
+    widget's): ``0 < hz <= 50`` sentences per second, finite ``noise_deg >= 0``, finite
+    ``bias_deg``; a ``ValueError`` naming them otherwise."""
+    if not (0 < hz <= 50 and math.isfinite(noise_deg) and noise_deg >= 0
+            and math.isfinite(bias_deg)):
+        raise ValueError(f"gyrocompass: need 0 < hz <= 50, noise_deg >= 0 and a finite "
+                         f"bias_deg, got {hz!r}, {noise_deg!r}, {bias_deg!r}")
 
 
 class TwinError(RuntimeError):
@@ -765,10 +776,7 @@ class Twin:
         if not hz:
             r = self.command("gyrocompass off")
         else:
-            if not (0 < hz <= 50 and math.isfinite(noise_deg) and noise_deg >= 0
-                    and math.isfinite(bias_deg)):
-                raise ValueError(f"gyrocompass: need 0 < hz <= 50, noise_deg >= 0 and a finite "
-                                 f"bias_deg, got {hz!r}, {noise_deg!r}, {bias_deg!r}")
+            check_gyrocompass(hz, noise_deg, bias_deg)
             r = self.command(f"gyrocompass {hz:g} {noise_deg:g} {bias_deg:g}")
         return {k: float(v) for k, v in r.items() if k != "_reply"}
 
